@@ -1,0 +1,2 @@
+//! Loop timing of every control step.
+fn main() {}

@@ -1,0 +1,2 @@
+//! `wtdr-core`: the no_std control core of WTDR.
+#![no_std]

@@ -1,0 +1,4 @@
+//! `wtdr` command-line interface.
+fn main() {
+    println!("wtdr");
+}
