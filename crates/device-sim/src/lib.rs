@@ -1,3 +1,13 @@
-//! Scenes for WTDR: the plants that the `wtdr-core` controller drives.
+//! Scenes for WTDR: the plants that the `wtdr-core` controller drives, and the machinery that
+//! runs them and reports: run tables and CSV, PNG charts, `summary.json` and `REPORT.md`.
 //!
 //! Each scene states its model and integrator and produces one table of columns.
+
+pub mod chart;
+pub mod plant;
+pub mod report;
+pub mod scene;
+pub mod table;
+
+pub use scene::{record, Scene};
+pub use table::Table;

@@ -1,0 +1,59 @@
+//! The scene interface: a plant plus the `wtdr-core` controller, stepped one sample at a time.
+//!
+//! A scene (the 1-DOF wall in [`crate::wall1d`], the two-link device) implements [`Scene`];
+//! [`record`] runs any scene into a [`Table`], the CLI writes that table as CSV and the
+//! charts and the GUI plot its columns by name. A new scene needs only:
+//! a name, a short statement of its model and integrator, its column names, and a `step`
+//! that advances one sample period and writes one value per column.
+
+use crate::table::Table;
+
+/// A simulated device in closed loop with the controller, advanced one sample at a time.
+pub trait Scene {
+    /// Short identifier used on the command line (`wall1d`, `wall_follow`).
+    fn name(&self) -> &'static str;
+
+    /// One paragraph: the model, its parameters' units, and the integrator used between samples.
+    fn model(&self) -> String;
+
+    /// Sample period T in seconds.
+    fn period(&self) -> f64;
+
+    /// Names of the columns after `t`, in the order [`Scene::step`] writes them.
+    /// The force column (the controller's output) is named `f` and the stored energy `energy`.
+    fn columns(&self) -> Vec<&'static str>;
+
+    /// Time in seconds of the state the next row would describe.
+    fn time(&self) -> f64;
+
+    /// Writes the current row (one value per column) into `row`, then advances one sample period.
+    ///
+    /// `row.len()` equals `columns().len()`; a scene never panics on a diverging state, it
+    /// writes non-finite values or the controller's fault flags instead.
+    fn step(&mut self, row: &mut [f64]);
+}
+
+/// Runs `scene` for `duration` seconds and keeps every `every`-th row (1 keeps all).
+pub fn record<S: Scene + ?Sized>(scene: &mut S, duration: f64, every: usize) -> Table {
+    let cols = scene.columns();
+    let mut table = Table::new(&cols);
+    let mut row = vec![0.0; cols.len()];
+    let steps = steps_for(duration, scene.period());
+    let every = every.max(1);
+    for i in 0..steps {
+        let t = scene.time();
+        scene.step(&mut row);
+        if i % every == 0 {
+            table.push(t, &row);
+        }
+    }
+    table
+}
+
+/// Number of whole sample periods in `duration` (rounded to the nearest, so 2 s at 1 ms is 2000).
+pub fn steps_for(duration: f64, period: f64) -> usize {
+    if !(duration > 0.0 && period > 0.0) {
+        return 0;
+    }
+    (duration / period).round() as usize
+}
