@@ -1,2 +1,25 @@
-//! `wtdr-core`: the no_std control core of WTDR.
+//! `wtdr-core`: the no_std control core of WTDR (Lee, Cho, Kim, Song, *Advanced Robotics* 2006).
+//!
+//! - [`wave`]: wave transform (eqs. 1-2), ports with unit-delayed reflection (eqs. 15-18),
+//!   transmission delay line and its energy (eqs. 6-9);
+//! - [`wall`]: the virtual wall (eq. 11) and the environment's integrator (eq. 23, corrected);
+//! - [`velocity`]: velocity estimators from encoder position;
+//! - [`passivity`]: eq. (13) for any sampled system, eq. (14), `Q(b, ω)` and its maximum
+//!   (eqs. 26-28), the band of eq. (29);
+//! - [`analysis`]: eq. (13) applied to the implemented controller;
+//! - [`controller`]: the per-sample controller shared by simulator and firmware.
+//!
+//! No allocation, no panics in the per-sample path; `f32` on the control path, `f64` in analysis.
 #![no_std]
+
+pub mod analysis;
+pub mod controller;
+mod error;
+mod num;
+pub mod passivity;
+pub mod velocity;
+pub mod wall;
+pub mod wave;
+
+pub use error::{Error, Param};
+pub use num::Real;

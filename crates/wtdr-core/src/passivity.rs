@@ -1,0 +1,500 @@
+//! Passivity analysis of sampled-data haptic interfaces.
+//!
+//! - Eq. (13) (Colgate & Schenkel): the interface with device damping `b_d` is passive iff
+//!   `b_d > T/2 · Re{(1 − e^{−jωT}) H(e^{jωT})} / (1 − cos ωT)` for `0 < ω < π/T`, with `H` the
+//!   discrete transfer function from sampled position to force. Here `1 − cos ωT` is written
+//!   `2 sin²(ωT/2)` and the 0/0 points `ω = 0` and `ω = π/T` are left out.
+//! - Eq. (14): for the conventional wall `H = k` the right-hand side is `kT/2`, so with no
+//!   damping the wall is never passive; Colgate's bound is `b_d > kT/2 + |B|`.
+//! - Eq. (26): `Q(b, ω)` for WTDR, its maximum over `ω` (eqs. 27-28, with the case split
+//!   corrected) and the passive band of eq. (29).
+//!
+//! The eq. (13) test applies to any system: a transfer function given by its coefficients
+//! ([`TransferFunction`]) or a state-space model ([`StateSpace`]) probed from the implemented
+//! step through [`LinearSampled`]. All analysis is `f64`.
+
+// Matrix code indexes rows and columns by number, as the formulas do.
+#![allow(clippy::needless_range_loop)]
+
+use crate::error::{positive, Error, Param};
+use core::f64::consts::PI;
+use core::ops::{Add, Div, Mul, Sub};
+
+/// A complex number, for frequency responses.
+#[derive(Clone, Copy, Debug, Default, PartialEq)]
+pub struct C64 {
+    /// Real part.
+    pub re: f64,
+    /// Imaginary part.
+    pub im: f64,
+}
+
+impl C64 {
+    /// `re + j·im`.
+    pub const fn new(re: f64, im: f64) -> Self {
+        Self { re, im }
+    }
+    /// `e^{jθ}`.
+    pub fn cis(theta: f64) -> Self {
+        Self::new(libm::cos(theta), libm::sin(theta))
+    }
+    /// Scaled by a real.
+    pub fn scale(self, s: f64) -> Self {
+        Self::new(self.re * s, self.im * s)
+    }
+    /// `|z|²`.
+    pub fn norm_sqr(self) -> f64 {
+        self.re * self.re + self.im * self.im
+    }
+}
+
+impl Add for C64 {
+    type Output = C64;
+    fn add(self, o: C64) -> C64 {
+        C64::new(self.re + o.re, self.im + o.im)
+    }
+}
+
+impl Sub for C64 {
+    type Output = C64;
+    fn sub(self, o: C64) -> C64 {
+        C64::new(self.re - o.re, self.im - o.im)
+    }
+}
+
+impl Mul for C64 {
+    type Output = C64;
+    fn mul(self, o: C64) -> C64 {
+        C64::new(
+            self.re * o.re - self.im * o.im,
+            self.re * o.im + self.im * o.re,
+        )
+    }
+}
+
+impl Div for C64 {
+    type Output = C64;
+    fn div(self, o: C64) -> C64 {
+        let d = o.re * o.re + o.im * o.im;
+        C64::new(
+            (self.re * o.re + self.im * o.im) / d,
+            (self.im * o.re - self.re * o.im) / d,
+        )
+    }
+}
+
+/// Eq. (13)'s right-hand side at `θ = ωT ∈ (0, π)` for a frequency response `h = H(e^{jθ})`
+/// (N/m): the device damping (N·s/m) that makes the interface passive at that frequency.
+pub fn eq13_rhs(h: C64, theta: f64, period: f64) -> f64 {
+    let one_minus_z1 = C64::new(1.0 - libm::cos(theta), libm::sin(theta));
+    let s = libm::sin(0.5 * theta);
+    0.5 * period * (one_minus_z1 * h).re / (2.0 * s * s)
+}
+
+/// Largest eq. (13) right-hand side over `θ ∈ (0, π)`: a grid of `n` interior points, then a
+/// golden-section refinement around the best one. The interface is passive with device damping
+/// `b_d` iff `b_d` exceeds this (with `b_d = 0`: iff it is negative).
+pub fn eq13_max(response: impl Fn(f64) -> C64, period: f64, n: usize) -> f64 {
+    let n = n.max(8);
+    let f = |th: f64| eq13_rhs(response(th), th, period);
+    let step = PI / n as f64;
+    // Both ends are 0/0 points; the sup there is approached from the grid and from points a
+    // tenth and a hundredth of a step inside, where f64 still resolves the cancellation.
+    let mut best = f64::NEG_INFINITY;
+    for th in [0.1 * step, 0.01 * step, PI - 0.1 * step, PI - 0.01 * step] {
+        best = best.max(f(th));
+    }
+    let mut best_i = 0usize;
+    let mut grid_best = f64::NEG_INFINITY;
+    for i in 0..n {
+        let y = f((i as f64 + 0.5) * step);
+        if y.is_nan() {
+            return f64::NAN;
+        }
+        if y > grid_best {
+            grid_best = y;
+            best_i = i;
+        }
+    }
+    // Golden section inside the grid's outer points only.
+    let c = (best_i as f64 + 0.5) * step;
+    let (mut a, mut b) = ((c - step).max(0.5 * step), (c + step).min(PI - 0.5 * step));
+    let g = 0.5 * (libm::sqrt(5.0) - 1.0);
+    for _ in 0..60 {
+        let x1 = b - g * (b - a);
+        let x2 = a + g * (b - a);
+        if f(x1) >= f(x2) {
+            b = x2;
+        } else {
+            a = x1;
+        }
+    }
+    best.max(grid_best).max(f(0.5 * (a + b)))
+}
+
+/// A discrete transfer function `H(z) = Σ nᵢ z⁻ⁱ / Σ dᵢ z⁻ⁱ`.
+#[derive(Clone, Copy, Debug)]
+pub struct TransferFunction<'a> {
+    /// Numerator coefficients of `z⁰, z⁻¹, …`.
+    pub num: &'a [f64],
+    /// Denominator coefficients of `z⁰, z⁻¹, …`.
+    pub den: &'a [f64],
+}
+
+impl TransferFunction<'_> {
+    /// `H(e^{jθ})`.
+    pub fn response(&self, theta: f64) -> C64 {
+        let eval = |c: &[f64]| {
+            let mut acc = C64::default();
+            for (i, &ci) in c.iter().enumerate() {
+                acc = acc + C64::cis(-(i as f64) * theta).scale(ci);
+            }
+            acc
+        };
+        eval(self.num) / eval(self.den)
+    }
+}
+
+/// Colgate's bound for a conventional wall, eq. (14) generalised: `b_d > kT/2 + |B|` (N·s/m).
+pub fn colgate_min_damping(stiffness: f64, period: f64, wall_damping: f64) -> f64 {
+    0.5 * stiffness * period + libm::fabs(wall_damping)
+}
+
+/// Eq. (26): `Q(b, ω)`; WTDR with the wall of eq. (23) is passive at `ω` iff `Q < 0`.
+pub fn q(b: f64, stiffness: f64, period: f64, omega: f64) -> f64 {
+    q_of_cos(b, stiffness * period, libm::cos(omega * period))
+}
+
+/// `Q` as a function of `c = cos ωT` and `a = kT`: with `cos 2ωT = 2c² − 1` eq. (26) is
+/// `(a − 2b)(a + (a − 2b)c) / (a² + (4b² − a²)c²) − 1`.
+fn q_of_cos(b: f64, a: f64, c: f64) -> f64 {
+    let num = 2.0 * (a - 2.0 * b) * (a + (a - 2.0 * b) * c);
+    let den = 4.0 * b * b + a * a + (4.0 * b * b - a * a) * (2.0 * c * c - 1.0);
+    num / den - 1.0
+}
+
+/// Maximum of `Q(b, ω)` over `0 ≤ ω ≤ π/T` on a grid of `n` points plus refinement.
+pub fn q_max_numeric(b: f64, stiffness: f64, period: f64, n: usize) -> f64 {
+    let a = stiffness * period;
+    let n = n.max(8);
+    let f = |th: f64| q_of_cos(b, a, libm::cos(th));
+    let (mut best_i, mut best) = (0usize, f64::NEG_INFINITY);
+    for i in 0..=n {
+        let y = f(PI * i as f64 / n as f64);
+        if y > best {
+            best = y;
+            best_i = i;
+        }
+    }
+    let step = PI / n as f64;
+    let c = best_i as f64 * step;
+    let (mut lo, mut hi) = ((c - step).max(0.0), (c + step).min(PI));
+    let g = 0.5 * (libm::sqrt(5.0) - 1.0);
+    for _ in 0..80 {
+        let x1 = hi - g * (hi - lo);
+        let x2 = lo + g * (hi - lo);
+        if f(x1) >= f(x2) {
+            hi = x2;
+        } else {
+            lo = x1;
+        }
+    }
+    best.max(f(0.5 * (lo + hi)))
+}
+
+/// The critical points of eq. (27) and where they lie.
+#[derive(Clone, Copy, Debug, PartialEq)]
+pub struct CriticalPoints {
+    /// Eq. (27a), `Q` at `ω = 0`: `kT(kT − 3b)/(2b²)`.
+    pub at_zero: f64,
+    /// Eq. (27d), `Q` at `ω = π/T`: `(kT − 4b)/(2b)`.
+    pub at_nyquist: f64,
+    /// Eq. (27b) and `cos ωT` where `∂Q/∂ω = 0` gives it.
+    pub b_point: (f64, f64),
+    /// Eq. (27c) and `cos ωT` where `∂Q/∂ω = 0` gives it.
+    pub c_point: (f64, f64),
+}
+
+/// Eq. (27): the four critical values of `Q`. Setting `∂Q/∂c = 0` with `c = cos ωT` gives
+/// `c = kT/(2b − kT) · (1 ∓ 2√(b/(2b + kT)))`; eq. (27b) takes the minus sign, (27c) the plus.
+/// A point is admissible only where `|c| ≤ 1`.
+pub fn critical_points(b: f64, stiffness: f64, period: f64) -> CriticalPoints {
+    let a = stiffness * period;
+    let r = libm::sqrt(b * (2.0 * b + a));
+    let num_common = 4.0 * b * b - 8.0 * b * a - a * a;
+    let den_common = 2.0 * a * (2.0 * b + a);
+    let q27b = (num_common - 4.0 * a * r) / (den_common + 4.0 * a * r);
+    let q27c = (num_common + 4.0 * a * r) / (den_common - 4.0 * a * r);
+    let s = 2.0 * libm::sqrt(b / (2.0 * b + a));
+    let k0 = a / (2.0 * b - a);
+    CriticalPoints {
+        at_zero: a * (a - 3.0 * b) / (2.0 * b * b),
+        at_nyquist: (a - 4.0 * b) / (2.0 * b),
+        b_point: (q27b, k0 * (1.0 - s)),
+        c_point: (q27c, k0 * (1.0 + s)),
+    }
+}
+
+/// Eqs. (27)-(28): maximum of `Q(b, ω)` in closed form, from the boundary values and the
+/// interior critical points that are admissible (`|cos ωT| ≤ 1`). The printed case split of
+/// eq. (28) is not used: for `0.5 < b/(kT) < (1+√5)/2` the maximum is still eq. (27a).
+pub fn q_max_closed_form(b: f64, stiffness: f64, period: f64) -> f64 {
+    let a = stiffness * period;
+    if libm::fabs(2.0 * b - a) <= 1e-12 * a {
+        // Eq. (26) with 2b = kT: the numerator vanishes, Q ≡ −1.
+        return -1.0;
+    }
+    let cp = critical_points(b, stiffness, period);
+    let mut m = cp.at_zero.max(cp.at_nyquist);
+    for (value, c) in [cp.b_point, cp.c_point] {
+        if c.is_finite() && libm::fabs(c) <= 1.0 {
+            m = m.max(value);
+        }
+    }
+    m
+}
+
+/// A range of wave impedance, N·s/m; `hi = None` when it reaches the end of the search.
+#[derive(Clone, Copy, Debug, PartialEq)]
+pub struct Band {
+    /// Smallest passive `b`.
+    pub lo: f64,
+    /// Largest passive `b`, if found below the search limit.
+    pub hi: Option<f64>,
+}
+
+/// Eq. (29): the band of `b` for which the closed-form `max_ω Q < 0`, found by bisection
+/// on the closed form to relative precision 1e-12. For every `k, T > 0` it is
+/// `0.3333·kT < b < 3.5796·kT` (the paper prints `0.333 < b/(kT) < 3.579`).
+pub fn band_closed_form(stiffness: f64, period: f64) -> Result<Band, Error> {
+    let k = positive(stiffness, Param::Stiffness)?;
+    let t = positive(period, Param::Period)?;
+    let a = k * t;
+    band_by(|b| q_max_closed_form(b, k, t) < 0.0, a, 0.05, 30.0)
+        .ok_or(Error::OutOfRange(Param::WaveImpedance))
+}
+
+/// The first contiguous range of `b` in `[lo_ratio·kT, hi_ratio·kT]` where `passive(b)` holds,
+/// scanned on a log grid and refined by bisection; `kt = kT`. `None` if no grid point passes.
+pub fn band_by(
+    passive: impl Fn(f64) -> bool,
+    kt: f64,
+    lo_ratio: f64,
+    hi_ratio: f64,
+) -> Option<Band> {
+    const N: usize = 240;
+    let at = |i: usize| kt * lo_ratio * libm::pow(hi_ratio / lo_ratio, i as f64 / N as f64);
+    let first = (0..=N).find(|&i| passive(at(i)))?;
+    let lo = if first == 0 {
+        at(0)
+    } else {
+        bisect(&passive, at(first - 1), at(first))
+    };
+    let last = (first..=N)
+        .take_while(|&i| passive(at(i)))
+        .last()
+        .unwrap_or(first);
+    let hi = if last == N {
+        None
+    } else {
+        Some(bisect(&passive, at(last + 1), at(last)))
+    };
+    Some(Band { lo, hi })
+}
+
+/// Boundary between `fail` (not passive) and `pass` (passive), to relative precision 1e-12.
+fn bisect(passive: &impl Fn(f64) -> bool, mut fail: f64, mut pass: f64) -> f64 {
+    for _ in 0..200 {
+        let mid = 0.5 * (fail + pass);
+        if libm::fabs(pass - fail) <= 1e-12 * libm::fabs(pass) {
+            break;
+        }
+        if passive(mid) {
+            pass = mid;
+        } else {
+            fail = mid;
+        }
+    }
+    pass
+}
+
+/// A sampled linear system probed from its implementation: `x(k+1) = A x(k) + B u(k)`,
+/// `y(k) = C x(k) + D u(k)`, single input and output, dimension `n ≤ M`.
+#[derive(Clone, Debug, PartialEq)]
+pub struct StateSpace<const M: usize> {
+    /// State dimension.
+    pub n: usize,
+    /// `A`, row-major; only the leading `n × n` block is used.
+    pub a: [[f64; M]; M],
+    /// `B`.
+    pub b: [f64; M],
+    /// `C`.
+    pub c: [f64; M],
+    /// `D`.
+    pub d: f64,
+}
+
+/// A system whose step is linear in its state and input, so that probing it with basis vectors
+/// yields its `(A, B, C, D)`. Implemented by the renderers of [`crate::controller`] and by the
+/// closed loops of the simulator.
+pub trait LinearSampled {
+    /// State dimension.
+    fn dim(&self) -> usize;
+    /// Write the state into `out[..dim]`.
+    fn read_state(&self, out: &mut [f64]);
+    /// Set the state from `s[..dim]`.
+    fn write_state(&mut self, s: &[f64]);
+    /// One sample: input in, output out, state advanced.
+    fn step_linear(&mut self, input: f64) -> f64;
+}
+
+/// Probes `(A, B, C, D)` of a linear system by stepping it from basis states and a unit input.
+pub fn probe<const M: usize>(sys: &mut impl LinearSampled) -> Result<StateSpace<M>, Error> {
+    let n = sys.dim();
+    if n > M {
+        return Err(Error::DimensionTooLarge {
+            needed: n,
+            capacity: M,
+        });
+    }
+    let mut ss = StateSpace {
+        n,
+        a: [[0.0; M]; M],
+        b: [0.0; M],
+        c: [0.0; M],
+        d: 0.0,
+    };
+    let mut s = [0.0; M];
+    let mut next = [0.0; M];
+    sys.write_state(&s[..n]);
+    ss.d = sys.step_linear(1.0);
+    sys.read_state(&mut next[..n]);
+    ss.b[..n].copy_from_slice(&next[..n]);
+    for j in 0..n {
+        s[..n].fill(0.0);
+        s[j] = 1.0;
+        sys.write_state(&s[..n]);
+        ss.c[j] = sys.step_linear(0.0);
+        sys.read_state(&mut next[..n]);
+        for i in 0..n {
+            ss.a[i][j] = next[i];
+        }
+    }
+    Ok(ss)
+}
+
+impl<const M: usize> StateSpace<M> {
+    /// `H(e^{jθ}) = C (e^{jθ} I − A)⁻¹ B + D`, by Gaussian elimination with partial pivoting.
+    pub fn response(&self, theta: f64) -> C64 {
+        let n = self.n;
+        let z = C64::cis(theta);
+        let mut m = [[C64::default(); M]; M];
+        let mut rhs = [C64::default(); M];
+        for i in 0..n {
+            for j in 0..n {
+                m[i][j] = C64::new(-self.a[i][j], 0.0);
+            }
+            m[i][i] = m[i][i] + z;
+            rhs[i] = C64::new(self.b[i], 0.0);
+        }
+        for col in 0..n {
+            let mut piv = col;
+            for r in col + 1..n {
+                if m[r][col].norm_sqr() > m[piv][col].norm_sqr() {
+                    piv = r;
+                }
+            }
+            m.swap(col, piv);
+            rhs.swap(col, piv);
+            let p = m[col][col];
+            for r in col + 1..n {
+                let f = m[r][col] / p;
+                if f.norm_sqr() == 0.0 {
+                    continue;
+                }
+                for c in col..n {
+                    m[r][c] = m[r][c] - f * m[col][c];
+                }
+                rhs[r] = rhs[r] - f * rhs[col];
+            }
+        }
+        let mut w = [C64::default(); M];
+        for i in (0..n).rev() {
+            let mut acc = rhs[i];
+            for j in i + 1..n {
+                acc = acc - m[i][j] * w[j];
+            }
+            w[i] = acc / m[i][i];
+        }
+        let mut y = C64::new(self.d, 0.0);
+        for i in 0..n {
+            y = y + w[i].scale(self.c[i]);
+        }
+        y
+    }
+
+    /// Spectral radius of `A` by Gelfand's formula `ρ = lim ‖Aⁿ‖^{1/n}`, with `n = 2⁴⁰` reached
+    /// by normalised repeated squaring (robust to complex pairs and repeated eigenvalues).
+    pub fn spectral_radius(&self) -> f64 {
+        spectral_radius(&self.a, self.n)
+    }
+}
+
+/// Spectral radius of the leading `n × n` block of `a` (see [`StateSpace::spectral_radius`]).
+pub fn spectral_radius<const M: usize>(a: &[[f64; M]; M], n: usize) -> f64 {
+    if n == 0 {
+        return 0.0;
+    }
+    let norm = |m: &[[f64; M]; M]| {
+        let mut s = 0.0;
+        for row in m.iter().take(n) {
+            for x in row.iter().take(n) {
+                s += x * x;
+            }
+        }
+        libm::sqrt(s)
+    };
+    let mut p = *a;
+    let mut log_norm = 0.0; // log ‖A^(2^i)‖ = 2^i · log_scale
+    let mut log_scale = 0.0;
+    let mut power = 1.0;
+    let nrm = norm(&p);
+    if nrm == 0.0 || !nrm.is_finite() {
+        return if nrm == 0.0 { 0.0 } else { f64::NAN };
+    }
+    for row in p.iter_mut().take(n) {
+        for x in row.iter_mut().take(n) {
+            *x /= nrm;
+        }
+    }
+    log_scale += libm::log(nrm);
+    for _ in 0..40 {
+        let mut q = [[0.0; M]; M];
+        for i in 0..n {
+            for k in 0..n {
+                let pik = p[i][k];
+                if pik == 0.0 {
+                    continue;
+                }
+                for j in 0..n {
+                    q[i][j] += pik * p[k][j];
+                }
+            }
+        }
+        power *= 2.0;
+        let nq = norm(&q);
+        if nq == 0.0 {
+            return 0.0;
+        }
+        for row in q.iter_mut().take(n) {
+            for x in row.iter_mut().take(n) {
+                *x /= nq;
+            }
+        }
+        // ‖A^(2m)‖ = ‖A^m‖² · ‖N²‖ with N the normalised A^m.
+        log_scale = 2.0 * log_scale + libm::log(nq);
+        log_norm = log_scale / power;
+        p = q;
+    }
+    libm::exp(log_norm)
+}

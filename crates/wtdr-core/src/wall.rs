@@ -1,0 +1,118 @@
+//! The virtual wall of eq. (11): a unilateral spring with an optional damper, and the
+//! integrator that turns the environment's commanded velocity into its position.
+//!
+//! Positions are along the wall normal; penetration `p = x − x_wall > 0` means contact.
+
+use crate::error::{finite, non_negative, positive, Error, Param};
+use crate::Real;
+
+/// How the environment integrates its velocity into its position (the admittance side, fig. 7).
+#[derive(Clone, Copy, Debug, PartialEq, Eq, Default)]
+pub enum Integrator {
+    /// `x(k) = x(k−1) + T/2·(ẋ(k) + ẋ(k−1))`: eq. (23) corrected, `T(1+z⁻¹)/(2(1−z⁻¹))`.
+    #[default]
+    Trapezoidal,
+    /// `x(k) = x(k−1) + T·ẋ(k)`.
+    BackwardEuler,
+}
+
+/// A validated wall: stiffness `k` (N/m), damping `B` (N·s/m), surface position (m).
+#[derive(Clone, Copy, Debug, PartialEq)]
+pub struct Wall<R> {
+    stiffness: R,
+    damping: R,
+    position: R,
+    unilateral: bool,
+}
+
+impl<R: Real> Wall<R> {
+    /// A unilateral wall; `k > 0`, `B ≥ 0`, all finite.
+    pub fn new(stiffness: R, damping: R, position: R) -> Result<Self, Error> {
+        Ok(Self {
+            stiffness: positive(stiffness, Param::Stiffness)?,
+            damping: non_negative(damping, Param::WallDamping)?,
+            position: finite(position, Param::WallPosition)?,
+            unilateral: true,
+        })
+    }
+
+    /// The same wall without the unilateral constraint: the linear system that the passivity
+    /// analysis of eqs. (13)-(29) studies.
+    pub fn bilateral(mut self) -> Self {
+        self.unilateral = false;
+        self
+    }
+
+    /// `k`, N/m.
+    pub fn stiffness(&self) -> R {
+        self.stiffness
+    }
+
+    /// `B`, N·s/m.
+    pub fn damping(&self) -> R {
+        self.damping
+    }
+
+    /// Surface position, m.
+    pub fn position(&self) -> R {
+        self.position
+    }
+
+    /// Impedance-side wall (the conventional interface of fig. 4): force from the sampled
+    /// position and velocity, `f = k·p + B·ẋ` in contact, never pulling (`f ≥ 0`).
+    #[inline]
+    pub fn force(&self, position: R, velocity: R) -> R {
+        let p = position - self.position;
+        let f = self.stiffness * p + self.damping * velocity;
+        if self.unilateral && (p <= R::ZERO || f < R::ZERO) {
+            R::ZERO
+        } else {
+            f
+        }
+    }
+
+    /// Admittance-side wall (the environment of fig. 7): solves velocity and force of one sample
+    /// together when the velocity the port commands is `ẋ = a − c·f` (for WTDR `a = √(2b)u_r/b`,
+    /// `c = 1/b`). The position integrates with `integrator`; `state` advances.
+    /// Returns `(ẋ_e, f_e)`.
+    #[inline]
+    pub fn solve(
+        &self,
+        state: &mut WallState<R>,
+        integrator: Integrator,
+        period: R,
+        a: R,
+        c: R,
+    ) -> (R, R) {
+        // x(k) = base + h·ẋ(k)
+        let (base, h) = match integrator {
+            Integrator::Trapezoidal => (
+                state.position + R::HALF * period * state.velocity,
+                R::HALF * period,
+            ),
+            Integrator::BackwardEuler => (state.position, period),
+        };
+        let p_base = base - self.position;
+        let g = self.stiffness * h + self.damping;
+        // f = k·(p_base + h·ẋ) + B·ẋ with ẋ = a − c·f  =>  f·(1 + g·c) = k·p_base + g·a
+        let f_contact = (self.stiffness * p_base + g * a) / (R::ONE + g * c);
+        let free = p_base + h * a <= R::ZERO || f_contact < R::ZERO;
+        let (velocity, force) = if self.unilateral && free {
+            (a, R::ZERO)
+        } else {
+            (a - c * f_contact, f_contact)
+        };
+        state.position = base + h * velocity;
+        state.velocity = velocity;
+        (velocity, force)
+    }
+}
+
+/// State of the admittance-side environment: its position and last velocity.
+#[derive(Clone, Copy, Debug, Default, PartialEq)]
+pub struct WallState<R> {
+    /// Environment position `x_e(k−1)`, m.
+    pub position: R,
+    /// Environment velocity `ẋ_e(k−1)`, m/s.
+    pub velocity: R,
+}

@@ -1,0 +1,317 @@
+//! Wave variables: the transform of eqs. (1)-(2), the sampled-data ports with unit-delayed
+//! reflection of eqs. (15)-(18), the transmission delay line and its energy, eqs. (6)-(9).
+//!
+//! Sign convention (eq. 1): `u = (f + b·ẋ)/√(2b)` travels from the device (left port) to the
+//! environment (right port), `v = (−f + b·ẋ)/√(2b)` travels back. Waves are in √(N·m/s) = √W:
+//! `u²/2 − v²/2` is the power `f·ẋ` entering the port (eq. 7).
+
+use crate::error::{positive, Error, Param};
+use crate::Real;
+
+/// A validated wave impedance `b` (N·s/m) with the constants every port needs.
+#[derive(Clone, Copy, Debug, PartialEq)]
+pub struct WaveImpedance<R> {
+    b: R,
+    s2b: R,
+    inv_b: R,
+}
+
+impl<R: Real> WaveImpedance<R> {
+    /// `b` must be finite and > 0.
+    pub fn new(b: R) -> Result<Self, Error> {
+        let b = positive(b, Param::WaveImpedance)?;
+        Ok(Self {
+            b,
+            s2b: (R::TWO * b).sqrt(),
+            inv_b: R::ONE / b,
+        })
+    }
+
+    /// `b`, N·s/m.
+    #[inline]
+    pub fn b(&self) -> R {
+        self.b
+    }
+
+    /// `√(2b)`.
+    #[inline]
+    pub fn sqrt_2b(&self) -> R {
+        self.s2b
+    }
+
+    /// Eq. (1): power variables `(f, ẋ)` to waves `(u, v)`.
+    #[inline]
+    pub fn to_waves(&self, force: R, velocity: R) -> (R, R) {
+        let bx = self.b * velocity;
+        ((force + bx) / self.s2b, (bx - force) / self.s2b)
+    }
+
+    /// Eq. (2): waves `(u, v)` to power variables `(f, ẋ)`.
+    #[inline]
+    pub fn to_power(&self, u: R, v: R) -> (R, R) {
+        let half_s2b = R::HALF * self.s2b;
+        (half_s2b * (u - v), (u + v) / self.s2b)
+    }
+}
+
+/// Eq. (6): power `f·ẋ` entering a port.
+#[inline]
+pub fn port_power<R: Real>(force: R, velocity: R) -> R {
+    force * velocity
+}
+
+/// Eq. (7): power entering a port in wave form, `(u² − v²)/2`.
+#[inline]
+pub fn wave_power<R: Real>(u: R, v: R) -> R {
+    R::HALF * (u * u - v * v)
+}
+
+/// Eq. (15): impedance-type port (device side) with delayed reflection.
+///
+/// Input: sampled velocity `ẋ_d(k)`; incoming wave `v_l(k)`. Output: `u_l(k) = √(2b)·ẋ_d(k) − v_l(k−1)`
+/// and the force `f_d(k) = b·ẋ_d(k) − √(2b)·v_l(k)`.
+#[derive(Clone, Copy, Debug, Default, PartialEq)]
+pub struct ImpedancePort<R> {
+    /// `v_l(k−1)`: the reflection held from the previous sample.
+    pub v_prev: R,
+}
+
+impl<R: Real> ImpedancePort<R> {
+    /// First half of a sample: the outgoing wave `u_l(k)` from the velocity and `v_l(k−1)`.
+    #[inline]
+    pub fn wave_out(&self, z: &WaveImpedance<R>, velocity: R) -> R {
+        z.s2b * velocity - self.v_prev
+    }
+
+    /// Second half of a sample: the force `f_d(k)` from the velocity and `v_l(k)`; stores `v_l(k)`.
+    #[inline]
+    pub fn force(&mut self, z: &WaveImpedance<R>, velocity: R, v_in: R) -> R {
+        self.v_prev = v_in;
+        z.b * velocity - z.s2b * v_in
+    }
+}
+
+/// Eq. (16): admittance-type port (environment side) with delayed reflection.
+///
+/// Input: incoming wave `u_r(k)` and environment force `f_e(k)`. Output: the velocity
+/// `ẋ_e(k) = (√(2b)·u_r(k) − f_e(k))/b` and `v_r(k) = u_r(k−1) − √(2/b)·f_e(k)`.
+#[derive(Clone, Copy, Debug, Default, PartialEq)]
+pub struct AdmittancePort<R> {
+    /// `u_r(k−1)`: the reflection held from the previous sample.
+    pub u_prev: R,
+}
+
+impl<R: Real> AdmittancePort<R> {
+    /// The velocity commanded to the environment is `a − f_e / b` with `a` returned here:
+    /// `a = √(2b)·u_r / b`. The environment solves `f_e` and `ẋ_e` together from it.
+    #[inline]
+    pub fn free_velocity(&self, z: &WaveImpedance<R>, u_in: R) -> R {
+        z.s2b * u_in * z.inv_b
+    }
+
+    /// `1/b`: how much the environment's own force slows it, `∂ẋ_e/∂f_e = −1/b`.
+    #[inline]
+    pub fn compliance(&self, z: &WaveImpedance<R>) -> R {
+        z.inv_b
+    }
+
+    /// The outgoing wave `v_r(k)` once `f_e(k)` is known; stores `u_r(k)`.
+    #[inline]
+    pub fn wave_out(&mut self, z: &WaveImpedance<R>, u_in: R, env_force: R) -> R {
+        let v = self.u_prev - R::TWO * env_force / z.s2b;
+        self.u_prev = u_in;
+        v
+    }
+}
+
+/// A fixed-capacity delay line `y(k) = x(k − N)`, N runtime, `N ≤ CAP`; no allocation.
+#[derive(Clone, Copy, Debug, PartialEq)]
+pub struct DelayLine<R, const CAP: usize> {
+    buf: [R; CAP],
+    len: usize,
+    head: usize,
+}
+
+impl<R: Real, const CAP: usize> DelayLine<R, CAP> {
+    /// A line of `n` samples, filled with zeros.
+    pub fn new(n: usize) -> Result<Self, Error> {
+        if n > CAP {
+            return Err(Error::DelayTooLong {
+                needed: n,
+                capacity: CAP,
+            });
+        }
+        Ok(Self {
+            buf: [R::ZERO; CAP],
+            len: n,
+            head: 0,
+        })
+    }
+
+    /// A line of `min(n, CAP)` samples.
+    pub fn new_saturating(n: usize) -> Self {
+        Self {
+            buf: [R::ZERO; CAP],
+            len: n.min(CAP),
+            head: 0,
+        }
+    }
+
+    /// Samples of delay, N.
+    #[inline]
+    pub fn len(&self) -> usize {
+        self.len
+    }
+
+    /// True when N = 0 (the line passes its input through).
+    #[inline]
+    pub fn is_empty(&self) -> bool {
+        self.len == 0
+    }
+
+    /// Push `x(k)`, return `x(k − N)`.
+    #[inline]
+    pub fn push(&mut self, x: R) -> R {
+        if self.len == 0 {
+            return x;
+        }
+        // `head < len <= CAP` always holds: `get` keeps this panic-free even if it did not.
+        let out = match self.buf.get_mut(self.head) {
+            Some(slot) => core::mem::replace(slot, x),
+            None => x,
+        };
+        self.head += 1;
+        if self.head >= self.len {
+            self.head = 0;
+        }
+        out
+    }
+
+    /// The samples in flight, in storage order (for sums).
+    #[inline]
+    pub fn in_flight(&self) -> &[R] {
+        &self.buf[..self.len.min(CAP)]
+    }
+
+    /// The `i`-th sample in flight, oldest (next out) first; 0 past the end.
+    pub fn get(&self, i: usize) -> R {
+        if i >= self.len {
+            return R::ZERO;
+        }
+        self.buf
+            .get((self.head + i) % self.len)
+            .copied()
+            .unwrap_or(R::ZERO)
+    }
+
+    /// Overwrite the `i`-th sample in flight, oldest first; ignored past the end.
+    pub fn set(&mut self, i: usize, x: R) {
+        if i < self.len {
+            if let Some(slot) = self.buf.get_mut((self.head + i) % self.len) {
+                *slot = x;
+            }
+        }
+    }
+
+    /// Zero every sample in flight.
+    pub fn clear(&mut self) {
+        self.buf = [R::ZERO; CAP];
+        self.head = 0;
+    }
+}
+
+/// Number of whole samples in `delay / period`, or an error if it is not whole.
+pub fn delay_samples(delay: f64, period: f64) -> Result<usize, Error> {
+    if !delay.is_finite() {
+        return Err(Error::NonFinite(Param::Delay));
+    }
+    if delay < 0.0 {
+        return Err(Error::Negative(Param::Delay));
+    }
+    let n = libm::round(delay / period);
+    if libm::fabs(n * period - delay) > 1e-6 * period {
+        return Err(Error::DelayNotWholeSamples);
+    }
+    if n > (usize::MAX / 2) as f64 {
+        return Err(Error::OutOfRange(Param::Delay));
+    }
+    Ok(n as usize)
+}
+
+/// The bilateral transmission line of fig. 2: `u_r(k) = u_l(k−N)`, `v_l(k) = v_r(k−N)`.
+#[derive(Clone, Copy, Debug, PartialEq)]
+pub struct TransmissionLine<R, const CAP: usize> {
+    forward: DelayLine<R, CAP>,
+    backward: DelayLine<R, CAP>,
+}
+
+impl<R: Real, const CAP: usize> TransmissionLine<R, CAP> {
+    /// A line of `n` samples each way.
+    pub fn new(n: usize) -> Result<Self, Error> {
+        Ok(Self {
+            forward: DelayLine::new(n)?,
+            backward: DelayLine::new(n)?,
+        })
+    }
+
+    /// A line of `min(n, CAP)` samples each way.
+    pub fn new_saturating(n: usize) -> Self {
+        Self {
+            forward: DelayLine::new_saturating(n),
+            backward: DelayLine::new_saturating(n),
+        }
+    }
+
+    /// Samples of delay each way.
+    #[inline]
+    pub fn len(&self) -> usize {
+        self.forward.len()
+    }
+
+    /// True when there is no delay.
+    #[inline]
+    pub fn is_empty(&self) -> bool {
+        self.forward.is_empty()
+    }
+
+    /// `u_r(k) = u_l(k − N)`.
+    #[inline]
+    pub fn forward(&mut self, u_l: R) -> R {
+        self.forward.push(u_l)
+    }
+
+    /// `v_l(k) = v_r(k − N)`.
+    #[inline]
+    pub fn backward(&mut self, v_r: R) -> R {
+        self.backward.push(v_r)
+    }
+
+    /// Eq. (9), sampled: the energy in flight, `T/2 · Σ (u_l² + v_r²)` over the last N samples.
+    /// It equals the sum of `T·P_in(k)` of eq. (8) since the start; zero when N = 0.
+    pub fn stored_energy(&self, period: R) -> R {
+        let mut s = R::ZERO;
+        for &x in self.forward.in_flight() {
+            s = s + x * x;
+        }
+        for &x in self.backward.in_flight() {
+            s = s + x * x;
+        }
+        R::HALF * period * s
+    }
+
+    /// Zero the waves in flight.
+    pub fn clear(&mut self) {
+        self.forward.clear();
+        self.backward.clear();
+    }
+
+    /// The forward (`u`) and backward (`v`) lines.
+    pub fn lines(&self) -> (&DelayLine<R, CAP>, &DelayLine<R, CAP>) {
+        (&self.forward, &self.backward)
+    }
+
+    /// The forward (`u`) and backward (`v`) lines, mutable.
+    pub fn lines_mut(&mut self) -> (&mut DelayLine<R, CAP>, &mut DelayLine<R, CAP>) {
+        (&mut self.forward, &mut self.backward)
+    }
+}
