@@ -7,7 +7,9 @@ pub mod chart;
 pub mod plant;
 pub mod report;
 pub mod scene;
+pub mod stability;
 pub mod table;
+pub mod wall1d;
 
 pub use scene::{record, Scene};
 pub use table::Table;

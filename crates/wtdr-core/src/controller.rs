@@ -11,6 +11,7 @@
 //! next good sample starts clean. A change of `b` resets the wave state (waves scale with `√b`).
 
 use crate::error::{finite, positive, Error, Param};
+use crate::tdpa::{PassivityController, TdpaState};
 use crate::velocity::{Estimator, EstimatorState, VelocityFilter};
 use crate::wall::{Integrator, Wall, WallState};
 use crate::wave::{delay_samples, AdmittancePort, ImpedancePort, TransmissionLine, WaveImpedance};
@@ -30,6 +31,8 @@ pub enum Method {
     /// Wave transformation with unit-delayed reflection (fig. 7).
     #[default]
     Wtdr,
+    /// The conventional wall with the time-domain passivity observer and controller ([`crate::tdpa`]).
+    Tdpa,
 }
 
 impl Method {
@@ -38,6 +41,7 @@ impl Method {
         match self {
             Method::Conventional => "conventional",
             Method::Wtdr => "wtdr",
+            Method::Tdpa => "tdpa",
         }
     }
 }
@@ -168,6 +172,7 @@ pub struct Renderer<R> {
     integrator: Integrator,
     period: R,
     delay_samples: usize,
+    tdpa: PassivityController<R>,
 }
 
 /// State of a [`Renderer`].
@@ -178,6 +183,7 @@ pub struct RendererState<R> {
     env_port: AdmittancePort<R>,
     env: WallState<R>,
     line: TransmissionLine<R, MAX_DELAY_SAMPLES>,
+    tdpa: TdpaState<R>,
 }
 
 /// What a renderer computed in one sample.
@@ -223,6 +229,7 @@ impl<R: Real> Renderer<R> {
             integrator: p.integrator,
             period,
             delay_samples: n,
+            tdpa: PassivityController::new(period, R::from_f64(p.force_limit as f64))?,
         })
     }
 
@@ -246,6 +253,7 @@ impl<R: Real> Renderer<R> {
             env: WallState::default(),
             // `delay_samples <= MAX_DELAY_SAMPLES` was checked in `new`.
             line: TransmissionLine::new_saturating(self.delay_samples),
+            tdpa: TdpaState::default(),
         }
     }
 
@@ -264,6 +272,18 @@ impl<R: Real> Renderer<R> {
                     v: R::ZERO,
                     env_position: x,
                     env_force: force,
+                }
+            }
+            Method::Tdpa => {
+                let env_force = self.wall.force(x, velocity);
+                let force = self.tdpa.step(&mut st.tdpa, env_force, velocity, x);
+                Rendered {
+                    velocity,
+                    force,
+                    u: R::ZERO,
+                    v: R::ZERO,
+                    env_position: x,
+                    env_force,
                 }
             }
             Method::Wtdr => {
@@ -302,6 +322,7 @@ impl<R: Real> RendererState<R> {
     /// Forget everything: the next sample starts clean.
     pub fn reset(&mut self) {
         self.estimator = EstimatorState::default();
+        self.tdpa = TdpaState::default();
         self.reset_waves();
     }
 
@@ -334,7 +355,7 @@ impl Linearised<f64> {
 impl crate::passivity::LinearSampled for Linearised<f64> {
     fn dim(&self) -> usize {
         match self.renderer.method {
-            Method::Conventional => 2,
+            Method::Conventional | Method::Tdpa => 2,
             Method::Wtdr => 6 + 2 * self.renderer.delay_samples,
         }
     }
@@ -519,6 +540,11 @@ impl State {
     /// What the last sample saw and computed.
     pub fn telemetry(&self) -> Telemetry {
         self.telemetry
+    }
+
+    /// The passivity observer's state (all zero unless the method is [`Method::Tdpa`]).
+    pub fn tdpa(&self) -> TdpaState<f32> {
+        self.render.tdpa
     }
 
     /// Forget everything but the energy account: the next sample starts clean.

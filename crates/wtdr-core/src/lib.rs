@@ -7,6 +7,7 @@
 //! - [`passivity`]: eq. (13) for any sampled system, eq. (14), `Q(b, ω)` and its maximum
 //!   (eqs. 26-28), the band of eq. (29);
 //! - [`analysis`]: eq. (13) applied to the implemented controller;
+//! - [`tdpa`]: time-domain passivity observer and controller (Hannaford & Ryu), a baseline;
 //! - [`controller`]: the per-sample controller shared by simulator and firmware.
 //!
 //! No allocation, no panics in the per-sample path; `f32` on the control path, `f64` in analysis.
@@ -17,6 +18,7 @@ pub mod controller;
 mod error;
 mod num;
 pub mod passivity;
+pub mod tdpa;
 pub mod velocity;
 pub mod wall;
 pub mod wave;

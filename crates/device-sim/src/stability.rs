@@ -1,0 +1,466 @@
+//! Stability of `wall1d`, judged two ways: by simulation (one documented rule on amplitude and
+//! energy growth), and, where the closed loop is linear, by the spectral radius of its state
+//! matrix probed from the implemented step; plus the parallel parameter sweeps of the maps.
+//!
+//! Simulation rule ([`judge`]): a run of duration `D` from the scene's initial state is split in
+//! quarters. With `A(q)` the peak-to-peak excursion of `x` over quarter `q`, and `H(q)` the
+//! largest oscillation energy `½ m v² + ½ k (x − x*)²` over it (`x*` the ideal rest position
+//! `f_h/k`), the run is **unstable** iff a value went non-finite or a sample faulted, or
+//! `A(4) > 1.05·A(2) + 1 nm`, or `H(4) > 1.05·H(2) + 1 % of f_h²/(2k)` (the oscillation or its
+//! energy grows between the second and the last quarter). A bounded, non-growing oscillation (a
+//! lossless wall) counts as stable: it is what the ideal spring of eq. (12) does from the paper's
+//! initial state. The plant-side energy `E` of DESIGN.md is not the test: with physical damping
+//! the wall may keep generating energy that the damper dissipates.
+//!
+//! Spectral radius ([`closed_loop_radius`]): the plant's exact one-period map and the
+//! controller's `f64` renderer with a bilateral wall form a linear system with the hand force as
+//! input; `wtdr_core::passivity::probe` yields its state matrix, whose spectral radius `ρ` must be
+//! `< 1` (within 1e-9; the closed loop has no integrator). TDPA is nonlinear: no radius.
+
+use crate::chart::Verdict;
+use crate::plant::Zoh;
+use crate::wall1d::{Hand, Wall1d, Wall1dMethod, Wall1dParams};
+use rayon::prelude::*;
+use wtdr_core::analysis::PROBE_CAPACITY;
+use wtdr_core::controller::{Linearised, Renderer};
+use wtdr_core::passivity::{probe, LinearSampled};
+use wtdr_core::Error;
+
+/// Growth factor between the second and the last quarter that counts as growth.
+pub const GROWTH: f64 = 1.05;
+/// Amplitude floor of the growth test, m.
+pub const AMPLITUDE_FLOOR: f64 = 1e-9;
+/// Energy floor of the growth test, as a fraction of the ideal stored energy `f_h²/(2k)`.
+pub const ENERGY_FLOOR: f64 = 0.01;
+
+/// What a stability run measured.
+#[derive(Clone, Copy, Debug, PartialEq)]
+pub struct RunStats {
+    /// Peak-to-peak `x` over the second quarter, m.
+    pub amplitude_2: f64,
+    /// Peak-to-peak `x` over the last quarter, m.
+    pub amplitude_4: f64,
+    /// Largest oscillation energy over the second quarter, J.
+    pub energy_2: f64,
+    /// Largest oscillation energy over the last quarter, J.
+    pub energy_4: f64,
+    /// Smallest stored energy of the run, J.
+    pub min_energy: f64,
+    /// Largest penetration of the run, m.
+    pub max_penetration: f64,
+    /// Every value stayed finite and no sample faulted.
+    pub finite: bool,
+    /// Energy scale `f_h²/(2k)` used by the floor, J.
+    pub energy_scale: f64,
+}
+
+/// Runs `wall1d` for `duration` seconds and gathers [`RunStats`] without storing a table.
+pub fn run_stats(params: &Wall1dParams, duration: f64) -> Result<RunStats, Error> {
+    let mut scene = Wall1d::new(params)?;
+    let steps = crate::scene::steps_for(duration, params.controller.period as f64).max(4);
+    let q = steps / 4;
+    let (mut lo2, mut hi2, mut lo4, mut hi4) = (f64::MAX, f64::MIN, f64::MAX, f64::MIN);
+    let (mut h2, mut h4, mut emin, mut maxp) = (0.0f64, 0.0f64, 0.0f64, f64::MIN);
+    let mut finite = true;
+    let wall = params.controller.wall_position as f64;
+    let k = params.controller.stiffness as f64;
+    let rest = wall + params.ideal_penetration();
+    let m = params.mass
+        + match params.hand {
+            Hand::Impedance { mass, .. } => mass,
+            Hand::Force(_) => 0.0,
+        };
+    for i in 0..steps {
+        let o = scene.advance();
+        if !(o.x.is_finite() && o.v.is_finite() && o.f.is_finite()) || o.status.is_fault() {
+            finite = false;
+            break;
+        }
+        emin = emin.min(o.energy);
+        maxp = maxp.max(o.x - wall);
+        let h = 0.5 * m * o.v * o.v + 0.5 * k * (o.x - rest) * (o.x - rest);
+        if (q..2 * q).contains(&i) {
+            lo2 = lo2.min(o.x);
+            hi2 = hi2.max(o.x);
+            h2 = h2.max(h);
+        } else if i >= steps - q {
+            lo4 = lo4.min(o.x);
+            hi4 = hi4.max(o.x);
+            h4 = h4.max(h);
+        }
+    }
+    let hand = match params.hand {
+        Hand::Force(f) => f,
+        Hand::Impedance {
+            stiffness,
+            setpoint,
+            ..
+        } => stiffness * setpoint,
+    };
+    Ok(RunStats {
+        amplitude_2: hi2 - lo2,
+        amplitude_4: hi4 - lo4,
+        energy_2: h2,
+        energy_4: h4,
+        min_energy: emin,
+        max_penetration: maxp,
+        finite,
+        energy_scale: hand * hand / (2.0 * params.controller.stiffness as f64),
+    })
+}
+
+/// The simulation rule of this module: `true` when stable.
+pub fn judge(s: &RunStats) -> bool {
+    s.finite
+        && s.amplitude_4 <= GROWTH * s.amplitude_2 + AMPLITUDE_FLOOR
+        && s.energy_4 <= GROWTH * s.energy_2 + ENERGY_FLOOR * s.energy_scale
+}
+
+/// `wall1d`'s linear closed loop in contact: plant `[x, v]` followed by the renderer's state.
+/// Input: the hand force (N); output: the wall force (N).
+pub struct ClosedLoop {
+    zoh: Zoh,
+    x: f64,
+    v: f64,
+    controller: Linearised<f64>,
+}
+
+impl ClosedLoop {
+    /// The closed loop of `params` (constant-force or impedance hand; bilateral wall). `None`
+    /// for TDPA, which is not linear.
+    pub fn new(params: &Wall1dParams) -> Result<Option<Self>, Error> {
+        if params.method == Wall1dMethod::Tdpa {
+            return Ok(None);
+        }
+        // Validate the scene as a whole first, for the same error messages.
+        Wall1d::new(params)?;
+        let mut c = params.controller;
+        c.method = params.method.controller_method();
+        let renderer = Renderer::<f64>::new(&c)?.bilateral();
+        let t = c.period as f64;
+        let zoh = match params.hand {
+            Hand::Force(_) => Zoh::new(params.mass, params.device_damping, 0.0, t),
+            Hand::Impedance {
+                mass,
+                damping,
+                stiffness,
+                ..
+            } => Zoh::new(
+                params.mass + mass,
+                params.device_damping + damping,
+                stiffness,
+                t,
+            ),
+        };
+        Ok(Some(Self {
+            zoh,
+            x: 0.0,
+            v: 0.0,
+            controller: Linearised::new(renderer),
+        }))
+    }
+}
+
+impl LinearSampled for ClosedLoop {
+    fn dim(&self) -> usize {
+        2 + self.controller.dim()
+    }
+
+    fn read_state(&self, out: &mut [f64]) {
+        out[0] = self.x;
+        out[1] = self.v;
+        self.controller.read_state(&mut out[2..]);
+    }
+
+    fn write_state(&mut self, s: &[f64]) {
+        self.x = s[0];
+        self.v = s[1];
+        self.controller.write_state(&s[2..]);
+    }
+
+    fn step_linear(&mut self, input: f64) -> f64 {
+        let f = self.controller.step_linear(self.x);
+        let (x, v) = self.zoh.advance(self.x, self.v, input - f);
+        self.x = x;
+        self.v = v;
+        f
+    }
+}
+
+/// Spectral radius of the closed loop's state matrix; `Ok(None)` for TDPA.
+pub fn closed_loop_radius(params: &Wall1dParams) -> Result<Option<f64>, Error> {
+    match ClosedLoop::new(params)? {
+        None => Ok(None),
+        // Small systems get small buffers: the radius costs O(M^2) memory traffic per squaring.
+        Some(mut cl) if cl.dim() <= 12 => Ok(Some(probe::<12>(&mut cl)?.spectral_radius())),
+        Some(mut cl) => Ok(Some(
+            probe::<{ PROBE_CAPACITY + 2 }>(&mut cl)?.spectral_radius(),
+        )),
+    }
+}
+
+/// Tolerance on `ρ < 1`.
+pub const RADIUS_TOLERANCE: f64 = 1e-9;
+
+/// One cell of a sweep.
+#[derive(Clone, Copy, Debug, PartialEq)]
+pub struct Cell {
+    /// Horizontal parameter value.
+    pub x: f64,
+    /// Vertical parameter value.
+    pub y: f64,
+    /// Simulation verdict.
+    pub sim_stable: bool,
+    /// Spectral radius, if the closed loop is linear.
+    pub radius: Option<f64>,
+    /// The run's statistics.
+    pub stats: RunStats,
+}
+
+impl Cell {
+    /// The radius verdict, if there is one.
+    pub fn radius_stable(&self) -> Option<bool> {
+        self.radius.map(|r| r < 1.0 + RADIUS_TOLERANCE)
+    }
+
+    /// Both verdicts as one map category.
+    pub fn verdict(&self) -> Verdict {
+        match (self.sim_stable, self.radius_stable()) {
+            (true, None | Some(true)) => Verdict::Stable,
+            (false, None | Some(false)) => Verdict::Unstable,
+            (true, Some(false)) => Verdict::SimStableRadiusUnstable,
+            (false, Some(true)) => Verdict::SimUnstableRadiusStable,
+        }
+    }
+}
+
+/// A swept parameter.
+#[derive(Clone, Copy, Debug, PartialEq, Eq)]
+pub enum SweepParam {
+    /// `b/(kT)`, the wave impedance normalised as in eq. (29).
+    ImpedanceRatio,
+    /// `b_d/(kT)`, the physical device damping normalised (Colgate's bound is 0.5).
+    DampingRatio,
+    /// Device mass `m_d`, kg.
+    Mass,
+    /// Wall stiffness `k`, N/m.
+    Stiffness,
+    /// Sample period `T`, s.
+    Period,
+}
+
+impl SweepParam {
+    /// Every parameter.
+    pub const ALL: [SweepParam; 5] = [
+        SweepParam::ImpedanceRatio,
+        SweepParam::DampingRatio,
+        SweepParam::Mass,
+        SweepParam::Stiffness,
+        SweepParam::Period,
+    ];
+
+    /// CLI name.
+    pub const fn name(self) -> &'static str {
+        match self {
+            SweepParam::ImpedanceRatio => "ratio",
+            SweepParam::DampingRatio => "damping",
+            SweepParam::Mass => "mass",
+            SweepParam::Stiffness => "stiffness",
+            SweepParam::Period => "period",
+        }
+    }
+
+    /// Axis label with units.
+    pub const fn label(self) -> &'static str {
+        match self {
+            SweepParam::ImpedanceRatio => "b/(kT)",
+            SweepParam::DampingRatio => "b_d/(kT)",
+            SweepParam::Mass => "device mass m_d (kg)",
+            SweepParam::Stiffness => "wall stiffness k (N/m)",
+            SweepParam::Period => "sample period T (s)",
+        }
+    }
+
+    /// Parses a CLI name.
+    pub fn parse(s: &str) -> Option<Self> {
+        Self::ALL.into_iter().find(|p| p.name() == s)
+    }
+
+    /// Sets this parameter in `p`. Ratios are applied after the absolute parameters (see
+    /// [`Grid::params_at`]), so they use the cell's own `k` and `T`.
+    fn apply(self, p: &mut Wall1dParams, value: f64) {
+        let kt = p.controller.stiffness as f64 * p.controller.period as f64;
+        match self {
+            SweepParam::ImpedanceRatio => p.controller.wave_impedance = (value * kt) as f32,
+            SweepParam::DampingRatio => p.device_damping = value * kt,
+            SweepParam::Mass => p.mass = value,
+            SweepParam::Stiffness => p.controller.stiffness = value as f32,
+            SweepParam::Period => p.controller.period = value as f32,
+        }
+    }
+
+    fn is_ratio(self) -> bool {
+        matches!(self, SweepParam::ImpedanceRatio | SweepParam::DampingRatio)
+    }
+}
+
+/// One axis of a sweep grid.
+#[derive(Clone, Copy, Debug, PartialEq)]
+pub struct GridAxis {
+    /// The parameter.
+    pub param: SweepParam,
+    /// First value.
+    pub lo: f64,
+    /// Last value.
+    pub hi: f64,
+    /// Number of values (>= 1).
+    pub n: usize,
+    /// Log-spaced (both ends > 0) or linear.
+    pub log: bool,
+}
+
+impl GridAxis {
+    /// The axis' values.
+    pub fn values(&self) -> Vec<f64> {
+        let n = self.n;
+        (0..n)
+            .map(|i| {
+                let s = if n == 1 {
+                    0.0
+                } else {
+                    i as f64 / (n - 1) as f64
+                };
+                if self.log {
+                    self.lo * (self.hi / self.lo).powf(s)
+                } else {
+                    self.lo + (self.hi - self.lo) * s
+                }
+            })
+            .collect()
+    }
+
+    fn validate(&self, which: &'static str) -> Result<(), Error> {
+        if self.n == 0 {
+            return Err(Error::OutOfRange(wtdr_core::Param::Other(which)));
+        }
+        if !(self.lo.is_finite() && self.hi.is_finite()) {
+            return Err(Error::NonFinite(wtdr_core::Param::Other(which)));
+        }
+        if self.log && !(self.lo > 0.0 && self.hi > 0.0) {
+            return Err(Error::NonPositive(wtdr_core::Param::Other(which)));
+        }
+        Ok(())
+    }
+}
+
+/// A stability sweep: a base scene and two axes.
+#[derive(Clone, Copy, Debug, PartialEq)]
+pub struct Grid {
+    /// The scene every cell starts from.
+    pub base: Wall1dParams,
+    /// Horizontal axis.
+    pub x: GridAxis,
+    /// Vertical axis.
+    pub y: GridAxis,
+    /// Run length per cell, s.
+    pub duration: f64,
+}
+
+/// A finished sweep.
+#[derive(Clone, Debug)]
+pub struct SweepResult {
+    /// The grid swept.
+    pub grid: Grid,
+    /// `cells[i][j]` at `(x[i], y[j])`.
+    pub cells: Vec<Vec<Cell>>,
+}
+
+impl SweepResult {
+    /// Cells where the simulation and the spectral radius disagree.
+    pub fn disagreements(&self) -> usize {
+        self.cells
+            .iter()
+            .flatten()
+            .filter(|c| matches!(c.radius_stable(), Some(r) if r != c.sim_stable))
+            .count()
+    }
+
+    /// Cells with a spectral radius.
+    pub fn with_radius(&self) -> usize {
+        self.cells
+            .iter()
+            .flatten()
+            .filter(|c| c.radius.is_some())
+            .count()
+    }
+
+    /// Cells judged stable by simulation.
+    pub fn sim_stable(&self) -> usize {
+        self.cells.iter().flatten().filter(|c| c.sim_stable).count()
+    }
+}
+
+impl Grid {
+    /// Parameters of cell `(xv, yv)`: absolute parameters first, then ratios.
+    pub fn params_at(&self, xv: f64, yv: f64) -> Wall1dParams {
+        let mut p = self.base;
+        let mut axes = [(self.x.param, xv), (self.y.param, yv)];
+        axes.sort_by_key(|(a, _)| a.is_ratio());
+        for (a, v) in axes {
+            a.apply(&mut p, v);
+        }
+        p
+    }
+
+    /// Validates the grid: non-empty axes, the run length, and the scene at every corner.
+    pub fn validate(&self) -> Result<(), Error> {
+        self.x.validate("sweep x axis")?;
+        self.y.validate("sweep y axis")?;
+        if !(self.duration.is_finite() && self.duration > 0.0) {
+            return Err(Error::NonPositive(wtdr_core::Param::Other("duration")));
+        }
+        for xv in [self.x.lo, self.x.hi] {
+            for yv in [self.y.lo, self.y.hi] {
+                Wall1d::new(&self.params_at(xv, yv))?;
+            }
+        }
+        Ok(())
+    }
+
+    /// Number of cells.
+    pub fn len(&self) -> usize {
+        self.x.n * self.y.n
+    }
+
+    /// True when the grid has no cell.
+    pub fn is_empty(&self) -> bool {
+        self.len() == 0
+    }
+
+    /// Runs every cell in parallel; `progress` is called once per finished cell.
+    pub fn run(&self, progress: &(dyn Fn() + Sync)) -> Result<SweepResult, Error> {
+        self.validate()?;
+        let xs = self.x.values();
+        let ys = self.y.values();
+        let flat: Result<Vec<Cell>, Error> = (0..self.len())
+            .into_par_iter()
+            .map(|idx| {
+                let (i, j) = (idx / ys.len(), idx % ys.len());
+                let p = self.params_at(xs[i], ys[j]);
+                let stats = run_stats(&p, self.duration)?;
+                let radius = closed_loop_radius(&p)?;
+                progress();
+                Ok(Cell {
+                    x: xs[i],
+                    y: ys[j],
+                    sim_stable: judge(&stats),
+                    radius,
+                    stats,
+                })
+            })
+            .collect();
+        let flat = flat?;
+        let cells = flat.chunks(ys.len()).map(|c| c.to_vec()).collect();
+        Ok(SweepResult { grid: *self, cells })
+    }
+}

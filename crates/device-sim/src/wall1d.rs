@@ -1,0 +1,414 @@
+//! Scene `wall1d`: a 1-DOF device mass pushed by the hand into a virtual wall (figs. 4, 5, 7, 9).
+//!
+//! Model: `m_d ẍ = f_h − f_d − b_d ẋ` (eq. (10) with physical device damping `b_d`), wall surface
+//! at `x = 0`, penetration `x > 0`. The force `f_d` is computed by the `wtdr-core` controller from
+//! encoder counts each period `T` and held (zero-order hold) until the next sample; the mass is
+//! integrated exactly between samples ([`crate::plant::Zoh`]), so the only approximations are
+//! the ones the real interface makes: sampling, the hold, and the encoder's resolution.
+//!
+//! The hand is a constant force (the paper's `f_h = 3 N`), or a passive hand impedance: a hand
+//! mass `m_h` riding on the device, and a spring `k_h` with damper `b_h` to a set point, which
+//! the exact integration includes. Stored energy is the plant-side work of DESIGN.md.
+
+use crate::plant::{PlantEnergy, Zoh};
+use crate::scene::Scene;
+use wtdr_core::controller::{Config, Method, Params, Sample, State, Status};
+use wtdr_core::{Error, Param};
+
+/// The four ways `wall1d` renders the wall.
+#[derive(Clone, Copy, Debug, PartialEq, Eq)]
+pub enum Wall1dMethod {
+    /// The conventional sampled spring (fig. 5).
+    Conventional,
+    /// The conventional spring on a device with physical damping `b_d` (Colgate: `b_d > kT/2`).
+    Damped,
+    /// Wave transformation with delayed reflection (fig. 9).
+    Wtdr,
+    /// The conventional spring with the time-domain passivity observer/controller.
+    Tdpa,
+}
+
+impl Wall1dMethod {
+    /// Every method, in the order charts list them.
+    pub const ALL: [Wall1dMethod; 4] = [
+        Wall1dMethod::Conventional,
+        Wall1dMethod::Damped,
+        Wall1dMethod::Wtdr,
+        Wall1dMethod::Tdpa,
+    ];
+
+    /// Name as the CLI spells it.
+    pub const fn name(self) -> &'static str {
+        match self {
+            Wall1dMethod::Conventional => "conventional",
+            Wall1dMethod::Damped => "damped",
+            Wall1dMethod::Wtdr => "wtdr",
+            Wall1dMethod::Tdpa => "tdpa",
+        }
+    }
+
+    /// Parses a CLI name.
+    pub fn parse(s: &str) -> Option<Self> {
+        Self::ALL.into_iter().find(|m| m.name() == s)
+    }
+
+    /// The controller method that renders it.
+    pub const fn controller_method(self) -> Method {
+        match self {
+            Wall1dMethod::Conventional | Wall1dMethod::Damped => Method::Conventional,
+            Wall1dMethod::Wtdr => Method::Wtdr,
+            Wall1dMethod::Tdpa => Method::Tdpa,
+        }
+    }
+}
+
+/// What the hand does.
+#[derive(Clone, Copy, Debug, PartialEq)]
+pub enum Hand {
+    /// A constant force, N (positive pushes into the wall).
+    Force(f64),
+    /// A passive hand: mass (kg) on the device, spring (N/m) and damper (N·s/m) to a set point (m).
+    Impedance {
+        /// Hand mass moving with the device, kg.
+        mass: f64,
+        /// Hand damping, N·s/m.
+        damping: f64,
+        /// Hand stiffness, N/m.
+        stiffness: f64,
+        /// Where the hand spring is relaxed, m.
+        setpoint: f64,
+    },
+}
+
+/// Parameters of `wall1d`. `Default` is the paper's fig. 9a scene (DESIGN.md).
+#[derive(Clone, Copy, Debug, PartialEq)]
+pub struct Wall1dParams {
+    /// Rendering method.
+    pub method: Wall1dMethod,
+    /// Controller parameters (its `method` field is set from [`Wall1dParams::method`]).
+    pub controller: Params,
+    /// Device mass `m_d`, kg.
+    pub mass: f64,
+    /// Physical device damping `b_d`, N·s/m (inside the exact integration).
+    pub device_damping: f64,
+    /// The hand.
+    pub hand: Hand,
+    /// Initial position, m.
+    pub x0: f64,
+    /// Initial velocity, m/s.
+    pub v0: f64,
+}
+
+/// Finest encoder the controller accepts over ±1 m: its counts must stay exact in `f32` (2^24).
+pub const FINE_COUNTS_PER_METRE: f32 = 1.6e7;
+
+/// Device damping the `damped` method uses when none is given: 1.2 × Colgate's `kT/2` at the
+/// default scene, N·s/m.
+pub const DEFAULT_DAMPED_DAMPING: f64 = 6.0;
+
+impl Default for Wall1dParams {
+    fn default() -> Self {
+        Self {
+            method: Wall1dMethod::Wtdr,
+            controller: Params {
+                counts_per_unit: FINE_COUNTS_PER_METRE,
+                position_limit: 1.0,
+                ..Params::default()
+            },
+            mass: 1.0,
+            device_damping: 0.0,
+            hand: Hand::Force(3.0),
+            x0: 0.0,
+            v0: 0.0,
+        }
+    }
+}
+
+impl Wall1dParams {
+    /// The paper's scene for `method` (figs. 5 and 9a), `damped` with [`DEFAULT_DAMPED_DAMPING`].
+    pub fn paper(method: Wall1dMethod) -> Self {
+        let mut p = Self {
+            method,
+            ..Self::default()
+        };
+        if method == Wall1dMethod::Damped {
+            p.device_damping = DEFAULT_DAMPED_DAMPING;
+        }
+        p
+    }
+
+    /// The steady penetration a perfect spring would show, `f_h / k` (m); for the impedance
+    /// hand, where the hand spring and the wall spring balance.
+    pub fn ideal_penetration(&self) -> f64 {
+        let k = self.controller.stiffness as f64;
+        match self.hand {
+            Hand::Force(f) => f / k,
+            Hand::Impedance {
+                stiffness,
+                setpoint,
+                ..
+            } => stiffness * setpoint / (stiffness + k),
+        }
+    }
+}
+
+/// One sample's plant-side result.
+#[derive(Clone, Copy, Debug, PartialEq)]
+pub struct StepOut {
+    /// Exact position at the sample, m.
+    pub x: f64,
+    /// Exact velocity at the sample, m/s.
+    pub v: f64,
+    /// Force held over the next period, N.
+    pub f: f64,
+    /// Plant-side stored energy up to the sample, J.
+    pub energy: f64,
+    /// Controller status of the sample.
+    pub status: Status,
+}
+
+/// The running scene.
+#[derive(Clone, Debug)]
+pub struct Wall1d {
+    params: Wall1dParams,
+    config: Config,
+    state: State,
+    zoh: Zoh,
+    counts_per_unit: f64,
+    x: f64,
+    v: f64,
+    energy: PlantEnergy,
+    k: u64,
+}
+
+fn check(x: f64, p: Param, positive: bool) -> Result<f64, Error> {
+    if !x.is_finite() {
+        Err(Error::NonFinite(p))
+    } else if positive && x <= 0.0 {
+        Err(Error::NonPositive(p))
+    } else if x < 0.0 {
+        Err(Error::Negative(p))
+    } else {
+        Ok(x)
+    }
+}
+
+impl Wall1d {
+    /// Validates `params` and builds the scene at its initial state.
+    pub fn new(params: &Wall1dParams) -> Result<Self, Error> {
+        let mut p = *params;
+        p.controller.method = p.method.controller_method();
+        check(p.mass, Param::Mass, true)?;
+        check(p.device_damping, Param::Damping, false)?;
+        if !p.x0.is_finite() {
+            return Err(Error::NonFinite(Param::Other("initial position")));
+        }
+        if !p.v0.is_finite() {
+            return Err(Error::NonFinite(Param::Other("initial velocity")));
+        }
+        let config = Config::new(&p.controller)?;
+        let t = p.controller.period as f64;
+        let zoh = match p.hand {
+            Hand::Force(f) => {
+                if !f.is_finite() {
+                    return Err(Error::NonFinite(Param::Other("hand force")));
+                }
+                Zoh::new(p.mass, p.device_damping, 0.0, t)
+            }
+            Hand::Impedance {
+                mass,
+                damping,
+                stiffness,
+                setpoint,
+            } => {
+                check(mass, Param::Other("hand mass"), false)?;
+                check(damping, Param::Other("hand damping"), false)?;
+                check(stiffness, Param::Other("hand stiffness"), false)?;
+                if !setpoint.is_finite() {
+                    return Err(Error::NonFinite(Param::Other("hand set point")));
+                }
+                Zoh::new(p.mass + mass, p.device_damping + damping, stiffness, t)
+            }
+        };
+        let state = config.new_state();
+        Ok(Self {
+            params: p,
+            config,
+            state,
+            zoh,
+            counts_per_unit: p.controller.counts_per_unit as f64,
+            x: p.x0,
+            v: p.v0,
+            energy: PlantEnergy::default(),
+            k: 0,
+        })
+    }
+
+    /// The validated parameters.
+    pub fn params(&self) -> &Wall1dParams {
+        &self.params
+    }
+
+    /// The controller state (telemetry, passivity observer).
+    pub fn controller_state(&self) -> &State {
+        &self.state
+    }
+
+    /// Encoder reading of position `x`: rounded to the nearest count; a non-finite position
+    /// reads as the largest count, which the controller refuses as out of range.
+    #[inline]
+    pub fn counts(&self, x: f64) -> i32 {
+        let c = (x * self.counts_per_unit).round();
+        if c.is_nan() {
+            i32::MAX
+        } else {
+            c as i32
+        }
+    }
+
+    /// Force the hand applies at `(x, v)`, N.
+    #[inline]
+    fn hand_force(&self, x: f64, v: f64) -> f64 {
+        match self.params.hand {
+            Hand::Force(f) => f,
+            Hand::Impedance {
+                damping,
+                stiffness,
+                setpoint,
+                ..
+            } => stiffness * (setpoint - x) - damping * v,
+        }
+    }
+
+    /// The constant part of the plant's held input force (the rest is inside `Zoh`).
+    #[inline]
+    fn hand_input(&self) -> f64 {
+        match self.params.hand {
+            Hand::Force(f) => f,
+            Hand::Impedance {
+                stiffness,
+                setpoint,
+                ..
+            } => stiffness * setpoint,
+        }
+    }
+
+    /// One sample: encoder -> controller -> held force -> exact plant over one period.
+    /// Returns the state at the sample and the force held after it.
+    #[inline]
+    pub fn advance(&mut self) -> StepOut {
+        let (x, v) = (self.x, self.v);
+        let sample = Sample {
+            counts: [self.counts(x), 0],
+            hand: [self.hand_force(x, v) as f32, 0.0],
+        };
+        let cmd = self.config.step(&mut self.state, &sample);
+        let f = cmd.output[0] as f64;
+        let out = StepOut {
+            x,
+            v,
+            f,
+            energy: self.energy.value(),
+            status: cmd.status,
+        };
+        let (x1, v1) = self.zoh.advance(x, v, self.hand_input() - f);
+        self.energy.add(f, x1 - x);
+        self.x = x1;
+        self.v = v1;
+        self.k += 1;
+        out
+    }
+}
+
+/// Column names of `wall1d`, after `t`.
+pub const COLUMNS: [&str; 14] = [
+    "x",
+    "xdot",
+    "f",
+    "u",
+    "v",
+    "energy",
+    "x_env",
+    "f_env",
+    "xdot_est",
+    "f_hand",
+    "controller_energy",
+    "tdpa_energy",
+    "tdpa_damping",
+    "status",
+];
+
+impl Scene for Wall1d {
+    fn name(&self) -> &'static str {
+        "wall1d"
+    }
+
+    fn model(&self) -> String {
+        let p = &self.params;
+        let c = &p.controller;
+        let hand = match p.hand {
+            Hand::Force(f) => format!("constant hand force {f} N"),
+            Hand::Impedance {
+                mass,
+                damping,
+                stiffness,
+                setpoint,
+            } => format!(
+                "passive hand: {mass} kg, {damping} N·s/m, {stiffness} N/m to set point {setpoint} m"
+            ),
+        };
+        format!(
+            "wall1d: device mass {} kg with physical damping {} N·s/m, {hand}; wall k = {} N/m at x = {} m; \
+             method {} (b = {} N·s/m, T_d = {} s, estimator {}); T = {} s; encoder {} counts/m; \
+             exact zero-order-hold integration between samples; energy = sum f_d dx on the exact position.",
+            p.mass,
+            p.device_damping,
+            c.stiffness,
+            c.wall_position,
+            p.method.name(),
+            c.wave_impedance,
+            c.delay,
+            c.estimator.name(),
+            c.period,
+            c.counts_per_unit
+        )
+    }
+
+    fn period(&self) -> f64 {
+        self.params.controller.period as f64
+    }
+
+    fn columns(&self) -> Vec<&'static str> {
+        COLUMNS.to_vec()
+    }
+
+    fn time(&self) -> f64 {
+        self.k as f64 * self.period()
+    }
+
+    fn step(&mut self, row: &mut [f64]) {
+        let f_hand = self.hand_force(self.x, self.v);
+        let out = self.advance();
+        let tel = self.state.telemetry();
+        let tdpa = self.state.tdpa();
+        let vals = [
+            out.x,
+            out.v,
+            out.f,
+            tel.u as f64,
+            tel.v as f64,
+            out.energy,
+            tel.env_position as f64,
+            tel.env_force as f64,
+            tel.velocity as f64,
+            f_hand,
+            tel.energy,
+            tdpa.energy as f64,
+            tdpa.damping as f64,
+            out.status.0 as f64,
+        ];
+        for (r, v) in row.iter_mut().zip(vals) {
+            *r = v;
+        }
+    }
+}

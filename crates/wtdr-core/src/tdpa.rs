@@ -1,0 +1,154 @@
+//! Time-domain passivity (Hannaford & Ryu, IEEE T-RA 18(1), 2002): a passivity observer that
+//! sums the energy flowing into the virtual environment, and a passivity controller, a variable
+//! damper that dissipates whatever the observer finds negative.
+//!
+//! Impedance causality (position in, force out), one port, sign convention of eq. (10): the
+//! force `f` pushes the device back, so `f·ẋ > 0` is power flowing into the environment.
+//!
+//! - Observer: `W(n) = Σ_{k<n} f(k)·(x(k+1) − x(k))`, the force held over each period times
+//!   the measured displacement during that period: under a zero-order hold this is exactly the
+//!   work the device received (up to the encoder). H&R's original sum `T·Σ f(n)·ẋ(n)` pairs each
+//!   force with the velocity of the period *before* it; for the sampled spring of eq. (14) with a
+//!   backward-difference velocity it equals `k/2·Σ(x_n² − x_{n−1}²) + k/2·Σ(Δx)²`, so it reports
+//!   the hold's energy generation (`−k/2·Σ(Δx)²`) with the wrong sign and never acts. The
+//!   position-increment form is the one of Ryu, Kim & Hannaford (ICRA 2004).
+//! - Controller: `α(n) = −W(n) / (T·ẋ(n)²)` if `W(n) < 0` and `ẋ(n) ≠ 0`, else 0; the force is
+//!   `f(n) = f_e(n) + α(n)·ẋ(n)`, a damper sized to return the deficit within the next period.
+//!
+//! The damper acts on the estimated velocity and the next displacement is not known when it is
+//! chosen, so `W` can dip below zero for a sample before the controller pulls it back. The
+//! output is clipped to the force limit here, so that the observer counts the force actually
+//! commanded; without the clip a tiny velocity asks for an unbounded damper.
+
+use crate::error::{positive, Error, Param};
+use crate::Real;
+
+/// A validated passivity observer/controller for one sample period.
+#[derive(Clone, Copy, Debug, PartialEq)]
+pub struct PassivityController<R> {
+    period: R,
+    force_limit: R,
+}
+
+/// Observer state: the observed energy (a compensated sum), the last force and position.
+#[derive(Clone, Copy, Debug, Default, PartialEq)]
+pub struct TdpaState<R> {
+    /// Observed energy `W(n)` before the controller acted, J.
+    pub energy: R,
+    /// Kahan compensation of `energy`.
+    compensation: R,
+    /// Damping `α(n)` of the last sample, N·s/m.
+    pub damping: R,
+    /// Force commanded in the last sample, N.
+    last_force: R,
+    /// Position of the last sample, m.
+    last_position: R,
+    /// False until the first sample after a reset.
+    primed: bool,
+}
+
+impl<R: Real> TdpaState<R> {
+    fn add(&mut self, x: R) {
+        let y = x - self.compensation;
+        let t = self.energy + y;
+        self.compensation = (t - self.energy) - y;
+        self.energy = t;
+    }
+}
+
+impl<R: Real> PassivityController<R> {
+    /// For sample period `period` (s) and output limit `force_limit` (N), both finite and > 0.
+    pub fn new(period: R, force_limit: R) -> Result<Self, Error> {
+        Ok(Self {
+            period: positive(period, Param::Period)?,
+            force_limit: positive(force_limit, Param::ForceLimit)?,
+        })
+    }
+
+    /// One sample: environment force `f_e` (N), estimated velocity `ẋ` (m/s) and measured
+    /// position `x` (m) in; the force to command (N) out. Never fails; a non-finite input yields
+    /// a non-finite force, which the controller's output stage turns into a fault.
+    #[inline]
+    pub fn step(&self, state: &mut TdpaState<R>, env_force: R, velocity: R, position: R) -> R {
+        if state.primed {
+            state.add(state.last_force * (position - state.last_position));
+        }
+        let v2 = velocity * velocity;
+        let mut alpha = R::ZERO;
+        if state.energy < R::ZERO && v2 > R::ZERO {
+            let a = (R::ZERO - state.energy) / (self.period * v2);
+            if a.is_finite() {
+                alpha = a;
+            }
+        }
+        let mut force = env_force + alpha * velocity;
+        if force > self.force_limit {
+            force = self.force_limit;
+        } else if force < R::ZERO - self.force_limit {
+            force = R::ZERO - self.force_limit;
+        }
+        state.damping = alpha;
+        state.last_force = force;
+        state.last_position = position;
+        state.primed = true;
+        force
+    }
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+
+    #[test]
+    fn observer_sums_held_force_times_displacement() {
+        // W(n) = Σ f(k)(x(k+1) − x(k)): with f = 2 N held while x goes 0 → 1 mm → 3 mm, W = 6 mJ.
+        let pc = PassivityController::new(1e-3f64, 1e3).unwrap();
+        let mut st = TdpaState::default();
+        pc.step(&mut st, 2.0, 1.0, 0.0);
+        pc.step(&mut st, 2.0, 1.0, 1e-3);
+        pc.step(&mut st, 2.0, 2.0, 3e-3);
+        assert!((st.energy - 6e-3).abs() < 1e-15);
+        assert_eq!(st.damping, 0.0);
+    }
+
+    #[test]
+    fn a_deficit_buys_the_damper_that_returns_it_in_one_period() {
+        // The environment pushed along the motion (W < 0): α = −W/(T ẋ²), so that the damper's
+        // work over the next period at the same velocity, α ẋ · ẋ T, equals −W.
+        let t = 1e-3f64;
+        let pc = PassivityController::new(t, 1e3).unwrap();
+        let mut st = TdpaState::default();
+        pc.step(&mut st, -2.0, 0.5, 0.0);
+        let f = pc.step(&mut st, 0.0, 0.5, 0.5e-3);
+        let w = -2.0 * 0.5e-3;
+        let alpha = -w / (t * 0.25);
+        assert!((st.energy - w).abs() < 1e-15);
+        assert!((st.damping - alpha).abs() < 1e-9);
+        assert!((f - alpha * 0.5).abs() < 1e-9);
+        assert!((alpha * 0.5 * 0.5 * t + w).abs() < 1e-15);
+    }
+
+    #[test]
+    fn the_damper_is_clipped_and_the_observer_counts_the_clipped_force() {
+        let pc = PassivityController::new(1e-3f64, 10.0).unwrap();
+        let mut st = TdpaState::default();
+        pc.step(&mut st, -5.0, 1.0, 0.0);
+        // W = −5 mJ after 1 mm: α = 5e-3/(1e-3 · 1e-6) = 5e6 N·s/m would ask for 5000 N.
+        let f = pc.step(&mut st, 0.0, 1e-3, 1e-3);
+        assert_eq!(f, 10.0);
+        pc.step(&mut st, 0.0, 1e-3, 2e-3);
+        assert!((st.energy - (-5e-3 + 10.0 * 1e-3)).abs() < 1e-15);
+    }
+
+    #[test]
+    fn no_motion_no_damper() {
+        let pc = PassivityController::new(1e-3f32, 1e3).unwrap();
+        let mut st = TdpaState::default();
+        pc.step(&mut st, -5.0, 1.0, 0.0);
+        pc.step(&mut st, 0.0, 1.0, 1e-3);
+        // W < 0 but ẋ = 0: nothing to damp against.
+        assert_eq!(pc.step(&mut st, 5.0, 0.0, 1e-3), 5.0);
+        assert!(PassivityController::new(0.0f32, 1.0).is_err());
+        assert!(PassivityController::new(1e-3f32, 0.0).is_err());
+    }
+}
