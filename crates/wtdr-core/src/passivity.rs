@@ -216,7 +216,7 @@ pub struct CriticalPoints {
 }
 
 /// Eq. (27): the four critical values of `Q`. Setting `∂Q/∂c = 0` with `c = cos ωT` gives
-/// `c = kT/(2b − kT) · (1 ∓ 2√(b/(2b + kT)))`; eq. (27b) takes the minus sign, (27c) the plus.
+/// `c = kT/(2b − kT) · (1 ∓ 2√(b/(2b + kT)))`; eq. (27b) is `Q` at the plus sign, (27c) at the minus sign.
 /// A point is admissible only where `|c| ≤ 1`.
 pub fn critical_points(b: f64, stiffness: f64, period: f64) -> CriticalPoints {
     let a = stiffness * period;
@@ -230,8 +230,8 @@ pub fn critical_points(b: f64, stiffness: f64, period: f64) -> CriticalPoints {
     CriticalPoints {
         at_zero: a * (a - 3.0 * b) / (2.0 * b * b),
         at_nyquist: (a - 4.0 * b) / (2.0 * b),
-        b_point: (q27b, k0 * (1.0 - s)),
-        c_point: (q27c, k0 * (1.0 + s)),
+        b_point: (q27b, k0 * (1.0 + s)),
+        c_point: (q27c, k0 * (1.0 - s)),
     }
 }
 
