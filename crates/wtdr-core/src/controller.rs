@@ -521,6 +521,11 @@ impl State {
         self.telemetry
     }
 
+    /// Zero the wave variables only (what a change of `b` does).
+    pub fn reset_waves(&mut self) {
+        self.render.reset_waves();
+    }
+
     /// Forget everything but the energy account: the next sample starts clean.
     pub fn reset(&mut self) {
         self.render.reset();

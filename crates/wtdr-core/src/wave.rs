@@ -229,7 +229,8 @@ pub fn delay_samples(delay: f64, period: f64) -> Result<usize, Error> {
         return Err(Error::Negative(Param::Delay));
     }
     let n = libm::round(delay / period);
-    if libm::fabs(n * period - delay) > 1e-6 * period {
+    // Tolerates the rounding of f32 inputs (1e-7 relative), not a fraction of a sample.
+    if libm::fabs(n * period - delay) > 1e-4 * period {
         return Err(Error::DelayNotWholeSamples);
     }
     if n > (usize::MAX / 2) as f64 {

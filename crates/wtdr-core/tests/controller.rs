@@ -1,0 +1,266 @@
+//! The controller API: validation names the bad parameter, faults fail safe and restart clean,
+//! and the WTDR controller reaches the steady state eq. (1) predicts.
+
+use wtdr_core::controller::{Config, Method, Params, Sample, Status};
+use wtdr_core::velocity::Estimator;
+use wtdr_core::{Error, Param};
+
+fn sample(counts: i32) -> Sample {
+    Sample {
+        counts: [counts, 0],
+        hand: [0.0; 2],
+    }
+}
+
+#[test]
+fn bad_parameters_are_named() {
+    let d = Params::default();
+    let cases: Vec<(Params, Error)> = vec![
+        (
+            Params {
+                wave_impedance: 0.0,
+                ..d
+            },
+            Error::NonPositive(Param::WaveImpedance),
+        ),
+        (
+            Params {
+                wave_impedance: -3.0,
+                ..d
+            },
+            Error::NonPositive(Param::WaveImpedance),
+        ),
+        (
+            Params {
+                wave_impedance: f32::NAN,
+                ..d
+            },
+            Error::NonFinite(Param::WaveImpedance),
+        ),
+        (
+            Params { period: 0.0, ..d },
+            Error::NonPositive(Param::Period),
+        ),
+        (
+            Params { period: -1e-3, ..d },
+            Error::NonPositive(Param::Period),
+        ),
+        (
+            Params {
+                period: f32::INFINITY,
+                ..d
+            },
+            Error::NonFinite(Param::Period),
+        ),
+        (
+            Params {
+                stiffness: 0.0,
+                ..d
+            },
+            Error::NonPositive(Param::Stiffness),
+        ),
+        (
+            Params {
+                stiffness: -1.0,
+                ..d
+            },
+            Error::NonPositive(Param::Stiffness),
+        ),
+        (
+            Params {
+                stiffness: f32::NAN,
+                ..d
+            },
+            Error::NonFinite(Param::Stiffness),
+        ),
+        (
+            Params {
+                wall_damping: -1.0,
+                ..d
+            },
+            Error::Negative(Param::WallDamping),
+        ),
+        (Params { delay: 1.5e-3, ..d }, Error::DelayNotWholeSamples),
+        (Params { delay: -1e-3, ..d }, Error::Negative(Param::Delay)),
+        (
+            Params {
+                delay: f32::NAN,
+                ..d
+            },
+            Error::NonFinite(Param::Delay),
+        ),
+        (
+            Params { delay: 0.1, ..d },
+            Error::DelayTooLong {
+                needed: 100,
+                capacity: wtdr_core::controller::MAX_DELAY_SAMPLES,
+            },
+        ),
+        (
+            Params {
+                counts_per_unit: 0.0,
+                ..d
+            },
+            Error::NonPositive(Param::CountsPerUnit),
+        ),
+        (
+            Params {
+                force_limit: f32::NAN,
+                ..d
+            },
+            Error::NonFinite(Param::ForceLimit),
+        ),
+        (
+            Params {
+                estimator: Estimator::Filtered { cutoff_hz: 600.0 },
+                ..d
+            },
+            Error::OutOfRange(Param::FilterCutoff),
+        ),
+    ];
+    for (p, want) in cases {
+        assert_eq!(Config::new(&p).err(), Some(want), "{p:?}");
+        // The message names the parameter.
+        let msg = want.to_string();
+        assert!(!msg.is_empty());
+    }
+    assert!(Error::NonPositive(Param::WaveImpedance)
+        .to_string()
+        .contains("wave impedance b"));
+    assert!(Error::NonPositive(Param::Stiffness)
+        .to_string()
+        .contains("stiffness k"));
+    assert!(Error::NonPositive(Param::Period)
+        .to_string()
+        .contains("period T"));
+    // A whole number of samples is accepted: 10 ms at 1 kHz.
+    assert!(Config::new(&Params { delay: 0.01, ..d }).is_ok());
+}
+
+/// Runs a constant-velocity press into the wall for `n` samples, returning the outputs.
+fn press(cfg: &Config, st: &mut wtdr_core::controller::State, from: i32, n: i32) -> Vec<f32> {
+    (0..n)
+        .map(|i| cfg.step(st, &sample(from + 20 * i)).output[0])
+        .collect()
+}
+
+#[test]
+fn bad_samples_fail_safe_and_restart_clean() {
+    for method in [Method::Conventional, Method::Wtdr] {
+        let cfg = Config::new(&Params {
+            method,
+            position_limit: 0.5,
+            ..Params::default()
+        })
+        .unwrap();
+        let mut st = cfg.new_state();
+        press(&cfg, &mut st, 0, 50);
+        // Out of range: 0.6 m > 0.5 m.
+        let c = cfg.step(&mut st, &sample(600_000));
+        assert_eq!(c.output, [0.0, 0.0]);
+        assert!(c.status.is_fault());
+        // Non-finite hand channel.
+        let c = cfg.step(
+            &mut st,
+            &Sample {
+                counts: [1000, 0],
+                hand: [f32::NAN, 0.0],
+            },
+        );
+        assert_eq!(c.output, [0.0, 0.0]);
+        assert!(c.status.is_fault());
+        // The next good samples behave exactly as a fresh controller's first samples.
+        let after: Vec<f32> = press(&cfg, &mut st, 1000, 30);
+        let mut fresh = cfg.new_state();
+        let want: Vec<f32> = press(&cfg, &mut fresh, 1000, 30);
+        assert_eq!(after, want, "{method:?}");
+    }
+}
+
+#[test]
+fn change_of_impedance_resets_waves() {
+    // Waves scale with √b: carrying them over a change of b would inject energy, so the step
+    // that first sees a new b starts from zero waves (estimator and environment kept).
+    let a = Config::new(&Params::default()).unwrap();
+    let b = Config::new(&Params {
+        wave_impedance: 20.0,
+        ..Params::default()
+    })
+    .unwrap();
+    let mut st = a.new_state();
+    press(&a, &mut st, 0, 40);
+    let mut zeroed = st;
+    zeroed.reset_waves();
+    let mut carried = st;
+    let f_carried = b.step(&mut carried, &sample(800)).output[0];
+    let f_zeroed = b.step(&mut zeroed, &sample(800)).output[0];
+    assert_eq!(f_carried, f_zeroed);
+    // The waves were not zero before the change, so the reset is what made them equal.
+    let mut kept = st;
+    assert_ne!(a.step(&mut kept, &sample(800)).output[0], {
+        let mut z = st;
+        z.reset_waves();
+        a.step(&mut z, &sample(800)).output[0]
+    });
+}
+
+#[test]
+fn wtdr_steady_state_matches_eq1() {
+    // Device held at rest 0.3 mm into the wall (fig. 9's steady state, f = k·x = 3 N): the
+    // environment settles where f_e = f_d, and the waves satisfy eq. (1) with ẋ = 0:
+    // u = f/√(2b), v = −f/√(2b).
+    let p = Params::default();
+    let cfg = Config::new(&p).unwrap();
+    let mut st = cfg.new_state();
+    // Approach from the surface to 0.3 mm in 30 samples, then hold.
+    for i in 0..=30 {
+        cfg.step(&mut st, &sample(10 * i));
+    }
+    let mut last = 0.0;
+    for _ in 0..20_000 {
+        last = cfg.step(&mut st, &sample(300)).output[0];
+    }
+    let tel = st.telemetry();
+    let b = p.wave_impedance;
+    assert!(
+        (last - tel.env_force).abs() < 1e-3,
+        "{last} vs {}",
+        tel.env_force
+    );
+    let f = tel.env_force;
+    assert!((tel.u - f / (2.0 * b).sqrt()).abs() < 1e-3);
+    assert!((tel.v + f / (2.0 * b).sqrt()).abs() < 1e-3);
+    assert!(tel.status.contains(Status::CONTACT));
+}
+
+#[test]
+fn conventional_wall_force_is_k_times_penetration() {
+    // Eq. (11) with a static penetration: f = k·x.
+    let cfg = Config::new(&Params {
+        method: Method::Conventional,
+        ..Params::default()
+    })
+    .unwrap();
+    let mut st = cfg.new_state();
+    cfg.step(&mut st, &sample(250));
+    let f = cfg.step(&mut st, &sample(250)).output[0];
+    assert!((f - 10_000.0 * 250e-6).abs() < 1e-4);
+    // Out of the wall: no pull.
+    let f = cfg.step(&mut st, &sample(-250)).output[0];
+    assert_eq!(f, 0.0);
+}
+
+#[test]
+fn force_limit_saturates_with_flag() {
+    let cfg = Config::new(&Params {
+        method: Method::Conventional,
+        force_limit: 1.0,
+        ..Params::default()
+    })
+    .unwrap();
+    let mut st = cfg.new_state();
+    cfg.step(&mut st, &sample(1000));
+    let c = cfg.step(&mut st, &sample(1000));
+    assert_eq!(c.output[0], 1.0);
+    assert!(c.status.contains(Status::SATURATED));
+}
