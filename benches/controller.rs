@@ -1,2 +1,53 @@
-//! Loop timing of every control step.
-fn main() {}
+//! Loop timing of one controller step per method (counts in, command out).
+
+use criterion::{criterion_group, criterion_main, Criterion};
+use std::hint::black_box;
+use wtdr_core::controller::{Config, Method, Params, Sample};
+
+/// A press into the wall and back: 1000 samples of a triangle wave in counts, so every branch
+/// of the wall (contact and free) runs.
+fn trajectory() -> Vec<Sample> {
+    (0..1000)
+        .map(|i: i32| Sample {
+            counts: [((i % 500) - 250).abs() * 4 - 200, 0],
+            hand: [0.0; 2],
+        })
+        .collect()
+}
+
+fn bench_steps(c: &mut Criterion) {
+    let samples = trajectory();
+    let cases = [
+        (
+            "conventional",
+            Params {
+                method: Method::Conventional,
+                ..Params::default()
+            },
+        ),
+        ("wtdr", Params::default()),
+        (
+            "wtdr_delay_10ms",
+            Params {
+                delay: 0.01,
+                ..Params::default()
+            },
+        ),
+    ];
+    let mut g = c.benchmark_group("controller_step");
+    for (name, p) in cases {
+        let cfg = Config::new(&p).expect("valid bench parameters");
+        let mut st = cfg.new_state();
+        let mut i = 0usize;
+        g.bench_function(name, |b| {
+            b.iter(|| {
+                i = (i + 1) % samples.len();
+                black_box(cfg.step(&mut st, black_box(&samples[i])))
+            })
+        });
+    }
+    g.finish();
+}
+
+criterion_group!(benches, bench_steps);
+criterion_main!(benches);

@@ -16,6 +16,16 @@ pub enum Integrator {
     BackwardEuler,
 }
 
+impl Integrator {
+    /// Short name as the CLI spells it.
+    pub const fn name(&self) -> &'static str {
+        match self {
+            Integrator::Trapezoidal => "trapezoidal",
+            Integrator::BackwardEuler => "backward-euler",
+        }
+    }
+}
+
 /// A validated wall: stiffness `k` (N/m), damping `B` (N·s/m), surface position (m).
 #[derive(Clone, Copy, Debug, PartialEq)]
 pub struct Wall<R> {

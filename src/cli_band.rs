@@ -1,0 +1,159 @@
+//! `wtdr band`: the passive range of `b` (eq. 29 in closed form, or eq. 13 applied to the
+//! implemented WTDR with a chosen velocity estimator) and Colgate's bound for the conventional wall.
+
+use clap::{Args, ValueEnum};
+use serde_json::json;
+use wtdr_core::analysis::implemented_band;
+use wtdr_core::controller::Params;
+use wtdr_core::passivity::{band_closed_form, colgate_min_damping, Band};
+use wtdr_core::velocity::Estimator;
+use wtdr_core::wall::Integrator;
+
+/// Velocity estimator, as the CLI names it.
+#[derive(Clone, Copy, Debug, ValueEnum)]
+pub enum Velocity {
+    /// Tustin (bilinear) differentiator: reproduces eq. (29) with the trapezoidal wall.
+    Tustin,
+    /// Backward difference.
+    Backward,
+    /// Backward difference through a first-order low-pass (see --cutoff).
+    Filtered,
+}
+
+/// Wall integrator, as the CLI names it.
+#[derive(Clone, Copy, Debug, ValueEnum)]
+pub enum WallIntegrator {
+    /// Trapezoidal (eq. 23, corrected).
+    Trapezoidal,
+    /// Backward Euler.
+    BackwardEuler,
+}
+
+/// Arguments of `wtdr band`.
+#[derive(Args, Debug)]
+pub struct BandArgs {
+    /// Wall stiffness k, N/m.
+    #[arg(
+        long,
+        short = 'k',
+        default_value_t = 10_000.0,
+        allow_negative_numbers = true
+    )]
+    pub stiffness: f64,
+    /// Sample period T, s.
+    #[arg(
+        long,
+        short = 'T',
+        default_value_t = 1e-3,
+        allow_negative_numbers = true
+    )]
+    pub period: f64,
+    /// Test the implemented WTDR with this velocity estimator (eq. 13, probed from the
+    /// controller's step) instead of the closed form of eq. (29).
+    #[arg(long, value_enum)]
+    pub velocity: Option<Velocity>,
+    /// Cut-off of the filtered estimator, Hz.
+    #[arg(long, default_value_t = 100.0)]
+    pub cutoff: f32,
+    /// Wall integrator of the implemented WTDR.
+    #[arg(long, value_enum, default_value = "trapezoidal")]
+    pub integrator: WallIntegrator,
+    /// Virtual wall damping B of the conventional wall, N·s/m.
+    #[arg(long, default_value_t = 0.0, allow_negative_numbers = true)]
+    pub wall_damping: f64,
+    /// Print one JSON object instead of text.
+    #[arg(long)]
+    pub json: bool,
+}
+
+/// Runs `wtdr band`.
+pub fn run(a: &BandArgs) -> Result<(), String> {
+    let kt = a.stiffness * a.period;
+    let (source, band) = match a.velocity {
+        None => (
+            "closed form, eqs. (27)-(29)".to_string(),
+            Some(band_closed_form(a.stiffness, a.period).map_err(|e| e.to_string())?),
+        ),
+        Some(v) => {
+            let estimator = match v {
+                Velocity::Tustin => Estimator::Tustin,
+                Velocity::Backward => Estimator::Backward,
+                Velocity::Filtered => Estimator::Filtered {
+                    cutoff_hz: a.cutoff,
+                },
+            };
+            let integrator = match a.integrator {
+                WallIntegrator::Trapezoidal => Integrator::Trapezoidal,
+                WallIntegrator::BackwardEuler => Integrator::BackwardEuler,
+            };
+            let p = Params {
+                stiffness: checked_f32(a.stiffness, "stiffness k")?,
+                period: checked_f32(a.period, "period T")?,
+                estimator,
+                integrator,
+                ..Params::default()
+            };
+            let band = implemented_band(&p).map_err(|e| e.to_string())?;
+            (
+                format!(
+                    "eq. (13) on the implemented WTDR ({} velocity, {} wall)",
+                    estimator.name(),
+                    integrator.name()
+                ),
+                band,
+            )
+        }
+    };
+    if !(a.wall_damping.is_finite() && a.wall_damping >= 0.0) {
+        return Err("wall damping must be finite and >= 0".into());
+    }
+    let colgate = colgate_min_damping(a.stiffness, a.period, a.wall_damping);
+    if a.json {
+        let (lo, hi) = match band {
+            Some(Band { lo, hi }) => (Some(lo), hi),
+            None => (None, None),
+        };
+        let out = json!({
+            "stiffness": a.stiffness,
+            "period": a.period,
+            "kt": kt,
+            "source": source,
+            "b_min": lo,
+            "b_max": hi,
+            "b_min_ratio": lo.map(|x| x / kt),
+            "b_max_ratio": hi.map(|x| x / kt),
+            "b_max_beyond_search": band.is_some() && hi.is_none(),
+            "search_ratio_range": [0.05, 30.0],
+            "conventional_damping_min": colgate,
+        });
+        println!("{out}");
+        return Ok(());
+    }
+    println!(
+        "wall k = {} N/m, T = {} s, kT = {} N·s/m",
+        a.stiffness, a.period, kt
+    );
+    println!("WTDR passive band ({source}):");
+    match band {
+        None => println!("  none: no b with 0.05 <= b/(kT) <= 30 passes"),
+        Some(Band { lo, hi }) => {
+            println!("  b_min = {lo:.6} N·s/m   (b/(kT) = {:.6})", lo / kt);
+            match hi {
+                Some(hi) => println!("  b_max = {hi:.6} N·s/m   (b/(kT) = {:.6})", hi / kt),
+                None => println!("  b_max: none below b/(kT) = 30 (the search limit)"),
+            }
+        }
+    }
+    println!(
+        "Conventional wall (eq. 14, Colgate): passive only with device damping b_d > kT/2 + |B| = {colgate:.6} N·s/m"
+    );
+    Ok(())
+}
+
+fn checked_f32(x: f64, name: &str) -> Result<f32, String> {
+    let y = x as f32;
+    if x.is_finite() && !y.is_finite() {
+        return Err(format!("{name} = {x} does not fit the controller's f32"));
+    }
+    Ok(y)
+}
