@@ -3,7 +3,7 @@
 
 use clap::{Args, ValueEnum};
 use serde_json::json;
-use wtdr_core::analysis::implemented_band;
+use wtdr_core::analysis::{implemented_band, required_damping};
 use wtdr_core::controller::Params;
 use wtdr_core::passivity::{band_closed_form, colgate_min_damping, Band};
 use wtdr_core::velocity::Estimator;
@@ -61,6 +61,10 @@ pub struct BandArgs {
     /// Virtual wall damping B of the conventional wall, N·s/m.
     #[arg(long, default_value_t = 0.0, allow_negative_numbers = true)]
     pub wall_damping: f64,
+    /// Also report, for this wave impedance b (N·s/m), the device damping that eq. (13) asks of
+    /// the implemented WTDR (negative: passive without damping).
+    #[arg(long, short = 'b', allow_negative_numbers = true)]
+    pub impedance: Option<f64>,
     /// Print one JSON object instead of text.
     #[arg(long)]
     pub json: bool,
@@ -69,39 +73,51 @@ pub struct BandArgs {
 /// Runs `wtdr band`.
 pub fn run(a: &BandArgs) -> Result<(), String> {
     let kt = a.stiffness * a.period;
+    let params = |estimator| -> Result<Params, String> {
+        Ok(Params {
+            stiffness: checked_f32(a.stiffness, "stiffness k")?,
+            period: checked_f32(a.period, "period T")?,
+            estimator,
+            integrator: match a.integrator {
+                WallIntegrator::Trapezoidal => Integrator::Trapezoidal,
+                WallIntegrator::BackwardEuler => Integrator::BackwardEuler,
+            },
+            ..Params::default()
+        })
+    };
+    let estimator = match a.velocity {
+        None | Some(Velocity::Tustin) => Estimator::Tustin,
+        Some(Velocity::Backward) => Estimator::Backward,
+        Some(Velocity::Filtered) => Estimator::Filtered {
+            cutoff_hz: a.cutoff,
+        },
+    };
     let (source, band) = match a.velocity {
         None => (
             "closed form, eqs. (27)-(29)".to_string(),
             Some(band_closed_form(a.stiffness, a.period).map_err(|e| e.to_string())?),
         ),
-        Some(v) => {
-            let estimator = match v {
-                Velocity::Tustin => Estimator::Tustin,
-                Velocity::Backward => Estimator::Backward,
-                Velocity::Filtered => Estimator::Filtered {
-                    cutoff_hz: a.cutoff,
-                },
-            };
-            let integrator = match a.integrator {
-                WallIntegrator::Trapezoidal => Integrator::Trapezoidal,
-                WallIntegrator::BackwardEuler => Integrator::BackwardEuler,
-            };
-            let p = Params {
-                stiffness: checked_f32(a.stiffness, "stiffness k")?,
-                period: checked_f32(a.period, "period T")?,
-                estimator,
-                integrator,
-                ..Params::default()
-            };
+        Some(_) => {
+            let p = params(estimator)?;
             let band = implemented_band(&p).map_err(|e| e.to_string())?;
             (
                 format!(
                     "eq. (13) on the implemented WTDR ({} velocity, {} wall)",
                     estimator.name(),
-                    integrator.name()
+                    p.integrator.name()
                 ),
                 band,
             )
+        }
+    };
+    let at_impedance = match a.impedance {
+        None => None,
+        Some(b) => {
+            let p = Params {
+                wave_impedance: checked_f32(b, "wave impedance b")?,
+                ..params(estimator)?
+            };
+            Some((b, required_damping(&p).map_err(|e| e.to_string())?))
         }
     };
     if !(a.wall_damping.is_finite() && a.wall_damping >= 0.0) {
@@ -125,6 +141,8 @@ pub fn run(a: &BandArgs) -> Result<(), String> {
             "b_max_beyond_search": band.is_some() && hi.is_none(),
             "search_ratio_range": [0.05, 30.0],
             "conventional_damping_min": colgate,
+            "impedance": at_impedance.map(|x| x.0),
+            "required_damping_at_impedance": at_impedance.map(|x| x.1),
         });
         println!("{out}");
         return Ok(());
@@ -143,6 +161,13 @@ pub fn run(a: &BandArgs) -> Result<(), String> {
                 None => println!("  b_max: none below b/(kT) = 30 (the search limit)"),
             }
         }
+    }
+    if let Some((b, need)) = at_impedance {
+        println!(
+            "At b = {b} N·s/m ({} velocity): eq. (13) asks for device damping b_d > {need:.6} N·s/m ({})",
+            estimator.name(),
+            if need < 0.0 { "passive with none" } else { "not passive without it" }
+        );
     }
     println!(
         "Conventional wall (eq. 14, Colgate): passive only with device damping b_d > kT/2 + |B| = {colgate:.6} N·s/m"
