@@ -118,18 +118,27 @@ pub fn eq13_max(response: impl Fn(f64) -> C64, period: f64, n: usize) -> f64 {
     }
     // Golden section inside the grid's outer points only.
     let c = (best_i as f64 + 0.5) * step;
-    let (mut a, mut b) = ((c - step).max(0.5 * step), (c + step).min(PI - 0.5 * step));
+    let refined = golden_max(
+        &f,
+        (c - step).max(0.5 * step),
+        (c + step).min(PI - 0.5 * step),
+    );
+    best.max(grid_best).max(refined)
+}
+
+/// Golden-section search for the maximum of `f` on `[lo, hi]` (one peak assumed there).
+fn golden_max(f: &impl Fn(f64) -> f64, mut lo: f64, mut hi: f64) -> f64 {
     let g = 0.5 * (libm::sqrt(5.0) - 1.0);
-    for _ in 0..60 {
-        let x1 = b - g * (b - a);
-        let x2 = a + g * (b - a);
+    for _ in 0..80 {
+        let x1 = hi - g * (hi - lo);
+        let x2 = lo + g * (hi - lo);
         if f(x1) >= f(x2) {
-            b = x2;
+            hi = x2;
         } else {
-            a = x1;
+            lo = x1;
         }
     }
-    best.max(grid_best).max(f(0.5 * (a + b)))
+    f(0.5 * (lo + hi))
 }
 
 /// A discrete transfer function `H(z) = Σ nᵢ z⁻ⁱ / Σ dᵢ z⁻ⁱ`.
@@ -188,18 +197,7 @@ pub fn q_max_numeric(b: f64, stiffness: f64, period: f64, n: usize) -> f64 {
     }
     let step = PI / n as f64;
     let c = best_i as f64 * step;
-    let (mut lo, mut hi) = ((c - step).max(0.0), (c + step).min(PI));
-    let g = 0.5 * (libm::sqrt(5.0) - 1.0);
-    for _ in 0..80 {
-        let x1 = hi - g * (hi - lo);
-        let x2 = lo + g * (hi - lo);
-        if f(x1) >= f(x2) {
-            hi = x2;
-        } else {
-            lo = x1;
-        }
-    }
-    best.max(f(0.5 * (lo + hi)))
+    best.max(golden_max(&f, (c - step).max(0.0), (c + step).min(PI)))
 }
 
 /// The critical points of eq. (27) and where they lie.
