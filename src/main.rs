@@ -4,6 +4,9 @@ use clap::{Parser, Subcommand};
 use std::process::ExitCode;
 
 mod cli_band;
+mod cli_reproduce;
+mod cli_scene;
+mod cli_sweep;
 
 /// Wave transformation with unit-delayed reflection (WTDR) for stable haptic rendering.
 #[derive(Parser)]
@@ -17,12 +20,21 @@ struct Cli {
 enum Command {
     /// Passive range of the wave impedance b for a wall of stiffness k sampled at period T.
     Band(cli_band::BandArgs),
+    /// Reproduce the paper's 1-DOF figures and numbers, stability maps, accuracy vs speed.
+    Reproduce(cli_reproduce::ReproduceArgs),
+    /// Run one scene and write its table as CSV.
+    Scene(cli_scene::SceneArgs),
+    /// Stability map of wall1d over two parameters.
+    Sweep(cli_sweep::SweepArgs),
 }
 
 fn main() -> ExitCode {
     let cli = Cli::parse();
     let result = match cli.command {
         Command::Band(args) => cli_band::run(&args),
+        Command::Reproduce(args) => cli_reproduce::run(&args),
+        Command::Scene(args) => cli_scene::run(&args),
+        Command::Sweep(args) => cli_sweep::run(&args),
     };
     match result {
         Ok(()) => ExitCode::SUCCESS,

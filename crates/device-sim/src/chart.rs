@@ -200,14 +200,21 @@ fn pad(lo: f64, hi: f64, frac: f64) -> (f64, f64) {
 /// Compact tick label: plain for moderate magnitudes, engineering exponent otherwise.
 pub fn short(v: f64) -> String {
     let a = v.abs();
-    if v == 0.0 {
-        "0".into()
-    } else if (1e-2..1e4).contains(&a) {
-        let s = format!("{v:.3}");
-        let s = s.trim_end_matches('0').trim_end_matches('.');
-        s.to_string()
+    let s = if v == 0.0 {
+        return "0".into();
+    } else if !(1e-2..1e4).contains(&a) {
+        return format!("{v:.1e}");
+    } else if a >= 100.0 {
+        format!("{v:.0}")
+    } else if a >= 10.0 {
+        format!("{v:.1}")
     } else {
-        format!("{v:.1e}")
+        format!("{v:.3}")
+    };
+    if s.contains('.') {
+        s.trim_end_matches('0').trim_end_matches('.').to_string()
+    } else {
+        s
     }
 }
 

@@ -3,9 +3,11 @@
 //!
 //! Each scene states its model and integrator and produces one table of columns.
 
+pub mod accuracy;
 pub mod chart;
 pub mod plant;
 pub mod report;
+pub mod reproduce;
 pub mod scene;
 pub mod stability;
 pub mod table;

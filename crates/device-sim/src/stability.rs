@@ -2,15 +2,20 @@
 //! energy growth), and, where the closed loop is linear, by the spectral radius of its state
 //! matrix probed from the implemented step; plus the parallel parameter sweeps of the maps.
 //!
-//! Simulation rule ([`judge`]): a run of duration `D` from the scene's initial state is split in
-//! quarters. With `A(q)` the peak-to-peak excursion of `x` over quarter `q`, and `H(q)` the
-//! largest oscillation energy `½ m v² + ½ k (x − x*)²` over it (`x*` the ideal rest position
-//! `f_h/k`), the run is **unstable** iff a value went non-finite or a sample faulted, or
-//! `A(4) > 1.05·A(2) + 1 nm`, or `H(4) > 1.05·H(2) + 1 % of f_h²/(2k)` (the oscillation or its
-//! energy grows between the second and the last quarter). A bounded, non-growing oscillation (a
-//! lossless wall) counts as stable: it is what the ideal spring of eq. (12) does from the paper's
-//! initial state. The plant-side energy `E` of DESIGN.md is not the test: with physical damping
-//! the wall may keep generating energy that the damper dissipates.
+//! Simulation rule ([`judge`]): each run starts in contact at the ideal rest position
+//! `x* = f_h/k` with the velocity `v0 = ω x*/2`, `ω = √(k/m_d)` ([`perturbed_equilibrium`]), so an
+//! ideal spring would oscillate between `x*/2` and `3x*/2` and never leave the wall. The run of
+//! duration `D` is split in quarters; with `A(q)` the peak-to-peak excursion of `x` over quarter
+//! `q`, and `G(q) = max(0, −min E_abs)` the energy generated so far (the minimum taken up to the
+//! end of quarter `q`) by everything but the hand and the mass, `E_abs = W_hand − ΔKE` (the
+//! hand's work minus the change of kinetic energy: what the wall and the physical dampers
+//! absorbed), the run is **unstable** iff a value went non-finite or a sample faulted, or the
+//! device left the wall during the last quarter (contact chatter: bounded, but not a stable
+//! contact), or `A(4) > 1.05·A(2) + 10 counts` (the oscillation grows), or
+//! `G(4) > 1.05·G(2) + 5 % of f_h²/(2k)` (energy keeps being generated between the second and the
+//! last quarter). A non-growing oscillation in contact (a lossless wall) counts as stable; the
+//! floors lie above the encoder's limit cycles. `E_abs` rather than the wall's energy `E` of
+//! DESIGN.md: with physical damping the wall may keep generating energy that the damper absorbs.
 //!
 //! Spectral radius ([`closed_loop_radius`]): the plant's exact one-period map and the
 //! controller's `f64` renderer with a bilateral wall form a linear system with the hand force as
@@ -28,10 +33,10 @@ use wtdr_core::Error;
 
 /// Growth factor between the second and the last quarter that counts as growth.
 pub const GROWTH: f64 = 1.05;
-/// Amplitude floor of the growth test, m.
-pub const AMPLITUDE_FLOOR: f64 = 1e-9;
+/// Amplitude floor of the growth test, encoder counts.
+pub const AMPLITUDE_FLOOR_COUNTS: f64 = 10.0;
 /// Energy floor of the growth test, as a fraction of the ideal stored energy `f_h²/(2k)`.
-pub const ENERGY_FLOOR: f64 = 0.01;
+pub const ENERGY_FLOOR: f64 = 0.05;
 
 /// What a stability run measured.
 #[derive(Clone, Copy, Debug, PartialEq)]
@@ -40,10 +45,10 @@ pub struct RunStats {
     pub amplitude_2: f64,
     /// Peak-to-peak `x` over the last quarter, m.
     pub amplitude_4: f64,
-    /// Largest oscillation energy over the second quarter, J.
-    pub energy_2: f64,
-    /// Largest oscillation energy over the last quarter, J.
-    pub energy_4: f64,
+    /// Energy generated up to the end of the second quarter, `max(0, −min E_abs)`, J.
+    pub generated_2: f64,
+    /// Energy generated up to the end of the run, J.
+    pub generated_4: f64,
     /// Smallest stored energy of the run, J.
     pub min_energy: f64,
     /// Largest penetration of the run, m.
@@ -52,6 +57,19 @@ pub struct RunStats {
     pub finite: bool,
     /// Energy scale `f_h²/(2k)` used by the floor, J.
     pub energy_scale: f64,
+    /// Amplitude floor of the growth test, m.
+    pub amplitude_floor: f64,
+    /// The device was out of contact at some sample of the last quarter.
+    pub left_wall_late: bool,
+}
+
+/// Sets the initial state of the stability runs: at rest position `x* = x_wall + f_h/k` with
+/// velocity `ω x*/2`, `ω = √(k/m_d)` (see the module doc).
+pub fn perturbed_equilibrium(p: &mut Wall1dParams) {
+    let pen = p.ideal_penetration();
+    let omega = (p.controller.stiffness as f64 / p.mass).sqrt();
+    p.x0 = p.controller.wall_position as f64 + pen;
+    p.v0 = 0.5 * omega * pen;
 }
 
 /// Runs `wall1d` for `duration` seconds and gathers [`RunStats`] without storing a table.
@@ -60,11 +78,11 @@ pub fn run_stats(params: &Wall1dParams, duration: f64) -> Result<RunStats, Error
     let steps = crate::scene::steps_for(duration, params.controller.period as f64).max(4);
     let q = steps / 4;
     let (mut lo2, mut hi2, mut lo4, mut hi4) = (f64::MAX, f64::MIN, f64::MAX, f64::MIN);
-    let (mut h2, mut h4, mut emin, mut maxp) = (0.0f64, 0.0f64, 0.0f64, f64::MIN);
+    let (mut g2, mut eabs_min, mut emin, mut maxp) = (0.0f64, 0.0f64, 0.0f64, f64::MIN);
     let mut finite = true;
+    let mut left = false;
     let wall = params.controller.wall_position as f64;
-    let k = params.controller.stiffness as f64;
-    let rest = wall + params.ideal_penetration();
+    let (x0, v0) = (params.x0, params.v0);
     let m = params.mass
         + match params.hand {
             Hand::Impedance { mass, .. } => mass,
@@ -78,15 +96,23 @@ pub fn run_stats(params: &Wall1dParams, duration: f64) -> Result<RunStats, Error
         }
         emin = emin.min(o.energy);
         maxp = maxp.max(o.x - wall);
-        let h = 0.5 * m * o.v * o.v + 0.5 * k * (o.x - rest) * (o.x - rest);
+        let w_hand = match params.hand {
+            Hand::Force(f) => f * (o.x - x0),
+            Hand::Impedance {
+                stiffness,
+                setpoint,
+                ..
+            } => 0.5 * stiffness * ((x0 - setpoint).powi(2) - (o.x - setpoint).powi(2)),
+        };
+        eabs_min = eabs_min.min(w_hand - 0.5 * m * (o.v * o.v - v0 * v0));
         if (q..2 * q).contains(&i) {
             lo2 = lo2.min(o.x);
             hi2 = hi2.max(o.x);
-            h2 = h2.max(h);
+            g2 = -eabs_min;
         } else if i >= steps - q {
             lo4 = lo4.min(o.x);
             hi4 = hi4.max(o.x);
-            h4 = h4.max(h);
+            left |= o.x <= wall;
         }
     }
     let hand = match params.hand {
@@ -100,20 +126,23 @@ pub fn run_stats(params: &Wall1dParams, duration: f64) -> Result<RunStats, Error
     Ok(RunStats {
         amplitude_2: hi2 - lo2,
         amplitude_4: hi4 - lo4,
-        energy_2: h2,
-        energy_4: h4,
+        generated_2: g2,
+        generated_4: -eabs_min,
         min_energy: emin,
         max_penetration: maxp,
         finite,
         energy_scale: hand * hand / (2.0 * params.controller.stiffness as f64),
+        amplitude_floor: AMPLITUDE_FLOOR_COUNTS / params.controller.counts_per_unit as f64,
+        left_wall_late: left,
     })
 }
 
 /// The simulation rule of this module: `true` when stable.
 pub fn judge(s: &RunStats) -> bool {
     s.finite
-        && s.amplitude_4 <= GROWTH * s.amplitude_2 + AMPLITUDE_FLOOR
-        && s.energy_4 <= GROWTH * s.energy_2 + ENERGY_FLOOR * s.energy_scale
+        && !s.left_wall_late
+        && s.amplitude_4 <= GROWTH * s.amplitude_2 + s.amplitude_floor
+        && s.generated_4 <= GROWTH * s.generated_2 + ENERGY_FLOOR * s.energy_scale
 }
 
 /// `wall1d`'s linear closed loop in contact: plant `[x, v]` followed by the renderer's state.
@@ -401,7 +430,8 @@ impl SweepResult {
 }
 
 impl Grid {
-    /// Parameters of cell `(xv, yv)`: absolute parameters first, then ratios.
+    /// Parameters of cell `(xv, yv)`: absolute parameters first, then ratios; the initial state
+    /// from [`perturbed_equilibrium`].
     pub fn params_at(&self, xv: f64, yv: f64) -> Wall1dParams {
         let mut p = self.base;
         let mut axes = [(self.x.param, xv), (self.y.param, yv)];
@@ -409,6 +439,7 @@ impl Grid {
         for (a, v) in axes {
             a.apply(&mut p, v);
         }
+        perturbed_equilibrium(&mut p);
         p
     }
 

@@ -1,0 +1,161 @@
+//! `wtdr sweep`: a stability map of `wall1d` over two parameters, each cell judged by simulation
+//! and, where the loop is linear, by the spectral radius; PNG with the eq. (29) band or Colgate's
+//! bound overlaid, the grid as CSV, verdict counts as JSON.
+
+use crate::cli_scene::Wall1dArgs;
+use clap::{Args, ValueEnum};
+use device_sim::reproduce::sweep_to_files;
+use device_sim::stability::{Grid, GridAxis, SweepParam};
+use std::path::PathBuf;
+
+/// A swept parameter, as the CLI names it.
+#[derive(Clone, Copy, Debug, ValueEnum)]
+pub enum ParamArg {
+    /// b/(kT).
+    Ratio,
+    /// b_d/(kT), physical device damping.
+    Damping,
+    /// Device mass, kg.
+    Mass,
+    /// Wall stiffness, N/m.
+    Stiffness,
+    /// Sample period, s.
+    Period,
+}
+
+impl ParamArg {
+    fn param(self) -> SweepParam {
+        match self {
+            ParamArg::Ratio => SweepParam::ImpedanceRatio,
+            ParamArg::Damping => SweepParam::DampingRatio,
+            ParamArg::Mass => SweepParam::Mass,
+            ParamArg::Stiffness => SweepParam::Stiffness,
+            ParamArg::Period => SweepParam::Period,
+        }
+    }
+
+    /// Default range and spacing.
+    fn default_range(self) -> (f64, f64, bool) {
+        match self {
+            ParamArg::Ratio => (0.05, 30.0, true),
+            ParamArg::Damping => (0.0, 1.5, false),
+            ParamArg::Mass => (1e-3, 10.0, true),
+            ParamArg::Stiffness => (1e3, 1e5, true),
+            ParamArg::Period => (1e-4, 1e-2, true),
+        }
+    }
+}
+
+/// Axis spacing.
+#[derive(Clone, Copy, Debug, ValueEnum)]
+pub enum Scale {
+    /// Log-spaced (both ends > 0).
+    Log,
+    /// Evenly spaced.
+    Lin,
+}
+
+/// Arguments of `wtdr sweep`.
+#[derive(Args, Debug)]
+pub struct SweepArgs {
+    /// Base scene (every cell starts from it).
+    #[command(flatten)]
+    pub base: Wall1dArgs,
+    /// Horizontal parameter.
+    #[arg(long, value_enum, default_value = "ratio")]
+    pub x: ParamArg,
+    /// Horizontal range `LO,HI` (default per parameter).
+    #[arg(long, value_parser = parse_range, allow_hyphen_values = true)]
+    pub x_range: Option<(f64, f64)>,
+    /// Horizontal cells.
+    #[arg(long, default_value_t = 100)]
+    pub nx: usize,
+    /// Horizontal spacing (default per parameter).
+    #[arg(long, value_enum)]
+    pub x_scale: Option<Scale>,
+    /// Vertical parameter.
+    #[arg(long, value_enum, default_value = "mass")]
+    pub y: ParamArg,
+    /// Vertical range `LO,HI` (default per parameter).
+    #[arg(long, value_parser = parse_range, allow_hyphen_values = true)]
+    pub y_range: Option<(f64, f64)>,
+    /// Vertical cells.
+    #[arg(long, default_value_t = 60)]
+    pub ny: usize,
+    /// Vertical spacing (default per parameter).
+    #[arg(long, value_enum)]
+    pub y_scale: Option<Scale>,
+    /// Simulated time per cell, s.
+    #[arg(long, default_value_t = 3.0, allow_negative_numbers = true)]
+    pub duration: f64,
+    /// Output directory.
+    #[arg(long, default_value = "sweep")]
+    pub out: PathBuf,
+    /// Base name of the files written (default: map_METHOD_X_Y).
+    #[arg(long)]
+    pub name: Option<String>,
+    /// No progress bar.
+    #[arg(long)]
+    pub quiet: bool,
+}
+
+fn parse_range(s: &str) -> Result<(f64, f64), String> {
+    let (a, b) = s
+        .split_once(',')
+        .ok_or_else(|| format!("expected LO,HI, got '{s}'"))?;
+    let p = |x: &str| x.trim().parse::<f64>().map_err(|e| format!("'{x}': {e}"));
+    Ok((p(a)?, p(b)?))
+}
+
+fn axis(p: ParamArg, range: Option<(f64, f64)>, n: usize, scale: Option<Scale>) -> GridAxis {
+    let (lo, hi, log) = p.default_range();
+    let (lo, hi) = range.unwrap_or((lo, hi));
+    GridAxis {
+        param: p.param(),
+        lo,
+        hi,
+        n,
+        log: scale.map_or(log, |s| matches!(s, Scale::Log)),
+    }
+}
+
+/// Runs `wtdr sweep`.
+pub fn run(a: &SweepArgs) -> Result<(), String> {
+    if a.nx == 0 || a.ny == 0 {
+        return Err(format!(
+            "the grid has zero cells (--nx {} --ny {})",
+            a.nx, a.ny
+        ));
+    }
+    let base = a.base.params()?;
+    let grid = Grid {
+        base,
+        x: axis(a.x, a.x_range, a.nx, a.x_scale),
+        y: axis(a.y, a.y_range, a.ny, a.y_scale),
+        duration: a.duration,
+    };
+    let name = a.name.clone().unwrap_or_else(|| {
+        format!(
+            "map_{}_{}_{}",
+            base.method.name(),
+            grid.x.param.name(),
+            grid.y.param.name()
+        )
+    });
+    let title = format!(
+        "{}: {} against {}",
+        base.method.name(),
+        grid.x.param.label(),
+        grid.y.param.label()
+    );
+    let r = sweep_to_files(&a.out, &name, &title, &grid, !a.quiet).map_err(|e| e.to_string())?;
+    println!(
+        "{} cells: {} stable by simulation; {} with a spectral radius, {} disagree. Wrote {}/{name}.{{png,csv,json}}",
+        grid.len(),
+        r.sim_stable(),
+        r.with_radius(),
+        r.disagreements(),
+        a.out.display()
+    );
+    Ok(())
+}
