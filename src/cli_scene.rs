@@ -86,9 +86,13 @@ pub struct Wall1dArgs {
     /// Environment integrator (wtdr).
     #[arg(long, value_enum, default_value = "trapezoidal")]
     pub integrator: WallIntegrator,
-    /// Encoder resolution, counts per metre (the finest the controller takes over ±1 m is 1.6e7).
-    #[arg(long, default_value_t = 1.6e7, allow_negative_numbers = true)]
+    /// Encoder resolution, counts per metre (the finest the controller takes over the
+    /// ±--position-limit range is 2^24 / limit).
+    #[arg(long, default_value_t = 1.6e8, allow_negative_numbers = true)]
     pub counts_per_metre: f64,
+    /// Position range, m: beyond it the controller faults.
+    #[arg(long, default_value_t = 0.1, allow_negative_numbers = true)]
+    pub position_limit: f64,
     /// Force limit of the controller, N.
     #[arg(long, default_value_t = 100.0, allow_negative_numbers = true)]
     pub force_limit: f64,
@@ -162,6 +166,7 @@ impl Wall1dArgs {
                 },
                 counts_per_unit: to_f32(self.counts_per_metre, "counts per metre")?,
                 force_limit: to_f32(self.force_limit, "force limit")?,
+                position_limit: to_f32(self.position_limit, "position limit")?,
                 ..base.controller
             },
             mass: self.mass,

@@ -143,33 +143,43 @@ pub fn steady_errors(p: &Wall1dParams) -> Result<(f64, f64), Error> {
         }
     }
     let rms = (sq / last as f64).sqrt() / p.ideal_penetration().abs();
-    Ok((if rms.is_finite() { rms } else { f64::INFINITY }, -emin))
+    Ok((
+        if rms.is_finite() { rms } else { f64::INFINITY },
+        (-emin).max(0.0),
+    ))
 }
 
-/// Median wall-clock time of one `Config::step` for `p`, ns, over a press-and-release trajectory.
-pub fn step_cost_ns(p: &Wall1dParams, samples: usize) -> Result<f64, Error> {
-    let mut c = p.controller;
-    c.method = p.method.controller_method();
-    let cfg = Config::new(&c)?;
+/// Wall-clock time of one `Config::step` per method, ns, over a press-and-release trajectory:
+/// the methods are timed in turn, seven rounds, and each keeps its fastest round (the one least
+/// disturbed by other load on the machine).
+pub fn step_costs_ns(params: &[Wall1dParams], samples: usize) -> Result<Vec<f64>, Error> {
+    let mut cfgs = Vec::new();
+    for p in params {
+        let mut c = p.controller;
+        c.method = p.method.controller_method();
+        cfgs.push(Config::new(&c)?);
+    }
     let traj: Vec<Sample> = (0..1000i32)
         .map(|i| Sample {
-            counts: [((i % 500) - 250).abs() * 40 - 2000, 0],
+            counts: [((i % 500) - 250).abs() * 400 - 20_000, 0],
             hand: [3.0, 0.0],
         })
         .collect();
-    let mut best = Vec::new();
-    for _ in 0..5 {
-        let mut st = cfg.new_state();
-        let start = Instant::now();
-        let mut acc = 0.0f32;
-        for s in traj.iter().cycle().take(samples.max(1000)) {
-            acc += cfg.step(&mut st, std::hint::black_box(s)).output[0];
+    let n = samples.max(1000);
+    let mut best = vec![f64::INFINITY; cfgs.len()];
+    for _ in 0..7 {
+        for (cfg, b) in cfgs.iter().zip(best.iter_mut()) {
+            let mut st = cfg.new_state();
+            let start = Instant::now();
+            let mut acc = 0.0f32;
+            for s in traj.iter().cycle().take(n) {
+                acc += cfg.step(&mut st, std::hint::black_box(s)).output[0];
+            }
+            std::hint::black_box(acc);
+            *b = b.min(start.elapsed().as_secs_f64() * 1e9 / n as f64);
         }
-        std::hint::black_box(acc);
-        best.push(start.elapsed().as_secs_f64() * 1e9 / samples.max(1000) as f64);
     }
-    best.sort_by(f64::total_cmp);
-    Ok(best[best.len() / 2])
+    Ok(best)
 }
 
 /// Every method at every rate of `rates`.
@@ -179,8 +189,12 @@ pub fn chart_points(
     timing_samples: usize,
 ) -> Result<Vec<AccuracyPoint>, Error> {
     let mut out = Vec::new();
-    for method in Wall1dMethod::ALL {
-        let ns = step_cost_ns(&params_at(method, 1000.0), timing_samples)?;
+    let at_1k: Vec<Wall1dParams> = Wall1dMethod::ALL
+        .iter()
+        .map(|&m| params_at(m, 1000.0))
+        .collect();
+    let costs = step_costs_ns(&at_1k, timing_samples)?;
+    for (method, ns) in Wall1dMethod::ALL.into_iter().zip(costs) {
         for &rate in rates {
             let p = params_at(method, rate);
             let (pen, inj) = steady_errors(&p)?;

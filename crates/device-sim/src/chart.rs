@@ -200,7 +200,8 @@ fn pad(lo: f64, hi: f64, frac: f64) -> (f64, f64) {
 /// Compact tick label: plain for moderate magnitudes, engineering exponent otherwise.
 pub fn short(v: f64) -> String {
     let a = v.abs();
-    let s = if v == 0.0 {
+    // Tick values that are zero up to round-off print as 0.
+    let s = if a < 1e-12 {
         return "0".into();
     } else if !(1e-2..1e4).contains(&a) {
         return format!("{v:.1e}");
@@ -735,20 +736,19 @@ pub fn scatter_panels(
                 ))
                 .map_err(err)?;
             chart
-                .draw_series(
-                    pts.iter()
-                        .map(|q| Circle::new((q.0, q.1), 5, color.filled())),
-                )
+                .draw_series(pts.iter().map(|q| Circle::new((q.0, q.1), 5, color.filled())))
                 .map_err(err)?
                 .label(s.name.clone())
                 .legend(move |(x, y)| Circle::new((x + 7, y), 5, color.filled()));
+            // Labels sit up and right of their point, in pixels, so the marker never hides them.
             chart
                 .draw_series(pts.iter().filter(|q| !q.2.is_empty()).map(|q| {
-                    Text::new(
-                        q.2.to_string(),
-                        (q.0, q.1),
-                        (FONT, 12).into_font().color(&color),
-                    )
+                    EmptyElement::at((q.0, q.1))
+                        + Text::new(
+                            q.2.to_string(),
+                            (7, -14),
+                            (FONT, 12).into_font().color(&color),
+                        )
                 }))
                 .map_err(err)?;
         }

@@ -29,6 +29,8 @@ pub const PAPER_BAND: (f64, f64) = (0.333, 3.579);
 pub const PAPER_WAVE: f64 = 0.118;
 /// Length of the figure runs, s (fig. 5's "first 2 s").
 pub const FIGURE_DURATION: f64 = 2.0;
+/// Length of the fig. 9b run, s: long enough for its slow oscillation to settle.
+pub const FIG9B_DURATION: f64 = 10.0;
 /// Length of each stability run, s.
 pub const MAP_DURATION: f64 = 3.0;
 
@@ -54,7 +56,7 @@ impl Options {
     pub fn full(out: impl Into<PathBuf>) -> Self {
         Self {
             out: out.into(),
-            map_cells: (90, 60),
+            map_cells: (150, 100),
             ratio_points: 160,
             impedance_freqs: 16,
             timing_samples: 400_000,
@@ -154,9 +156,9 @@ pub fn metrics(table: &Table, wall_position: f64) -> RunMetrics {
     }
 }
 
-fn run_figure(p: &Wall1dParams) -> Result<Table, ReproduceError> {
+fn run_figure(p: &Wall1dParams, duration: f64) -> Result<Table, ReproduceError> {
     let mut s = Wall1d::new(p).map_err(ctx("scene"))?;
-    Ok(record(&mut s, FIGURE_DURATION, 1))
+    Ok(record(&mut s, duration, 1))
 }
 
 fn scaled(t: &Table, name: &str, s: f64) -> Vec<f64> {
@@ -578,7 +580,7 @@ pub fn run(opts: &Options) -> Result<Value, ReproduceError> {
     }
 
     // Fig. 5: the conventional wall.
-    let t5 = run_figure(&Wall1dParams::paper(Wall1dMethod::Conventional))?;
+    let t5 = run_figure(&Wall1dParams::paper(Wall1dMethod::Conventional), FIGURE_DURATION)?;
     csv(&t5, "fig5.csv")?;
     figure_chart(
         &file("fig5.png"),
@@ -587,6 +589,12 @@ pub fn run(opts: &Options) -> Result<Value, ReproduceError> {
         false,
     )?;
     let m5 = metrics(&t5, 0.0);
+    let m5_min_x = t5
+        .column("x")
+        .unwrap_or(&[])
+        .iter()
+        .copied()
+        .fold(f64::INFINITY, f64::min);
 
     // Fig. 8: Q(b, ω) of eq. (26).
     let (nw, nb) = (240, 160);
@@ -639,7 +647,7 @@ pub fn run(opts: &Options) -> Result<Value, ReproduceError> {
     .map_err(ctx("fig8.png"))?;
 
     // Figs. 9a and 9b.
-    let t9a = run_figure(&base)?;
+    let t9a = run_figure(&base, FIGURE_DURATION)?;
     csv(&t9a, "fig9a.csv")?;
     figure_chart(
         &file("fig9a.png"),
@@ -650,7 +658,7 @@ pub fn run(opts: &Options) -> Result<Value, ReproduceError> {
     let m9a = metrics(&t9a, 0.0);
     let mut p9b = base;
     p9b.controller.delay = 0.01;
-    let t9b = run_figure(&p9b)?;
+    let t9b = run_figure(&p9b, FIG9B_DURATION)?;
     csv(&t9b, "fig9b.csv")?;
     figure_chart(
         &file("fig9b.png"),
@@ -761,13 +769,14 @@ pub fn run(opts: &Options) -> Result<Value, ReproduceError> {
             "implemented": implemented,
         },
         "fig5": {"min_energy": num(m5.min_energy), "max_penetration": num(m5.max_penetration),
+                 "min_position": num(m5_min_x),
                  "duration": FIGURE_DURATION},
         "fig9a": {"final_force": num(m9a.final_force), "final_force_ripple": num(m9a.final_force_ripple),
                   "steady_u": num(m9a.steady_u), "steady_v": num(m9a.steady_v),
                   "min_energy": num(m9a.min_energy), "settling_time": num(m9a.settling_time),
                   "max_penetration": num(m9a.max_penetration)},
         "fig9b": {"settling_time": num(m9b.settling_time), "position_error": num(m9b.position_error),
-                  "min_energy": num(m9b.min_energy), "delay": 0.01},
+                  "min_energy": num(m9b.min_energy), "delay": 0.01, "duration": FIG9B_DURATION},
         "wave_magnitude": {"paper": PAPER_WAVE, "eq1": num(wave_eq1),
                            "b_for_paper_value": num(b_for_paper), "force_for_paper_value": num(f_for_paper)},
         "damped": {"critical_damping": num(critical), "colgate_bound": num(colgate_min_damping(k, period, 0.0))},
@@ -787,6 +796,7 @@ pub fn run(opts: &Options) -> Result<Value, ReproduceError> {
         kt,
         implemented: &implemented,
         m5,
+        m5_min_x,
         m9a,
         m9b,
         wave_eq1,
@@ -807,6 +817,7 @@ struct ReportInputs<'a> {
     kt: f64,
     implemented: &'a serde_json::Map<String, Value>,
     m5: RunMetrics,
+    m5_min_x: f64,
     m9a: RunMetrics,
     m9b: RunMetrics,
     wave_eq1: f64,
@@ -826,7 +837,7 @@ fn build_report(i: &ReportInputs<'_>) -> Report {
          `summary.json` (SI units) and every figure has its CSV beside it. Scene: m_d = 1 kg, \
          f_h = 3 N constant, wall k = 10 kN/m at x = 0 (fig. 5's caption; the text's 5 kN/m at \
          10 kHz disagrees with it), T = 1 ms, device at rest on the surface at t = 0, exact \
-         zero-order-hold integration, encoder 1.6e7 counts/m, WTDR with the Tustin velocity and \
+         zero-order-hold integration, encoder 1.6e8 counts/m (6.25 nm) over ±0.1 m, WTDR with the Tustin velocity and \
          the trapezoidal environment, the pair that reproduces eq. (29).",
     );
     let lo = i.band.lo / i.kt;
@@ -872,9 +883,13 @@ fn build_report(i: &ReportInputs<'_>) -> Report {
     r.row(
         "fig. 5: penetration",
         "text: \"deformed the wall at 0.01 m\"",
-        format!("{:.2} mm max over 2 s", i.m5.max_penetration * 1e3),
+        format!(
+            "{:.2} mm deepest penetration; the device bounces out to x = {:.2} mm within 2 s",
+            i.m5.max_penetration * 1e3,
+            i.m5_min_x * 1e3
+        ),
         Verdict::Differs,
-        "the amplitude grows without bound, so its value at any time depends on the run length; the text's 0.01 m is not reached in 2 s from rest at the surface",
+        "the oscillation grows without bound, so any amplitude depends on the run length; the 0.01 m scale is that of the excursion out of the wall, not of the penetration",
     );
     r.row(
         "fig. 9a: stored energy kept positive",

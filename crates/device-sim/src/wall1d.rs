@@ -99,8 +99,12 @@ pub struct Wall1dParams {
     pub v0: f64,
 }
 
-/// Finest encoder the controller accepts over ±1 m: its counts must stay exact in `f32` (2^24).
-pub const FINE_COUNTS_PER_METRE: f32 = 1.6e7;
+/// Finest encoder the controller accepts over the scene's ±[`POSITION_LIMIT`]: its counts must
+/// stay exact in `f32` (2^24). 6.25 nm, far below the motions of the paper's scenes.
+pub const FINE_COUNTS_PER_METRE: f32 = 1.6e8;
+
+/// Position range of the scene, m: beyond it the controller faults (a diverged run).
+pub const POSITION_LIMIT: f32 = 0.1;
 
 /// Device damping the `damped` method uses when none is given: 1.2 × Colgate's `kT/2` at the
 /// default scene, N·s/m.
@@ -112,7 +116,7 @@ impl Default for Wall1dParams {
             method: Wall1dMethod::Wtdr,
             controller: Params {
                 counts_per_unit: FINE_COUNTS_PER_METRE,
-                position_limit: 1.0,
+                position_limit: POSITION_LIMIT,
                 ..Params::default()
             },
             mass: 1.0,
