@@ -736,7 +736,10 @@ pub fn scatter_panels(
                 ))
                 .map_err(err)?;
             chart
-                .draw_series(pts.iter().map(|q| Circle::new((q.0, q.1), 5, color.filled())))
+                .draw_series(
+                    pts.iter()
+                        .map(|q| Circle::new((q.0, q.1), 5, color.filled())),
+                )
                 .map_err(err)?
                 .label(s.name.clone())
                 .legend(move |(x, y)| Circle::new((x + 7, y), 5, color.filled()));

@@ -580,7 +580,10 @@ pub fn run(opts: &Options) -> Result<Value, ReproduceError> {
     }
 
     // Fig. 5: the conventional wall.
-    let t5 = run_figure(&Wall1dParams::paper(Wall1dMethod::Conventional), FIGURE_DURATION)?;
+    let t5 = run_figure(
+        &Wall1dParams::paper(Wall1dMethod::Conventional),
+        FIGURE_DURATION,
+    )?;
     csv(&t5, "fig5.csv")?;
     figure_chart(
         &file("fig5.png"),

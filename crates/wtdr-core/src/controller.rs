@@ -229,7 +229,11 @@ impl<R: Real> Renderer<R> {
             integrator: p.integrator,
             period,
             delay_samples: n,
-            tdpa: PassivityController::new(period, R::from_f64(p.force_limit as f64))?,
+            tdpa: PassivityController::new(
+                period,
+                R::from_f64(p.force_limit as f64),
+                R::from_f64(p.stiffness as f64 * p.period as f64),
+            )?,
         })
     }
 

@@ -12,8 +12,12 @@
 //!   backward-difference velocity it equals `k/2·Σ(x_n² − x_{n−1}²) + k/2·Σ(Δx)²`, so it reports
 //!   the hold's energy generation (`−k/2·Σ(Δx)²`) with the wrong sign and never acts. The
 //!   position-increment form is the one of Ryu, Kim & Hannaford (ICRA 2004).
-//! - Controller: `α(n) = −W(n) / (T·ẋ(n)²)` if `W(n) < 0` and `ẋ(n) ≠ 0`, else 0; the force is
-//!   `f(n) = f_e(n) + α(n)·ẋ(n)`, a damper sized to return the deficit within the next period.
+//! - Controller: `α(n) = min(−W(n) / (T·ẋ(n)²), α_max)` if `W(n) < 0` and `ẋ(n) ≠ 0`, else 0;
+//!   the force is `f(n) = f_e(n) + α(n)·ẋ(n)`, a damper sized to return the deficit within the
+//!   next period. Without the cap, a velocity estimate near zero at a turning point asks for an
+//!   unbounded damper whose force, held over a period in which the device does move, injects far
+//!   more energy than it removes. The controller uses `α_max = kT`, twice Colgate's `kT/2`
+//!   (eq. (14)): enough to make the sampled spring passive at every frequency.
 //!
 //! The damper acts on the estimated velocity and the next displacement is not known when it is
 //! chosen, so `W` can dip below zero for a sample before the controller pulls it back. The
@@ -28,6 +32,7 @@ use crate::Real;
 pub struct PassivityController<R> {
     period: R,
     force_limit: R,
+    max_damping: R,
 }
 
 /// Observer state: the observed energy (a compensated sum), the last force and position.
@@ -57,11 +62,13 @@ impl<R: Real> TdpaState<R> {
 }
 
 impl<R: Real> PassivityController<R> {
-    /// For sample period `period` (s) and output limit `force_limit` (N), both finite and > 0.
-    pub fn new(period: R, force_limit: R) -> Result<Self, Error> {
+    /// For sample period `period` (s), output limit `force_limit` (N) and damper cap
+    /// `max_damping` (N·s/m), all finite and > 0.
+    pub fn new(period: R, force_limit: R, max_damping: R) -> Result<Self, Error> {
         Ok(Self {
             period: positive(period, Param::Period)?,
             force_limit: positive(force_limit, Param::ForceLimit)?,
+            max_damping: positive(max_damping, Param::Other("TDPA damper cap"))?,
         })
     }
 
@@ -78,7 +85,11 @@ impl<R: Real> PassivityController<R> {
         if state.energy < R::ZERO && v2 > R::ZERO {
             let a = (R::ZERO - state.energy) / (self.period * v2);
             if a.is_finite() {
-                alpha = a;
+                alpha = if a > self.max_damping {
+                    self.max_damping
+                } else {
+                    a
+                };
             }
         }
         let mut force = env_force + alpha * velocity;
@@ -102,7 +113,7 @@ mod tests {
     #[test]
     fn observer_sums_held_force_times_displacement() {
         // W(n) = Σ f(k)(x(k+1) − x(k)): with f = 2 N held while x goes 0 → 1 mm → 3 mm, W = 6 mJ.
-        let pc = PassivityController::new(1e-3f64, 1e3).unwrap();
+        let pc = PassivityController::new(1e-3f64, 1e3, 1e12).unwrap();
         let mut st = TdpaState::default();
         pc.step(&mut st, 2.0, 1.0, 0.0);
         pc.step(&mut st, 2.0, 1.0, 1e-3);
@@ -116,7 +127,7 @@ mod tests {
         // The environment pushed along the motion (W < 0): α = −W/(T ẋ²), so that the damper's
         // work over the next period at the same velocity, α ẋ · ẋ T, equals −W.
         let t = 1e-3f64;
-        let pc = PassivityController::new(t, 1e3).unwrap();
+        let pc = PassivityController::new(t, 1e3, 1e12).unwrap();
         let mut st = TdpaState::default();
         pc.step(&mut st, -2.0, 0.5, 0.0);
         let f = pc.step(&mut st, 0.0, 0.5, 0.5e-3);
@@ -130,7 +141,7 @@ mod tests {
 
     #[test]
     fn the_damper_is_clipped_and_the_observer_counts_the_clipped_force() {
-        let pc = PassivityController::new(1e-3f64, 10.0).unwrap();
+        let pc = PassivityController::new(1e-3f64, 10.0, 1e12).unwrap();
         let mut st = TdpaState::default();
         pc.step(&mut st, -5.0, 1.0, 0.0);
         // W = −5 mJ after 1 mm: α = 5e-3/(1e-3 · 1e-6) = 5e6 N·s/m would ask for 5000 N.
@@ -141,14 +152,26 @@ mod tests {
     }
 
     #[test]
+    fn the_damper_is_capped() {
+        // W = −5 mJ at ẋ = 1 mm/s would ask for α = 5e6 N·s/m; the cap holds it at 10.
+        let pc = PassivityController::new(1e-3f64, 1e3, 10.0).unwrap();
+        let mut st = TdpaState::default();
+        pc.step(&mut st, -5.0, 1.0, 0.0);
+        let f = pc.step(&mut st, 0.0, 1e-3, 1e-3);
+        assert_eq!(st.damping, 10.0);
+        assert!((f - 10.0 * 1e-3).abs() < 1e-15);
+    }
+
+    #[test]
     fn no_motion_no_damper() {
-        let pc = PassivityController::new(1e-3f32, 1e3).unwrap();
+        let pc = PassivityController::new(1e-3f32, 1e3, 1e12).unwrap();
         let mut st = TdpaState::default();
         pc.step(&mut st, -5.0, 1.0, 0.0);
         pc.step(&mut st, 0.0, 1.0, 1e-3);
         // W < 0 but ẋ = 0: nothing to damp against.
         assert_eq!(pc.step(&mut st, 5.0, 0.0, 1e-3), 5.0);
-        assert!(PassivityController::new(0.0f32, 1.0).is_err());
-        assert!(PassivityController::new(1e-3f32, 0.0).is_err());
+        assert!(PassivityController::new(0.0f32, 1.0, 1.0).is_err());
+        assert!(PassivityController::new(1e-3f32, 0.0, 1.0).is_err());
+        assert!(PassivityController::new(1e-3f32, 1.0, -1.0).is_err());
     }
 }
