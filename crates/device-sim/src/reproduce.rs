@@ -471,6 +471,51 @@ pub fn band_vs_stability(
     Some(((ins_ok, ins), (out_bad, out)))
 }
 
+/// For a ratio-against-mass map: over the columns inside the passive band, the lightest mass
+/// above which every cell is stable by simulation, as `(smallest, largest)` over those columns.
+pub fn lightest_stable_mass_in_band(r: &SweepResult, band: &RatioBand) -> Option<(f64, f64)> {
+    if r.grid.x.param != SweepParam::ImpedanceRatio || r.grid.y.param != SweepParam::Mass {
+        return None;
+    }
+    let (lo, hi) = (band.0, band.1.unwrap_or(f64::INFINITY));
+    let mut out: Option<(f64, f64)> = None;
+    for col in r.cells.iter().filter(|c| c[0].x > lo && c[0].x < hi) {
+        // Cells run from light to heavy; find the lightest start of an all-stable tail.
+        let first = col.iter().rposition(|c| !c.sim_stable).map_or(0, |i| i + 1);
+        let m = col.get(first).map_or(f64::INFINITY, |c| c.y);
+        out = Some(out.map_or((m, m), |(a, b)| (a.min(m), b.max(m))));
+    }
+    out
+}
+
+/// The lightest mass above which every cell of column `i` is stable by simulation (`None` for
+/// maps whose vertical axis is not the mass).
+pub fn lightest_stable_mass(r: &SweepResult, i: usize) -> Option<f64> {
+    if r.grid.y.param != SweepParam::Mass {
+        return None;
+    }
+    let col = r.cells.get(i)?;
+    let first = col.iter().rposition(|c| !c.sim_stable).map_or(0, |k| k + 1);
+    Some(col.get(first).map_or(f64::INFINITY, |c| c.y))
+}
+
+/// The fs/2 signature of an unstable light device: the force alternates sign every sample.
+/// Returns `(spectral radius, share of sign changes over 50 samples after 0.1 s)`.
+pub fn light_device_mode(mass: f64, ratio: f64) -> Result<(f64, f64), ReproduceError> {
+    let mut p = Wall1dParams::paper(Wall1dMethod::Wtdr);
+    p.mass = mass;
+    p.controller.wave_impedance = (ratio * 10.0) as f32;
+    stability::perturbed_equilibrium(&mut p);
+    let rho = stability::closed_loop_radius(&p)
+        .map_err(ctx("light device"))?
+        .unwrap_or(f64::NAN);
+    let mut s = Wall1d::new(&p).map_err(ctx("light device"))?;
+    let f: Vec<f64> = (0..150).map(|_| s.advance().f).collect();
+    let w = &f[100..150];
+    let flips = w.windows(2).filter(|p| p[0] * p[1] < 0.0).count();
+    Ok((rho, flips as f64 / (w.len() - 1) as f64))
+}
+
 fn accuracy_chart(path: &Path, pts: &[AccuracyPoint]) -> Result<(), ReproduceError> {
     const FLOOR: f64 = 1e-9;
     let label = |r: f64| {
@@ -688,11 +733,16 @@ pub fn run(opts: &Options) -> Result<Value, ReproduceError> {
     let bar = progress_bar(total, opts.progress);
     let mut map_summary = serde_json::Map::new();
     let mut map_notes = String::new();
+    let mut tdpa_mass = f64::NAN;
     for (name, title, grid) in &maps {
         let r = grid.run(&|| bar.inc(1)).map_err(ctx(*name))?;
+        if grid.base.method == Wall1dMethod::Tdpa && grid.x.param == SweepParam::DampingRatio {
+            tdpa_mass = lightest_stable_mass(&r, 0).unwrap_or(f64::NAN);
+        }
         csv(&sweep_table(&r), &format!("{name}.csv"))?;
         draw_map(&file(&format!("{name}.png")), title, &r, &ratio_band)?;
         let bvs = band_vs_stability(&r, &ratio_band);
+        let light = lightest_stable_mass_in_band(&r, &ratio_band);
         map_summary.insert(
             (*name).into(),
             json!({
@@ -704,6 +754,7 @@ pub fn run(opts: &Options) -> Result<Value, ReproduceError> {
                 "disagreements": r.disagreements(),
                 "band_inside_stable": bvs.map(|b| json!({"stable": b.0.0, "of": b.0.1})),
                 "band_outside_unstable": bvs.map(|b| json!({"unstable": b.1.0, "of": b.1.1})),
+                "lightest_stable_mass_in_band": light.map(|l| json!({"lo": num(l.0), "hi": num(l.1)})),
             }),
         );
         map_notes.push_str(&format!(
@@ -721,8 +772,16 @@ pub fn run(opts: &Options) -> Result<Value, ReproduceError> {
             ));
         }
         map_notes.push('\n');
+        if let Some((a, b)) = light {
+            map_notes.push_str(&format!(
+                "- Inside the band, WTDR is stable by simulation only above a device mass of {} to {} kg (depending on b/(kT)).\n",
+                chart::short(a),
+                chart::short(b)
+            ));
+        }
     }
     bar.finish_and_clear();
+    let (light_rho, light_flips) = light_device_mode(0.005, 1.0)?;
 
     // Accuracy against speed.
     let pts = accuracy::chart_points(
@@ -789,6 +848,9 @@ pub fn run(opts: &Options) -> Result<Value, ReproduceError> {
             None => json!({"lo": null, "hi": null, "hi_at_grid_edge": false, "contiguous": false, "grid_points": scan.len()}),
         }},
         "maps": map_summary,
+        "tdpa": {"lightest_stable_mass_undamped": num(tdpa_mass)},
+        "light_device": {"mass": 0.005, "ratio": 1.0, "spectral_radius": num(light_rho),
+                         "force_sign_change_share": num(light_flips)},
         "accuracy": pts.iter().map(|p| json!({"method": p.method.name(), "rate_hz": p.rate_hz,
             "impedance_error": num(p.impedance_error), "penetration_error": num(p.penetration_error),
             "energy_injected": num(p.energy_injected), "step_ns": num(p.step_ns)})).collect::<Vec<_>>(),
@@ -808,6 +870,9 @@ pub fn run(opts: &Options) -> Result<Value, ReproduceError> {
         critical,
         range,
         map_notes,
+        light_rho,
+        light_flips,
+        tdpa_mass,
         pts: &pts,
     });
     write_summary(&file("summary.json"), &summary).map_err(ctx("summary.json"))?;
@@ -829,6 +894,9 @@ struct ReportInputs<'a> {
     critical: f64,
     range: Option<(f64, Option<f64>, bool, bool)>,
     map_notes: String,
+    light_rho: f64,
+    light_flips: f64,
+    tdpa_mass: f64,
     pts: &'a [AccuracyPoint],
 }
 
@@ -1018,6 +1086,41 @@ fn build_report(i: &ReportInputs<'_>) -> Report {
         range_text,
         verdict,
         why,
+    );
+    r.section(
+        "Findings beyond the paper",
+        format!(
+            "- **The passive band is sufficient at the paper's mass, not for light devices.** At \
+             m_d = 5 g and b/(kT) = 1 (inside eq. (29)) the closed loop's spectral radius is {:.3} \
+             and the force changes sign in {:.0} % of consecutive samples: the instability sits at \
+             fs/2, the one frequency eq. (13) leaves out (a 0/0 point), where the Tustin estimator \
+             that reproduces eq. (29) has its pole. See `map_wtdr_mass.png`.\n\
+             - **Necessary?** At m_d = 1 kg the stable range found by simulation is {}; the lower \
+             edge b = kT/3 is where Q(b, 0) of eq. (27a) changes sign.\n\
+             - **Tustin's marginal pole:** in fig. 9a the position settles but f_d keeps a small \
+             fs/2 alternation driven by encoder count steps (the two-sample mean is flat at 3 N).\n\
+             - **TDPA:** the observer here sums the held force times the measured displacement, \
+             the energy a zero-order hold really delivers. Hannaford & Ryu's `T·Σ f(n)ẋ(n)`, paired \
+             with the previous period's velocity, reports the sampled spring's generated energy with \
+             the wrong sign: with it the wall bounced exactly like fig. 5 while the observer stayed \
+             >= 0. The damper is capped at kT (twice Colgate's bound): uncapped, a velocity \
+             estimate near zero at a turning point asked for the full force limit and injected \
+             more energy than it removed. Observed energy therefore dips below zero at each release \
+             (bounded by one compression's energy f_h²/(2k)), and TDPA without device damping \
+             keeps the wall stable only for devices heavier than {} kg (`map_tdpa_mass.png`).\n\
+             - **Fig. 5's text and caption disagree** (5 kN/m at 10 kHz vs 10 kN/m at 1 ms): the \
+             caption's values are used.",
+            i.light_rho,
+            100.0 * i.light_flips,
+            match i.range {
+                Some((lo, hi, edge, _)) => format!(
+                    "b/(kT) from {lo:.3} to {}",
+                    if edge { "the grid edge 30 (beyond the passive band: the band is not necessary)".to_string() } else { fmt_opt(hi) }
+                ),
+                None => "empty".into(),
+            },
+            chart::short(i.tdpa_mass)
+        ),
     );
     r.section(
         "Figures",
