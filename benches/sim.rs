@@ -13,7 +13,19 @@ fn bench_steps(c: &mut Criterion) {
     for m in Wall1dMethod::ALL {
         let p = Wall1dParams::paper(m);
         let mut scene = Wall1d::new(&p).expect("valid bench parameters");
-        g.bench_function(m.name(), |b| b.iter(|| black_box(scene.advance())));
+        let mut k = 0u32;
+        // Restart every 3 s of simulated time, as a stability run does, so a diverging method
+        // (the conventional wall) is timed on its real trajectory, not on saturated faults.
+        g.bench_function(m.name(), |b| {
+            b.iter(|| {
+                k += 1;
+                if k == 3000 {
+                    k = 0;
+                    scene = Wall1d::new(&p).expect("valid bench parameters");
+                }
+                black_box(scene.advance())
+            })
+        });
     }
     g.finish();
 }

@@ -243,3 +243,22 @@ fn a_diverging_run_faults_instead_of_panicking() {
     let s = run_stats(&p, 1.0).unwrap();
     assert!(!judge(&s));
 }
+
+#[test]
+fn a_passive_hand_settles_where_the_two_springs_balance() {
+    // Hand spring k_h to a set point s in series with the wall k: at rest k_h (s - x) = k x,
+    // x = k_h s / (k_h + k). With k_h = 500 N/m, s = 6 mm: x = 3/10500 m = 0.2857 mm.
+    let mut p = Wall1dParams::paper(Wall1dMethod::Wtdr);
+    p.hand = Hand::Impedance {
+        mass: 0.2,
+        damping: 2.0,
+        stiffness: 500.0,
+        setpoint: 6e-3,
+    };
+    let t = run(&p, 3.0);
+    let want = 500.0 * 6e-3 / (500.0 + 10_000.0);
+    assert!((t.last("x") - want).abs() < 1e-3 * want, "{}", t.last("x"));
+    assert!((p.ideal_penetration() - want).abs() < 1e-15);
+    assert!((t.last("f_hand") - 10_000.0 * want).abs() < 1e-2);
+    assert!(col(&t, "energy").iter().all(|&e| e >= -1e-12));
+}
