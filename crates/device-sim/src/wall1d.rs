@@ -262,11 +262,13 @@ impl Wall1d {
     /// reads as the largest count, which the controller refuses as out of range.
     #[inline]
     pub fn counts(&self, x: f64) -> i32 {
-        let c = (x * self.counts_per_unit).round();
+        let c = x * self.counts_per_unit;
         if c.is_nan() {
             i32::MAX
         } else {
-            c as i32
+            // Half away from zero, as `f64::round`, without its library call on baseline x86-64
+            // (the cast saturates out-of-range values).
+            (c + 0.5f64.copysign(c)) as i32
         }
     }
 
