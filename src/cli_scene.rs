@@ -267,7 +267,10 @@ pub fn run(a: &SceneArgs) -> Result<(), String> {
                 .map(|(c, name)| Series::new(name, t, col(c)))
                 .collect(),
         });
-        chart::line_panels(png, &scene.model(), "t (s)", &panels, 2)
+        // The model's first clause fits a chart title; the whole model goes to stderr.
+        let model = scene.model();
+        let title = model.split(';').next().unwrap_or(scene.name());
+        chart::line_panels(png, title, "t (s)", &panels, 2)
             .map_err(|e| format!("cannot write {}: {e}", png.display()))?;
     }
     if a.csv.as_deref() != Some("-") {

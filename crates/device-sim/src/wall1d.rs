@@ -364,18 +364,18 @@ impl Scene for Wall1d {
             ),
         };
         format!(
-            "wall1d: device mass {} kg with physical damping {} N·s/m, {hand}; wall k = {} N/m at x = {} m; \
-             method {} (b = {} N·s/m, T_d = {} s, estimator {}); T = {} s; encoder {} counts/m; \
+            "wall1d, {} (b = {} N·s/m, T_d = {} s, {} velocity), m_d = {} kg, b_d = {} N·s/m, k = {} N/m, \
+             T = {} s; {hand}; wall at x = {} m; encoder {} counts/m; \
              exact zero-order-hold integration between samples; energy = sum f_d dx on the exact position.",
-            p.mass,
-            p.device_damping,
-            c.stiffness,
-            c.wall_position,
             p.method.name(),
             c.wave_impedance,
             c.delay,
             c.estimator.name(),
+            p.mass,
+            p.device_damping,
+            c.stiffness,
             c.period,
+            c.wall_position,
             c.counts_per_unit
         )
     }
