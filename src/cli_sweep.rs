@@ -6,6 +6,7 @@ use crate::cli_scene::Wall1dArgs;
 use clap::{Args, ValueEnum};
 use device_sim::reproduce::sweep_to_files;
 use device_sim::stability::{Grid, GridAxis, SweepParam};
+use device_sim::wall1d::Wall1dMethod;
 use std::path::PathBuf;
 
 /// A swept parameter, as the CLI names it.
@@ -61,9 +62,9 @@ pub struct SweepArgs {
     /// Base scene (every cell starts from it).
     #[command(flatten)]
     pub base: Wall1dArgs,
-    /// Horizontal parameter.
-    #[arg(long, value_enum, default_value = "ratio")]
-    pub x: ParamArg,
+    /// Horizontal parameter (default: ratio for wtdr, damping for the other methods).
+    #[arg(long, value_enum)]
+    pub x: Option<ParamArg>,
     /// Horizontal range `LO,HI` (default per parameter).
     #[arg(long, value_parser = parse_range, allow_hyphen_values = true)]
     pub x_range: Option<(f64, f64)>,
@@ -128,9 +129,14 @@ pub fn run(a: &SweepArgs) -> Result<(), String> {
         ));
     }
     let base = a.base.params()?;
+    let x = a.x.unwrap_or(if base.method == Wall1dMethod::Wtdr {
+        ParamArg::Ratio
+    } else {
+        ParamArg::Damping
+    });
     let grid = Grid {
         base,
-        x: axis(a.x, a.x_range, a.nx, a.x_scale),
+        x: axis(x, a.x_range, a.nx, a.x_scale),
         y: axis(a.y, a.y_range, a.ny, a.y_scale),
         duration: a.duration,
     };
