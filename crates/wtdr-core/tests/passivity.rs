@@ -202,3 +202,59 @@ fn spectral_radius_of_known_matrices() {
     let c = [[0.8, 0.43, -0.11], [1.0, 0.0, 0.0], [0.0, 1.0, 0.0]];
     assert!((spectral_radius(&c, 3) - 1.1).abs() < 1e-9);
 }
+
+#[test]
+fn probed_state_space_reproduces_the_implemented_step() {
+    // The probe is exact: simulating (A, B, C, D) gives the same forces as stepping the
+    // renderer itself, for any input sequence, with and without a transmission delay.
+    use wtdr_core::controller::{Linearised, Renderer};
+    use wtdr_core::passivity::LinearSampled;
+    for (delay, estimator) in [
+        (0.0, Estimator::Tustin),
+        (0.005, Estimator::Tustin),
+        (0.01, Estimator::Backward),
+    ] {
+        let p = Params {
+            delay,
+            estimator,
+            ..Params::default()
+        };
+        let ss = state_space(&p).unwrap();
+        let mut sys = Linearised::new(Renderer::<f64>::new(&p).unwrap().bilateral());
+        let n = ss.n;
+        let mut x = vec![0.0; n];
+        for k in 0..300 {
+            let input = ((k * 7919) % 13) as f64 * 1e-4 - 6e-4;
+            let y_ref = sys.step_linear(input);
+            let y: f64 = (0..n).map(|i| ss.c[i] * x[i]).sum::<f64>() + ss.d * input;
+            let next: Vec<f64> = (0..n)
+                .map(|i| (0..n).map(|j| ss.a[i][j] * x[j]).sum::<f64>() + ss.b[i] * input)
+                .collect();
+            x = next;
+            assert!(
+                (y - y_ref).abs() < 1e-9 * (1.0 + y_ref.abs()),
+                "T_d {delay} k {k}: {y} vs {y_ref}"
+            );
+        }
+    }
+}
+
+#[test]
+fn delayed_wtdr_is_not_passive_by_eq13() {
+    // With T_d > 0 the unit-delayed reflections at the two ports no longer combine into the
+    // passive two-port of eq. (22): no b in [0.05, 30]·kT passes eq. (13), although the continuous
+    // wave line of eq. (9) is lossless for any delay. (Fig. 9b is stable in simulation with a
+    // 1 kg device; it is not guaranteed by passivity.)
+    for n in [1.0f32, 3.0] {
+        let p = Params {
+            delay: n * 1e-3,
+            ..Params::default()
+        };
+        assert!(implemented_band(&p).unwrap().is_none(), "T_d = {n} ms");
+    }
+    let p = Params {
+        delay: 0.01,
+        ..Params::default()
+    };
+    assert!(required_damping(&p).unwrap() > 0.0);
+}
