@@ -1,0 +1,252 @@
+//! Framing: postcard payload + CRC-32C, COBS-encoded, terminated by 0x00; the resynchronising
+//! decoder and the sequence-number bookkeeping (lost / out-of-order frames).
+//!
+//! On the wire one frame is `COBS(postcard(seq, body) ++ crc32c_le) ++ [0x00]`. The decoder
+//! buffers bytes up to the 0x00 delimiter, COBS-decodes in place, then deserialises with
+//! [`postcard::take_from_bytes_crc32`] and requires that nothing is left over, so a frame whose
+//! CRC does not match, or which carries trailing bytes, is rejected rather than accepted by a
+//! lenient `from_bytes`.
+
+use crc::{Crc, CRC_32_ISCSI};
+use postcard::ser_flavors::{crc::CrcModifier, Cobs, Slice};
+use serde::{de::DeserializeOwned, Deserialize, Serialize};
+
+/// CRC-32C (Castagnoli, the iSCSI polynomial): Hamming distance 6 up to 177 bits and 4 up to
+/// 5243 bits, better than the Ethernet polynomial for the short frames of this protocol.
+/// The table is built at compile time (1 KiB of flash).
+pub static CRC32C: Crc<u32> = Crc::<u32>::new(&CRC_32_ISCSI);
+
+/// Upper bound of an encoded frame in bytes, delimiter included. Every message of this protocol
+/// fits (the largest, a parameter set, is well under half of it; see the size tests).
+pub const MAX_FRAME: usize = 128;
+
+/// One frame: a sequence number and a body. Replies carry the sequence number of the request
+/// they answer.
+#[derive(Serialize, Deserialize, Clone, Copy, Debug, PartialEq)]
+pub struct Frame<T> {
+    /// Sequence number (wraps at 2^32).
+    pub seq: u32,
+    /// The message.
+    pub body: T,
+}
+
+/// Why an outgoing frame could not be built.
+#[derive(Clone, Copy, Debug, PartialEq, Eq)]
+#[non_exhaustive]
+pub enum EncodeError {
+    /// The output buffer is too small for the encoded frame.
+    BufferFull,
+    /// The value could not be serialised (never for the message types of this crate).
+    Serialize,
+}
+
+impl core::fmt::Display for EncodeError {
+    fn fmt(&self, f: &mut core::fmt::Formatter<'_>) -> core::fmt::Result {
+        match self {
+            EncodeError::BufferFull => f.write_str("frame does not fit the output buffer"),
+            EncodeError::Serialize => f.write_str("message could not be serialised"),
+        }
+    }
+}
+
+/// Why a received frame was rejected.
+#[derive(Clone, Copy, Debug, PartialEq, Eq)]
+#[non_exhaustive]
+pub enum DecodeError {
+    /// More than the decoder's capacity arrived before a delimiter; bytes up to the next
+    /// delimiter were dropped.
+    Overflow,
+    /// The bytes between two delimiters are not valid COBS.
+    Cobs,
+    /// The payload's CRC-32C does not match.
+    Crc,
+    /// The payload is not a valid message (bad tag, truncated, ...).
+    Payload,
+    /// A valid message and CRC were followed by extra bytes.
+    Trailing,
+}
+
+impl core::fmt::Display for DecodeError {
+    fn fmt(&self, f: &mut core::fmt::Formatter<'_>) -> core::fmt::Result {
+        f.write_str(match self {
+            DecodeError::Overflow => "frame longer than the receive buffer",
+            DecodeError::Cobs => "invalid COBS encoding",
+            DecodeError::Crc => "CRC mismatch",
+            DecodeError::Payload => "malformed message",
+            DecodeError::Trailing => "trailing bytes after the CRC",
+        })
+    }
+}
+
+/// Encodes `frame` into `buf`; returns the used prefix (ending in the 0x00 delimiter).
+pub fn encode<'a, T: Serialize>(frame: &T, buf: &'a mut [u8]) -> Result<&'a [u8], EncodeError> {
+    let cobs = Cobs::try_new(Slice::new(buf)).map_err(|_| EncodeError::BufferFull)?;
+    let flavor = CrcModifier::new(cobs, CRC32C.digest());
+    match postcard::serialize_with_flavor::<T, _, &'a mut [u8]>(frame, flavor) {
+        Ok(out) => Ok(out),
+        Err(postcard::Error::SerializeBufferFull) => Err(EncodeError::BufferFull),
+        Err(_) => Err(EncodeError::Serialize),
+    }
+}
+
+/// Decodes one complete frame (COBS data without the delimiter) in place.
+pub fn decode_in_place<T: DeserializeOwned>(data: &mut [u8]) -> Result<T, DecodeError> {
+    let n = cobs::decode_in_place(data).map_err(|_| DecodeError::Cobs)?;
+    let payload = data.get(..n).ok_or(DecodeError::Cobs)?;
+    match postcard::take_from_bytes_crc32::<T>(payload, CRC32C.digest()) {
+        Ok((value, [])) => Ok(value),
+        Ok(_) => Err(DecodeError::Trailing),
+        Err(postcard::Error::DeserializeBadCrc) => Err(DecodeError::Crc),
+        Err(_) => Err(DecodeError::Payload),
+    }
+}
+
+/// Byte-at-a-time frame decoder with a fixed buffer of `N` bytes. It never panics: garbage,
+/// truncated or over-long frames end at the next 0x00 and are reported as one [`DecodeError`],
+/// after which decoding continues with the following frame.
+#[derive(Clone, Debug)]
+pub struct Decoder<const N: usize = MAX_FRAME> {
+    buf: [u8; N],
+    len: usize,
+    overflow: bool,
+    received: u32,
+    corrupt: u32,
+}
+
+impl<const N: usize> Default for Decoder<N> {
+    fn default() -> Self {
+        Self::new()
+    }
+}
+
+impl<const N: usize> Decoder<N> {
+    /// An empty decoder.
+    pub const fn new() -> Self {
+        Self {
+            buf: [0; N],
+            len: 0,
+            overflow: false,
+            received: 0,
+            corrupt: 0,
+        }
+    }
+
+    /// Feeds one byte; returns a result when the byte was a delimiter ending a non-empty frame.
+    /// Empty frames (consecutive delimiters) are skipped silently: a sender may prefix a 0x00 to
+    /// flush a partial frame at the receiver.
+    pub fn push<T: DeserializeOwned>(&mut self, byte: u8) -> Option<Result<T, DecodeError>> {
+        if byte != 0 {
+            match self.buf.get_mut(self.len) {
+                Some(slot) => {
+                    *slot = byte;
+                    self.len += 1;
+                }
+                None => self.overflow = true,
+            }
+            return None;
+        }
+        let len = core::mem::replace(&mut self.len, 0);
+        let result = if core::mem::replace(&mut self.overflow, false) {
+            Err(DecodeError::Overflow)
+        } else if len == 0 {
+            return None;
+        } else {
+            match self.buf.get_mut(..len) {
+                Some(data) => decode_in_place::<T>(data),
+                None => Err(DecodeError::Overflow),
+            }
+        };
+        match result {
+            Ok(_) => self.received = self.received.wrapping_add(1),
+            Err(_) => self.corrupt = self.corrupt.wrapping_add(1),
+        }
+        Some(result)
+    }
+
+    /// Drops a partial frame (e.g. after a timeout).
+    pub fn clear(&mut self) {
+        self.len = 0;
+        self.overflow = false;
+    }
+
+    /// Frames accepted so far.
+    pub fn received(&self) -> u32 {
+        self.received
+    }
+
+    /// Frames rejected so far (overflow, COBS, CRC, payload, trailing bytes).
+    pub fn corrupt(&self) -> u32 {
+        self.corrupt
+    }
+}
+
+/// Link statistics kept by each end.
+#[derive(Serialize, Deserialize, Clone, Copy, Debug, Default, PartialEq, Eq)]
+pub struct Counters {
+    /// Frames sent.
+    pub sent: u32,
+    /// Valid frames received.
+    pub received: u32,
+    /// Frames rejected by the decoder.
+    pub corrupt: u32,
+    /// Frames missing according to gaps in the sequence numbers.
+    pub lost: u32,
+    /// Frames whose sequence number was older than one already seen (duplicates included).
+    pub out_of_order: u32,
+}
+
+/// How a sequence number relates to the ones seen before.
+#[derive(Clone, Copy, Debug, PartialEq, Eq)]
+pub enum SeqCheck {
+    /// Exactly the next expected number (or the first one seen).
+    InOrder,
+    /// Newer than expected: this many frames in between are missing.
+    Gap(u32),
+    /// Not newer than the last one accepted: a duplicate or a late frame.
+    Stale,
+}
+
+/// Tracks the expected next sequence number with wrap-around (serial number arithmetic: a
+/// number less than 2^31 ahead is newer).
+#[derive(Clone, Copy, Debug, Default, PartialEq, Eq)]
+pub struct SeqTracker {
+    next: Option<u32>,
+}
+
+impl SeqTracker {
+    /// A tracker that accepts any first number.
+    pub const fn new() -> Self {
+        Self { next: None }
+    }
+
+    /// Classifies `seq` and, unless it is stale, advances past it; updates `counters`.
+    pub fn check(&mut self, seq: u32, counters: &mut Counters) -> SeqCheck {
+        let verdict = match self.next {
+            None => SeqCheck::InOrder,
+            Some(next) => {
+                let ahead = seq.wrapping_sub(next);
+                if ahead == 0 {
+                    SeqCheck::InOrder
+                } else if ahead < 1 << 31 {
+                    SeqCheck::Gap(ahead)
+                } else {
+                    SeqCheck::Stale
+                }
+            }
+        };
+        match verdict {
+            SeqCheck::InOrder => self.next = Some(seq.wrapping_add(1)),
+            SeqCheck::Gap(n) => {
+                counters.lost = counters.lost.wrapping_add(n);
+                self.next = Some(seq.wrapping_add(1));
+            }
+            SeqCheck::Stale => counters.out_of_order = counters.out_of_order.wrapping_add(1),
+        }
+        verdict
+    }
+
+    /// Forgets the history (a new session starts).
+    pub fn reset(&mut self) {
+        self.next = None;
+    }
+}

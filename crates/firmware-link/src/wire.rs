@@ -1,0 +1,264 @@
+//! Message types of the host <-> device protocol. The parameter, sample, command and telemetry
+//! messages mirror `wtdr_core::controller` field for field (see `convert` for the mapping);
+//! the core itself carries no serde.
+
+use crate::frame::Counters;
+use serde::{Deserialize, Serialize};
+
+/// Protocol version; a device answering `Hello` with another number is refused by the host.
+pub const PROTOCOL_VERSION: u16 = 1;
+
+/// Number of axes in samples and commands (`wtdr_core::controller::AXES`).
+pub const AXES: usize = 2;
+
+/// Control method (`wtdr_core::controller::Method`).
+#[derive(Serialize, Deserialize, Clone, Copy, Debug, PartialEq, Eq)]
+pub enum WireMethod {
+    /// Spring (and damper) rendered directly from the measured position.
+    Conventional,
+    /// Wave transformation with delayed reflection.
+    Wtdr,
+}
+
+/// Velocity estimator (`wtdr_core::velocity::Estimator`).
+#[derive(Serialize, Deserialize, Clone, Copy, Debug, PartialEq)]
+pub enum WireEstimator {
+    /// Backward difference.
+    Backward,
+    /// Tustin (trapezoidal) differentiator.
+    Tustin,
+    /// Backward difference followed by a first-order low-pass.
+    Filtered {
+        /// Cut-off frequency, Hz.
+        cutoff_hz: f32,
+    },
+}
+
+/// Controller parameters (`wtdr_core::controller::Params`), same fields, same units.
+#[derive(Serialize, Deserialize, Clone, Copy, Debug, PartialEq)]
+pub struct WireParams {
+    /// Method.
+    pub method: WireMethod,
+    /// Wave impedance b, N·s/m.
+    pub wave_impedance: f32,
+    /// Transmission delay T_d, s.
+    pub delay: f32,
+    /// Wall stiffness k, N/m.
+    pub stiffness: f32,
+    /// Wall damping, N·s/m.
+    pub wall_damping: f32,
+    /// Wall position, m.
+    pub wall_position: f32,
+    /// Sampling period T, s.
+    pub period: f32,
+    /// Velocity estimator.
+    pub estimator: WireEstimator,
+    /// Encoder counts per metre (or radian).
+    pub counts_per_unit: f32,
+    /// Output force limit, N.
+    pub force_limit: f32,
+    /// |x| beyond this is a fault, m.
+    pub position_limit: f32,
+}
+
+/// One sensor sample (`wtdr_core::controller::Sample`).
+#[derive(Serialize, Deserialize, Clone, Copy, Debug, PartialEq, Default)]
+pub struct WireSample {
+    /// Encoder counts per axis.
+    pub counts: [i32; AXES],
+    /// Hand force/torque channel (N or N·m), 0 if unused.
+    pub hand: [f32; AXES],
+}
+
+/// One actuator command (`wtdr_core::controller::Command`).
+#[derive(Serialize, Deserialize, Clone, Copy, Debug, PartialEq, Default)]
+pub struct WireCommand {
+    /// Actuator outputs (1-DOF: force in N on axis 0; two-link: brake currents in A).
+    pub output: [f32; AXES],
+    /// Status flags (`wtdr_core::controller::Status` bits).
+    pub status: u8,
+}
+
+/// Controller telemetry (`wtdr_core::controller::Telemetry`).
+#[derive(Serialize, Deserialize, Clone, Copy, Debug, PartialEq, Default)]
+pub struct WireTelemetry {
+    /// Measured position, m.
+    pub position: f32,
+    /// Estimated velocity, m/s.
+    pub velocity: f32,
+    /// Output force, N.
+    pub force: f32,
+    /// Wave variable u, sqrt(W).
+    pub u: f32,
+    /// Wave variable v, sqrt(W).
+    pub v: f32,
+    /// Environment position, m.
+    pub env_position: f32,
+    /// Environment force, N.
+    pub env_force: f32,
+    /// Controller-side energy, J.
+    pub energy: f64,
+    /// Status flags.
+    pub status: u8,
+}
+
+/// Why the device is in its safe state (zero outputs).
+#[derive(Serialize, Deserialize, Clone, Copy, Debug, PartialEq, Eq)]
+pub enum Fault {
+    /// No valid request within the watchdog period.
+    Watchdog,
+    /// A sample carried a non-finite value, or the controller produced one.
+    NonFinite,
+    /// The controller raised its fault flag (e.g. position beyond the limit).
+    Controller,
+    /// A parameter set was refused while the device was running.
+    RefusedParams,
+}
+
+/// Which parameter a refusal names (`wtdr_core::Param`).
+#[derive(Serialize, Deserialize, Clone, Copy, Debug, PartialEq, Eq)]
+pub enum WireParam {
+    /// Wave impedance b.
+    WaveImpedance,
+    /// Transmission delay.
+    Delay,
+    /// Wall stiffness.
+    Stiffness,
+    /// Wall damping.
+    WallDamping,
+    /// Wall position.
+    WallPosition,
+    /// Sampling period.
+    Period,
+    /// Estimator cut-off.
+    Cutoff,
+    /// Counts per unit.
+    CountsPerUnit,
+    /// Force limit.
+    ForceLimit,
+    /// Position limit.
+    PositionLimit,
+    /// Any other parameter of a future core.
+    Other,
+}
+
+/// Typed error replies.
+#[derive(Serialize, Deserialize, Clone, Copy, Debug, PartialEq)]
+pub enum ErrorCode {
+    /// The request's protocol version differs from the device's.
+    VersionMismatch {
+        /// The device's version.
+        device: u16,
+    },
+    /// A parameter is not finite.
+    NonFinite(WireParam),
+    /// A parameter must be > 0.
+    NonPositive(WireParam),
+    /// A parameter is outside its allowed range.
+    OutOfRange(WireParam),
+    /// The delay is not a whole number of periods.
+    DelayNotWholeSamples,
+    /// The delay needs more samples than the device's delay line holds.
+    DelayTooLong {
+        /// Samples needed.
+        needed: u32,
+        /// Capacity.
+        capacity: u32,
+    },
+    /// b is outside the passivity band of the configured estimator.
+    OutsideBand {
+        /// Requested b, N·s/m.
+        b: f32,
+        /// Lower band edge, N·s/m.
+        lo: f32,
+        /// Upper band edge, N·s/m.
+        hi: f32,
+    },
+    /// The device is in its safe state; send `Reset` to re-arm.
+    SafeState(Fault),
+    /// The request is not supported by this device.
+    Unsupported,
+}
+
+/// What the device reports about itself.
+#[derive(Serialize, Deserialize, Clone, Copy, Debug, PartialEq, Eq)]
+pub struct DeviceInfo {
+    /// Protocol version.
+    pub protocol: u16,
+    /// Firmware version (major, minor, patch).
+    pub firmware: [u8; 3],
+    /// Board name, zero-padded ASCII.
+    pub board: [u8; 16],
+    /// Watchdog period, ms (0 = disabled).
+    pub watchdog_ms: u16,
+    /// Delay-line capacity in samples.
+    pub delay_capacity: u32,
+}
+
+impl DeviceInfo {
+    /// The board name as text (up to the first NUL).
+    pub fn board_name(&self) -> &str {
+        let end = self
+            .board
+            .iter()
+            .position(|&c| c == 0)
+            .unwrap_or(self.board.len());
+        core::str::from_utf8(self.board.get(..end).unwrap_or(&[])).unwrap_or("?")
+    }
+}
+
+/// Host -> device.
+#[derive(Serialize, Deserialize, Clone, Copy, Debug, PartialEq)]
+pub enum Request {
+    /// Version handshake; answered with [`Response::Hello`] or a `VersionMismatch` error.
+    Hello {
+        /// The host's protocol version.
+        protocol: u16,
+    },
+    /// Replace the controller parameters (validated; refused sets keep the old ones).
+    SetParams(WireParams),
+    /// Read the active parameters.
+    GetParams,
+    /// Run one control step; answered with [`Response::Command`].
+    Sample(WireSample),
+    /// Read controller telemetry and device state.
+    GetTelemetry,
+    /// Set the watchdog period, ms (0 disables it).
+    SetWatchdog {
+        /// Period, ms.
+        period_ms: u16,
+    },
+    /// Leave the safe state and restart the controller from a clean state.
+    Reset,
+}
+
+/// Device state reported with telemetry.
+#[derive(Serialize, Deserialize, Clone, Copy, Debug, PartialEq)]
+pub struct DeviceStatus {
+    /// Controller telemetry.
+    pub telemetry: WireTelemetry,
+    /// Why the device is in its safe state, if it is.
+    pub fault: Option<Fault>,
+    /// The device's link counters.
+    pub counters: Counters,
+}
+
+/// Device -> host. Every reply carries the sequence number of its request, except
+/// [`Response::Fault`], which the device sends on its own when it enters the safe state.
+#[derive(Serialize, Deserialize, Clone, Copy, Debug, PartialEq)]
+pub enum Response {
+    /// Handshake reply.
+    Hello(DeviceInfo),
+    /// The request was carried out.
+    Ack,
+    /// Active parameters.
+    Params(WireParams),
+    /// The control step's output.
+    Command(WireCommand),
+    /// Telemetry and state.
+    Status(DeviceStatus),
+    /// The request was refused.
+    Error(ErrorCode),
+    /// Unsolicited: the device entered its safe state.
+    Fault(Fault),
+}
