@@ -306,8 +306,11 @@ fn random_request(rng: &mut Rng, seq: u32) -> Frame<Request> {
     Frame { seq, body }
 }
 
-/// A long stream of frames and the byte range each frame occupies (delimiter included).
-fn stream(rng: &mut Rng, n: u32) -> (Vec<Frame<Request>>, Vec<u8>, Vec<(usize, usize)>) {
+/// Frames, their encoded bytes, and the byte range each frame occupies (delimiter included).
+type Stream = (Vec<Frame<Request>>, Vec<u8>, Vec<(usize, usize)>);
+
+/// A long stream of random frames.
+fn stream(rng: &mut Rng, n: u32) -> Stream {
     let mut frames = Vec::new();
     let mut bytes = Vec::new();
     let mut spans = Vec::new();
