@@ -6,9 +6,11 @@
 //! [`postcard::take_from_bytes_crc32`] and requires that nothing is left over, so a frame whose
 //! CRC does not match, or which carries trailing bytes, is rejected rather than accepted by a
 //! lenient `from_bytes`.
+//!
+//! COBS (Cheshire & Baker, "Consistent Overhead Byte Stuffing", IEEE/ACM ToN 1999) is written
+//! out here with checked slice access only, so that no panic path reaches the firmware.
 
 use crc::{Crc, CRC_32_ISCSI};
-use postcard::ser_flavors::{crc::CrcModifier, Cobs, Slice};
 use serde::{de::DeserializeOwned, Deserialize, Serialize};
 
 /// CRC-32C (Castagnoli, the iSCSI polynomial): Hamming distance 6 up to 177 bits and 4 up to
@@ -80,18 +82,77 @@ impl core::fmt::Display for DecodeError {
 
 /// Encodes `frame` into `buf`; returns the used prefix (ending in the 0x00 delimiter).
 pub fn encode<'a, T: Serialize>(frame: &T, buf: &'a mut [u8]) -> Result<&'a [u8], EncodeError> {
-    let cobs = Cobs::try_new(Slice::new(buf)).map_err(|_| EncodeError::BufferFull)?;
-    let flavor = CrcModifier::new(cobs, CRC32C.digest());
-    match postcard::serialize_with_flavor::<T, _, &'a mut [u8]>(frame, flavor) {
-        Ok(out) => Ok(out),
-        Err(postcard::Error::SerializeBufferFull) => Err(EncodeError::BufferFull),
-        Err(_) => Err(EncodeError::Serialize),
+    let mut raw = [0u8; MAX_FRAME];
+    let payload = match postcard::to_slice_crc32(frame, &mut raw, CRC32C.digest()) {
+        Ok(p) => p,
+        Err(postcard::Error::SerializeBufferFull) => return Err(EncodeError::BufferFull),
+        Err(_) => return Err(EncodeError::Serialize),
+    };
+    let n = cobs_encode(payload, buf).ok_or(EncodeError::BufferFull)?;
+    buf.get(..n).ok_or(EncodeError::BufferFull)
+}
+
+/// COBS-encodes `src` into `dst` and appends the 0x00 delimiter; returns the length written,
+/// or `None` if `dst` is too small. Each block is a code byte (1 + the number of non-zero bytes
+/// that follow, at most 0xFF) and those bytes; a code below 0xFF stands for a zero after them.
+pub fn cobs_encode(src: &[u8], dst: &mut [u8]) -> Option<usize> {
+    let mut code_at = 0;
+    let mut w = 1;
+    let mut code: u8 = 1;
+    for (i, &b) in src.iter().enumerate() {
+        if b == 0 {
+            *dst.get_mut(code_at)? = code;
+            code_at = w;
+            w += 1;
+            code = 1;
+        } else {
+            *dst.get_mut(w)? = b;
+            w += 1;
+            code += 1;
+            if code == 0xFF && i + 1 < src.len() {
+                *dst.get_mut(code_at)? = code;
+                code_at = w;
+                w += 1;
+                code = 1;
+            }
+        }
     }
+    *dst.get_mut(code_at)? = code;
+    *dst.get_mut(w)? = 0;
+    Some(w + 1)
+}
+
+/// Decodes COBS data (without the delimiter) in place; returns the decoded length, or `None`
+/// if the data is not valid COBS (a zero byte, or a block running past the end).
+pub fn cobs_decode_in_place(buf: &mut [u8]) -> Option<usize> {
+    let mut r = 0;
+    let mut w = 0;
+    while r < buf.len() {
+        let code = *buf.get(r)?;
+        if code == 0 {
+            return None;
+        }
+        r += 1;
+        for _ in 1..code {
+            let b = *buf.get(r)?;
+            if b == 0 {
+                return None;
+            }
+            *buf.get_mut(w)? = b;
+            r += 1;
+            w += 1;
+        }
+        if code != 0xFF && r < buf.len() {
+            *buf.get_mut(w)? = 0;
+            w += 1;
+        }
+    }
+    Some(w)
 }
 
 /// Decodes one complete frame (COBS data without the delimiter) in place.
 pub fn decode_in_place<T: DeserializeOwned>(data: &mut [u8]) -> Result<T, DecodeError> {
-    let n = cobs::decode_in_place(data).map_err(|_| DecodeError::Cobs)?;
+    let n = cobs_decode_in_place(data).ok_or(DecodeError::Cobs)?;
     let payload = data.get(..n).ok_or(DecodeError::Cobs)?;
     match postcard::take_from_bytes_crc32::<T>(payload, CRC32C.digest()) {
         Ok((value, [])) => Ok(value),

@@ -4,6 +4,7 @@
 //! [`host::Link`] and a QEMU launcher.
 #![cfg_attr(not(feature = "host"), no_std)]
 
+pub mod device;
 pub mod frame;
 pub mod wire;
 

@@ -23,12 +23,13 @@ fn crc32c_ref(data: &[u8]) -> u32 {
 }
 
 /// COBS (Cheshire & Baker 1999): each block is a code byte (distance to the next zero, at
-/// most 0xFF) followed by the non-zero bytes; then the 0x00 delimiter.
+/// most 0xFF) followed by the non-zero bytes; then the 0x00 delimiter. A full 0xFF block at
+/// the very end is not followed by an empty one (e.g. 254 bytes 01..FE -> FF 01 .. FE 00).
 fn cobs_ref(data: &[u8]) -> Vec<u8> {
     let mut out = vec![0u8];
     let mut code_at = 0;
     let mut code = 1u8;
-    for &b in data {
+    for (i, &b) in data.iter().enumerate() {
         if b == 0 {
             out[code_at] = code;
             code_at = out.len();
@@ -37,7 +38,7 @@ fn cobs_ref(data: &[u8]) -> Vec<u8> {
         } else {
             out.push(b);
             code += 1;
-            if code == 0xFF {
+            if code == 0xFF && i + 1 < data.len() {
                 out[code_at] = code;
                 code_at = out.len();
                 out.push(0);
@@ -86,6 +87,38 @@ fn params() -> WireParams {
 fn reference_crc_matches_rfc3720_check_value() {
     // CRC-32C check value of "123456789" (CRC catalogue, CRC-32/ISCSI).
     assert_eq!(crc32c_ref(b"123456789"), 0xE306_9283);
+}
+
+#[test]
+fn cobs_known_vectors() {
+    // Examples from the COBS paper / Wikipedia "Consistent Overhead Byte Stuffing".
+    let cases: [(&[u8], &[u8]); 5] = [
+        (&[0x00], &[0x01, 0x01, 0x00]),
+        (&[0x00, 0x00], &[0x01, 0x01, 0x01, 0x00]),
+        (
+            &[0x11, 0x22, 0x00, 0x33],
+            &[0x03, 0x11, 0x22, 0x02, 0x33, 0x00],
+        ),
+        (
+            &[0x11, 0x00, 0x00, 0x00],
+            &[0x02, 0x11, 0x01, 0x01, 0x01, 0x00],
+        ),
+        (&[], &[0x01, 0x00]),
+    ];
+    for (raw, coded) in cases {
+        let mut out = [0u8; 16];
+        let n = frame::cobs_encode(raw, &mut out).unwrap();
+        assert_eq!(&out[..n], coded);
+        let mut back = coded[..coded.len() - 1].to_vec();
+        let m = frame::cobs_decode_in_place(&mut back).unwrap();
+        assert_eq!(&back[..m], raw);
+    }
+    let run: Vec<u8> = (1..=254).collect();
+    let mut out = [0u8; 300];
+    let n = frame::cobs_encode(&run, &mut out).unwrap();
+    assert_eq!(out[0], 0xFF);
+    assert_eq!(n, 256);
+    assert_eq!(out[255], 0);
 }
 
 #[test]
@@ -498,6 +531,25 @@ fn sequence_tracker_counts_gaps_duplicates_and_wraps() {
     assert_eq!(t.check(1, &mut c), SeqCheck::Stale);
     assert_eq!(t.check(3, &mut c), SeqCheck::InOrder);
     assert_eq!((c.lost, c.out_of_order), (2, 2));
+}
+
+proptest! {
+    // 2000 cases: COBS round trip and agreement with the reference encoder, runs past 254 included.
+    #![proptest_config(ProptestConfig::with_cases(2000))]
+    #[test]
+    fn cobs_round_trip(data in proptest::collection::vec(prop_oneof![Just(0u8), 1u8..=255], 0..700)) {
+        let mut out = vec![0u8; data.len() + data.len() / 254 + 2];
+        let n = frame::cobs_encode(&data, &mut out).expect("worst-case size fits");
+        prop_assert_eq!(&out[..n], &cobs_ref(&data)[..]);
+        prop_assert!(!out[..n - 1].contains(&0));
+        let mut back = out[..n - 1].to_vec();
+        let m = frame::cobs_decode_in_place(&mut back).expect("valid");
+        prop_assert_eq!(&back[..m], &data[..]);
+        // One byte short of the worst case size must be refused, never overrun.
+        if n > 1 {
+            prop_assert_eq!(frame::cobs_encode(&data, &mut out[..n - 1]), None);
+        }
+    }
 }
 
 proptest! {
