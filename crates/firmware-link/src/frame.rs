@@ -306,6 +306,12 @@ impl SeqTracker {
         verdict
     }
 
+    /// Makes `next` the expected number (e.g. after giving up on a reply that never came, so
+    /// that it counts as out of order should it still arrive).
+    pub fn expect(&mut self, next: u32) {
+        self.next = Some(next);
+    }
+
     /// Forgets the history (a new session starts).
     pub fn reset(&mut self) {
         self.next = None;

@@ -4,8 +4,11 @@
 //! [`host::Link`] and a QEMU launcher.
 #![cfg_attr(not(feature = "host"), no_std)]
 
+pub mod convert;
 pub mod device;
 pub mod frame;
+#[cfg(feature = "host")]
+pub mod host;
 pub mod wire;
 
 pub use frame::{Counters, DecodeError, Decoder, EncodeError, Frame, SeqCheck, SeqTracker};

@@ -34,6 +34,15 @@ pub enum WireEstimator {
     },
 }
 
+/// Environment integrator (`wtdr_core::wall::Integrator`).
+#[derive(Serialize, Deserialize, Clone, Copy, Debug, PartialEq, Eq)]
+pub enum WireIntegrator {
+    /// Trapezoidal rule.
+    Trapezoidal,
+    /// Backward Euler.
+    BackwardEuler,
+}
+
 /// Controller parameters (`wtdr_core::controller::Params`), same fields, same units.
 #[derive(Serialize, Deserialize, Clone, Copy, Debug, PartialEq)]
 pub struct WireParams {
@@ -53,6 +62,8 @@ pub struct WireParams {
     pub period: f32,
     /// Velocity estimator.
     pub estimator: WireEstimator,
+    /// How the WTDR environment integrates its velocity.
+    pub integrator: WireIntegrator,
     /// Encoder counts per metre (or radian).
     pub counts_per_unit: f32,
     /// Output force limit, N.
@@ -109,40 +120,42 @@ pub enum Fault {
     Watchdog,
     /// A sample carried a non-finite value, or the controller produced one.
     NonFinite,
-    /// The controller raised its fault flag (e.g. position beyond the limit).
-    Controller,
     /// A parameter set was refused while the device was running.
     RefusedParams,
 }
 
-/// Which parameter a refusal names (`wtdr_core::Param`).
+/// Which parameter a refusal names (`wtdr_core::Param`, same order).
 #[derive(Serialize, Deserialize, Clone, Copy, Debug, PartialEq, Eq)]
 pub enum WireParam {
     /// Wave impedance b.
     WaveImpedance,
-    /// Transmission delay.
-    Delay,
-    /// Wall stiffness.
+    /// Wall stiffness k.
     Stiffness,
-    /// Wall damping.
+    /// Wall damping B.
     WallDamping,
-    /// Wall position.
+    /// Wall surface position.
     WallPosition,
-    /// Sampling period.
+    /// Sample period T.
     Period,
-    /// Estimator cut-off.
-    Cutoff,
-    /// Counts per unit.
+    /// Transmission delay T_d.
+    Delay,
+    /// Encoder counts per unit.
     CountsPerUnit,
-    /// Force limit.
+    /// Output force limit.
     ForceLimit,
     /// Position limit.
     PositionLimit,
-    /// Any other parameter of a future core.
+    /// Cut-off of the filtered velocity estimator.
+    FilterCutoff,
+    /// Device mass.
+    Mass,
+    /// Device damping.
+    Damping,
+    /// Any other parameter.
     Other,
 }
 
-/// Typed error replies.
+/// Typed error replies (`wtdr_core::Error` plus the device's own refusals).
 #[derive(Serialize, Deserialize, Clone, Copy, Debug, PartialEq)]
 pub enum ErrorCode {
     /// The request's protocol version differs from the device's.
@@ -154,6 +167,8 @@ pub enum ErrorCode {
     NonFinite(WireParam),
     /// A parameter must be > 0.
     NonPositive(WireParam),
+    /// A parameter must be >= 0.
+    Negative(WireParam),
     /// A parameter is outside its allowed range.
     OutOfRange(WireParam),
     /// The delay is not a whole number of periods.
@@ -165,18 +180,17 @@ pub enum ErrorCode {
         /// Capacity.
         capacity: u32,
     },
-    /// b is outside the passivity band of the configured estimator.
-    OutsideBand {
+    /// b is outside the passivity band of the configured estimator and integrator: eq. (13)
+    /// applied to the implemented controller needs this much device damping (> 0).
+    NotPassive {
         /// Requested b, N·s/m.
         b: f32,
-        /// Lower band edge, N·s/m.
-        lo: f32,
-        /// Upper band edge, N·s/m.
-        hi: f32,
+        /// Device damping eq. (13) asks for, N·s/m.
+        required_damping: f32,
     },
-    /// The device is in its safe state; send `Reset` to re-arm.
+    /// The device is in its safe state; send `Reset` (or accepted parameters) to re-arm.
     SafeState(Fault),
-    /// The request is not supported by this device.
+    /// The request or configuration is not supported by this device.
     Unsupported,
 }
 

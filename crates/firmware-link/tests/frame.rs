@@ -77,6 +77,7 @@ fn params() -> WireParams {
         wall_position: 0.0,
         period: 1e-3,
         estimator: WireEstimator::Filtered { cutoff_hz: 100.0 },
+        integrator: WireIntegrator::BackwardEuler,
         counts_per_unit: 1e5,
         force_limit: 50.0,
         position_limit: 0.1,
@@ -160,6 +161,7 @@ fn golden_requests() {
     }
     p.push(0x02);
     p.extend(f(100.0));
+    p.push(0x01);
     for x in [1e5, 50.0, 0.1] {
         p.extend(f(x));
     }
@@ -195,14 +197,13 @@ fn golden_responses() {
 
     let err = Frame {
         seq: 2,
-        body: Response::Error(ErrorCode::OutsideBand {
+        body: Response::Error(ErrorCode::NotPassive {
             b: 50.0,
-            lo: 5.0,
-            hi: 40.0,
+            required_damping: 5.0,
         }),
     };
-    let mut p = vec![0x02, 0x05, 0x06];
-    for x in [50.0, 5.0, 40.0] {
+    let mut p = vec![0x02, 0x05, 0x07];
+    for x in [50.0, 5.0] {
         p.extend(f(x));
     }
     assert_eq!(enc(&err), frame_ref(&p));
@@ -260,8 +261,12 @@ fn golden_responses() {
         (Response::Ack, vec![0x03, 0x01]),
         (Response::Fault(Fault::NonFinite), vec![0x03, 0x06, 0x01]),
         (
+            Response::Error(ErrorCode::SafeState(Fault::Watchdog)),
+            vec![0x03, 0x05, 0x08, 0x00],
+        ),
+        (
             Response::Error(ErrorCode::NonFinite(WireParam::Stiffness)),
-            vec![0x03, 0x05, 0x01, 0x02],
+            vec![0x03, 0x05, 0x01, 0x01],
         ),
         (
             Response::Error(ErrorCode::VersionMismatch { device: 2 }),

@@ -1,0 +1,361 @@
+//! The device handler and the host `Link` over a pty pair (`TTYPort::pair`): the same loop the
+//! firmware runs, driven through real serial I/O. Fault behaviour: refused parameters keep the
+//! old ones, watchdog, non-finite input, version mismatch, corrupt bytes, stale replies.
+
+use firmware_link::device::{board_name, Device};
+use firmware_link::frame::{self, Frame, MAX_FRAME};
+use firmware_link::host::{serve, Link, LinkError};
+use firmware_link::wire::*;
+use serialport::{SerialPort, TTYPort};
+use std::io::{Read, Write};
+use std::sync::atomic::{AtomicBool, Ordering};
+use std::sync::Arc;
+use std::thread::JoinHandle;
+use std::time::{Duration, Instant};
+use wtdr_core::controller::{Config, Params, Sample, Status};
+use wtdr_core::passivity::band_closed_form;
+
+const TIMEOUT: Duration = Duration::from_secs(5);
+
+struct Rig {
+    link: Link,
+    stop: Arc<AtomicBool>,
+    thread: Option<JoinHandle<()>>,
+}
+
+impl Drop for Rig {
+    fn drop(&mut self) {
+        self.stop.store(true, Ordering::Relaxed);
+        if let Some(t) = self.thread.take() {
+            let _ = t.join();
+        }
+    }
+}
+
+fn info(watchdog_ms: u16) -> DeviceInfo {
+    DeviceInfo {
+        protocol: PROTOCOL_VERSION,
+        firmware: [0, 1, 0],
+        board: board_name("pty"),
+        watchdog_ms,
+        delay_capacity: wtdr_core::controller::MAX_DELAY_SAMPLES as u32,
+    }
+}
+
+fn rig(watchdog_ms: u16) -> Rig {
+    let (host, mut dev_port) = TTYPort::pair().expect("pty pair");
+    let stop = Arc::new(AtomicBool::new(false));
+    let s = stop.clone();
+    let thread = std::thread::spawn(move || {
+        let config = Config::new(&Params::default()).expect("default params valid");
+        let mut device = Device::new(config, info(watchdog_ms));
+        serve(&mut dev_port, &mut device, &s).expect("serve");
+    });
+    Rig {
+        link: Link::new(Box::new(host), TIMEOUT),
+        stop,
+        thread: Some(thread),
+    }
+}
+
+/// Samples of a slow ramp into the wall and out again (counts at 1e6 per metre).
+fn ramp(n: usize) -> Vec<Sample> {
+    (0..n)
+        .map(|i| {
+            let x = 2e-3 * (i as f64 * 0.01).sin();
+            Sample {
+                counts: [(x * 1e6).round() as i32, 0],
+                hand: [3.0, 0.0],
+            }
+        })
+        .collect()
+}
+
+#[test]
+fn handshake_and_steps_match_the_host_controller_bit_for_bit() {
+    let mut r = rig(0);
+    let info = r.link.hello().expect("hello");
+    assert_eq!(info.protocol, PROTOCOL_VERSION);
+    assert_eq!(info.board_name(), "pty");
+    r.link
+        .set_params(&Params::default())
+        .expect("paper params accepted");
+    let config = Config::new(&Params::default()).unwrap();
+    let mut state = config.new_state();
+    let mut contact = 0;
+    for s in ramp(300) {
+        let remote = r.link.step(&s).expect("step");
+        let local = config.step(&mut state, &s);
+        assert_eq!(remote.output[0].to_bits(), local.output[0].to_bits());
+        assert_eq!(remote.status, local.status);
+        contact += usize::from(local.status.contains(Status::CONTACT));
+    }
+    assert!(contact > 10, "the ramp must reach the wall");
+    let st = r.link.status().expect("status");
+    assert_eq!(st.fault, None);
+    assert_eq!(st.counters.received, 303);
+    let c = r.link.counters();
+    assert_eq!((c.sent, c.received, c.corrupt, c.lost), (303, 303, 0, 0));
+}
+
+#[test]
+fn b_outside_the_eq29_band_is_refused_and_old_params_kept() {
+    // With the Tustin estimator and the trapezoidal wall the implemented band is eq. (29):
+    // 0.333 kT < b < 3.579 kT (kT = 10 N·s/m here), checked against the closed form.
+    let mut r = rig(0);
+    r.link.hello().unwrap();
+    let p = Params::default();
+    let band = band_closed_form(p.stiffness as f64, p.period as f64).unwrap();
+    let inside = Params {
+        wave_impedance: (0.5 * (band.lo + band.hi.unwrap())) as f32,
+        ..p
+    };
+    r.link.set_params(&inside).expect("inside the band");
+    for b in [0.9 * band.lo, 1.1 * band.hi.unwrap()] {
+        let outside = Params {
+            wave_impedance: b as f32,
+            ..p
+        };
+        match r.link.set_params(&outside) {
+            Err(LinkError::Device(ErrorCode::NotPassive {
+                b: got,
+                required_damping,
+            })) => {
+                assert_eq!(got, b as f32);
+                assert!(required_damping > 0.0);
+            }
+            other => panic!("b = {b}: expected NotPassive, got {other:?}"),
+        }
+        assert_eq!(r.link.params().unwrap(), inside, "old parameters kept");
+        // Refused parameters put the device in its safe state until it is reset.
+        match r.link.step(&Sample::default()) {
+            Err(LinkError::Device(ErrorCode::SafeState(Fault::RefusedParams))) => {}
+            other => panic!("expected safe state, got {other:?}"),
+        }
+        r.link.reset().unwrap();
+        r.link.step(&Sample::default()).expect("running again");
+    }
+}
+
+#[test]
+fn non_finite_or_invalid_params_are_refused_naming_the_parameter() {
+    let mut r = rig(0);
+    let p = Params::default();
+    let cases = [
+        (
+            Params {
+                stiffness: f32::NAN,
+                ..p
+            },
+            ErrorCode::NonFinite(WireParam::Stiffness),
+        ),
+        (
+            Params {
+                period: f32::INFINITY,
+                ..p
+            },
+            ErrorCode::NonFinite(WireParam::Period),
+        ),
+        (
+            Params {
+                force_limit: -1.0,
+                ..p
+            },
+            ErrorCode::NonPositive(WireParam::ForceLimit),
+        ),
+        (
+            Params { delay: 1.5e-3, ..p },
+            ErrorCode::DelayNotWholeSamples,
+        ),
+    ];
+    for (bad, code) in cases {
+        match r.link.set_params(&bad) {
+            Err(LinkError::Device(got)) => assert_eq!(got, code),
+            other => panic!("expected {code:?}, got {other:?}"),
+        }
+        assert_eq!(r.link.params().unwrap(), p);
+    }
+}
+
+#[test]
+fn watchdog_trips_and_reports_within_its_period() {
+    const PERIOD_MS: u16 = 50;
+    let mut r = rig(PERIOD_MS);
+    r.link.hello().unwrap();
+    for s in ramp(20) {
+        r.link.step(&s).unwrap();
+    }
+    let silent = Instant::now();
+    let fault = r.link.wait_fault(Duration::from_secs(2)).expect("report");
+    let waited = silent.elapsed();
+    assert_eq!(fault, Fault::Watchdog);
+    // Trips after more than one period of silence, and within one period plus scheduling slack.
+    assert!(
+        waited >= Duration::from_millis(u64::from(PERIOD_MS) - 5),
+        "{waited:?}"
+    );
+    assert!(
+        waited < Duration::from_millis(u64::from(PERIOD_MS) + 200),
+        "{waited:?}"
+    );
+    let st = r.link.status().unwrap();
+    assert_eq!(st.fault, Some(Fault::Watchdog));
+    match r.link.step(&Sample::default()) {
+        Err(LinkError::Device(ErrorCode::SafeState(Fault::Watchdog))) => {}
+        other => panic!("expected safe state, got {other:?}"),
+    }
+    r.link.reset().unwrap();
+    assert!(r.link.step(&Sample::default()).is_ok());
+}
+
+#[test]
+fn non_finite_sample_enters_the_safe_state() {
+    let mut r = rig(0);
+    let bad = Sample {
+        counts: [0, 0],
+        hand: [f32::NAN, 0.0],
+    };
+    match r.link.step(&bad) {
+        Err(LinkError::Device(ErrorCode::SafeState(Fault::NonFinite))) => {}
+        other => panic!("expected safe state, got {other:?}"),
+    }
+    assert_eq!(r.link.status().unwrap().fault, Some(Fault::NonFinite));
+}
+
+#[test]
+fn version_mismatch_is_an_error_naming_both_versions() {
+    let mut r = rig(0);
+    let reply = r
+        .link
+        .request(Request::Hello {
+            protocol: PROTOCOL_VERSION + 1,
+        })
+        .unwrap();
+    assert_eq!(
+        reply,
+        Response::Error(ErrorCode::VersionMismatch {
+            device: PROTOCOL_VERSION
+        })
+    );
+    // A device reporting another version in its Hello is refused by the host.
+    let (host, mut dev) = TTYPort::pair().unwrap();
+    let t = std::thread::spawn(move || {
+        let mut dec = frame::Decoder::<MAX_FRAME>::new();
+        let mut buf = [0u8; 64];
+        dev.set_timeout(TIMEOUT).unwrap();
+        loop {
+            let n = dev.read(&mut buf).unwrap();
+            for &b in &buf[..n] {
+                if let Some(Ok(f)) = dec.push::<Frame<Request>>(b) {
+                    let mut i = info(0);
+                    i.protocol = PROTOCOL_VERSION + 7;
+                    let mut out = [0u8; MAX_FRAME];
+                    let bytes = frame::encode(
+                        &Frame {
+                            seq: f.seq,
+                            body: Response::Hello(i),
+                        },
+                        &mut out,
+                    )
+                    .unwrap();
+                    dev.write_all(bytes).unwrap();
+                    // Hand the port back: closing it now would hang up the host's end.
+                    return dev;
+                }
+            }
+        }
+    });
+    let mut link = Link::new(Box::new(host), TIMEOUT);
+    match link.hello() {
+        Err(e @ LinkError::VersionMismatch { host, device }) => {
+            assert_eq!((host, device), (PROTOCOL_VERSION, PROTOCOL_VERSION + 7));
+            assert!(e.to_string().contains("version mismatch"));
+        }
+        other => panic!("expected VersionMismatch, got {other:?}"),
+    }
+    drop(t.join().unwrap());
+}
+
+#[test]
+fn garbage_on_the_line_is_counted_and_the_next_request_answered() {
+    let (mut host, mut dev_port) = TTYPort::pair().unwrap();
+    let stop = Arc::new(AtomicBool::new(false));
+    let s = stop.clone();
+    let t = std::thread::spawn(move || {
+        let mut device = Device::new(Config::new(&Params::default()).unwrap(), info(0));
+        serve(&mut dev_port, &mut device, &s).unwrap();
+    });
+    // Three junk segments: bytes ending in a delimiter, a valid frame with one byte flipped,
+    // and an over-long run.
+    let mut out = [0u8; MAX_FRAME];
+    let good = frame::encode(
+        &Frame {
+            seq: 9,
+            body: Request::Reset,
+        },
+        &mut out,
+    )
+    .unwrap()
+    .to_vec();
+    let mut flipped = good.clone();
+    flipped[2] ^= 0x10;
+    host.write_all(&[0x13, 0x37, 0x00]).unwrap();
+    host.write_all(&flipped).unwrap();
+    host.write_all(&[0x55; 300]).unwrap();
+    host.write_all(&[0x00]).unwrap();
+    let mut link = Link::new(Box::new(host), TIMEOUT);
+    link.hello().expect("answered after the garbage");
+    let st = link.status().unwrap();
+    assert_eq!(st.counters.corrupt, 3);
+    assert_eq!(st.counters.received, 2);
+    stop.store(true, Ordering::Relaxed);
+    t.join().unwrap();
+}
+
+#[test]
+fn stale_and_missing_replies_are_counted() {
+    // A scripted device: answers request 1, answers request 2 twice (the second copy is stale
+    // when request 3 is pending) and never answers request 3.
+    let (host, mut dev) = TTYPort::pair().unwrap();
+    let t = std::thread::spawn(move || {
+        let mut dec = frame::Decoder::<MAX_FRAME>::new();
+        let mut buf = [0u8; 64];
+        dev.set_timeout(Duration::from_secs(3)).unwrap();
+        let mut out = [0u8; MAX_FRAME];
+        let mut seen = 0;
+        while seen < 3 {
+            let Ok(n) = dev.read(&mut buf) else {
+                return dev;
+            };
+            for &b in &buf[..n] {
+                if let Some(Ok(f)) = dec.push::<Frame<Request>>(b) {
+                    seen += 1;
+                    let reply = Frame {
+                        seq: f.seq,
+                        body: Response::Ack,
+                    };
+                    let copies = match seen {
+                        1 => 1,
+                        2 => 2,
+                        _ => 0,
+                    };
+                    for _ in 0..copies {
+                        let bytes = frame::encode(&reply, &mut out).unwrap();
+                        dev.write_all(bytes).unwrap();
+                    }
+                }
+            }
+        }
+        dev
+    });
+    let mut link = Link::new(Box::new(host), Duration::from_millis(300));
+    assert_eq!(link.request(Request::Reset).unwrap(), Response::Ack);
+    assert_eq!(link.request(Request::Reset).unwrap(), Response::Ack);
+    match link.request(Request::Reset) {
+        Err(LinkError::Timeout { .. }) => {}
+        other => panic!("expected timeout, got {other:?}"),
+    }
+    let c = link.counters();
+    assert_eq!((c.sent, c.received, c.lost, c.out_of_order), (3, 3, 1, 1));
+    drop(t.join().unwrap());
+}
