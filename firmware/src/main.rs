@@ -8,34 +8,10 @@ mod board;
 use board::mps2_an386::{self as bsp, Board};
 use board::{Actuators, Clock, Uart};
 use core::panic::PanicInfo;
-use firmware_link::device::{board_name, Controller, Device, DEFAULT_WATCHDOG_MS};
+use firmware_link::device::{board_name, Device, DEFAULT_WATCHDOG_MS};
 use firmware_link::frame::MAX_FRAME;
-use firmware_link::wire::*;
-
-/// Bring-up controller: echoes the hand channel as the output.
-struct Echo(WireParams);
-
-impl Controller for Echo {
-    type State = WireTelemetry;
-    fn configure(p: &WireParams) -> Result<Self, ErrorCode> {
-        Ok(Echo(*p))
-    }
-    fn params(&self) -> WireParams {
-        self.0
-    }
-    fn new_state(&self) -> WireTelemetry {
-        WireTelemetry::default()
-    }
-    fn step(&self, _state: &mut WireTelemetry, sample: &WireSample) -> WireCommand {
-        WireCommand {
-            output: sample.hand,
-            status: 0,
-        }
-    }
-    fn telemetry(state: &WireTelemetry) -> WireTelemetry {
-        *state
-    }
-}
+use firmware_link::wire::{DeviceInfo, PROTOCOL_VERSION};
+use wtdr_core::controller::{Config, Params, MAX_DELAY_SAMPLES};
 
 #[cortex_m_rt::entry]
 fn main() -> ! {
@@ -47,22 +23,13 @@ fn main() -> ! {
         firmware: [0, 1, 0],
         board: board_name(bsp::NAME),
         watchdog_ms: DEFAULT_WATCHDOG_MS,
-        delay_capacity: 0,
+        delay_capacity: MAX_DELAY_SAMPLES as u32,
     };
-    let params = WireParams {
-        method: WireMethod::Wtdr,
-        wave_impedance: 35.0,
-        delay: 0.0,
-        stiffness: 1e4,
-        wall_damping: 0.0,
-        wall_position: 0.0,
-        period: 1e-3,
-        estimator: WireEstimator::Backward,
-        counts_per_unit: 1e5,
-        force_limit: 50.0,
-        position_limit: 0.1,
+    // The paper's fig. 9a scene until the host sends its own parameters.
+    let Ok(config) = Config::new(&Params::default()) else {
+        bsp::fatal()
     };
-    let mut device = Device::new(Echo(params), info);
+    let mut device = Device::new(config, info);
     let mut out = [0u8; MAX_FRAME];
     loop {
         while let Some(byte) = board.uart.read() {
