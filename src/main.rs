@@ -4,6 +4,8 @@ use clap::{Parser, Subcommand};
 use std::process::ExitCode;
 
 mod cli_band;
+mod cli_link;
+mod cli_pil;
 
 /// Wave transformation with unit-delayed reflection (WTDR) for stable haptic rendering.
 #[derive(Parser)]
@@ -17,12 +19,18 @@ struct Cli {
 enum Command {
     /// Passive range of the wave impedance b for a wall of stiffness k sampled at period T.
     Band(cli_band::BandArgs),
+    /// Processor-in-the-loop: the plant on the host, each control step on the firmware.
+    Pil(cli_pil::PilArgs),
+    /// Talk to a board running the firmware.
+    Link(cli_link::LinkArgs),
 }
 
 fn main() -> ExitCode {
     let cli = Cli::parse();
     let result = match cli.command {
         Command::Band(args) => cli_band::run(&args),
+        Command::Pil(args) => cli_pil::run(&args),
+        Command::Link(args) => cli_link::run(&args),
     };
     match result {
         Ok(()) => ExitCode::SUCCESS,

@@ -100,6 +100,10 @@ impl<C: Controller> Device<C> {
 
     /// Answers one decoded request (the whole protocol logic, independent of bytes).
     pub fn handle(&mut self, request: Frame<Request>, now_ms: u32) -> Frame<Response> {
+        if let Request::Hello { .. } = request.body {
+            // A handshake opens a new session: its sequence numbers start afresh.
+            self.seq.reset();
+        }
         self.seq.check(request.seq, &mut self.counters);
         self.last_rx_ms = now_ms;
         self.last_seq = request.seq;

@@ -9,6 +9,8 @@ pub mod device;
 pub mod frame;
 #[cfg(feature = "host")]
 pub mod host;
+#[cfg(feature = "host")]
+pub mod pil;
 pub mod wire;
 
 pub use frame::{Counters, DecodeError, Decoder, EncodeError, Frame, SeqCheck, SeqTracker};

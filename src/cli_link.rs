@@ -1,0 +1,162 @@
+//! `wtdr link`: talk to a board (or a pty) running the firmware by hand: handshake, device
+//! state, parameters, watchdog, reset.
+
+use clap::{Args, Subcommand};
+use firmware_link::host::{describe, fault_name, Link};
+use std::time::{Duration, Instant};
+use wtdr_core::controller::{Method, Params};
+
+/// Arguments of `wtdr link`.
+#[derive(Args, Debug)]
+pub struct LinkArgs {
+    /// Serial port (e.g. /dev/ttyACM0 or a QEMU pty).
+    #[arg(long)]
+    pub port: String,
+    /// Reply timeout, ms.
+    #[arg(long, default_value_t = 1000)]
+    pub timeout_ms: u64,
+    /// What to do.
+    #[command(subcommand)]
+    pub action: Action,
+}
+
+/// `wtdr link` actions.
+#[derive(Subcommand, Debug)]
+pub enum Action {
+    /// Handshake and round-trip time.
+    Ping {
+        /// Number of pings.
+        #[arg(long, default_value_t = 10)]
+        count: u32,
+    },
+    /// Device information, active parameters, telemetry, fault state and link counters.
+    Info,
+    /// Send parameters (the device validates them; refused ones keep the old set).
+    Set {
+        /// Method: conventional or wtdr.
+        #[arg(long)]
+        method: Option<String>,
+        /// Wave impedance b, N·s/m.
+        #[arg(long)]
+        b: Option<f32>,
+        /// Wall stiffness k, N/m.
+        #[arg(long)]
+        k: Option<f32>,
+        /// Transmission delay T_d, s.
+        #[arg(long)]
+        delay: Option<f32>,
+        /// Sample period T, s.
+        #[arg(long)]
+        period: Option<f32>,
+        /// Force limit, N.
+        #[arg(long)]
+        force_limit: Option<f32>,
+    },
+    /// Set the watchdog period, ms (0 disables it).
+    Watchdog {
+        /// Period, ms.
+        ms: u16,
+    },
+    /// Leave the safe state.
+    Reset,
+}
+
+/// Runs `wtdr link`.
+pub fn run(args: &LinkArgs) -> Result<(), String> {
+    let mut link = Link::open(&args.port, Duration::from_millis(args.timeout_ms))
+        .map_err(|e| e.to_string())?;
+    let info = link
+        .connect(Duration::from_secs(3))
+        .map_err(|e| e.to_string())?;
+    match &args.action {
+        Action::Ping { count } => {
+            let mut times = Vec::new();
+            for _ in 0..*count {
+                let t = Instant::now();
+                link.hello().map_err(|e| e.to_string())?;
+                times.push(t.elapsed());
+            }
+            times.sort();
+            let ms = |d: Duration| d.as_secs_f64() * 1e3;
+            println!(
+                "{}: protocol {}, {} pings, round trip min {:.3} ms, median {:.3} ms, max {:.3} ms",
+                info.board_name(),
+                info.protocol,
+                times.len(),
+                times.first().map(|&d| ms(d)).unwrap_or(0.0),
+                times.get(times.len() / 2).map(|&d| ms(d)).unwrap_or(0.0),
+                times.last().map(|&d| ms(d)).unwrap_or(0.0)
+            );
+        }
+        Action::Info => {
+            let [a, b, c] = info.firmware;
+            println!(
+                "board {}  firmware {a}.{b}.{c}  protocol {}  watchdog {} ms  delay line {} samples",
+                info.board_name(),
+                info.protocol,
+                info.watchdog_ms,
+                info.delay_capacity
+            );
+            let p = link.params().map_err(|e| e.to_string())?;
+            println!("params {p:?}");
+            let st = link.status().map_err(|e| e.to_string())?;
+            println!("telemetry {:?}", st.telemetry);
+            match st.fault {
+                Some(f) => println!("SAFE STATE: {}", fault_name(f)),
+                None => println!("running (no fault)"),
+            }
+            let c = st.counters;
+            println!(
+                "device link counters: sent {} received {} corrupt {} lost {} out-of-order {}",
+                c.sent, c.received, c.corrupt, c.lost, c.out_of_order
+            );
+        }
+        Action::Set {
+            method,
+            b,
+            k,
+            delay,
+            period,
+            force_limit,
+        } => {
+            let mut p: Params = link.params().map_err(|e| e.to_string())?;
+            if let Some(m) = method {
+                p.method = match m.as_str() {
+                    "conventional" => Method::Conventional,
+                    "wtdr" => Method::Wtdr,
+                    other => return Err(format!("unknown method {other:?}: conventional or wtdr")),
+                };
+            }
+            let set = |dst: &mut f32, v: &Option<f32>| {
+                if let Some(v) = v {
+                    *dst = *v;
+                }
+            };
+            set(&mut p.wave_impedance, b);
+            set(&mut p.stiffness, k);
+            set(&mut p.delay, delay);
+            set(&mut p.period, period);
+            set(&mut p.force_limit, force_limit);
+            match link.set_params(&p) {
+                Ok(()) => println!("accepted {p:?}"),
+                Err(firmware_link::host::LinkError::Device(code)) => {
+                    return Err(format!(
+                        "refused: {}; the device keeps its old parameters and is in its safe \
+                         state until `wtdr link reset`",
+                        describe(&code)
+                    ))
+                }
+                Err(e) => return Err(e.to_string()),
+            }
+        }
+        Action::Watchdog { ms } => {
+            link.set_watchdog(*ms).map_err(|e| e.to_string())?;
+            println!("watchdog {ms} ms");
+        }
+        Action::Reset => {
+            link.reset().map_err(|e| e.to_string())?;
+            println!("reset: running");
+        }
+    }
+    Ok(())
+}

@@ -1,0 +1,212 @@
+//! `wtdr pil`: processor-in-the-loop. The scene's plant runs on the host; every control step is
+//! computed by the firmware over a serial port (`--port`), by the firmware on QEMU (`--qemu`),
+//! or by the host's own controller (`--local`), in lock step.
+
+use clap::{Args, ValueEnum};
+use firmware_link::frame::{self, Frame, MAX_FRAME};
+use firmware_link::host::{firmware_elf, Link, Qemu, DEFAULT_BAUD};
+use firmware_link::pil::{self, Local, MassAtWall, Run};
+use firmware_link::wire::{Request, Response, WireCommand, WireSample};
+use std::io::Write;
+use std::path::PathBuf;
+use std::time::Duration;
+use wtdr_core::controller::{Method, Params};
+
+/// Scene, as the CLI names it.
+#[derive(Clone, Copy, Debug, ValueEnum)]
+pub enum Scene {
+    /// 1-DOF mass pushed into a virtual wall (figs. 5, 9).
+    Wall1d,
+    /// Two-link brake device following a wall (figs. 12, 14).
+    WallFollow,
+}
+
+/// Method, as the CLI names it.
+#[derive(Clone, Copy, Debug, ValueEnum)]
+pub enum MethodArg {
+    /// Conventional wall (fig. 5).
+    Conventional,
+    /// WTDR (fig. 9).
+    Wtdr,
+}
+
+/// Arguments of `wtdr pil`.
+#[derive(Args, Debug)]
+pub struct PilArgs {
+    /// Scene.
+    #[arg(long, value_enum, default_value = "wall1d")]
+    pub scene: Scene,
+    /// Rendering method.
+    #[arg(long, value_enum, default_value = "wtdr")]
+    pub method: MethodArg,
+    /// Serial port of a board running the firmware.
+    #[arg(long, conflicts_with_all = ["qemu", "local"])]
+    pub port: Option<String>,
+    /// Run the firmware ELF (`$WTDR_FIRMWARE_ELF` or firmware/target/...) on qemu-system-arm.
+    #[arg(long, conflicts_with = "local")]
+    pub qemu: bool,
+    /// Compute the steps with the host's own controller (no firmware).
+    #[arg(long)]
+    pub local: bool,
+    /// Simulated duration, s.
+    #[arg(long, default_value_t = 2.0)]
+    pub duration: f64,
+    /// Wave impedance b, N·s/m.
+    #[arg(long)]
+    pub b: Option<f32>,
+    /// Transmission delay T_d, s (fig. 9b: 0.01).
+    #[arg(long, default_value_t = 0.0)]
+    pub delay: f32,
+    /// Write the trace as CSV.
+    #[arg(long)]
+    pub csv: Option<PathBuf>,
+}
+
+/// The scene's controller parameters (fig. 9a defaults; the method and options applied).
+pub fn params(args: &PilArgs) -> Params {
+    let mut p = Params {
+        method: match args.method {
+            MethodArg::Conventional => Method::Conventional,
+            MethodArg::Wtdr => Method::Wtdr,
+        },
+        delay: args.delay,
+        ..Params::default()
+    };
+    if let Some(b) = args.b {
+        p.wave_impedance = b;
+    }
+    p
+}
+
+/// Start of the `wall1d` run: at rest, 1 mm in front of the wall.
+pub const WALL1D_START: f64 = -1e-3;
+
+/// Runs `wtdr pil`.
+pub fn run(args: &PilArgs) -> Result<(), String> {
+    if let Scene::WallFollow = args.scene {
+        return Err(
+            "scene wall_follow needs the two-link controller, which this build does not have yet"
+                .into(),
+        );
+    }
+    if !(args.duration.is_finite() && args.duration > 0.0) {
+        return Err(format!("--duration must be > 0 s, got {}", args.duration));
+    }
+    let p = params(args);
+    let steps = (args.duration / f64::from(p.period)).round() as usize;
+    let mut plant = MassAtWall::wall1d(f64::from(p.counts_per_unit), WALL1D_START);
+    let (run, source) = if args.local {
+        let mut local = Local::new(&p).map_err(|e| e.to_string())?;
+        let Ok(run) = pil::run(&mut plant, &mut local, f64::from(p.period), steps);
+        (run, "host controller".to_string())
+    } else if args.qemu {
+        let elf = firmware_elf();
+        let qemu = Qemu::spawn(&elf, Duration::from_secs(10)).map_err(|e| e.to_string())?;
+        let (mut link, info) = qemu
+            .link(Duration::from_secs(2), Duration::from_secs(10))
+            .map_err(|e| e.to_string())?;
+        link.set_params(&p).map_err(|e| e.to_string())?;
+        let run = pil::run(&mut plant, &mut link, f64::from(p.period), steps)
+            .map_err(|e| e.to_string())?;
+        report_link(&link);
+        (
+            run,
+            format!("{} on QEMU ({})", info.board_name(), elf.display()),
+        )
+    } else if let Some(port) = &args.port {
+        let mut link = Link::open(port, Duration::from_secs(1)).map_err(|e| e.to_string())?;
+        let info = link
+            .connect(Duration::from_secs(3))
+            .map_err(|e| e.to_string())?;
+        link.set_params(&p).map_err(|e| e.to_string())?;
+        let run = pil::run(&mut plant, &mut link, f64::from(p.period), steps)
+            .map_err(|e| e.to_string())?;
+        report_link(&link);
+        (run, format!("{} on {port}", info.board_name()))
+    } else {
+        return Err("choose where the controller runs: --port PATH, --qemu or --local".into());
+    };
+    report(&run, &source, f64::from(p.period));
+    if let Some(path) = &args.csv {
+        write_csv(path, &run).map_err(|e| format!("cannot write {}: {e}", path.display()))?;
+        println!("wrote {}", path.display());
+    }
+    Ok(())
+}
+
+fn report_link(link: &Link) {
+    let c = link.counters();
+    println!(
+        "link: sent {} received {} corrupt {} lost {} out-of-order {}",
+        c.sent, c.received, c.corrupt, c.lost, c.out_of_order
+    );
+}
+
+/// Bytes of a sample request and a command reply on the wire (typical values: small counts).
+pub fn frame_sizes() -> (usize, usize) {
+    let mut buf = [0u8; MAX_FRAME];
+    let s = Frame {
+        seq: 1000,
+        body: Request::Sample(WireSample {
+            counts: [1500, 0],
+            hand: [3.0, 0.0],
+        }),
+    };
+    let ns = frame::encode(&s, &mut buf).map(|b| b.len()).unwrap_or(0);
+    let c = Frame {
+        seq: 1000,
+        body: Response::Command(WireCommand {
+            output: [3.1, 0.0],
+            status: 4,
+        }),
+    };
+    let nc = frame::encode(&c, &mut buf).map(|b| b.len()).unwrap_or(0);
+    (ns, nc)
+}
+
+fn report(run: &Run, source: &str, period: f64) {
+    let ms = |d: Duration| d.as_secs_f64() * 1e3;
+    println!("controller: {source}");
+    println!(
+        "{} steps in {:.3} s: {:.0} steps/s",
+        run.rows.len(),
+        run.elapsed.as_secs_f64(),
+        run.steps_per_second()
+    );
+    println!(
+        "round trip ms: p50 {:.3}  p90 {:.3}  p99 {:.3}  max {:.3}",
+        ms(run.round_trip_quantile(0.5)),
+        ms(run.round_trip_quantile(0.9)),
+        ms(run.round_trip_quantile(0.99)),
+        ms(run.round_trip_quantile(1.0))
+    );
+    let (ns, nc) = frame_sizes();
+    // 10 bits per byte (8N1); in lock step both frames must cross within one period.
+    let baud = (ns + nc) as f64 * 10.0 / period;
+    println!(
+        "frames: sample {ns} B, command {nc} B; a lock-step loop at {:.0} Hz needs > {:.0} baud \
+         before any compute time (a real link: {DEFAULT_BAUD})",
+        1.0 / period,
+        baud
+    );
+    if let Some(last) = run.rows.last() {
+        println!(
+            "final: x {:.6} m, force {:.4} N, energy {:.6} J",
+            last.x, last.force, last.energy
+        );
+    }
+}
+
+/// CSV with columns `t,x,xdot,counts,f,status,energy`.
+pub fn write_csv(path: &std::path::Path, run: &Run) -> std::io::Result<()> {
+    let mut w = std::io::BufWriter::new(std::fs::File::create(path)?);
+    writeln!(w, "t,x,xdot,counts,f,status,energy")?;
+    for r in &run.rows {
+        writeln!(
+            w,
+            "{},{},{},{},{},{},{}",
+            r.t, r.x, r.xdot, r.counts, r.force, r.status, r.energy
+        )?;
+    }
+    w.flush()
+}
