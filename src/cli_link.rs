@@ -5,6 +5,7 @@ use clap::{Args, Subcommand};
 use firmware_link::host::{describe, fault_name, Link};
 use std::time::{Duration, Instant};
 use wtdr_core::controller::{Method, Params};
+use wtdr_core::velocity::Estimator;
 
 /// Arguments of `wtdr link`.
 #[derive(Args, Debug)]
@@ -51,6 +52,12 @@ pub enum Action {
         /// Force limit, N.
         #[arg(long)]
         force_limit: Option<f32>,
+        /// Velocity estimator: tustin, backward or filtered (with --cutoff).
+        #[arg(long)]
+        estimator: Option<String>,
+        /// Cut-off of the filtered estimator, Hz.
+        #[arg(long, default_value_t = 100.0)]
+        cutoff: f32,
     },
     /// Set the watchdog period, ms (0 disables it).
     Watchdog {
@@ -118,6 +125,8 @@ pub fn run(args: &LinkArgs) -> Result<(), String> {
             delay,
             period,
             force_limit,
+            estimator,
+            cutoff,
         } => {
             let mut p: Params = link.params().map_err(|e| e.to_string())?;
             if let Some(m) = method {
@@ -132,6 +141,18 @@ pub fn run(args: &LinkArgs) -> Result<(), String> {
                     *dst = *v;
                 }
             };
+            if let Some(e) = estimator {
+                p.estimator = match e.as_str() {
+                    "tustin" => Estimator::Tustin,
+                    "backward" => Estimator::Backward,
+                    "filtered" => Estimator::Filtered { cutoff_hz: *cutoff },
+                    other => {
+                        return Err(format!(
+                            "unknown estimator {other:?}: tustin, backward or filtered"
+                        ))
+                    }
+                };
+            }
             set(&mut p.wave_impedance, b);
             set(&mut p.stiffness, k);
             set(&mut p.delay, delay);

@@ -119,6 +119,15 @@ fn qemu_watchdog_trips_when_the_host_falls_silent() {
     }
     link.reset().unwrap();
     link.step(&Sample::default()).expect("running after reset");
+    // A non-finite hand reading: safe state, reported.
+    let nan = Sample {
+        counts: [0, 0],
+        hand: [f32::NAN, 0.0],
+    };
+    match link.step(&nan) {
+        Err(LinkError::Device(ErrorCode::SafeState(Fault::NonFinite))) => {}
+        other => panic!("expected the safe state, got {other:?}"),
+    }
 }
 
 #[test]
