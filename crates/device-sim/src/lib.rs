@@ -1,3 +1,17 @@
-//! Scenes for WTDR: the plants that the `wtdr-core` controller drives.
+//! Scenes for WTDR: the plants that the `wtdr-core` controller drives, and the machinery that
+//! runs them and reports: run tables and CSV, PNG charts, `summary.json` and `REPORT.md`.
 //!
 //! Each scene states its model and integrator and produces one table of columns.
+
+pub mod accuracy;
+pub mod chart;
+pub mod plant;
+pub mod report;
+pub mod reproduce;
+pub mod scene;
+pub mod stability;
+pub mod table;
+pub mod wall1d;
+
+pub use scene::{record, Scene};
+pub use table::Table;
