@@ -2,15 +2,16 @@
 //! computed by the firmware over a serial port (`--port`), by the firmware on QEMU (`--qemu`),
 //! or by the host's own controller (`--local`), in lock step.
 
+use crate::pil_plant::Wall1dPlant;
 use clap::{Args, ValueEnum};
+use device_sim::wall1d::{Wall1dMethod, Wall1dParams};
+use device_sim::Table;
 use firmware_link::frame::{self, Frame, MAX_FRAME};
 use firmware_link::host::{firmware_elf, Link, Qemu, DEFAULT_BAUD};
-use firmware_link::pil::{self, Local, MassAtWall, Run};
+use firmware_link::pil::{self, Local, Run};
 use firmware_link::wire::{Request, Response, WireCommand, WireSample};
-use std::io::Write;
 use std::path::PathBuf;
 use std::time::Duration;
-use wtdr_core::controller::{Method, Params};
 
 /// Scene, as the CLI names it.
 #[derive(Clone, Copy, Debug, ValueEnum)]
@@ -21,24 +22,15 @@ pub enum Scene {
     WallFollow,
 }
 
-/// Method, as the CLI names it.
-#[derive(Clone, Copy, Debug, ValueEnum)]
-pub enum MethodArg {
-    /// Conventional wall (fig. 5).
-    Conventional,
-    /// WTDR (fig. 9).
-    Wtdr,
-}
-
 /// Arguments of `wtdr pil`.
 #[derive(Args, Debug)]
 pub struct PilArgs {
     /// Scene.
     #[arg(long, value_enum, default_value = "wall1d")]
     pub scene: Scene,
-    /// Rendering method.
-    #[arg(long, value_enum, default_value = "wtdr")]
-    pub method: MethodArg,
+    /// Rendering method: conventional, damped, wtdr or tdpa (as `wtdr scene`).
+    #[arg(long, default_value = "wtdr")]
+    pub method: String,
     /// Serial port of a board running the firmware.
     #[arg(long, conflicts_with_all = ["qemu", "local"])]
     pub port: Option<String>,
@@ -62,24 +54,21 @@ pub struct PilArgs {
     pub csv: Option<PathBuf>,
 }
 
-/// The scene's controller parameters (fig. 9a defaults; the method and options applied).
-pub fn params(args: &PilArgs) -> Params {
-    let mut p = Params {
-        method: match args.method {
-            MethodArg::Conventional => Method::Conventional,
-            MethodArg::Wtdr => Method::Wtdr,
-        },
-        delay: args.delay,
-        ..Params::default()
-    };
+/// The `wall1d` scene of `wtdr scene` for the chosen method, with the options applied.
+pub fn scene_params(args: &PilArgs) -> Result<Wall1dParams, String> {
+    let method = Wall1dMethod::parse(&args.method).ok_or_else(|| {
+        format!(
+            "unknown method {:?}: conventional, damped, wtdr or tdpa",
+            args.method
+        )
+    })?;
+    let mut p = Wall1dParams::paper(method);
+    p.controller.delay = args.delay;
     if let Some(b) = args.b {
-        p.wave_impedance = b;
+        p.controller.wave_impedance = b;
     }
-    p
+    Ok(p)
 }
-
-/// Start of the `wall1d` run: at rest, 1 mm in front of the wall.
-pub const WALL1D_START: f64 = -1e-3;
 
 /// Runs `wtdr pil`.
 pub fn run(args: &PilArgs) -> Result<(), String> {
@@ -92,9 +81,8 @@ pub fn run(args: &PilArgs) -> Result<(), String> {
     if !(args.duration.is_finite() && args.duration > 0.0) {
         return Err(format!("--duration must be > 0 s, got {}", args.duration));
     }
-    let p = params(args);
-    let steps = (args.duration / f64::from(p.period)).round() as usize;
-    let mut plant = MassAtWall::wall1d(f64::from(p.counts_per_unit), WALL1D_START);
+    let (mut plant, p) = Wall1dPlant::new(&scene_params(args)?)?;
+    let steps = device_sim::scene::steps_for(args.duration, f64::from(p.period));
     let (run, source) = if args.local {
         let mut local = Local::new(&p).map_err(|e| e.to_string())?;
         let Ok(run) = pil::run(&mut plant, &mut local, f64::from(p.period), steps);
@@ -197,16 +185,24 @@ fn report(run: &Run, source: &str, period: f64) {
     }
 }
 
-/// CSV with columns `t,x,xdot,counts,f,status,energy`.
+/// The columns of `wtdr scene --scene wall1d` that a PIL run knows (the rest, such as the
+/// wave variables, stay on the device).
+pub const COLUMNS: [&str; 5] = ["x", "xdot", "f", "energy", "status"];
+
+/// Writes the run as `wtdr scene` writes its table (same writer, a subset of its columns).
 pub fn write_csv(path: &std::path::Path, run: &Run) -> std::io::Result<()> {
-    let mut w = std::io::BufWriter::new(std::fs::File::create(path)?);
-    writeln!(w, "t,x,xdot,counts,f,status,energy")?;
+    let mut table = Table::new(&COLUMNS);
     for r in &run.rows {
-        writeln!(
-            w,
-            "{},{},{},{},{},{},{}",
-            r.t, r.x, r.xdot, r.counts, r.force, r.status, r.energy
-        )?;
+        table.push(
+            r.t,
+            &[
+                r.x,
+                r.xdot,
+                f64::from(r.force),
+                r.energy,
+                f64::from(r.status),
+            ],
+        );
     }
-    w.flush()
+    table.write_csv_file(path)
 }

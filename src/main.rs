@@ -4,11 +4,12 @@ use clap::{Parser, Subcommand};
 use std::process::ExitCode;
 
 mod cli_band;
+mod cli_link;
+mod cli_pil;
 mod cli_reproduce;
 mod cli_scene;
 mod cli_sweep;
-mod cli_link;
-mod cli_pil;
+mod pil_plant;
 
 /// Wave transformation with unit-delayed reflection (WTDR) for stable haptic rendering.
 #[derive(Parser)]

@@ -1,18 +1,23 @@
-//! The same core on both sides, proved: `wall1d` run for 2 s with the host's controller and
-//! with the firmware on QEMU (`mps2-an386`, Cortex-M4F) over its UART, traces compared bit for
-//! bit; and the firmware's fault behaviour on the emulator (watchdog, refused parameters,
+//! The same core on both sides, proved: `wall1d` run for 2 s by the simulator
+//! (`device_sim::wall1d::Wall1d`, controller on the host) and with every control step computed by
+//! the firmware on QEMU (`mps2-an386`, Cortex-M4F) over its UART, traces compared bit for bit; and the firmware's fault behaviour on the emulator (watchdog, refused parameters,
 //! version mismatch).
 //!
 //! Needs `qemu-system-arm` and the firmware ELF (`cd firmware && cargo build --release`, or
 //! `$WTDR_FIRMWARE_ELF`); without them these tests fail unless `WTDR_SKIP_QEMU=1`. QEMU tests
 //! run one at a time (a process-wide lock) and every wait has a hard timeout.
 
+#[path = "../src/pil_plant.rs"]
+mod pil_plant;
+
+use device_sim::wall1d::{Wall1d, Wall1dMethod, Wall1dParams};
 use firmware_link::host::{firmware_elf, Link, LinkError, Qemu};
-use firmware_link::pil::{self, Local, MassAtWall};
+use firmware_link::pil;
 use firmware_link::wire::{ErrorCode, Fault, Request, Response, PROTOCOL_VERSION};
+use pil_plant::Wall1dPlant;
 use std::sync::{Mutex, MutexGuard};
 use std::time::{Duration, Instant};
-use wtdr_core::controller::{Method, Params, Sample};
+use wtdr_core::controller::{Params, Sample};
 use wtdr_core::passivity::band_closed_form;
 
 static QEMU_LOCK: Mutex<()> = Mutex::new(());
@@ -36,38 +41,35 @@ fn qemu() -> Option<(MutexGuard<'static, ()>, Qemu, Link)> {
     Some((guard, qemu, link))
 }
 
-fn identical_traces(method: Method) {
+fn identical_traces(method: Wall1dMethod) {
     let Some((_guard, _qemu, mut link)) = qemu() else {
         return;
     };
-    let p = Params {
-        method,
-        ..Params::default()
-    };
-    link.set_params(&p).expect("fig. 9a parameters accepted");
-    let period = f64::from(p.period);
+    let scene = Wall1dParams::paper(method);
+    let (mut plant, params) = Wall1dPlant::new(&scene).unwrap();
+    link.set_params(&params).expect("paper parameters accepted");
     let steps = 2000; // 2 s at T = 1 ms
-    let cpu = f64::from(p.counts_per_unit);
-    let mut host_plant = MassAtWall::wall1d(cpu, -1e-3);
-    let mut fw_plant = host_plant;
-    let host = pil::run(&mut host_plant, &mut Local::new(&p).unwrap(), period, steps)
-        .unwrap_or_else(|e| match e {});
-    let fw = pil::run(&mut fw_plant, &mut link, period, steps).expect("PIL run through QEMU");
-    assert_eq!(host.rows.len(), fw.rows.len());
+    let fw = pil::run(&mut plant, &mut link, f64::from(params.period), steps)
+        .expect("PIL run through QEMU");
+    let mut sim = Wall1d::new(&scene).unwrap();
     let mut contact = 0;
-    for (h, f) in host.rows.iter().zip(&fw.rows) {
+    for (k, f) in fw.rows.iter().enumerate() {
+        let h = sim.advance();
+        let t = k as f64 * 1e-3;
+        assert_eq!(h.x.to_bits(), f.x.to_bits(), "t = {t}: x");
+        assert_eq!(h.v.to_bits(), f.xdot.to_bits(), "t = {t}: xdot");
         assert_eq!(
-            h.force.to_bits(),
-            f.force.to_bits(),
-            "t = {}: host {} vs firmware {}",
-            h.t,
-            h.force,
+            h.f.to_bits(),
+            f64::from(f.force).to_bits(),
+            "t = {t}: host {} vs firmware {}",
+            h.f,
             f.force
         );
-        assert_eq!(h.status, f.status, "t = {}", h.t);
-        assert_eq!(h.x.to_bits(), f.x.to_bits(), "t = {}", h.t);
-        contact += usize::from(h.counts > 0);
+        assert_eq!(h.status.0, f.status, "t = {t}: status");
+        assert_eq!(h.energy.to_bits(), f.energy.to_bits(), "t = {t}: energy");
+        contact += usize::from(f.x > 0.0);
     }
+    assert_eq!(fw.rows.len(), steps);
     // The run must exercise the wall, not only free space (the conventional wall bounces
     // off, fig. 5, so it spends less time in contact).
     assert!(contact > 200, "{contact} samples in contact");
@@ -77,12 +79,17 @@ fn identical_traces(method: Method) {
 
 #[test]
 fn wall1d_wtdr_host_and_qemu_traces_are_bit_identical() {
-    identical_traces(Method::Wtdr);
+    identical_traces(Wall1dMethod::Wtdr);
 }
 
 #[test]
 fn wall1d_conventional_host_and_qemu_traces_are_bit_identical() {
-    identical_traces(Method::Conventional);
+    identical_traces(Wall1dMethod::Conventional);
+}
+
+#[test]
+fn wall1d_tdpa_host_and_qemu_traces_are_bit_identical() {
+    identical_traces(Wall1dMethod::Tdpa);
 }
 
 #[test]

@@ -22,6 +22,7 @@ impl From<Method> for WireMethod {
         match m {
             Method::Conventional => WireMethod::Conventional,
             Method::Wtdr => WireMethod::Wtdr,
+            Method::Tdpa => WireMethod::Tdpa,
         }
     }
 }
@@ -31,6 +32,7 @@ impl From<WireMethod> for Method {
         match m {
             WireMethod::Conventional => Method::Conventional,
             WireMethod::Wtdr => Method::Wtdr,
+            WireMethod::Tdpa => Method::Tdpa,
         }
     }
 }

@@ -17,6 +17,8 @@ pub trait Plant {
     fn position(&self) -> f64;
     /// Exact velocity, m/s (or rad/s).
     fn velocity(&self) -> f64;
+    /// Plant-side stored energy up to now, J (DESIGN.md "Energy, defined once").
+    fn energy(&self) -> f64;
 }
 
 /// Whatever computes one control step.
@@ -71,7 +73,7 @@ pub struct Row {
     pub force: f32,
     /// Status flags.
     pub status: u8,
-    /// Work of the held force on the exact plant position up to `t`, J (DESIGN "Energy").
+    /// Plant-side stored energy up to `t`, J.
     pub energy: f64,
 }
 
@@ -117,7 +119,6 @@ pub fn run<P: Plant, S: Stepper>(
         elapsed: Duration::ZERO,
     };
     let start = Instant::now();
-    let mut energy = 0.0f64;
     for k in 0..steps {
         let sample = plant.sample();
         let x0 = plant.position();
@@ -131,65 +132,10 @@ pub fn run<P: Plant, S: Stepper>(
             counts: sample.counts[0],
             force: cmd.output[0],
             status: cmd.status.0,
-            energy,
+            energy: plant.energy(),
         });
         plant.advance(&cmd.output, period);
-        energy += f64::from(cmd.output[0]) * (plant.position() - x0);
     }
     run.elapsed = start.elapsed();
     Ok(run)
-}
-
-/// Stand-in for the `wall1d` plant until `device-sim` provides it: a mass `m` pushed by a
-/// constant hand force toward the wall (+x), held output force pushing back (-x), integrated
-/// exactly over each period (zero-order hold: constant acceleration).
-#[derive(Clone, Copy, Debug, PartialEq)]
-pub struct MassAtWall {
-    /// Mass, kg.
-    pub mass: f64,
-    /// Hand force, N (+x, into the wall).
-    pub hand_force: f64,
-    /// Encoder counts per metre.
-    pub counts_per_unit: f64,
-    /// Position, m.
-    pub x: f64,
-    /// Velocity, m/s.
-    pub v: f64,
-}
-
-impl MassAtWall {
-    /// The `wall1d` scene of DESIGN.md: 1 kg, 3 N, starting at rest `x0` metres from the wall.
-    pub fn wall1d(counts_per_unit: f64, x0: f64) -> Self {
-        Self {
-            mass: 1.0,
-            hand_force: 3.0,
-            counts_per_unit,
-            x: x0,
-            v: 0.0,
-        }
-    }
-}
-
-impl Plant for MassAtWall {
-    fn sample(&self) -> Sample {
-        let c = (self.x * self.counts_per_unit).round();
-        Sample {
-            counts: [c.clamp(i32::MIN as f64, i32::MAX as f64) as i32, 0],
-            hand: [self.hand_force as f32, 0.0],
-        }
-    }
-
-    fn advance(&mut self, output: &[f32; 2], period: f64) {
-        let a = (self.hand_force - f64::from(output[0])) / self.mass;
-        self.x += self.v * period + 0.5 * a * period * period;
-        self.v += a * period;
-    }
-
-    fn position(&self) -> f64 {
-        self.x
-    }
-
-    fn velocity(&self) -> f64 {
-        self.v
-    }
 }

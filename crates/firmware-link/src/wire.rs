@@ -18,6 +18,8 @@ pub enum WireMethod {
     Conventional,
     /// Wave transformation with delayed reflection.
     Wtdr,
+    /// Conventional wall with the time-domain passivity observer and controller.
+    Tdpa,
 }
 
 /// Velocity estimator (`wtdr_core::velocity::Estimator`).
