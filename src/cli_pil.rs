@@ -4,7 +4,6 @@
 
 use crate::pil_plant::Wall1dPlant;
 use clap::{Args, ValueEnum};
-use device_sim::wall1d::{Wall1dMethod, Wall1dParams};
 use device_sim::Table;
 use firmware_link::frame::{self, Frame, MAX_FRAME};
 use firmware_link::host::{firmware_elf, Link, Qemu, DEFAULT_BAUD};
@@ -19,6 +18,7 @@ pub enum Scene {
     /// 1-DOF mass pushed into a virtual wall (figs. 5, 9).
     Wall1d,
     /// Two-link brake device following a wall (figs. 12, 14).
+    #[value(name = "wall_follow")]
     WallFollow,
 }
 
@@ -28,9 +28,9 @@ pub struct PilArgs {
     /// Scene.
     #[arg(long, value_enum, default_value = "wall1d")]
     pub scene: Scene,
-    /// Rendering method: conventional, damped, wtdr or tdpa (as `wtdr scene`).
-    #[arg(long, default_value = "wtdr")]
-    pub method: String,
+    /// The scene's options, as `wtdr scene wall1d` takes them.
+    #[command(flatten)]
+    pub wall1d: crate::cli_scene::Wall1dArgs,
     /// Serial port of a board running the firmware.
     #[arg(long, conflicts_with_all = ["qemu", "local"])]
     pub port: Option<String>,
@@ -43,31 +43,9 @@ pub struct PilArgs {
     /// Simulated duration, s.
     #[arg(long, default_value_t = 2.0)]
     pub duration: f64,
-    /// Wave impedance b, N·s/m.
-    #[arg(long)]
-    pub b: Option<f32>,
-    /// Transmission delay T_d, s (fig. 9b: 0.01).
-    #[arg(long, default_value_t = 0.0)]
-    pub delay: f32,
     /// Write the trace as CSV.
     #[arg(long)]
     pub csv: Option<PathBuf>,
-}
-
-/// The `wall1d` scene of `wtdr scene` for the chosen method, with the options applied.
-pub fn scene_params(args: &PilArgs) -> Result<Wall1dParams, String> {
-    let method = Wall1dMethod::parse(&args.method).ok_or_else(|| {
-        format!(
-            "unknown method {:?}: conventional, damped, wtdr or tdpa",
-            args.method
-        )
-    })?;
-    let mut p = Wall1dParams::paper(method);
-    p.controller.delay = args.delay;
-    if let Some(b) = args.b {
-        p.controller.wave_impedance = b;
-    }
-    Ok(p)
 }
 
 /// Runs `wtdr pil`.
@@ -81,7 +59,7 @@ pub fn run(args: &PilArgs) -> Result<(), String> {
     if !(args.duration.is_finite() && args.duration > 0.0) {
         return Err(format!("--duration must be > 0 s, got {}", args.duration));
     }
-    let (mut plant, p) = Wall1dPlant::new(&scene_params(args)?)?;
+    let (mut plant, p) = Wall1dPlant::new(&args.wall1d.params()?)?;
     let steps = device_sim::scene::steps_for(args.duration, f64::from(p.period));
     let (run, source) = if args.local {
         let mut local = Local::new(&p).map_err(|e| e.to_string())?;

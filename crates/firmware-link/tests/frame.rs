@@ -278,6 +278,39 @@ fn golden_responses() {
 }
 
 #[test]
+fn sample_and_command_frame_sizes_follow_from_the_format() {
+    // Payload bytes: seq varint + variant 1 + counts (zigzag varints) + hand 2 x 4 + CRC 4
+    // (+ status 1 for a command); COBS adds one code byte per started 254-byte block, then the
+    // delimiter. Largest: seq = u32::MAX and counts = i32::MIN take 5 bytes each.
+    let sample = |seq, c| Frame {
+        seq,
+        body: Request::Sample(WireSample {
+            counts: [c, c],
+            hand: [1.5, 1.5],
+        }),
+    };
+    let command = |seq| Frame {
+        seq,
+        body: Response::Command(WireCommand {
+            output: [1.5, 1.5],
+            status: 7,
+        }),
+    };
+    assert_eq!(enc(&sample(u32::MAX, i32::MIN)).len(), 5 + 1 + 10 + 8 + 4 + 2);
+    assert_eq!(enc(&command(u32::MAX)).len(), 5 + 1 + 8 + 1 + 4 + 2);
+    // Typical PIL values: seq 1000 (2 bytes), counts 1500 and 0 (2 + 1 bytes).
+    let typical = Frame {
+        seq: 1000,
+        body: Request::Sample(WireSample {
+            counts: [1500, 0],
+            hand: [3.0, 0.0],
+        }),
+    };
+    assert_eq!(enc(&typical).len(), 2 + 1 + 3 + 8 + 4 + 2);
+    assert_eq!(enc(&command(1000)).len(), 2 + 1 + 8 + 1 + 4 + 2);
+}
+
+#[test]
 fn largest_messages_fit_max_frame() {
     // Worst case: all varints at their maximum length and f32 bytes that are never zero.
     let mut p = params();

@@ -1,0 +1,108 @@
+//! `wtdr pil` and `wtdr link` from the command line: PIL with the host controller reproduces
+//! `wtdr scene` exactly, and every missing piece ends with a clear message and a non-zero exit.
+
+use std::process::Command;
+
+fn wtdr(args: &[&str]) -> std::process::Output {
+    Command::new(env!("CARGO_BIN_EXE_wtdr"))
+        .args(args)
+        .output()
+        .expect("run wtdr")
+}
+
+fn csv(path: &std::path::Path) -> (Vec<String>, Vec<Vec<String>>) {
+    let text = std::fs::read_to_string(path).unwrap();
+    let mut lines = text.lines();
+    let head: Vec<String> = lines.next().unwrap().split(',').map(String::from).collect();
+    let rows = lines
+        .map(|l| l.split(',').map(String::from).collect())
+        .collect();
+    (head, rows)
+}
+
+#[test]
+fn pil_with_the_host_controller_reproduces_wtdr_scene() {
+    // The same plant map and controller, split into a lock-step loop: every shared column of
+    // the two CSV files must agree to the last printed digit.
+    let dir = std::env::temp_dir().join(format!("wtdr-cli-pil-{}", std::process::id()));
+    std::fs::create_dir_all(&dir).unwrap();
+    let (a, b) = (dir.join("pil.csv"), dir.join("scene.csv"));
+    for method in ["wtdr", "conventional", "tdpa"] {
+        let out = wtdr(&[
+            "pil",
+            "--local",
+            "--method",
+            method,
+            "--duration",
+            "0.5",
+            "--csv",
+            a.to_str().unwrap(),
+        ]);
+        assert!(
+            out.status.success(),
+            "{}",
+            String::from_utf8_lossy(&out.stderr)
+        );
+        let out = wtdr(&[
+            "scene",
+            "wall1d",
+            "--method",
+            method,
+            "--duration",
+            "0.5",
+            "--csv",
+            b.to_str().unwrap(),
+        ]);
+        assert!(
+            out.status.success(),
+            "{}",
+            String::from_utf8_lossy(&out.stderr)
+        );
+        let (ha, ra) = csv(&a);
+        let (hb, rb) = csv(&b);
+        assert_eq!(ra.len(), rb.len());
+        assert_eq!(ra.len(), 500);
+        let mut compared = 0;
+        for (ia, name) in ha.iter().enumerate() {
+            let ib = hb
+                .iter()
+                .position(|h| h == name)
+                .expect("scene has the column");
+            for (x, y) in ra.iter().zip(&rb) {
+                assert_eq!(x[ia], y[ib], "{method}: column {name}");
+            }
+            compared += 1;
+        }
+        assert_eq!(compared, 6, "t, x, xdot, f, energy, status");
+    }
+    std::fs::remove_dir_all(&dir).unwrap();
+}
+
+#[test]
+fn missing_controller_choice_missing_elf_and_missing_port_fail_clearly() {
+    let out = wtdr(&["pil", "--scene", "wall1d"]);
+    assert!(!out.status.success());
+    assert!(String::from_utf8_lossy(&out.stderr).contains("--port PATH, --qemu or --local"));
+
+    let out = Command::new(env!("CARGO_BIN_EXE_wtdr"))
+        .args(["pil", "--qemu"])
+        .env("WTDR_FIRMWARE_ELF", "/nonexistent/wtdr-firmware")
+        .output()
+        .unwrap();
+    assert!(!out.status.success());
+    let err = String::from_utf8_lossy(&out.stderr);
+    assert!(
+        err.contains("/nonexistent/wtdr-firmware not found"),
+        "{err}"
+    );
+
+    let out = wtdr(&["link", "--port", "/nonexistent/tty", "ping"]);
+    assert!(!out.status.success());
+    assert!(
+        String::from_utf8_lossy(&out.stderr).contains("cannot open serial port /nonexistent/tty")
+    );
+
+    let out = wtdr(&["pil", "--scene", "wall_follow", "--local"]);
+    assert!(!out.status.success());
+    assert!(String::from_utf8_lossy(&out.stderr).contains("two-link"));
+}
