@@ -180,3 +180,74 @@ fn qemu_refuses_bad_parameters_keeps_old_ones_and_reports_versions() {
         })
     );
 }
+
+/// Whether process `pid` still exists and is not a zombie.
+fn alive(pid: u32) -> bool {
+    match std::fs::read_to_string(format!("/proc/{pid}/stat")) {
+        Ok(stat) => !stat
+            .rsplit(')')
+            .next()
+            .is_some_and(|rest| rest.trim_start().starts_with('Z')),
+        Err(_) => false,
+    }
+}
+
+fn wait_gone(pid: u32, timeout: Duration) -> bool {
+    let end = Instant::now() + timeout;
+    while Instant::now() < end {
+        if !alive(pid) {
+            return true;
+        }
+        std::thread::sleep(Duration::from_millis(20));
+    }
+    !alive(pid)
+}
+
+#[test]
+fn qemu_is_shut_down_on_drop_and_when_the_cli_is_interrupted() {
+    let Some((_guard, qemu, link)) = qemu() else {
+        return;
+    };
+    let pid = qemu.pid();
+    assert!(alive(pid));
+    drop(link);
+    drop(qemu);
+    assert!(
+        wait_gone(pid, Duration::from_secs(5)),
+        "QEMU {pid} survived drop"
+    );
+
+    // Ctrl-C (SIGINT to the CLI alone, not its process group) in the middle of a long run.
+    let mut cli = std::process::Command::new(env!("CARGO_BIN_EXE_wtdr"))
+        .args(["pil", "--qemu", "--duration", "600"])
+        .stdout(std::process::Stdio::null())
+        .stderr(std::process::Stdio::null())
+        .spawn()
+        .unwrap();
+    let children = format!("/proc/{}/task/{}/children", cli.id(), cli.id());
+    let end = Instant::now() + Duration::from_secs(20);
+    let qemu_pid = loop {
+        let found = std::fs::read_to_string(&children).ok().and_then(|s| {
+            s.split_whitespace()
+                .next()
+                .and_then(|p| p.parse::<u32>().ok())
+        });
+        if let Some(p) = found {
+            break p;
+        }
+        assert!(Instant::now() < end, "the CLI did not start QEMU");
+        std::thread::sleep(Duration::from_millis(50));
+    };
+    // Let the run get going, then interrupt.
+    std::thread::sleep(Duration::from_millis(1500));
+    let status = std::process::Command::new("kill")
+        .args(["-INT", &cli.id().to_string()])
+        .status()
+        .unwrap();
+    assert!(status.success());
+    let _ = cli.wait();
+    assert!(
+        wait_gone(qemu_pid, Duration::from_secs(5)),
+        "QEMU {qemu_pid} survived the interrupted CLI"
+    );
+}

@@ -520,6 +520,11 @@ impl Qemu {
         }
     }
 
+    /// QEMU's process id.
+    pub fn pid(&self) -> u32 {
+        self.child.id()
+    }
+
     /// The pty QEMU connected UART0 to.
     pub fn pty(&self) -> &str {
         &self.pty

@@ -296,7 +296,10 @@ fn sample_and_command_frame_sizes_follow_from_the_format() {
             status: 7,
         }),
     };
-    assert_eq!(enc(&sample(u32::MAX, i32::MIN)).len(), 5 + 1 + 10 + 8 + 4 + 2);
+    assert_eq!(
+        enc(&sample(u32::MAX, i32::MIN)).len(),
+        5 + 1 + 10 + 8 + 4 + 2
+    );
     assert_eq!(enc(&command(u32::MAX)).len(), 5 + 1 + 8 + 1 + 4 + 2);
     // Typical PIL values: seq 1000 (2 bytes), counts 1500 and 0 (2 + 1 bytes).
     let typical = Frame {
