@@ -40,6 +40,10 @@ pub struct PilArgs {
     /// Compute the steps with the host's own controller (no firmware).
     #[arg(long)]
     pub local: bool,
+    /// Also read the controller's telemetry after every step (one more round trip) and write
+    /// the wave variables and environment columns too.
+    #[arg(long)]
+    pub telemetry: bool,
     /// Simulated duration, s.
     #[arg(long, default_value_t = 2.0)]
     pub duration: f64,
@@ -63,7 +67,13 @@ pub fn run(args: &PilArgs) -> Result<(), String> {
     let steps = device_sim::scene::steps_for(args.duration, f64::from(p.period));
     let (run, source) = if args.local {
         let mut local = Local::new(&p).map_err(|e| e.to_string())?;
-        let Ok(run) = pil::run(&mut plant, &mut local, f64::from(p.period), steps);
+        let Ok(run) = pil::run(
+            &mut plant,
+            &mut local,
+            f64::from(p.period),
+            steps,
+            args.telemetry,
+        );
         (run, "host controller".to_string())
     } else if args.qemu {
         let elf = firmware_elf();
@@ -72,8 +82,14 @@ pub fn run(args: &PilArgs) -> Result<(), String> {
             .link(Duration::from_secs(2), Duration::from_secs(10))
             .map_err(|e| e.to_string())?;
         link.set_params(&p).map_err(|e| e.to_string())?;
-        let run = pil::run(&mut plant, &mut link, f64::from(p.period), steps)
-            .map_err(|e| e.to_string())?;
+        let run = pil::run(
+            &mut plant,
+            &mut link,
+            f64::from(p.period),
+            steps,
+            args.telemetry,
+        )
+        .map_err(|e| e.to_string())?;
         report_link(&link);
         (
             run,
@@ -85,8 +101,14 @@ pub fn run(args: &PilArgs) -> Result<(), String> {
             .connect(Duration::from_secs(3))
             .map_err(|e| e.to_string())?;
         link.set_params(&p).map_err(|e| e.to_string())?;
-        let run = pil::run(&mut plant, &mut link, f64::from(p.period), steps)
-            .map_err(|e| e.to_string())?;
+        let run = pil::run(
+            &mut plant,
+            &mut link,
+            f64::from(p.period),
+            steps,
+            args.telemetry,
+        )
+        .map_err(|e| e.to_string())?;
         report_link(&link);
         (run, format!("{} on {port}", info.board_name()))
     } else {
@@ -163,24 +185,57 @@ fn report(run: &Run, source: &str, period: f64) {
     }
 }
 
-/// The columns of `wtdr scene --scene wall1d` that a PIL run knows (the rest, such as the
-/// wave variables, stay on the device).
+/// The columns of `wtdr scene wall1d` that a PIL run knows without telemetry.
 pub const COLUMNS: [&str; 5] = ["x", "xdot", "f", "energy", "status"];
+
+/// With telemetry: every column of `wtdr scene wall1d` but the passivity observer's, which
+/// stays on the device.
+pub const TELEMETRY_COLUMNS: [&str; 12] = [
+    "x",
+    "xdot",
+    "f",
+    "u",
+    "v",
+    "energy",
+    "x_env",
+    "f_env",
+    "xdot_est",
+    "f_hand",
+    "controller_energy",
+    "status",
+];
 
 /// Writes the run as `wtdr scene` writes its table (same writer, a subset of its columns).
 pub fn write_csv(path: &std::path::Path, run: &Run) -> std::io::Result<()> {
-    let mut table = Table::new(&COLUMNS);
+    let with_telemetry = run.rows.iter().all(|r| r.telemetry.is_some());
+    let mut table = if with_telemetry {
+        Table::new(&TELEMETRY_COLUMNS)
+    } else {
+        Table::new(&COLUMNS)
+    };
     for r in &run.rows {
-        table.push(
-            r.t,
-            &[
-                r.x,
-                r.xdot,
-                f64::from(r.force),
-                r.energy,
-                f64::from(r.status),
-            ],
-        );
+        let f = f64::from(r.force);
+        let status = f64::from(r.status);
+        match r.telemetry {
+            Some(t) if with_telemetry => table.push(
+                r.t,
+                &[
+                    r.x,
+                    r.xdot,
+                    f,
+                    f64::from(t.u),
+                    f64::from(t.v),
+                    r.energy,
+                    f64::from(t.env_position),
+                    f64::from(t.env_force),
+                    f64::from(t.velocity),
+                    f64::from(r.hand),
+                    t.energy,
+                    status,
+                ],
+            ),
+            _ => table.push(r.t, &[r.x, r.xdot, f, r.energy, status]),
+        }
     }
     table.write_csv_file(path)
 }

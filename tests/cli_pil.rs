@@ -31,6 +31,7 @@ fn pil_with_the_host_controller_reproduces_wtdr_scene() {
         let out = wtdr(&[
             "pil",
             "--local",
+            "--telemetry",
             "--method",
             method,
             "--duration",
@@ -73,7 +74,7 @@ fn pil_with_the_host_controller_reproduces_wtdr_scene() {
             }
             compared += 1;
         }
-        assert_eq!(compared, 6, "t, x, xdot, f, energy, status");
+        assert_eq!(compared, 13, "t and 12 of the scene's 14 columns");
     }
     std::fs::remove_dir_all(&dir).unwrap();
 }

@@ -49,7 +49,7 @@ fn identical_traces(method: Wall1dMethod) {
     let (mut plant, params) = Wall1dPlant::new(&scene).unwrap();
     link.set_params(&params).expect("paper parameters accepted");
     let steps = 2000; // 2 s at T = 1 ms
-    let fw = pil::run(&mut plant, &mut link, f64::from(params.period), steps)
+    let fw = pil::run(&mut plant, &mut link, f64::from(params.period), steps, true)
         .expect("PIL run through QEMU");
     let mut sim = Wall1d::new(&scene).unwrap();
     let mut contact = 0;
@@ -67,6 +67,24 @@ fn identical_traces(method: Wall1dMethod) {
         );
         assert_eq!(h.status.0, f.status, "t = {t}: status");
         assert_eq!(h.energy.to_bits(), f.energy.to_bits(), "t = {t}: energy");
+        // The controller's own view, read back from the device: every field bit-identical.
+        let (ht, ft) = (sim.controller_state().telemetry(), f.telemetry.unwrap());
+        for (name, a, b) in [
+            ("position", ht.position, ft.position),
+            ("velocity", ht.velocity, ft.velocity),
+            ("force", ht.force, ft.force),
+            ("u", ht.u, ft.u),
+            ("v", ht.v, ft.v),
+            ("env_position", ht.env_position, ft.env_position),
+            ("env_force", ht.env_force, ft.env_force),
+        ] {
+            assert_eq!(a.to_bits(), b.to_bits(), "t = {t}: telemetry {name}");
+        }
+        assert_eq!(
+            ht.energy.to_bits(),
+            ft.energy.to_bits(),
+            "t = {t}: telemetry energy"
+        );
         contact += usize::from(f.x > 0.0);
     }
     assert_eq!(fw.rows.len(), steps);

@@ -4,7 +4,7 @@
 
 use crate::host::{Link, LinkError};
 use std::time::{Duration, Instant};
-use wtdr_core::controller::{Command, Config, Params, Sample, State};
+use wtdr_core::controller::{Command, Config, Params, Sample, State, Telemetry};
 
 /// A plant that the loop drives: it is sampled, then held at the controller's output for one
 /// period.
@@ -27,6 +27,8 @@ pub trait Stepper {
     type Error;
     /// One control step.
     fn step(&mut self, sample: &Sample) -> Result<Command, Self::Error>;
+    /// What the controller saw and computed in its last step.
+    fn telemetry(&mut self) -> Result<Telemetry, Self::Error>;
 }
 
 /// The host's own controller.
@@ -49,12 +51,18 @@ impl Stepper for Local {
     fn step(&mut self, sample: &Sample) -> Result<Command, Self::Error> {
         Ok(self.config.step(&mut self.state, sample))
     }
+    fn telemetry(&mut self) -> Result<Telemetry, Self::Error> {
+        Ok(self.state.telemetry())
+    }
 }
 
 impl Stepper for Link {
     type Error = LinkError;
     fn step(&mut self, sample: &Sample) -> Result<Command, LinkError> {
         Link::step(self, sample)
+    }
+    fn telemetry(&mut self) -> Result<Telemetry, LinkError> {
+        Ok(self.status()?.telemetry.into())
     }
 }
 
@@ -75,6 +83,10 @@ pub struct Row {
     pub status: u8,
     /// Plant-side stored energy up to `t`, J.
     pub energy: f64,
+    /// Hand channel sent, N.
+    pub hand: f32,
+    /// The controller's telemetry after this step, when the run asked for it.
+    pub telemetry: Option<Telemetry>,
 }
 
 /// A finished run.
@@ -106,12 +118,14 @@ impl Run {
     }
 }
 
-/// Runs `steps` samples of period `period` in lock step.
+/// Runs `steps` samples of period `period` in lock step; with `telemetry`, also reads the
+/// controller's telemetry after every step (through a link: one more round trip, not timed).
 pub fn run<P: Plant, S: Stepper>(
     plant: &mut P,
     stepper: &mut S,
     period: f64,
     steps: usize,
+    telemetry: bool,
 ) -> Result<Run, S::Error> {
     let mut run = Run {
         rows: Vec::with_capacity(steps),
@@ -125,6 +139,11 @@ pub fn run<P: Plant, S: Stepper>(
         let t0 = Instant::now();
         let cmd = stepper.step(&sample)?;
         run.round_trips.push(t0.elapsed());
+        let telemetry = if telemetry {
+            Some(stepper.telemetry()?)
+        } else {
+            None
+        };
         run.rows.push(Row {
             t: k as f64 * period,
             x: x0,
@@ -133,6 +152,8 @@ pub fn run<P: Plant, S: Stepper>(
             force: cmd.output[0],
             status: cmd.status.0,
             energy: plant.energy(),
+            hand: sample.hand[0],
+            telemetry,
         });
         plant.advance(&cmd.output, period);
     }
