@@ -1,10 +1,12 @@
-//! Puts `memory.x` on the linker search path for cortex-m-rt's `link.x`.
+//! Puts `memory.x` and `device.x` on the linker search path for cortex-m-rt's `link.x`.
 use std::{env, fs, path::PathBuf};
 
 fn main() {
     let out = PathBuf::from(env::var_os("OUT_DIR").expect("OUT_DIR set by cargo"));
     fs::copy("memory.x", out.join("memory.x")).expect("copy memory.x");
+    fs::copy("device.x", out.join("device.x")).expect("copy device.x");
     println!("cargo:rustc-link-search={}", out.display());
     println!("cargo:rerun-if-changed=memory.x");
+    println!("cargo:rerun-if-changed=device.x");
     println!("cargo:rerun-if-changed=build.rs");
 }

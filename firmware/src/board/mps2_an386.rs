@@ -155,6 +155,19 @@ pub fn fatal() -> ! {
     }
 }
 
+/// Number of external interrupts of the machine (QEMU's `mps2-an386`: 32).
+const IRQS: usize = 32;
+
+extern "C" {
+    fn DefaultHandler();
+}
+
+/// The interrupt part of the vector table: all of them go to `DefaultHandler`. (Without a
+/// device crate cortex-m-rt would reserve all 240 entries, 832 bytes more of flash.)
+#[link_section = ".vector_table.interrupts"]
+#[no_mangle]
+static __INTERRUPTS: [unsafe extern "C" fn(); IRQS] = [DefaultHandler; IRQS];
+
 #[exception]
 fn SysTick() {
     MILLIS.fetch_add(1, Ordering::Relaxed);
