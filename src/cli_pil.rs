@@ -77,11 +77,11 @@ pub fn run(args: &PilArgs) -> Result<(), String> {
         (run, "host controller".to_string())
     } else if args.qemu {
         let elf = firmware_elf();
-        let qemu = Qemu::spawn(&elf, Duration::from_secs(10)).map_err(|e| e.to_string())?;
+        let mut qemu = Qemu::spawn(&elf, Duration::from_secs(10)).map_err(|e| e.to_string())?;
         let (mut link, info) = qemu
             .link(Duration::from_secs(2), Duration::from_secs(10))
-            .map_err(|e| e.to_string())?;
-        link.set_params(&p).map_err(|e| e.to_string())?;
+            .map_err(|e| in_qemu(&mut qemu, e))?;
+        link.set_params(&p).map_err(|e| in_qemu(&mut qemu, e))?;
         let run = pil::run(
             &mut plant,
             &mut link,
@@ -89,7 +89,7 @@ pub fn run(args: &PilArgs) -> Result<(), String> {
             steps,
             args.telemetry,
         )
-        .map_err(|e| e.to_string())?;
+        .map_err(|e| in_qemu(&mut qemu, e))?;
         report_link(&link);
         (
             run,
@@ -120,6 +120,17 @@ pub fn run(args: &PilArgs) -> Result<(), String> {
         println!("wrote {}", path.display());
     }
     Ok(())
+}
+
+/// A link error, with QEMU's exit status and output when the emulator has ended.
+fn in_qemu(qemu: &mut Qemu, e: firmware_link::host::LinkError) -> String {
+    match qemu.exited() {
+        Some(status) => format!(
+            "{e}; QEMU exited ({status}): the firmware stopped (fatal error); output: {}",
+            qemu.output()
+        ),
+        None => e.to_string(),
+    }
 }
 
 fn report_link(link: &Link) {
