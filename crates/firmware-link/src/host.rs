@@ -18,9 +18,6 @@ use wtdr_core::controller::{Command, Params, Sample};
 /// sends a sample and receives a command every period: see the README for the arithmetic.
 pub const DEFAULT_BAUD: u32 = 921_600;
 
-/// Default time to wait for one reply.
-pub const DEFAULT_TIMEOUT: Duration = Duration::from_millis(500);
-
 /// Why a link operation failed.
 #[derive(Debug)]
 #[non_exhaustive]

@@ -8,8 +8,8 @@ use serde::{Deserialize, Serialize};
 /// Protocol version; a device answering `Hello` with another number is refused by the host.
 pub const PROTOCOL_VERSION: u16 = 1;
 
-/// Number of axes in samples and commands (`wtdr_core::controller::AXES`).
-pub const AXES: usize = 2;
+/// Number of axes in samples and commands: the controller's.
+pub use wtdr_core::controller::AXES;
 
 /// Control method (`wtdr_core::controller::Method`).
 #[derive(Serialize, Deserialize, Clone, Copy, Debug, PartialEq, Eq)]
