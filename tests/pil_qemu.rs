@@ -1,0 +1,271 @@
+//! The same core on both sides, proved: `wall1d` run for 2 s by the simulator
+//! (`device_sim::wall1d::Wall1d`, controller on the host) and with every control step computed by
+//! the firmware on QEMU (`mps2-an386`, Cortex-M4F) over its UART, traces compared bit for bit; and the firmware's fault behaviour on the emulator (watchdog, refused parameters,
+//! version mismatch).
+//!
+//! Needs `qemu-system-arm` and the firmware ELF (`cd firmware && cargo build --release`, or
+//! `$WTDR_FIRMWARE_ELF`); without them these tests fail unless `WTDR_SKIP_QEMU=1`. QEMU tests
+//! run one at a time (a process-wide lock) and every wait has a hard timeout.
+
+#[path = "../src/pil_plant.rs"]
+mod pil_plant;
+
+use device_sim::wall1d::{Wall1d, Wall1dMethod, Wall1dParams};
+use firmware_link::host::{firmware_elf, Link, LinkError, Qemu};
+use firmware_link::pil;
+use firmware_link::wire::{ErrorCode, Fault, Request, Response, PROTOCOL_VERSION};
+use pil_plant::Wall1dPlant;
+use std::sync::{Mutex, MutexGuard};
+use std::time::{Duration, Instant};
+use wtdr_core::controller::{Params, Sample};
+use wtdr_core::passivity::band_closed_form;
+
+static QEMU_LOCK: Mutex<()> = Mutex::new(());
+
+/// QEMU with the firmware and an open link, or `None` when `WTDR_SKIP_QEMU=1`.
+fn qemu() -> Option<(MutexGuard<'static, ()>, Qemu, Link)> {
+    let guard = QEMU_LOCK.lock().unwrap_or_else(|e| e.into_inner());
+    if std::env::var("WTDR_SKIP_QEMU").as_deref() == Ok("1") {
+        eprintln!("WTDR_SKIP_QEMU=1: QEMU test skipped");
+        return None;
+    }
+    let elf = firmware_elf();
+    let qemu = match Qemu::spawn(&elf, Duration::from_secs(20)) {
+        Ok(q) => q,
+        Err(e) => panic!("{e} (set WTDR_SKIP_QEMU=1 to skip the QEMU tests)"),
+    };
+    let (link, info) = qemu
+        .link(Duration::from_secs(3), Duration::from_secs(15))
+        .unwrap_or_else(|e| panic!("firmware on QEMU did not answer: {e}; {}", qemu.output()));
+    assert_eq!(info.protocol, PROTOCOL_VERSION);
+    Some((guard, qemu, link))
+}
+
+fn identical_traces(method: Wall1dMethod) {
+    let Some((_guard, _qemu, mut link)) = qemu() else {
+        return;
+    };
+    let scene = Wall1dParams::paper(method);
+    let (mut plant, params) = Wall1dPlant::new(&scene).unwrap();
+    link.set_params(&params).expect("paper parameters accepted");
+    let steps = 2000; // 2 s at T = 1 ms
+    let fw = pil::run(&mut plant, &mut link, f64::from(params.period), steps, true)
+        .expect("PIL run through QEMU");
+    let mut sim = Wall1d::new(&scene).unwrap();
+    let mut contact = 0;
+    for (k, f) in fw.rows.iter().enumerate() {
+        let h = sim.advance();
+        let t = k as f64 * 1e-3;
+        assert_eq!(h.x.to_bits(), f.x.to_bits(), "t = {t}: x");
+        assert_eq!(h.v.to_bits(), f.xdot.to_bits(), "t = {t}: xdot");
+        assert_eq!(
+            h.f.to_bits(),
+            f64::from(f.force).to_bits(),
+            "t = {t}: host {} vs firmware {}",
+            h.f,
+            f.force
+        );
+        assert_eq!(h.status.0, f.status, "t = {t}: status");
+        assert_eq!(h.energy.to_bits(), f.energy.to_bits(), "t = {t}: energy");
+        // The controller's own view, read back from the device: every field bit-identical.
+        let (ht, ft) = (sim.controller_state().telemetry(), f.telemetry.unwrap());
+        for (name, a, b) in [
+            ("position", ht.position, ft.position),
+            ("velocity", ht.velocity, ft.velocity),
+            ("force", ht.force, ft.force),
+            ("u", ht.u, ft.u),
+            ("v", ht.v, ft.v),
+            ("env_position", ht.env_position, ft.env_position),
+            ("env_force", ht.env_force, ft.env_force),
+        ] {
+            assert_eq!(a.to_bits(), b.to_bits(), "t = {t}: telemetry {name}");
+        }
+        assert_eq!(
+            ht.energy.to_bits(),
+            ft.energy.to_bits(),
+            "t = {t}: telemetry energy"
+        );
+        contact += usize::from(f.x > 0.0);
+    }
+    assert_eq!(fw.rows.len(), steps);
+    // The run must exercise the wall, not only free space (the conventional wall bounces
+    // off, fig. 5, so it spends less time in contact).
+    assert!(contact > 200, "{contact} samples in contact");
+    let c = link.counters();
+    assert_eq!((c.corrupt, c.lost, c.out_of_order), (0, 0, 0));
+}
+
+#[test]
+fn wall1d_wtdr_host_and_qemu_traces_are_bit_identical() {
+    identical_traces(Wall1dMethod::Wtdr);
+}
+
+#[test]
+fn wall1d_conventional_host_and_qemu_traces_are_bit_identical() {
+    identical_traces(Wall1dMethod::Conventional);
+}
+
+#[test]
+fn wall1d_tdpa_host_and_qemu_traces_are_bit_identical() {
+    identical_traces(Wall1dMethod::Tdpa);
+}
+
+#[test]
+fn qemu_watchdog_trips_when_the_host_falls_silent() {
+    let Some((_guard, _qemu, mut link)) = qemu() else {
+        return;
+    };
+    const PERIOD_MS: u16 = 100;
+    link.set_watchdog(PERIOD_MS).unwrap();
+    link.reset().unwrap();
+    for _ in 0..10 {
+        link.step(&Sample::default()).unwrap();
+    }
+    let silent = Instant::now();
+    let fault = link
+        .wait_fault(Duration::from_secs(5))
+        .expect("fault report");
+    let waited = silent.elapsed();
+    assert_eq!(fault, Fault::Watchdog);
+    // QEMU's SysTick runs on virtual time that follows the host clock; allow for emulator
+    // scheduling on a loaded machine but require the report to follow the period.
+    assert!(
+        waited >= Duration::from_millis(u64::from(PERIOD_MS) / 2),
+        "{waited:?}"
+    );
+    assert!(
+        waited < Duration::from_millis(u64::from(PERIOD_MS) + 1500),
+        "{waited:?}"
+    );
+    assert_eq!(link.status().unwrap().fault, Some(Fault::Watchdog));
+    match link.step(&Sample::default()) {
+        Err(LinkError::Device(ErrorCode::SafeState(Fault::Watchdog))) => {}
+        other => panic!("expected the safe state, got {other:?}"),
+    }
+    link.reset().unwrap();
+    link.step(&Sample::default()).expect("running after reset");
+    // A non-finite hand reading: safe state, reported.
+    let nan = Sample {
+        counts: [0, 0],
+        hand: [f32::NAN, 0.0],
+    };
+    match link.step(&nan) {
+        Err(LinkError::Device(ErrorCode::SafeState(Fault::NonFinite))) => {}
+        other => panic!("expected the safe state, got {other:?}"),
+    }
+}
+
+#[test]
+fn qemu_refuses_bad_parameters_keeps_old_ones_and_reports_versions() {
+    let Some((_guard, _qemu, mut link)) = qemu() else {
+        return;
+    };
+    let good = Params::default();
+    link.set_params(&good).unwrap();
+    // Eq. (29): 0.333 kT < b < 3.579 kT for the Tustin estimator and the trapezoidal wall.
+    let band = band_closed_form(good.stiffness as f64, good.period as f64).unwrap();
+    let too_big = Params {
+        wave_impedance: (1.1 * band.hi.unwrap()) as f32,
+        ..good
+    };
+    match link.set_params(&too_big) {
+        Err(LinkError::Device(ErrorCode::NotPassive { .. })) => {}
+        other => panic!("expected NotPassive, got {other:?}"),
+    }
+    let nan = Params {
+        stiffness: f32::NAN,
+        ..good
+    };
+    match link.set_params(&nan) {
+        Err(LinkError::Device(ErrorCode::NonFinite(_))) => {}
+        other => panic!("expected NonFinite, got {other:?}"),
+    }
+    assert_eq!(link.params().unwrap(), good, "old parameters kept");
+    assert_eq!(
+        link.status().unwrap().fault,
+        Some(Fault::RefusedParams),
+        "safe state after a refusal"
+    );
+    let reply = link
+        .request(Request::Hello {
+            protocol: PROTOCOL_VERSION + 1,
+        })
+        .unwrap();
+    assert_eq!(
+        reply,
+        Response::Error(ErrorCode::VersionMismatch {
+            device: PROTOCOL_VERSION
+        })
+    );
+}
+
+/// Whether process `pid` still exists and is not a zombie.
+fn alive(pid: u32) -> bool {
+    match std::fs::read_to_string(format!("/proc/{pid}/stat")) {
+        Ok(stat) => !stat
+            .rsplit(')')
+            .next()
+            .is_some_and(|rest| rest.trim_start().starts_with('Z')),
+        Err(_) => false,
+    }
+}
+
+fn wait_gone(pid: u32, timeout: Duration) -> bool {
+    let end = Instant::now() + timeout;
+    while Instant::now() < end {
+        if !alive(pid) {
+            return true;
+        }
+        std::thread::sleep(Duration::from_millis(20));
+    }
+    !alive(pid)
+}
+
+#[test]
+fn qemu_is_shut_down_on_drop_and_when_the_cli_is_interrupted() {
+    let Some((_guard, qemu, link)) = qemu() else {
+        return;
+    };
+    let pid = qemu.pid();
+    assert!(alive(pid));
+    drop(link);
+    drop(qemu);
+    assert!(
+        wait_gone(pid, Duration::from_secs(5)),
+        "QEMU {pid} survived drop"
+    );
+
+    // Ctrl-C (SIGINT to the CLI alone, not its process group) in the middle of a long run.
+    let mut cli = std::process::Command::new(env!("CARGO_BIN_EXE_wtdr"))
+        .args(["pil", "--qemu", "--duration", "600"])
+        .stdout(std::process::Stdio::null())
+        .stderr(std::process::Stdio::null())
+        .spawn()
+        .unwrap();
+    let children = format!("/proc/{}/task/{}/children", cli.id(), cli.id());
+    let end = Instant::now() + Duration::from_secs(20);
+    let qemu_pid = loop {
+        let found = std::fs::read_to_string(&children).ok().and_then(|s| {
+            s.split_whitespace()
+                .next()
+                .and_then(|p| p.parse::<u32>().ok())
+        });
+        if let Some(p) = found {
+            break p;
+        }
+        assert!(Instant::now() < end, "the CLI did not start QEMU");
+        std::thread::sleep(Duration::from_millis(50));
+    };
+    // Let the run get going, then interrupt.
+    std::thread::sleep(Duration::from_millis(1500));
+    let status = std::process::Command::new("kill")
+        .args(["-INT", &cli.id().to_string()])
+        .status()
+        .unwrap();
+    assert!(status.success());
+    let _ = cli.wait();
+    assert!(
+        wait_gone(qemu_pid, Duration::from_secs(5)),
+        "QEMU {qemu_pid} survived the interrupted CLI"
+    );
+}
