@@ -22,6 +22,8 @@ pub enum MethodArg {
     Wtdr,
     /// The conventional spring with the time-domain passivity observer/controller.
     Tdpa,
+    /// TDPA with Hannaford & Ryu's original velocity observer (baseline).
+    TdpaVelocity,
 }
 
 impl MethodArg {
@@ -31,6 +33,7 @@ impl MethodArg {
             MethodArg::Damped => Wall1dMethod::Damped,
             MethodArg::Wtdr => Wall1dMethod::Wtdr,
             MethodArg::Tdpa => Wall1dMethod::Tdpa,
+            MethodArg::TdpaVelocity => Wall1dMethod::TdpaVelocity,
         }
     }
 }

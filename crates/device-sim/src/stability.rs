@@ -158,7 +158,10 @@ impl ClosedLoop {
     /// The closed loop of `params` (constant-force or impedance hand; bilateral wall). `None`
     /// for TDPA, which is not linear.
     pub fn new(params: &Wall1dParams) -> Result<Option<Self>, Error> {
-        if params.method == Wall1dMethod::Tdpa {
+        if matches!(
+            params.method,
+            Wall1dMethod::Tdpa | Wall1dMethod::TdpaVelocity
+        ) {
             return Ok(None);
         }
         // Validate the scene as a whole first, for the same error messages.

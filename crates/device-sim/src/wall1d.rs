@@ -26,15 +26,19 @@ pub enum Wall1dMethod {
     Wtdr,
     /// The conventional spring with the time-domain passivity observer/controller.
     Tdpa,
+    /// TDPA with Hannaford & Ryu's original velocity observer (a baseline: its observed energy
+    /// stays `≥ 0` while the wall stays active).
+    TdpaVelocity,
 }
 
 impl Wall1dMethod {
     /// Every method, in the order charts list them.
-    pub const ALL: [Wall1dMethod; 4] = [
+    pub const ALL: [Wall1dMethod; 5] = [
         Wall1dMethod::Conventional,
         Wall1dMethod::Damped,
         Wall1dMethod::Wtdr,
         Wall1dMethod::Tdpa,
+        Wall1dMethod::TdpaVelocity,
     ];
 
     /// Name as the CLI spells it.
@@ -44,6 +48,7 @@ impl Wall1dMethod {
             Wall1dMethod::Damped => "damped",
             Wall1dMethod::Wtdr => "wtdr",
             Wall1dMethod::Tdpa => "tdpa",
+            Wall1dMethod::TdpaVelocity => "tdpa-velocity",
         }
     }
 
@@ -58,6 +63,7 @@ impl Wall1dMethod {
             Wall1dMethod::Conventional | Wall1dMethod::Damped => Method::Conventional,
             Wall1dMethod::Wtdr => Method::Wtdr,
             Wall1dMethod::Tdpa => Method::Tdpa,
+            Wall1dMethod::TdpaVelocity => Method::TdpaVelocity,
         }
     }
 }

@@ -112,6 +112,26 @@ fn tdpa_observer_sees_the_plant_energy_and_bounds_the_generated_energy() {
     assert!(e_conv < -10.0 * scale);
 }
 
+#[test]
+fn original_tdpa_keeps_its_observed_energy_non_negative_yet_the_wall_stays_active() {
+    // Hannaford & Ryu's original observer W = T·Σ f(k)·ẋ(k), with the controller acting in the
+    // same sample, keeps W >= 0 after every sample by construction (unless the output clips).
+    // It does not see the energy the zero-order hold generates (eq. 14), so the plant-side
+    // energy of DESIGN.md still goes negative, as for the plain sampled spring.
+    let p = Wall1dParams::paper(Wall1dMethod::TdpaVelocity);
+    let t = run(&p, 3.0);
+    let (w, f, e) = (col(&t, "tdpa_energy"), col(&t, "f"), col(&t, "energy"));
+    let limit = p.controller.force_limit as f64;
+    for (k, (&wk, &fk)) in w.iter().zip(f).enumerate() {
+        if fk.abs() < limit {
+            // f32 arithmetic of the observer: rounding of one sample's T·f·ẋ at most.
+            assert!(wk >= -1e-9, "observed energy {wk} at sample {k}");
+        }
+    }
+    let scale = 9.0 / (2.0 * 10_000.0);
+    assert!(e.iter().copied().fold(f64::MAX, f64::min) < -scale);
+}
+
 fn free_space(est: Estimator) -> Wall1dParams {
     let mut p = Wall1dParams::paper(Wall1dMethod::Wtdr);
     p.controller.estimator = est;

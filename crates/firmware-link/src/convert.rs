@@ -23,6 +23,7 @@ impl From<Method> for WireMethod {
             Method::Conventional => WireMethod::Conventional,
             Method::Wtdr => WireMethod::Wtdr,
             Method::Tdpa => WireMethod::Tdpa,
+            Method::TdpaVelocity => WireMethod::TdpaVelocity,
         }
     }
 }
@@ -33,6 +34,7 @@ impl From<WireMethod> for Method {
             WireMethod::Conventional => Method::Conventional,
             WireMethod::Wtdr => Method::Wtdr,
             WireMethod::Tdpa => Method::Tdpa,
+            WireMethod::TdpaVelocity => Method::TdpaVelocity,
         }
     }
 }

@@ -20,6 +20,8 @@ pub enum WireMethod {
     Wtdr,
     /// Conventional wall with the time-domain passivity observer and controller.
     Tdpa,
+    /// TDPA with Hannaford & Ryu's original velocity observer.
+    TdpaVelocity,
 }
 
 /// Velocity estimator (`wtdr_core::velocity::Estimator`).

@@ -11,7 +11,7 @@
 //! next good sample starts clean. A change of `b` resets the wave state (waves scale with `√b`).
 
 use crate::error::{finite, positive, Error, Param};
-use crate::tdpa::{PassivityController, TdpaState};
+use crate::tdpa::{Observer, PassivityController, TdpaState};
 use crate::velocity::{Estimator, EstimatorState, VelocityFilter};
 use crate::wall::{Integrator, Wall, WallState};
 use crate::wave::{delay_samples, AdmittancePort, ImpedancePort, TransmissionLine, WaveImpedance};
@@ -33,6 +33,10 @@ pub enum Method {
     Wtdr,
     /// The conventional wall with the time-domain passivity observer and controller ([`crate::tdpa`]).
     Tdpa,
+    /// [`Method::Tdpa`] with Hannaford & Ryu's original velocity observer
+    /// ([`crate::tdpa::Observer::Velocity`]): a baseline that keeps its observed energy `≥ 0`
+    /// while the sampled wall stays active.
+    TdpaVelocity,
 }
 
 impl Method {
@@ -42,6 +46,7 @@ impl Method {
             Method::Conventional => "conventional",
             Method::Wtdr => "wtdr",
             Method::Tdpa => "tdpa",
+            Method::TdpaVelocity => "tdpa-velocity",
         }
     }
 }
@@ -233,7 +238,12 @@ impl<R: Real> Renderer<R> {
                 period,
                 R::from_f64(p.force_limit as f64),
                 R::from_f64(p.stiffness as f64 * p.period as f64),
-            )?,
+            )?
+            .with_observer(if p.method == Method::TdpaVelocity {
+                Observer::Velocity
+            } else {
+                Observer::Displacement
+            }),
         })
     }
 
@@ -278,7 +288,7 @@ impl<R: Real> Renderer<R> {
                     env_force: force,
                 }
             }
-            Method::Tdpa => {
+            Method::Tdpa | Method::TdpaVelocity => {
                 let env_force = self.wall.force(x, velocity);
                 let force = self.tdpa.step(&mut st.tdpa, env_force, velocity, x);
                 Rendered {
@@ -359,7 +369,7 @@ impl Linearised<f64> {
 impl crate::passivity::LinearSampled for Linearised<f64> {
     fn dim(&self) -> usize {
         match self.renderer.method {
-            Method::Conventional | Method::Tdpa => 2,
+            Method::Conventional | Method::Tdpa | Method::TdpaVelocity => 2,
             Method::Wtdr => 6 + 2 * self.renderer.delay_samples,
         }
     }

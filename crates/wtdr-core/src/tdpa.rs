@@ -23,9 +23,25 @@
 //! chosen, so `W` can dip below zero for a sample before the controller pulls it back. The
 //! output is clipped to the force limit here, so that the observer counts the force actually
 //! commanded; without the clip a tiny velocity asks for an unbounded damper.
+//!
+//! [`Observer::Velocity`] is H&R's original form, kept as a baseline: `W(n) = T·Σ_{k≤n} f(k)·ẋ(k)`
+//! with the controller acting in the same sample, `f(n) = f_e(n) + α(n)·ẋ(n)`,
+//! `α(n) = −W'(n)/(T·ẋ(n)²)` for `W'(n) = W(n−1) + T·f_e(n)·ẋ(n) < 0`, no cap. Its observed
+//! energy is then `≥ 0` after every sample by construction (as long as the output is not clipped),
+//! and yet the sampled wall stays active: the observer does not see the energy the hold generates.
 
 use crate::error::{positive, Error, Param};
 use crate::Real;
+
+/// What the passivity observer sums.
+#[derive(Clone, Copy, Debug, PartialEq, Eq, Default)]
+pub enum Observer {
+    /// Held force times measured displacement, `Σ f(k)·(x(k+1) − x(k))` (Ryu, Kim & Hannaford 2004).
+    #[default]
+    Displacement,
+    /// Force times estimated velocity, `T·Σ f(k)·ẋ(k)` (Hannaford & Ryu 2002).
+    Velocity,
+}
 
 /// A validated passivity observer/controller for one sample period.
 #[derive(Clone, Copy, Debug, PartialEq)]
@@ -33,6 +49,7 @@ pub struct PassivityController<R> {
     period: R,
     force_limit: R,
     max_damping: R,
+    observer: Observer,
 }
 
 /// Observer state: the observed energy (a compensated sum), the last force and position.
@@ -69,7 +86,14 @@ impl<R: Real> PassivityController<R> {
             period: positive(period, Param::Period)?,
             force_limit: positive(force_limit, Param::ForceLimit)?,
             max_damping: positive(max_damping, Param::Other("TDPA damper cap"))?,
+            observer: Observer::Displacement,
         })
+    }
+
+    /// The same controller with another observer.
+    pub fn with_observer(mut self, observer: Observer) -> Self {
+        self.observer = observer;
+        self
     }
 
     /// One sample: environment force `f_e` (N), estimated velocity `ẋ` (m/s) and measured
@@ -77,6 +101,9 @@ impl<R: Real> PassivityController<R> {
     /// a non-finite force, which the controller's output stage turns into a fault.
     #[inline]
     pub fn step(&self, state: &mut TdpaState<R>, env_force: R, velocity: R, position: R) -> R {
+        if self.observer == Observer::Velocity {
+            return self.step_velocity_observer(state, env_force, velocity);
+        }
         if state.primed {
             state.add(state.last_force * (position - state.last_position));
         }
@@ -101,6 +128,34 @@ impl<R: Real> PassivityController<R> {
         state.damping = alpha;
         state.last_force = force;
         state.last_position = position;
+        state.primed = true;
+        force
+    }
+}
+
+impl<R: Real> PassivityController<R> {
+    /// [`Observer::Velocity`]: observe and dissipate within the same sample.
+    #[inline]
+    fn step_velocity_observer(&self, state: &mut TdpaState<R>, env_force: R, velocity: R) -> R {
+        let v2 = velocity * velocity;
+        let w = state.energy + self.period * env_force * velocity;
+        let mut alpha = R::ZERO;
+        if w < R::ZERO && v2 > R::ZERO {
+            let a = (R::ZERO - w) / (self.period * v2);
+            if a.is_finite() {
+                alpha = a;
+            }
+        }
+        let mut force = env_force + alpha * velocity;
+        if force > self.force_limit {
+            force = self.force_limit;
+        } else if force < R::ZERO - self.force_limit {
+            force = R::ZERO - self.force_limit;
+        }
+        // The observer counts the force actually commanded.
+        state.energy = state.energy + self.period * force * velocity;
+        state.damping = alpha;
+        state.last_force = force;
         state.primed = true;
         force
     }
@@ -160,6 +215,25 @@ mod tests {
         let f = pc.step(&mut st, 0.0, 1e-3, 1e-3);
         assert_eq!(st.damping, 10.0);
         assert!((f - 10.0 * 1e-3).abs() < 1e-15);
+    }
+
+    #[test]
+    fn velocity_observer_returns_the_deficit_in_the_same_sample() {
+        // H&R 2002: W' = W + T f_e ẋ < 0 buys α = −W'/(T ẋ²), after which W = W' + T α ẋ² = 0.
+        let t = 1e-3f64;
+        let pc = PassivityController::new(t, 1e3, 1.0)
+            .unwrap()
+            .with_observer(Observer::Velocity);
+        let mut st = TdpaState::default();
+        let f = pc.step(&mut st, -2.0, 0.5, 0.0);
+        let alpha = 2.0 * 0.5 * t / (t * 0.25);
+        assert!((st.damping - alpha).abs() < 1e-9);
+        assert!((f - (-2.0 + alpha * 0.5)).abs() < 1e-9);
+        assert!(st.energy.abs() < 1e-15);
+        // Positive flow is only observed.
+        let f = pc.step(&mut st, 3.0, 0.5, 0.0);
+        assert_eq!(f, 3.0);
+        assert!((st.energy - 1.5e-3).abs() < 1e-15);
     }
 
     #[test]
