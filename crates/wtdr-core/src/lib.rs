@@ -1,2 +1,4 @@
 //! `wtdr-core`: the no_std control core of WTDR.
 #![no_std]
+pub mod brake;
+pub mod kinematics;
