@@ -1,3 +1,5 @@
 //! Scenes for WTDR: the plants that the `wtdr-core` controller drives.
 //!
 //! Each scene states its model and integrator and produces one table of columns.
+
+pub mod brake_plant;
