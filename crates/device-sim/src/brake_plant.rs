@@ -212,10 +212,24 @@ mod tests {
     /// slipping brake that would stop within the step is caught at zero speed.
     #[test]
     fn slipping_brake_dissipates_and_stops() {
-        let r = karnopp(mass(), DVec2::ZERO, DVec2::new(2.0, -3.0), [0.1, 0.1], 1e-3, H);
+        let r = karnopp(
+            mass(),
+            DVec2::ZERO,
+            DVec2::new(2.0, -3.0),
+            [0.1, 0.1],
+            1e-3,
+            H,
+        );
         assert_eq!(r.stuck, [false, false]);
         assert!(r.torque.x * 2.0 <= 0.0 && r.torque.y * -3.0 <= 0.0);
-        let r = karnopp(mass(), DVec2::ZERO, DVec2::new(1e-2, 0.0), [0.5, 0.5], 1e-3, H);
+        let r = karnopp(
+            mass(),
+            DVec2::ZERO,
+            DVec2::new(1e-2, 0.0),
+            [0.5, 0.5],
+            1e-3,
+            H,
+        );
         assert!(r.stuck[0]);
         assert!((1e-2 + H * r.acceleration.x).abs() < 1e-12);
     }

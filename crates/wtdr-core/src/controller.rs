@@ -11,6 +11,7 @@
 //! next good sample starts clean. A change of `b` resets the wave state (waves scale with `√b`).
 
 use crate::error::{finite, positive, Error, Param};
+use crate::two_link::{Device, TwoLinkConfig, TwoLinkState, TwoLinkTelemetry};
 use crate::velocity::{Estimator, EstimatorState, VelocityFilter};
 use crate::wall::{Integrator, Wall, WallState};
 use crate::wave::{delay_samples, AdmittancePort, ImpedancePort, TransmissionLine, WaveImpedance};
@@ -136,6 +137,8 @@ pub struct Params {
     pub force_limit: f32,
     /// A position with `|x| >` this is a fault, m.
     pub position_limit: f32,
+    /// The device; [`Device::TwoLink`] reads the fields above as [`crate::two_link`] says.
+    pub device: Device,
 }
 
 impl Default for Params {
@@ -153,6 +156,7 @@ impl Default for Params {
             counts_per_unit: 1e6,
             force_limit: 100.0,
             position_limit: 1.0,
+            device: Device::OneDof,
         }
     }
 }
@@ -305,6 +309,12 @@ impl<R: Real> RendererState<R> {
         self.reset_waves();
     }
 
+    /// Moves the WTDR environment to `position` (m), keeping its velocity (see
+    /// [`crate::two_link::Anchor`]).
+    pub fn anchor_environment(&mut self, position: R) {
+        self.env.position = position;
+    }
+
     /// Zero the wave variables (ports and the line in flight).
     pub fn reset_waves(&mut self) {
         self.device_port = ImpedancePort::default();
@@ -392,6 +402,7 @@ pub struct Config {
     params: Params,
     renderer: Renderer<f32>,
     metres_per_count: f32,
+    two_link: Option<TwoLinkConfig>,
 }
 
 /// Controller state: small, `Copy`, no allocation.
@@ -403,6 +414,7 @@ pub struct State {
     last_position: f32,
     have_last: bool,
     telemetry: Telemetry,
+    two_link: TwoLinkState,
 }
 
 impl Config {
@@ -417,10 +429,15 @@ impl Config {
         }
         finite(p.delay, Param::Delay)?;
         let renderer = Renderer::new(p)?;
+        let two_link = match &p.device {
+            Device::OneDof => None,
+            Device::TwoLink(tl) => Some(TwoLinkConfig::new(p, tl)?),
+        };
         Ok(Self {
             params: *p,
             renderer,
             metres_per_count: 1.0 / cpu,
+            two_link,
         })
     }
 
@@ -443,6 +460,7 @@ impl Config {
             last_position: 0.0,
             have_last: false,
             telemetry: Telemetry::default(),
+            two_link: TwoLinkState::default(),
         }
     }
 
@@ -458,6 +476,17 @@ impl Config {
         if st.impedance != self.params.wave_impedance {
             st.render.reset_waves();
             st.impedance = self.params.wave_impedance;
+        }
+        if let Some(tl) = &self.two_link {
+            let (tel, tls) = (&mut st.telemetry, &mut st.two_link);
+            return tl.step(
+                &self.renderer,
+                &mut st.render,
+                tls,
+                tel,
+                sample.counts,
+                sample.hand,
+            );
         }
         let x = self.position_of(sample.counts[0]);
         let hand_ok = sample.hand.iter().all(|h| h.is_finite());
@@ -521,8 +550,14 @@ impl State {
         self.telemetry
     }
 
+    /// What the last two-link sample computed (all zero for the 1-DOF device).
+    pub fn two_link(&self) -> &TwoLinkTelemetry {
+        self.two_link.detail()
+    }
+
     /// Forget everything but the energy account: the next sample starts clean.
     pub fn reset(&mut self) {
+        self.two_link.reset();
         self.render.reset();
         self.have_last = false;
         self.last_force = 0.0;

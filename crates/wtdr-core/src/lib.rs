@@ -19,6 +19,7 @@ mod error;
 pub mod kinematics;
 mod num;
 pub mod passivity;
+pub mod two_link;
 pub mod velocity;
 pub mod wall;
 pub mod wave;
