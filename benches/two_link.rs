@@ -1,0 +1,60 @@
+//! Loop time of the full two-link controller step (encoder counts and hand force in, brake
+//! currents out), for the conventional wall and WTDR; target < 200 ns per sample.
+use std::hint::black_box;
+
+use criterion::{criterion_group, criterion_main, Criterion};
+use wtdr_core::controller::{Config, Method, Params, Sample};
+use wtdr_core::kinematics::{DCoupledTendon, DTwoLink};
+use wtdr_core::two_link::{Device, TwoLinkParams};
+use wtdr_core::velocity::Estimator;
+
+/// Counts per brake-shaft radian of a 10000-count encoder.
+const CPR: f64 = 10_000.0 / std::f64::consts::TAU;
+
+fn config(method: Method) -> (Config, Vec<Sample>) {
+    let arm = DTwoLink::PAPER;
+    let home = arm.inverse(glam::DVec2::new(0.0, 0.19)).unwrap();
+    let params = Params {
+        method,
+        wall_position: 0.2,
+        estimator: Estimator::Filtered { cutoff_hz: 50.0 },
+        counts_per_unit: CPR as f32,
+        force_limit: 50.0,
+        position_limit: 6.0,
+        device: Device::TwoLink(TwoLinkParams {
+            home: home.as_vec2(),
+            ..TwoLinkParams::default()
+        }),
+        ..Params::default()
+    };
+    // A path that goes in and out of the wall, so contact, free space, stick and slip all occur.
+    let samples = (0..1000)
+        .map(|k| {
+            let s = k as f64 * 1e-3;
+            let p = glam::DVec2::new(-0.05 + 0.1 * s, 0.2 + 0.002 * (20.0 * s).sin());
+            let tb = DCoupledTendon::PAPER.to_brake(arm.inverse(p).unwrap() - home) * CPR;
+            Sample {
+                counts: [tb.x.round() as i32, tb.y.round() as i32],
+                hand: [1.0, 3.0 + (7.0 * s).cos() as f32],
+            }
+        })
+        .collect();
+    (Config::new(&params).unwrap(), samples)
+}
+
+fn bench(c: &mut Criterion) {
+    for method in [Method::Conventional, Method::Wtdr] {
+        let (cfg, samples) = config(method);
+        let mut st = cfg.new_state();
+        let mut i = 0;
+        c.bench_function(&format!("two_link_step/{}", method.name()), |b| {
+            b.iter(|| {
+                i = (i + 1) % samples.len();
+                black_box(cfg.step(&mut st, black_box(&samples[i])))
+            })
+        });
+    }
+}
+
+criterion_group!(benches, bench);
+criterion_main!(benches);
