@@ -3,3 +3,4 @@
 //! Each scene states its model and integrator and produces one table of columns.
 
 pub mod brake_plant;
+pub mod wall_follow;

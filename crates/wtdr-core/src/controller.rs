@@ -253,6 +253,22 @@ impl<R: Real> Renderer<R> {
         }
     }
 
+    /// Puts the WTDR environment at `position` (m), moving at `velocity` (m/s), with every wave
+    /// in the ports and the line at its value in steady free motion, `u = v = √(2b)·ẋ/2` (eq. 1
+    /// with `f = 0`): the next samples render no force for motion at constant speed, and the
+    /// lossless `1 + z⁻²` loop of eq. (22) does not ring (see [`crate::two_link::Anchor`]).
+    pub fn anchor(&self, st: &mut RendererState<R>, position: R, velocity: R) {
+        st.env = WallState { position, velocity };
+        let w = R::HALF * self.impedance.sqrt_2b() * velocity;
+        st.device_port.v_prev = w;
+        st.env_port.u_prev = w;
+        let (fw, bw) = st.line.lines_mut();
+        for i in 0..fw.len() {
+            fw.set(i, w);
+            bw.set(i, w);
+        }
+    }
+
     /// One sample: measured position `x` (m) in.
     #[inline]
     pub fn render(&self, st: &mut RendererState<R>, x: R) -> Rendered<R> {
@@ -307,12 +323,6 @@ impl<R: Real> RendererState<R> {
     pub fn reset(&mut self) {
         self.estimator = EstimatorState::default();
         self.reset_waves();
-    }
-
-    /// Moves the WTDR environment to `position` (m), keeping its velocity (see
-    /// [`crate::two_link::Anchor`]).
-    pub fn anchor_environment(&mut self, position: R) {
-        self.env.position = position;
     }
 
     /// Zero the wave variables (ports and the line in flight).

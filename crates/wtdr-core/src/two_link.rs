@@ -24,7 +24,7 @@ use crate::brake::{
 use crate::controller::{Command, Method, Params, Renderer, RendererState, Status, Telemetry};
 use crate::error::{finite, non_negative, positive, Error, Param};
 use crate::kinematics::{CoupledTendon, TwoLink};
-use crate::velocity::{EstimatorState, VelocityFilter};
+use crate::velocity::{Estimator, EstimatorState, VelocityFilter};
 
 /// Which device the controller drives.
 #[derive(Clone, Copy, Debug, PartialEq, Default)]
@@ -36,22 +36,28 @@ pub enum Device {
     TwoLink(TwoLinkParams),
 }
 
-/// How the WTDR environment's position is tied to the measured position.
+/// How the WTDR environment is tied to the measured position.
 ///
 /// The WTDR environment integrates its own position from the incoming wave. With a passive
 /// device whose brakes stop and redirect the handle, that integral drifts from the measured
 /// position; without an anchor the environment can stay inside the wall (and its force grow)
-/// while the handle has left it.
+/// while the handle has left it. In free space, the lossless `1 + z⁻²` loop of eq. (22) rings at
+/// a quarter of the sample rate, and a brake device cannot push back against that ringing: it
+/// brakes on every half wave, which makes free space sticky.
 #[derive(Clone, Copy, Debug, PartialEq, Eq, Default)]
 pub enum Anchor {
     /// The environment starts at the measured position and then only follows the wave (the
     /// paper's fig. 13 as drawn).
     None,
-    /// Whenever the measured position is outside the wall, the environment is put at the
-    /// measured position. This only ever removes energy: outside the wall the spring is
-    /// unloaded, and a move from inside to outside discards the spring's energy.
+    /// After every sample whose measured position is outside the wall, the environment is put at
+    /// the measured position and velocity, the waves at their steady free-motion values
+    /// ([`Renderer::anchor`](crate::controller::Renderer::anchor)), and the sample's force is
+    /// zero, as for the conventional wall. In contact WTDR runs untouched. Outside the wall the spring is unloaded, so the move stores no energy in it
+    /// (a move from inside to outside discards the spring's energy).
     #[default]
     FreeSpace,
+    /// As [`Anchor::FreeSpace`], but only once the environment has left the wall too.
+    Released,
 }
 
 /// Parameters of the two-link device. `Default` is the paper's device (`l1 = l2 = 0.15 m`,
@@ -70,6 +76,9 @@ pub struct TwoLinkParams {
     pub brake: BrakeDrive,
     /// Dead band of the stick-slip decision.
     pub stick_slip: StickSlip,
+    /// Estimator of the brake-shaft speeds for the stick-slip decision; the normal velocity
+    /// that the wall (or WTDR) sees uses [`Params::estimator`].
+    pub shaft_estimator: Estimator,
     /// Smallest `|sin(theta_2)|` at which forces are rendered; nearer the stretched or folded
     /// arm the controller releases the brakes and reports a fault.
     pub min_sin_elbow: f32,
@@ -92,6 +101,7 @@ impl Default for TwoLinkParams {
                 dead_band: 0.05,
                 hand_threshold: 1e-3,
             },
+            shaft_estimator: Estimator::Filtered { cutoff_hz: 50.0 },
             min_sin_elbow: 0.05,
             anchor: Anchor::FreeSpace,
         }
@@ -188,7 +198,7 @@ impl TwoLinkConfig {
         Ok(Self {
             p: *p,
             method: shared.method,
-            estimator: VelocityFilter::new(shared.estimator, shared.period)?,
+            estimator: VelocityFilter::new(p.shaft_estimator, shared.period)?,
             rad_per_count: 1.0 / shared.counts_per_unit,
             position_limit: shared.position_limit,
             force_limit: shared.force_limit,
@@ -267,13 +277,22 @@ impl TwoLinkConfig {
         if st.have_last {
             telemetry.energy += st.last_force as f64 * (xi as f64 - st.last_normal as f64);
         }
-        if self.method == Method::Wtdr && p.anchor == Anchor::FreeSpace && xi <= self.wall_position
-        {
-            render.anchor_environment(xi);
-        }
         let r = renderer.render(render, xi);
+        let outside = xi <= self.wall_position;
+        let anchor = match p.anchor {
+            Anchor::None => false,
+            Anchor::FreeSpace => outside,
+            Anchor::Released => outside && r.env_force <= 0.0,
+        };
         let mut status = Status::default();
         let mut f_normal = r.force;
+        if self.method == Method::Wtdr && anchor {
+            renderer.anchor(render, xi, r.velocity);
+            // Outside the wall the anchored transmission is in steady free motion: no force.
+            // What is left of `f_d` is `b` times the change of the estimated velocity, encoder
+            // noise that a brake would turn into drag.
+            f_normal = 0.0;
+        }
         if !f_normal.is_finite() {
             return self.fault(render, st, telemetry);
         }

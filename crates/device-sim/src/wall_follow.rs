@@ -1,0 +1,1027 @@
+//! Scene `wall_follow` (figs. 11-14): the two-link passive brake device, driven by a hand along
+//! +x while pressing toward the wall y = 0.2 m, rendered by the conventional wall (fig. 12) or
+//! through WTDR (fig. 14), with the one `wtdr-core` controller at 1 kHz.
+//!
+//! Model (everything in `f64`, exact for the plant):
+//! - arm: planar two-link rigid body, `M(q) qdot' + c(q, qdot) = tau_brakes + J^T F_hand
+//!   - b_joint qdot`, with the brake rotors' inertia added in brake coordinates
+//!   (`M_B = G^-T M G^-1 + J_rotor I`, eq. 30);
+//! - brakes: torque follows the commanded current with a first-order lag; Karnopp stick-slip
+//!   in brake coordinates ([`crate::brake_plant`]);
+//! - encoders on the brake shafts, quantised by `floor`;
+//! - hand: a spring-damper toward a point that moves along +x on the wall surface, plus a
+//!   constant press force toward the wall; the controller's hand channel reads this force;
+//! - integrator: semi-implicit Euler with `substeps` steps per sample period (the Karnopp
+//!   stick phase sets the shaft speed to zero exactly at the end of a step); the controller's
+//!   currents are held constant over a period (zero-order hold).
+//!
+//! Energy: `energy` is the work of the commanded normal force on the exact handle position,
+//! `E(k) = sum_j f_d(j) (y((j+1)T) - y(jT))` (DESIGN.md); `brake_dissipated` the work the brakes
+//! absorb, `-integral tau_B . omega_B dt`, which a passive device keeps non-negative.
+
+use glam::{DMat2, DVec2, Vec2};
+use wtdr_core::brake::BrakeDrive;
+use wtdr_core::controller::{Config, Method, Params, Sample, State};
+use wtdr_core::kinematics::{CoupledTendon, DCoupledTendon, DTwoLink, TwoLink};
+use wtdr_core::two_link::{Anchor, Device, TwoLinkParams};
+use wtdr_core::velocity::Estimator;
+use wtdr_core::{Error, Param};
+
+use crate::brake_plant::{karnopp, BrakeHardware, BrakeTorque};
+
+/// Every parameter of the scene. The paper gives the wall (y = 0.2 m, 10 kN/m, no damping), the
+/// wave impedance (35 N·s/m), the rate (1 kHz), the link lengths (0.15 m) and `k2 = 0.4`; the rest
+/// are plausible values for a desktop brake device, each with its reason, and the robustness
+/// sweep varies them.
+#[derive(Clone, Copy, Debug, PartialEq)]
+pub struct WallFollowParams {
+    /// Rendering method.
+    pub method: Method,
+    /// Wave impedance `b` (N·s/m); paper: 35.
+    pub wave_impedance: f64,
+    /// Wall stiffness (N/m); paper: 10 kN/m.
+    pub stiffness: f64,
+    /// Wall surface, y (m); paper: 0.2 m.
+    pub wall_y: f64,
+    /// Sample period (s); paper: 1 ms.
+    pub period: f64,
+    /// Length of the run (s).
+    pub duration: f64,
+    /// Link masses (kg): aluminium links of 0.15 m with the elbow pulley on link 1.
+    pub link_mass: [f64; 2],
+    /// Mass of the handle and the fingers on it, at the tip of link 2 (kg).
+    pub handle_mass: f64,
+    /// Inertia of each brake rotor on its shaft (kg·m^2): a small disc-type brake.
+    pub rotor_inertia: f64,
+    /// Viscous friction in each joint (N·m·s/rad): bearings and tendon.
+    pub joint_damping: f64,
+    /// First tendon stage ratio `k1` (not given in the paper; 1 = direct).
+    pub k1: f64,
+    /// Second tendon stage ratio `k2`; paper: 0.4.
+    pub k2: f64,
+    /// Largest brake torque on its shaft (N·m): enough to stop the hand's push through the links.
+    pub brake_max_torque: f64,
+    /// Brake torque per current (N·m/A).
+    pub torque_per_amp: f64,
+    /// Time constant of the brake torque (s): electromagnetic brakes take a few ms.
+    pub brake_lag: f64,
+    /// Drag torque of a released brake (N·m).
+    pub residual_torque: f64,
+    /// Karnopp band of the plant (rad/s).
+    pub stick_band: f64,
+    /// Encoder counts per brake-shaft revolution (2500 lines, quadrature).
+    pub counts_per_rev: f64,
+    /// Hand stiffness toward its moving target (N/m): a relaxed grip, 100-500 N/m.
+    pub hand_stiffness: f64,
+    /// Hand damping (N·s/m).
+    pub hand_damping: f64,
+    /// Force with which the hand finally presses into the wall (N); fig. 5 uses 3 N. The hand's
+    /// target ends `press_force / hand_stiffness` beyond the surface.
+    pub press_force: f64,
+    /// Speed of the hand's target along +x (m/s).
+    pub hand_speed: f64,
+    /// Speed at which the hand's target approaches the wall and then presses into it (m/s).
+    pub approach_speed: f64,
+    /// Handle start (m), below the wall; the hand's target starts there.
+    pub start: [f64; 2],
+    /// Time at which the hand lets go of the wall (s): from then on its target moves back
+    /// away from the wall at `approach_speed`. Infinite: never.
+    pub release_time: f64,
+    /// Whether the controller reads the hand force (eq. 31b needs it in stick).
+    pub hand_sensor: bool,
+    /// Velocity estimator of the controller; the damped (filtered) one by default, as hardware
+    /// needs (DESIGN.md, free space and the velocity estimate).
+    pub estimator: Estimator,
+    /// Estimator of the brake-shaft speeds for the controller's stick-slip decision.
+    pub shaft_estimator: Estimator,
+    /// Controller's stick dead band on the brake-shaft speed (rad/s).
+    pub dead_band: f64,
+    /// Anchoring of the WTDR environment to the measured position.
+    pub anchor: Anchor,
+    /// Integration steps per sample period.
+    pub substeps: usize,
+}
+
+impl Default for WallFollowParams {
+    fn default() -> Self {
+        Self {
+            method: Method::Wtdr,
+            wave_impedance: 35.0,
+            stiffness: 10_000.0,
+            wall_y: 0.2,
+            period: 1e-3,
+            duration: 3.0,
+            link_mass: [0.12, 0.08],
+            handle_mass: 0.05,
+            rotor_inertia: 2e-5,
+            joint_damping: 2e-3,
+            k1: 1.0,
+            k2: 0.4,
+            brake_max_torque: 1.0,
+            torque_per_amp: 0.5,
+            brake_lag: 5e-3,
+            residual_torque: 2e-3,
+            stick_band: 1e-3,
+            counts_per_rev: 10_000.0,
+            hand_stiffness: 200.0,
+            hand_damping: 2.0,
+            press_force: 3.0,
+            hand_speed: 0.04,
+            approach_speed: 0.02,
+            start: [-0.06, 0.195],
+            release_time: f64::INFINITY,
+            hand_sensor: true,
+            estimator: Estimator::Filtered { cutoff_hz: 100.0 },
+            shaft_estimator: Estimator::Filtered { cutoff_hz: 100.0 },
+            dead_band: 0.05,
+            anchor: Anchor::FreeSpace,
+            substeps: 20,
+        }
+    }
+}
+
+/// Column names of the scene's table after `t`, in the order [`WallFollow::step`] writes them.
+pub const COLUMNS: &[&str] = &[
+    "x",                // handle x (m), exact
+    "y",                // handle y (m), exact
+    "xdot",             // m/s
+    "ydot",             // m/s
+    "penetration",      // y - wall_y (m), exact
+    "y_measured",       // y from the encoders (m)
+    "env_position",     // WTDR environment position along the normal (m)
+    "f",                // desired normal force f_d (N), positive pushes out of the wall
+    "fx_desired",       // desired handle force (N)
+    "fy_desired",       //
+    "fx_displayed",     // force of the brakes on the handle, mean over the last period (N)
+    "fy_displayed",     //
+    "hand_fx",          // hand force on the handle (N)
+    "hand_fy",          //
+    "current1",         // brake currents commanded (A)
+    "current2",         //
+    "torque1",          // brake torques acting on the shafts, mean over the last period (N·m)
+    "torque2",          //
+    "u",                // forward wave u_l (sqrt W)
+    "v",                // backward wave v_l (sqrt W)
+    "energy",           // J, see the module doc
+    "brake_dissipated", // J, >= 0
+    "status",           // controller status flags
+];
+
+fn check(x: f64, p: &'static str) -> Result<f64, Error> {
+    if !x.is_finite() {
+        Err(Error::NonFinite(Param::Other(p)))
+    } else if x < 0.0 {
+        Err(Error::Negative(Param::Other(p)))
+    } else {
+        Ok(x)
+    }
+}
+
+fn check_positive(x: f64, p: &'static str) -> Result<f64, Error> {
+    if check(x, p)? == 0.0 {
+        Err(Error::NonPositive(Param::Other(p)))
+    } else {
+        Ok(x)
+    }
+}
+
+/// Inertia of the arm: link masses as uniform rods, handle as a point at the tip.
+#[derive(Clone, Copy, Debug, PartialEq)]
+struct Inertia {
+    /// Link 1 about the base (kg·m^2).
+    i1o: f64,
+    /// Link 2 and handle about the elbow (kg·m^2).
+    i2o: f64,
+    /// First moment of link 2 and handle about the elbow (kg·m).
+    a2: f64,
+    /// Mass carried at the elbow by link 1 (kg).
+    m2t: f64,
+    l1: f64,
+}
+
+impl Inertia {
+    fn new(p: &WallFollowParams, arm: &DTwoLink) -> Self {
+        let (m1, m2, mh) = (p.link_mass[0], p.link_mass[1], p.handle_mass);
+        let (l1, l2) = (arm.l1, arm.l2);
+        Self {
+            i1o: m1 * l1 * l1 / 3.0,
+            i2o: m2 * l2 * l2 / 3.0 + mh * l2 * l2,
+            a2: m2 * l2 / 2.0 + mh * l2,
+            m2t: m2 + mh,
+            l1,
+        }
+    }
+
+    /// Joint-space mass matrix `M(q)`.
+    fn mass(&self, q: DVec2) -> DMat2 {
+        let c2 = q.y.cos();
+        let m11 = self.i1o + self.m2t * self.l1 * self.l1 + self.i2o + 2.0 * self.l1 * self.a2 * c2;
+        let m12 = self.i2o + self.l1 * self.a2 * c2;
+        DMat2::from_cols(DVec2::new(m11, m12), DVec2::new(m12, self.i2o))
+    }
+
+    /// Coriolis and centrifugal torques `c(q, qdot)`.
+    fn coriolis(&self, q: DVec2, qd: DVec2) -> DVec2 {
+        let h = self.l1 * self.a2 * q.y.sin();
+        DVec2::new(-h * (2.0 * qd.x * qd.y + qd.y * qd.y), h * qd.x * qd.x)
+    }
+
+    /// Kinetic energy `qdot^T M qdot / 2` (J), rotors excluded.
+    fn kinetic(&self, q: DVec2, qd: DVec2) -> f64 {
+        0.5 * qd.dot(self.mass(q).mul_vec2(qd))
+    }
+}
+
+/// The scene in closed loop, one sample period per [`WallFollow::step`].
+pub struct WallFollow {
+    p: WallFollowParams,
+    cfg: Config,
+    st: State,
+    arm: DTwoLink,
+    tendon: DCoupledTendon,
+    inertia: Inertia,
+    hw: BrakeHardware,
+    home: DVec2,
+    counts_per_rad: f64,
+    q: DVec2,
+    qd: DVec2,
+    brake: BrakeTorque,
+    k: usize,
+    energy: f64,
+    dissipated: f64,
+    mean_force: DVec2,
+    mean_torque: DVec2,
+}
+
+impl WallFollow {
+    /// Validates `p` and builds the scene at its start.
+    pub fn new(p: &WallFollowParams) -> Result<Self, Error> {
+        check(p.link_mass[0], "link mass 1")?;
+        check(p.link_mass[1], "link mass 2")?;
+        check(p.handle_mass, "handle mass")?;
+        check_positive(p.rotor_inertia, "rotor inertia")?;
+        check(p.joint_damping, "joint damping")?;
+        check(p.brake_lag, "brake lag")?;
+        check(p.residual_torque, "residual torque")?;
+        check_positive(p.stick_band, "stick band")?;
+        check_positive(p.counts_per_rev, "counts per revolution")?;
+        check(p.hand_stiffness, "hand stiffness")?;
+        check(p.hand_damping, "hand damping")?;
+        check(p.press_force, "press force")?;
+        check(p.hand_speed, "hand speed")?;
+        check(p.approach_speed, "approach speed")?;
+        check_positive(p.duration, "duration")?;
+        if p.release_time.is_nan() {
+            return Err(Error::NonFinite(Param::Other("release time")));
+        }
+        if p.substeps == 0 {
+            return Err(Error::NonPositive(Param::Other("substeps")));
+        }
+        let arm = DTwoLink::PAPER;
+        let tendon = DCoupledTendon { k1: p.k1, k2: p.k2 };
+        let start = DVec2::from_array(p.start);
+        let home = arm
+            .inverse(start)
+            .ok_or(Error::OutOfRange(Param::Other("start")))?;
+        let counts_per_rad = p.counts_per_rev / core::f64::consts::TAU;
+        let drive = BrakeDrive {
+            max_torque: p.brake_max_torque as f32,
+            torque_per_amp: p.torque_per_amp as f32,
+        };
+        let two_link = TwoLinkParams {
+            arm: TwoLink {
+                l1: arm.l1 as f32,
+                l2: arm.l2 as f32,
+            },
+            tendon: CoupledTendon {
+                k1: p.k1 as f32,
+                k2: p.k2 as f32,
+            },
+            home: home.as_vec2(),
+            wall_normal: Vec2::Y,
+            brake: drive,
+            stick_slip: wtdr_core::brake::StickSlip {
+                dead_band: p.dead_band as f32,
+                hand_threshold: 1e-3,
+            },
+            anchor: p.anchor,
+            shaft_estimator: p.shaft_estimator,
+            ..TwoLinkParams::default()
+        };
+        let params = Params {
+            method: p.method,
+            wave_impedance: p.wave_impedance as f32,
+            stiffness: p.stiffness as f32,
+            wall_damping: 0.0,
+            wall_position: p.wall_y as f32,
+            period: p.period as f32,
+            estimator: p.estimator,
+            counts_per_unit: counts_per_rad as f32,
+            force_limit: 100.0,
+            position_limit: 2.0 * core::f32::consts::TAU,
+            device: Device::TwoLink(two_link),
+            ..Params::default()
+        };
+        let cfg = Config::new(&params)?;
+        let st = cfg.new_state();
+        Ok(Self {
+            p: *p,
+            cfg,
+            st,
+            arm,
+            tendon,
+            inertia: Inertia::new(p, &arm),
+            hw: BrakeHardware {
+                torque_per_amp: p.torque_per_amp,
+                max_torque: p.brake_max_torque,
+                lag: p.brake_lag,
+                residual_torque: p.residual_torque,
+                stick_band: p.stick_band,
+            },
+            home,
+            counts_per_rad,
+            q: home,
+            qd: DVec2::ZERO,
+            brake: BrakeTorque::default(),
+            k: 0,
+            energy: 0.0,
+            dissipated: 0.0,
+            mean_force: DVec2::ZERO,
+            mean_torque: DVec2::ZERO,
+        })
+    }
+
+    /// The controller configuration the scene runs.
+    pub fn config(&self) -> &Config {
+        &self.cfg
+    }
+
+    /// Sample period (s).
+    pub fn period(&self) -> f64 {
+        self.p.period
+    }
+
+    /// Time (s) of the state the next row describes.
+    pub fn time(&self) -> f64 {
+        self.k as f64 * self.p.period
+    }
+
+    /// One paragraph on the model and integrator.
+    pub fn model(&self) -> String {
+        format!(
+            "Two-link passive brake device (l1 = l2 = 0.15 m, k1 = {}, k2 = {}), rigid links \
+             ({} kg, {} kg, handle {} kg), brakes up to {} N·m with torque lag {} ms and Karnopp \
+             stick-slip, {}-count encoders; hand: {} N/m, {} N·s/m toward a target moving at {} m/s \
+             along the wall plus {} N press; wall y = {} m, k = {} N/m; {} at {} Hz; semi-implicit \
+             Euler, {} steps per sample.",
+            self.p.k1,
+            self.p.k2,
+            self.p.link_mass[0],
+            self.p.link_mass[1],
+            self.p.handle_mass,
+            self.p.brake_max_torque,
+            self.p.brake_lag * 1e3,
+            self.p.counts_per_rev,
+            self.p.hand_stiffness,
+            self.p.hand_damping,
+            self.p.hand_speed,
+            self.p.press_force,
+            self.p.wall_y,
+            self.p.stiffness,
+            self.p.method.name(),
+            1.0 / self.p.period,
+            self.p.substeps
+        )
+    }
+
+    fn g_inv(&self) -> DMat2 {
+        self.tendon.g_inv()
+    }
+
+    /// The hand's force on the handle at time `t`: a spring-damper toward a target that moves
+    /// along +x at `hand_speed` and toward the wall at `approach_speed` until it is
+    /// `press_force / hand_stiffness` beyond the surface.
+    fn hand_force(&self, t: f64, p: DVec2, pd: DVec2) -> DVec2 {
+        let hp = &self.p;
+        let y_end = hp.wall_y
+            + if hp.hand_stiffness > 0.0 {
+                hp.press_force / hp.hand_stiffness
+            } else {
+                0.0
+            };
+        let y_free = hp.start[1] + hp.approach_speed * t;
+        let (mut y, mut vy) = if y_free < y_end {
+            (y_free, hp.approach_speed)
+        } else {
+            (y_end, 0.0)
+        };
+        if t > hp.release_time {
+            let y_rel = (hp.start[1] + hp.approach_speed * hp.release_time).min(y_end);
+            y = y_rel - hp.approach_speed * (t - hp.release_time);
+            vy = -hp.approach_speed;
+        }
+        let target = DVec2::new(hp.start[0] + hp.hand_speed * t, y);
+        let target_v = DVec2::new(hp.hand_speed, vy);
+        hp.hand_stiffness * (target - p) + hp.hand_damping * (target_v - pd)
+    }
+
+    fn counts(&self) -> [i32; 2] {
+        let tb = self.tendon.to_brake(self.q - self.home) * self.counts_per_rad;
+        let c = |x: f64| x.floor().clamp(i32::MIN as f64, i32::MAX as f64) as i32;
+        [c(tb.x), c(tb.y)]
+    }
+
+    /// Writes the current row (one value per entry of [`COLUMNS`]) and advances one period.
+    pub fn step(&mut self, row: &mut [f64]) {
+        let t = self.time();
+        let p = self.arm.forward(self.q);
+        let j = self.arm.jacobian(self.q);
+        let pd = j.mul_vec2(self.qd);
+        let hand = self.hand_force(t, p, pd);
+        let sensed = if self.p.hand_sensor {
+            hand.as_vec2().to_array()
+        } else {
+            [0.0; 2]
+        };
+        let sample = Sample {
+            counts: self.counts(),
+            hand: sensed,
+        };
+        let cmd = self.cfg.step(&mut self.st, &sample);
+        let tel = self.st.telemetry();
+        let detail = *self.st.two_link();
+        let values = [
+            p.x,
+            p.y,
+            pd.x,
+            pd.y,
+            p.y - self.p.wall_y,
+            tel.position as f64,
+            tel.env_position as f64,
+            tel.force as f64,
+            detail.desired.x as f64,
+            detail.desired.y as f64,
+            self.mean_force.x,
+            self.mean_force.y,
+            hand.x,
+            hand.y,
+            cmd.output[0] as f64,
+            cmd.output[1] as f64,
+            self.mean_torque.x,
+            self.mean_torque.y,
+            tel.u as f64,
+            tel.v as f64,
+            self.energy,
+            self.dissipated,
+            cmd.status.0 as f64,
+        ];
+        for (r, v) in row.iter_mut().zip(values) {
+            *r = v;
+        }
+        let y0 = p.y;
+        self.advance(t, [cmd.output[0] as f64, cmd.output[1] as f64]);
+        self.energy += tel.force as f64 * (self.arm.forward(self.q).y - y0);
+        self.k += 1;
+    }
+
+    /// Integrates the plant over one period under constant currents.
+    fn advance(&mut self, t0: f64, currents: [f64; 2]) {
+        let n = self.p.substeps;
+        let h = self.p.period / n as f64;
+        let g = self.tendon.g();
+        let g_inv = self.g_inv();
+        let g_inv_t = g_inv.transpose();
+        let rotor = DMat2::from_diagonal(DVec2::splat(self.p.rotor_inertia));
+        let mut force_sum = DVec2::ZERO;
+        let mut torque_sum = DVec2::ZERO;
+        for i in 0..n {
+            let t = t0 + i as f64 * h;
+            self.hw.advance(&mut self.brake, currents, h);
+            let q = self.q;
+            let j = self.arm.jacobian(q);
+            let p = self.arm.forward(q);
+            let pd = j.mul_vec2(self.qd);
+            let hand = self.hand_force(t, p, pd);
+            let tau = j.transpose().mul_vec2(hand)
+                - self.inertia.coriolis(q, self.qd)
+                - self.qd * self.p.joint_damping;
+            let mass_b = g_inv_t * self.inertia.mass(q) * g_inv + rotor;
+            let omega = g.mul_vec2(self.qd);
+            let fr = karnopp(
+                mass_b,
+                g_inv_t.mul_vec2(tau),
+                omega,
+                self.hw.available(&self.brake),
+                self.p.stick_band,
+                h,
+            );
+            let omega_new = omega + fr.acceleration * h;
+            self.dissipated -= fr.torque.dot(omega_new) * h;
+            torque_sum += fr.torque;
+            if let Some(jit) = self.arm.jacobian_inv_t(q, 1e-9) {
+                force_sum += jit.mul_vec2(self.tendon.joint_torque(fr.torque));
+            }
+            self.qd = g_inv.mul_vec2(omega_new);
+            self.q += self.qd * h;
+        }
+        self.mean_force = force_sum / n as f64;
+        self.mean_torque = torque_sum / n as f64;
+    }
+
+    /// Exact handle position (m).
+    pub fn handle(&self) -> DVec2 {
+        self.arm.forward(self.q)
+    }
+
+    /// Kinetic energy of the links and rotors (J).
+    pub fn kinetic_energy(&self) -> f64 {
+        let omega = self.tendon.to_brake(self.qd);
+        self.inertia.kinetic(self.q, self.qd) + 0.5 * self.p.rotor_inertia * omega.length_squared()
+    }
+}
+
+/// A finished run: one `Vec<f64>` per column, `t` first, then [`COLUMNS`].
+#[derive(Clone, Debug, PartialEq, Default)]
+pub struct Columns {
+    /// Column names, `t` first.
+    pub names: Vec<&'static str>,
+    /// Column data, same order as `names`.
+    pub data: Vec<Vec<f64>>,
+}
+
+impl Columns {
+    /// The column called `name`.
+    pub fn get(&self, name: &str) -> Option<&[f64]> {
+        self.names
+            .iter()
+            .position(|n| *n == name)
+            .map(|i| self.data[i].as_slice())
+    }
+}
+
+/// Runs the scene for `p.duration` seconds.
+pub fn run(p: &WallFollowParams) -> Result<Columns, Error> {
+    let mut scene = WallFollow::new(p)?;
+    let steps = (p.duration / p.period).round() as usize;
+    let mut names = vec!["t"];
+    names.extend_from_slice(COLUMNS);
+    let mut data = vec![Vec::with_capacity(steps); names.len()];
+    let mut row = vec![0.0; COLUMNS.len()];
+    for _ in 0..steps {
+        data[0].push(scene.time());
+        scene.step(&mut row);
+        for (col, v) in data[1..].iter_mut().zip(&row) {
+            col.push(*v);
+        }
+    }
+    Ok(Columns { names, data })
+}
+
+/// Hysteresis of the contact count (m): the true penetration must pass +this to count as
+/// contact and -this to count as leaving; about a third of an encoder count at the handle.
+pub const CONTACT_HYSTERESIS: f64 = 5e-5;
+
+/// Time after the first contact that the steady-state metrics skip (s).
+pub const SETTLE: f64 = 0.25;
+
+/// The scene's figures of merit, computed on the exact handle motion.
+#[derive(Clone, Copy, Debug, PartialEq, Default)]
+pub struct Metrics {
+    /// Time of the first contact (s); NaN if the handle never reached the wall.
+    pub first_contact: f64,
+    /// Contact/non-contact switches after the first contact, with [`CONTACT_HYSTERESIS`].
+    pub contact_transitions: usize,
+    /// Mean penetration from first contact + [`SETTLE`] to the end (m).
+    pub penetration_mean: f64,
+    /// Standard deviation of the penetration over the same window (m).
+    pub penetration_std: f64,
+    /// RMS of the y velocity over the same window (m/s).
+    pub y_velocity_rms: f64,
+    /// Largest penetration (m).
+    pub penetration_max: f64,
+    /// Distance travelled along x over the same window (m).
+    pub x_travel: f64,
+    /// Smallest `brake_dissipated` seen (J); a passive device never goes below zero.
+    pub dissipated_min: f64,
+}
+
+/// Metrics of a finished run.
+pub fn metrics(c: &Columns) -> Metrics {
+    let (Some(t), Some(pen), Some(yd), Some(x), Some(dis)) = (
+        c.get("t"),
+        c.get("penetration"),
+        c.get("ydot"),
+        c.get("x"),
+        c.get("brake_dissipated"),
+    ) else {
+        return Metrics::default();
+    };
+    let mut m = Metrics {
+        first_contact: f64::NAN,
+        penetration_max: pen.iter().copied().fold(f64::NEG_INFINITY, f64::max),
+        dissipated_min: dis.iter().copied().fold(f64::INFINITY, f64::min),
+        ..Metrics::default()
+    };
+    let mut contact = false;
+    let mut first = None;
+    for (i, &d) in pen.iter().enumerate() {
+        let next = if contact {
+            d > -CONTACT_HYSTERESIS
+        } else {
+            d > CONTACT_HYSTERESIS
+        };
+        if next != contact {
+            if first.is_some() {
+                m.contact_transitions += 1;
+            } else {
+                first = Some(i);
+            }
+            contact = next;
+        }
+    }
+    let Some(i0) = first else {
+        return m;
+    };
+    m.first_contact = t[i0];
+    let w: Vec<usize> = (i0..t.len()).filter(|&i| t[i] >= t[i0] + SETTLE).collect();
+    if w.len() < 2 {
+        return m;
+    }
+    let n = w.len() as f64;
+    m.penetration_mean = w.iter().map(|&i| pen[i]).sum::<f64>() / n;
+    m.penetration_std = (w
+        .iter()
+        .map(|&i| (pen[i] - m.penetration_mean).powi(2))
+        .sum::<f64>()
+        / n)
+        .sqrt();
+    m.y_velocity_rms = (w.iter().map(|&i| yd[i] * yd[i]).sum::<f64>() / n).sqrt();
+    m.x_travel = x[w[w.len() - 1]] - x[w[0]];
+    m
+}
+
+/// Whether a run shows the paper's claim for fig. 12 (the conventional interface chatters): at
+/// least [`CHATTER_TRANSITIONS`] contact/non-contact switches after the first contact.
+pub const CHATTER_TRANSITIONS: usize = 4;
+
+/// One point of the robustness sweep: one unstated parameter changed from the base scene, both
+/// methods run with it.
+#[derive(Clone, Debug, PartialEq)]
+pub struct SweepPoint {
+    /// Which parameter was changed.
+    pub parameter: &'static str,
+    /// Its value (in the unit of [`WallFollowParams`]; `mass scale` is a factor on every mass).
+    pub value: f64,
+    /// Metrics of the conventional interface (fig. 12).
+    pub conventional: Metrics,
+    /// Metrics through WTDR (fig. 14).
+    pub wtdr: Metrics,
+}
+
+impl SweepPoint {
+    /// The conventional interface chatters (fig. 12's claim).
+    pub fn conventional_chatters(&self) -> bool {
+        self.conventional.contact_transitions >= CHATTER_TRANSITIONS
+    }
+
+    /// WTDR stays on the wall (fig. 14's claim): fewer than [`CHATTER_TRANSITIONS`] switches.
+    pub fn wtdr_follows(&self) -> bool {
+        self.wtdr.first_contact.is_finite() && self.wtdr.contact_transitions < CHATTER_TRANSITIONS
+    }
+
+    /// WTDR is smoother than the conventional interface on all three measures: no more
+    /// switches, smaller penetration spread, smaller y-velocity RMS.
+    pub fn wtdr_smoother(&self) -> bool {
+        self.wtdr.first_contact.is_finite()
+            && self.wtdr.contact_transitions <= self.conventional.contact_transitions
+            && self.wtdr.penetration_std < self.conventional.penetration_std
+            && self.wtdr.y_velocity_rms < self.conventional.y_velocity_rms
+    }
+
+    /// The paper's conclusion at this point: the conventional interface chatters and WTDR does not.
+    pub fn paper_holds(&self) -> bool {
+        self.conventional_chatters() && self.wtdr_follows()
+    }
+}
+
+/// The unstated parameters the sweep varies, one at a time around `base`, with their values.
+pub fn sweep_grid(base: &WallFollowParams) -> Vec<(&'static str, f64, WallFollowParams)> {
+    let mut out = Vec::new();
+    for s in [0.5, 1.0, 1.5] {
+        let p = WallFollowParams {
+            link_mass: [base.link_mass[0] * s, base.link_mass[1] * s],
+            handle_mass: base.handle_mass * s,
+            rotor_inertia: base.rotor_inertia * s,
+            ..*base
+        };
+        out.push(("mass scale", s, p));
+    }
+    for v in [100.0, 200.0, 500.0, 1000.0] {
+        out.push((
+            "hand stiffness",
+            v,
+            WallFollowParams {
+                hand_stiffness: v,
+                ..*base
+            },
+        ));
+    }
+    for v in [1.0, 3.0, 6.0] {
+        out.push((
+            "press force",
+            v,
+            WallFollowParams {
+                press_force: v,
+                ..*base
+            },
+        ));
+    }
+    for v in [0.5, 1.0, 2.0] {
+        out.push((
+            "brake torque limit",
+            v,
+            WallFollowParams {
+                brake_max_torque: v,
+                ..*base
+            },
+        ));
+    }
+    for v in [0.0, 0.002, 0.005, 0.01, 0.02, 0.03] {
+        out.push((
+            "brake lag",
+            v,
+            WallFollowParams {
+                brake_lag: v,
+                ..*base
+            },
+        ));
+    }
+    for v in [2_000.0, 10_000.0, 40_000.0, 1e6] {
+        out.push((
+            "counts per rev",
+            v,
+            WallFollowParams {
+                counts_per_rev: v,
+                ..*base
+            },
+        ));
+    }
+    for v in [0.02, 0.04, 0.1] {
+        out.push((
+            "hand speed",
+            v,
+            WallFollowParams {
+                hand_speed: v,
+                ..*base
+            },
+        ));
+    }
+    for v in [20.0, 50.0, 100.0, 200.0, 400.0] {
+        let estimator = Estimator::Filtered {
+            cutoff_hz: v as f32,
+        };
+        out.push(("filter cut-off", v, WallFollowParams { estimator, ..*base }));
+    }
+    // The estimator decides whether WTDR is passive in contact (docs/passivity-findings.md):
+    // Tustin is, the damped ones are not; Tustin rings at fs/2 on every encoder count.
+    for (name, est) in [
+        ("tustin estimator, counts per rev", Estimator::Tustin),
+        ("backward estimator, counts per rev", Estimator::Backward),
+    ] {
+        for v in [10_000.0, 1e6] {
+            out.push((
+                name,
+                v,
+                WallFollowParams {
+                    estimator: est,
+                    counts_per_rev: v,
+                    ..*base
+                },
+            ));
+        }
+    }
+    out
+}
+
+/// Runs [`sweep_grid`]: both methods at every point.
+pub fn robustness_sweep(base: &WallFollowParams) -> Result<Vec<SweepPoint>, Error> {
+    sweep_grid(base)
+        .into_iter()
+        .map(|(parameter, value, p)| {
+            let conventional = metrics(&run(&WallFollowParams {
+                method: Method::Conventional,
+                ..p
+            })?);
+            let wtdr = metrics(&run(&WallFollowParams {
+                method: Method::Wtdr,
+                ..p
+            })?);
+            Ok(SweepPoint {
+                parameter,
+                value,
+                conventional,
+                wtdr,
+            })
+        })
+        .collect()
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+
+    fn run_ok(p: &WallFollowParams) -> (Columns, Metrics) {
+        let c = run(p).unwrap();
+        let m = metrics(&c);
+        (c, m)
+    }
+
+    /// Rigid-body dynamics: with the brakes released (no drag, no current), no hand and no joint
+    /// friction, the arm's kinetic energy is conserved (a free rigid body); this checks the
+    /// mass matrix against its Coriolis terms. Semi-implicit Euler at h = 50 us keeps the
+    /// relative drift below 1e-3 over 0.5 s.
+    #[test]
+    fn free_arm_conserves_energy() {
+        let p = WallFollowParams {
+            hand_stiffness: 0.0,
+            hand_damping: 0.0,
+            press_force: 0.0,
+            hand_speed: 0.0,
+            approach_speed: 0.0,
+            residual_torque: 0.0,
+            joint_damping: 0.0,
+            start: [0.0, 0.15],
+            ..WallFollowParams::default()
+        };
+        let mut s = WallFollow::new(&p).unwrap();
+        s.qd = DVec2::new(1.5, -2.0);
+        let e0 = s.kinetic_energy();
+        for _ in 0..500 {
+            s.advance(0.0, [0.0, 0.0]);
+        }
+        let e1 = s.kinetic_energy();
+        assert!(((e1 - e0) / e0).abs() < 1e-3, "{e0} -> {e1}");
+    }
+
+    /// Passivity of the plant's brakes: the work they absorb never decreases and stays >= 0,
+    /// for both methods (Karnopp torque opposes the shaft speed).
+    #[test]
+    fn brakes_only_absorb() {
+        for method in [Method::Conventional, Method::Wtdr] {
+            let (c, _) = run_ok(&WallFollowParams {
+                method,
+                duration: 1.0,
+                ..Default::default()
+            });
+            let d = c.get("brake_dissipated").unwrap();
+            assert!(d.windows(2).all(|w| w[1] >= w[0] - 1e-12), "{method:?}");
+        }
+    }
+
+    /// Step halving: the integrator's sub-step (50 us -> 25 us) changes the scene's metrics by
+    /// less than the stated tolerances (mean penetration 10 %, its spread 20 %, y-velocity RMS
+    /// 10 %, contact switches by at most 2). The stick-slip cycles are not periodic, so the
+    /// spread converges more slowly than the mean.
+    #[test]
+    fn halving_the_step_changes_little() {
+        for method in [Method::Conventional, Method::Wtdr] {
+            let p = WallFollowParams {
+                method,
+                ..Default::default()
+            };
+            let (_, a) = run_ok(&p);
+            let (_, b) = run_ok(&WallFollowParams {
+                substeps: 2 * p.substeps,
+                ..p
+            });
+            let rel = |x: f64, y: f64| (x - y).abs() / x.abs().max(y.abs());
+            assert!(
+                rel(a.penetration_mean, b.penetration_mean) < 0.10,
+                "{method:?} {a:?} {b:?}"
+            );
+            assert!(
+                rel(a.penetration_std, b.penetration_std) < 0.20,
+                "{method:?} {a:?} {b:?}"
+            );
+            assert!(
+                rel(a.y_velocity_rms, b.y_velocity_rms) < 0.10,
+                "{method:?} {a:?} {b:?}"
+            );
+            assert!(
+                a.contact_transitions.abs_diff(b.contact_transitions) <= 2,
+                "{method:?}"
+            );
+        }
+    }
+
+    /// DESIGN.md pitfall 4: with a brake whose torque follows its current at once the
+    /// conventional interface stays on the wall; with a 20 ms torque lag it chatters
+    /// (repeated contact and non-contact, fig. 12).
+    #[test]
+    fn conventional_chatters_with_brake_lag() {
+        let p = WallFollowParams {
+            method: Method::Conventional,
+            ..Default::default()
+        };
+        let (_, fast) = run_ok(&WallFollowParams {
+            brake_lag: 0.0,
+            ..p
+        });
+        let (_, slow) = run_ok(&WallFollowParams {
+            brake_lag: 0.02,
+            ..p
+        });
+        assert!(fast.first_contact.is_finite());
+        assert_eq!(fast.contact_transitions, 0, "{fast:?}");
+        assert!(slow.contact_transitions >= CHATTER_TRANSITIONS, "{slow:?}");
+    }
+
+    /// Fig. 14 at the default scene: WTDR reaches the wall and follows it, with no contact
+    /// switch after the first contact, the handle travelling along x with the hand (at least
+    /// 80 % of the hand target's travel over the window), and a steady penetration set by force
+    /// balance: the brake shows only the part of F_d along its reference force (eq. 31), so the
+    /// penetration is at least press_force / k and, for the default pose, below three times it.
+    #[test]
+    fn wtdr_follows_the_wall() {
+        let p = WallFollowParams {
+            method: Method::Wtdr,
+            ..Default::default()
+        };
+        let (c, m) = run_ok(&p);
+        assert!(m.first_contact < 0.5, "{m:?}");
+        assert_eq!(m.contact_transitions, 0, "{m:?}");
+        let window = c.get("t").unwrap().last().unwrap() - (m.first_contact + SETTLE);
+        assert!(m.x_travel > 0.8 * p.hand_speed * window, "{m:?}");
+        let balance = p.press_force / p.stiffness;
+        assert!(
+            m.penetration_mean > balance && m.penetration_mean < 3.0 * balance,
+            "{m:?}"
+        );
+    }
+
+    /// Free space (the wall out of reach): the conventional wall never commands a current, nor
+    /// does WTDR anchored in free space, while the unanchored WTDR keeps the lossless fs/4 loop
+    /// of eq. (22) ringing and the brakes drag the handle. Measured as the brakes' absorbed work
+    /// beyond the residual drag.
+    #[test]
+    fn free_space_is_free() {
+        let p = WallFollowParams {
+            wall_y: 0.26,
+            approach_speed: 0.0,
+            duration: 1.0,
+            ..Default::default()
+        };
+        let absorbed = |method, anchor| {
+            let (c, m) = run_ok(&WallFollowParams {
+                method,
+                anchor,
+                ..p
+            });
+            assert!(m.first_contact.is_nan());
+            *c.get("brake_dissipated").unwrap().last().unwrap()
+        };
+        let conv = absorbed(Method::Conventional, Anchor::FreeSpace);
+        let anchored = absorbed(Method::Wtdr, Anchor::FreeSpace);
+        let pure = absorbed(Method::Wtdr, Anchor::None);
+        // Mean drag (N) the controller adds over the residual drag of the conventional run,
+        // along the ~4 cm the hand travels.
+        let travel = p.hand_speed * p.duration;
+        let drag = |e: f64| (e - conv) / travel;
+        assert!(
+            drag(anchored).abs() < 1e-3,
+            "anchored WTDR drags {} N",
+            drag(anchored)
+        );
+        assert!(drag(pure) > 0.1, "unanchored WTDR drags {} N", drag(pure));
+    }
+
+    /// Wall release: after the hand lets go and pulls back, both methods release the brakes
+    /// (zero currents) and the handle leaves the wall.
+    #[test]
+    fn release_frees_the_handle() {
+        for method in [Method::Conventional, Method::Wtdr] {
+            let p = WallFollowParams {
+                method,
+                release_time: 1.0,
+                duration: 2.5,
+                ..Default::default()
+            };
+            let (c, m) = run_ok(&p);
+            assert!(m.first_contact < 0.5);
+            let t = c.get("t").unwrap();
+            let pen = c.get("penetration").unwrap();
+            let i1 = c.get("current1").unwrap();
+            let i2 = c.get("current2").unwrap();
+            for k in (0..t.len()).filter(|&k| t[k] > 2.2) {
+                assert!(pen[k] < -1e-3, "{method:?} t = {}", t[k]);
+                assert!(
+                    i1[k] == 0.0 && i2[k] == 0.0,
+                    "{method:?} t = {}: {} {}",
+                    t[k],
+                    i1[k],
+                    i2[k]
+                );
+            }
+        }
+    }
+}
