@@ -565,6 +565,11 @@ impl State {
         self.two_link.detail()
     }
 
+    /// Zero the wave variables only (what a change of `b` does).
+    pub fn reset_waves(&mut self) {
+        self.render.reset_waves();
+    }
+
     /// Forget everything but the energy account: the next sample starts clean.
     pub fn reset(&mut self) {
         self.two_link.reset();
