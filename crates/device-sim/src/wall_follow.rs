@@ -20,9 +20,11 @@
 //! absorb, `-integral tau_B . omega_B dt`, which a passive device keeps non-negative.
 
 use glam::{DMat2, DVec2, Vec2};
+use wtdr_core::analysis;
 use wtdr_core::brake::BrakeDrive;
 use wtdr_core::controller::{Config, Method, Params, Sample, State};
 use wtdr_core::kinematics::{CoupledTendon, DCoupledTendon, DTwoLink, TwoLink};
+use wtdr_core::passivity::Band;
 use wtdr_core::two_link::{Anchor, Device, TwoLinkParams};
 use wtdr_core::velocity::Estimator;
 use wtdr_core::{Error, Param};
@@ -660,6 +662,22 @@ pub fn metrics(c: &Columns) -> Metrics {
     m
 }
 
+/// Eq. (13) for what the controller renders along the wall normal with `p`'s estimator and
+/// integrator (bilateral wall, as the paper's analysis): the device damping it needs (N·s/m,
+/// negative: passive without any), and the band of `b` that is passive with no device damping
+/// (`None`: no `b` is). The damped estimators give no band (docs/passivity-findings.md).
+pub fn normal_passivity(p: &WallFollowParams) -> Result<(f64, Option<Band>), Error> {
+    let scene = WallFollow::new(p)?;
+    // The probe takes the system as linear: the wall at the origin of the normal coordinate.
+    let params = Params {
+        wall_position: 0.0,
+        ..*scene.config().params()
+    };
+    let need = analysis::required_damping(&params)?;
+    let band = analysis::implemented_band(&params)?;
+    Ok((need, band))
+}
+
 /// Whether a run shows the paper's claim for fig. 12 (the conventional interface chatters): at
 /// least [`CHATTER_TRANSITIONS`] contact/non-contact switches after the first contact.
 pub const CHATTER_TRANSITIONS: usize = 4;
@@ -1023,5 +1041,26 @@ mod tests {
                 );
             }
         }
+    }
+
+    /// The two-link controller renders the normal direction with the very renderer of the
+    /// 1-DOF device: with the Tustin estimator its eq. (13) band is the closed-form band of
+    /// eq. (29) (to the search's precision), and the damped estimator has none.
+    #[test]
+    fn normal_direction_band() {
+        let tustin = WallFollowParams {
+            estimator: Estimator::Tustin,
+            ..Default::default()
+        };
+        let (need, band) = normal_passivity(&tustin).unwrap();
+        assert!(need < 0.0, "{need}");
+        let band = band.unwrap();
+        let eq29 = wtdr_core::passivity::band_closed_form(1e4, 1e-3).unwrap();
+        assert!(
+            (band.lo - eq29.lo).abs() < 1e-3 * eq29.lo,
+            "{band:?} vs {eq29:?}"
+        );
+        let (need, band) = normal_passivity(&WallFollowParams::default()).unwrap();
+        assert!(need > 0.0 && band.is_none());
     }
 }
