@@ -516,6 +516,46 @@ mod tests {
         );
     }
 
+    /// Free space through WTDR: a handle moving at constant speed below the wall. Unanchored,
+    /// the lossless 1 + z^-2 loop of eq. (22) answers the start of the motion and every encoder
+    /// count with a force that rings and does not decay; anchored, the force is zero.
+    #[test]
+    fn free_space_anchor() {
+        let run = |anchor| {
+            let mut p = params(Method::Wtdr);
+            if let Device::TwoLink(tl) = &mut p.device {
+                tl.anchor = anchor;
+            }
+            let cfg = Config::new(&p).unwrap();
+            let mut st = cfg.new_state();
+            let mut forces = [0.0f32; 40];
+            for (k, f) in forces.iter_mut().enumerate() {
+                let y = 0.19 + 2e-5 * k as f64;
+                cfg.step(
+                    &mut st,
+                    &Sample {
+                        counts: counts_at(DVec2::new(0.0, y)),
+                        hand: [0.0; 2],
+                    },
+                );
+                *f = st.telemetry().force;
+            }
+            forces
+        };
+        assert!(run(Anchor::FreeSpace).iter().all(|&f| f == 0.0));
+        let pure = run(Anchor::None);
+        // Unanchored: over the last 20 samples the force oscillates about zero (many sign
+        // changes, a mean far below its RMS) with an RMS that has not decayed.
+        let late = &pure[20..];
+        let rms = (late.iter().map(|f| f * f).sum::<f32>() / late.len() as f32).sqrt();
+        let mean = late.iter().sum::<f32>() / late.len() as f32;
+        let flips = late.windows(2).filter(|w| w[0] * w[1] < 0.0).count();
+        assert!(
+            rms > 0.3 && mean.abs() < 0.3 * rms && flips >= 8,
+            "{pure:?}"
+        );
+    }
+
     proptest::proptest! {
         /// The passive device's safety invariant through the full controller, for both
         /// methods, over random sequences of encoder samples and hand forces: every current is
