@@ -11,6 +11,7 @@
 //! next good sample starts clean. A change of `b` resets the wave state (waves scale with `√b`).
 
 use crate::error::{finite, positive, Error, Param};
+use crate::tdpa::{PassivityController, TdpaState};
 use crate::two_link::{Device, TwoLinkConfig, TwoLinkState, TwoLinkTelemetry};
 use crate::velocity::{Estimator, EstimatorState, VelocityFilter};
 use crate::wall::{Integrator, Wall, WallState};
@@ -31,6 +32,8 @@ pub enum Method {
     /// Wave transformation with unit-delayed reflection (fig. 7).
     #[default]
     Wtdr,
+    /// The conventional wall with the time-domain passivity observer and controller ([`crate::tdpa`]).
+    Tdpa,
 }
 
 impl Method {
@@ -39,6 +42,7 @@ impl Method {
         match self {
             Method::Conventional => "conventional",
             Method::Wtdr => "wtdr",
+            Method::Tdpa => "tdpa",
         }
     }
 }
@@ -172,6 +176,7 @@ pub struct Renderer<R> {
     integrator: Integrator,
     period: R,
     delay_samples: usize,
+    tdpa: PassivityController<R>,
 }
 
 /// State of a [`Renderer`].
@@ -182,6 +187,7 @@ pub struct RendererState<R> {
     env_port: AdmittancePort<R>,
     env: WallState<R>,
     line: TransmissionLine<R, MAX_DELAY_SAMPLES>,
+    tdpa: TdpaState<R>,
 }
 
 /// What a renderer computed in one sample.
@@ -227,6 +233,7 @@ impl<R: Real> Renderer<R> {
             integrator: p.integrator,
             period,
             delay_samples: n,
+            tdpa: PassivityController::new(period, R::from_f64(p.force_limit as f64))?,
         })
     }
 
@@ -250,6 +257,7 @@ impl<R: Real> Renderer<R> {
             env: WallState::default(),
             // `delay_samples <= MAX_DELAY_SAMPLES` was checked in `new`.
             line: TransmissionLine::new_saturating(self.delay_samples),
+            tdpa: TdpaState::default(),
         }
     }
 
@@ -284,6 +292,18 @@ impl<R: Real> Renderer<R> {
                     v: R::ZERO,
                     env_position: x,
                     env_force: force,
+                }
+            }
+            Method::Tdpa => {
+                let env_force = self.wall.force(x, velocity);
+                let force = self.tdpa.step(&mut st.tdpa, env_force, velocity, x);
+                Rendered {
+                    velocity,
+                    force,
+                    u: R::ZERO,
+                    v: R::ZERO,
+                    env_position: x,
+                    env_force,
                 }
             }
             Method::Wtdr => {
@@ -322,6 +342,7 @@ impl<R: Real> RendererState<R> {
     /// Forget everything: the next sample starts clean.
     pub fn reset(&mut self) {
         self.estimator = EstimatorState::default();
+        self.tdpa = TdpaState::default();
         self.reset_waves();
     }
 
@@ -354,7 +375,7 @@ impl Linearised<f64> {
 impl crate::passivity::LinearSampled for Linearised<f64> {
     fn dim(&self) -> usize {
         match self.renderer.method {
-            Method::Conventional => 2,
+            Method::Conventional | Method::Tdpa => 2,
             Method::Wtdr => 6 + 2 * self.renderer.delay_samples,
         }
     }
@@ -563,6 +584,11 @@ impl State {
     /// What the last two-link sample computed (all zero for the 1-DOF device).
     pub fn two_link(&self) -> &TwoLinkTelemetry {
         self.two_link.detail()
+    }
+
+    /// The passivity observer's state (all zero unless the method is [`Method::Tdpa`]).
+    pub fn tdpa(&self) -> TdpaState<f32> {
+        self.render.tdpa
     }
 
     /// Zero the wave variables only (what a change of `b` does).
