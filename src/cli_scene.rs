@@ -5,6 +5,8 @@ use crate::cli_band::{Velocity, WallIntegrator};
 use clap::{Args, ValueEnum};
 use device_sim::chart::{self, Panel, Series};
 use device_sim::wall1d::{Hand, Wall1d, Wall1dMethod, Wall1dParams, DEFAULT_DAMPED_DAMPING};
+use device_sim::wall_follow::WallFollow;
+use device_sim::wall_follow_report::figure_chart;
 use device_sim::{record, Scene};
 use std::path::PathBuf;
 use wtdr_core::controller::Params;
@@ -182,10 +184,12 @@ impl Wall1dArgs {
 /// Arguments of `wtdr scene`.
 #[derive(Args, Debug)]
 pub struct SceneArgs {
-    /// Scene name: wall1d.
+    /// Scene name: wall1d, wall_follow.
     pub scene: String,
     #[command(flatten)]
     pub wall1d: Wall1dArgs,
+    #[command(flatten)]
+    pub wall_follow: crate::cli_wall_follow::WallFollowArgs,
     /// Simulated time, s.
     #[arg(long, default_value_t = 2.0, allow_negative_numbers = true)]
     pub duration: f64,
@@ -201,12 +205,16 @@ pub struct SceneArgs {
 }
 
 /// Scenes `wtdr scene` knows.
-pub const SCENES: [&str; 1] = ["wall1d"];
+pub const SCENES: [&str; 2] = ["wall1d", "wall_follow"];
 
 /// Runs `wtdr scene`.
 pub fn run(a: &SceneArgs) -> Result<(), String> {
     let mut scene: Box<dyn Scene> = match a.scene.as_str() {
         "wall1d" => Box::new(Wall1d::new(&a.wall1d.params()?).map_err(|e| e.to_string())?),
+        "wall_follow" => Box::new(
+            WallFollow::new(&a.wall_follow.params(&a.wall1d, a.duration)?)
+                .map_err(|e| e.to_string())?,
+        ),
         other => {
             return Err(format!(
                 "unknown scene '{other}' (known: {})",
@@ -233,7 +241,12 @@ pub fn run(a: &SceneArgs) -> Result<(), String> {
             .map_err(|e| format!("cannot write {path}: {e}"))?,
         None => {}
     }
-    if let Some(png) = &a.png {
+    if let (Some(png), "wall_follow") = (&a.png, a.scene.as_str()) {
+        let p = a.wall_follow.params(&a.wall1d, a.duration)?;
+        let title = format!("wall_follow, {}", p.method.name());
+        figure_chart(png, &title, &table, &p)
+            .map_err(|e| format!("cannot write {}: {e}", png.display()))?;
+    } else if let Some(png) = &a.png {
         let t = table.t();
         let col = |n: &str| table.column(n).unwrap_or(&[]);
         let panels = [

@@ -7,6 +7,7 @@ mod cli_band;
 mod cli_reproduce;
 mod cli_scene;
 mod cli_sweep;
+mod cli_wall_follow;
 
 /// Wave transformation with unit-delayed reflection (WTDR) for stable haptic rendering.
 #[derive(Parser)]

@@ -14,6 +14,7 @@ pub mod stability;
 pub mod table;
 pub mod wall1d;
 pub mod wall_follow;
+pub mod wall_follow_report;
 
 pub use scene::{record, Scene};
 pub use table::Table;

@@ -750,7 +750,7 @@ pub fn run(opts: &Options) -> Result<Value, ReproduceError> {
     csv(&ta, "accuracy_speed.csv")?;
     accuracy_chart(&file("accuracy_speed.png"), &pts)?;
 
-    let summary = json!({
+    let mut summary = json!({
         "scene": {"mass": 1.0, "hand_force": f_h, "stiffness": k, "period": period, "wave_impedance": b,
                   "estimator": base.controller.estimator.name(), "integrator": base.controller.integrator.name(),
                   "counts_per_metre": base.controller.counts_per_unit},
@@ -782,7 +782,7 @@ pub fn run(opts: &Options) -> Result<Value, ReproduceError> {
             "energy_injected": num(p.energy_injected), "step_ns": num(p.step_ns)})).collect::<Vec<_>>(),
     });
 
-    let report = build_report(&ReportInputs {
+    let mut report = build_report(&ReportInputs {
         band,
         kt,
         implemented: &implemented,
@@ -797,6 +797,12 @@ pub fn run(opts: &Options) -> Result<Value, ReproduceError> {
         map_notes,
         pts: &pts,
     });
+    // Figs. 12 and 14: the two-link brake device.
+    let two_link =
+        crate::wall_follow_report::reproduce(out, &mut report).map_err(ReproduceError)?;
+    if let Some(map) = summary.as_object_mut() {
+        map.extend(two_link);
+    }
     write_summary(&file("summary.json"), &summary).map_err(ctx("summary.json"))?;
     report.write(&file("REPORT.md")).map_err(ctx("REPORT.md"))?;
     Ok(summary)

@@ -30,6 +30,8 @@ use wtdr_core::velocity::Estimator;
 use wtdr_core::{Error, Param};
 
 use crate::brake_plant::{karnopp, BrakeHardware, BrakeTorque};
+use crate::scene::{record, Scene};
+use crate::table::Table;
 
 /// Every parameter of the scene. The paper gives the wall (y = 0.2 m, 10 kN/m, no damping), the
 /// wave impedance (35 N·s/m), the rate (1 kHz), the link lengths (0.15 m) and `k2 = 0.4`; the rest
@@ -542,41 +544,36 @@ impl WallFollow {
     }
 }
 
-/// A finished run: one `Vec<f64>` per column, `t` first, then [`COLUMNS`].
-#[derive(Clone, Debug, PartialEq, Default)]
-pub struct Columns {
-    /// Column names, `t` first.
-    pub names: Vec<&'static str>,
-    /// Column data, same order as `names`.
-    pub data: Vec<Vec<f64>>,
-}
+impl Scene for WallFollow {
+    fn name(&self) -> &'static str {
+        "wall_follow"
+    }
 
-impl Columns {
-    /// The column called `name`.
-    pub fn get(&self, name: &str) -> Option<&[f64]> {
-        self.names
-            .iter()
-            .position(|n| *n == name)
-            .map(|i| self.data[i].as_slice())
+    fn model(&self) -> String {
+        WallFollow::model(self)
+    }
+
+    fn period(&self) -> f64 {
+        WallFollow::period(self)
+    }
+
+    fn columns(&self) -> Vec<&'static str> {
+        COLUMNS.to_vec()
+    }
+
+    fn time(&self) -> f64 {
+        WallFollow::time(self)
+    }
+
+    fn step(&mut self, row: &mut [f64]) {
+        WallFollow::step(self, row)
     }
 }
 
-/// Runs the scene for `p.duration` seconds.
-pub fn run(p: &WallFollowParams) -> Result<Columns, Error> {
+/// Runs the scene for `p.duration` seconds, every sample kept.
+pub fn run(p: &WallFollowParams) -> Result<Table, Error> {
     let mut scene = WallFollow::new(p)?;
-    let steps = (p.duration / p.period).round() as usize;
-    let mut names = vec!["t"];
-    names.extend_from_slice(COLUMNS);
-    let mut data = vec![Vec::with_capacity(steps); names.len()];
-    let mut row = vec![0.0; COLUMNS.len()];
-    for _ in 0..steps {
-        data[0].push(scene.time());
-        scene.step(&mut row);
-        for (col, v) in data[1..].iter_mut().zip(&row) {
-            col.push(*v);
-        }
-    }
-    Ok(Columns { names, data })
+    Ok(record(&mut scene, p.duration, 1))
 }
 
 /// Hysteresis of the contact count (m): the true penetration must pass +this to count as
@@ -608,13 +605,13 @@ pub struct Metrics {
 }
 
 /// Metrics of a finished run.
-pub fn metrics(c: &Columns) -> Metrics {
-    let (Some(t), Some(pen), Some(yd), Some(x), Some(dis)) = (
-        c.get("t"),
-        c.get("penetration"),
-        c.get("ydot"),
-        c.get("x"),
-        c.get("brake_dissipated"),
+pub fn metrics(c: &Table) -> Metrics {
+    let t = c.t();
+    let (Some(pen), Some(yd), Some(x), Some(dis)) = (
+        c.column("penetration"),
+        c.column("ydot"),
+        c.column("x"),
+        c.column("brake_dissipated"),
     ) else {
         return Metrics::default();
     };
@@ -682,6 +679,11 @@ pub fn normal_passivity(p: &WallFollowParams) -> Result<(f64, Option<Band>), Err
 /// least [`CHATTER_TRANSITIONS`] contact/non-contact switches after the first contact.
 pub const CHATTER_TRANSITIONS: usize = 4;
 
+/// WTDR is "clearly smoother" when its penetration spread and y-velocity RMS are at most this
+/// fraction of the conventional interface's: a quarter less, well outside the step-halving
+/// tolerance of the spread.
+pub const CLEARLY_SMOOTHER: f64 = 0.75;
+
 /// One point of the robustness sweep: one unstated parameter changed from the base scene, both
 /// methods run with it.
 #[derive(Clone, Debug, PartialEq)]
@@ -714,6 +716,14 @@ impl SweepPoint {
             && self.wtdr.contact_transitions <= self.conventional.contact_transitions
             && self.wtdr.penetration_std < self.conventional.penetration_std
             && self.wtdr.y_velocity_rms < self.conventional.y_velocity_rms
+    }
+
+    /// WTDR is clearly smoother: no more switches, and penetration spread and y-velocity RMS
+    /// both at most [`CLEARLY_SMOOTHER`] times the conventional interface's.
+    pub fn wtdr_clearly_smoother(&self) -> bool {
+        self.wtdr_smoother()
+            && self.wtdr.penetration_std <= CLEARLY_SMOOTHER * self.conventional.penetration_std
+            && self.wtdr.y_velocity_rms <= CLEARLY_SMOOTHER * self.conventional.y_velocity_rms
     }
 
     /// The paper's conclusion at this point: the conventional interface chatters and WTDR does not.
@@ -848,7 +858,7 @@ pub fn robustness_sweep(base: &WallFollowParams) -> Result<Vec<SweepPoint>, Erro
 mod tests {
     use super::*;
 
-    fn run_ok(p: &WallFollowParams) -> (Columns, Metrics) {
+    fn run_ok(p: &WallFollowParams) -> (Table, Metrics) {
         let c = run(p).unwrap();
         let m = metrics(&c);
         (c, m)
@@ -891,7 +901,7 @@ mod tests {
                 duration: 1.0,
                 ..Default::default()
             });
-            let d = c.get("brake_dissipated").unwrap();
+            let d = c.column("brake_dissipated").unwrap();
             assert!(d.windows(2).all(|w| w[1] >= w[0] - 1e-12), "{method:?}");
         }
     }
@@ -968,7 +978,7 @@ mod tests {
         let (c, m) = run_ok(&p);
         assert!(m.first_contact < 0.5, "{m:?}");
         assert_eq!(m.contact_transitions, 0, "{m:?}");
-        let window = c.get("t").unwrap().last().unwrap() - (m.first_contact + SETTLE);
+        let window = c.t().last().unwrap() - (m.first_contact + SETTLE);
         assert!(m.x_travel > 0.8 * p.hand_speed * window, "{m:?}");
         let balance = p.press_force / p.stiffness;
         assert!(
@@ -996,7 +1006,7 @@ mod tests {
                 ..p
             });
             assert!(m.first_contact.is_nan());
-            *c.get("brake_dissipated").unwrap().last().unwrap()
+            *c.column("brake_dissipated").unwrap().last().unwrap()
         };
         let conv = absorbed(Method::Conventional, Anchor::FreeSpace);
         let anchored = absorbed(Method::Wtdr, Anchor::FreeSpace);
@@ -1026,10 +1036,10 @@ mod tests {
             };
             let (c, m) = run_ok(&p);
             assert!(m.first_contact < 0.5);
-            let t = c.get("t").unwrap();
-            let pen = c.get("penetration").unwrap();
-            let i1 = c.get("current1").unwrap();
-            let i2 = c.get("current2").unwrap();
+            let t = c.t();
+            let pen = c.column("penetration").unwrap();
+            let i1 = c.column("current1").unwrap();
+            let i2 = c.column("current2").unwrap();
             for k in (0..t.len()).filter(|&k| t[k] > 2.2) {
                 assert!(pen[k] < -1e-3, "{method:?} t = {}", t[k]);
                 assert!(

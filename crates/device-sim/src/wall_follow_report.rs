@@ -1,0 +1,514 @@
+//! `wtdr reproduce`, two-link part: figs. 12 and 14 (the wall-following task with the passive
+//! brake device, conventional and through WTDR), the anchoring of the WTDR environment
+//! (DESIGN.md pitfall 1), and the robustness sweep over the parameters the paper does not give.
+//!
+//! Files: `fig12.csv`, `fig14.csv` (every column of [`crate::wall_follow::COLUMNS`]),
+//! `fig12.png`, `fig14.png`, `fig12_14_path.png` (the handle's path in the x-y plane with the
+//! wall), `fig14_anchor.png` and `fig14_anchor.csv` (environment against measured position with
+//! and without the anchor, hand letting go at 2 s), `wall_follow_sweep.csv` and
+//! `wall_follow_sweep.png`.
+
+use std::path::Path;
+
+use rayon::prelude::*;
+use serde_json::{json, Map, Value};
+use wtdr_core::controller::Method;
+use wtdr_core::two_link::Anchor;
+
+use crate::chart::{self, Panel, Series};
+use crate::report::{num, Report, Verdict};
+use crate::table::Table;
+use crate::wall_follow::{
+    metrics, normal_passivity, run, sweep_grid, Metrics, SweepPoint, WallFollowParams,
+    CHATTER_TRANSITIONS, CLEARLY_SMOOTHER, CONTACT_HYSTERESIS, SETTLE,
+};
+
+fn col<'a>(t: &'a Table, name: &str) -> &'a [f64] {
+    t.column(name).unwrap_or(&[])
+}
+
+fn scaled(t: &Table, name: &str, s: f64) -> Vec<f64> {
+    col(t, name).iter().map(|v| v * s).collect()
+}
+
+fn metrics_json(m: &Metrics) -> Value {
+    json!({
+        "contact_transitions": m.contact_transitions,
+        "penetration_std": num(m.penetration_std),
+        "penetration_mean": num(m.penetration_mean),
+        "penetration_max": num(m.penetration_max),
+        "y_velocity_rms": num(m.y_velocity_rms),
+        "first_contact": num(m.first_contact),
+        "x_travel": num(m.x_travel),
+        "brake_dissipated_min": num(m.dissipated_min),
+    })
+}
+
+/// The panels of figs. 12 and 14 for one run of the scene, as a PNG.
+pub fn figure_chart(
+    path: &Path,
+    title: &str,
+    t: &Table,
+    p: &WallFollowParams,
+) -> Result<(), String> {
+    let time = t.t();
+    let wall: Vec<f64> = time.iter().map(|_| p.wall_y * 1e3).collect();
+    let panels = vec![
+        Panel {
+            title: "Handle y (exact, measured) and the WTDR environment".into(),
+            y_label: "y (mm)".into(),
+            series: vec![
+                Series::new("y", time, &scaled(t, "y", 1e3)),
+                Series::new("y measured", time, &scaled(t, "y_measured", 1e3)),
+                Series::new("environment", time, &scaled(t, "env_position", 1e3)),
+                Series::new("wall", time, &wall),
+            ],
+        },
+        Panel {
+            title: "y velocity".into(),
+            y_label: "ydot (m/s)".into(),
+            series: vec![Series::new("ydot", time, col(t, "ydot"))],
+        },
+        Panel {
+            title: "Normal force: desired, displayed by the brakes, hand".into(),
+            y_label: "force along -y (N)".into(),
+            series: vec![
+                Series::new("desired f_d", time, col(t, "f")),
+                Series::new("displayed", time, &scaled(t, "fy_displayed", -1.0)),
+                Series::new("hand", time, col(t, "hand_fy")),
+            ],
+        },
+        Panel {
+            title: "Brake currents".into(),
+            y_label: "i (A)".into(),
+            series: vec![
+                Series::new("brake 1", time, col(t, "current1")),
+                Series::new("brake 2", time, col(t, "current2")),
+            ],
+        },
+        Panel {
+            title: "Energy of the desired force; work absorbed by the brakes".into(),
+            y_label: "E (J)".into(),
+            series: vec![
+                Series::new("stored energy", time, col(t, "energy")),
+                Series::new("brakes absorbed", time, col(t, "brake_dissipated")),
+            ],
+        },
+        Panel {
+            title: "Wave variables (WTDR)".into(),
+            y_label: "sqrt(W)".into(),
+            series: vec![
+                Series::new("u", time, col(t, "u")),
+                Series::new("v", time, col(t, "v")),
+            ],
+        },
+    ];
+    chart::line_panels(path, title, "t (s)", &panels, 2).map_err(|e| e.to_string())
+}
+
+fn path_chart(path: &Path, runs: &[(&str, &Table)], p: &WallFollowParams) -> Result<(), String> {
+    let mut series: Vec<Series> = runs
+        .iter()
+        .map(|(name, t)| Series::new(*name, &scaled(t, "x", 1e3), &scaled(t, "y", 1e3)))
+        .collect();
+    let xs: Vec<f64> = runs
+        .iter()
+        .flat_map(|(_, t)| col(t, "x").iter().copied())
+        .collect();
+    let (lo, hi) = xs
+        .iter()
+        .fold((f64::MAX, f64::MIN), |(a, b), &x| (a.min(x), b.max(x)));
+    series.push(Series::new(
+        "wall",
+        &[lo * 1e3, hi * 1e3],
+        &[p.wall_y * 1e3, p.wall_y * 1e3],
+    ));
+    let panels = [Panel {
+        title: "Handle path (figs. 12 and 14, top left)".into(),
+        y_label: "y (mm)".into(),
+        series,
+    }];
+    chart::line_panels(path, "End-effector path", "x (mm)", &panels, 1).map_err(|e| e.to_string())
+}
+
+fn anchor_chart(path: &Path, runs: &[(&str, &Table)]) -> Result<(), String> {
+    let drift = |t: &Table| -> Vec<f64> {
+        col(t, "env_position")
+            .iter()
+            .zip(col(t, "y_measured"))
+            .map(|(e, m)| (e - m) * 1e3)
+            .collect()
+    };
+    let current = |t: &Table| -> Vec<f64> {
+        col(t, "current1")
+            .iter()
+            .zip(col(t, "current2"))
+            .map(|(a, b)| a + b)
+            .collect()
+    };
+    let panel = |title: &str, y: &str, f: &dyn Fn(&Table) -> Vec<f64>| Panel {
+        title: title.into(),
+        y_label: y.into(),
+        series: runs
+            .iter()
+            .map(|(n, t)| Series::new(*n, t.t(), &f(t)))
+            .collect(),
+    };
+    let panels = vec![
+        panel(
+            "Environment minus measured position",
+            "x_e - y (mm)",
+            &drift,
+        ),
+        panel(
+            "Penetration of the handle (hand lets go at 2 s)",
+            "y - wall (mm)",
+            &|t| scaled(t, "penetration", 1e3),
+        ),
+        panel("Desired normal force", "f_d (N)", &|t| col(t, "f").to_vec()),
+        panel("Brake currents (sum)", "i (A)", &current),
+    ];
+    chart::line_panels(
+        path,
+        "WTDR environment anchoring (DESIGN.md pitfall 1)",
+        "t (s)",
+        &panels,
+        2,
+    )
+    .map_err(|e| e.to_string())
+}
+
+fn sweep_table(points: &[SweepPoint]) -> String {
+    let mut s = String::from(
+        "parameter,value,conv_transitions,conv_penetration_std,conv_y_velocity_rms,\
+         wtdr_transitions,wtdr_penetration_std,wtdr_y_velocity_rms,conventional_chatters,\
+         wtdr_follows,wtdr_smoother,paper_holds\n",
+    );
+    for p in points {
+        s.push_str(&format!(
+            "{},{},{},{},{},{},{},{},{},{},{},{}\n",
+            p.parameter,
+            p.value,
+            p.conventional.contact_transitions,
+            p.conventional.penetration_std,
+            p.conventional.y_velocity_rms,
+            p.wtdr.contact_transitions,
+            p.wtdr.penetration_std,
+            p.wtdr.y_velocity_rms,
+            p.conventional_chatters(),
+            p.wtdr_follows(),
+            p.wtdr_smoother(),
+            p.paper_holds()
+        ));
+    }
+    s
+}
+
+fn sweep_chart(path: &Path, points: &[SweepPoint]) -> Result<(), String> {
+    let mut names: Vec<&str> = Vec::new();
+    for p in points {
+        if !names.contains(&p.parameter) {
+            names.push(p.parameter);
+        }
+    }
+    let panels: Vec<Panel> = names
+        .iter()
+        .map(|name| {
+            let pts: Vec<&SweepPoint> = points.iter().filter(|p| p.parameter == *name).collect();
+            let xs: Vec<f64> = pts.iter().map(|p| p.value).collect();
+            let ys =
+                |f: &dyn Fn(&SweepPoint) -> f64| -> Vec<f64> { pts.iter().map(|p| f(p)).collect() };
+            Panel {
+                title: format!("{name}: penetration spread (mm), transitions / 10"),
+                y_label: "mm, count/10".into(),
+                series: vec![
+                    Series::new(
+                        "conventional std",
+                        &xs,
+                        &ys(&|p| p.conventional.penetration_std * 1e3),
+                    ),
+                    Series::new("WTDR std", &xs, &ys(&|p| p.wtdr.penetration_std * 1e3)),
+                    Series::new(
+                        "conventional transitions",
+                        &xs,
+                        &ys(&|p| p.conventional.contact_transitions as f64 / 10.0),
+                    ),
+                    Series::new(
+                        "WTDR transitions",
+                        &xs,
+                        &ys(&|p| p.wtdr.contact_transitions as f64 / 10.0),
+                    ),
+                ],
+            }
+        })
+        .collect();
+    chart::line_panels(
+        path,
+        "wall_follow robustness: one unstated parameter at a time",
+        "parameter value",
+        &panels,
+        3,
+    )
+    .map_err(|e| e.to_string())
+}
+
+/// Runs figs. 12 and 14, the anchoring comparison and the sweep into `out`, adds rows and a
+/// section to `report`, and returns the summary keys `fig12`, `fig14` and `wall_follow`.
+pub fn reproduce(out: &Path, report: &mut Report) -> Result<Map<String, Value>, String> {
+    let file = |name: &str| out.join(name);
+    let base = WallFollowParams::default();
+    let e = |e: wtdr_core::Error| e.to_string();
+    let t12 = run(&WallFollowParams {
+        method: Method::Conventional,
+        ..base
+    })
+    .map_err(e)?;
+    let t14 = run(&WallFollowParams {
+        method: Method::Wtdr,
+        ..base
+    })
+    .map_err(e)?;
+    let (m12, m14) = (metrics(&t12), metrics(&t14));
+    for (t, name) in [(&t12, "fig12"), (&t14, "fig14")] {
+        t.write_csv_file(&file(&format!("{name}.csv")))
+            .map_err(|e| format!("{name}.csv: {e}"))?;
+    }
+    figure_chart(
+        &file("fig12.png"),
+        "Fig. 12: conventional interface, passive brake device",
+        &t12,
+        &base,
+    )?;
+    figure_chart(
+        &file("fig14.png"),
+        "Fig. 14: through WTDR, passive brake device",
+        &t14,
+        &base,
+    )?;
+    path_chart(
+        &file("fig12_14_path.png"),
+        &[("conventional (fig. 12)", &t12), ("WTDR (fig. 14)", &t14)],
+        &base,
+    )?;
+
+    let release = WallFollowParams {
+        method: Method::Wtdr,
+        release_time: 2.0,
+        ..base
+    };
+    let none = run(&WallFollowParams {
+        anchor: Anchor::None,
+        ..release
+    })
+    .map_err(e)?;
+    let released = run(&WallFollowParams {
+        anchor: Anchor::Released,
+        ..release
+    })
+    .map_err(e)?;
+    let anchored = run(&WallFollowParams {
+        anchor: Anchor::FreeSpace,
+        ..release
+    })
+    .map_err(e)?;
+    none.write_csv_file(&file("fig14_anchor.csv"))
+        .map_err(|e| format!("fig14_anchor.csv: {e}"))?;
+    anchor_chart(
+        &file("fig14_anchor.png"),
+        &[
+            ("no anchor", &none),
+            ("anchored once released", &released),
+            ("anchored in free space", &anchored),
+        ],
+    )?;
+    let drift = |t: &Table| {
+        col(t, "env_position")
+            .iter()
+            .zip(col(t, "y_measured"))
+            .map(|(e, m)| (e - m).abs())
+            .fold(0.0, f64::max)
+    };
+    let m_none = metrics(&none);
+    let out_of_wall_force = |t: &Table| {
+        col(t, "penetration")
+            .iter()
+            .zip(col(t, "f"))
+            .filter(|(p, _)| **p < -2.0 * CONTACT_HYSTERESIS)
+            .map(|(_, f)| *f)
+            .fold(0.0, f64::max)
+    };
+    let (f_none, f_anchored) = (out_of_wall_force(&none), out_of_wall_force(&anchored));
+
+    let (need, band) = normal_passivity(&base).map_err(e)?;
+
+    let points: Vec<SweepPoint> = sweep_grid(&base)
+        .into_par_iter()
+        .map(|(parameter, value, p)| {
+            let c = run(&WallFollowParams {
+                method: Method::Conventional,
+                ..p
+            })?;
+            let w = run(&WallFollowParams {
+                method: Method::Wtdr,
+                ..p
+            })?;
+            Ok(SweepPoint {
+                parameter,
+                value,
+                conventional: metrics(&c),
+                wtdr: metrics(&w),
+            })
+        })
+        .collect::<Result<_, wtdr_core::Error>>()
+        .map_err(e)?;
+    crate::report::write_atomic(
+        &file("wall_follow_sweep.csv"),
+        sweep_table(&points).as_bytes(),
+    )
+    .map_err(|e| format!("wall_follow_sweep.csv: {e}"))?;
+    sweep_chart(&file("wall_follow_sweep.png"), &points)?;
+    let count = |f: &dyn Fn(&SweepPoint) -> bool| points.iter().filter(|p| f(p)).count();
+    let (n_paper, n_smoother, n_clearly, n_chatter) = (
+        count(&|p| p.paper_holds()),
+        count(&|p| p.wtdr_smoother()),
+        count(&|p| p.wtdr_clearly_smoother()),
+        count(&|p| p.conventional_chatters()),
+    );
+
+    let mut fig14 = metrics_json(&m14);
+    fig14["required_damping"] = num(need);
+    fig14["band"] = match band {
+        Some(b) => json!({"b_min": num(b.lo), "b_max": b.hi.map(num)}),
+        None => Value::Null,
+    };
+    let mut keys = Map::new();
+    keys.insert("fig12".into(), metrics_json(&m12));
+    keys.insert("fig14".into(), fig14);
+    keys.insert(
+        "wall_follow".into(),
+        json!({
+            "contact_hysteresis": CONTACT_HYSTERESIS,
+            "settle": SETTLE,
+            "chatter_transitions": CHATTER_TRANSITIONS,
+            "anchor": {"max_out_of_wall_force_unanchored": num(f_none),
+                       "max_out_of_wall_force_anchored": num(f_anchored),
+                       "first_contact_unanchored": num(m_none.first_contact),
+                       "max_drift_unanchored": num(drift(&none)),
+                       "max_drift_released": num(drift(&released)),
+                       "max_drift_anchored": num(drift(&anchored))},
+            "sweep": {"points": points.len(), "paper_holds": n_paper,
+                      "wtdr_smoother": n_smoother, "wtdr_clearly_smoother": n_clearly,
+                      "clearly_smoother_fraction": CLEARLY_SMOOTHER,
+                      "conventional_chatters": n_chatter,
+                      "rows": points.iter().map(|p| json!({
+                          "parameter": p.parameter, "value": num(p.value),
+                          "conventional": metrics_json(&p.conventional),
+                          "wtdr": metrics_json(&p.wtdr),
+                          "paper_holds": p.paper_holds(), "wtdr_smoother": p.wtdr_smoother(),
+                          "wtdr_clearly_smoother": p.wtdr_clearly_smoother()})).collect::<Vec<_>>()},
+        }),
+    );
+
+    let chatter = m12.contact_transitions >= CHATTER_TRANSITIONS;
+    let chatter_points = points
+        .iter()
+        .filter(|p| p.conventional_chatters())
+        .map(|p| format!("{} = {}", p.parameter, p.value))
+        .collect::<Vec<_>>()
+        .join(", ");
+    let why12 = if chatter {
+        "the stick-slip cycle of brake 2 leaves the wall".to_string()
+    } else {
+        format!(
+            "in the default scene the stick-slip cycle of brake 2 stays inside the wall; the \
+             sweep finds chatter at: {chatter_points}"
+        )
+    };
+    report.row(
+        "Fig. 12: conventional interface, contact/non-contact switches after first contact",
+        "repeated (chatter)",
+        format!("{} switches", m12.contact_transitions),
+        if chatter {
+            Verdict::Matches
+        } else {
+            Verdict::Differs
+        },
+        why12,
+    );
+    let fig = SweepPoint {
+        parameter: "default",
+        value: 1.0,
+        conventional: m12,
+        wtdr: m14,
+    };
+    let smoother = fig.wtdr_clearly_smoother();
+    report.row(
+        "Fig. 14: WTDR, penetration spread and y-velocity RMS against fig. 12",
+        "smooth path, steady penetration, y velocity near zero",
+        format!(
+            "{} switches; std {:.3} mm (conv. {:.3}); ydot RMS {:.4} m/s (conv. {:.4})",
+            m14.contact_transitions,
+            m14.penetration_std * 1e3,
+            m12.penetration_std * 1e3,
+            m14.y_velocity_rms,
+            m12.y_velocity_rms
+        ),
+        if smoother { Verdict::Matches } else { Verdict::Differs },
+        if smoother {
+            "spread and RMS at least a quarter below the conventional interface's"
+        } else if fig.wtdr_smoother() {
+            "WTDR is smoother, but by less than a quarter: the stick-slip cycle of brake 2 is there with both"
+        } else {
+            "WTDR is not smoother than the conventional interface here"
+        },
+    );
+    report.row(
+        "Robustness of figs. 12/14 over unstated parameters",
+        "(not in paper)",
+        format!(
+            "conventional chatters and WTDR does not at {n_paper} of {} points; WTDR smoother at {n_smoother}, by a quarter or more at {n_clearly}; conventional chatters at {n_chatter}",
+            points.len()
+        ),
+        Verdict::New,
+        "wall_follow_sweep.csv: masses, hand stiffness and press, brake torque and lag, encoder, hand speed, velocity estimator",
+    );
+    report.section(
+        "Two-link passive brake device (figs. 10-14)",
+        format!(
+            "Scene `wall_follow` (`wtdr scene wall_follow`): the two-link arm of fig. 10 \
+             (l1 = l2 = 0.15 m, k2 = 0.4) with rigid links, two brakes whose torque follows the \
+             current with a first-order lag and holds or slips as Karnopp's model says, \
+             encoders on the brake shafts, a hand that moves the handle along +x while pressing \
+             toward the wall y = 0.2 m (k = 10 kN/m, b = 35 N·s/m), 1 kHz controller. Every \
+             value the paper does not give is in `WallFollowParams` with its reason.\n\n\
+             Contact switches are counted on the exact handle position with a hysteresis of \
+             ±{hyst} mm; spreads and RMS are taken from the first contact + {SETTLE} s to the \
+             end.\n\n\
+             The normal direction runs the 1-DOF renderer with a {est} velocity estimate; eq. \
+             (13) asks {need:.1} N·s/m of device damping from it (no passive b: \
+             {band}). With the Tustin estimate WTDR is passive in contact but rings at fs/2 on \
+             every encoder count; the sweep shows both.\n\n\
+             Anchoring (`fig14_anchor.png`, the hand lets go at 2 s): without an anchor the \
+             lossless free-space loop of eq. (22) rings with the damped estimate (up to \
+             {f_none:.1} N of desired force outside the wall, environment up to {d_none:.2} mm from \
+             the measured position) and the brakes hold the handle short of the wall (first \
+             contact: {fc_none}). Anchored in free space (environment put at the measured \
+             position, waves at their free-motion values, force zero outside the wall) the \
+             environment stays within {d_anch:.2} mm of the measured position in contact and \
+             the out-of-wall force is {f_anchored:.1} N; the default scene uses this anchor.\n\n\
+             ![path](fig12_14_path.png)\n\n![fig. 12](fig12.png)\n\n![fig. 14](fig14.png)\n\n\
+             ![anchor](fig14_anchor.png)\n\n![sweep](wall_follow_sweep.png)",
+            hyst = CONTACT_HYSTERESIS * 1e3,
+            est = base.estimator.name(),
+            band = if band.is_some() { "a band exists" } else { "none" },
+            d_none = drift(&none) * 1e3,
+            d_anch = drift(&anchored) * 1e3,
+            fc_none = if m_none.first_contact.is_finite() {
+                format!("{:.3} s", m_none.first_contact)
+            } else {
+                "never".to_string()
+            },
+        ),
+    );
+    Ok(keys)
+}
