@@ -376,7 +376,7 @@ impl WallFollow {
             "Two-link passive brake device (l1 = l2 = 0.15 m, k1 = {}, k2 = {}), rigid links \
              ({} kg, {} kg, handle {} kg), brakes up to {} N·m with torque lag {} ms and Karnopp \
              stick-slip, {}-count encoders; hand: {} N/m, {} N·s/m toward a target moving at {} m/s \
-             along the wall plus {} N press; wall y = {} m, k = {} N/m; {} at {} Hz; semi-implicit \
+             along the wall, pressing with {} N; wall y = {} m, k = {} N/m; {} at {} Hz; semi-implicit \
              Euler, {} steps per sample.",
             self.p.k1,
             self.p.k2,
@@ -1072,5 +1072,19 @@ mod tests {
         );
         let (need, band) = normal_passivity(&WallFollowParams::default()).unwrap();
         assert!(need > 0.0 && band.is_none());
+    }
+
+    /// DESIGN.md pitfall 3: the wall y = 0.2 m cuts the reachable disk at x = +-0.22 m, where the
+    /// arm is stretched and J^-T blows up. The default path stays well inside: from the law of
+    /// cosines on the exact handle position, cos(theta_2) = (r^2 - l1^2 - l2^2) / (2 l1 l2)
+    /// keeps |sin(theta_2)| above 0.9 (elbow between about 64 and 116 degrees).
+    #[test]
+    fn path_stays_away_from_the_singularity() {
+        let (c, _) = run_ok(&WallFollowParams::default());
+        let (x, y) = (c.column("x").unwrap(), c.column("y").unwrap());
+        for (x, y) in x.iter().zip(y) {
+            let c2 = (x * x + y * y - 2.0 * 0.15 * 0.15) / (2.0 * 0.15 * 0.15);
+            assert!((1.0 - c2 * c2).sqrt() > 0.9, "at ({x}, {y})");
+        }
     }
 }

@@ -543,6 +543,7 @@ mod tests {
             forces
         };
         assert!(run(Anchor::FreeSpace).iter().all(|&f| f == 0.0));
+        assert!(run(Anchor::Released).iter().all(|&f| f == 0.0));
         let pure = run(Anchor::None);
         // Unanchored: over the last 20 samples the force oscillates about zero (many sign
         // changes, a mean far below its RMS) with an RMS that has not decayed.
