@@ -804,6 +804,20 @@ pub fn sweep_grid(base: &WallFollowParams) -> Vec<(&'static str, f64, WallFollow
             },
         ));
     }
+    for v in [0.5, 1.0, 2.0] {
+        out.push(("k1", v, WallFollowParams { k1: v, ..*base }));
+    }
+    for v in [0.0, 1.0] {
+        let hand_sensor = v > 0.5;
+        out.push((
+            "hand sensor (1 = read)",
+            v,
+            WallFollowParams {
+                hand_sensor,
+                ..*base
+            },
+        ));
+    }
     for v in [20.0, 50.0, 100.0, 200.0, 400.0] {
         let estimator = Estimator::Filtered {
             cutoff_hz: v as f32,
@@ -813,8 +827,8 @@ pub fn sweep_grid(base: &WallFollowParams) -> Vec<(&'static str, f64, WallFollow
     // The estimator decides whether WTDR is passive in contact (docs/passivity-findings.md):
     // Tustin is, the damped ones are not; Tustin rings at fs/2 on every encoder count.
     for (name, est) in [
-        ("tustin estimator, counts per rev", Estimator::Tustin),
-        ("backward estimator, counts per rev", Estimator::Backward),
+        ("tustin: counts per rev", Estimator::Tustin),
+        ("backward: counts per rev", Estimator::Backward),
     ] {
         for v in [10_000.0, 1e6] {
             out.push((

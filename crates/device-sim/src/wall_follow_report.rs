@@ -470,7 +470,7 @@ pub fn reproduce(out: &Path, report: &mut Report) -> Result<Map<String, Value>, 
             points.len()
         ),
         Verdict::New,
-        "wall_follow_sweep.csv: masses, hand stiffness and press, brake torque and lag, encoder, hand speed, velocity estimator",
+        "wall_follow_sweep.csv: masses, hand stiffness and press, brake torque and lag, encoder, hand speed, k1, hand sensor, velocity estimator",
     );
     report.section(
         "Two-link passive brake device (figs. 10-14)",
