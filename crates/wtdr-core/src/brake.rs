@@ -74,21 +74,24 @@ pub fn reference_forces(
     desired: Vec2,
     thresholds: &StickSlip,
 ) -> ReferenceForces {
-    let mut out = ReferenceForces::default();
-    for i in 0..2 {
-        let col = m.col(i);
-        let (sign, mode) = if libm::fabsf(omega_b[i]) > thresholds.dead_band {
-            (-sgn(omega_b[i]), Mode::Slip)
-        } else if libm::fabsf(hand_b[i]) > thresholds.hand_threshold {
-            (-sgn(hand_b[i]), Mode::Stick)
+    // Written per brake without indexing, so the MCU build keeps no bounds-check panic.
+    let one = |col: Vec2, omega: f32, hand: f32| -> (Vec2, f32, Mode) {
+        let (sign, mode) = if libm::fabsf(omega) > thresholds.dead_band {
+            (-sgn(omega), Mode::Slip)
+        } else if libm::fabsf(hand) > thresholds.hand_threshold {
+            (-sgn(hand), Mode::Stick)
         } else {
             (sgn(col.dot(desired)), Mode::Stick)
         };
-        out.sign[i] = sign;
-        out.mode[i] = mode;
-        out.force[i] = col * sign;
+        (col * sign, sign, mode)
+    };
+    let (f1, s1, m1) = one(m.x_axis, omega_b.x, hand_b.x);
+    let (f2, s2, m2) = one(m.y_axis, omega_b.y, hand_b.y);
+    ReferenceForces {
+        force: [f1, f2],
+        sign: [s1, s2],
+        mode: [m1, m2],
     }
-    out
 }
 
 /// Non-negative magnitudes `a = (a_1, a_2)` (N·m) minimising `|a_1 R_1 + a_2 R_2 - F_d|`.
@@ -167,7 +170,8 @@ impl BrakeDrive {
     pub fn currents(&self, magnitude: Vec2) -> [f32; 2] {
         let limit = self.max_current();
         let c = magnitude / self.torque_per_amp;
-        [c.x.clamp(0.0, limit), c.y.clamp(0.0, limit)]
+        // max/min rather than clamp: no panic path, and a NaN becomes 0.
+        [c.x.max(0.0).min(limit), c.y.max(0.0).min(limit)]
     }
 }
 

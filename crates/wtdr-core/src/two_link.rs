@@ -297,7 +297,7 @@ impl TwoLinkConfig {
             return self.fault(render, st, telemetry);
         }
         if libm::fabsf(f_normal) > self.force_limit {
-            f_normal = f_normal.clamp(-self.force_limit, self.force_limit);
+            f_normal = f_normal.max(-self.force_limit).min(self.force_limit);
             status = status.with(Status::SATURATED);
         }
         let desired = -n * f_normal;
