@@ -95,6 +95,7 @@ fn reproduce_has_figs_12_and_14() {
         assert!(s[fig]["y_velocity_rms"].as_f64().unwrap() > 0.0, "{fig}");
     }
     assert!(s["wall_follow"]["sweep"]["points"].as_u64().unwrap() > 20);
+    assert_eq!(s["wall_follow"]["chatter_map"]["cells"].as_u64(), Some(35));
     for f in [
         "fig12.csv",
         "fig14.csv",

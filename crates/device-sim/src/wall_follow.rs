@@ -845,6 +845,32 @@ pub fn sweep_grid(base: &WallFollowParams) -> Vec<(&'static str, f64, WallFollow
     out
 }
 
+/// Brake lags (s) of the chatter map: from an instantaneous brake to a slow one.
+pub const MAP_LAGS: [f64; 7] = [0.0, 0.002, 0.005, 0.01, 0.015, 0.02, 0.03];
+
+/// Press forces (N) of the chatter map.
+pub const MAP_PRESS: [f64; 5] = [0.5, 1.0, 2.0, 3.0, 6.0];
+
+/// The two parameters that most decide whether the brake device chatters, brake lag and press
+/// force, on a grid around `base`: `(lag index, press index, params)`.
+pub fn chatter_grid(base: &WallFollowParams) -> Vec<(usize, usize, WallFollowParams)> {
+    let mut out = Vec::new();
+    for (i, &brake_lag) in MAP_LAGS.iter().enumerate() {
+        for (j, &press_force) in MAP_PRESS.iter().enumerate() {
+            out.push((
+                i,
+                j,
+                WallFollowParams {
+                    brake_lag,
+                    press_force,
+                    ..*base
+                },
+            ));
+        }
+    }
+    out
+}
+
 /// Runs [`sweep_grid`]: both methods at every point.
 pub fn robustness_sweep(base: &WallFollowParams) -> Result<Vec<SweepPoint>, Error> {
     sweep_grid(base)

@@ -6,7 +6,8 @@
 //! `fig12.png`, `fig14.png`, `fig12_14_path.png` (the handle's path in the x-y plane with the
 //! wall), `fig14_anchor.png` and `fig14_anchor.csv` (environment against measured position with
 //! and without the anchor, hand letting go at 2 s), `wall_follow_sweep.csv` and
-//! `wall_follow_sweep.png`.
+//! `wall_follow_sweep.png`, and the chatter map over brake lag and press force
+//! (`wall_follow_chatter.csv`, `wall_follow_chatter_conv.png`, `wall_follow_chatter_diff.png`).
 
 use std::path::Path;
 
@@ -15,12 +16,13 @@ use serde_json::{json, Map, Value};
 use wtdr_core::controller::Method;
 use wtdr_core::two_link::Anchor;
 
-use crate::chart::{self, Panel, Series};
+use crate::chart::{self, Axis, HeatMap, Panel, Series};
 use crate::report::{num, Report, Verdict};
 use crate::table::Table;
 use crate::wall_follow::{
-    metrics, normal_passivity, run, sweep_grid, Metrics, SweepPoint, WallFollowParams,
-    CHATTER_TRANSITIONS, CLEARLY_SMOOTHER, CONTACT_HYSTERESIS, SETTLE,
+    chatter_grid, metrics, normal_passivity, run, sweep_grid, Metrics, SweepPoint,
+    WallFollowParams, CHATTER_TRANSITIONS, CLEARLY_SMOOTHER, CONTACT_HYSTERESIS, MAP_LAGS,
+    MAP_PRESS, SETTLE,
 };
 
 fn col<'a>(t: &'a Table, name: &str) -> &'a [f64] {
@@ -375,6 +377,112 @@ pub fn reproduce(out: &Path, report: &mut Report) -> Result<Map<String, Value>, 
         count(&|p| p.conventional_chatters()),
     );
 
+    // Chatter map over brake lag x press force, both methods.
+    let cells: Vec<(usize, usize, SweepPoint)> = chatter_grid(&base)
+        .into_par_iter()
+        .map(|(i, j, p)| {
+            let c = run(&WallFollowParams {
+                method: Method::Conventional,
+                ..p
+            })?;
+            let w = run(&WallFollowParams {
+                method: Method::Wtdr,
+                ..p
+            })?;
+            let point = SweepPoint {
+                parameter: "map",
+                value: 0.0,
+                conventional: metrics(&c),
+                wtdr: metrics(&w),
+            };
+            Ok((i, j, point))
+        })
+        .collect::<Result<_, wtdr_core::Error>>()
+        .map_err(e)?;
+    let grid = |f: &dyn Fn(&SweepPoint) -> f64| -> Vec<Vec<f64>> {
+        let mut z = vec![vec![f64::NAN; MAP_PRESS.len()]; MAP_LAGS.len()];
+        for (i, j, p) in &cells {
+            z[*i][*j] = f(p);
+        }
+        z
+    };
+    let conv_tr = grid(&|p| p.conventional.contact_transitions as f64);
+    let wtdr_tr = grid(&|p| p.wtdr.contact_transitions as f64);
+    let mut map_csv = String::from("brake_lag,press_force,conv_transitions,wtdr_transitions\n");
+    for (i, lag) in MAP_LAGS.iter().enumerate() {
+        for (j, press) in MAP_PRESS.iter().enumerate() {
+            map_csv.push_str(&format!(
+                "{lag},{press},{},{}\n",
+                conv_tr[i][j], wtdr_tr[i][j]
+            ));
+        }
+    }
+    crate::report::write_atomic(&file("wall_follow_chatter.csv"), map_csv.as_bytes())
+        .map_err(|e| format!("wall_follow_chatter.csv: {e}"))?;
+    let axes = || {
+        (
+            Axis {
+                label: "brake lag (ms)".into(),
+                values: MAP_LAGS.iter().map(|l| l * 1e3).collect(),
+                log: false,
+            },
+            Axis {
+                label: "press force (N)".into(),
+                values: MAP_PRESS.to_vec(),
+                log: false,
+            },
+        )
+    };
+    let (x, y) = axes();
+    let threshold = CHATTER_TRANSITIONS as f64 - 0.5;
+    chart::heat_map(
+        &file("wall_follow_chatter_conv.png"),
+        &HeatMap {
+            title: "Conventional: contact switches (red: chatter, black: the chatter threshold)"
+                .into(),
+            x,
+            y,
+            z: conv_tr
+                .iter()
+                .map(|r| r.iter().map(|v| v - threshold).collect())
+                .collect(),
+            clip: 20.0,
+            z_label: "switches - threshold".into(),
+            contour: 0.0,
+            overlays: vec![],
+        },
+    )
+    .map_err(|e| e.to_string())?;
+    let (x, y) = axes();
+    chart::heat_map(
+        &file("wall_follow_chatter_diff.png"),
+        &HeatMap {
+            title: "WTDR minus conventional contact switches (blue: WTDR fewer)".into(),
+            x,
+            y,
+            z: wtdr_tr
+                .iter()
+                .zip(&conv_tr)
+                .map(|(w, c)| w.iter().zip(c).map(|(w, c)| w - c).collect())
+                .collect(),
+            clip: 20.0,
+            z_label: "switches (WTDR - conventional)".into(),
+            // Integer differences: a zero contour would only trace cell edges; none is drawn.
+            contour: f64::MAX,
+            overlays: vec![],
+        },
+    )
+    .map_err(|e| e.to_string())?;
+    let map_count = |f: &dyn Fn(&SweepPoint) -> bool| cells.iter().filter(|(_, _, p)| f(p)).count();
+    let map_summary = json!({
+        "brake_lags": MAP_LAGS.to_vec(), "press_forces": MAP_PRESS.to_vec(),
+        "conventional_transitions": conv_tr, "wtdr_transitions": wtdr_tr,
+        "cells": cells.len(),
+        "conventional_chatters": map_count(&|p| p.conventional_chatters()),
+        "wtdr_chatters": map_count(&|p| !p.wtdr_follows()),
+        "paper_holds": map_count(&|p| p.paper_holds()),
+    });
+
     let mut fig14 = metrics_json(&m14);
     fig14["required_damping"] = num(need);
     fig14["band"] = match band {
@@ -390,6 +498,7 @@ pub fn reproduce(out: &Path, report: &mut Report) -> Result<Map<String, Value>, 
             "contact_hysteresis": CONTACT_HYSTERESIS,
             "settle": SETTLE,
             "chatter_transitions": CHATTER_TRANSITIONS,
+            "chatter_map": map_summary,
             "anchor": {"max_out_of_wall_force_unanchored": num(f_none),
                        "max_out_of_wall_force_anchored": num(f_anchored),
                        "first_contact_unanchored": num(m_none.first_contact),
@@ -472,6 +581,19 @@ pub fn reproduce(out: &Path, report: &mut Report) -> Result<Map<String, Value>, 
         Verdict::New,
         "wall_follow_sweep.csv: masses, hand stiffness and press, brake torque and lag, encoder, hand speed, k1, hand sensor, velocity estimator",
     );
+    report.row(
+        "Chatter map: brake lag 0-30 ms x press force 0.5-6 N",
+        "(not in paper)",
+        format!(
+            "conventional chatters in {} of {} cells, WTDR in {}; the paper's conclusion holds in {}",
+            map_count(&|p| p.conventional_chatters()),
+            cells.len(),
+            map_count(&|p| !p.wtdr_follows()),
+            map_count(&|p| p.paper_holds())
+        ),
+        Verdict::New,
+        "wall_follow_chatter.csv, wall_follow_chatter_conv.png, wall_follow_chatter_diff.png",
+    );
     report.section(
         "Two-link passive brake device (figs. 10-14)",
         format!(
@@ -497,7 +619,9 @@ pub fn reproduce(out: &Path, report: &mut Report) -> Result<Map<String, Value>, 
              environment stays within {d_anch:.2} mm of the measured position in contact and \
              the out-of-wall force is {f_anchored:.1} N; the default scene uses this anchor.\n\n\
              ![path](fig12_14_path.png)\n\n![fig. 12](fig12.png)\n\n![fig. 14](fig14.png)\n\n\
-             ![anchor](fig14_anchor.png)\n\n![sweep](wall_follow_sweep.png)",
+             ![anchor](fig14_anchor.png)\n\n![sweep](wall_follow_sweep.png)\n\n\
+             ![chatter, conventional](wall_follow_chatter_conv.png)\n\n\
+             ![chatter, WTDR minus conventional](wall_follow_chatter_diff.png)",
             hyst = CONTACT_HYSTERESIS * 1e3,
             est = base.estimator.name(),
             band = if band.is_some() { "a band exists" } else { "none" },
