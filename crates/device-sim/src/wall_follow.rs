@@ -9,8 +9,11 @@
 //! - brakes: torque follows the commanded current with a first-order lag; Karnopp stick-slip
 //!   in brake coordinates ([`crate::brake_plant`]);
 //! - encoders on the brake shafts, quantised by `floor`;
-//! - hand: a spring-damper toward a point that moves along +x on the wall surface, plus a
-//!   constant press force toward the wall; the controller's hand channel reads this force;
+//! - links as uniform rods, the handle (and fingers) as a point mass at the tip;
+//! - hand: a spring-damper toward a target that moves along +x and approaches the wall until it
+//!   lies `press_force / hand_stiffness` beyond it, so that the hand finally presses with
+//!   `press_force`; it may let go at `release_time`; the controller's hand channel reads this
+//!   force;
 //! - integrator: semi-implicit Euler with `substeps` steps per sample period (the Karnopp
 //!   stick phase sets the shaft speed to zero exactly at the end of a step); the controller's
 //!   currents are held constant over a period (zero-order hold).
@@ -398,10 +401,6 @@ impl WallFollow {
         )
     }
 
-    fn g_inv(&self) -> DMat2 {
-        self.tendon.g_inv()
-    }
-
     /// The hand's force on the handle at time `t`: a spring-damper toward a target that moves
     /// along +x at `hand_speed` and toward the wall at `approach_speed` until it is
     /// `press_force / hand_stiffness` beyond the surface.
@@ -493,7 +492,7 @@ impl WallFollow {
         let n = self.p.substeps;
         let h = self.p.period / n as f64;
         let g = self.tendon.g();
-        let g_inv = self.g_inv();
+        let g_inv = self.tendon.g_inv();
         let g_inv_t = g_inv.transpose();
         let rotor = DMat2::from_diagonal(DVec2::splat(self.p.rotor_inertia));
         let mut force_sum = DVec2::ZERO;
