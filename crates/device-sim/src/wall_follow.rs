@@ -946,8 +946,8 @@ mod tests {
     }
 
     /// Step halving: the integrator's sub-step (50 us -> 25 us) changes the scene's metrics by
-    /// less than the stated tolerances (mean penetration 10 %, its spread 20 %, y-velocity RMS
-    /// 10 %, contact switches by at most 2). The stick-slip cycles are not periodic, so the
+    /// less than the stated tolerances (mean penetration 5 %, its spread 10 %, y-velocity RMS
+    /// 5 %, contact switches by at most 2). The stick-slip cycles are not periodic, so the
     /// spread converges more slowly than the mean.
     #[test]
     fn halving_the_step_changes_little() {
@@ -963,15 +963,15 @@ mod tests {
             });
             let rel = |x: f64, y: f64| (x - y).abs() / x.abs().max(y.abs());
             assert!(
-                rel(a.penetration_mean, b.penetration_mean) < 0.10,
+                rel(a.penetration_mean, b.penetration_mean) < 0.05,
                 "{method:?} {a:?} {b:?}"
             );
             assert!(
-                rel(a.penetration_std, b.penetration_std) < 0.20,
+                rel(a.penetration_std, b.penetration_std) < 0.10,
                 "{method:?} {a:?} {b:?}"
             );
             assert!(
-                rel(a.y_velocity_rms, b.y_velocity_rms) < 0.10,
+                rel(a.y_velocity_rms, b.y_velocity_rms) < 0.05,
                 "{method:?} {a:?} {b:?}"
             );
             assert!(
