@@ -1,5 +1,6 @@
 //! Loop time of the full two-link controller step (encoder counts and hand force in, brake
-//! currents out), for the conventional wall and WTDR; target < 200 ns per sample.
+//! currents out), for the conventional wall and WTDR; target < 200 ns per sample. Also the
+//! simulation throughput of the `wall_follow` scene (one 1 ms sample: controller + plant).
 use std::hint::black_box;
 
 use criterion::{criterion_group, criterion_main, Criterion};
@@ -56,5 +57,22 @@ fn bench(c: &mut Criterion) {
     }
 }
 
-criterion_group!(benches, bench);
+fn scene(c: &mut Criterion) {
+    use device_sim::wall_follow::{WallFollow, WallFollowParams, COLUMNS};
+    let p = WallFollowParams::default();
+    let mut scene = WallFollow::new(&p).unwrap();
+    let mut row = vec![0.0; COLUMNS.len()];
+    c.bench_function("wall_follow_sample", |b| {
+        b.iter(|| {
+            // Start over at the end of the scene, so the arm stays on the path of figs. 12/14.
+            if scene.time() >= p.duration {
+                scene = WallFollow::new(&p).unwrap();
+            }
+            scene.step(&mut row);
+            black_box(row[1])
+        })
+    });
+}
+
+criterion_group!(benches, bench, scene);
 criterion_main!(benches);

@@ -536,6 +536,11 @@ impl WallFollow {
         self.arm.forward(self.q)
     }
 
+    /// Exact elbow and handle positions (m), for a top view of the arm.
+    pub fn pose(&self) -> (DVec2, DVec2) {
+        (self.arm.elbow(self.q), self.arm.forward(self.q))
+    }
+
     /// Kinetic energy of the links and rotors (J).
     pub fn kinetic_energy(&self) -> f64 {
         let omega = self.tendon.to_brake(self.qd);
