@@ -4,10 +4,13 @@ use clap::{Parser, Subcommand};
 use std::process::ExitCode;
 
 mod cli_band;
+mod cli_link;
+mod cli_pil;
 mod cli_reproduce;
 mod cli_scene;
 mod cli_sweep;
 mod cli_wall_follow;
+mod pil_plant;
 
 /// Wave transformation with unit-delayed reflection (WTDR) for stable haptic rendering.
 #[derive(Parser)]
@@ -27,6 +30,10 @@ enum Command {
     Scene(cli_scene::SceneArgs),
     /// Stability map of wall1d over two parameters.
     Sweep(cli_sweep::SweepArgs),
+    /// Processor-in-the-loop: the plant on the host, each control step on the firmware.
+    Pil(cli_pil::PilArgs),
+    /// Talk to a board running the firmware.
+    Link(cli_link::LinkArgs),
 }
 
 fn main() -> ExitCode {
@@ -36,6 +43,8 @@ fn main() -> ExitCode {
         Command::Reproduce(args) => cli_reproduce::run(&args),
         Command::Scene(args) => cli_scene::run(&args),
         Command::Sweep(args) => cli_sweep::run(&args),
+        Command::Pil(args) => cli_pil::run(&args),
+        Command::Link(args) => cli_link::run(&args),
     };
     match result {
         Ok(()) => ExitCode::SUCCESS,

@@ -1,0 +1,252 @@
+//! `wtdr pil`: processor-in-the-loop. The scene's plant runs on the host; every control step is
+//! computed by the firmware over a serial port (`--port`), by the firmware on QEMU (`--qemu`),
+//! or by the host's own controller (`--local`), in lock step.
+
+use crate::pil_plant::Wall1dPlant;
+use clap::{Args, ValueEnum};
+use device_sim::Table;
+use firmware_link::frame::{self, Frame, MAX_FRAME};
+use firmware_link::host::{firmware_elf, Link, Qemu, DEFAULT_BAUD};
+use firmware_link::pil::{self, Local, Run};
+use firmware_link::wire::{Request, Response, WireCommand, WireSample};
+use std::path::PathBuf;
+use std::time::Duration;
+
+/// Scene, as the CLI names it.
+#[derive(Clone, Copy, Debug, ValueEnum)]
+pub enum Scene {
+    /// 1-DOF mass pushed into a virtual wall (figs. 5, 9).
+    Wall1d,
+    /// Two-link brake device following a wall (figs. 12, 14).
+    #[value(name = "wall_follow")]
+    WallFollow,
+}
+
+/// Arguments of `wtdr pil`.
+#[derive(Args, Debug)]
+pub struct PilArgs {
+    /// Scene.
+    #[arg(long, value_enum, default_value = "wall1d")]
+    pub scene: Scene,
+    /// The scene's options, as `wtdr scene wall1d` takes them.
+    #[command(flatten)]
+    pub wall1d: crate::cli_scene::Wall1dArgs,
+    /// Serial port of a board running the firmware.
+    #[arg(long, conflicts_with_all = ["qemu", "local"])]
+    pub port: Option<String>,
+    /// Run the firmware ELF (`$WTDR_FIRMWARE_ELF` or firmware/target/...) on qemu-system-arm.
+    #[arg(long, conflicts_with = "local")]
+    pub qemu: bool,
+    /// Compute the steps with the host's own controller (no firmware).
+    #[arg(long)]
+    pub local: bool,
+    /// Also read the controller's telemetry after every step (one more round trip) and write
+    /// the wave variables and environment columns too.
+    #[arg(long)]
+    pub telemetry: bool,
+    /// Simulated duration, s.
+    #[arg(long, default_value_t = 2.0)]
+    pub duration: f64,
+    /// Write the trace as CSV.
+    #[arg(long)]
+    pub csv: Option<PathBuf>,
+}
+
+/// Runs `wtdr pil`.
+pub fn run(args: &PilArgs) -> Result<(), String> {
+    if let Scene::WallFollow = args.scene {
+        return Err(
+            "scene wall_follow needs the two-link controller, which this build does not have yet"
+                .into(),
+        );
+    }
+    if !(args.duration.is_finite() && args.duration > 0.0) {
+        return Err(format!("--duration must be > 0 s, got {}", args.duration));
+    }
+    let (mut plant, p) = Wall1dPlant::new(&args.wall1d.params()?)?;
+    let steps = device_sim::scene::steps_for(args.duration, f64::from(p.period));
+    let (run, source) = if args.local {
+        let mut local = Local::new(&p).map_err(|e| e.to_string())?;
+        let Ok(run) = pil::run(
+            &mut plant,
+            &mut local,
+            f64::from(p.period),
+            steps,
+            args.telemetry,
+        );
+        (run, "host controller".to_string())
+    } else if args.qemu {
+        let elf = firmware_elf();
+        let mut qemu = Qemu::spawn(&elf, Duration::from_secs(10)).map_err(|e| e.to_string())?;
+        let (mut link, info) = qemu
+            .link(Duration::from_secs(2), Duration::from_secs(10))
+            .map_err(|e| in_qemu(&mut qemu, e))?;
+        link.set_params(&p).map_err(|e| in_qemu(&mut qemu, e))?;
+        let run = pil::run(
+            &mut plant,
+            &mut link,
+            f64::from(p.period),
+            steps,
+            args.telemetry,
+        )
+        .map_err(|e| in_qemu(&mut qemu, e))?;
+        report_link(&link);
+        (
+            run,
+            format!("{} on QEMU ({})", info.board_name(), elf.display()),
+        )
+    } else if let Some(port) = &args.port {
+        let mut link = Link::open(port, Duration::from_secs(1)).map_err(|e| e.to_string())?;
+        let info = link
+            .connect(Duration::from_secs(3))
+            .map_err(|e| e.to_string())?;
+        link.set_params(&p).map_err(|e| e.to_string())?;
+        let run = pil::run(
+            &mut plant,
+            &mut link,
+            f64::from(p.period),
+            steps,
+            args.telemetry,
+        )
+        .map_err(|e| e.to_string())?;
+        report_link(&link);
+        (run, format!("{} on {port}", info.board_name()))
+    } else {
+        return Err("choose where the controller runs: --port PATH, --qemu or --local".into());
+    };
+    report(&run, &source, f64::from(p.period));
+    if let Some(path) = &args.csv {
+        write_csv(path, &run).map_err(|e| format!("cannot write {}: {e}", path.display()))?;
+        println!("wrote {}", path.display());
+    }
+    Ok(())
+}
+
+/// A link error, with QEMU's exit status and output when the emulator has ended.
+fn in_qemu(qemu: &mut Qemu, e: firmware_link::host::LinkError) -> String {
+    match qemu.exited() {
+        Some(status) => format!(
+            "{e}; QEMU exited ({status}): the firmware stopped (fatal error); output: {}",
+            qemu.output()
+        ),
+        None => e.to_string(),
+    }
+}
+
+fn report_link(link: &Link) {
+    let c = link.counters();
+    println!(
+        "link: sent {} received {} corrupt {} lost {} out-of-order {}",
+        c.sent, c.received, c.corrupt, c.lost, c.out_of_order
+    );
+}
+
+/// Bytes of a sample request and a command reply on the wire (typical values: small counts).
+pub fn frame_sizes() -> (usize, usize) {
+    let mut buf = [0u8; MAX_FRAME];
+    let s = Frame {
+        seq: 1000,
+        body: Request::Sample(WireSample {
+            counts: [1500, 0],
+            hand: [3.0, 0.0],
+        }),
+    };
+    let ns = frame::encode(&s, &mut buf).map(|b| b.len()).unwrap_or(0);
+    let c = Frame {
+        seq: 1000,
+        body: Response::Command(WireCommand {
+            output: [3.1, 0.0],
+            status: 4,
+        }),
+    };
+    let nc = frame::encode(&c, &mut buf).map(|b| b.len()).unwrap_or(0);
+    (ns, nc)
+}
+
+fn report(run: &Run, source: &str, period: f64) {
+    let ms = |d: Duration| d.as_secs_f64() * 1e3;
+    println!("controller: {source}");
+    println!(
+        "{} steps in {:.3} s: {:.0} steps/s",
+        run.rows.len(),
+        run.elapsed.as_secs_f64(),
+        run.steps_per_second()
+    );
+    println!(
+        "round trip ms: p50 {:.3}  p90 {:.3}  p99 {:.3}  max {:.3}",
+        ms(run.round_trip_quantile(0.5)),
+        ms(run.round_trip_quantile(0.9)),
+        ms(run.round_trip_quantile(0.99)),
+        ms(run.round_trip_quantile(1.0))
+    );
+    let (ns, nc) = frame_sizes();
+    // 10 bits per byte (8N1); in lock step both frames must cross within one period.
+    let baud = (ns + nc) as f64 * 10.0 / period;
+    println!(
+        "frames: sample {ns} B, command {nc} B; a lock-step loop at {:.0} Hz needs > {:.0} baud \
+         before any compute time (a real link: {DEFAULT_BAUD})",
+        1.0 / period,
+        baud
+    );
+    if let Some(last) = run.rows.last() {
+        println!(
+            "final: x {:.6} m, force {:.4} N, energy {:.6} J",
+            last.x, last.force, last.energy
+        );
+    }
+}
+
+/// The columns of `wtdr scene wall1d` that a PIL run knows without telemetry.
+pub const COLUMNS: [&str; 5] = ["x", "xdot", "f", "energy", "status"];
+
+/// With telemetry: every column of `wtdr scene wall1d` but the passivity observer's, which
+/// stays on the device.
+pub const TELEMETRY_COLUMNS: [&str; 12] = [
+    "x",
+    "xdot",
+    "f",
+    "u",
+    "v",
+    "energy",
+    "x_env",
+    "f_env",
+    "xdot_est",
+    "f_hand",
+    "controller_energy",
+    "status",
+];
+
+/// Writes the run as `wtdr scene` writes its table (same writer, a subset of its columns).
+pub fn write_csv(path: &std::path::Path, run: &Run) -> std::io::Result<()> {
+    let with_telemetry = run.rows.iter().all(|r| r.telemetry.is_some());
+    let mut table = if with_telemetry {
+        Table::new(&TELEMETRY_COLUMNS)
+    } else {
+        Table::new(&COLUMNS)
+    };
+    for r in &run.rows {
+        let f = f64::from(r.force);
+        let status = f64::from(r.status);
+        match r.telemetry {
+            Some(t) if with_telemetry => table.push(
+                r.t,
+                &[
+                    r.x,
+                    r.xdot,
+                    f,
+                    f64::from(t.u),
+                    f64::from(t.v),
+                    r.energy,
+                    f64::from(t.env_position),
+                    f64::from(t.env_force),
+                    f64::from(t.velocity),
+                    f64::from(r.hand),
+                    t.energy,
+                    status,
+                ],
+            ),
+            _ => table.push(r.t, &[r.x, r.xdot, f, r.energy, status]),
+        }
+    }
+    table.write_csv_file(path)
+}
