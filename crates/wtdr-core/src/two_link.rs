@@ -4,7 +4,7 @@
 //! the reference forces of eqs. (31a-b) and the force approximation.
 //!
 //! One sample: counts -> `theta_B` -> `q = q_home + G^-1 theta_B` -> handle position `p` ->
-//! normal coordinate `xi = n . p` -> [`Renderer`](crate::controller::Renderer) (the very
+//! normal coordinate `xi = n . p` -> [`Renderer`] (the very
 //! renderer of the 1-DOF device, with its velocity estimator) -> normal force `f_d` ->
 //! desired handle force `F_d = -f_d n` -> reference forces -> non-negative brake torques ->
 //! currents. Brake-shaft speeds for the stick-slip decision come from the same estimator, one per
