@@ -9,6 +9,7 @@ mod cli_pil;
 mod cli_reproduce;
 mod cli_scene;
 mod cli_sweep;
+mod cli_wall_follow;
 mod pil_plant;
 
 /// Wave transformation with unit-delayed reflection (WTDR) for stable haptic rendering.

@@ -4,6 +4,7 @@
 //! Each scene states its model and integrator and produces one table of columns.
 
 pub mod accuracy;
+pub mod brake_plant;
 pub mod chart;
 pub mod plant;
 pub mod report;
@@ -12,6 +13,8 @@ pub mod scene;
 pub mod stability;
 pub mod table;
 pub mod wall1d;
+pub mod wall_follow;
+pub mod wall_follow_report;
 
 pub use scene::{record, Scene};
 pub use table::Table;

@@ -111,6 +111,8 @@ impl From<WireParams> for Params {
             counts_per_unit: p.counts_per_unit,
             force_limit: p.force_limit,
             position_limit: p.position_limit,
+            // The wire protocol carries the 1-DOF device only.
+            device: wtdr_core::two_link::Device::OneDof,
         }
     }
 }

@@ -12,6 +12,7 @@
 
 use crate::error::{finite, positive, Error, Param};
 use crate::tdpa::{Observer, PassivityController, TdpaState};
+use crate::two_link::{Device, TwoLinkConfig, TwoLinkState, TwoLinkTelemetry};
 use crate::velocity::{Estimator, EstimatorState, VelocityFilter};
 use crate::wall::{Integrator, Wall, WallState};
 use crate::wave::{delay_samples, AdmittancePort, ImpedancePort, TransmissionLine, WaveImpedance};
@@ -145,6 +146,8 @@ pub struct Params {
     pub force_limit: f32,
     /// A position with `|x| >` this is a fault, m.
     pub position_limit: f32,
+    /// The device; [`Device::TwoLink`] reads the fields above as [`crate::two_link`] says.
+    pub device: Device,
 }
 
 impl Default for Params {
@@ -162,6 +165,7 @@ impl Default for Params {
             counts_per_unit: 1e6,
             force_limit: 100.0,
             position_limit: 1.0,
+            device: Device::OneDof,
         }
     }
 }
@@ -268,6 +272,22 @@ impl<R: Real> Renderer<R> {
             // `delay_samples <= MAX_DELAY_SAMPLES` was checked in `new`.
             line: TransmissionLine::new_saturating(self.delay_samples),
             tdpa: TdpaState::default(),
+        }
+    }
+
+    /// Puts the WTDR environment at `position` (m), moving at `velocity` (m/s), with every wave
+    /// in the ports and the line at its value in steady free motion, `u = v = √(2b)·ẋ/2` (eq. 1
+    /// with `f = 0`): the next samples render no force for motion at constant speed, and the
+    /// lossless `1 + z⁻²` loop of eq. (22) does not ring (see [`crate::two_link::Anchor`]).
+    pub fn anchor(&self, st: &mut RendererState<R>, position: R, velocity: R) {
+        st.env = WallState { position, velocity };
+        let w = R::HALF * self.impedance.sqrt_2b() * velocity;
+        st.device_port.v_prev = w;
+        st.env_port.u_prev = w;
+        let (fw, bw) = st.line.lines_mut();
+        for i in 0..fw.len() {
+            fw.set(i, w);
+            bw.set(i, w);
         }
     }
 
@@ -427,6 +447,7 @@ pub struct Config {
     params: Params,
     renderer: Renderer<f32>,
     metres_per_count: f32,
+    two_link: Option<TwoLinkConfig>,
 }
 
 /// Controller state: small, `Copy`, no allocation.
@@ -438,6 +459,7 @@ pub struct State {
     last_position: f32,
     have_last: bool,
     telemetry: Telemetry,
+    two_link: TwoLinkState,
 }
 
 impl Config {
@@ -452,10 +474,15 @@ impl Config {
         }
         finite(p.delay, Param::Delay)?;
         let renderer = Renderer::new(p)?;
+        let two_link = match &p.device {
+            Device::OneDof => None,
+            Device::TwoLink(tl) => Some(TwoLinkConfig::new(p, tl)?),
+        };
         Ok(Self {
             params: *p,
             renderer,
             metres_per_count: 1.0 / cpu,
+            two_link,
         })
     }
 
@@ -478,6 +505,7 @@ impl Config {
             last_position: 0.0,
             have_last: false,
             telemetry: Telemetry::default(),
+            two_link: TwoLinkState::default(),
         }
     }
 
@@ -493,6 +521,17 @@ impl Config {
         if st.impedance != self.params.wave_impedance {
             st.render.reset_waves();
             st.impedance = self.params.wave_impedance;
+        }
+        if let Some(tl) = &self.two_link {
+            let (tel, tls) = (&mut st.telemetry, &mut st.two_link);
+            return tl.step(
+                &self.renderer,
+                &mut st.render,
+                tls,
+                tel,
+                sample.counts,
+                sample.hand,
+            );
         }
         let x = self.position_of(sample.counts[0]);
         let hand_ok = sample.hand.iter().all(|h| h.is_finite());
@@ -556,6 +595,11 @@ impl State {
         self.telemetry
     }
 
+    /// What the last two-link sample computed (all zero for the 1-DOF device).
+    pub fn two_link(&self) -> &TwoLinkTelemetry {
+        self.two_link.detail()
+    }
+
     /// The passivity observer's state (all zero unless the method is [`Method::Tdpa`]).
     pub fn tdpa(&self) -> TdpaState<f32> {
         self.render.tdpa
@@ -568,6 +612,7 @@ impl State {
 
     /// Forget everything but the energy account: the next sample starts clean.
     pub fn reset(&mut self) {
+        self.two_link.reset();
         self.render.reset();
         self.have_last = false;
         self.last_force = 0.0;

@@ -14,11 +14,14 @@
 #![no_std]
 
 pub mod analysis;
+pub mod brake;
 pub mod controller;
 mod error;
+pub mod kinematics;
 mod num;
 pub mod passivity;
 pub mod tdpa;
+pub mod two_link;
 pub mod velocity;
 pub mod wall;
 pub mod wave;
