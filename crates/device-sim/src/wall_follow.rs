@@ -669,13 +669,9 @@ pub fn metrics(c: &Table) -> Metrics {
 /// (`None`: no `b` is). The damped estimators give no band (docs/passivity-findings.md).
 pub fn normal_passivity(p: &WallFollowParams) -> Result<(f64, Option<Band>), Error> {
     let scene = WallFollow::new(p)?;
-    // The probe takes the system as linear: the wall at the origin of the normal coordinate.
-    let params = Params {
-        wall_position: 0.0,
-        ..*scene.config().params()
-    };
-    let need = analysis::required_damping(&params)?;
-    let band = analysis::implemented_band(&params)?;
+    let params = scene.config().params();
+    let need = analysis::required_damping(params)?;
+    let band = analysis::implemented_band(params)?;
     Ok((need, band))
 }
 

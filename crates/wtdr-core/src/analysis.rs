@@ -14,8 +14,17 @@ pub const GRID: usize = 1500;
 
 /// `(A, B, C, D)` of the implemented renderer for `p`, with the wall bilateral (the linear
 /// system the paper analyses); input: sampled position (m), output: force (N).
+///
+/// The wall is moved to the origin first: with its surface at `x_w ≠ 0` the bilateral wall is
+/// affine in the position (`f = k(x − x_w) + …`), and the probe needs it linear. Passivity does
+/// not depend on where the surface is.
 pub fn state_space(p: &Params) -> Result<StateSpace<PROBE_CAPACITY>, Error> {
-    let r = Renderer::<f64>::new(p)?.bilateral();
+    Renderer::<f64>::new(p)?;
+    let at_origin = Params {
+        wall_position: 0.0,
+        ..*p
+    };
+    let r = Renderer::<f64>::new(&at_origin)?.bilateral();
     probe(&mut Linearised::new(r))
 }
 

@@ -258,3 +258,18 @@ fn delayed_wtdr_is_not_passive_by_eq13() {
     };
     assert!(required_damping(&p).unwrap() > 0.0);
 }
+
+#[test]
+fn passivity_does_not_depend_on_where_the_wall_is() {
+    // Moving the surface is a change of coordinates: the same eq. (13) margin.
+    let at_zero = required_damping(&Params::default()).unwrap();
+    let moved = required_damping(&Params {
+        wall_position: 0.2,
+        ..Params::default()
+    })
+    .unwrap();
+    assert!(
+        (at_zero - moved).abs() < 1e-9 * at_zero.abs(),
+        "{at_zero} vs {moved}"
+    );
+}
