@@ -14,7 +14,7 @@ use crate::error::{finite, positive, Error, Param};
 use crate::tdpa::{Observer, PassivityController, TdpaState};
 use crate::two_link::{Device, TwoLinkConfig, TwoLinkState, TwoLinkTelemetry};
 use crate::velocity::{Estimator, EstimatorState, VelocityFilter};
-use crate::wall::{Integrator, Wall, WallState};
+use crate::wall::{AdmittanceWall, Integrator, Wall, WallState};
 use crate::wave::{delay_samples, AdmittancePort, ImpedancePort, TransmissionLine, WaveImpedance};
 use crate::Real;
 
@@ -176,10 +176,9 @@ impl Default for Params {
 pub struct Renderer<R> {
     method: Method,
     wall: Wall<R>,
+    env_wall: AdmittanceWall<R>,
     impedance: WaveImpedance<R>,
     estimator: VelocityFilter<R>,
-    integrator: Integrator,
-    period: R,
     delay_samples: usize,
     tdpa: PassivityController<R>,
 }
@@ -235,8 +234,7 @@ impl<R: Real> Renderer<R> {
             wall,
             impedance,
             estimator,
-            integrator: p.integrator,
-            period,
+            env_wall: wall.admittance(p.integrator, period, R::ONE / impedance.b()),
             delay_samples: n,
             tdpa: PassivityController::new(
                 period,
@@ -254,6 +252,7 @@ impl<R: Real> Renderer<R> {
     /// The same renderer with a bilateral wall: the linear system of the passivity analysis.
     pub fn bilateral(mut self) -> Self {
         self.wall = self.wall.bilateral();
+        self.env_wall = self.env_wall.bilateral();
         self
     }
 
@@ -332,10 +331,7 @@ impl<R: Real> Renderer<R> {
                 let u_l = st.device_port.wave_out(z, velocity);
                 let u_r = st.line.forward(u_l);
                 let a = st.env_port.free_velocity(z, u_r);
-                let c = st.env_port.compliance(z);
-                let (_, env_force) =
-                    self.wall
-                        .solve(&mut st.env, self.integrator, self.period, a, c);
+                let (_, env_force) = self.env_wall.solve(&mut st.env, a);
                 let v_r = st.env_port.wave_out(z, u_r, env_force);
                 let v_l = st.line.backward(v_r);
                 let force = st.device_port.force(z, velocity, v_l);

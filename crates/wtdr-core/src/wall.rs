@@ -81,38 +81,70 @@ impl<R: Real> Wall<R> {
         }
     }
 
-    /// Admittance-side wall (the environment of fig. 7): solves velocity and force of one sample
-    /// together when the velocity the port commands is `ẋ = a − c·f` (for WTDR `a = √(2b)u_r/b`,
-    /// `c = 1/b`). The position integrates with `integrator`; `state` advances.
+    /// Admittance-side wall (the environment of fig. 7) for a port that commands the velocity
+    /// `ẋ = a − c·f` (for WTDR `a = √(2b)u_r/b`, `c = 1/b`): the constants of the one linear
+    /// equation that solves velocity and force of a sample together, computed once.
+    pub fn admittance(&self, integrator: Integrator, period: R, c: R) -> AdmittanceWall<R> {
+        let (h, trapezoidal) = match integrator {
+            Integrator::Trapezoidal => (R::HALF * period, true),
+            Integrator::BackwardEuler => (period, false),
+        };
+        let g = self.stiffness * h + self.damping;
+        AdmittanceWall {
+            wall: *self,
+            h,
+            g,
+            c,
+            inv_den: R::ONE / (R::ONE + g * c),
+            trapezoidal,
+        }
+    }
+}
+
+/// A [`Wall`] on the admittance side with its solve constants (see [`Wall::admittance`]).
+#[derive(Clone, Copy, Debug, PartialEq)]
+pub struct AdmittanceWall<R> {
+    wall: Wall<R>,
+    h: R,
+    g: R,
+    c: R,
+    inv_den: R,
+    trapezoidal: bool,
+}
+
+impl<R: Real> AdmittanceWall<R> {
+    /// The wall.
+    pub fn wall(&self) -> &Wall<R> {
+        &self.wall
+    }
+
+    /// The same without the unilateral constraint (see [`Wall::bilateral`]).
+    pub fn bilateral(mut self) -> Self {
+        self.wall = self.wall.bilateral();
+        self
+    }
+
+    /// One sample: `a` of the commanded velocity `ẋ = a − c·f` in; `state` advances.
     /// Returns `(ẋ_e, f_e)`.
     #[inline]
-    pub fn solve(
-        &self,
-        state: &mut WallState<R>,
-        integrator: Integrator,
-        period: R,
-        a: R,
-        c: R,
-    ) -> (R, R) {
+    pub fn solve(&self, state: &mut WallState<R>, a: R) -> (R, R) {
         // x(k) = base + h·ẋ(k)
-        let (base, h) = match integrator {
-            Integrator::Trapezoidal => (
-                state.position + R::HALF * period * state.velocity,
-                R::HALF * period,
-            ),
-            Integrator::BackwardEuler => (state.position, period),
+        let base = if self.trapezoidal {
+            state.position + self.h * state.velocity
+        } else {
+            state.position
         };
-        let p_base = base - self.position;
-        let g = self.stiffness * h + self.damping;
+        let w = &self.wall;
+        let p_base = base - w.position;
         // f = k·(p_base + h·ẋ) + B·ẋ with ẋ = a − c·f  =>  f·(1 + g·c) = k·p_base + g·a
-        let f_contact = (self.stiffness * p_base + g * a) / (R::ONE + g * c);
-        let free = p_base + h * a <= R::ZERO || f_contact < R::ZERO;
-        let (velocity, force) = if self.unilateral && free {
+        let f_contact = (w.stiffness * p_base + self.g * a) * self.inv_den;
+        let free = p_base + self.h * a <= R::ZERO || f_contact < R::ZERO;
+        let (velocity, force) = if w.unilateral && free {
             (a, R::ZERO)
         } else {
-            (a - c * f_contact, f_contact)
+            (a - self.c * f_contact, f_contact)
         };
-        state.position = base + h * velocity;
+        state.position = base + self.h * velocity;
         state.velocity = velocity;
         (velocity, force)
     }

@@ -14,16 +14,19 @@ pub struct WaveImpedance<R> {
     b: R,
     s2b: R,
     inv_b: R,
+    sqrt_2_over_b: R,
 }
 
 impl<R: Real> WaveImpedance<R> {
     /// `b` must be finite and > 0.
     pub fn new(b: R) -> Result<Self, Error> {
         let b = positive(b, Param::WaveImpedance)?;
+        let s2b = (R::TWO * b).sqrt();
         Ok(Self {
             b,
-            s2b: (R::TWO * b).sqrt(),
+            s2b,
             inv_b: R::ONE / b,
+            sqrt_2_over_b: R::TWO / s2b,
         })
     }
 
@@ -118,7 +121,7 @@ impl<R: Real> AdmittancePort<R> {
     /// The outgoing wave `v_r(k)` once `f_e(k)` is known; stores `u_r(k)`.
     #[inline]
     pub fn wave_out(&mut self, z: &WaveImpedance<R>, u_in: R, env_force: R) -> R {
-        let v = self.u_prev - R::TWO * env_force / z.s2b;
+        let v = self.u_prev - z.sqrt_2_over_b * env_force;
         self.u_prev = u_in;
         v
     }
