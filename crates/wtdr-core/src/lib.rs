@@ -8,6 +8,9 @@
 //!   (eqs. 26-28), the band of eq. (29);
 //! - [`analysis`]: eq. (13) applied to the implemented controller;
 //! - [`tdpa`]: time-domain passivity observer and controller (Hannaford & Ryu), a baseline;
+//! - [`kinematics`]: the planar two-link arm and its coupled tendon drive (eq. 30);
+//! - [`brake`]: reference forces of passive brakes (eqs. 31a-b) and the force approximation;
+//! - [`two_link`]: the two-link brake device behind the same controller API;
 //! - [`controller`]: the per-sample controller shared by simulator and firmware.
 //!
 //! No allocation, no panics in the per-sample path; `f32` on the control path, `f64` in analysis.
