@@ -33,6 +33,20 @@ fn bench_steps(c: &mut Criterion) {
                 ..Params::default()
             },
         ),
+        (
+            "tdpa",
+            Params {
+                method: Method::Tdpa,
+                ..Params::default()
+            },
+        ),
+        (
+            "tdpa_velocity",
+            Params {
+                method: Method::TdpaVelocity,
+                ..Params::default()
+            },
+        ),
     ];
     let mut g = c.benchmark_group("controller_step");
     for (name, p) in cases {
