@@ -1,16 +1,18 @@
-//! `wtdr pil`: processor-in-the-loop. The scene's plant runs on the host; every control step is
-//! computed by the firmware over a serial port (`--port`), by the firmware on QEMU (`--qemu`),
-//! or by the host's own controller (`--local`), in lock step.
+//! `wtdr pil`: processor-in-the-loop. The scene's plant (`wall1d` or `wall_follow`) runs on the
+//! host; every control step is computed by the firmware over a serial port (`--port`), by the
+//! firmware on QEMU (`--qemu`), or by the host's own controller (`--local`), in lock step.
 
 use crate::pil_plant::Wall1dPlant;
 use clap::{Args, ValueEnum};
 use device_sim::Table;
 use firmware_link::frame::{self, Frame, MAX_FRAME};
-use firmware_link::host::{firmware_elf, Link, Qemu, DEFAULT_BAUD};
-use firmware_link::pil::{self, Local, Run};
+use firmware_link::host::{firmware_elf, Link, LinkError, Qemu, DEFAULT_BAUD};
+use firmware_link::pil::{self, Local, Run, Stepper};
 use firmware_link::wire::{Request, Response, WireCommand, WireSample};
 use std::path::PathBuf;
 use std::time::Duration;
+use wtdr_core::controller::{Command, Params, Sample, Telemetry};
+use wtdr_core::two_link::TwoLinkTelemetry;
 
 /// Scene, as the CLI names it.
 #[derive(Clone, Copy, Debug, ValueEnum)]
@@ -31,6 +33,9 @@ pub struct PilArgs {
     /// The scene's options, as `wtdr scene wall1d` takes them.
     #[command(flatten)]
     pub wall1d: crate::cli_scene::Wall1dArgs,
+    /// The options of `wtdr scene wall_follow`.
+    #[command(flatten)]
+    pub wall_follow: crate::cli_wall_follow::WallFollowArgs,
     /// Serial port of a board running the firmware.
     #[arg(long, conflicts_with_all = ["qemu", "local"])]
     pub port: Option<String>,
@@ -40,8 +45,9 @@ pub struct PilArgs {
     /// Compute the steps with the host's own controller (no firmware).
     #[arg(long)]
     pub local: bool,
-    /// Also read the controller's telemetry after every step (one more round trip) and write
-    /// the wave variables and environment columns too.
+    /// wall1d: also read the controller's telemetry after every step (one more round trip) and
+    /// write the wave variables and environment columns too (wall_follow always reads it: its
+    /// table needs it).
     #[arg(long)]
     pub telemetry: bool,
     /// Simulated duration, s.
@@ -52,71 +58,146 @@ pub struct PilArgs {
     pub csv: Option<PathBuf>,
 }
 
+/// Where the control steps are computed, behind one [`Stepper`] whose errors are messages.
+enum Controller {
+    /// The host's own controller.
+    Local(Local),
+    /// The firmware on QEMU.
+    Qemu(Box<Link>, Qemu),
+    /// The firmware on a board.
+    Port(Box<Link>),
+}
+
+impl Controller {
+    /// Opens the controller the arguments choose and sends it `p`; also returns its name.
+    fn open(args: &PilArgs, p: &Params) -> Result<(Self, String), String> {
+        if args.local {
+            let local = Local::new(p).map_err(|e| e.to_string())?;
+            Ok((Controller::Local(local), "host controller".into()))
+        } else if args.qemu {
+            let elf = firmware_elf();
+            let mut qemu =
+                Qemu::spawn(&elf, Duration::from_secs(10)).map_err(|e| e.to_string())?;
+            let (mut link, info) = qemu
+                .link(Duration::from_secs(2), Duration::from_secs(10))
+                .map_err(|e| in_qemu(&mut qemu, e))?;
+            link.set_params(p).map_err(|e| in_qemu(&mut qemu, e))?;
+            let name = format!("{} on QEMU ({})", info.board_name(), elf.display());
+            Ok((Controller::Qemu(Box::new(link), qemu), name))
+        } else if let Some(port) = &args.port {
+            let mut link = Link::open(port, Duration::from_secs(1)).map_err(|e| e.to_string())?;
+            let info = link
+                .connect(Duration::from_secs(3))
+                .map_err(|e| e.to_string())?;
+            link.set_params(p).map_err(|e| e.to_string())?;
+            let name = format!("{} on {port}", info.board_name());
+            Ok((Controller::Port(Box::new(link)), name))
+        } else {
+            Err("choose where the controller runs: --port PATH, --qemu or --local".into())
+        }
+    }
+
+    fn link_error(&mut self, e: LinkError) -> String {
+        match self {
+            Controller::Qemu(_, qemu) => in_qemu(qemu, e),
+            _ => e.to_string(),
+        }
+    }
+
+    fn report_link(&self) {
+        if let Controller::Qemu(link, _) | Controller::Port(link) = self {
+            report_link(link);
+        }
+    }
+}
+
+impl Stepper for Controller {
+    type Error = String;
+
+    fn step(&mut self, sample: &Sample) -> Result<Command, String> {
+        let r = match self {
+            Controller::Local(l) => {
+                let Ok(c) = l.step(sample);
+                return Ok(c);
+            }
+            Controller::Qemu(link, _) | Controller::Port(link) => link.step(sample),
+        };
+        r.map_err(|e| self.link_error(e))
+    }
+
+    fn telemetry(&mut self) -> Result<Telemetry, String> {
+        let r = match self {
+            Controller::Local(l) => {
+                let Ok(t) = l.telemetry();
+                return Ok(t);
+            }
+            Controller::Qemu(link, _) | Controller::Port(link) => Stepper::telemetry(&mut **link),
+        };
+        r.map_err(|e| self.link_error(e))
+    }
+
+    fn two_link_telemetry(&mut self) -> Result<(Telemetry, TwoLinkTelemetry), String> {
+        let r = match self {
+            Controller::Local(l) => {
+                let Ok(t) = l.two_link_telemetry();
+                return Ok(t);
+            }
+            Controller::Qemu(link, _) | Controller::Port(link) => link.two_link_telemetry(),
+        };
+        r.map_err(|e| self.link_error(e))
+    }
+}
+
 /// Runs `wtdr pil`.
 pub fn run(args: &PilArgs) -> Result<(), String> {
-    if let Scene::WallFollow = args.scene {
-        return Err(
-            "scene wall_follow needs the two-link controller, which this build does not have yet"
-                .into(),
-        );
-    }
     if !(args.duration.is_finite() && args.duration > 0.0) {
         return Err(format!("--duration must be > 0 s, got {}", args.duration));
     }
+    match args.scene {
+        Scene::Wall1d => run_wall1d(args),
+        Scene::WallFollow => run_wall_follow(args),
+    }
+}
+
+fn run_wall1d(args: &PilArgs) -> Result<(), String> {
     let (mut plant, p) = Wall1dPlant::new(&args.wall1d.params()?)?;
-    let steps = device_sim::scene::steps_for(args.duration, f64::from(p.period));
-    let (run, source) = if args.local {
-        let mut local = Local::new(&p).map_err(|e| e.to_string())?;
-        let Ok(run) = pil::run(
-            &mut plant,
-            &mut local,
-            f64::from(p.period),
-            steps,
-            args.telemetry,
+    let period = f64::from(p.period);
+    let steps = device_sim::scene::steps_for(args.duration, period);
+    let (mut ctl, source) = Controller::open(args, &p)?;
+    let run = pil::run(&mut plant, &mut ctl, period, steps, args.telemetry)?;
+    ctl.report_link();
+    report(&run.round_trips, run.elapsed, &source, period);
+    if let Some(last) = run.rows.last() {
+        println!(
+            "final: x {:.6} m, force {:.4} N, energy {:.6} J",
+            last.x, last.force, last.energy
         );
-        (run, "host controller".to_string())
-    } else if args.qemu {
-        let elf = firmware_elf();
-        let mut qemu = Qemu::spawn(&elf, Duration::from_secs(10)).map_err(|e| e.to_string())?;
-        let (mut link, info) = qemu
-            .link(Duration::from_secs(2), Duration::from_secs(10))
-            .map_err(|e| in_qemu(&mut qemu, e))?;
-        link.set_params(&p).map_err(|e| in_qemu(&mut qemu, e))?;
-        let run = pil::run(
-            &mut plant,
-            &mut link,
-            f64::from(p.period),
-            steps,
-            args.telemetry,
-        )
-        .map_err(|e| in_qemu(&mut qemu, e))?;
-        report_link(&link);
-        (
-            run,
-            format!("{} on QEMU ({})", info.board_name(), elf.display()),
-        )
-    } else if let Some(port) = &args.port {
-        let mut link = Link::open(port, Duration::from_secs(1)).map_err(|e| e.to_string())?;
-        let info = link
-            .connect(Duration::from_secs(3))
-            .map_err(|e| e.to_string())?;
-        link.set_params(&p).map_err(|e| e.to_string())?;
-        let run = pil::run(
-            &mut plant,
-            &mut link,
-            f64::from(p.period),
-            steps,
-            args.telemetry,
-        )
-        .map_err(|e| e.to_string())?;
-        report_link(&link);
-        (run, format!("{} on {port}", info.board_name()))
-    } else {
-        return Err("choose where the controller runs: --port PATH, --qemu or --local".into());
-    };
-    report(&run, &source, f64::from(p.period));
+    }
     if let Some(path) = &args.csv {
         write_csv(path, &run).map_err(|e| format!("cannot write {}: {e}", path.display()))?;
+        println!("wrote {}", path.display());
+    }
+    Ok(())
+}
+
+fn run_wall_follow(args: &PilArgs) -> Result<(), String> {
+    let wp = args.wall_follow.params(&args.wall1d, args.duration)?;
+    let (mut scene, p) = crate::pil_wall_follow::scene(&wp)?;
+    let (mut ctl, source) = Controller::open(args, &p)?;
+    let run = crate::pil_wall_follow::run(&mut scene, &mut ctl, args.duration)?;
+    ctl.report_link();
+    report(&run.round_trips, run.elapsed, &source, wp.period);
+    let h = scene.handle();
+    println!(
+        "final: handle ({:.6}, {:.6}) m, {:.3} mm from the wall",
+        h.x,
+        h.y,
+        (h.y - wp.wall_y) * 1e3
+    );
+    if let Some(path) = &args.csv {
+        run.table
+            .write_csv_file(path)
+            .map_err(|e| format!("cannot write {}: {e}", path.display()))?;
         println!("wrote {}", path.display());
     }
     Ok(())
@@ -163,21 +244,22 @@ pub fn frame_sizes() -> (usize, usize) {
     (ns, nc)
 }
 
-fn report(run: &Run, source: &str, period: f64) {
+fn report(round_trips: &[Duration], elapsed: Duration, source: &str, period: f64) {
     let ms = |d: Duration| d.as_secs_f64() * 1e3;
+    let q = |x| ms(pil::quantile(round_trips, x));
     println!("controller: {source}");
     println!(
         "{} steps in {:.3} s: {:.0} steps/s",
-        run.rows.len(),
-        run.elapsed.as_secs_f64(),
-        run.steps_per_second()
+        round_trips.len(),
+        elapsed.as_secs_f64(),
+        round_trips.len() as f64 / elapsed.as_secs_f64().max(1e-12)
     );
     println!(
         "round trip ms: p50 {:.3}  p90 {:.3}  p99 {:.3}  max {:.3}",
-        ms(run.round_trip_quantile(0.5)),
-        ms(run.round_trip_quantile(0.9)),
-        ms(run.round_trip_quantile(0.99)),
-        ms(run.round_trip_quantile(1.0))
+        q(0.5),
+        q(0.9),
+        q(0.99),
+        q(1.0)
     );
     let (ns, nc) = frame_sizes();
     // 10 bits per byte (8N1); in lock step both frames must cross within one period.
@@ -188,12 +270,6 @@ fn report(run: &Run, source: &str, period: f64) {
         1.0 / period,
         baud
     );
-    if let Some(last) = run.rows.last() {
-        println!(
-            "final: x {:.6} m, force {:.4} N, energy {:.6} J",
-            last.x, last.force, last.energy
-        );
-    }
 }
 
 /// The columns of `wtdr scene wall1d` that a PIL run knows without telemetry.

@@ -11,6 +11,7 @@ mod cli_scene;
 mod cli_sweep;
 mod cli_wall_follow;
 mod pil_plant;
+mod pil_wall_follow;
 
 /// Wave transformation with unit-delayed reflection (WTDR) for stable haptic rendering.
 #[derive(Parser)]

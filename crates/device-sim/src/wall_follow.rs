@@ -25,10 +25,10 @@
 use glam::{DMat2, DVec2, Vec2};
 use wtdr_core::analysis;
 use wtdr_core::brake::BrakeDrive;
-use wtdr_core::controller::{Config, Method, Params, Sample, State};
+use wtdr_core::controller::{Command, Config, Method, Params, Sample, State, Telemetry};
 use wtdr_core::kinematics::{CoupledTendon, DCoupledTendon, DTwoLink, TwoLink};
 use wtdr_core::passivity::Band;
-use wtdr_core::two_link::{Anchor, Device, TwoLinkParams};
+use wtdr_core::two_link::{Anchor, Device, TwoLinkParams, TwoLinkTelemetry};
 use wtdr_core::velocity::Estimator;
 use wtdr_core::{Error, Param};
 
@@ -239,6 +239,28 @@ impl Inertia {
     }
 }
 
+/// The plant's side of one sample: what the controller is sent and what the row records.
+#[derive(Clone, Copy, Debug, PartialEq)]
+pub struct Reading {
+    /// The controller's input.
+    pub sample: Sample,
+    t: f64,
+    p: DVec2,
+    pd: DVec2,
+    hand: DVec2,
+}
+
+/// The controller's side of one sample: its command and what it saw and computed.
+#[derive(Clone, Copy, Debug, PartialEq)]
+pub struct ControlStep {
+    /// The brake currents and status.
+    pub command: Command,
+    /// The controller's telemetry after the step.
+    pub telemetry: Telemetry,
+    /// The two-link detail after the step.
+    pub two_link: TwoLinkTelemetry,
+}
+
 /// The scene in closed loop, one sample period per [`WallFollow::step`].
 pub struct WallFollow {
     p: WallFollowParams,
@@ -436,23 +458,45 @@ impl WallFollow {
 
     /// Writes the current row (one value per entry of [`COLUMNS`]) and advances one period.
     pub fn step(&mut self, row: &mut [f64]) {
+        let reading = self.read();
+        let command = self.cfg.step(&mut self.st, &reading.sample);
+        let control = ControlStep {
+            command,
+            telemetry: self.st.telemetry(),
+            two_link: *self.st.two_link(),
+        };
+        self.apply(&reading, &control, row);
+    }
+
+    /// What the plant shows the controller now: the encoder counts and the hand channel.
+    pub fn read(&self) -> Reading {
         let t = self.time();
         let p = self.arm.forward(self.q);
-        let j = self.arm.jacobian(self.q);
-        let pd = j.mul_vec2(self.qd);
+        let pd = self.arm.jacobian(self.q).mul_vec2(self.qd);
         let hand = self.hand_force(t, p, pd);
         let sensed = if self.p.hand_sensor {
             hand.as_vec2().to_array()
         } else {
             [0.0; 2]
         };
-        let sample = Sample {
-            counts: self.counts(),
-            hand: sensed,
-        };
-        let cmd = self.cfg.step(&mut self.st, &sample);
-        let tel = self.st.telemetry();
-        let detail = *self.st.two_link();
+        Reading {
+            sample: Sample {
+                counts: self.counts(),
+                hand: sensed,
+            },
+            t,
+            p,
+            pd,
+            hand,
+        }
+    }
+
+    /// Writes the row of `reading` with the controller's reply to it, then advances one period
+    /// under the commanded currents. [`WallFollow::step`] is `read`, the scene's own
+    /// controller, `apply`; a processor-in-the-loop run puts another controller in between.
+    pub fn apply(&mut self, reading: &Reading, control: &ControlStep, row: &mut [f64]) {
+        let &Reading { t, p, pd, hand, .. } = reading;
+        let (cmd, tel, detail) = (control.command, control.telemetry, control.two_link);
         let values = [
             p.x,
             p.y,

@@ -1,7 +1,8 @@
-//! One-to-one mapping between the wire messages and `wtdr_core::controller`, and the
-//! device's parameter validation: `Config::new` plus the sampled-data passivity test, eq. (13),
-//! applied to the implemented controller (`wtdr_core::analysis`), which decides whether `b` lies
-//! in the band of the configured estimator and integrator.
+//! One-to-one mapping between the wire messages and `wtdr_core::controller` (and
+//! `wtdr_core::two_link`), and the device's parameter validation: `Config::new`, then for WTDR on
+//! the 1-DOF device the band of eqs. (27)-(29) in closed form, which for the Tustin estimator and
+//! the trapezoidal integrator is exactly eq. (13) applied to the implemented controller
+//! (`wtdr_core::analysis`; `tests/validate.rs` checks the two agree).
 
 use crate::device::Controller;
 use crate::wire::*;
@@ -9,7 +10,10 @@ use wtdr_core::analysis::GRID;
 use wtdr_core::controller::{
     Command, Config, Linearised, Method, Params, Renderer, Sample, State, Status, Telemetry,
 };
-use wtdr_core::passivity::{eq13_max, probe};
+use wtdr_core::brake::{BrakeDrive, Mode, StickSlip};
+use wtdr_core::kinematics::{CoupledTendon, TwoLink};
+use wtdr_core::passivity::{eq13_max, probe, q_max_closed_form};
+use wtdr_core::two_link::{Anchor, Device, TwoLinkParams, TwoLinkTelemetry};
 use wtdr_core::velocity::Estimator;
 use wtdr_core::wall::Integrator;
 use wtdr_core::{Error, Param};
@@ -92,6 +96,7 @@ impl From<Params> for WireParams {
             counts_per_unit: p.counts_per_unit,
             force_limit: p.force_limit,
             position_limit: p.position_limit,
+            device: p.device.into(),
         }
     }
 }
@@ -111,8 +116,135 @@ impl From<WireParams> for Params {
             counts_per_unit: p.counts_per_unit,
             force_limit: p.force_limit,
             position_limit: p.position_limit,
-            // The wire protocol carries the 1-DOF device only.
-            device: wtdr_core::two_link::Device::OneDof,
+            device: p.device.into(),
+        }
+    }
+}
+
+impl From<Device> for WireDevice {
+    fn from(d: Device) -> Self {
+        match d {
+            Device::OneDof => WireDevice::OneDof,
+            Device::TwoLink(t) => WireDevice::TwoLink(t.into()),
+        }
+    }
+}
+
+impl From<WireDevice> for Device {
+    fn from(d: WireDevice) -> Self {
+        match d {
+            WireDevice::OneDof => Device::OneDof,
+            WireDevice::TwoLink(t) => Device::TwoLink(t.into()),
+        }
+    }
+}
+
+impl From<Anchor> for WireAnchor {
+    fn from(a: Anchor) -> Self {
+        match a {
+            Anchor::None => WireAnchor::None,
+            Anchor::FreeSpace => WireAnchor::FreeSpace,
+            Anchor::Released => WireAnchor::Released,
+        }
+    }
+}
+
+impl From<WireAnchor> for Anchor {
+    fn from(a: WireAnchor) -> Self {
+        match a {
+            WireAnchor::None => Anchor::None,
+            WireAnchor::FreeSpace => Anchor::FreeSpace,
+            WireAnchor::Released => Anchor::Released,
+        }
+    }
+}
+
+impl From<TwoLinkParams> for WireTwoLinkParams {
+    fn from(p: TwoLinkParams) -> Self {
+        Self {
+            link_lengths: [p.arm.l1, p.arm.l2],
+            reduction: [p.tendon.k1, p.tendon.k2],
+            home: p.home.to_array(),
+            wall_normal: p.wall_normal.to_array(),
+            brake_max_torque: p.brake.max_torque,
+            brake_torque_per_amp: p.brake.torque_per_amp,
+            stick_dead_band: p.stick_slip.dead_band,
+            stick_hand_threshold: p.stick_slip.hand_threshold,
+            shaft_estimator: p.shaft_estimator.into(),
+            min_sin_elbow: p.min_sin_elbow,
+            anchor: p.anchor.into(),
+        }
+    }
+}
+
+impl From<WireTwoLinkParams> for TwoLinkParams {
+    fn from(p: WireTwoLinkParams) -> Self {
+        let [l1, l2] = p.link_lengths;
+        let [k1, k2] = p.reduction;
+        Self {
+            arm: TwoLink { l1, l2 },
+            tendon: CoupledTendon { k1, k2 },
+            home: p.home.into(),
+            wall_normal: p.wall_normal.into(),
+            brake: BrakeDrive {
+                max_torque: p.brake_max_torque,
+                torque_per_amp: p.brake_torque_per_amp,
+            },
+            stick_slip: StickSlip {
+                dead_band: p.stick_dead_band,
+                hand_threshold: p.stick_hand_threshold,
+            },
+            shaft_estimator: p.shaft_estimator.into(),
+            min_sin_elbow: p.min_sin_elbow,
+            anchor: p.anchor.into(),
+        }
+    }
+}
+
+impl From<Mode> for WireMode {
+    fn from(m: Mode) -> Self {
+        match m {
+            Mode::Slip => WireMode::Slip,
+            Mode::Stick => WireMode::Stick,
+        }
+    }
+}
+
+impl From<WireMode> for Mode {
+    fn from(m: WireMode) -> Self {
+        match m {
+            WireMode::Slip => Mode::Slip,
+            WireMode::Stick => Mode::Stick,
+        }
+    }
+}
+
+impl From<TwoLinkTelemetry> for WireTwoLinkTelemetry {
+    fn from(t: TwoLinkTelemetry) -> Self {
+        Self {
+            joints: t.joints.to_array(),
+            handle: t.handle.to_array(),
+            brake_speed: t.brake_speed.to_array(),
+            desired: t.desired.to_array(),
+            approximated: t.approximated.to_array(),
+            brake_torque: t.brake_torque.to_array(),
+            mode: t.mode.map(WireMode::from),
+            currents: t.currents,
+        }
+    }
+}
+
+impl From<WireTwoLinkTelemetry> for TwoLinkTelemetry {
+    fn from(t: WireTwoLinkTelemetry) -> Self {
+        Self {
+            joints: t.joints.into(),
+            handle: t.handle.into(),
+            brake_speed: t.brake_speed.into(),
+            desired: t.desired.into(),
+            approximated: t.approximated.into(),
+            brake_torque: t.brake_torque.into(),
+            mode: t.mode.map(Mode::from),
+            currents: t.currents,
         }
     }
 }
@@ -258,12 +390,37 @@ pub fn required_damping_undelayed(p: &Params) -> Result<f64, Error> {
     Ok(eq13_max(|th| ss.response(th), q.period as f64, GRID))
 }
 
+/// Eq. (13)'s largest right-hand side (N·s/m) for WTDR with the Tustin estimator, the
+/// trapezoidal integrator, no wall damping and no delay, in closed form: `b · max_ω Q(b, ω)` of
+/// eqs. (26)-(28), since for that pair RHS(13)/b equals Q at every frequency. Negative: `b`
+/// lies inside the eq. (29) band.
+pub fn required_damping_closed_form(p: &Params) -> f64 {
+    let b = f64::from(p.wave_impedance);
+    b * q_max_closed_form(b, f64::from(p.stiffness), f64::from(p.period))
+}
+
+/// Whether the device can check `p`'s band: the setting of eqs. (26)-(29), Tustin velocity,
+/// trapezoidal environment and no wall damping. Other pairs have another band (Tustin with
+/// backward Euler, docs/passivity-findings.md) or none (backward difference, filtered); the
+/// device refuses them rather than run an unchecked WTDR on a force actuator.
+pub fn band_checkable(p: &Params) -> bool {
+    p.estimator == Estimator::Tustin
+        && p.integrator == Integrator::Trapezoidal
+        && p.wall_damping == 0.0
+}
+
 /// The device's validation: `Config::new` (every parameter finite and in range), then for
-/// WTDR the passivity of the implemented controller at the requested `b`.
+/// WTDR on the 1-DOF device the passivity of the controller at the requested `b`
+/// ([`required_damping_closed_form`]; settings it cannot check are refused with
+/// [`ErrorCode::BandNotChecked`]). The two-link device has no band check: its brakes only
+/// take energy out of the arm, whatever `b`, so no choice of `b` makes it active.
 pub fn validate(p: &Params) -> Result<Config, ErrorCode> {
     let config = Config::new(p)?;
-    if p.method == Method::Wtdr {
-        let need = required_damping_undelayed(p)?;
+    if p.method == Method::Wtdr && p.device == Device::OneDof {
+        if !band_checkable(p) {
+            return Err(ErrorCode::BandNotChecked);
+        }
+        let need = required_damping_closed_form(p);
         if need.is_nan() || need >= 0.0 {
             return Err(ErrorCode::NotPassive {
                 b: p.wave_impedance,
@@ -295,5 +452,12 @@ impl Controller for Config {
 
     fn telemetry(state: &State) -> WireTelemetry {
         state.telemetry().into()
+    }
+
+    fn two_link_telemetry(&self, state: &State) -> Option<WireTwoLinkTelemetry> {
+        match Config::params(self).device {
+            Device::OneDof => None,
+            Device::TwoLink(_) => Some((*state.two_link()).into()),
+        }
     }
 }

@@ -12,7 +12,7 @@
 use crate::frame::{self, Counters, Decoder, Frame, SeqTracker, MAX_FRAME};
 use crate::wire::{
     DeviceInfo, DeviceStatus, ErrorCode, Fault, Request, Response, WireCommand, WireParams,
-    WireSample, WireTelemetry, AXES, PROTOCOL_VERSION,
+    WireSample, WireTelemetry, WireTwoLinkTelemetry, AXES, PROTOCOL_VERSION,
 };
 
 /// Default watchdog period, ms.
@@ -33,6 +33,8 @@ pub trait Controller: Sized {
     fn step(&self, state: &mut Self::State, sample: &WireSample) -> WireCommand;
     /// Telemetry of the state.
     fn telemetry(state: &Self::State) -> WireTelemetry;
+    /// The two-link detail of the state, `None` when the controller drives another device.
+    fn two_link_telemetry(&self, state: &Self::State) -> Option<WireTwoLinkTelemetry>;
 }
 
 /// The device: controller, link state, watchdog and fault latch.
@@ -132,6 +134,7 @@ impl<C: Controller> Device<C> {
                 telemetry: C::telemetry(&self.state),
                 fault: self.fault,
                 counters: self.counters,
+                two_link: self.ctrl.two_link_telemetry(&self.state),
             }),
             Request::SetWatchdog { period_ms } => {
                 self.info.watchdog_ms = period_ms;

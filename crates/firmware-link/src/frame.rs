@@ -19,8 +19,8 @@ use serde::{de::DeserializeOwned, Deserialize, Serialize};
 pub static CRC32C: Crc<u32> = Crc::<u32>::new(&CRC_32_ISCSI);
 
 /// Upper bound of an encoded frame in bytes, delimiter included. Every message of this protocol
-/// fits (the largest, a parameter set, is well under half of it; see the size tests).
-pub const MAX_FRAME: usize = 128;
+/// fits (the largest, a two-link telemetry reply, with room to spare; see the size tests).
+pub const MAX_FRAME: usize = 192;
 
 /// One frame: a sequence number and a body. Replies carry the sequence number of the request
 /// they answer.

@@ -106,6 +106,9 @@ pub fn describe(code: &ErrorCode) -> String {
             "wave impedance b = {b} N·s/m is outside the passivity band of the configured \
              estimator and integrator (eq. (13) would need {required_damping:.4} N·s/m of device damping)"
         ),
+        ErrorCode::BandNotChecked => "WTDR on this 1-DOF device needs the setting whose band it can \
+             check (eqs. (27)-(29)): Tustin velocity estimator, trapezoidal integrator, no wall damping"
+            .into(),
         ErrorCode::SafeState(f) => format!("device is in its safe state ({})", fault_name(f)),
         ErrorCode::Unsupported => "request not supported by this device".into(),
     }
@@ -332,7 +335,7 @@ impl Link {
 
     /// Sends controller parameters; the device validates them (refused: old ones kept).
     pub fn set_params(&mut self, p: &Params) -> Result<(), LinkError> {
-        // The device runs the passivity test of eq. (13) on every set: allow it time.
+        // The device checks the parameters before it answers (eq. 29 for WTDR): allow it time.
         let t = self.timeout.max(Duration::from_secs(10));
         expect_ack(self.request_within(Request::SetParams((*p).into()), t)?)
     }

@@ -5,6 +5,7 @@
 use crate::host::{Link, LinkError};
 use std::time::{Duration, Instant};
 use wtdr_core::controller::{Command, Config, Params, Sample, State, Telemetry};
+use wtdr_core::two_link::TwoLinkTelemetry;
 
 /// A plant that the loop drives: it is sampled, then held at the controller's output for one
 /// period.
@@ -29,6 +30,8 @@ pub trait Stepper {
     fn step(&mut self, sample: &Sample) -> Result<Command, Self::Error>;
     /// What the controller saw and computed in its last step.
     fn telemetry(&mut self) -> Result<Telemetry, Self::Error>;
+    /// The same, with the two-link controller's detail (one read for both).
+    fn two_link_telemetry(&mut self) -> Result<(Telemetry, TwoLinkTelemetry), Self::Error>;
 }
 
 /// The host's own controller.
@@ -54,6 +57,9 @@ impl Stepper for Local {
     fn telemetry(&mut self) -> Result<Telemetry, Self::Error> {
         Ok(self.state.telemetry())
     }
+    fn two_link_telemetry(&mut self) -> Result<(Telemetry, TwoLinkTelemetry), Self::Error> {
+        Ok((self.state.telemetry(), *self.state.two_link()))
+    }
 }
 
 impl Stepper for Link {
@@ -63,6 +69,14 @@ impl Stepper for Link {
     }
     fn telemetry(&mut self) -> Result<Telemetry, LinkError> {
         Ok(self.status()?.telemetry.into())
+    }
+    fn two_link_telemetry(&mut self) -> Result<(Telemetry, TwoLinkTelemetry), LinkError> {
+        let s = self.status()?;
+        match s.two_link {
+            Some(d) => Ok((s.telemetry.into(), d.into())),
+            // The device runs the 1-DOF controller: the reply does not fit the request.
+            None => Err(LinkError::Unexpected(crate::wire::Response::Status(s))),
+        }
     }
 }
 
@@ -108,14 +122,19 @@ impl Run {
 
     /// Round-trip time at quantile `q` in [0, 1] (nearest rank).
     pub fn round_trip_quantile(&self, q: f64) -> Duration {
-        let mut v = self.round_trips.clone();
-        v.sort();
-        if v.is_empty() {
-            return Duration::ZERO;
-        }
-        let i = ((q.clamp(0.0, 1.0) * v.len() as f64).ceil() as usize).clamp(1, v.len()) - 1;
-        v[i]
+        quantile(&self.round_trips, q)
     }
+}
+
+/// The quantile `q` in [0, 1] of `times` (nearest rank); zero for no times.
+pub fn quantile(times: &[Duration], q: f64) -> Duration {
+    let mut v = times.to_vec();
+    v.sort();
+    if v.is_empty() {
+        return Duration::ZERO;
+    }
+    let i = ((q.clamp(0.0, 1.0) * v.len() as f64).ceil() as usize).clamp(1, v.len()) - 1;
+    v[i]
 }
 
 /// Runs `steps` samples of period `period` in lock step; with `telemetry`, also reads the

@@ -6,7 +6,7 @@ use crate::frame::Counters;
 use serde::{Deserialize, Serialize};
 
 /// Protocol version; a device answering `Hello` with another number is refused by the host.
-pub const PROTOCOL_VERSION: u16 = 1;
+pub const PROTOCOL_VERSION: u16 = 2;
 
 /// Number of axes in samples and commands: the controller's.
 pub use wtdr_core::controller::AXES;
@@ -74,6 +74,89 @@ pub struct WireParams {
     pub force_limit: f32,
     /// |x| beyond this is a fault, m.
     pub position_limit: f32,
+    /// The device (`wtdr_core::two_link::Device`); the two-link device reads the fields above as
+    /// `wtdr_core::two_link` says.
+    pub device: WireDevice,
+}
+
+/// Which device the controller drives (`wtdr_core::two_link::Device`).
+#[derive(Serialize, Deserialize, Clone, Copy, Debug, PartialEq)]
+pub enum WireDevice {
+    /// One axis with a force actuator: `output[0]` is the force, N.
+    OneDof,
+    /// The two-link arm with two passive brakes: the outputs are the brake currents, A.
+    TwoLink(WireTwoLinkParams),
+}
+
+/// Anchoring of the WTDR environment (`wtdr_core::two_link::Anchor`).
+#[derive(Serialize, Deserialize, Clone, Copy, Debug, PartialEq, Eq)]
+pub enum WireAnchor {
+    /// The environment only follows the wave.
+    None,
+    /// Put at the measured position whenever the handle is outside the wall.
+    FreeSpace,
+    /// As `FreeSpace`, once the environment has left the wall too.
+    Released,
+}
+
+/// Parameters of the two-link device (`wtdr_core::two_link::TwoLinkParams`), same order, nested
+/// structs written out, same units.
+#[derive(Serialize, Deserialize, Clone, Copy, Debug, PartialEq)]
+pub struct WireTwoLinkParams {
+    /// Link lengths l1, l2, m.
+    pub link_lengths: [f32; 2],
+    /// Tendon reduction ratios k1, k2 (eq. 30).
+    pub reduction: [f32; 2],
+    /// Joint angles at zero counts, rad.
+    pub home: [f32; 2],
+    /// Unit wall normal, pointing into the wall.
+    pub wall_normal: [f32; 2],
+    /// Largest brake torque, N·m.
+    pub brake_max_torque: f32,
+    /// Brake torque per current, N·m/A.
+    pub brake_torque_per_amp: f32,
+    /// Stick-slip dead band of the brake-shaft speed, rad/s.
+    pub stick_dead_band: f32,
+    /// Hand torque below which a stuck brake gets no sign from the hand, N·m.
+    pub stick_hand_threshold: f32,
+    /// Estimator of the brake-shaft speeds.
+    pub shaft_estimator: WireEstimator,
+    /// Smallest |sin(theta_2)| at which forces are rendered.
+    pub min_sin_elbow: f32,
+    /// Anchoring of the WTDR environment.
+    pub anchor: WireAnchor,
+}
+
+/// Stick-slip branch of one brake (`wtdr_core::brake::Mode`).
+#[derive(Serialize, Deserialize, Clone, Copy, Debug, PartialEq, Eq, Default)]
+pub enum WireMode {
+    /// Slipping: eq. (31a).
+    Slip,
+    /// Stuck: eq. (31b).
+    #[default]
+    Stick,
+}
+
+/// What the two-link controller saw and computed in its last sample
+/// (`wtdr_core::two_link::TwoLinkTelemetry`), same fields, same units.
+#[derive(Serialize, Deserialize, Clone, Copy, Debug, PartialEq, Default)]
+pub struct WireTwoLinkTelemetry {
+    /// Joint angles, rad.
+    pub joints: [f32; 2],
+    /// Measured handle position, m.
+    pub handle: [f32; 2],
+    /// Estimated brake-shaft speeds, rad/s.
+    pub brake_speed: [f32; 2],
+    /// Desired handle force, N.
+    pub desired: [f32; 2],
+    /// Handle force the commanded brake torques give, N.
+    pub approximated: [f32; 2],
+    /// Signed brake torques, N·m.
+    pub brake_torque: [f32; 2],
+    /// Stick-slip branch of each brake.
+    pub mode: [WireMode; 2],
+    /// Brake currents, A.
+    pub currents: [f32; 2],
 }
 
 /// One sensor sample (`wtdr_core::controller::Sample`).
@@ -196,6 +279,10 @@ pub enum ErrorCode {
     SafeState(Fault),
     /// The request or configuration is not supported by this device.
     Unsupported,
+    /// WTDR on the 1-DOF device with a setting whose band the device cannot check: it checks `b`
+    /// with the closed form of eqs. (27)-(29), which holds for the Tustin estimator, the
+    /// trapezoidal integrator and no wall damping only.
+    BandNotChecked,
 }
 
 /// What the device reports about itself.
@@ -259,6 +346,8 @@ pub struct DeviceStatus {
     pub fault: Option<Fault>,
     /// The device's link counters.
     pub counters: Counters,
+    /// The two-link controller's detail (`None` for the 1-DOF device).
+    pub two_link: Option<WireTwoLinkTelemetry>,
 }
 
 /// Device -> host. Every reply carries the sequence number of its request, except

@@ -81,6 +81,24 @@ fn params() -> WireParams {
         counts_per_unit: 1e5,
         force_limit: 50.0,
         position_limit: 0.1,
+        device: WireDevice::OneDof,
+    }
+}
+
+/// A two-link device with every f32 a distinct, exactly representable value.
+fn two_link() -> WireTwoLinkParams {
+    WireTwoLinkParams {
+        link_lengths: [0.15, 0.25],
+        reduction: [1.0, 0.4],
+        home: [0.5, 1.5],
+        wall_normal: [0.0, 1.0],
+        brake_max_torque: 1.0,
+        brake_torque_per_amp: 0.5,
+        stick_dead_band: 0.05,
+        stick_hand_threshold: 1e-3,
+        shaft_estimator: WireEstimator::Filtered { cutoff_hz: 100.0 },
+        min_sin_elbow: 0.05,
+        anchor: WireAnchor::Released,
     }
 }
 
@@ -165,7 +183,30 @@ fn golden_requests() {
     for x in [1e5, 50.0, 0.1] {
         p.extend(f(x));
     }
+    // device: variant 0 (OneDof), no payload.
+    p.push(0x00);
     assert_eq!(enc(&set), frame_ref(&p));
+
+    // The same set for the two-link device: variant 1, then the fields in declaration order
+    // (arrays as their elements, no length prefix), the shaft estimator Filtered (variant 2,
+    // cut-off), min_sin_elbow, anchor Released (variant 2).
+    let set2 = Frame {
+        seq: 2,
+        body: Request::SetParams(WireParams {
+            device: WireDevice::TwoLink(two_link()),
+            ..params()
+        }),
+    };
+    p.pop();
+    p.push(0x01);
+    for x in [0.15, 0.25, 1.0, 0.4, 0.5, 1.5, 0.0, 1.0, 1.0, 0.5, 0.05, 1e-3] {
+        p.extend(f(x));
+    }
+    p.push(0x02);
+    p.extend(f(100.0));
+    p.extend(f(0.05));
+    p.push(0x02);
+    assert_eq!(enc(&set2), frame_ref(&p));
 
     for (body, payload) in [
         (Request::GetParams, vec![0x05, 0x02]),
@@ -247,6 +288,7 @@ fn golden_responses() {
                 lost: 4,
                 out_of_order: 5,
             },
+            two_link: None,
         }),
     };
     let mut p = vec![0x09, 0x04];
@@ -254,8 +296,42 @@ fn golden_responses() {
         p.extend(f(x));
     }
     p.extend((-0.5f64).to_le_bytes());
-    p.extend([1, 0x01, 0x00, 1, 2, 3, 4, 5]);
+    // status 1, fault Some (01) Watchdog (00), counters 1..5, two_link None (00).
+    p.extend([1, 0x01, 0x00, 1, 2, 3, 4, 5, 0x00]);
     assert_eq!(enc(&status), frame_ref(&p));
+
+    // With the two-link detail: Some (01), six f32 pairs, mode [Slip (00), Stick (01)], currents.
+    let detail = WireTwoLinkTelemetry {
+        joints: [0.5, 1.5],
+        handle: [0.0, 0.25],
+        brake_speed: [-2.0, 3.0],
+        desired: [0.0, -4.0],
+        approximated: [0.125, -3.5],
+        brake_torque: [-0.75, 0.25],
+        mode: [WireMode::Slip, WireMode::Stick],
+        currents: [1.5, 0.5],
+    };
+    let status2 = Frame {
+        seq: 9,
+        body: match status.body {
+            Response::Status(s) => Response::Status(DeviceStatus {
+                two_link: Some(detail),
+                ..s
+            }),
+            _ => unreachable!(),
+        },
+    };
+    p.pop();
+    p.push(0x01);
+    for x in [
+        0.5, 1.5, 0.0, 0.25, -2.0, 3.0, 0.0, -4.0, 0.125, -3.5, -0.75, 0.25,
+    ] {
+        p.extend(f(x));
+    }
+    p.extend([0x00, 0x01]);
+    p.extend(f(1.5));
+    p.extend(f(0.5));
+    assert_eq!(enc(&status2), frame_ref(&p));
 
     for (body, payload) in [
         (Response::Ack, vec![0x03, 0x01]),
@@ -324,6 +400,15 @@ fn largest_messages_fit_max_frame() {
     })
     .len();
     assert!(n <= frame::MAX_FRAME / 2, "SetParams frame is {n} bytes");
+    let n2 = enc(&Frame {
+        seq: u32::MAX,
+        body: Request::SetParams(WireParams {
+            device: WireDevice::TwoLink(two_link()),
+            ..p
+        }),
+    })
+    .len();
+    assert!(n2 <= frame::MAX_FRAME, "two-link SetParams frame is {n2} bytes");
     let s = enc(&Frame {
         seq: u32::MAX,
         body: Response::Status(DeviceStatus {
@@ -336,6 +421,16 @@ fn largest_messages_fit_max_frame() {
                 lost: u32::MAX,
                 out_of_order: u32::MAX,
             },
+            two_link: Some(WireTwoLinkTelemetry {
+                joints: [1.5; 2],
+                handle: [1.5; 2],
+                brake_speed: [1.5; 2],
+                desired: [1.5; 2],
+                approximated: [1.5; 2],
+                brake_torque: [1.5; 2],
+                mode: [WireMode::Stick; 2],
+                currents: [1.5; 2],
+            }),
         }),
     })
     .len();

@@ -1,10 +1,13 @@
-//! The device's parameter validation against the core's own analysis: eq. (13) for the
-//! implemented controller, with and without transmission delay.
+//! The device's parameter validation against the core's own analysis: the closed-form band the
+//! device checks (eqs. 26-29) equals eq. (13) applied to the implemented controller for the
+//! Tustin estimator and trapezoidal integrator; other WTDR settings of the 1-DOF device are
+//! refused, the two-link brake device is not band-checked.
 
-use firmware_link::convert::{required_damping_undelayed, validate};
+use firmware_link::convert::{required_damping_closed_form, required_damping_undelayed, validate};
 use firmware_link::wire::ErrorCode;
 use wtdr_core::analysis::{implemented_band, required_damping};
-use wtdr_core::controller::Params;
+use wtdr_core::controller::{Method, Params};
+use wtdr_core::two_link::{Device, TwoLinkParams};
 use wtdr_core::velocity::Estimator;
 use wtdr_core::wall::Integrator;
 
@@ -32,29 +35,103 @@ fn undelayed_check_equals_the_core_analysis_without_delay() {
 }
 
 #[test]
-fn validation_refuses_exactly_outside_the_band() {
-    for integrator in [Integrator::Trapezoidal, Integrator::BackwardEuler] {
-        let base = Params {
-            integrator,
+fn closed_form_equals_eq13_of_the_implemented_controller() {
+    // Tustin + trapezoidal: RHS(13)/b = Q(b, w) at every frequency (docs/passivity-findings.md),
+    // so the numeric eq. (13) maximum over the probed controller must equal b max Q in closed
+    // form, from b/(kT) = 0.1 to 20 across both band edges (kT = 10). Tolerance: the numeric
+    // test leaves out w = 0 and w = pi/T, where the maximum can sit, refines a finite grid and
+    // solves (e^{jwT} I - A) near its pole at z = 1 for small w, so it agrees to a relative few
+    // 1e-6, well inside 1e-5; the accept/refuse edges are tested below.
+    for i in 0..=40 {
+        let b = 10.0 * 0.1 * 200f64.powf(i as f64 / 40.0);
+        let p = Params {
+            wave_impedance: b as f32,
             ..Params::default()
         };
-        let band = implemented_band(&base).unwrap().unwrap();
-        let hi = band.hi.unwrap();
-        for (b, ok) in [
-            (0.95 * band.lo, false),
-            (1.05 * band.lo, true),
-            (0.95 * hi, true),
-            (1.05 * hi, false),
-        ] {
-            let p = Params {
-                wave_impedance: b as f32,
-                ..base
-            };
-            match validate(&p) {
-                Ok(_) => assert!(ok, "b = {b} accepted"),
-                Err(ErrorCode::NotPassive { .. }) => assert!(!ok, "b = {b} refused"),
-                Err(e) => panic!("{e:?}"),
-            }
+        let closed = required_damping_closed_form(&p);
+        let numeric = required_damping_undelayed(&p).unwrap();
+        assert!(
+            (closed - numeric).abs() <= 1e-5 * closed.abs().max(f64::from(p.wave_impedance)),
+            "b = {b}: closed form {closed} vs eq. (13) {numeric}"
+        );
+    }
+}
+
+#[test]
+fn validation_refuses_exactly_outside_the_band() {
+    // The band of the implemented controller, found by the core's numeric eq. (13) scan.
+    let base = Params::default();
+    let band = implemented_band(&base).unwrap().unwrap();
+    let hi = band.hi.unwrap();
+    for (b, ok) in [
+        (0.95 * band.lo, false),
+        (1.05 * band.lo, true),
+        (0.95 * hi, true),
+        (1.05 * hi, false),
+    ] {
+        let p = Params {
+            wave_impedance: b as f32,
+            ..base
+        };
+        match validate(&p) {
+            Ok(_) => assert!(ok, "b = {b} accepted"),
+            Err(ErrorCode::NotPassive { .. }) => assert!(!ok, "b = {b} refused"),
+            Err(e) => panic!("{e:?}"),
         }
     }
+}
+
+#[test]
+fn wtdr_settings_without_a_checked_band_are_refused() {
+    // Tustin + backward Euler has a band (0.25-4.64 kT) but not eq. (29)'s; backward difference
+    // and the filtered estimator have none; a wall damper leaves eq. (26). b = 35 lies inside
+    // the Tustin + backward Euler band, so only the unchecked setting can be the reason.
+    let base = Params::default();
+    for p in [
+        Params {
+            integrator: Integrator::BackwardEuler,
+            ..base
+        },
+        Params {
+            estimator: Estimator::Backward,
+            ..base
+        },
+        Params {
+            estimator: Estimator::Filtered { cutoff_hz: 100.0 },
+            ..base
+        },
+        Params {
+            wall_damping: 1.0,
+            ..base
+        },
+    ] {
+        assert_eq!(validate(&p).err(), Some(ErrorCode::BandNotChecked), "{p:?}");
+        let conventional = Params {
+            method: Method::Conventional,
+            ..p
+        };
+        assert!(validate(&conventional).is_ok(), "{conventional:?}");
+    }
+}
+
+#[test]
+fn two_link_device_is_not_band_checked() {
+    // Brakes only take energy out of the arm (device-sim's `brakes_only_absorb`): the two-link
+    // device accepts WTDR with the filtered estimator, which has no band on the 1-DOF device.
+    let p = Params {
+        estimator: Estimator::Filtered { cutoff_hz: 100.0 },
+        wall_position: 0.2,
+        counts_per_unit: 1591.5,
+        force_limit: 100.0,
+        position_limit: 12.0,
+        device: Device::TwoLink(TwoLinkParams::default()),
+        ..Params::default()
+    };
+    assert!(validate(&p).is_ok());
+    let one_dof = Params {
+        device: Device::OneDof,
+        position_limit: 0.1,
+        ..p
+    };
+    assert_eq!(validate(&one_dof).err(), Some(ErrorCode::BandNotChecked));
 }
