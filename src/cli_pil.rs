@@ -61,11 +61,11 @@ pub struct PilArgs {
 /// Where the control steps are computed, behind one [`Stepper`] whose errors are messages.
 enum Controller {
     /// The host's own controller.
-    Local(Local),
+    Local(Box<Local>),
     /// The firmware on QEMU.
-    Qemu(Box<Link>, Qemu),
+    Qemu(Link, Qemu),
     /// The firmware on a board.
-    Port(Box<Link>),
+    Port(Link),
 }
 
 impl Controller {
@@ -73,17 +73,16 @@ impl Controller {
     fn open(args: &PilArgs, p: &Params) -> Result<(Self, String), String> {
         if args.local {
             let local = Local::new(p).map_err(|e| e.to_string())?;
-            Ok((Controller::Local(local), "host controller".into()))
+            Ok((Controller::Local(Box::new(local)), "host controller".into()))
         } else if args.qemu {
             let elf = firmware_elf();
-            let mut qemu =
-                Qemu::spawn(&elf, Duration::from_secs(10)).map_err(|e| e.to_string())?;
+            let mut qemu = Qemu::spawn(&elf, Duration::from_secs(10)).map_err(|e| e.to_string())?;
             let (mut link, info) = qemu
                 .link(Duration::from_secs(2), Duration::from_secs(10))
                 .map_err(|e| in_qemu(&mut qemu, e))?;
             link.set_params(p).map_err(|e| in_qemu(&mut qemu, e))?;
             let name = format!("{} on QEMU ({})", info.board_name(), elf.display());
-            Ok((Controller::Qemu(Box::new(link), qemu), name))
+            Ok((Controller::Qemu(link, qemu), name))
         } else if let Some(port) = &args.port {
             let mut link = Link::open(port, Duration::from_secs(1)).map_err(|e| e.to_string())?;
             let info = link
@@ -91,7 +90,7 @@ impl Controller {
                 .map_err(|e| e.to_string())?;
             link.set_params(p).map_err(|e| e.to_string())?;
             let name = format!("{} on {port}", info.board_name());
-            Ok((Controller::Port(Box::new(link)), name))
+            Ok((Controller::Port(link), name))
         } else {
             Err("choose where the controller runs: --port PATH, --qemu or --local".into())
         }
@@ -131,7 +130,7 @@ impl Stepper for Controller {
                 let Ok(t) = l.telemetry();
                 return Ok(t);
             }
-            Controller::Qemu(link, _) | Controller::Port(link) => Stepper::telemetry(&mut **link),
+            Controller::Qemu(link, _) | Controller::Port(link) => Stepper::telemetry(link),
         };
         r.map_err(|e| self.link_error(e))
     }

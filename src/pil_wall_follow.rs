@@ -36,7 +36,7 @@ pub fn run<S: Stepper>(
     duration: f64,
 ) -> Result<WallFollowRun, S::Error> {
     let steps = steps_for(duration, scene.period());
-    let mut table = Table::new(&COLUMNS);
+    let mut table = Table::new(COLUMNS);
     let mut row = vec![0.0; COLUMNS.len()];
     let mut round_trips = Vec::with_capacity(steps);
     let start = Instant::now();

@@ -1,7 +1,8 @@
-//! The same core on both sides, proved: `wall1d` run for 2 s by the simulator
-//! (`device_sim::wall1d::Wall1d`, controller on the host) and with every control step computed by
-//! the firmware on QEMU (`mps2-an386`, Cortex-M4F) over its UART, traces compared bit for bit; and the firmware's fault behaviour on the emulator (watchdog, refused parameters,
-//! version mismatch).
+//! The same core on both sides, proved: `wall1d` and `wall_follow` run for 2 s by the simulator
+//! (`device_sim::wall1d::Wall1d`, `device_sim::wall_follow::WallFollow`, controller on the host)
+//! and with every control step computed by the firmware on QEMU (`mps2-an386`, Cortex-M4F) over
+//! its UART, traces compared bit for bit; and the firmware's fault behaviour on the emulator
+//! (watchdog, refused parameters, version mismatch).
 //!
 //! Needs `qemu-system-arm` and the firmware ELF (`cd firmware && cargo build --release`, or
 //! `$WTDR_FIRMWARE_ELF`); without them these tests fail unless `WTDR_SKIP_QEMU=1`. QEMU tests
@@ -9,16 +10,20 @@
 
 #[path = "../src/pil_plant.rs"]
 mod pil_plant;
+#[path = "../src/pil_wall_follow.rs"]
+mod pil_wall_follow;
 
 use device_sim::wall1d::{Wall1d, Wall1dMethod, Wall1dParams};
+use device_sim::wall_follow::{self, WallFollowParams};
 use firmware_link::host::{firmware_elf, Link, LinkError, Qemu};
 use firmware_link::pil;
 use firmware_link::wire::{ErrorCode, Fault, Request, Response, PROTOCOL_VERSION};
 use pil_plant::Wall1dPlant;
 use std::sync::{Mutex, MutexGuard};
 use std::time::{Duration, Instant};
-use wtdr_core::controller::{Params, Sample};
+use wtdr_core::controller::{Method, Params, Sample};
 use wtdr_core::passivity::band_closed_form;
+use wtdr_core::velocity::Estimator;
 
 static QEMU_LOCK: Mutex<()> = Mutex::new(());
 
@@ -110,6 +115,68 @@ fn wall1d_tdpa_host_and_qemu_traces_are_bit_identical() {
     identical_traces(Wall1dMethod::Tdpa);
 }
 
+/// `wall_follow` for 2 s: the scene with its own controller on the host vs the scene's plant with
+/// every step (and the telemetry its table records) from the two-link controller on QEMU.
+fn wall_follow_identical(method: Method) {
+    let Some((_guard, _qemu, mut link)) = qemu() else {
+        return;
+    };
+    let p = WallFollowParams {
+        method,
+        duration: 2.0,
+        ..WallFollowParams::default()
+    };
+    let (mut scene, params) = pil_wall_follow::scene(&p).unwrap();
+    link.set_params(&params)
+        .expect("the two-link device accepts the scene's parameters");
+    assert_eq!(link.params().unwrap(), params, "parameters read back");
+    let fw = pil_wall_follow::run(&mut scene, &mut link, p.duration).expect("PIL run through QEMU");
+    let host = wall_follow::run(&p).unwrap();
+    assert_eq!(fw.table.len(), 2000);
+    assert_eq!(fw.table.names(), host.names());
+    for name in host.names() {
+        let (h, f) = (host.column(name).unwrap(), fw.table.column(name).unwrap());
+        for (k, (a, b)) in h.iter().zip(f).enumerate() {
+            assert_eq!(
+                a.to_bits(),
+                b.to_bits(),
+                "t = {} ms: {name} host {a} vs firmware {b}",
+                k
+            );
+        }
+    }
+    // The run must press on the wall, not only move in free space: the brakes act (non-zero
+    // currents) and the handle is inside the wall for a good part of the 2 s.
+    let inside = host
+        .column("penetration")
+        .unwrap()
+        .iter()
+        .filter(|&&d| d > 0.0)
+        .count();
+    let braking = host
+        .column("current2")
+        .unwrap()
+        .iter()
+        .filter(|&&i| i > 0.0)
+        .count();
+    assert!(
+        inside > 200 && braking > 200,
+        "{inside} samples inside, {braking} braking"
+    );
+    let c = link.counters();
+    assert_eq!((c.corrupt, c.lost, c.out_of_order), (0, 0, 0));
+}
+
+#[test]
+fn wall_follow_wtdr_host_and_qemu_traces_are_bit_identical() {
+    wall_follow_identical(Method::Wtdr);
+}
+
+#[test]
+fn wall_follow_conventional_host_and_qemu_traces_are_bit_identical() {
+    wall_follow_identical(Method::Conventional);
+}
+
 #[test]
 fn qemu_watchdog_trips_when_the_host_falls_silent() {
     let Some((_guard, _qemu, mut link)) = qemu() else {
@@ -179,6 +246,16 @@ fn qemu_refuses_bad_parameters_keeps_old_ones_and_reports_versions() {
     match link.set_params(&nan) {
         Err(LinkError::Device(ErrorCode::NonFinite(_))) => {}
         other => panic!("expected NonFinite, got {other:?}"),
+    }
+    // WTDR with a velocity estimator whose band the device cannot check (none exists for the
+    // backward difference, docs/passivity-findings.md).
+    let unchecked = Params {
+        estimator: Estimator::Backward,
+        ..good
+    };
+    match link.set_params(&unchecked) {
+        Err(LinkError::Device(ErrorCode::BandNotChecked)) => {}
+        other => panic!("expected BandNotChecked, got {other:?}"),
     }
     assert_eq!(link.params().unwrap(), good, "old parameters kept");
     assert_eq!(

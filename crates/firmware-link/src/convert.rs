@@ -7,10 +7,10 @@
 use crate::device::Controller;
 use crate::wire::*;
 use wtdr_core::analysis::GRID;
+use wtdr_core::brake::{BrakeDrive, Mode, StickSlip};
 use wtdr_core::controller::{
     Command, Config, Linearised, Method, Params, Renderer, Sample, State, Status, Telemetry,
 };
-use wtdr_core::brake::{BrakeDrive, Mode, StickSlip};
 use wtdr_core::kinematics::{CoupledTendon, TwoLink};
 use wtdr_core::passivity::{eq13_max, probe, q_max_closed_form};
 use wtdr_core::two_link::{Anchor, Device, TwoLinkParams, TwoLinkTelemetry};

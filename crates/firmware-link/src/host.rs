@@ -48,7 +48,7 @@ pub enum LinkError {
     /// The device refused the request.
     Device(ErrorCode),
     /// The device answered with a reply that does not fit the request.
-    Unexpected(Response),
+    Unexpected(Box<Response>),
     /// The request could not be encoded.
     Encode(EncodeError),
 }
@@ -378,7 +378,7 @@ impl Link {
 fn unexpected(r: Response) -> LinkError {
     match r {
         Response::Error(code) => LinkError::Device(code),
-        other => LinkError::Unexpected(other),
+        other => LinkError::Unexpected(Box::new(other)),
     }
 }
 

@@ -75,7 +75,9 @@ impl Stepper for Link {
         match s.two_link {
             Some(d) => Ok((s.telemetry.into(), d.into())),
             // The device runs the 1-DOF controller: the reply does not fit the request.
-            None => Err(LinkError::Unexpected(crate::wire::Response::Status(s))),
+            None => Err(LinkError::Unexpected(Box::new(
+                crate::wire::Response::Status(s),
+            ))),
         }
     }
 }

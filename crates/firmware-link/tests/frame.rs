@@ -199,7 +199,9 @@ fn golden_requests() {
     };
     p.pop();
     p.push(0x01);
-    for x in [0.15, 0.25, 1.0, 0.4, 0.5, 1.5, 0.0, 1.0, 1.0, 0.5, 0.05, 1e-3] {
+    for x in [
+        0.15, 0.25, 1.0, 0.4, 0.5, 1.5, 0.0, 1.0, 1.0, 0.5, 0.05, 1e-3,
+    ] {
         p.extend(f(x));
     }
     p.push(0x02);
@@ -408,7 +410,10 @@ fn largest_messages_fit_max_frame() {
         }),
     })
     .len();
-    assert!(n2 <= frame::MAX_FRAME, "two-link SetParams frame is {n2} bytes");
+    assert!(
+        n2 <= frame::MAX_FRAME,
+        "two-link SetParams frame is {n2} bytes"
+    );
     let s = enc(&Frame {
         seq: u32::MAX,
         body: Response::Status(DeviceStatus {

@@ -116,7 +116,7 @@ pub fn approximate(reference: &[Vec2; 2], desired: Vec2) -> Vec2 {
         if n <= TINY {
             return (0.0, desired.length_squared());
         }
-        let a = (r.dot(desired) / n).max(0.0);
+        let a = positive_part(r.dot(desired) / n);
         (a, (r * a - desired).length_squared())
     };
     let (a1, e1) = single(r1);
@@ -170,8 +170,27 @@ impl BrakeDrive {
     pub fn currents(&self, magnitude: Vec2) -> [f32; 2] {
         let limit = self.max_current();
         let c = magnitude / self.torque_per_amp;
-        // max/min rather than clamp: no panic path, and a NaN becomes 0.
-        [c.x.max(0.0).min(limit), c.y.max(0.0).min(limit)]
+        let clamp = |x: f32| {
+            let x = positive_part(x);
+            if x < limit {
+                x
+            } else {
+                limit
+            }
+        };
+        [clamp(c.x), clamp(c.y)]
+    }
+}
+
+/// `x` if it is > 0, else +0 (also for -0 and NaN). Written as a comparison rather than
+/// `x.max(0.0)`: IEEE 754 leaves the sign of `max(-0, +0)` open and the host and the Cortex-M4F
+/// answer differently, which would break bit-identical host and firmware outputs; no panic path.
+#[inline]
+fn positive_part(x: f32) -> f32 {
+    if x > 0.0 {
+        x
+    } else {
+        0.0
     }
 }
 
@@ -267,6 +286,22 @@ mod tests {
             d.saturate(Vec2::new(0.1, 0.2)),
             (Vec2::new(0.1, 0.2), false)
         );
+    }
+
+    /// A released brake gets exactly +0 A (sign bit clear) for a zero magnitude of either sign
+    /// or a NaN, on every platform (host and firmware outputs are compared bit for bit); a
+    /// current above the driver's limit is the limit.
+    #[test]
+    fn released_brake_current_is_positive_zero() {
+        let d = BrakeDrive {
+            max_torque: 0.5,
+            torque_per_amp: 0.25,
+        };
+        for m in [-0.0, 0.0, f32::NAN, -1.0] {
+            let c = d.currents(Vec2::new(m, 10.0));
+            assert_eq!(c[0].to_bits(), 0, "{m}");
+            assert_eq!(c[1], 2.0);
+        }
     }
 
     proptest::proptest! {
