@@ -133,6 +133,14 @@ fn wall_follow_identical(method: Method) {
     let fw = pil_wall_follow::run(&mut scene, &mut link, p.duration).expect("PIL run through QEMU");
     let host = wall_follow::run(&p).unwrap();
     assert_eq!(fw.table.len(), 2000);
+    assert_eq!(fw.round_trips.len(), 2000, "one timed round trip per step");
+    eprintln!(
+        "wall_follow {}: {:.0} steps/s through QEMU, round trip p50 {:?} p99 {:?}",
+        method.name(),
+        2000.0 / fw.elapsed.as_secs_f64(),
+        pil::quantile(&fw.round_trips, 0.5),
+        pil::quantile(&fw.round_trips, 0.99)
+    );
     assert_eq!(fw.table.names(), host.names());
     for name in host.names() {
         let (h, f) = (host.column(name).unwrap(), fw.table.column(name).unwrap());
