@@ -103,7 +103,56 @@ fn missing_controller_choice_missing_elf_and_missing_port_fail_clearly() {
         String::from_utf8_lossy(&out.stderr).contains("cannot open serial port /nonexistent/tty")
     );
 
-    let out = wtdr(&["pil", "--scene", "wall_follow", "--local"]);
+    let out = wtdr(&[
+        "pil",
+        "--scene",
+        "wall_follow",
+        "--method",
+        "tdpa",
+        "--local",
+    ]);
     assert!(!out.status.success());
-    assert!(String::from_utf8_lossy(&out.stderr).contains("two-link"));
+    assert!(String::from_utf8_lossy(&out.stderr).contains("conventional or wtdr"));
+}
+
+#[test]
+fn wall_follow_pil_with_the_host_controller_writes_the_scene_csv() {
+    // The scene's plant code with the controller behind the PIL loop: the CSV file must be the
+    // one `wtdr scene wall_follow` writes, byte for byte (same columns, same values).
+    let dir = std::env::temp_dir().join(format!("wtdr-cli-pil2-{}", std::process::id()));
+    std::fs::create_dir_all(&dir).unwrap();
+    let (a, b) = (dir.join("pil.csv"), dir.join("scene.csv"));
+    for method in ["wtdr", "conventional"] {
+        for (cmd, path) in [(&["pil", "--local"][..], &a), (&["scene"][..], &b)] {
+            let mut args = cmd.to_vec();
+            if cmd[0] == "pil" {
+                args.extend(["--scene", "wall_follow"]);
+            } else {
+                args.push("wall_follow");
+            }
+            args.extend([
+                "--method",
+                method,
+                "--duration",
+                "0.3",
+                "--csv",
+                path.to_str().unwrap(),
+            ]);
+            let out = wtdr(&args);
+            assert!(
+                out.status.success(),
+                "{}",
+                String::from_utf8_lossy(&out.stderr)
+            );
+        }
+        let (ha, ra) = csv(&a);
+        assert_eq!(ra.len(), 300);
+        assert!(ha.len() > 20, "{ha:?}");
+        assert_eq!(
+            std::fs::read(&a).unwrap(),
+            std::fs::read(&b).unwrap(),
+            "{method}"
+        );
+    }
+    std::fs::remove_dir_all(&dir).unwrap();
 }

@@ -384,7 +384,8 @@ pub fn probe<const M: usize>(sys: &mut impl LinearSampled) -> Result<StateSpace<
 impl<const M: usize> StateSpace<M> {
     /// `H(e^{jθ}) = C (e^{jθ} I − A)⁻¹ B + D`, by Gaussian elimination with partial pivoting.
     pub fn response(&self, theta: f64) -> C64 {
-        let n = self.n;
+        // `n <= M` by construction (`probe`); the bound lets the compiler drop every index check.
+        let n = self.n.min(M);
         let z = C64::cis(theta);
         let mut m = [[C64::default(); M]; M];
         let mut rhs = [C64::default(); M];
