@@ -8,7 +8,9 @@ use device_sim::Table;
 use firmware_link::frame::{self, Frame, MAX_FRAME};
 use firmware_link::host::{firmware_elf, Link, LinkError, Qemu, DEFAULT_BAUD};
 use firmware_link::pil::{self, Local, Run, Stepper};
-use firmware_link::wire::{Request, Response, WireCommand, WireSample};
+use firmware_link::wire::{
+    DeviceStatus, Request, Response, WireCommand, WireSample, WireTelemetry, WireTwoLinkTelemetry,
+};
 use std::path::PathBuf;
 use std::time::Duration;
 use wtdr_core::controller::{Command, Params, Sample, Telemetry};
@@ -186,6 +188,13 @@ fn run_wall_follow(args: &PilArgs) -> Result<(), String> {
     let run = crate::pil_wall_follow::run(&mut scene, &mut ctl, args.duration)?;
     ctl.report_link();
     report(&run.round_trips, run.elapsed, &source, wp.period);
+    let (nr, ns) = telemetry_frame_sizes();
+    println!(
+        "telemetry after every step: request {nr} B, two-link status {ns} B (typical); with it, \
+         a lock-step loop at {:.0} Hz needs > {:.0} baud",
+        1.0 / wp.period,
+        (frame_sizes().0 + frame_sizes().1 + nr + ns) as f64 * 10.0 / wp.period
+    );
     let h = scene.handle();
     println!(
         "final: handle ({:.6}, {:.6}) m, {:.3} mm from the wall",
@@ -241,6 +250,42 @@ pub fn frame_sizes() -> (usize, usize) {
     };
     let nc = frame::encode(&c, &mut buf).map(|b| b.len()).unwrap_or(0);
     (ns, nc)
+}
+
+/// Bytes of a telemetry request and of a two-link status reply for typical values: sequence 1000,
+/// no fault, frame counters in the millions (only varints change size; f32 fields are 4 bytes).
+pub fn telemetry_frame_sizes() -> (usize, usize) {
+    let mut buf = [0u8; MAX_FRAME];
+    let r = Frame {
+        seq: 1000,
+        body: Request::GetTelemetry,
+    };
+    let nr = frame::encode(&r, &mut buf).map(|b| b.len()).unwrap_or(0);
+    let big = 1 << 21;
+    let s = Frame {
+        seq: 1000,
+        body: Response::Status(DeviceStatus {
+            telemetry: WireTelemetry {
+                position: 0.2,
+                energy: 1e-3,
+                ..WireTelemetry::default()
+            },
+            fault: None,
+            counters: firmware_link::Counters {
+                sent: big,
+                received: big,
+                corrupt: 0,
+                lost: 0,
+                out_of_order: 0,
+            },
+            two_link: Some(WireTwoLinkTelemetry {
+                joints: [0.5, 1.5],
+                ..WireTwoLinkTelemetry::default()
+            }),
+        }),
+    };
+    let ns = frame::encode(&s, &mut buf).map(|b| b.len()).unwrap_or(0);
+    (nr, ns)
 }
 
 fn report(round_trips: &[Duration], elapsed: Duration, source: &str, period: f64) {
