@@ -96,6 +96,58 @@ fn handshake_and_steps_match_the_host_controller_bit_for_bit() {
     assert_eq!(st.counters.received, 303);
     let c = r.link.counters();
     assert_eq!((c.sent, c.received, c.corrupt, c.lost), (303, 303, 0, 0));
+    assert_eq!(st.two_link, None, "the 1-DOF device has no two-link detail");
+}
+
+#[test]
+fn two_link_device_over_the_link_matches_the_host_controller_bit_for_bit() {
+    // The two-link brake device, parameters sent over the wire: every brake current, status and
+    // field of the two-link detail the device reports equals the host controller's, bit for
+    // bit. Home pose q = (0, pi/2): handle at (0.15, 0.15) m; the base shaft turns slowly so the
+    // handle rises about 2.8 mm and crosses the wall y = 0.151 m, the elbow shaft swings.
+    let mut r = rig(0);
+    r.link.hello().expect("hello");
+    let p = Params {
+        method: wtdr_core::controller::Method::Wtdr,
+        wall_position: 0.151,
+        estimator: wtdr_core::velocity::Estimator::Filtered { cutoff_hz: 100.0 },
+        counts_per_unit: 1591.5,
+        force_limit: 100.0,
+        position_limit: 12.0,
+        device: wtdr_core::two_link::Device::TwoLink(Default::default()),
+        ..Params::default()
+    };
+    r.link.set_params(&p).expect("two-link params accepted");
+    assert_eq!(r.link.params().unwrap(), p, "parameters read back");
+    let config = Config::new(&p).unwrap();
+    let mut state = config.new_state();
+    let (mut braking, mut contact) = (0, 0);
+    for i in 0..300 {
+        // Brake 2's shaft turns the elbow: a slow swing that moves the handle in y.
+        let c2 = (-60.0 * (i as f64 * 0.02).sin()).round() as i32;
+        let s = Sample {
+            counts: [i / 10, c2],
+            hand: [1.0, 3.0],
+        };
+        let remote = r.link.step(&s).expect("step");
+        let local = config.step(&mut state, &s);
+        for k in 0..2 {
+            assert_eq!(remote.output[k].to_bits(), local.output[k].to_bits(), "{i}");
+        }
+        assert_eq!(remote.status, local.status);
+        let d = r.link.status().unwrap().two_link.expect("two-link detail");
+        assert_eq!(
+            wtdr_core::two_link::TwoLinkTelemetry::from(d),
+            *state.two_link(),
+            "{i}"
+        );
+        braking += usize::from(local.output.iter().any(|&c| c > 0.0));
+        contact += usize::from(local.status.contains(Status::CONTACT));
+    }
+    assert!(
+        braking > 20 && contact > 20,
+        "the path must reach the wall and make the brakes act: {contact} {braking}"
+    );
 }
 
 #[test]
