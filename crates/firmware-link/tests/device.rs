@@ -1,12 +1,13 @@
 //! The device handler as a state machine: for any sequence of requests it answers every valid
 //! frame exactly once with the request's sequence number, holds zero outputs whenever it is in
-//! its safe state, and never panics.
+//! its safe state, and never panics, with the 1-DOF and the two-link device.
 
 use firmware_link::device::{board_name, Device};
 use firmware_link::frame::{self, Decoder, Frame, MAX_FRAME};
 use firmware_link::wire::*;
 use proptest::prelude::*;
-use wtdr_core::controller::{Config, Params};
+use wtdr_core::controller::{Config, Method, Params};
+use wtdr_core::two_link::{Device as TwoLinkDevice, TwoLinkParams};
 
 fn info() -> DeviceInfo {
     DeviceInfo {
@@ -31,6 +32,23 @@ fn request() -> impl Strategy<Value = Request> {
         1 => (0.5f32..60.0, prop_oneof![Just(1e4f32), Just(f32::NAN), Just(-1.0)]).prop_map(
             |(b, k)| {
                 let p: WireParams = Params { wave_impedance: b, stiffness: k, ..Params::default() }.into();
+                Request::SetParams(p)
+            }
+        ),
+        1 => (0.5f32..60.0, prop_oneof![Just(1e4f32), Just(f32::NAN)], any::<bool>()).prop_map(
+            |(b, k, conventional)| {
+                // The two-link brake device (counts per shaft radian, shaft-angle limit in rad).
+                let p: WireParams = Params {
+                    method: if conventional { Method::Conventional } else { Method::Wtdr },
+                    wave_impedance: b,
+                    stiffness: k,
+                    wall_position: 0.151,
+                    counts_per_unit: 1591.5,
+                    position_limit: 12.0,
+                    device: TwoLinkDevice::TwoLink(TwoLinkParams::default()),
+                    ..Params::default()
+                }
+                .into();
                 Request::SetParams(p)
             }
         ),
