@@ -53,6 +53,7 @@ fn identical_traces(method: Wall1dMethod) {
     let scene = Wall1dParams::paper(method);
     let (mut plant, params) = Wall1dPlant::new(&scene).unwrap();
     link.set_params(&params).expect("paper parameters accepted");
+    let before = link.counters();
     let steps = 2000; // 2 s at T = 1 ms
     let fw = pil::run(&mut plant, &mut link, f64::from(params.period), steps, true)
         .expect("PIL run through QEMU");
@@ -96,8 +97,17 @@ fn identical_traces(method: Wall1dMethod) {
     // The run must exercise the wall, not only free space (the conventional wall bounces
     // off, fig. 5, so it spends less time in contact).
     assert!(contact > 200, "{contact} samples in contact");
+    // Nothing lost, corrupt or out of order during the run (the handshake may count late
+    // replies to repeated `Hello`s while QEMU first polls its pty).
     let c = link.counters();
-    assert_eq!((c.corrupt, c.lost, c.out_of_order), (0, 0, 0));
+    assert_eq!(
+        (
+            c.corrupt - before.corrupt,
+            c.lost - before.lost,
+            c.out_of_order - before.out_of_order
+        ),
+        (0, 0, 0)
+    );
 }
 
 #[test]
@@ -129,6 +139,7 @@ fn wall_follow_identical(method: Method) {
     let (mut scene, params) = pil_wall_follow::scene(&p).unwrap();
     link.set_params(&params)
         .expect("the two-link device accepts the scene's parameters");
+    let before = link.counters();
     assert_eq!(link.params().unwrap(), params, "parameters read back");
     let fw = pil_wall_follow::run(&mut scene, &mut link, p.duration).expect("PIL run through QEMU");
     let host = wall_follow::run(&p).unwrap();
@@ -171,8 +182,17 @@ fn wall_follow_identical(method: Method) {
         inside > 200 && braking > 200,
         "{inside} samples inside, {braking} braking"
     );
+    // Nothing lost, corrupt or out of order during the run (the handshake may count late
+    // replies to repeated `Hello`s while QEMU first polls its pty).
     let c = link.counters();
-    assert_eq!((c.corrupt, c.lost, c.out_of_order), (0, 0, 0));
+    assert_eq!(
+        (
+            c.corrupt - before.corrupt,
+            c.lost - before.lost,
+            c.out_of_order - before.out_of_order
+        ),
+        (0, 0, 0)
+    );
 }
 
 #[test]
