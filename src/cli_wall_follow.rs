@@ -27,19 +27,19 @@ pub struct WallFollowArgs {
     #[arg(long, value_enum, default_value = "filtered")]
     pub normal_velocity: Velocity,
     /// wall_follow: cut-off of the filtered normal-velocity estimate, Hz.
-    #[arg(long, default_value_t = 100.0, allow_negative_numbers = true)]
+    #[arg(long, default_value_t = 300.0, allow_negative_numbers = true)]
     pub normal_cutoff: f32,
     /// wall_follow: cut-off of the filtered brake-shaft speed estimate (stick-slip), Hz.
     #[arg(long, default_value_t = 100.0, allow_negative_numbers = true)]
     pub shaft_cutoff: f32,
     /// wall_follow: time constant of the brake torque, s.
-    #[arg(long, default_value_t = 5e-3, allow_negative_numbers = true)]
+    #[arg(long, default_value_t = 10e-3, allow_negative_numbers = true)]
     pub brake_lag: f64,
     /// wall_follow: largest brake torque, N·m.
     #[arg(long, default_value_t = 1.0, allow_negative_numbers = true)]
     pub brake_torque: f64,
     /// wall_follow: force with which the hand presses into the wall, N.
-    #[arg(long, default_value_t = 3.0, allow_negative_numbers = true)]
+    #[arg(long, default_value_t = 2.0, allow_negative_numbers = true)]
     pub press_force: f64,
     /// wall_follow: stiffness of the hand toward its moving target, N/m.
     #[arg(long, default_value_t = 200.0, allow_negative_numbers = true)]
@@ -99,6 +99,7 @@ impl WallFollowArgs {
             method,
             wave_impedance: shared.impedance,
             stiffness: shared.stiffness,
+            wall_damping: shared.wall_damping,
             period: shared.period,
             duration,
             link_mass: [d.link_mass[0] * s, d.link_mass[1] * s],
@@ -125,5 +126,38 @@ impl WallFollowArgs {
             substeps: self.substeps,
             ..d
         })
+    }
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+    use crate::cli_scene::SceneArgs;
+    use clap::{FromArgMatches, Parser};
+
+    #[derive(Parser)]
+    struct Wrap {
+        #[command(flatten)]
+        scene: SceneArgs,
+    }
+
+    /// `wtdr scene wall_follow --method wtdr` with no other option runs the documented scene:
+    /// every option's default is the field of `WallFollowParams::default()` it sets (the
+    /// duration, which the CLI chooses, aside).
+    #[test]
+    fn cli_defaults_are_the_scene_defaults() {
+        let m = <Wrap as clap::CommandFactory>::command()
+            .try_get_matches_from(["wtdr", "wall_follow", "--method", "wtdr"])
+            .unwrap();
+        let a = Wrap::from_arg_matches(&m).unwrap().scene;
+        let p = a.wall_follow.params(&a.wall1d, a.duration).unwrap();
+        let d = WallFollowParams::default();
+        assert_eq!(
+            p,
+            WallFollowParams {
+                duration: a.duration,
+                ..d
+            }
+        );
     }
 }

@@ -15,12 +15,13 @@ use rayon::prelude::*;
 use serde_json::{json, Map, Value};
 use wtdr_core::controller::Method;
 use wtdr_core::two_link::Anchor;
+use wtdr_core::velocity::Estimator;
 
 use crate::chart::{self, Axis, HeatMap, Panel, Series};
 use crate::report::{num, Report, Verdict};
 use crate::table::Table;
 use crate::wall_follow::{
-    chatter_grid, metrics, normal_passivity, run, sweep_grid, Metrics, SweepPoint,
+    chatter_grid, contact_damping, metrics, normal_passivity, run, sweep_grid, Metrics, SweepPoint,
     WallFollowParams, CHATTER_TRANSITIONS, CLEARLY_SMOOTHER, CONTACT_HYSTERESIS, MAP_LAGS,
     MAP_PRESS, SETTLE,
 };
@@ -483,7 +484,35 @@ pub fn reproduce(out: &Path, report: &mut Report) -> Result<Map<String, Value>, 
         "paper_holds": map_count(&|p| p.paper_holds()),
     });
 
+    let damping = |estimator| {
+        contact_damping(&WallFollowParams {
+            method: Method::Wtdr,
+            estimator,
+            ..base
+        })
+        .map_err(|e| e.to_string())
+    };
+    let b_default = damping(base.estimator)?;
+    let b_tustin = damping(Estimator::Tustin)?;
+    let b_100 = damping(Estimator::Filtered { cutoff_hz: 100.0 })?;
+    // WTDR's effect in contact is its damping: the conventional wall given the same damping,
+    // and given the damping k * brake_lag that spans the brake's torque lag.
+    let damped_wall = |wall_damping: f64| {
+        run(&WallFollowParams {
+            method: Method::Conventional,
+            wall_damping,
+            ..base
+        })
+        .map(|t| metrics(&t))
+        .map_err(e)
+    };
+    let lag_damping = base.stiffness * base.brake_lag;
+    let m_same = damped_wall(b_default)?;
+    let m_lag = damped_wall(lag_damping)?;
     let mut fig14 = metrics_json(&m14);
+    fig14["contact_damping"] = num(b_default);
+    fig14["contact_damping_tustin"] = num(b_tustin);
+    fig14["contact_damping_filtered_100hz"] = num(b_100);
     fig14["required_damping"] = num(need);
     fig14["band"] = match band {
         Some(b) => json!({"b_min": num(b.lo), "b_max": b.hi.map(num)}),
@@ -496,6 +525,10 @@ pub fn reproduce(out: &Path, report: &mut Report) -> Result<Map<String, Value>, 
         "wall_follow".into(),
         json!({
             "contact_hysteresis": CONTACT_HYSTERESIS,
+            "conventional_with_wtdr_damping": {"wall_damping": num(b_default),
+                                               "metrics": metrics_json(&m_same)},
+            "conventional_with_lag_damping": {"wall_damping": num(lag_damping),
+                                              "metrics": metrics_json(&m_lag)},
             "settle": SETTLE,
             "chatter_transitions": CHATTER_TRANSITIONS,
             "chatter_map": map_summary,
@@ -572,6 +605,45 @@ pub fn reproduce(out: &Path, report: &mut Report) -> Result<Map<String, Value>, 
         },
     );
     report.row(
+        "WTDR's damping along the normal in contact (fit of f_d to a 5 Hz sinusoid)",
+        "\"the effect of positive damping\" (section 4)",
+        format!(
+            "{b_default:.2} N·s/m with the scene's {} estimate; {b_tustin:.2} with Tustin, \
+             {b_100:.2} with a 100 Hz filter",
+            base.estimator.name()
+        ),
+        if b_default > 0.0 {
+            Verdict::Matches
+        } else {
+            Verdict::Differs
+        },
+        "the environment integrates the estimated velocity: an estimate delayed by tau_g takes \
+         k tau_g from the damping (1.6 ms, 16 N·s/m at 100 Hz), so a heavily filtered estimate \
+         leaves WTDR almost a plain spring",
+    );
+    let brief = |m: &Metrics| {
+        format!(
+            "{} switches, std {:.3} mm, ydot RMS {:.4} m/s",
+            m.contact_transitions,
+            m.penetration_std * 1e3,
+            m.y_velocity_rms
+        )
+    };
+    report.row(
+        "Conventional wall given WTDR's contact damping (default scene)",
+        "(not in paper)",
+        format!(
+            "B = {b_default:.2} N·s/m: {}; WTDR: {}; B = k x brake lag = {lag_damping:.0} N·s/m: {}",
+            brief(&m_same),
+            brief(&m14),
+            brief(&m_lag)
+        ),
+        Verdict::New,
+        "WTDR acts here as the spring plus its contact damping; a damping near k times the \
+         brake lag is what keeps the handle on the wall; with the Tustin estimate WTDR's contact \
+         damping fits 2kT - (kT)^2/(2b), below 2kT = 20 N·s/m at any b",
+    );
+    report.row(
         "Robustness of figs. 12/14 over unstated parameters",
         "(not in paper)",
         format!(
@@ -579,7 +651,7 @@ pub fn reproduce(out: &Path, report: &mut Report) -> Result<Map<String, Value>, 
             points.len()
         ),
         Verdict::New,
-        "wall_follow_sweep.csv: masses, hand stiffness and press, brake torque and lag, encoder, hand speed, k1, hand sensor, velocity estimator",
+        "wall_follow_sweep.csv: masses, hand stiffness and press, brake torque and lag, encoder, hand speed, k1, hand sensor, wave impedance, velocity estimator",
     );
     report.row(
         "Chatter map: brake lag 0-30 ms x press force 0.5-6 N",
@@ -606,10 +678,20 @@ pub fn reproduce(out: &Path, report: &mut Report) -> Result<Map<String, Value>, 
              Contact switches are counted on the exact handle position with a hysteresis of \
              ±{hyst} mm; spreads and RMS are taken from the first contact + {SETTLE} s to the \
              end.\n\n\
-             The normal direction runs the 1-DOF renderer with a {est} velocity estimate; eq. \
-             (13) asks {need:.1} N·s/m of device damping from it (no passive b: \
+             The normal direction runs the 1-DOF renderer with a {est} velocity estimate{cut}; \
+             eq. (13) asks {need:.1} N·s/m of device damping from it (no passive b: \
              {band}). With the Tustin estimate WTDR is passive in contact but rings at fs/2 on \
              every encoder count; the sweep shows both.\n\n\
+             WTDR's environment integrates the estimated velocity, so the estimate's delay \
+             tau_g lags its spring and takes k tau_g from the damping WTDR shows in contact: \
+             {b_tustin:.2} N·s/m with Tustin, {b_default:.2} with the scene's estimate, \
+             {b_100:.2} with a 100 Hz filter (which would leave WTDR a plain spring). In this \
+             task WTDR behaves as the conventional wall with that damping added \
+             ({same_sw} switches, {same_std:.3} mm spread with B = {b_default:.2} N·s/m, against \
+             WTDR's {w_sw} and {w_std:.3} mm); the chatter caused by the brake's {lag_ms} ms \
+             torque lag stops near B = k x lag = {lag_damping:.0} N·s/m ({lag_sw} switches, \
+             {lag_std:.3} mm), far above what WTDR gives at 1 kHz (with Tustin its damping fits \
+             2kT - (kT)^2/(2b), below 2kT = {two_kt:.0} N·s/m at any b). docs/wall-follow-findings.md has the review behind these numbers.\n\n\
              Anchoring (`fig14_anchor.png`, the hand lets go at 2 s): without an anchor the \
              lossless free-space loop of eq. (22) rings with the damped estimate (up to \
              {f_none:.1} N of desired force outside the wall, environment up to {d_none:.2} mm from \
@@ -624,6 +706,18 @@ pub fn reproduce(out: &Path, report: &mut Report) -> Result<Map<String, Value>, 
              ![chatter, WTDR minus conventional](wall_follow_chatter_diff.png)",
             hyst = CONTACT_HYSTERESIS * 1e3,
             est = base.estimator.name(),
+            cut = match base.estimator {
+                Estimator::Filtered { cutoff_hz } => format!(" ({cutoff_hz} Hz)"),
+                _ => String::new(),
+            },
+            same_sw = m_same.contact_transitions,
+            same_std = m_same.penetration_std * 1e3,
+            w_sw = m14.contact_transitions,
+            w_std = m14.penetration_std * 1e3,
+            lag_ms = base.brake_lag * 1e3,
+            lag_sw = m_lag.contact_transitions,
+            lag_std = m_lag.penetration_std * 1e3,
+            two_kt = 2.0 * base.stiffness * base.period,
             band = if band.is_some() { "a band exists" } else { "none" },
             d_none = drift(&none) * 1e3,
             d_anch = drift(&anchored) * 1e3,
