@@ -496,7 +496,8 @@ pub fn reproduce(out: &Path, report: &mut Report) -> Result<Map<String, Value>, 
     let b_tustin = damping(Estimator::Tustin)?;
     let b_100 = damping(Estimator::Filtered { cutoff_hz: 100.0 })?;
     // WTDR's effect in contact is its damping: the conventional wall given the same damping,
-    // and given the damping k * brake_lag that spans the brake's torque lag.
+    // the 2kT that bounds WTDR's contact damping with the Tustin estimate, and the damping
+    // k * brake_lag that spans the brake's torque lag.
     let damped_wall = |wall_damping: f64| {
         run(&WallFollowParams {
             method: Method::Conventional,
@@ -509,6 +510,8 @@ pub fn reproduce(out: &Path, report: &mut Report) -> Result<Map<String, Value>, 
     let lag_damping = base.stiffness * base.brake_lag;
     let m_same = damped_wall(b_default)?;
     let m_lag = damped_wall(lag_damping)?;
+    let two_kt = 2.0 * base.stiffness * base.period;
+    let m_2kt = damped_wall(two_kt)?;
     let mut fig14 = metrics_json(&m14);
     fig14["contact_damping"] = num(b_default);
     fig14["contact_damping_tustin"] = num(b_tustin);
@@ -527,6 +530,8 @@ pub fn reproduce(out: &Path, report: &mut Report) -> Result<Map<String, Value>, 
             "contact_hysteresis": CONTACT_HYSTERESIS,
             "conventional_with_wtdr_damping": {"wall_damping": num(b_default),
                                                "metrics": metrics_json(&m_same)},
+            "conventional_with_2kt_damping": {"wall_damping": num(two_kt),
+                                              "metrics": metrics_json(&m_2kt)},
             "conventional_with_lag_damping": {"wall_damping": num(lag_damping),
                                               "metrics": metrics_json(&m_lag)},
             "settle": SETTLE,
@@ -633,15 +638,17 @@ pub fn reproduce(out: &Path, report: &mut Report) -> Result<Map<String, Value>, 
         "Conventional wall given WTDR's contact damping (default scene)",
         "(not in paper)",
         format!(
-            "B = {b_default:.2} N·s/m: {}; WTDR: {}; B = k x brake lag = {lag_damping:.0} N·s/m: {}",
+            "B = {b_default:.2} N·s/m: {}; WTDR: {}; B = 2kT = {two_kt:.0} N·s/m: {}; \
+             B = k x brake lag = {lag_damping:.0} N·s/m: {}",
             brief(&m_same),
             brief(&m14),
+            brief(&m_2kt),
             brief(&m_lag)
         ),
         Verdict::New,
-        "WTDR acts here as the spring plus its contact damping; a damping near k times the \
-         brake lag is what keeps the handle on the wall; with the Tustin estimate WTDR's contact \
-         damping fits 2kT - (kT)^2/(2b), below 2kT = 20 N·s/m at any b",
+        "WTDR acts here as the spring plus its contact damping; with the Tustin estimate that \
+         damping fits 2kT - (kT)^2/(2b), below 2kT at any b, and even 2kT leaves the \
+         conventional wall chattering here",
     );
     report.row(
         "Robustness of figs. 12/14 over unstated parameters",
@@ -688,10 +695,11 @@ pub fn reproduce(out: &Path, report: &mut Report) -> Result<Map<String, Value>, 
              {b_100:.2} with a 100 Hz filter (which would leave WTDR a plain spring). In this \
              task WTDR behaves as the conventional wall with that damping added \
              ({same_sw} switches, {same_std:.3} mm spread with B = {b_default:.2} N·s/m, against \
-             WTDR's {w_sw} and {w_std:.3} mm); the chatter caused by the brake's {lag_ms} ms \
-             torque lag stops near B = k x lag = {lag_damping:.0} N·s/m ({lag_sw} switches, \
-             {lag_std:.3} mm), far above what WTDR gives at 1 kHz (with Tustin its damping fits \
-             2kT - (kT)^2/(2b), below 2kT = {two_kt:.0} N·s/m at any b). docs/wall-follow-findings.md has the review behind these numbers.\n\n\
+             WTDR's {w_sw} and {w_std:.3} mm); with the Tustin estimate WTDR's contact \
+             damping fits 2kT - (kT)^2/(2b), below 2kT = {two_kt:.0} N·s/m at any b, and the \
+             conventional wall with B = 2kT still leaves the wall ({kt_sw} switches); with \
+             B = k x lag = {lag_damping:.0} N·s/m, the damping that spans the brake's {lag_ms} ms \
+             torque lag, it does not ({lag_sw} switches, {lag_std:.3} mm). docs/wall-follow-findings.md has the review behind these numbers.\n\n\
              Anchoring (`fig14_anchor.png`, the hand lets go at 2 s): without an anchor the \
              lossless free-space loop of eq. (22) rings with the damped estimate (up to \
              {f_none:.1} N of desired force outside the wall, environment up to {d_none:.2} mm from \
@@ -717,7 +725,7 @@ pub fn reproduce(out: &Path, report: &mut Report) -> Result<Map<String, Value>, 
             lag_ms = base.brake_lag * 1e3,
             lag_sw = m_lag.contact_transitions,
             lag_std = m_lag.penetration_std * 1e3,
-            two_kt = 2.0 * base.stiffness * base.period,
+            kt_sw = m_2kt.contact_transitions,
             band = if band.is_some() { "a band exists" } else { "none" },
             d_none = drift(&none) * 1e3,
             d_anch = drift(&anchored) * 1e3,
