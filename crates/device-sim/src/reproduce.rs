@@ -353,6 +353,12 @@ pub fn default_maps(cells: (usize, usize)) -> Vec<(&'static str, String, Grid)> 
             "TDPA (+ device damping): b_d/(kT) against mass (simulation only)".into(),
             grid(Wall1dMethod::Tdpa, damping, mass),
         ),
+        (
+            "map_tdpa_velocity_mass",
+            "TDPA, Hannaford & Ryu's velocity observer (+ device damping): b_d/(kT) against mass (simulation only)"
+                .into(),
+            grid(Wall1dMethod::TdpaVelocity, damping, mass),
+        ),
     ]
 }
 
@@ -1107,9 +1113,10 @@ fn build_report(i: &ReportInputs<'_>) -> Report {
              fs/2 alternation driven by encoder count steps (the two-sample mean is flat at 3 N).\n\
              - **TDPA:** the observer here sums the held force times the measured displacement, \
              the energy a zero-order hold really delivers. Hannaford & Ryu's `T·Σ f(n)ẋ(n)`, paired \
-             with the previous period's velocity, reports the sampled spring's generated energy with \
-             the wrong sign: with it the wall bounced exactly like fig. 5 while the observer stayed \
-             >= 0. The damper is capped at kT (twice Colgate's bound): uncapped, a velocity \
+             with the previous period's velocity (method `tdpa-velocity`), reports the sampled \
+             spring's generated energy with the wrong sign: its observed energy stays >= 0 after \
+             every sample by construction while the wall bounces like fig. 5 \
+             (`map_tdpa_velocity_mass.png`). The damper is capped at kT (twice Colgate's bound): uncapped, a velocity \
              estimate near zero at a turning point asked for the full force limit and injected \
              more energy than it removed. Observed energy therefore dips below zero at each release \
              (bounded by one compression's energy f_h²/(2k)), and TDPA without device damping \
@@ -1146,7 +1153,7 @@ fn build_report(i: &ReportInputs<'_>) -> Report {
              is linear (all but TDPA) the spectral radius of its state matrix, probed from the \
              implemented step with a bilateral wall, is compared: radius < 1 + 1e-9 counts as \
              stable (the Tustin pole at z = -1 is marginal).\n\n{}\n\
-             ![](map_wtdr_mass.png)\n\n![](map_wtdr_stiffness.png)\n\n![](map_damped_mass.png)\n\n![](map_tdpa_mass.png)",
+             ![](map_wtdr_mass.png)\n\n![](map_wtdr_stiffness.png)\n\n![](map_damped_mass.png)\n\n![](map_tdpa_mass.png)\n\n![](map_tdpa_velocity_mass.png)",
             i.map_notes
         ),
     );
