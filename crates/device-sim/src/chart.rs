@@ -23,6 +23,47 @@ impl std::fmt::Display for ChartError {
 
 impl std::error::Error for ChartError {}
 
+/// The axes of a map of cells (heat map, stability map): cell edges as the ranges, the axes'
+/// own tick labels, no mesh.
+fn cell_chart<'a, DB: DrawingBackend>(
+    area: &DrawingArea<DB, plotters::coord::Shift>,
+    title: &str,
+    caption_size: u32,
+    x: &Axis,
+    y: &Axis,
+) -> Result<
+    ChartContext<
+        'a,
+        DB,
+        Cartesian2d<plotters::coord::types::RangedCoordf64, plotters::coord::types::RangedCoordf64>,
+    >,
+    ChartError,
+> {
+    let xe = x.edges();
+    let ye = y.edges();
+    let mut chart = ChartBuilder::on(area)
+        .caption(title, (FONT, caption_size))
+        .margin(12)
+        .x_label_area_size(45)
+        .y_label_area_size(70)
+        .build_cartesian_2d(xe[0]..xe[xe.len() - 1], ye[0]..ye[ye.len() - 1])
+        .map_err(err)?;
+    let fx = |v: &f64| x.format(*v);
+    let fy = |v: &f64| y.format(*v);
+    chart
+        .configure_mesh()
+        .disable_mesh()
+        .x_desc(&x.label)
+        .y_desc(&y.label)
+        .label_style((FONT, 14))
+        .axis_desc_style((FONT, 15))
+        .x_label_formatter(&fx)
+        .y_label_formatter(&fy)
+        .draw()
+        .map_err(err)?;
+    Ok(chart)
+}
+
 fn err<E: std::fmt::Display>(e: E) -> ChartError {
     ChartError(e.to_string())
 }
@@ -323,29 +364,8 @@ pub fn heat_map(path: &Path, map: &HeatMap) -> Result<(), ChartError> {
     let root = BitMapBackend::new(path, (1000, 680)).into_drawing_area();
     root.fill(&WHITE).map_err(err)?;
     let (main, bar) = root.split_horizontally(880);
-    let xe = map.x.edges();
-    let ye = map.y.edges();
-    let mut chart = ChartBuilder::on(&main)
-        .caption(&map.title, (FONT, 20))
-        .margin(12)
-        .x_label_area_size(45)
-        .y_label_area_size(70)
-        .build_cartesian_2d(xe[0]..xe[xe.len() - 1], ye[0]..ye[ye.len() - 1])
-        .map_err(err)?;
-    let (ax, ay) = (map.x.clone(), map.y.clone());
-    let fx = move |v: &f64| ax.format(*v);
-    let fy = move |v: &f64| ay.format(*v);
-    chart
-        .configure_mesh()
-        .disable_mesh()
-        .x_desc(&map.x.label)
-        .y_desc(&map.y.label)
-        .label_style((FONT, 14))
-        .axis_desc_style((FONT, 15))
-        .x_label_formatter(&fx)
-        .y_label_formatter(&fy)
-        .draw()
-        .map_err(err)?;
+    let (xe, ye) = (map.x.edges(), map.y.edges());
+    let mut chart = cell_chart(&main, &map.title, 20, &map.x, &map.y)?;
     let clip = map.clip;
     chart
         .draw_series((0..map.x.values.len()).flat_map(|i| {
@@ -573,29 +593,8 @@ pub fn stability_map(path: &Path, map: &StabilityMap) -> Result<(), ChartError> 
     )?;
     let root = BitMapBackend::new(path, (900, 680)).into_drawing_area();
     root.fill(&WHITE).map_err(err)?;
-    let xe = map.x.edges();
-    let ye = map.y.edges();
-    let mut chart = ChartBuilder::on(&root)
-        .caption(&map.title, (FONT, 19))
-        .margin(12)
-        .x_label_area_size(45)
-        .y_label_area_size(70)
-        .build_cartesian_2d(xe[0]..xe[xe.len() - 1], ye[0]..ye[ye.len() - 1])
-        .map_err(err)?;
-    let (ax, ay) = (map.x.clone(), map.y.clone());
-    let fx = move |v: &f64| ax.format(*v);
-    let fy = move |v: &f64| ay.format(*v);
-    chart
-        .configure_mesh()
-        .disable_mesh()
-        .x_desc(&map.x.label)
-        .y_desc(&map.y.label)
-        .label_style((FONT, 14))
-        .axis_desc_style((FONT, 15))
-        .x_label_formatter(&fx)
-        .y_label_formatter(&fy)
-        .draw()
-        .map_err(err)?;
+    let (xe, ye) = (map.x.edges(), map.y.edges());
+    let mut chart = cell_chart(&root, &map.title, 19, &map.x, &map.y)?;
     let all = [
         Verdict::Stable,
         Verdict::Unstable,
