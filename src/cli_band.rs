@@ -1,13 +1,14 @@
 //! `wtdr band`: the passive range of `b` (eq. 29 in closed form, or eq. 13 applied to the
 //! implemented WTDR with a chosen velocity estimator) and Colgate's bound for the conventional wall.
 
+use crate::cli_scene::to_f32;
 use clap::{Args, ValueEnum};
 use serde_json::json;
 use wtdr_core::analysis::{implemented_band, required_damping};
 use wtdr_core::controller::Params;
 use wtdr_core::passivity::{band_closed_form, colgate_min_damping, Band};
 use wtdr_core::velocity::Estimator;
-use wtdr_core::wall::Integrator;
+use wtdr_core::wall::{Integrator, Wall};
 
 /// Velocity estimator, as the CLI names it.
 #[derive(Clone, Copy, Debug, ValueEnum)]
@@ -75,8 +76,8 @@ pub fn run(a: &BandArgs) -> Result<(), String> {
     let kt = a.stiffness * a.period;
     let params = |estimator| -> Result<Params, String> {
         Ok(Params {
-            stiffness: checked_f32(a.stiffness, "stiffness k")?,
-            period: checked_f32(a.period, "period T")?,
+            stiffness: to_f32(a.stiffness, "stiffness k")?,
+            period: to_f32(a.period, "period T")?,
             estimator,
             integrator: match a.integrator {
                 WallIntegrator::Trapezoidal => Integrator::Trapezoidal,
@@ -114,15 +115,14 @@ pub fn run(a: &BandArgs) -> Result<(), String> {
         None => None,
         Some(b) => {
             let p = Params {
-                wave_impedance: checked_f32(b, "wave impedance b")?,
+                wave_impedance: to_f32(b, "wave impedance b")?,
                 ..params(estimator)?
             };
             Some((b, required_damping(&p).map_err(|e| e.to_string())?))
         }
     };
-    if !(a.wall_damping.is_finite() && a.wall_damping >= 0.0) {
-        return Err("wall damping must be finite and >= 0".into());
-    }
+    // The wall's own validation names the parameter.
+    Wall::new(a.stiffness, a.wall_damping, 0.0).map_err(|e| e.to_string())?;
     let colgate = colgate_min_damping(a.stiffness, a.period, a.wall_damping);
     if a.json {
         let (lo, hi) = match band {
@@ -173,12 +173,4 @@ pub fn run(a: &BandArgs) -> Result<(), String> {
         "Conventional wall (eq. 14, Colgate): passive only with device damping b_d > kT/2 + |B| = {colgate:.6} N·s/m"
     );
     Ok(())
-}
-
-fn checked_f32(x: f64, name: &str) -> Result<f32, String> {
-    let y = x as f32;
-    if x.is_finite() && !y.is_finite() {
-        return Err(format!("{name} = {x} does not fit the controller's f32"));
-    }
-    Ok(y)
 }

@@ -124,7 +124,8 @@ pub struct Wall1dArgs {
     pub v0: f64,
 }
 
-fn to_f32(x: f64, name: &str) -> Result<f32, String> {
+/// `x` as the controller's `f32`, or an error naming the parameter if it does not fit.
+pub(crate) fn to_f32(x: f64, name: &str) -> Result<f32, String> {
     let y = x as f32;
     if x.is_finite() && !y.is_finite() {
         return Err(format!("{name} = {x} does not fit the controller's f32"));
