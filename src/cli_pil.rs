@@ -370,3 +370,24 @@ pub fn write_csv(path: &std::path::Path, run: &Run) -> std::io::Result<()> {
     }
     table.write_csv_file(path)
 }
+
+#[cfg(test)]
+mod tests {
+    use super::{COLUMNS, TELEMETRY_COLUMNS};
+
+    /// The PIL CSV is a subset of `wtdr scene wall1d`'s, in the same order, so the two load into
+    /// the same pandas columns.
+    #[test]
+    fn pil_columns_are_scene_columns_in_order() {
+        for cols in [&COLUMNS[..], &TELEMETRY_COLUMNS[..]] {
+            let mut at = 0;
+            for c in cols {
+                let i = device_sim::wall1d::COLUMNS[at..]
+                    .iter()
+                    .position(|s| s == c)
+                    .unwrap_or_else(|| panic!("{c} is not a wall1d column after index {at}"));
+                at += i + 1;
+            }
+        }
+    }
+}
