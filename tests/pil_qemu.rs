@@ -15,6 +15,7 @@ mod pil_wall_follow;
 
 use device_sim::wall1d::{Wall1d, Wall1dMethod, Wall1dParams};
 use device_sim::wall_follow::{self, WallFollowParams};
+use firmware_link::frame::Counters;
 use firmware_link::host::{firmware_elf, Link, LinkError, Qemu};
 use firmware_link::pil;
 use firmware_link::wire::{ErrorCode, Fault, Request, Response, PROTOCOL_VERSION};
@@ -97,8 +98,12 @@ fn identical_traces(method: Wall1dMethod) {
     // The run must exercise the wall, not only free space (the conventional wall bounces
     // off, fig. 5, so it spends less time in contact).
     assert!(contact > 200, "{contact} samples in contact");
-    // Nothing lost, corrupt or out of order during the run (the handshake may count late
-    // replies to repeated `Hello`s while QEMU first polls its pty).
+    assert_clean_run(&link, &before);
+}
+
+/// Nothing lost, corrupt or out of order since `before` (the handshake may count late replies
+/// to repeated `Hello`s while QEMU first polls its pty, so it is left out).
+fn assert_clean_run(link: &Link, before: &Counters) {
     let c = link.counters();
     assert_eq!(
         (
@@ -182,17 +187,7 @@ fn wall_follow_identical(method: Method) {
         inside > 200 && braking > 200,
         "{inside} samples inside, {braking} braking"
     );
-    // Nothing lost, corrupt or out of order during the run (the handshake may count late
-    // replies to repeated `Hello`s while QEMU first polls its pty).
-    let c = link.counters();
-    assert_eq!(
-        (
-            c.corrupt - before.corrupt,
-            c.lost - before.lost,
-            c.out_of_order - before.out_of_order
-        ),
-        (0, 0, 0)
-    );
+    assert_clean_run(&link, &before);
 }
 
 #[test]
