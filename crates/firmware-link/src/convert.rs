@@ -21,27 +21,32 @@ use wtdr_core::{Error, Param};
 /// State dimension of the delay-free WTDR renderer (estimator 2, ports 2, environment 2).
 const UNDELAYED_DIM: usize = 6;
 
-impl From<Method> for WireMethod {
-    fn from(m: Method) -> Self {
-        match m {
-            Method::Conventional => WireMethod::Conventional,
-            Method::Wtdr => WireMethod::Wtdr,
-            Method::Tdpa => WireMethod::Tdpa,
-            Method::TdpaVelocity => WireMethod::TdpaVelocity,
+/// `From` both ways between a core enum and its wire mirror with the same unit variants: the
+/// exhaustive matches make a variant added on one side a compile error until it is mirrored.
+macro_rules! mirror_enum {
+    ($core:ident <=> $wire:ident { $($v:ident),+ $(,)? }) => {
+        impl From<$core> for $wire {
+            fn from(x: $core) -> Self {
+                match x {
+                    $($core::$v => $wire::$v,)+
+                }
+            }
         }
-    }
+
+        impl From<$wire> for $core {
+            fn from(x: $wire) -> Self {
+                match x {
+                    $($wire::$v => $core::$v,)+
+                }
+            }
+        }
+    };
 }
 
-impl From<WireMethod> for Method {
-    fn from(m: WireMethod) -> Self {
-        match m {
-            WireMethod::Conventional => Method::Conventional,
-            WireMethod::Wtdr => Method::Wtdr,
-            WireMethod::Tdpa => Method::Tdpa,
-            WireMethod::TdpaVelocity => Method::TdpaVelocity,
-        }
-    }
-}
+mirror_enum!(Method <=> WireMethod { Conventional, Wtdr, Tdpa, TdpaVelocity });
+mirror_enum!(Integrator <=> WireIntegrator { Trapezoidal, BackwardEuler });
+mirror_enum!(Anchor <=> WireAnchor { None, FreeSpace, Released });
+mirror_enum!(Mode <=> WireMode { Slip, Stick });
 
 impl From<Estimator> for WireEstimator {
     fn from(e: Estimator) -> Self {
@@ -59,24 +64,6 @@ impl From<WireEstimator> for Estimator {
             WireEstimator::Backward => Estimator::Backward,
             WireEstimator::Tustin => Estimator::Tustin,
             WireEstimator::Filtered { cutoff_hz } => Estimator::Filtered { cutoff_hz },
-        }
-    }
-}
-
-impl From<Integrator> for WireIntegrator {
-    fn from(i: Integrator) -> Self {
-        match i {
-            Integrator::Trapezoidal => WireIntegrator::Trapezoidal,
-            Integrator::BackwardEuler => WireIntegrator::BackwardEuler,
-        }
-    }
-}
-
-impl From<WireIntegrator> for Integrator {
-    fn from(i: WireIntegrator) -> Self {
-        match i {
-            WireIntegrator::Trapezoidal => Integrator::Trapezoidal,
-            WireIntegrator::BackwardEuler => Integrator::BackwardEuler,
         }
     }
 }
@@ -139,26 +126,6 @@ impl From<WireDevice> for Device {
     }
 }
 
-impl From<Anchor> for WireAnchor {
-    fn from(a: Anchor) -> Self {
-        match a {
-            Anchor::None => WireAnchor::None,
-            Anchor::FreeSpace => WireAnchor::FreeSpace,
-            Anchor::Released => WireAnchor::Released,
-        }
-    }
-}
-
-impl From<WireAnchor> for Anchor {
-    fn from(a: WireAnchor) -> Self {
-        match a {
-            WireAnchor::None => Anchor::None,
-            WireAnchor::FreeSpace => Anchor::FreeSpace,
-            WireAnchor::Released => Anchor::Released,
-        }
-    }
-}
-
 impl From<TwoLinkParams> for WireTwoLinkParams {
     fn from(p: TwoLinkParams) -> Self {
         Self {
@@ -197,24 +164,6 @@ impl From<WireTwoLinkParams> for TwoLinkParams {
             shaft_estimator: p.shaft_estimator.into(),
             min_sin_elbow: p.min_sin_elbow,
             anchor: p.anchor.into(),
-        }
-    }
-}
-
-impl From<Mode> for WireMode {
-    fn from(m: Mode) -> Self {
-        match m {
-            Mode::Slip => WireMode::Slip,
-            Mode::Stick => WireMode::Stick,
-        }
-    }
-}
-
-impl From<WireMode> for Mode {
-    fn from(m: WireMode) -> Self {
-        match m {
-            WireMode::Slip => Mode::Slip,
-            WireMode::Stick => Mode::Stick,
         }
     }
 }
