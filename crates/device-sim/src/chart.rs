@@ -64,6 +64,20 @@ fn cell_chart<'a, DB: DrawingBackend>(
     Ok(chart)
 }
 
+/// The legend of a line or scatter panel: upper right, on a translucent box.
+fn panel_legend<'a, DB: DrawingBackend + 'a, CT: plotters::coord::CoordTranslate>(
+    chart: &mut ChartContext<'a, DB, CT>,
+) -> Result<(), ChartError> {
+    chart
+        .configure_series_labels()
+        .label_font((FONT, 13))
+        .background_style(WHITE.mix(0.85))
+        .border_style(RGBColor(160, 160, 160))
+        .position(SeriesLabelPosition::UpperRight)
+        .draw()
+        .map_err(err)
+}
+
 fn err<E: std::fmt::Display>(e: E) -> ChartError {
     ChartError(e.to_string())
 }
@@ -182,14 +196,7 @@ pub fn line_panels(
             }
         }
         if legend {
-            chart
-                .configure_series_labels()
-                .label_font((FONT, 13))
-                .background_style(WHITE.mix(0.85))
-                .border_style(RGBColor(160, 160, 160))
-                .position(SeriesLabelPosition::UpperRight)
-                .draw()
-                .map_err(err)?;
+            panel_legend(&mut chart)?;
         }
     }
     root.present().map_err(err)
@@ -754,14 +761,7 @@ pub fn scatter_panels(
                 }))
                 .map_err(err)?;
         }
-        chart
-            .configure_series_labels()
-            .label_font((FONT, 13))
-            .background_style(WHITE.mix(0.85))
-            .border_style(RGBColor(160, 160, 160))
-            .position(SeriesLabelPosition::UpperRight)
-            .draw()
-            .map_err(err)?;
+        panel_legend(&mut chart)?;
     }
     root.present().map_err(err)
 }
