@@ -451,8 +451,7 @@ pub struct Config {
 pub struct State {
     render: RendererState<f32>,
     impedance: f32,
-    last_force: f32,
-    last_position: f32,
+    /// The telemetry holds the last good sample's position and force (energy account).
     have_last: bool,
     telemetry: Telemetry,
     two_link: TwoLinkState,
@@ -497,8 +496,6 @@ impl Config {
         State {
             render: self.renderer.new_state(),
             impedance: self.params.wave_impedance,
-            last_force: 0.0,
-            last_position: 0.0,
             have_last: false,
             telemetry: Telemetry::default(),
             two_link: TwoLinkState::default(),
@@ -535,7 +532,6 @@ impl Config {
         if !hand_ok || !in_range {
             st.render.reset();
             st.have_last = false;
-            st.last_force = 0.0;
             st.telemetry = Telemetry {
                 energy: st.telemetry.energy,
                 status: Status::FAULT,
@@ -547,7 +543,8 @@ impl Config {
             };
         }
         if st.have_last {
-            st.telemetry.energy += st.last_force as f64 * (x as f64 - st.last_position as f64);
+            let last = &st.telemetry;
+            st.telemetry.energy += last.force as f64 * (x as f64 - last.position as f64);
         }
         let r = self.renderer.render(&mut st.render, x);
         let limit = self.params.force_limit;
@@ -564,8 +561,6 @@ impl Config {
         if r.env_force > 0.0 {
             status = status.with(Status::CONTACT);
         }
-        st.last_force = force;
-        st.last_position = x;
         st.have_last = true;
         st.telemetry = Telemetry {
             position: x,
@@ -611,6 +606,5 @@ impl State {
         self.two_link.reset();
         self.render.reset();
         self.have_last = false;
-        self.last_force = 0.0;
     }
 }
