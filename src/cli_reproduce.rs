@@ -1,9 +1,10 @@
 //! `wtdr reproduce --out DIR`: the paper's 1-DOF figures (5, 8, 9a, 9b) as PNG + CSV, the
 //! stability maps, accuracy against speed, `summary.json` and `REPORT.md`.
 
+use crate::progress::CellBar;
 use clap::Args;
-use device_sim::reproduce::{run as reproduce, Options};
 use std::path::PathBuf;
+use wtdr_report::reproduce::{run as reproduce, Options};
 
 /// Arguments of `wtdr reproduce`.
 #[derive(Args, Debug)]
@@ -21,14 +22,14 @@ pub struct ReproduceArgs {
 
 /// Runs `wtdr reproduce`.
 pub fn run(a: &ReproduceArgs) -> Result<(), String> {
-    let mut opts = if a.quick {
+    let opts = if a.quick {
         Options::quick(&a.out)
     } else {
         Options::full(&a.out)
     };
-    opts.progress = !a.quiet;
     let start = std::time::Instant::now();
-    let s = reproduce(&opts).map_err(|e| e.to_string())?;
+    let bar = CellBar::new(!a.quiet);
+    let s = reproduce(&opts, &|done, total| bar.update(done, total)).map_err(|e| e.to_string())?;
     println!(
         "eq. (29) band: {} < b/(kT) < {}",
         s["band"]["b_min_ratio"], s["band"]["b_max_ratio"]

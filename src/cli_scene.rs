@@ -3,15 +3,15 @@
 
 use crate::cli_band::{Velocity, WallIntegrator};
 use clap::{Args, ValueEnum};
-use device_sim::chart::{self, Panel, Series};
 use device_sim::wall1d::{Hand, Wall1d, Wall1dMethod, Wall1dParams, DEFAULT_DAMPED_DAMPING};
 use device_sim::wall_follow::WallFollow;
-use device_sim::wall_follow_report::figure_chart;
 use device_sim::{record, Scene};
 use std::path::PathBuf;
 use wtdr_core::controller::Params;
 use wtdr_core::velocity::Estimator;
 use wtdr_core::wall::Integrator;
+use wtdr_report::chart::{self, Panel, Series};
+use wtdr_report::reproduce::two_link::figure_chart;
 
 /// Rendering method of `wall1d`, as the CLI names it.
 #[derive(Clone, Copy, Debug, ValueEnum)]

@@ -3,11 +3,12 @@
 //! bound overlaid, the grid as CSV, verdict counts as JSON.
 
 use crate::cli_scene::Wall1dArgs;
+use crate::progress::CellBar;
 use clap::{Args, ValueEnum};
-use device_sim::reproduce::sweep_to_files;
 use device_sim::stability::{Grid, GridAxis, SweepParam};
 use device_sim::wall1d::Wall1dMethod;
 use std::path::PathBuf;
+use wtdr_report::reproduce::one_dof::maps::sweep_to_files;
 
 /// A swept parameter, as the CLI names it.
 #[derive(Clone, Copy, Debug, ValueEnum)]
@@ -154,7 +155,11 @@ pub fn run(a: &SweepArgs) -> Result<(), String> {
         grid.x.param.label(),
         grid.y.param.label()
     );
-    let r = sweep_to_files(&a.out, &name, &title, &grid, !a.quiet).map_err(|e| e.to_string())?;
+    let bar = CellBar::new(!a.quiet);
+    let r = sweep_to_files(&a.out, &name, &title, &grid, &|done, total| {
+        bar.update(done, total)
+    })
+    .map_err(|e| e.to_string())?;
     println!(
         "{} cells: {} stable by simulation; {} with a spectral radius, {} disagree. Wrote {}/{name}.{{png,csv,json}}",
         grid.len(),

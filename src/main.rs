@@ -12,6 +12,7 @@ mod cli_sweep;
 mod cli_wall_follow;
 mod pil_plant;
 mod pil_wall_follow;
+mod progress;
 
 /// Wave transformation with unit-delayed reflection (WTDR) for stable haptic rendering.
 #[derive(Parser)]

@@ -24,9 +24,6 @@ use wtdr_core::Error;
 /// Frequency band of the impedance error, Hz (where a hand explores a wall).
 pub const BAND_HZ: (f64, f64) = (1.0, 100.0);
 
-/// Sample rates of the chart, Hz.
-pub const RATES_HZ: [f64; 6] = [500.0, 1000.0, 2000.0, 5000.0, 10_000.0, 20_000.0];
-
 /// `b/(kT)` of WTDR at every rate (the paper's 35 N·s/m at kT = 10 N·s/m).
 pub const WTDR_RATIO: f64 = 3.5;
 
@@ -43,30 +40,6 @@ pub fn params_at(method: Wall1dMethod, rate_hz: f64) -> Wall1dParams {
         p.device_damping = DAMPED_RATIO * kt;
     }
     p
-}
-
-/// One point of the chart.
-#[derive(Clone, Copy, Debug, PartialEq)]
-pub struct AccuracyPoint {
-    /// Method.
-    pub method: Wall1dMethod,
-    /// Sample rate, Hz.
-    pub rate_hz: f64,
-    /// (a) RMS relative impedance error over [`BAND_HZ`].
-    pub impedance_error: f64,
-    /// (b) RMS relative penetration error over the last second.
-    pub penetration_error: f64,
-    /// (c) energy injected, J.
-    pub energy_injected: f64,
-    /// Wall-clock cost of one controller step, ns.
-    pub step_ns: f64,
-}
-
-impl AccuracyPoint {
-    /// CPU time per second of rendering, µs/s.
-    pub fn cost_us_per_s(&self) -> f64 {
-        self.step_ns * self.rate_hz * 1e-3
-    }
 }
 
 /// (a) for `p`: RMS over `n_freq` log-spaced frequencies in [`BAND_HZ`] of `|H − k|/k`.
@@ -180,33 +153,4 @@ pub fn step_costs_ns(params: &[Wall1dParams], samples: usize) -> Result<Vec<f64>
         }
     }
     Ok(best)
-}
-
-/// Every method at every rate of `rates`.
-pub fn chart_points(
-    rates: &[f64],
-    n_freq: usize,
-    timing_samples: usize,
-) -> Result<Vec<AccuracyPoint>, Error> {
-    let mut out = Vec::new();
-    let at_1k: Vec<Wall1dParams> = Wall1dMethod::ALL
-        .iter()
-        .map(|&m| params_at(m, 1000.0))
-        .collect();
-    let costs = step_costs_ns(&at_1k, timing_samples)?;
-    for (method, ns) in Wall1dMethod::ALL.into_iter().zip(costs) {
-        for &rate in rates {
-            let p = params_at(method, rate);
-            let (pen, inj) = steady_errors(&p)?;
-            out.push(AccuracyPoint {
-                method,
-                rate_hz: rate,
-                impedance_error: impedance_error(&p, n_freq)?,
-                penetration_error: pen,
-                energy_injected: inj,
-                step_ns: ns,
-            });
-        }
-    }
-    Ok(out)
 }

@@ -1,20 +1,19 @@
-//! Scenes for WTDR: the plants that the `wtdr-core` controller drives, and the machinery that
-//! runs them and reports: run tables and CSV, PNG charts, `summary.json` and `REPORT.md`.
-//!
-//! Each scene states its model and integrator and produces one table of columns.
+//! Scenes for WTDR: the plants that the `wtdr-core` controller drives (a 1-DOF mass at a
+//! virtual wall, the two-link passive brake device), the scenes that step them and record a
+//! table of named columns, the stability judge and its sweeps, and the metrics of a run. Each
+//! scene states its model and integrator. The crate never draws a chart, writes report text or
+//! JSON, or touches a terminal: it computes, and reports progress through callbacks; charts,
+//! `REPORT.md` and `summary.json` are `wtdr-report`'s, the progress bar is the CLI's.
 
 pub mod accuracy;
 pub mod brake_plant;
-pub mod chart;
+pub mod metrics;
 pub mod plant;
-pub mod report;
-pub mod reproduce;
 pub mod scene;
 pub mod stability;
 pub mod table;
 pub mod wall1d;
 pub mod wall_follow;
-pub mod wall_follow_report;
 
 pub use scene::{record, Scene};
 pub use table::Table;

@@ -22,9 +22,9 @@
 //! input; `wtdr_core::passivity::probe` yields its state matrix, whose spectral radius `ρ` must be
 //! `< 1` (within 1e-9; the closed loop has no integrator). TDPA is nonlinear: no radius.
 
-use crate::chart::Verdict;
 use crate::plant::Zoh;
 use crate::wall1d::{Hand, Wall1d, Wall1dMethod, Wall1dParams};
+#[cfg(feature = "parallel")]
 use rayon::prelude::*;
 use wtdr_core::analysis::PROBE_CAPACITY;
 use wtdr_core::controller::{Linearised, Renderer};
@@ -233,6 +233,40 @@ pub fn closed_loop_radius(params: &Wall1dParams) -> Result<Option<f64>, Error> {
 
 /// Tolerance on `ρ < 1`.
 pub const RADIUS_TOLERANCE: f64 = 1e-9;
+
+/// Category of one cell of a stability map: the two judges (simulation, spectral radius)
+/// together.
+#[derive(Clone, Copy, Debug, PartialEq, Eq)]
+pub enum Verdict {
+    /// Both judges (simulation and spectral radius) say stable, or simulation only when no radius exists.
+    Stable,
+    /// Both judges say unstable, or simulation only when no radius exists.
+    Unstable,
+    /// Simulation stable, spectral radius >= 1.
+    SimStableRadiusUnstable,
+    /// Simulation unstable, spectral radius < 1.
+    SimUnstableRadiusStable,
+}
+
+impl Verdict {
+    /// Every category, in legend order.
+    pub const ALL: [Verdict; 4] = [
+        Verdict::Stable,
+        Verdict::Unstable,
+        Verdict::SimStableRadiusUnstable,
+        Verdict::SimUnstableRadiusStable,
+    ];
+
+    /// Legend text.
+    pub fn label(self) -> &'static str {
+        match self {
+            Verdict::Stable => "stable",
+            Verdict::Unstable => "unstable",
+            Verdict::SimStableRadiusUnstable => "sim stable, radius >= 1",
+            Verdict::SimUnstableRadiusStable => "sim unstable, radius < 1",
+        }
+    }
+}
 
 /// One cell of a sweep.
 #[derive(Clone, Copy, Debug, PartialEq)]
@@ -471,13 +505,17 @@ impl Grid {
         self.len() == 0
     }
 
-    /// Runs every cell in parallel; `progress` is called once per finished cell.
+    /// Runs every cell (in parallel with the `parallel` feature); `progress` is called once per
+    /// finished cell.
     pub fn run(&self, progress: &(dyn Fn() + Sync)) -> Result<SweepResult, Error> {
         self.validate()?;
         let xs = self.x.values();
         let ys = self.y.values();
-        let flat: Result<Vec<Cell>, Error> = (0..self.len())
-            .into_par_iter()
+        #[cfg(feature = "parallel")]
+        let cells = (0..self.len()).into_par_iter();
+        #[cfg(not(feature = "parallel"))]
+        let cells = 0..self.len();
+        let flat: Result<Vec<Cell>, Error> = cells
             .map(|idx| {
                 let (i, j) = (idx / ys.len(), idx % ys.len());
                 let p = self.params_at(xs[i], ys[j]);

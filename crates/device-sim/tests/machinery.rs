@@ -1,6 +1,5 @@
-//! Tests of the shared scene machinery: the run table and its CSV, the charts, the report files.
+//! Tests of the shared scene machinery: the run table and its CSV.
 
-use device_sim::chart::{self, Axis, HeatMap, Panel, Series};
 use device_sim::{record, Scene, Table};
 
 /// A scene whose exact answer is known: x(t) = t^2 sampled at T.
@@ -70,80 +69,4 @@ fn short_rows_fill_with_nan_not_shift() {
     t.push(0.0, &[1.0]);
     assert_eq!(t.column("a").unwrap(), [1.0]);
     assert!(t.column("b").unwrap()[0].is_nan());
-}
-
-fn tmpdir(name: &str) -> std::path::PathBuf {
-    let d = std::env::temp_dir().join(format!("device-sim-{}-{name}", std::process::id()));
-    std::fs::create_dir_all(&d).unwrap();
-    d
-}
-
-fn is_png(p: &std::path::Path) -> bool {
-    std::fs::read(p).is_ok_and(|b| b.len() > 1000 && b.starts_with(b"\x89PNG\r\n\x1a\n"))
-}
-
-#[test]
-fn charts_write_png_files() {
-    let d = tmpdir("charts");
-    let xs: Vec<f64> = (0..50).map(|i| i as f64 * 0.1).collect();
-    let ys: Vec<f64> = xs.iter().map(|x| x.sin()).collect();
-    let p = d.join("lines.png");
-    let panel = Panel {
-        title: "sine".into(),
-        y_label: "y".into(),
-        series: vec![Series::new("sin", &xs, &ys)],
-    };
-    chart::line_panels(&p, "t", "x", &[panel.clone(), panel], 2).unwrap();
-    assert!(is_png(&p));
-    let ax = Axis {
-        label: "x".into(),
-        values: (1..=20).map(|i| i as f64).collect(),
-        log: true,
-    };
-    let z: Vec<Vec<f64>> = ax
-        .values
-        .iter()
-        .map(|x| ax.values.iter().map(|y| x - y).collect())
-        .collect();
-    let p = d.join("heat.png");
-    let map = HeatMap {
-        title: "x - y".into(),
-        x: ax.clone(),
-        y: ax.clone(),
-        z,
-        clip: 10.0,
-        z_label: "z".into(),
-        contour: 0.0,
-        overlays: vec![],
-    };
-    chart::heat_map(&p, &map).unwrap();
-    assert!(is_png(&p));
-    let mut empty = map.clone();
-    empty.x.values.clear();
-    empty.z.clear();
-    let e = chart::heat_map(&d.join("empty.png"), &empty).unwrap_err();
-    assert!(e.0.contains("zero cells"));
-    std::fs::remove_dir_all(&d).unwrap();
-}
-
-#[test]
-fn summary_and_report_are_written_whole() {
-    use device_sim::report::{num, write_summary, Report, Verdict};
-    let d = tmpdir("report");
-    let v =
-        serde_json::json!({"band": {"b_min_ratio": num(0.5), "b_max_ratio": num(f64::INFINITY)}});
-    write_summary(&d.join("summary.json"), &v).unwrap();
-    let back: serde_json::Value =
-        serde_json::from_str(&std::fs::read_to_string(d.join("summary.json")).unwrap()).unwrap();
-    assert_eq!(back["band"]["b_min_ratio"], 0.5);
-    assert!(back["band"]["b_max_ratio"].is_null());
-    let mut r = Report::new("R", "intro");
-    r.row("q", "1", "2", Verdict::Differs, "a|b");
-    r.write(&d.join("REPORT.md")).unwrap();
-    let md = std::fs::read_to_string(d.join("REPORT.md")).unwrap();
-    assert!(md.contains("| q | 1 | 2 | **differs** | a\\|b |"));
-    assert!(!d.join(".REPORT.md.partial").exists());
-    let bad = d.join("no/such/dir/summary.json");
-    assert!(write_summary(&bad, &v).is_err());
-    std::fs::remove_dir_all(&d).unwrap();
 }

@@ -1,8 +1,8 @@
 //! Physics of the `wall1d` scene: the paper's figs. 5 and 9, Colgate's damping bound, TDPA's
 //! observer, free space and release per estimator, and the simulation vs spectral-radius verdicts.
 
+use device_sim::metrics::{metrics, settling_time};
 use device_sim::record;
-use device_sim::reproduce::{metrics, settling_time};
 use device_sim::stability::{closed_loop_radius, judge, perturbed_equilibrium, run_stats};
 use device_sim::wall1d::{Hand, Wall1d, Wall1dMethod, Wall1dParams};
 use device_sim::Table;

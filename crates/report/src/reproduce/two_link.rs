@@ -2,7 +2,7 @@
 //! brake device, conventional and through WTDR), the anchoring of the WTDR environment
 //! (DESIGN.md pitfall 1), and the robustness sweep over the parameters the paper does not give.
 //!
-//! Files: `fig12.csv`, `fig14.csv` (every column of [`crate::wall_follow::COLUMNS`]),
+//! Files: `fig12.csv`, `fig14.csv` (every column of [`device_sim::wall_follow::COLUMNS`]),
 //! `fig12.png`, `fig14.png`, `fig12_14_path.png` (the handle's path in the x-y plane with the
 //! wall), `fig14_anchor.png` and `fig14_anchor.csv` (environment against measured position with
 //! and without the anchor, hand letting go at 2 s), `wall_follow_sweep.csv` and
@@ -17,10 +17,12 @@ use wtdr_core::controller::Method;
 use wtdr_core::two_link::Anchor;
 use wtdr_core::velocity::Estimator;
 
+use device_sim::Table;
+
 use crate::chart::{self, Axis, HeatMap, Panel, Series};
-use crate::report::{num, Report, Verdict};
-use crate::table::Table;
-use crate::wall_follow::{
+use crate::markdown::{Report, Verdict};
+use crate::summary::{num, write_atomic};
+use device_sim::wall_follow::{
     chatter_grid, contact_damping, metrics, normal_passivity, run, sweep_grid, Metrics, SweepPoint,
     WallFollowParams, CHATTER_TRANSITIONS, CLEARLY_SMOOTHER, CONTACT_HYSTERESIS, MAP_LAGS,
     MAP_PRESS, SETTLE,
@@ -364,7 +366,7 @@ pub fn reproduce(out: &Path, report: &mut Report) -> Result<Map<String, Value>, 
         })
         .collect::<Result<_, wtdr_core::Error>>()
         .map_err(e)?;
-    crate::report::write_atomic(
+    write_atomic(
         &file("wall_follow_sweep.csv"),
         sweep_table(&points).as_bytes(),
     )
@@ -418,7 +420,7 @@ pub fn reproduce(out: &Path, report: &mut Report) -> Result<Map<String, Value>, 
             ));
         }
     }
-    crate::report::write_atomic(&file("wall_follow_chatter.csv"), map_csv.as_bytes())
+    write_atomic(&file("wall_follow_chatter.csv"), map_csv.as_bytes())
         .map_err(|e| format!("wall_follow_chatter.csv: {e}"))?;
     let axes = || {
         (

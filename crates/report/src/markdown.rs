@@ -1,38 +1,10 @@
-//! `summary.json` and `REPORT.md` writers shared by every scene: a nested JSON summary in SI
-//! units, and a Markdown report that sets each number of the paper beside the reproduced one.
-//!
-//! Files are written to a temporary name in the target directory and renamed when complete, so
-//! an interrupted run never leaves a half-written file under the final name.
+//! `REPORT.md`: a Markdown report that sets each number of the paper beside the reproduced one,
+//! with a verdict per row, followed by free sections of text and figures.
 
-use serde_json::Value;
+use crate::summary::write_atomic;
 use std::fmt::Write as _;
 use std::io;
 use std::path::Path;
-
-/// Writes `bytes` to `path` through a temporary file in the same directory and a rename.
-pub fn write_atomic(path: &Path, bytes: &[u8]) -> io::Result<()> {
-    let name = path
-        .file_name()
-        .ok_or_else(|| io::Error::new(io::ErrorKind::InvalidInput, "path has no file name"))?;
-    let mut tmp_name = std::ffi::OsString::from(".");
-    tmp_name.push(name);
-    tmp_name.push(".partial");
-    let tmp = path.with_file_name(tmp_name);
-    std::fs::write(&tmp, bytes)?;
-    std::fs::rename(&tmp, path)
-}
-
-/// Writes a JSON summary, pretty-printed, to `path`.
-pub fn write_summary(path: &Path, summary: &Value) -> io::Result<()> {
-    let mut s = serde_json::to_string_pretty(summary).map_err(io::Error::other)?;
-    s.push('\n');
-    write_atomic(path, s.as_bytes())
-}
-
-/// A finite number as JSON, or `null` for NaN and infinities (JSON has no such values).
-pub fn num(x: f64) -> Value {
-    serde_json::Number::from_f64(x).map_or(Value::Null, Value::Number)
-}
 
 /// Verdict of one comparison row.
 #[derive(Clone, Copy, Debug, PartialEq, Eq)]

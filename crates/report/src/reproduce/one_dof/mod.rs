@@ -1,27 +1,33 @@
-//! `wtdr reproduce`: every 1-DOF figure and number of the paper (figs. 5, 8, 9a, 9b, eq. (29),
-//! the steady wave magnitude of sec. 4.2), the stability maps, and accuracy against speed, written
-//! as PNG + CSV with a `summary.json` and a `REPORT.md` that sets the paper beside the result.
+//! `wtdr reproduce`, 1-DOF part: every 1-DOF figure and number of the paper (figs. 5, 8, 9a,
+//! 9b, eq. (29), the steady wave magnitude of sec. 4.2), the stability maps ([`maps`]) and
+//! accuracy against speed ([`accuracy`]).
 //!
 //! Scenes are the paper's (DESIGN.md): m_d = 1 kg, f_h = 3 N, k = 10 kN/m, T = 1 ms (fig. 5's
 //! caption; its text's 5 kN/m at 10 kHz disagrees), WTDR with b = 35 N·s/m, the Tustin velocity
 //! and trapezoidal environment that reproduce eq. (29) (`docs/passivity-findings.md`).
 
-use crate::accuracy::{self, AccuracyPoint};
-use crate::chart::{
-    self, Axis, HeatMap, LabeledPoint, Overlay, Panel, PointSeries, ScatterPanel, Series,
-    StabilityMap,
+use super::{ctx, Counter, Options, Progress, ReproduceError};
+use crate::chart::{self, Axis, HeatMap, Overlay, Panel, Series};
+use crate::markdown::{Report, Verdict};
+use crate::summary::num;
+use accuracy::AccuracyPoint;
+use device_sim::metrics::{metrics, RunMetrics};
+use device_sim::record;
+use device_sim::stability::{self, GridAxis, SweepParam};
+use device_sim::wall1d::{Wall1d, Wall1dMethod, Wall1dParams};
+use device_sim::Table;
+use maps::{
+    band_vs_stability, default_maps, draw_map, lightest_stable_mass, lightest_stable_mass_in_band,
+    sweep_table, RatioBand,
 };
-use crate::report::{num, write_summary, Report, Verdict};
-use crate::scene::record;
-use crate::stability::{self, Grid, GridAxis, SweepParam, SweepResult};
-use crate::table::Table;
-use crate::wall1d::{Wall1d, Wall1dMethod, Wall1dParams};
-use indicatif::{ProgressBar, ProgressStyle};
 use serde_json::{json, Value};
-use std::path::{Path, PathBuf};
+use std::path::Path;
 use wtdr_core::analysis::implemented_band;
 use wtdr_core::passivity::{band_closed_form, colgate_min_damping, q, Band};
 use wtdr_core::velocity::Estimator;
+
+pub mod accuracy;
+pub mod maps;
 
 /// The paper's printed band, eq. (29).
 pub const PAPER_BAND: (f64, f64) = (0.333, 3.579);
@@ -33,128 +39,6 @@ pub const FIGURE_DURATION: f64 = 2.0;
 pub const FIG9B_DURATION: f64 = 10.0;
 /// Length of each stability run, s.
 pub const MAP_DURATION: f64 = 3.0;
-
-/// What to reproduce and how finely.
-#[derive(Clone, Debug)]
-pub struct Options {
-    /// Output directory (created if missing).
-    pub out: PathBuf,
-    /// Map resolution `(nx, ny)` of each stability map.
-    pub map_cells: (usize, usize),
-    /// Points of the b/(kT) scan for the stable range at m_d = 1 kg.
-    pub ratio_points: usize,
-    /// Frequencies of the impedance error.
-    pub impedance_freqs: usize,
-    /// Controller steps timed per method.
-    pub timing_samples: usize,
-    /// Draw a progress bar (on a terminal).
-    pub progress: bool,
-}
-
-impl Options {
-    /// The full reproduction into `out`.
-    pub fn full(out: impl Into<PathBuf>) -> Self {
-        Self {
-            out: out.into(),
-            map_cells: (150, 100),
-            ratio_points: 160,
-            impedance_freqs: 16,
-            timing_samples: 400_000,
-            progress: true,
-        }
-    }
-
-    /// A small, fast variant (tests): coarse maps and scans, same files.
-    pub fn quick(out: impl Into<PathBuf>) -> Self {
-        Self {
-            out: out.into(),
-            map_cells: (10, 6),
-            ratio_points: 24,
-            impedance_freqs: 4,
-            timing_samples: 20_000,
-            progress: false,
-        }
-    }
-}
-
-/// Why a reproduction stopped; the message names the file or parameter.
-#[derive(Debug, Clone, PartialEq)]
-pub struct ReproduceError(pub String);
-
-impl std::fmt::Display for ReproduceError {
-    fn fmt(&self, f: &mut std::fmt::Formatter<'_>) -> std::fmt::Result {
-        f.write_str(&self.0)
-    }
-}
-
-impl std::error::Error for ReproduceError {}
-
-fn ctx<E: std::fmt::Display>(what: impl std::fmt::Display) -> impl FnOnce(E) -> ReproduceError {
-    move |e| ReproduceError(format!("{what}: {e}"))
-}
-
-/// Measurements of one figure run.
-#[derive(Clone, Copy, Debug, PartialEq)]
-pub struct RunMetrics {
-    /// Smallest plant-side stored energy, J.
-    pub min_energy: f64,
-    /// Largest penetration, m.
-    pub max_penetration: f64,
-    /// Mean force over the last 0.1 s, N.
-    pub final_force: f64,
-    /// Peak-to-peak force over the last 0.1 s, N.
-    pub final_force_ripple: f64,
-    /// Mean `u_l` over the last 0.1 s, √W.
-    pub steady_u: f64,
-    /// Mean `v_l` over the last 0.1 s, √W.
-    pub steady_v: f64,
-    /// Settling time (2 % band around the final position), s; NaN if it never settles.
-    pub settling_time: f64,
-    /// Device minus environment position at the end, m.
-    pub position_error: f64,
-}
-
-/// Last time `x` leaves the band of 2 % of its final value around that value: the time of the
-/// first sample after the last one outside the band (0 if it never leaves; NaN if the last
-/// sample itself is the only one inside).
-pub fn settling_time(t: &[f64], x: &[f64]) -> f64 {
-    let Some(&end) = x.last() else {
-        return f64::NAN;
-    };
-    let band = 0.02 * end.abs();
-    match x.iter().rposition(|&v| (v - end).abs() > band) {
-        None => 0.0,
-        Some(i) if i + 1 < t.len() => t[i + 1],
-        Some(_) => f64::NAN,
-    }
-}
-
-/// Measures a figure table (columns of [`crate::wall1d::COLUMNS`]).
-pub fn metrics(table: &Table, wall_position: f64) -> RunMetrics {
-    let col = |n: &str| table.column(n).unwrap_or(&[]);
-    let (t, x, f, e) = (table.t(), col("x"), col("f"), col("energy"));
-    let dt = if t.len() > 1 { t[1] - t[0] } else { 1.0 };
-    let tail = ((0.1 / dt).round() as usize).clamp(1, t.len().max(1));
-    fn last(c: &[f64], tail: usize) -> &[f64] {
-        &c[c.len().saturating_sub(tail)..]
-    }
-    let mean = |c: &[f64]| last(c, tail).iter().sum::<f64>() / last(c, tail).len().max(1) as f64;
-    let fl = last(f, tail);
-    RunMetrics {
-        min_energy: e.iter().copied().fold(f64::INFINITY, f64::min),
-        max_penetration: x
-            .iter()
-            .map(|v| v - wall_position)
-            .fold(f64::NEG_INFINITY, f64::max),
-        final_force: mean(f),
-        final_force_ripple: fl.iter().copied().fold(f64::NEG_INFINITY, f64::max)
-            - fl.iter().copied().fold(f64::INFINITY, f64::min),
-        steady_u: mean(col("u")),
-        steady_v: mean(col("v")),
-        settling_time: settling_time(t, x),
-        position_error: table.last("x") - table.last("x_env"),
-    }
-}
 
 fn run_figure(p: &Wall1dParams, duration: f64) -> Result<Table, ReproduceError> {
     let mut s = Wall1d::new(p).map_err(ctx("scene"))?;
@@ -295,216 +179,6 @@ pub fn stable_range(scan: &[(f64, bool)]) -> Option<(f64, Option<f64>, bool, boo
     ))
 }
 
-/// The default stability maps: name, title, grid.
-pub fn default_maps(cells: (usize, usize)) -> Vec<(&'static str, String, Grid)> {
-    let (nx, ny) = cells;
-    let ratio = GridAxis {
-        param: SweepParam::ImpedanceRatio,
-        lo: 0.05,
-        hi: 30.0,
-        n: nx,
-        log: true,
-    };
-    let damping = GridAxis {
-        param: SweepParam::DampingRatio,
-        lo: 0.0,
-        hi: 1.5,
-        n: nx,
-        log: false,
-    };
-    let mass = GridAxis {
-        param: SweepParam::Mass,
-        lo: 1e-3,
-        hi: 10.0,
-        n: ny,
-        log: true,
-    };
-    let stiffness = GridAxis {
-        param: SweepParam::Stiffness,
-        lo: 1e3,
-        hi: 1e5,
-        n: ny,
-        log: true,
-    };
-    let grid = |m: Wall1dMethod, x: GridAxis, y: GridAxis| Grid {
-        base: Wall1dParams::paper(m),
-        x,
-        y,
-        duration: MAP_DURATION,
-    };
-    vec![
-        (
-            "map_wtdr_mass",
-            "WTDR: b/(kT) against device mass (k = 10 kN/m, T = 1 ms)".into(),
-            grid(Wall1dMethod::Wtdr, ratio, mass),
-        ),
-        (
-            "map_wtdr_stiffness",
-            "WTDR: b/(kT) against wall stiffness (m_d = 1 kg, T = 1 ms)".into(),
-            grid(Wall1dMethod::Wtdr, ratio, stiffness),
-        ),
-        (
-            "map_damped_mass",
-            "Conventional wall + device damping: b_d/(kT) against mass".into(),
-            grid(Wall1dMethod::Damped, damping, mass),
-        ),
-        (
-            "map_tdpa_mass",
-            "TDPA (+ device damping): b_d/(kT) against mass (simulation only)".into(),
-            grid(Wall1dMethod::Tdpa, damping, mass),
-        ),
-        (
-            "map_tdpa_velocity_mass",
-            "TDPA, Hannaford & Ryu's velocity observer (+ device damping): b_d/(kT) against mass (simulation only)"
-                .into(),
-            grid(Wall1dMethod::TdpaVelocity, damping, mass),
-        ),
-    ]
-}
-
-/// Writes a sweep's grid as CSV (one row per cell).
-pub fn sweep_table(r: &SweepResult) -> Table {
-    let mut t = Table::new(&[
-        r.grid.x.param.name(),
-        r.grid.y.param.name(),
-        "sim_stable",
-        "spectral_radius",
-        "amplitude_2",
-        "amplitude_4",
-        "generated_2",
-        "generated_4",
-        "min_energy",
-        "max_penetration",
-    ]);
-    let mut k = 0.0;
-    for c in r.cells.iter().flatten() {
-        t.push(
-            k,
-            &[
-                c.x,
-                c.y,
-                c.sim_stable as u8 as f64,
-                c.radius.unwrap_or(f64::NAN),
-                c.stats.amplitude_2,
-                c.stats.amplitude_4,
-                c.stats.generated_2,
-                c.stats.generated_4,
-                c.stats.min_energy,
-                c.stats.max_penetration,
-            ],
-        );
-        k += 1.0;
-    }
-    t
-}
-
-/// The passive band as `b/(kT)`: lower edge and upper edge (`None`: beyond the search).
-pub type RatioBand = (f64, Option<f64>);
-
-/// Overlays of a map: eq. (29) on ratio axes, Colgate's bound on damping axes, m_d = 1 kg.
-pub fn map_overlays(r: &SweepResult, band: &RatioBand) -> Vec<Overlay> {
-    let mut o = Vec::new();
-    for (axis, vertical) in [(r.grid.x, true), (r.grid.y, false)] {
-        let line = |v: f64, l: String| {
-            if vertical {
-                Overlay::Vertical(v, l)
-            } else {
-                Overlay::Horizontal(v, l)
-            }
-        };
-        match axis.param {
-            SweepParam::ImpedanceRatio => {
-                o.push(line(band.0, "eq. (29) passive band".into()));
-                if let Some(hi) = band.1 {
-                    o.push(line(hi, String::new()));
-                }
-            }
-            SweepParam::DampingRatio => o.push(line(0.5, "Colgate: b_d = kT/2".into())),
-            SweepParam::Mass => o.push(line(1.0, "paper: m_d = 1 kg".into())),
-            SweepParam::Stiffness => o.push(line(1e4, "paper: k = 10 kN/m".into())),
-            SweepParam::Period => o.push(line(1e-3, "paper: T = 1 ms".into())),
-        }
-    }
-    o
-}
-
-/// Draws a sweep as a stability map PNG.
-pub fn draw_map(
-    path: &Path,
-    title: &str,
-    r: &SweepResult,
-    band: &RatioBand,
-) -> Result<(), ReproduceError> {
-    let axis = |a: &GridAxis| Axis {
-        label: a.param.label().into(),
-        values: a.values(),
-        log: a.log,
-    };
-    let map = StabilityMap {
-        title: title.into(),
-        x: axis(&r.grid.x),
-        y: axis(&r.grid.y),
-        cells: r
-            .cells
-            .iter()
-            .map(|col| col.iter().map(|c| c.verdict()).collect())
-            .collect(),
-        overlays: map_overlays(r, band),
-    };
-    chart::stability_map(path, &map).map_err(ctx(path.display()))
-}
-
-/// Is the eq. (29) band (on the ratio axis) sufficient / necessary for stability in `r`?
-/// `(cells inside stable / inside, cells outside unstable / outside)`.
-pub fn band_vs_stability(
-    r: &SweepResult,
-    band: &RatioBand,
-) -> Option<((usize, usize), (usize, usize))> {
-    if r.grid.x.param != SweepParam::ImpedanceRatio {
-        return None;
-    }
-    let (lo, hi) = (band.0, band.1.unwrap_or(f64::INFINITY));
-    let (mut ins, mut ins_ok, mut out, mut out_bad) = (0, 0, 0, 0);
-    for c in r.cells.iter().flatten() {
-        if c.x > lo && c.x < hi {
-            ins += 1;
-            ins_ok += c.sim_stable as usize;
-        } else {
-            out += 1;
-            out_bad += !c.sim_stable as usize;
-        }
-    }
-    Some(((ins_ok, ins), (out_bad, out)))
-}
-
-/// For a ratio-against-mass map: over the columns inside the passive band, the lightest mass
-/// above which every cell is stable by simulation, as `(smallest, largest)` over those columns.
-pub fn lightest_stable_mass_in_band(r: &SweepResult, band: &RatioBand) -> Option<(f64, f64)> {
-    if r.grid.x.param != SweepParam::ImpedanceRatio || r.grid.y.param != SweepParam::Mass {
-        return None;
-    }
-    let (lo, hi) = (band.0, band.1.unwrap_or(f64::INFINITY));
-    let mut out: Option<(f64, f64)> = None;
-    for col in r.cells.iter().filter(|c| c[0].x > lo && c[0].x < hi) {
-        // Cells run from light to heavy; find the lightest start of an all-stable tail.
-        let first = col.iter().rposition(|c| !c.sim_stable).map_or(0, |i| i + 1);
-        let m = col.get(first).map_or(f64::INFINITY, |c| c.y);
-        out = Some(out.map_or((m, m), |(a, b)| (a.min(m), b.max(m))));
-    }
-    out
-}
-
-/// The lightest mass above which every cell of column `i` is stable by simulation (`None` for
-/// maps whose vertical axis is not the mass).
-pub fn lightest_stable_mass(r: &SweepResult, i: usize) -> Option<f64> {
-    if r.grid.y.param != SweepParam::Mass {
-        return None;
-    }
-    let col = r.cells.get(i)?;
-    let first = col.iter().rposition(|c| !c.sim_stable).map_or(0, |k| k + 1);
-    Some(col.get(first).map_or(f64::INFINITY, |c| c.y))
-}
-
 /// The fs/2 signature of an unstable light device: the force alternates sign every sample.
 /// Returns `(spectral radius, share of sign changes over 50 samples after 0.1 s)`.
 pub fn light_device_mode(mass: f64, ratio: f64) -> Result<(f64, f64), ReproduceError> {
@@ -522,80 +196,16 @@ pub fn light_device_mode(mass: f64, ratio: f64) -> Result<(f64, f64), ReproduceE
     Ok((rho, flips as f64 / (w.len() - 1) as f64))
 }
 
-fn accuracy_chart(path: &Path, pts: &[AccuracyPoint]) -> Result<(), ReproduceError> {
-    const FLOOR: f64 = 1e-9;
-    let label = |r: f64| {
-        if r >= 1000.0 {
-            format!("{}k", r / 1000.0)
-        } else {
-            format!("{r}")
-        }
-    };
-    let panel = |title: &str, y: &str, f: &dyn Fn(&AccuracyPoint) -> f64| ScatterPanel {
-        title: title.into(),
-        x_label: "cost: CPU time per second of rendering (µs/s)".into(),
-        y_label: y.into(),
-        x_log: true,
-        y_log: true,
-        series: Wall1dMethod::ALL
-            .iter()
-            .map(|&m| PointSeries {
-                name: m.name().into(),
-                points: pts
-                    .iter()
-                    .filter(|p| p.method == m)
-                    .map(|p| LabeledPoint {
-                        x: p.cost_us_per_s(),
-                        y: f(p).max(FLOOR),
-                        label: label(p.rate_hz),
-                    })
-                    .collect(),
-            })
-            .collect(),
-    };
-    let panels = [
-        panel(
-            "(a) impedance error vs k/(jw), 1-100 Hz",
-            "RMS |H - k| / k",
-            &|p| p.impedance_error,
-        ),
-        panel(
-            "(b) steady penetration error (last 1 s)",
-            "RMS (x - f_h/k) / (f_h/k)",
-            &|p| p.penetration_error,
-        ),
-        panel(
-            "(c) energy injected by the wall",
-            "max(0, -min E) (J), floor 1e-9",
-            &|p| p.energy_injected,
-        ),
-    ];
-    chart::scatter_panels(
-        path,
-        "Accuracy against speed: each method at 0.5-20 kHz (labels), b/(kT) = 3.5, b_d/(kT) = 0.6",
-        "cost = measured ns per controller step x sample rate; lower-left is better",
-        &panels,
-    )
-    .map_err(ctx(path.display()))
-}
-
 fn fmt_opt(x: Option<f64>) -> String {
     x.map_or("none".into(), |v| format!("{v:.4}"))
 }
 
-/// Runs the whole reproduction; returns the summary written to `summary.json`.
-pub fn run(opts: &Options) -> Result<Value, ReproduceError> {
+/// Runs the 1-DOF part into `opts.out`: its files, its summary keys and its report rows.
+pub fn reproduce(
+    opts: &Options,
+    progress: Progress<'_>,
+) -> Result<(Value, Report), ReproduceError> {
     let out = &opts.out;
-    std::fs::create_dir_all(out).map_err(ctx(format!(
-        "cannot create output directory {}",
-        out.display()
-    )))?;
-    let probe = out.join(".wtdr-write-test");
-    std::fs::write(&probe, b"").map_err(ctx(format!(
-        "output directory {} is not writable",
-        out.display()
-    )))?;
-    let _ = std::fs::remove_file(&probe);
     let file = |name: &str| out.join(name);
     let csv = |t: &Table, name: &str| t.write_csv_file(&file(name)).map_err(ctx(name.to_string()));
 
@@ -736,12 +346,12 @@ pub fn run(opts: &Options) -> Result<Value, ReproduceError> {
     // Stability maps.
     let maps = default_maps(opts.map_cells);
     let total: usize = maps.iter().map(|m| m.2.len()).sum();
-    let bar = progress_bar(total, opts.progress);
+    let counter = Counter::new(total, progress);
     let mut map_summary = serde_json::Map::new();
     let mut map_notes = String::new();
     let mut tdpa_mass = f64::NAN;
     for (name, title, grid) in &maps {
-        let r = grid.run(&|| bar.inc(1)).map_err(ctx(*name))?;
+        let r = grid.run(&|| counter.tick()).map_err(ctx(*name))?;
         if grid.base.method == Wall1dMethod::Tdpa && grid.x.param == SweepParam::DampingRatio {
             tdpa_mass = lightest_stable_mass(&r, 0).unwrap_or(f64::NAN);
         }
@@ -786,47 +396,12 @@ pub fn run(opts: &Options) -> Result<Value, ReproduceError> {
             ));
         }
     }
-    bar.finish_and_clear();
     let (light_rho, light_flips) = light_device_mode(0.005, 1.0)?;
 
     // Accuracy against speed.
-    let pts = accuracy::chart_points(
-        &accuracy::RATES_HZ,
-        opts.impedance_freqs,
-        opts.timing_samples,
-    )
-    .map_err(ctx("accuracy"))?;
-    let mut ta = Table::new(&[
-        "method_index",
-        "rate_hz",
-        "impedance_error",
-        "penetration_error",
-        "energy_injected",
-        "step_ns",
-        "cost_us_per_s",
-    ]);
-    for (i, p) in pts.iter().enumerate() {
-        let mi = Wall1dMethod::ALL
-            .iter()
-            .position(|&m| m == p.method)
-            .unwrap_or(0);
-        ta.push(
-            i as f64,
-            &[
-                mi as f64,
-                p.rate_hz,
-                p.impedance_error,
-                p.penetration_error,
-                p.energy_injected,
-                p.step_ns,
-                p.cost_us_per_s(),
-            ],
-        );
-    }
-    csv(&ta, "accuracy_speed.csv")?;
-    accuracy_chart(&file("accuracy_speed.png"), &pts)?;
+    let pts = accuracy::reproduce(out, opts.impedance_freqs, opts.timing_samples)?;
 
-    let mut summary = json!({
+    let summary = json!({
         "scene": {"mass": 1.0, "hand_force": f_h, "stiffness": k, "period": period, "wave_impedance": b,
                   "estimator": base.controller.estimator.name(), "integrator": base.controller.integrator.name(),
                   "counts_per_metre": base.controller.counts_per_unit},
@@ -862,7 +437,7 @@ pub fn run(opts: &Options) -> Result<Value, ReproduceError> {
             "energy_injected": num(p.energy_injected), "step_ns": num(p.step_ns)})).collect::<Vec<_>>(),
     });
 
-    let mut report = build_report(&ReportInputs {
+    let report = build_report(&ReportInputs {
         band,
         kt,
         implemented: &implemented,
@@ -881,15 +456,7 @@ pub fn run(opts: &Options) -> Result<Value, ReproduceError> {
         tdpa_mass,
         pts: &pts,
     });
-    // Figs. 12 and 14: the two-link brake device.
-    let two_link =
-        crate::wall_follow_report::reproduce(out, &mut report).map_err(ReproduceError)?;
-    if let Some(map) = summary.as_object_mut() {
-        map.extend(two_link);
-    }
-    write_summary(&file("summary.json"), &summary).map_err(ctx("summary.json"))?;
-    report.write(&file("REPORT.md")).map_err(ctx("REPORT.md"))?;
-    Ok(summary)
+    Ok((summary, report))
 }
 
 struct ReportInputs<'a> {
@@ -1177,61 +744,4 @@ fn build_report(i: &ReportInputs<'_>) -> Report {
     acc.push_str("\n![](accuracy_speed.png)");
     r.section("Accuracy against speed", acc);
     r
-}
-
-/// A progress bar over `total` cells, drawn only when `enabled` (indicatif hides it when
-/// stderr is not a terminal).
-pub fn progress_bar(total: usize, enabled: bool) -> ProgressBar {
-    if !enabled {
-        return ProgressBar::hidden();
-    }
-    ProgressBar::new(total as u64).with_style(
-        ProgressStyle::with_template("sweep {bar:40} {pos}/{len} cells, eta {eta}")
-            .unwrap_or_else(|_| ProgressStyle::default_bar()),
-    )
-}
-
-/// Runs one sweep and writes `DIR/NAME.png`, `NAME.csv` and `NAME.json` (verdict counts).
-pub fn sweep_to_files(
-    dir: &Path,
-    name: &str,
-    title: &str,
-    grid: &Grid,
-    progress: bool,
-) -> Result<SweepResult, ReproduceError> {
-    grid.validate().map_err(ctx("sweep"))?;
-    std::fs::create_dir_all(dir).map_err(ctx(format!(
-        "cannot create output directory {}",
-        dir.display()
-    )))?;
-    let bar = progress_bar(grid.len(), progress);
-    let r = grid.run(&|| bar.inc(1)).map_err(ctx("sweep"))?;
-    bar.finish_and_clear();
-    let (k, t) = (
-        grid.base.controller.stiffness as f64,
-        grid.base.controller.period as f64,
-    );
-    let band = band_closed_form(k, t).map_err(ctx("band"))?;
-    let ratio_band: RatioBand = (band.lo / (k * t), band.hi.map(|h| h / (k * t)));
-    let csv_path = dir.join(format!("{name}.csv"));
-    sweep_table(&r)
-        .write_csv_file(&csv_path)
-        .map_err(ctx(csv_path.display()))?;
-    draw_map(&dir.join(format!("{name}.png")), title, &r, &ratio_band)?;
-    let bvs = band_vs_stability(&r, &ratio_band);
-    let summary = json!({
-        "method": grid.base.method.name(),
-        "x": {"param": grid.x.param.name(), "lo": grid.x.lo, "hi": grid.x.hi, "n": grid.x.n, "log": grid.x.log},
-        "y": {"param": grid.y.param.name(), "lo": grid.y.lo, "hi": grid.y.hi, "n": grid.y.n, "log": grid.y.log},
-        "duration": grid.duration,
-        "cells": grid.len(),
-        "sim_stable": r.sim_stable(),
-        "with_spectral_radius": r.with_radius(),
-        "disagreements": r.disagreements(),
-        "band_ratio": {"lo": num(ratio_band.0), "hi": ratio_band.1.map(num)},
-        "band_inside_stable": bvs.map(|b| json!({"stable": b.0.0, "of": b.0.1})),
-        "band_outside_unstable": bvs.map(|b| json!({"unstable": b.1.0, "of": b.1.1})),
-    });
-    write_summary(&dir.join(format!("{name}.json")), &summary).map_err(ctx("sweep json"))?;
-    Ok(r)
 }

@@ -1,0 +1,79 @@
+//! Stability maps: one category per cell (simulation and spectral radius), analytic bounds
+//! drawn over them.
+
+use super::{
+    cell_chart, check_grid, draw_overlays, err, init_fonts, Axis, ChartError, Overlay, FONT,
+};
+use device_sim::stability::Verdict;
+use plotters::prelude::*;
+use std::path::Path;
+
+/// Fill colour of a cell category.
+fn color(v: Verdict) -> RGBColor {
+    match v {
+        Verdict::Stable => RGBColor(171, 221, 164),
+        Verdict::Unstable => RGBColor(244, 165, 130),
+        Verdict::SimStableRadiusUnstable => RGBColor(254, 224, 80),
+        Verdict::SimUnstableRadiusStable => RGBColor(128, 100, 162),
+    }
+}
+
+/// A categorical map of stability verdicts with analytic bounds overlaid.
+#[derive(Clone, Debug)]
+pub struct StabilityMap {
+    /// Chart title.
+    pub title: String,
+    /// Horizontal axis.
+    pub x: Axis,
+    /// Vertical axis.
+    pub y: Axis,
+    /// `cells[i][j]` at `(x.values[i], y.values[j])`.
+    pub cells: Vec<Vec<Verdict>>,
+    /// Bounds drawn over the map (e.g. the passivity band of eq. (29)).
+    pub overlays: Vec<Overlay>,
+}
+
+/// Draws a [`StabilityMap`] into a PNG.
+pub fn stability_map(path: &Path, map: &StabilityMap) -> Result<(), ChartError> {
+    init_fonts();
+    check_grid(
+        &map.x,
+        &map.y,
+        map.cells.len(),
+        map.cells.first().map_or(0, |r| r.len()),
+    )?;
+    let root = BitMapBackend::new(path, (900, 680)).into_drawing_area();
+    root.fill(&WHITE).map_err(err)?;
+    let (xe, ye) = (map.x.edges(), map.y.edges());
+    let mut chart = cell_chart(&root, &map.title, 19, &map.x, &map.y)?;
+    for verdict in Verdict::ALL {
+        let present = map.cells.iter().flatten().any(|&c| c == verdict);
+        if !present {
+            continue;
+        }
+        let (xe, ye) = (&xe, &ye);
+        let cells = &map.cells;
+        let color = color(verdict);
+        chart
+            .draw_series((0..map.x.values.len()).flat_map(move |i| {
+                (0..cells[i].len())
+                    .filter(move |&j| cells[i][j] == verdict)
+                    .map(move |j| {
+                        Rectangle::new([(xe[i], ye[j]), (xe[i + 1], ye[j + 1])], color.filled())
+                    })
+            }))
+            .map_err(err)?
+            .label(verdict.label())
+            .legend(move |(x, y)| Rectangle::new([(x, y - 6), (x + 14, y + 6)], color.filled()));
+    }
+    draw_overlays(&mut chart, &map.x, &map.y, &map.overlays)?;
+    chart
+        .configure_series_labels()
+        .label_font((FONT, 14))
+        .background_style(WHITE.mix(0.9))
+        .border_style(BLACK)
+        .position(SeriesLabelPosition::LowerRight)
+        .draw()
+        .map_err(err)?;
+    root.present().map_err(err)
+}

@@ -1,0 +1,307 @@
+//! PNG charts for every scene and analysis, one module per kind: multi-panel line charts
+//! ([`line`]: figs 5, 9, 12, 14 and x-y paths), a heat map with its zero contour ([`heat`]: fig 8,
+//! chatter maps), a stability map with analytic bounds overlaid ([`map`]), and labelled scatter
+//! panels ([`scatter`]: accuracy against speed). This module holds what they share: the font,
+//! the palette, grid axes and overlays, tick labels.
+//!
+//! Drawn with plotters' bitmap backend; the only font is egui's Ubuntu Light, embedded and
+//! registered at first use, so no system font library is needed. Log axes are drawn in
+//! `log10` coordinates with tick labels written back in linear units.
+
+use plotters::prelude::*;
+use plotters::style::FontStyle;
+use std::sync::Once;
+
+pub mod heat;
+pub mod line;
+pub mod map;
+pub mod scatter;
+
+pub use heat::{heat_map, HeatMap};
+pub use line::{line_panels, Panel, Series};
+pub use map::{stability_map, StabilityMap};
+pub use scatter::{scatter_panels, LabeledPoint, PointSeries, ScatterPanel};
+
+/// A chart could not be drawn or written (bad path, empty data, encoder failure).
+#[derive(Debug, Clone, PartialEq)]
+pub struct ChartError(pub String);
+
+impl std::fmt::Display for ChartError {
+    fn fmt(&self, f: &mut std::fmt::Formatter<'_>) -> std::fmt::Result {
+        write!(f, "chart: {}", self.0)
+    }
+}
+
+impl std::error::Error for ChartError {}
+
+/// The axes of a map of cells (heat map, stability map): cell edges as the ranges, the axes'
+/// own tick labels, no mesh.
+fn cell_chart<'a, DB: DrawingBackend>(
+    area: &DrawingArea<DB, plotters::coord::Shift>,
+    title: &str,
+    caption_size: u32,
+    x: &Axis,
+    y: &Axis,
+) -> Result<
+    ChartContext<
+        'a,
+        DB,
+        Cartesian2d<plotters::coord::types::RangedCoordf64, plotters::coord::types::RangedCoordf64>,
+    >,
+    ChartError,
+> {
+    let xe = x.edges();
+    let ye = y.edges();
+    let mut chart = ChartBuilder::on(area)
+        .caption(title, (FONT, caption_size))
+        .margin(12)
+        .x_label_area_size(45)
+        .y_label_area_size(70)
+        .build_cartesian_2d(xe[0]..xe[xe.len() - 1], ye[0]..ye[ye.len() - 1])
+        .map_err(err)?;
+    let fx = |v: &f64| x.format(*v);
+    let fy = |v: &f64| y.format(*v);
+    chart
+        .configure_mesh()
+        .disable_mesh()
+        .x_desc(&x.label)
+        .y_desc(&y.label)
+        .label_style((FONT, 14))
+        .axis_desc_style((FONT, 15))
+        .x_label_formatter(&fx)
+        .y_label_formatter(&fy)
+        .draw()
+        .map_err(err)?;
+    Ok(chart)
+}
+
+/// The legend of a line or scatter panel: upper right, on a translucent box.
+fn panel_legend<'a, DB: DrawingBackend + 'a, CT: plotters::coord::CoordTranslate>(
+    chart: &mut ChartContext<'a, DB, CT>,
+) -> Result<(), ChartError> {
+    chart
+        .configure_series_labels()
+        .label_font((FONT, 13))
+        .background_style(WHITE.mix(0.85))
+        .border_style(RGBColor(160, 160, 160))
+        .position(SeriesLabelPosition::UpperRight)
+        .draw()
+        .map_err(err)
+}
+
+fn err<E: std::fmt::Display>(e: E) -> ChartError {
+    ChartError(e.to_string())
+}
+
+const FONT: &str = "sans-serif";
+static FONT_ONCE: Once = Once::new();
+
+/// Registers the embedded font under `sans-serif` (idempotent).
+pub fn init_fonts() {
+    FONT_ONCE.call_once(|| {
+        // The font is a constant compiled into the binary; failing to parse it is impossible
+        // in practice and would only make text invisible, never abort a run.
+        let _ = plotters::style::register_font(
+            FONT,
+            FontStyle::Normal,
+            epaint_default_fonts::UBUNTU_LIGHT,
+        );
+    });
+}
+
+/// The palette used for series, in order.
+pub const PALETTE: [RGBColor; 8] = [
+    RGBColor(31, 119, 180),
+    RGBColor(214, 39, 40),
+    RGBColor(44, 160, 44),
+    RGBColor(255, 127, 14),
+    RGBColor(148, 103, 189),
+    RGBColor(140, 86, 75),
+    RGBColor(227, 119, 194),
+    RGBColor(23, 190, 207),
+];
+
+/// Splits points into maximal runs of finite values.
+fn finite_runs(points: &[(f64, f64)]) -> Vec<Vec<(f64, f64)>> {
+    let mut runs = Vec::new();
+    let mut cur = Vec::new();
+    for &(x, y) in points {
+        if x.is_finite() && y.is_finite() {
+            cur.push((x, y));
+        } else if !cur.is_empty() {
+            runs.push(std::mem::take(&mut cur));
+        }
+    }
+    if !cur.is_empty() {
+        runs.push(cur);
+    }
+    runs
+}
+
+/// Axis ranges with a margin, safe for constant or empty data.
+fn bounds(points: impl Iterator<Item = (f64, f64)>) -> ((f64, f64), (f64, f64)) {
+    let (mut x0, mut x1, mut y0, mut y1) = (f64::MAX, f64::MIN, f64::MAX, f64::MIN);
+    for (x, y) in points {
+        if x.is_finite() && y.is_finite() {
+            x0 = x0.min(x);
+            x1 = x1.max(x);
+            y0 = y0.min(y);
+            y1 = y1.max(y);
+        }
+    }
+    if x0 > x1 {
+        return ((0.0, 1.0), (0.0, 1.0));
+    }
+    (pad(x0, x1, 0.0), pad(y0, y1, 0.06))
+}
+
+fn pad(lo: f64, hi: f64, frac: f64) -> (f64, f64) {
+    let span = hi - lo;
+    if span <= f64::EPSILON * hi.abs().max(lo.abs()).max(1e-300) {
+        let d = if lo == 0.0 { 1.0 } else { lo.abs() * 0.1 };
+        return (lo - d, hi + d);
+    }
+    (lo - span * frac, hi + span * frac)
+}
+
+/// Compact tick label: plain for moderate magnitudes, engineering exponent otherwise.
+pub fn short(v: f64) -> String {
+    let a = v.abs();
+    // Tick values that are zero up to round-off print as 0.
+    let s = if a < 1e-12 {
+        return "0".into();
+    } else if !(1e-2..1e4).contains(&a) {
+        return format!("{v:.1e}");
+    } else if a >= 100.0 {
+        format!("{v:.0}")
+    } else if a >= 10.0 {
+        format!("{v:.1}")
+    } else {
+        format!("{v:.3}")
+    };
+    if s.contains('.') {
+        s.trim_end_matches('0').trim_end_matches('.').to_string()
+    } else {
+        s
+    }
+}
+
+/// One axis of a grid chart: label, and whether the grid values are log-spaced.
+#[derive(Clone, Debug)]
+pub struct Axis {
+    /// Axis description with units.
+    pub label: String,
+    /// Grid coordinates (cell centres), increasing.
+    pub values: Vec<f64>,
+    /// Draw on a log10 scale.
+    pub log: bool,
+}
+
+impl Axis {
+    fn to_plot(&self, v: f64) -> f64 {
+        if self.log {
+            v.log10()
+        } else {
+            v
+        }
+    }
+
+    /// Cell edges in plot coordinates: midpoints between centres, extended by half a cell.
+    fn edges(&self) -> Vec<f64> {
+        let c: Vec<f64> = self.values.iter().map(|&v| self.to_plot(v)).collect();
+        let n = c.len();
+        let mut e = Vec::with_capacity(n + 1);
+        if n == 1 {
+            return vec![c[0] - 0.5, c[0] + 0.5];
+        }
+        e.push(c[0] - (c[1] - c[0]) / 2.0);
+        for i in 0..n - 1 {
+            e.push((c[i] + c[i + 1]) / 2.0);
+        }
+        e.push(c[n - 1] + (c[n - 1] - c[n - 2]) / 2.0);
+        e
+    }
+
+    fn format(&self, v: f64) -> String {
+        if self.log {
+            short(10f64.powf(v))
+        } else {
+            short(v)
+        }
+    }
+}
+
+/// A straight line drawn over a grid chart, in data units.
+#[derive(Clone, Debug)]
+pub enum Overlay {
+    /// Vertical line at this x, with a legend label.
+    Vertical(f64, String),
+    /// Horizontal line at this y, with a legend label.
+    Horizontal(f64, String),
+    /// A polyline in data units, with a legend label.
+    Path(Vec<(f64, f64)>, String),
+}
+
+fn check_grid(x: &Axis, y: &Axis, nx: usize, ny: usize) -> Result<(), ChartError> {
+    if x.values.is_empty() || y.values.is_empty() {
+        return Err(ChartError("grid has zero cells".into()));
+    }
+    if nx != x.values.len() || ny != y.values.len() {
+        return Err(ChartError(format!(
+            "grid is {nx}x{ny} but the axes have {}x{} values",
+            x.values.len(),
+            y.values.len()
+        )));
+    }
+    Ok(())
+}
+
+type GridChart<'a> = ChartContext<
+    'a,
+    BitMapBackend<'a>,
+    Cartesian2d<plotters::coord::types::RangedCoordf64, plotters::coord::types::RangedCoordf64>,
+>;
+
+fn draw_overlays(
+    chart: &mut GridChart<'_>,
+    x: &Axis,
+    y: &Axis,
+    overlays: &[Overlay],
+) -> Result<(), ChartError> {
+    let (xr, yr) = (chart.x_range(), chart.y_range());
+    for (k, o) in overlays.iter().enumerate() {
+        let color = [BLACK, RGBColor(90, 90, 90), PALETTE[4], PALETTE[5]][k % 4];
+        let style = color.stroke_width(2);
+        let (pts, label) = match o {
+            Overlay::Vertical(v, l) => {
+                let p = x.to_plot(*v);
+                (vec![(p, yr.start), (p, yr.end)], l)
+            }
+            Overlay::Horizontal(v, l) => {
+                let p = y.to_plot(*v);
+                (vec![(xr.start, p), (xr.end, p)], l)
+            }
+            Overlay::Path(p, l) => (
+                p.iter()
+                    .map(|&(a, b)| (x.to_plot(a), y.to_plot(b)))
+                    .collect(),
+                l,
+            ),
+        };
+        let pts: Vec<(f64, f64)> = pts
+            .into_iter()
+            .filter(|p| p.0.is_finite() && p.1.is_finite())
+            .collect();
+        if pts.len() < 2 {
+            continue;
+        }
+        let dashed = plotters::element::DashedPathElement::new(pts, 8, 5, style);
+        let drawn = chart.draw_series(std::iter::once(dashed)).map_err(err)?;
+        if !label.is_empty() {
+            drawn
+                .label(label.clone())
+                .legend(move |(x, y)| PathElement::new(vec![(x, y), (x + 18, y)], style));
+        }
+    }
+    Ok(())
+}

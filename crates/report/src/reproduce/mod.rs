@@ -1,0 +1,118 @@
+//! `wtdr reproduce`: every figure and number of the paper that the project reproduces, written
+//! as PNG + CSV with a `summary.json` and a `REPORT.md` that sets the paper beside the result.
+//! The 1-DOF part (figs. 5, 8, 9a, 9b, eq. (29), the stability maps, accuracy against speed) is
+//! [`one_dof`]; the two-link part (figs. 12, 14, the anchoring, the robustness sweeps) is
+//! [`two_link`].
+
+use crate::markdown::Report;
+use crate::summary::write_summary;
+use serde_json::Value;
+use std::path::PathBuf;
+use std::sync::atomic::{AtomicUsize, Ordering};
+
+pub mod one_dof;
+pub mod two_link;
+
+/// What to reproduce and how finely.
+#[derive(Clone, Debug)]
+pub struct Options {
+    /// Output directory (created if missing).
+    pub out: PathBuf,
+    /// Map resolution `(nx, ny)` of each stability map.
+    pub map_cells: (usize, usize),
+    /// Points of the b/(kT) scan for the stable range at m_d = 1 kg.
+    pub ratio_points: usize,
+    /// Frequencies of the impedance error.
+    pub impedance_freqs: usize,
+    /// Controller steps timed per method.
+    pub timing_samples: usize,
+}
+
+impl Options {
+    /// The full reproduction into `out`.
+    pub fn full(out: impl Into<PathBuf>) -> Self {
+        Self {
+            out: out.into(),
+            map_cells: (150, 100),
+            ratio_points: 160,
+            impedance_freqs: 16,
+            timing_samples: 400_000,
+        }
+    }
+
+    /// A small, fast variant (tests): coarse maps and scans, same files.
+    pub fn quick(out: impl Into<PathBuf>) -> Self {
+        Self {
+            out: out.into(),
+            map_cells: (10, 6),
+            ratio_points: 24,
+            impedance_freqs: 4,
+            timing_samples: 20_000,
+        }
+    }
+}
+/// Progress of the cell sweeps: called with `(cells done, cells in total)` of the current
+/// stage after each cell, from any thread.
+pub type Progress<'a> = &'a (dyn Fn(usize, usize) + Sync);
+
+/// Counts finished cells and reports each to a [`Progress`] callback.
+pub(crate) struct Counter<'a> {
+    done: AtomicUsize,
+    total: usize,
+    progress: Progress<'a>,
+}
+
+impl<'a> Counter<'a> {
+    pub(crate) fn new(total: usize, progress: Progress<'a>) -> Self {
+        Self {
+            done: AtomicUsize::new(0),
+            total,
+            progress,
+        }
+    }
+
+    pub(crate) fn tick(&self) {
+        let done = self.done.fetch_add(1, Ordering::Relaxed) + 1;
+        (self.progress)(done, self.total);
+    }
+}
+
+/// Why a reproduction stopped; the message names the file or parameter.
+#[derive(Debug, Clone, PartialEq)]
+pub struct ReproduceError(pub String);
+
+impl std::fmt::Display for ReproduceError {
+    fn fmt(&self, f: &mut std::fmt::Formatter<'_>) -> std::fmt::Result {
+        f.write_str(&self.0)
+    }
+}
+
+impl std::error::Error for ReproduceError {}
+
+fn ctx<E: std::fmt::Display>(what: impl std::fmt::Display) -> impl FnOnce(E) -> ReproduceError {
+    move |e| ReproduceError(format!("{what}: {e}"))
+}
+/// Runs the whole reproduction into `opts.out`; returns the summary written to `summary.json`.
+pub fn run(opts: &Options, progress: Progress<'_>) -> Result<Value, ReproduceError> {
+    let out = &opts.out;
+    std::fs::create_dir_all(out).map_err(ctx(format!(
+        "cannot create output directory {}",
+        out.display()
+    )))?;
+    let probe = out.join(".wtdr-write-test");
+    std::fs::write(&probe, b"").map_err(ctx(format!(
+        "output directory {} is not writable",
+        out.display()
+    )))?;
+    let _ = std::fs::remove_file(&probe);
+    let (mut summary, mut report): (Value, Report) = one_dof::reproduce(opts, progress)?;
+    let two_link = two_link::reproduce(out, &mut report).map_err(ReproduceError)?;
+    if let Some(map) = summary.as_object_mut() {
+        map.extend(two_link);
+    }
+    write_summary(&out.join("summary.json"), &summary).map_err(ctx("summary.json"))?;
+    report
+        .write(&out.join("REPORT.md"))
+        .map_err(ctx("REPORT.md"))?;
+    Ok(summary)
+}

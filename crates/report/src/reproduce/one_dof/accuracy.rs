@@ -1,0 +1,165 @@
+//! Accuracy against speed: every method at every sample rate of [`RATES_HZ`], measured by
+//! `device_sim::accuracy` (impedance error, steady penetration error, energy injected) and
+//! timed per controller step; written as `accuracy_speed.csv` and `accuracy_speed.png`.
+
+use crate::chart::{self, LabeledPoint, PointSeries, ScatterPanel};
+use crate::reproduce::{ctx, ReproduceError};
+use device_sim::accuracy::{impedance_error, params_at, steady_errors, step_costs_ns};
+use device_sim::wall1d::{Wall1dMethod, Wall1dParams};
+use device_sim::Table;
+use std::path::Path;
+use wtdr_core::Error;
+
+/// Sample rates of the chart, Hz.
+pub const RATES_HZ: [f64; 6] = [500.0, 1000.0, 2000.0, 5000.0, 10_000.0, 20_000.0];
+
+/// One point of the chart.
+#[derive(Clone, Copy, Debug, PartialEq)]
+pub struct AccuracyPoint {
+    /// Method.
+    pub method: Wall1dMethod,
+    /// Sample rate, Hz.
+    pub rate_hz: f64,
+    /// (a) RMS relative impedance error over [`device_sim::accuracy::BAND_HZ`].
+    pub impedance_error: f64,
+    /// (b) RMS relative penetration error over the last second.
+    pub penetration_error: f64,
+    /// (c) energy injected, J.
+    pub energy_injected: f64,
+    /// Wall-clock cost of one controller step, ns.
+    pub step_ns: f64,
+}
+
+impl AccuracyPoint {
+    /// CPU time per second of rendering, µs/s.
+    pub fn cost_us_per_s(&self) -> f64 {
+        self.step_ns * self.rate_hz * 1e-3
+    }
+}
+
+/// Every method at every rate of `rates`.
+pub fn chart_points(
+    rates: &[f64],
+    n_freq: usize,
+    timing_samples: usize,
+) -> Result<Vec<AccuracyPoint>, Error> {
+    let mut out = Vec::new();
+    let at_1k: Vec<Wall1dParams> = Wall1dMethod::ALL
+        .iter()
+        .map(|&m| params_at(m, 1000.0))
+        .collect();
+    let costs = step_costs_ns(&at_1k, timing_samples)?;
+    for (method, ns) in Wall1dMethod::ALL.into_iter().zip(costs) {
+        for &rate in rates {
+            let p = params_at(method, rate);
+            let (pen, inj) = steady_errors(&p)?;
+            out.push(AccuracyPoint {
+                method,
+                rate_hz: rate,
+                impedance_error: impedance_error(&p, n_freq)?,
+                penetration_error: pen,
+                energy_injected: inj,
+                step_ns: ns,
+            });
+        }
+    }
+    Ok(out)
+}
+
+fn accuracy_chart(path: &Path, pts: &[AccuracyPoint]) -> Result<(), ReproduceError> {
+    const FLOOR: f64 = 1e-9;
+    let label = |r: f64| {
+        if r >= 1000.0 {
+            format!("{}k", r / 1000.0)
+        } else {
+            format!("{r}")
+        }
+    };
+    let panel = |title: &str, y: &str, f: &dyn Fn(&AccuracyPoint) -> f64| ScatterPanel {
+        title: title.into(),
+        x_label: "cost: CPU time per second of rendering (µs/s)".into(),
+        y_label: y.into(),
+        x_log: true,
+        y_log: true,
+        series: Wall1dMethod::ALL
+            .iter()
+            .map(|&m| PointSeries {
+                name: m.name().into(),
+                points: pts
+                    .iter()
+                    .filter(|p| p.method == m)
+                    .map(|p| LabeledPoint {
+                        x: p.cost_us_per_s(),
+                        y: f(p).max(FLOOR),
+                        label: label(p.rate_hz),
+                    })
+                    .collect(),
+            })
+            .collect(),
+    };
+    let panels = [
+        panel(
+            "(a) impedance error vs k/(jw), 1-100 Hz",
+            "RMS |H - k| / k",
+            &|p| p.impedance_error,
+        ),
+        panel(
+            "(b) steady penetration error (last 1 s)",
+            "RMS (x - f_h/k) / (f_h/k)",
+            &|p| p.penetration_error,
+        ),
+        panel(
+            "(c) energy injected by the wall",
+            "max(0, -min E) (J), floor 1e-9",
+            &|p| p.energy_injected,
+        ),
+    ];
+    chart::scatter_panels(
+        path,
+        "Accuracy against speed: each method at 0.5-20 kHz (labels), b/(kT) = 3.5, b_d/(kT) = 0.6",
+        "cost = measured ns per controller step x sample rate; lower-left is better",
+        &panels,
+    )
+    .map_err(ctx(path.display()))
+}
+
+/// Measures every point, writes `accuracy_speed.csv` and `accuracy_speed.png` into `out`, and
+/// returns the points.
+pub fn reproduce(
+    out: &Path,
+    impedance_freqs: usize,
+    timing_samples: usize,
+) -> Result<Vec<AccuracyPoint>, ReproduceError> {
+    let pts = chart_points(&RATES_HZ, impedance_freqs, timing_samples).map_err(ctx("accuracy"))?;
+    let mut ta = Table::new(&[
+        "method_index",
+        "rate_hz",
+        "impedance_error",
+        "penetration_error",
+        "energy_injected",
+        "step_ns",
+        "cost_us_per_s",
+    ]);
+    for (i, p) in pts.iter().enumerate() {
+        let mi = Wall1dMethod::ALL
+            .iter()
+            .position(|&m| m == p.method)
+            .unwrap_or(0);
+        ta.push(
+            i as f64,
+            &[
+                mi as f64,
+                p.rate_hz,
+                p.impedance_error,
+                p.penetration_error,
+                p.energy_injected,
+                p.step_ns,
+                p.cost_us_per_s(),
+            ],
+        );
+    }
+    let csv = out.join("accuracy_speed.csv");
+    ta.write_csv_file(&csv).map_err(ctx("accuracy_speed.csv"))?;
+    accuracy_chart(&out.join("accuracy_speed.png"), &pts)?;
+    Ok(pts)
+}

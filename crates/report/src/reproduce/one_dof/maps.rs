@@ -1,0 +1,267 @@
+//! Stability maps of `wall1d`: the default grids of `wtdr reproduce`, a sweep's CSV and PNG,
+//! the analytic bounds drawn over a map, and what a map says about the eq. (29) band.
+
+use super::MAP_DURATION;
+use crate::chart::{self, Axis, Overlay, StabilityMap};
+use crate::reproduce::{ctx, Counter, Progress, ReproduceError};
+use crate::summary::{num, write_summary};
+use device_sim::stability::{Grid, GridAxis, SweepParam, SweepResult};
+use device_sim::wall1d::{Wall1dMethod, Wall1dParams};
+use device_sim::Table;
+use serde_json::json;
+use std::path::Path;
+use wtdr_core::passivity::band_closed_form;
+
+/// The default stability maps: name, title, grid.
+pub fn default_maps(cells: (usize, usize)) -> Vec<(&'static str, String, Grid)> {
+    let (nx, ny) = cells;
+    let ratio = GridAxis {
+        param: SweepParam::ImpedanceRatio,
+        lo: 0.05,
+        hi: 30.0,
+        n: nx,
+        log: true,
+    };
+    let damping = GridAxis {
+        param: SweepParam::DampingRatio,
+        lo: 0.0,
+        hi: 1.5,
+        n: nx,
+        log: false,
+    };
+    let mass = GridAxis {
+        param: SweepParam::Mass,
+        lo: 1e-3,
+        hi: 10.0,
+        n: ny,
+        log: true,
+    };
+    let stiffness = GridAxis {
+        param: SweepParam::Stiffness,
+        lo: 1e3,
+        hi: 1e5,
+        n: ny,
+        log: true,
+    };
+    let grid = |m: Wall1dMethod, x: GridAxis, y: GridAxis| Grid {
+        base: Wall1dParams::paper(m),
+        x,
+        y,
+        duration: MAP_DURATION,
+    };
+    vec![
+        (
+            "map_wtdr_mass",
+            "WTDR: b/(kT) against device mass (k = 10 kN/m, T = 1 ms)".into(),
+            grid(Wall1dMethod::Wtdr, ratio, mass),
+        ),
+        (
+            "map_wtdr_stiffness",
+            "WTDR: b/(kT) against wall stiffness (m_d = 1 kg, T = 1 ms)".into(),
+            grid(Wall1dMethod::Wtdr, ratio, stiffness),
+        ),
+        (
+            "map_damped_mass",
+            "Conventional wall + device damping: b_d/(kT) against mass".into(),
+            grid(Wall1dMethod::Damped, damping, mass),
+        ),
+        (
+            "map_tdpa_mass",
+            "TDPA (+ device damping): b_d/(kT) against mass (simulation only)".into(),
+            grid(Wall1dMethod::Tdpa, damping, mass),
+        ),
+        (
+            "map_tdpa_velocity_mass",
+            "TDPA, Hannaford & Ryu's velocity observer (+ device damping): b_d/(kT) against mass (simulation only)"
+                .into(),
+            grid(Wall1dMethod::TdpaVelocity, damping, mass),
+        ),
+    ]
+}
+
+/// Writes a sweep's grid as CSV (one row per cell).
+pub fn sweep_table(r: &SweepResult) -> Table {
+    let mut t = Table::new(&[
+        r.grid.x.param.name(),
+        r.grid.y.param.name(),
+        "sim_stable",
+        "spectral_radius",
+        "amplitude_2",
+        "amplitude_4",
+        "generated_2",
+        "generated_4",
+        "min_energy",
+        "max_penetration",
+    ]);
+    let mut k = 0.0;
+    for c in r.cells.iter().flatten() {
+        t.push(
+            k,
+            &[
+                c.x,
+                c.y,
+                c.sim_stable as u8 as f64,
+                c.radius.unwrap_or(f64::NAN),
+                c.stats.amplitude_2,
+                c.stats.amplitude_4,
+                c.stats.generated_2,
+                c.stats.generated_4,
+                c.stats.min_energy,
+                c.stats.max_penetration,
+            ],
+        );
+        k += 1.0;
+    }
+    t
+}
+
+/// The passive band as `b/(kT)`: lower edge and upper edge (`None`: beyond the search).
+pub type RatioBand = (f64, Option<f64>);
+
+/// Overlays of a map: eq. (29) on ratio axes, Colgate's bound on damping axes, m_d = 1 kg.
+pub fn map_overlays(r: &SweepResult, band: &RatioBand) -> Vec<Overlay> {
+    let mut o = Vec::new();
+    for (axis, vertical) in [(r.grid.x, true), (r.grid.y, false)] {
+        let line = |v: f64, l: String| {
+            if vertical {
+                Overlay::Vertical(v, l)
+            } else {
+                Overlay::Horizontal(v, l)
+            }
+        };
+        match axis.param {
+            SweepParam::ImpedanceRatio => {
+                o.push(line(band.0, "eq. (29) passive band".into()));
+                if let Some(hi) = band.1 {
+                    o.push(line(hi, String::new()));
+                }
+            }
+            SweepParam::DampingRatio => o.push(line(0.5, "Colgate: b_d = kT/2".into())),
+            SweepParam::Mass => o.push(line(1.0, "paper: m_d = 1 kg".into())),
+            SweepParam::Stiffness => o.push(line(1e4, "paper: k = 10 kN/m".into())),
+            SweepParam::Period => o.push(line(1e-3, "paper: T = 1 ms".into())),
+        }
+    }
+    o
+}
+
+/// Draws a sweep as a stability map PNG.
+pub fn draw_map(
+    path: &Path,
+    title: &str,
+    r: &SweepResult,
+    band: &RatioBand,
+) -> Result<(), ReproduceError> {
+    let axis = |a: &GridAxis| Axis {
+        label: a.param.label().into(),
+        values: a.values(),
+        log: a.log,
+    };
+    let map = StabilityMap {
+        title: title.into(),
+        x: axis(&r.grid.x),
+        y: axis(&r.grid.y),
+        cells: r
+            .cells
+            .iter()
+            .map(|col| col.iter().map(|c| c.verdict()).collect())
+            .collect(),
+        overlays: map_overlays(r, band),
+    };
+    chart::stability_map(path, &map).map_err(ctx(path.display()))
+}
+
+/// Is the eq. (29) band (on the ratio axis) sufficient / necessary for stability in `r`?
+/// `(cells inside stable / inside, cells outside unstable / outside)`.
+pub fn band_vs_stability(
+    r: &SweepResult,
+    band: &RatioBand,
+) -> Option<((usize, usize), (usize, usize))> {
+    if r.grid.x.param != SweepParam::ImpedanceRatio {
+        return None;
+    }
+    let (lo, hi) = (band.0, band.1.unwrap_or(f64::INFINITY));
+    let (mut ins, mut ins_ok, mut out, mut out_bad) = (0, 0, 0, 0);
+    for c in r.cells.iter().flatten() {
+        if c.x > lo && c.x < hi {
+            ins += 1;
+            ins_ok += c.sim_stable as usize;
+        } else {
+            out += 1;
+            out_bad += !c.sim_stable as usize;
+        }
+    }
+    Some(((ins_ok, ins), (out_bad, out)))
+}
+
+/// For a ratio-against-mass map: over the columns inside the passive band, the lightest mass
+/// above which every cell is stable by simulation, as `(smallest, largest)` over those columns.
+pub fn lightest_stable_mass_in_band(r: &SweepResult, band: &RatioBand) -> Option<(f64, f64)> {
+    if r.grid.x.param != SweepParam::ImpedanceRatio || r.grid.y.param != SweepParam::Mass {
+        return None;
+    }
+    let (lo, hi) = (band.0, band.1.unwrap_or(f64::INFINITY));
+    let mut out: Option<(f64, f64)> = None;
+    for col in r.cells.iter().filter(|c| c[0].x > lo && c[0].x < hi) {
+        // Cells run from light to heavy; find the lightest start of an all-stable tail.
+        let first = col.iter().rposition(|c| !c.sim_stable).map_or(0, |i| i + 1);
+        let m = col.get(first).map_or(f64::INFINITY, |c| c.y);
+        out = Some(out.map_or((m, m), |(a, b)| (a.min(m), b.max(m))));
+    }
+    out
+}
+
+/// The lightest mass above which every cell of column `i` is stable by simulation (`None` for
+/// maps whose vertical axis is not the mass).
+pub fn lightest_stable_mass(r: &SweepResult, i: usize) -> Option<f64> {
+    if r.grid.y.param != SweepParam::Mass {
+        return None;
+    }
+    let col = r.cells.get(i)?;
+    let first = col.iter().rposition(|c| !c.sim_stable).map_or(0, |k| k + 1);
+    Some(col.get(first).map_or(f64::INFINITY, |c| c.y))
+}
+
+/// Runs one sweep and writes `DIR/NAME.png`, `NAME.csv` and `NAME.json` (verdict counts).
+pub fn sweep_to_files(
+    dir: &Path,
+    name: &str,
+    title: &str,
+    grid: &Grid,
+    progress: Progress<'_>,
+) -> Result<SweepResult, ReproduceError> {
+    grid.validate().map_err(ctx("sweep"))?;
+    std::fs::create_dir_all(dir).map_err(ctx(format!(
+        "cannot create output directory {}",
+        dir.display()
+    )))?;
+    let counter = Counter::new(grid.len(), progress);
+    let r = grid.run(&|| counter.tick()).map_err(ctx("sweep"))?;
+    let (k, t) = (
+        grid.base.controller.stiffness as f64,
+        grid.base.controller.period as f64,
+    );
+    let band = band_closed_form(k, t).map_err(ctx("band"))?;
+    let ratio_band: RatioBand = (band.lo / (k * t), band.hi.map(|h| h / (k * t)));
+    let csv_path = dir.join(format!("{name}.csv"));
+    sweep_table(&r)
+        .write_csv_file(&csv_path)
+        .map_err(ctx(csv_path.display()))?;
+    draw_map(&dir.join(format!("{name}.png")), title, &r, &ratio_band)?;
+    let bvs = band_vs_stability(&r, &ratio_band);
+    let summary = json!({
+        "method": grid.base.method.name(),
+        "x": {"param": grid.x.param.name(), "lo": grid.x.lo, "hi": grid.x.hi, "n": grid.x.n, "log": grid.x.log},
+        "y": {"param": grid.y.param.name(), "lo": grid.y.lo, "hi": grid.y.hi, "n": grid.y.n, "log": grid.y.log},
+        "duration": grid.duration,
+        "cells": grid.len(),
+        "sim_stable": r.sim_stable(),
+        "with_spectral_radius": r.with_radius(),
+        "disagreements": r.disagreements(),
+        "band_ratio": {"lo": num(ratio_band.0), "hi": ratio_band.1.map(num)},
+        "band_inside_stable": bvs.map(|b| json!({"stable": b.0.0, "of": b.0.1})),
+        "band_outside_unstable": bvs.map(|b| json!({"unstable": b.1.0, "of": b.1.1})),
+    });
+    write_summary(&dir.join(format!("{name}.json")), &summary).map_err(ctx("sweep json"))?;
+    Ok(r)
+}
