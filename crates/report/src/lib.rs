@@ -6,6 +6,9 @@
 //! `wtdr-core`'s), and never touches a terminal: progress goes to a callback.
 
 pub mod chart;
+mod error;
 pub mod markdown;
 pub mod reproduce;
 pub mod summary;
+
+pub use error::Error;

@@ -1,6 +1,6 @@
 //! The report's files: PNG charts of every kind, `summary.json` and `REPORT.md` written whole.
 
-use wtdr_report::chart::{self, Axis, HeatMap, Panel, Series};
+use wtdr_report::chart::{self, Axis, ChartError, HeatMap, Panel, Series};
 
 fn tmpdir(name: &str) -> std::path::PathBuf {
     let d = std::env::temp_dir().join(format!("wtdr-report-{}-{name}", std::process::id()));
@@ -52,7 +52,21 @@ fn charts_write_png_files() {
     empty.x.values.clear();
     empty.z.clear();
     let e = chart::heat_map(&d.join("empty.png"), &empty).unwrap_err();
-    assert!(e.0.contains("zero cells"));
+    assert_eq!(e, ChartError::EmptyGrid);
+    assert!(e.to_string().contains("zero cells"));
+    // A field with one column fewer than its x axis: the error gives both shapes.
+    let mut short = map.clone();
+    short.z.pop();
+    let e = chart::heat_map(&d.join("short.png"), &short).unwrap_err();
+    assert_eq!(
+        e,
+        ChartError::GridShape {
+            cells: (19, 20),
+            axes: (20, 20)
+        }
+    );
+    let e = chart::line_panels(&d.join("none.png"), "t", "x", &[], 1).unwrap_err();
+    assert_eq!(e, ChartError::NoPanels);
     std::fs::remove_dir_all(&d).unwrap();
 }
 
@@ -76,5 +90,22 @@ fn summary_and_report_are_written_whole() {
     assert!(!d.join(".REPORT.md.partial").exists());
     let bad = d.join("no/such/dir/summary.json");
     assert!(write_summary(&bad, &v).is_err());
+    std::fs::remove_dir_all(&d).unwrap();
+}
+
+#[test]
+fn output_errors_name_the_folder_and_keep_their_cause() {
+    let d = tmpdir("errors");
+    let file = d.join("not-a-dir");
+    std::fs::write(&file, b"x").unwrap();
+    let target = file.join("out");
+    let opts = wtdr_report::reproduce::Options::quick(&target);
+    let e = wtdr_report::reproduce::run(&opts, &|_, _| {}).unwrap_err();
+    assert!(
+        matches!(&e, wtdr_report::Error::CreateDir { dir, .. } if *dir == target),
+        "{e:?}"
+    );
+    assert!(std::error::Error::source(&e).is_some());
+    assert!(e.to_string().contains("cannot create output directory"));
     std::fs::remove_dir_all(&d).unwrap();
 }

@@ -44,7 +44,7 @@ pub fn line_panels(
 ) -> Result<(), ChartError> {
     init_fonts();
     if panels.is_empty() {
-        return Err(ChartError("no panels".into()));
+        return Err(ChartError::NoPanels);
     }
     let columns = columns.clamp(1, panels.len());
     let rows = panels.len().div_ceil(columns);

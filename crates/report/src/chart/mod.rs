@@ -22,13 +22,40 @@ pub use line::{line_panels, Panel, Series};
 pub use map::{stability_map, StabilityMap};
 pub use scatter::{scatter_panels, LabeledPoint, PointSeries, ScatterPanel};
 
-/// A chart could not be drawn or written (bad path, empty data, encoder failure).
-#[derive(Debug, Clone, PartialEq)]
-pub struct ChartError(pub String);
+/// Why a chart could not be drawn or written. The caller knows the file and names it.
+#[non_exhaustive]
+#[derive(Debug, Clone, PartialEq, Eq)]
+pub enum ChartError {
+    /// A panel chart was given no panel.
+    NoPanels,
+    /// A grid chart was given an axis with no value.
+    EmptyGrid,
+    /// A grid's cells do not match its axes.
+    GridShape {
+        /// Cells along x and y.
+        cells: (usize, usize),
+        /// Values of the x and y axes.
+        axes: (usize, usize),
+    },
+    /// The drawing backend failed (the file cannot be written, or the PNG encoder failed).
+    Backend {
+        /// The backend's own message.
+        message: String,
+    },
+}
 
 impl std::fmt::Display for ChartError {
     fn fmt(&self, f: &mut std::fmt::Formatter<'_>) -> std::fmt::Result {
-        write!(f, "chart: {}", self.0)
+        match self {
+            ChartError::NoPanels => f.write_str("no panels"),
+            ChartError::EmptyGrid => f.write_str("grid has zero cells"),
+            ChartError::GridShape { cells, axes } => write!(
+                f,
+                "grid is {}x{} but the axes have {}x{} values",
+                cells.0, cells.1, axes.0, axes.1
+            ),
+            ChartError::Backend { message } => write!(f, "drawing failed: {message}"),
+        }
     }
 }
 
@@ -90,7 +117,9 @@ fn panel_legend<'a, DB: DrawingBackend + 'a, CT: plotters::coord::CoordTranslate
 }
 
 fn err<E: std::fmt::Display>(e: E) -> ChartError {
-    ChartError(e.to_string())
+    ChartError::Backend {
+        message: e.to_string(),
+    }
 }
 
 const FONT: &str = "sans-serif";
@@ -244,14 +273,13 @@ pub enum Overlay {
 
 fn check_grid(x: &Axis, y: &Axis, nx: usize, ny: usize) -> Result<(), ChartError> {
     if x.values.is_empty() || y.values.is_empty() {
-        return Err(ChartError("grid has zero cells".into()));
+        return Err(ChartError::EmptyGrid);
     }
     if nx != x.values.len() || ny != y.values.len() {
-        return Err(ChartError(format!(
-            "grid is {nx}x{ny} but the axes have {}x{} values",
-            x.values.len(),
-            y.values.len()
-        )));
+        return Err(ChartError::GridShape {
+            cells: (nx, ny),
+            axes: (x.values.len(), y.values.len()),
+        });
     }
     Ok(())
 }

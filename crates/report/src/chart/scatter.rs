@@ -50,7 +50,7 @@ pub fn scatter_panels(
 ) -> Result<(), ChartError> {
     init_fonts();
     if panels.is_empty() {
-        return Err(ChartError("no panels".into()));
+        return Err(ChartError::NoPanels);
     }
     let root = BitMapBackend::new(path, (560 * panels.len() as u32, 560)).into_drawing_area();
     root.fill(&WHITE).map_err(err)?;

@@ -4,10 +4,11 @@
 //! [`one_dof`]; the two-link part (figs. 12, 14, the anchoring, the robustness sweeps) is
 //! [`two_link`].
 
+use crate::error::{write_error, Error};
 use crate::markdown::Report;
 use crate::summary::write_summary;
 use serde_json::Value;
-use std::path::PathBuf;
+use std::path::{Path, PathBuf};
 use std::sync::atomic::{AtomicUsize, Ordering};
 
 pub mod one_dof;
@@ -77,42 +78,32 @@ impl<'a> Counter<'a> {
     }
 }
 
-/// Why a reproduction stopped; the message names the file or parameter.
-#[derive(Debug, Clone, PartialEq)]
-pub struct ReproduceError(pub String);
-
-impl std::fmt::Display for ReproduceError {
-    fn fmt(&self, f: &mut std::fmt::Formatter<'_>) -> std::fmt::Result {
-        f.write_str(&self.0)
-    }
-}
-
-impl std::error::Error for ReproduceError {}
-
-fn ctx<E: std::fmt::Display>(what: impl std::fmt::Display) -> impl FnOnce(E) -> ReproduceError {
-    move |e| ReproduceError(format!("{what}: {e}"))
-}
 /// Runs the whole reproduction into `opts.out`; returns the summary written to `summary.json`.
-pub fn run(opts: &Options, progress: Progress<'_>) -> Result<Value, ReproduceError> {
+pub fn run(opts: &Options, progress: Progress<'_>) -> Result<Value, Error> {
     let out = &opts.out;
-    std::fs::create_dir_all(out).map_err(ctx(format!(
-        "cannot create output directory {}",
-        out.display()
-    )))?;
-    let probe = out.join(".wtdr-write-test");
-    std::fs::write(&probe, b"").map_err(ctx(format!(
-        "output directory {} is not writable",
-        out.display()
-    )))?;
-    let _ = std::fs::remove_file(&probe);
+    create_out_dir(out)?;
     let (mut summary, mut report): (Value, Report) = one_dof::reproduce(opts, progress)?;
-    let two_link = two_link::reproduce(out, &mut report).map_err(ReproduceError)?;
+    let two_link = two_link::reproduce(out, &mut report)?;
     if let Some(map) = summary.as_object_mut() {
         map.extend(two_link);
     }
-    write_summary(&out.join("summary.json"), &summary).map_err(ctx("summary.json"))?;
-    report
-        .write(&out.join("REPORT.md"))
-        .map_err(ctx("REPORT.md"))?;
+    let (json, md) = (out.join("summary.json"), out.join("REPORT.md"));
+    write_summary(&json, &summary).map_err(write_error(&json))?;
+    report.write(&md).map_err(write_error(&md))?;
     Ok(summary)
+}
+
+/// Creates `dir` if missing and checks that a file can be written in it.
+pub(crate) fn create_out_dir(dir: &Path) -> Result<(), Error> {
+    std::fs::create_dir_all(dir).map_err(|source| Error::CreateDir {
+        dir: dir.to_path_buf(),
+        source,
+    })?;
+    let probe = dir.join(".wtdr-write-test");
+    std::fs::write(&probe, b"").map_err(|source| Error::NotWritable {
+        dir: dir.to_path_buf(),
+        source,
+    })?;
+    let _ = std::fs::remove_file(&probe);
+    Ok(())
 }

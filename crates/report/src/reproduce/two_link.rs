@@ -20,6 +20,7 @@ use wtdr_core::velocity::Estimator;
 use device_sim::Table;
 
 use crate::chart::{self, Axis, HeatMap, Panel, Series};
+use crate::error::{chart_error, model_error, write_error, Error};
 use crate::markdown::{Report, Verdict};
 use crate::summary::{num, write_atomic};
 use device_sim::wall_follow::{
@@ -55,7 +56,7 @@ pub fn figure_chart(
     title: &str,
     t: &Table,
     p: &WallFollowParams,
-) -> Result<(), String> {
+) -> Result<(), Error> {
     let time = t.t();
     let wall: Vec<f64> = time.iter().map(|_| p.wall_y * 1e3).collect();
     let panels = vec![
@@ -108,10 +109,10 @@ pub fn figure_chart(
             ],
         },
     ];
-    chart::line_panels(path, title, "t (s)", &panels, 2).map_err(|e| e.to_string())
+    chart::line_panels(path, title, "t (s)", &panels, 2).map_err(chart_error(path))
 }
 
-fn path_chart(path: &Path, runs: &[(&str, &Table)], p: &WallFollowParams) -> Result<(), String> {
+fn path_chart(path: &Path, runs: &[(&str, &Table)], p: &WallFollowParams) -> Result<(), Error> {
     let mut series: Vec<Series> = runs
         .iter()
         .map(|(name, t)| Series::new(*name, &scaled(t, "x", 1e3), &scaled(t, "y", 1e3)))
@@ -133,10 +134,10 @@ fn path_chart(path: &Path, runs: &[(&str, &Table)], p: &WallFollowParams) -> Res
         y_label: "y (mm)".into(),
         series,
     }];
-    chart::line_panels(path, "End-effector path", "x (mm)", &panels, 1).map_err(|e| e.to_string())
+    chart::line_panels(path, "End-effector path", "x (mm)", &panels, 1).map_err(chart_error(path))
 }
 
-fn anchor_chart(path: &Path, runs: &[(&str, &Table)]) -> Result<(), String> {
+fn anchor_chart(path: &Path, runs: &[(&str, &Table)]) -> Result<(), Error> {
     let drift = |t: &Table| -> Vec<f64> {
         col(t, "env_position")
             .iter()
@@ -180,7 +181,7 @@ fn anchor_chart(path: &Path, runs: &[(&str, &Table)]) -> Result<(), String> {
         &panels,
         2,
     )
-    .map_err(|e| e.to_string())
+    .map_err(chart_error(path))
 }
 
 fn sweep_table(points: &[SweepPoint]) -> String {
@@ -209,7 +210,7 @@ fn sweep_table(points: &[SweepPoint]) -> String {
     s
 }
 
-fn sweep_chart(path: &Path, points: &[SweepPoint]) -> Result<(), String> {
+fn sweep_chart(path: &Path, points: &[SweepPoint]) -> Result<(), Error> {
     let mut names: Vec<&str> = Vec::new();
     for p in points {
         if !names.contains(&p.parameter) {
@@ -254,15 +255,15 @@ fn sweep_chart(path: &Path, points: &[SweepPoint]) -> Result<(), String> {
         &panels,
         3,
     )
-    .map_err(|e| e.to_string())
+    .map_err(chart_error(path))
 }
 
 /// Runs figs. 12 and 14, the anchoring comparison and the sweep into `out`, adds rows and a
 /// section to `report`, and returns the summary keys `fig12`, `fig14` and `wall_follow`.
-pub fn reproduce(out: &Path, report: &mut Report) -> Result<Map<String, Value>, String> {
+pub fn reproduce(out: &Path, report: &mut Report) -> Result<Map<String, Value>, Error> {
     let file = |name: &str| out.join(name);
     let base = WallFollowParams::default();
-    let e = |e: wtdr_core::Error| e.to_string();
+    let e = model_error("wall_follow scene");
     let t12 = run(&WallFollowParams {
         method: Method::Conventional,
         ..base
@@ -274,9 +275,9 @@ pub fn reproduce(out: &Path, report: &mut Report) -> Result<Map<String, Value>, 
     })
     .map_err(e)?;
     let (m12, m14) = (metrics(&t12), metrics(&t14));
-    for (t, name) in [(&t12, "fig12"), (&t14, "fig14")] {
-        t.write_csv_file(&file(&format!("{name}.csv")))
-            .map_err(|e| format!("{name}.csv: {e}"))?;
+    for (t, name) in [(&t12, "fig12.csv"), (&t14, "fig14.csv")] {
+        let path = file(name);
+        t.write_csv_file(&path).map_err(write_error(&path))?;
     }
     figure_chart(
         &file("fig12.png"),
@@ -316,8 +317,9 @@ pub fn reproduce(out: &Path, report: &mut Report) -> Result<Map<String, Value>, 
         ..release
     })
     .map_err(e)?;
-    none.write_csv_file(&file("fig14_anchor.csv"))
-        .map_err(|e| format!("fig14_anchor.csv: {e}"))?;
+    let anchor_csv = file("fig14_anchor.csv");
+    none.write_csv_file(&anchor_csv)
+        .map_err(write_error(&anchor_csv))?;
     anchor_chart(
         &file("fig14_anchor.png"),
         &[
@@ -366,11 +368,8 @@ pub fn reproduce(out: &Path, report: &mut Report) -> Result<Map<String, Value>, 
         })
         .collect::<Result<_, wtdr_core::Error>>()
         .map_err(e)?;
-    write_atomic(
-        &file("wall_follow_sweep.csv"),
-        sweep_table(&points).as_bytes(),
-    )
-    .map_err(|e| format!("wall_follow_sweep.csv: {e}"))?;
+    let sweep_csv = file("wall_follow_sweep.csv");
+    write_atomic(&sweep_csv, sweep_table(&points).as_bytes()).map_err(write_error(&sweep_csv))?;
     sweep_chart(&file("wall_follow_sweep.png"), &points)?;
     let count = |f: &dyn Fn(&SweepPoint) -> bool| points.iter().filter(|p| f(p)).count();
     let (n_paper, n_smoother, n_clearly, n_chatter) = (
@@ -420,8 +419,8 @@ pub fn reproduce(out: &Path, report: &mut Report) -> Result<Map<String, Value>, 
             ));
         }
     }
-    write_atomic(&file("wall_follow_chatter.csv"), map_csv.as_bytes())
-        .map_err(|e| format!("wall_follow_chatter.csv: {e}"))?;
+    let chatter_csv = file("wall_follow_chatter.csv");
+    write_atomic(&chatter_csv, map_csv.as_bytes()).map_err(write_error(&chatter_csv))?;
     let axes = || {
         (
             Axis {
@@ -438,8 +437,9 @@ pub fn reproduce(out: &Path, report: &mut Report) -> Result<Map<String, Value>, 
     };
     let (x, y) = axes();
     let threshold = CHATTER_TRANSITIONS as f64 - 0.5;
+    let conv_png = file("wall_follow_chatter_conv.png");
     chart::heat_map(
-        &file("wall_follow_chatter_conv.png"),
+        &conv_png,
         &HeatMap {
             title: "Conventional: contact switches (red: chatter, black: the chatter threshold)"
                 .into(),
@@ -455,10 +455,11 @@ pub fn reproduce(out: &Path, report: &mut Report) -> Result<Map<String, Value>, 
             overlays: vec![],
         },
     )
-    .map_err(|e| e.to_string())?;
+    .map_err(chart_error(&conv_png))?;
     let (x, y) = axes();
+    let diff_png = file("wall_follow_chatter_diff.png");
     chart::heat_map(
-        &file("wall_follow_chatter_diff.png"),
+        &diff_png,
         &HeatMap {
             title: "WTDR minus conventional contact switches (blue: WTDR fewer)".into(),
             x,
@@ -475,7 +476,7 @@ pub fn reproduce(out: &Path, report: &mut Report) -> Result<Map<String, Value>, 
             overlays: vec![],
         },
     )
-    .map_err(|e| e.to_string())?;
+    .map_err(chart_error(&diff_png))?;
     let map_count = |f: &dyn Fn(&SweepPoint) -> bool| cells.iter().filter(|(_, _, p)| f(p)).count();
     let map_summary = json!({
         "brake_lags": MAP_LAGS.to_vec(), "press_forces": MAP_PRESS.to_vec(),
@@ -492,7 +493,7 @@ pub fn reproduce(out: &Path, report: &mut Report) -> Result<Map<String, Value>, 
             estimator,
             ..base
         })
-        .map_err(|e| e.to_string())
+        .map_err(e)
     };
     let b_default = damping(base.estimator)?;
     let b_tustin = damping(Estimator::Tustin)?;

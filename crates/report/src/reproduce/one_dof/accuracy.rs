@@ -3,12 +3,11 @@
 //! timed per controller step; written as `accuracy_speed.csv` and `accuracy_speed.png`.
 
 use crate::chart::{self, LabeledPoint, PointSeries, ScatterPanel};
-use crate::reproduce::{ctx, ReproduceError};
+use crate::error::{chart_error, model_error, write_error, Error};
 use device_sim::accuracy::{impedance_error, params_at, steady_errors, step_costs_ns};
 use device_sim::wall1d::{Wall1dMethod, Wall1dParams};
 use device_sim::Table;
 use std::path::Path;
-use wtdr_core::Error;
 
 /// Sample rates of the chart, Hz.
 pub const RATES_HZ: [f64; 6] = [500.0, 1000.0, 2000.0, 5000.0, 10_000.0, 20_000.0];
@@ -42,7 +41,7 @@ pub fn chart_points(
     rates: &[f64],
     n_freq: usize,
     timing_samples: usize,
-) -> Result<Vec<AccuracyPoint>, Error> {
+) -> Result<Vec<AccuracyPoint>, wtdr_core::Error> {
     let mut out = Vec::new();
     let at_1k: Vec<Wall1dParams> = Wall1dMethod::ALL
         .iter()
@@ -66,7 +65,7 @@ pub fn chart_points(
     Ok(out)
 }
 
-fn accuracy_chart(path: &Path, pts: &[AccuracyPoint]) -> Result<(), ReproduceError> {
+fn accuracy_chart(path: &Path, pts: &[AccuracyPoint]) -> Result<(), Error> {
     const FLOOR: f64 = 1e-9;
     let label = |r: f64| {
         if r >= 1000.0 {
@@ -120,7 +119,7 @@ fn accuracy_chart(path: &Path, pts: &[AccuracyPoint]) -> Result<(), ReproduceErr
         "cost = measured ns per controller step x sample rate; lower-left is better",
         &panels,
     )
-    .map_err(ctx(path.display()))
+    .map_err(chart_error(path))
 }
 
 /// Measures every point, writes `accuracy_speed.csv` and `accuracy_speed.png` into `out`, and
@@ -129,8 +128,9 @@ pub fn reproduce(
     out: &Path,
     impedance_freqs: usize,
     timing_samples: usize,
-) -> Result<Vec<AccuracyPoint>, ReproduceError> {
-    let pts = chart_points(&RATES_HZ, impedance_freqs, timing_samples).map_err(ctx("accuracy"))?;
+) -> Result<Vec<AccuracyPoint>, Error> {
+    let pts = chart_points(&RATES_HZ, impedance_freqs, timing_samples)
+        .map_err(model_error("accuracy"))?;
     let mut ta = Table::new(&[
         "method_index",
         "rate_hz",
@@ -159,7 +159,7 @@ pub fn reproduce(
         );
     }
     let csv = out.join("accuracy_speed.csv");
-    ta.write_csv_file(&csv).map_err(ctx("accuracy_speed.csv"))?;
+    ta.write_csv_file(&csv).map_err(write_error(&csv))?;
     accuracy_chart(&out.join("accuracy_speed.png"), &pts)?;
     Ok(pts)
 }

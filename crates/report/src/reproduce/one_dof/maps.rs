@@ -3,7 +3,8 @@
 
 use super::MAP_DURATION;
 use crate::chart::{self, Axis, Overlay, StabilityMap};
-use crate::reproduce::{ctx, Counter, Progress, ReproduceError};
+use crate::error::{chart_error, model_error, write_error, Error};
+use crate::reproduce::{create_out_dir, Counter, Progress};
 use crate::summary::{num, write_summary};
 use device_sim::stability::{Grid, GridAxis, SweepParam, SweepResult};
 use device_sim::wall1d::{Wall1dMethod, Wall1dParams};
@@ -146,12 +147,7 @@ pub fn map_overlays(r: &SweepResult, band: &RatioBand) -> Vec<Overlay> {
 }
 
 /// Draws a sweep as a stability map PNG.
-pub fn draw_map(
-    path: &Path,
-    title: &str,
-    r: &SweepResult,
-    band: &RatioBand,
-) -> Result<(), ReproduceError> {
+pub fn draw_map(path: &Path, title: &str, r: &SweepResult, band: &RatioBand) -> Result<(), Error> {
     let axis = |a: &GridAxis| Axis {
         label: a.param.label().into(),
         values: a.values(),
@@ -168,7 +164,7 @@ pub fn draw_map(
             .collect(),
         overlays: map_overlays(r, band),
     };
-    chart::stability_map(path, &map).map_err(ctx(path.display()))
+    chart::stability_map(path, &map).map_err(chart_error(path))
 }
 
 /// Is the eq. (29) band (on the ratio axis) sufficient / necessary for stability in `r`?
@@ -229,24 +225,21 @@ pub fn sweep_to_files(
     title: &str,
     grid: &Grid,
     progress: Progress<'_>,
-) -> Result<SweepResult, ReproduceError> {
-    grid.validate().map_err(ctx("sweep"))?;
-    std::fs::create_dir_all(dir).map_err(ctx(format!(
-        "cannot create output directory {}",
-        dir.display()
-    )))?;
+) -> Result<SweepResult, Error> {
+    grid.validate().map_err(model_error("sweep"))?;
+    create_out_dir(dir)?;
     let counter = Counter::new(grid.len(), progress);
-    let r = grid.run(&|| counter.tick()).map_err(ctx("sweep"))?;
+    let r = grid.run(&|| counter.tick()).map_err(model_error("sweep"))?;
     let (k, t) = (
         grid.base.controller.stiffness as f64,
         grid.base.controller.period as f64,
     );
-    let band = band_closed_form(k, t).map_err(ctx("band"))?;
+    let band = band_closed_form(k, t).map_err(model_error("band"))?;
     let ratio_band: RatioBand = (band.lo / (k * t), band.hi.map(|h| h / (k * t)));
     let csv_path = dir.join(format!("{name}.csv"));
     sweep_table(&r)
         .write_csv_file(&csv_path)
-        .map_err(ctx(csv_path.display()))?;
+        .map_err(write_error(&csv_path))?;
     draw_map(&dir.join(format!("{name}.png")), title, &r, &ratio_band)?;
     let bvs = band_vs_stability(&r, &ratio_band);
     let summary = json!({
@@ -262,6 +255,7 @@ pub fn sweep_to_files(
         "band_inside_stable": bvs.map(|b| json!({"stable": b.0.0, "of": b.0.1})),
         "band_outside_unstable": bvs.map(|b| json!({"unstable": b.1.0, "of": b.1.1})),
     });
-    write_summary(&dir.join(format!("{name}.json")), &summary).map_err(ctx("sweep json"))?;
+    let json_path = dir.join(format!("{name}.json"));
+    write_summary(&json_path, &summary).map_err(write_error(&json_path))?;
     Ok(r)
 }

@@ -6,8 +6,9 @@
 //! caption; its text's 5 kN/m at 10 kHz disagrees), WTDR with b = 35 N·s/m, the Tustin velocity
 //! and trapezoidal environment that reproduce eq. (29) (`docs/passivity-findings.md`).
 
-use super::{ctx, Counter, Options, Progress, ReproduceError};
+use super::{Counter, Options, Progress};
 use crate::chart::{self, Axis, HeatMap, Overlay, Panel, Series};
+use crate::error::{chart_error, model_error, write_error, Error};
 use crate::markdown::{Report, Verdict};
 use crate::summary::num;
 use accuracy::AccuracyPoint;
@@ -40,8 +41,8 @@ pub const FIG9B_DURATION: f64 = 10.0;
 /// Length of each stability run, s.
 pub const MAP_DURATION: f64 = 3.0;
 
-fn run_figure(p: &Wall1dParams, duration: f64) -> Result<Table, ReproduceError> {
-    let mut s = Wall1d::new(p).map_err(ctx("scene"))?;
+fn run_figure(p: &Wall1dParams, duration: f64) -> Result<Table, Error> {
+    let mut s = Wall1d::new(p).map_err(model_error("scene"))?;
     Ok(record(&mut s, duration, 1))
 }
 
@@ -53,7 +54,7 @@ fn scaled(t: &Table, name: &str, s: f64) -> Vec<f64> {
         .collect()
 }
 
-fn figure_chart(path: &Path, title: &str, t: &Table, waves: bool) -> Result<(), ReproduceError> {
+fn figure_chart(path: &Path, title: &str, t: &Table, waves: bool) -> Result<(), Error> {
     let time = t.t();
     let f = t.column("f").unwrap_or(&[]);
     let mut pos = vec![Series::new("device x", time, &scaled(t, "x", 1e3))];
@@ -108,21 +109,21 @@ fn figure_chart(path: &Path, title: &str, t: &Table, waves: bool) -> Result<(), 
             ],
         });
     }
-    chart::line_panels(path, title, "t (s)", &panels, 2).map_err(ctx(path.display()))
+    chart::line_panels(path, title, "t (s)", &panels, 2).map_err(chart_error(path))
 }
 
 /// Smallest device damping for which the conventional wall is stable by simulation
 /// ([`stability::judge`] on an 8 s run from [`stability::perturbed_equilibrium`]), by
 /// bisection on `[0, 2kT]`.
-pub fn critical_damping(base: &Wall1dParams) -> Result<f64, ReproduceError> {
+pub fn critical_damping(base: &Wall1dParams) -> Result<f64, Error> {
     let kt = base.controller.stiffness as f64 * base.controller.period as f64;
-    let stable = |bd: f64| -> Result<bool, ReproduceError> {
+    let stable = |bd: f64| -> Result<bool, Error> {
         let mut p = *base;
         p.method = Wall1dMethod::Damped;
         p.device_damping = bd;
         stability::perturbed_equilibrium(&mut p);
         Ok(stability::judge(
-            &stability::run_stats(&p, 8.0).map_err(ctx("damped scene"))?,
+            &stability::run_stats(&p, 8.0).map_err(model_error("damped scene"))?,
         ))
     };
     let (mut lo, mut hi) = (0.0, 2.0 * kt);
@@ -142,7 +143,7 @@ pub fn critical_damping(base: &Wall1dParams) -> Result<f64, ReproduceError> {
 
 /// The b/(kT) values (log-spaced in [0.05, 30]) and their simulation verdicts at `base`
 /// (runs from [`stability::perturbed_equilibrium`]).
-pub fn ratio_scan(base: &Wall1dParams, n: usize) -> Result<Vec<(f64, bool)>, ReproduceError> {
+pub fn ratio_scan(base: &Wall1dParams, n: usize) -> Result<Vec<(f64, bool)>, Error> {
     let kt = base.controller.stiffness as f64 * base.controller.period as f64;
     let axis = GridAxis {
         param: SweepParam::ImpedanceRatio,
@@ -159,7 +160,7 @@ pub fn ratio_scan(base: &Wall1dParams, n: usize) -> Result<Vec<(f64, bool)>, Rep
             p.method = Wall1dMethod::Wtdr;
             p.controller.wave_impedance = (r * kt) as f32;
             stability::perturbed_equilibrium(&mut p);
-            let s = stability::run_stats(&p, MAP_DURATION).map_err(ctx("wtdr scene"))?;
+            let s = stability::run_stats(&p, MAP_DURATION).map_err(model_error("wtdr scene"))?;
             Ok((r, stability::judge(&s)))
         })
         .collect()
@@ -181,15 +182,15 @@ pub fn stable_range(scan: &[(f64, bool)]) -> Option<(f64, Option<f64>, bool, boo
 
 /// The fs/2 signature of an unstable light device: the force alternates sign every sample.
 /// Returns `(spectral radius, share of sign changes over 50 samples after 0.1 s)`.
-pub fn light_device_mode(mass: f64, ratio: f64) -> Result<(f64, f64), ReproduceError> {
+pub fn light_device_mode(mass: f64, ratio: f64) -> Result<(f64, f64), Error> {
     let mut p = Wall1dParams::paper(Wall1dMethod::Wtdr);
     p.mass = mass;
     p.controller.wave_impedance = (ratio * 10.0) as f32;
     stability::perturbed_equilibrium(&mut p);
     let rho = stability::closed_loop_radius(&p)
-        .map_err(ctx("light device"))?
+        .map_err(model_error("light device"))?
         .unwrap_or(f64::NAN);
-    let mut s = Wall1d::new(&p).map_err(ctx("light device"))?;
+    let mut s = Wall1d::new(&p).map_err(model_error("light device"))?;
     let f: Vec<f64> = (0..150).map(|_| s.advance().f).collect();
     let w = &f[100..150];
     let flips = w.windows(2).filter(|p| p[0] * p[1] < 0.0).count();
@@ -201,13 +202,13 @@ fn fmt_opt(x: Option<f64>) -> String {
 }
 
 /// Runs the 1-DOF part into `opts.out`: its files, its summary keys and its report rows.
-pub fn reproduce(
-    opts: &Options,
-    progress: Progress<'_>,
-) -> Result<(Value, Report), ReproduceError> {
+pub fn reproduce(opts: &Options, progress: Progress<'_>) -> Result<(Value, Report), Error> {
     let out = &opts.out;
     let file = |name: &str| out.join(name);
-    let csv = |t: &Table, name: &str| t.write_csv_file(&file(name)).map_err(ctx(name.to_string()));
+    let csv = |t: &Table, name: &str| {
+        let path = file(name);
+        t.write_csv_file(&path).map_err(write_error(&path))
+    };
 
     let base = Wall1dParams::paper(Wall1dMethod::Wtdr);
     let (k, period) = (
@@ -218,7 +219,7 @@ pub fn reproduce(
     let f_h = 3.0;
 
     // Eq. (29): closed form, and eq. (13) on the implemented controller per estimator.
-    let band = band_closed_form(k, period).map_err(ctx("band"))?;
+    let band = band_closed_form(k, period).map_err(model_error("band"))?;
     let ratio_band: RatioBand = (band.lo / kt, band.hi.map(|h| h / kt));
     let mut implemented = serde_json::Map::new();
     for est in [
@@ -230,7 +231,7 @@ pub fn reproduce(
             estimator: est,
             ..base.controller
         };
-        let b = implemented_band(&p).map_err(ctx("implemented band"))?;
+        let b = implemented_band(&p).map_err(model_error("implemented band"))?;
         implemented.insert(
             est.name().into(),
             json!({
@@ -308,7 +309,7 @@ pub fn reproduce(
             ],
         },
     )
-    .map_err(ctx("fig8.png"))?;
+    .map_err(chart_error(&file("fig8.png")))?;
 
     // Figs. 9a and 9b.
     let t9a = run_figure(&base, FIGURE_DURATION)?;
@@ -351,7 +352,7 @@ pub fn reproduce(
     let mut map_notes = String::new();
     let mut tdpa_mass = f64::NAN;
     for (name, title, grid) in &maps {
-        let r = grid.run(&|| counter.tick()).map_err(ctx(*name))?;
+        let r = grid.run(&|| counter.tick()).map_err(model_error(name))?;
         if grid.base.method == Wall1dMethod::Tdpa && grid.x.param == SweepParam::DampingRatio {
             tdpa_mass = lightest_stable_mass(&r, 0).unwrap_or(f64::NAN);
         }
