@@ -29,6 +29,14 @@ use device_sim::wall_follow::{
     MAP_PRESS, SETTLE,
 };
 
+/// Cut-off of the filtered estimate the report sets beside Tustin's, Hz.
+const FILTER_HZ: f64 = 100.0;
+
+/// Relative closeness used by the sentences that compare two numbers.
+fn close(a: f64, b: f64, rel: f64) -> bool {
+    (a - b).abs() <= rel * b.abs()
+}
+
 fn col<'a>(t: &'a Table, name: &str) -> &'a [f64] {
     t.column(name).unwrap_or(&[])
 }
@@ -497,7 +505,19 @@ pub fn reproduce(out: &Path, report: &mut Report) -> Result<Map<String, Value>, 
     };
     let b_default = damping(base.estimator)?;
     let b_tustin = damping(Estimator::Tustin)?;
-    let b_100 = damping(Estimator::Filtered { cutoff_hz: 100.0 })?;
+    let b_100 = damping(Estimator::Filtered {
+        cutoff_hz: FILTER_HZ as f32,
+    })?;
+    // A first-order filter at fc delays a slow signal by tau_g = 1/(2 pi fc).
+    let tau_g = 1.0 / (std::f64::consts::TAU * FILTER_HZ);
+    let k_tau = base.stiffness * tau_g;
+    let kt = base.stiffness * base.period;
+    let fit = 2.0 * kt - kt * kt / (2.0 * base.wave_impedance);
+    let (_, tustin_band) = normal_passivity(&WallFollowParams {
+        estimator: Estimator::Tustin,
+        ..base
+    })
+    .map_err(e)?;
     // WTDR's effect in contact is its damping: the conventional wall given the same damping,
     // the 2kT that bounds WTDR's contact damping with the Tustin estimate, and the damping
     // k * brake_lag that spans the brake's torque lag.
@@ -625,9 +645,18 @@ pub fn reproduce(out: &Path, report: &mut Report) -> Result<Map<String, Value>, 
         } else {
             Verdict::Differs
         },
-        "the environment integrates the estimated velocity: an estimate delayed by tau_g takes \
-         k tau_g from the damping (1.6 ms, 16 N·s/m at 100 Hz), so a heavily filtered estimate \
-         leaves WTDR almost a plain spring",
+        format!(
+            "the environment integrates the estimated velocity: an estimate delayed by tau_g takes \
+             k tau_g from the damping; at {FILTER_HZ} Hz tau_g = {:.2} ms and k tau_g = {k_tau:.1} \
+             N·s/m, against {:.1} N·s/m lost from Tustin's damping{}",
+            tau_g * 1e3,
+            b_tustin - b_100,
+            if b_100 < 0.2 * b_tustin {
+                ", so a heavily filtered estimate leaves WTDR almost a plain spring"
+            } else {
+                ""
+            }
+        ),
     );
     let brief = |m: &Metrics| {
         format!(
@@ -649,9 +678,21 @@ pub fn reproduce(out: &Path, report: &mut Report) -> Result<Map<String, Value>, 
             brief(&m_lag)
         ),
         Verdict::New,
-        "WTDR acts here as the spring plus its contact damping; with the Tustin estimate that \
-         damping fits 2kT - (kT)^2/(2b), below 2kT at any b, and even 2kT leaves the \
-         conventional wall chattering here",
+        format!(
+            "with the Tustin estimate WTDR's contact damping is {b_tustin:.2} N·s/m against \
+             2kT - (kT)^2/(2b) = {fit:.2} N·s/m ({}), below 2kT at any b; the conventional wall \
+             with B = 2kT {}",
+            if close(b_tustin, fit, 0.02) {
+                "within 2 %"
+            } else {
+                "not within 2 %"
+            },
+            if m_2kt.contact_transitions >= CHATTER_TRANSITIONS {
+                "still chatters here"
+            } else {
+                "does not chatter here"
+            }
+        ),
     );
     report.row(
         "Robustness of figs. 12/14 over unstated parameters",
@@ -680,42 +721,46 @@ pub fn reproduce(out: &Path, report: &mut Report) -> Result<Map<String, Value>, 
         "Two-link passive brake device (figs. 10-14)",
         format!(
             "Scene `wall_follow` (`wtdr scene wall_follow`): the two-link arm of fig. 10 \
-             (l1 = l2 = 0.15 m, k2 = 0.4) with rigid links, two brakes whose torque follows the \
+             (l1 = l2 = 0.15 m, k2 = {k2}) with rigid links, two brakes whose torque follows the \
              current with a first-order lag and holds or slips as Karnopp's model says, \
              encoders on the brake shafts, a hand that moves the handle along +x while pressing \
-             toward the wall y = 0.2 m (k = 10 kN/m, b = 35 N·s/m), 1 kHz controller. Every \
+             toward the wall y = {wall_y} m (k = {k_kn} kN/m, b = {b} N·s/m), {rate} kHz controller. Every \
              value the paper does not give is in `WallFollowParams` with its reason.\n\n\
              Contact switches are counted on the exact handle position with a hysteresis of \
              ±{hyst} mm; spreads and RMS are taken from the first contact + {SETTLE} s to the \
              end.\n\n\
              The normal direction runs the 1-DOF renderer with a {est} velocity estimate{cut}; \
-             eq. (13) asks {need:.1} N·s/m of device damping from it (no passive b: \
-             {band}). With the Tustin estimate WTDR is passive in contact but rings at fs/2 on \
-             every encoder count; the sweep shows both.\n\n\
+             eq. (13) asks {need:.1} N·s/m of device damping from it ({band}). With the Tustin \
+             estimate the band is {tustin_band}.\n\n\
              WTDR's environment integrates the estimated velocity, so the estimate's delay \
              tau_g lags its spring and takes k tau_g from the damping WTDR shows in contact: \
              {b_tustin:.2} N·s/m with Tustin, {b_default:.2} with the scene's estimate, \
-             {b_100:.2} with a 100 Hz filter (which would leave WTDR a plain spring). In this \
-             task WTDR behaves as the conventional wall with that damping added \
-             ({same_sw} switches, {same_std:.3} mm spread with B = {b_default:.2} N·s/m, against \
-             WTDR's {w_sw} and {w_std:.3} mm); with the Tustin estimate WTDR's contact \
-             damping fits 2kT - (kT)^2/(2b), below 2kT = {two_kt:.0} N·s/m at any b, and the \
-             conventional wall with B = 2kT still leaves the wall ({kt_sw} switches); with \
-             B = k x lag = {lag_damping:.0} N·s/m, the damping that spans the brake's {lag_ms} ms \
-             torque lag, it does not ({lag_sw} switches, {lag_std:.3} mm). docs/wall-follow-findings.md has the review behind these numbers.\n\n\
-             Anchoring (`fig14_anchor.png`, the hand lets go at 2 s): without an anchor the \
-             lossless free-space loop of eq. (22) rings with the damped estimate (up to \
-             {f_none:.1} N of desired force outside the wall, environment up to {d_none:.2} mm from \
-             the measured position) and the brakes hold the handle short of the wall (first \
-             contact: {fc_none}). Anchored in free space (environment put at the measured \
+             {b_100:.2} with a {FILTER_HZ} Hz filter. In this \
+             task the conventional wall with that damping added gives {same_sw} switches and a \
+             {same_std:.3} mm spread with B = {b_default:.2} N·s/m, against WTDR's {w_sw} and \
+             {w_std:.3} mm ({same_verdict}); with the Tustin estimate WTDR's contact \
+             damping is {b_tustin:.2} N·s/m against 2kT - (kT)^2/(2b) = {fit:.2}, below \
+             2kT = {two_kt:.0} N·s/m at any b, and the conventional wall with B = 2kT {kt_verdict} \
+             ({kt_sw} switches); with B = k x lag = {lag_damping:.0} N·s/m, the damping that spans \
+             the brake's {lag_ms} ms torque lag, it {lag_verdict} ({lag_sw} switches, \
+             {lag_std:.3} mm). docs/wall-follow-findings.md has the review behind these numbers.\n\n\
+             Anchoring (`fig14_anchor.png`, the hand lets go at {release} s): without an anchor \
+             up to {f_none:.1} N of desired force acts outside the wall and the environment \
+             drifts up to {d_none:.2} mm from the measured position (first contact: {fc_none}). \
+             Anchored in free space (environment put at the measured \
              position, waves at their free-motion values, force zero outside the wall) the \
              environment stays within {d_anch:.2} mm of the measured position in contact and \
-             the out-of-wall force is {f_anchored:.1} N; the default scene uses this anchor.\n\n\
+             the out-of-wall force is {f_anchored:.1} N; the default scene {anchor_use} this anchor.\n\n\
              ![path](fig12_14_path.png)\n\n![fig. 12](fig12.png)\n\n![fig. 14](fig14.png)\n\n\
              ![anchor](fig14_anchor.png)\n\n![sweep](wall_follow_sweep.png)\n\n\
              ![chatter, conventional](wall_follow_chatter_conv.png)\n\n\
              ![chatter, WTDR minus conventional](wall_follow_chatter_diff.png)",
             hyst = CONTACT_HYSTERESIS * 1e3,
+            k2 = base.k2,
+            wall_y = base.wall_y,
+            k_kn = base.stiffness / 1e3,
+            b = base.wave_impedance,
+            rate = chart::short(1e-3 / base.period),
             est = base.estimator.name(),
             cut = match base.estimator {
                 Estimator::Filtered { cutoff_hz } => format!(" ({cutoff_hz} Hz)"),
@@ -729,7 +774,41 @@ pub fn reproduce(out: &Path, report: &mut Report) -> Result<Map<String, Value>, 
             lag_sw = m_lag.contact_transitions,
             lag_std = m_lag.penetration_std * 1e3,
             kt_sw = m_2kt.contact_transitions,
-            band = if band.is_some() { "a band exists" } else { "none" },
+            band = match band {
+                Some(b) => format!(
+                    "passive b from {:.2} to {} N·s/m",
+                    b.lo,
+                    b.hi.map_or("any".to_string(), |h| format!("{h:.2}"))
+                ),
+                None => "no passive b".to_string(),
+            },
+            tustin_band = match tustin_band {
+                Some(b) => format!(
+                    "{:.2} - {} N·s/m: WTDR is passive in contact",
+                    b.lo,
+                    b.hi.map_or("any".to_string(), |h| format!("{h:.2}"))
+                ),
+                None => "empty".to_string(),
+            },
+            same_verdict = if m_same.contact_transitions.abs_diff(m14.contact_transitions) <= 2
+                && close(m_same.penetration_std, m14.penetration_std, 0.25)
+            {
+                "WTDR behaves as the conventional wall with its contact damping added"
+            } else {
+                "WTDR does not behave as the conventional wall with its contact damping added"
+            },
+            kt_verdict = if m_2kt.contact_transitions >= CHATTER_TRANSITIONS {
+                "still chatters"
+            } else {
+                "does not chatter"
+            },
+            lag_verdict = if m_lag.contact_transitions >= CHATTER_TRANSITIONS {
+                "chatters"
+            } else {
+                "does not chatter"
+            },
+            release = release.release_time,
+            anchor_use = if base.anchor == Anchor::FreeSpace { "uses" } else { "does not use" },
             d_none = drift(&none) * 1e3,
             d_anch = drift(&anchored) * 1e3,
             fc_none = if m_none.first_contact.is_finite() {

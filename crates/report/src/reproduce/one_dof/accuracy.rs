@@ -65,6 +65,12 @@ pub fn chart_points(
     Ok(out)
 }
 
+/// The span of [`RATES_HZ`] in kHz, e.g. `0.5-20 kHz`.
+pub fn rates_text() -> String {
+    let (lo, hi) = (RATES_HZ[0], RATES_HZ[RATES_HZ.len() - 1]);
+    format!("{}-{} kHz", chart::short(lo / 1e3), chart::short(hi / 1e3))
+}
+
 fn accuracy_chart(path: &Path, pts: &[AccuracyPoint]) -> Result<(), Error> {
     const FLOOR: f64 = 1e-9;
     let label = |r: f64| {
@@ -115,7 +121,12 @@ fn accuracy_chart(path: &Path, pts: &[AccuracyPoint]) -> Result<(), Error> {
     ];
     chart::scatter_panels(
         path,
-        "Accuracy against speed: each method at 0.5-20 kHz (labels), b/(kT) = 3.5, b_d/(kT) = 0.6",
+        &format!(
+            "Accuracy against speed: each method at {} (labels), b/(kT) = {}, b_d/(kT) = {}",
+            rates_text(),
+            device_sim::accuracy::WTDR_RATIO,
+            device_sim::accuracy::DAMPED_RATIO
+        ),
         "cost = measured ns per controller step x sample rate; lower-left is better",
         &panels,
     )

@@ -1,7 +1,7 @@
 //! Stability maps of `wall1d`: the default grids of `wtdr reproduce`, a sweep's CSV and PNG,
 //! the analytic bounds drawn over a map, and what a map says about the eq. (29) band.
 
-use super::MAP_DURATION;
+use super::{MAP_DURATION, RATIO_SCAN_HI, RATIO_SCAN_LO};
 use crate::chart::{self, Axis, Overlay, StabilityMap};
 use crate::error::{chart_error, model_error, write_error, Error};
 use crate::reproduce::{create_out_dir, Counter, Progress};
@@ -18,8 +18,8 @@ pub fn default_maps(cells: (usize, usize)) -> Vec<(&'static str, String, Grid)> 
     let (nx, ny) = cells;
     let ratio = GridAxis {
         param: SweepParam::ImpedanceRatio,
-        lo: 0.05,
-        hi: 30.0,
+        lo: RATIO_SCAN_LO,
+        hi: RATIO_SCAN_HI,
         n: nx,
         log: true,
     };

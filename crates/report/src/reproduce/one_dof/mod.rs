@@ -34,6 +34,20 @@ pub mod maps;
 pub const PAPER_BAND: (f64, f64) = (0.333, 3.579);
 /// The paper's steady wave magnitude for fig. 9, √(N·m/s).
 pub const PAPER_WAVE: f64 = 0.118;
+/// Fig. 5's text: the wall "deformed at 0.01 m", m.
+pub const PAPER_FIG5_DEFORMATION: f64 = 0.01;
+/// The hand force of the paper's 1-DOF scenes, N.
+pub const F_H: f64 = 3.0;
+/// Transmission delay of fig. 9b, s.
+pub const FIG9B_DELAY: f64 = 0.01;
+/// Device mass of the light-device finding, kg.
+pub const LIGHT_MASS: f64 = 0.005;
+/// b/(kT) of the light-device finding.
+pub const LIGHT_RATIO: f64 = 1.0;
+/// Ends of the b/(kT) scan and of the maps' ratio axis.
+pub const RATIO_SCAN_LO: f64 = 0.05;
+/// See [`RATIO_SCAN_LO`].
+pub const RATIO_SCAN_HI: f64 = 30.0;
 /// Length of the figure runs, s (fig. 5's "first 2 s").
 pub const FIGURE_DURATION: f64 = 2.0;
 /// Length of the fig. 9b run, s: long enough for its slow oscillation to settle.
@@ -141,14 +155,14 @@ pub fn critical_damping(base: &Wall1dParams) -> Result<f64, Error> {
     Ok(hi)
 }
 
-/// The b/(kT) values (log-spaced in [0.05, 30]) and their simulation verdicts at `base`
+/// The b/(kT) values (log-spaced in [`RATIO_SCAN_LO`, `RATIO_SCAN_HI`]) and their simulation verdicts at `base`
 /// (runs from [`stability::perturbed_equilibrium`]).
 pub fn ratio_scan(base: &Wall1dParams, n: usize) -> Result<Vec<(f64, bool)>, Error> {
     let kt = base.controller.stiffness as f64 * base.controller.period as f64;
     let axis = GridAxis {
         param: SweepParam::ImpedanceRatio,
-        lo: 0.05,
-        hi: 30.0,
+        lo: RATIO_SCAN_LO,
+        hi: RATIO_SCAN_HI,
         n: n.max(2),
         log: true,
     };
@@ -216,12 +230,13 @@ pub fn reproduce(opts: &Options, progress: Progress<'_>) -> Result<(Value, Repor
         base.controller.period as f64,
     );
     let kt = k * period;
-    let f_h = 3.0;
+    let f_h = F_H;
 
     // Eq. (29): closed form, and eq. (13) on the implemented controller per estimator.
     let band = band_closed_form(k, period).map_err(model_error("band"))?;
     let ratio_band: RatioBand = (band.lo / kt, band.hi.map(|h| h / kt));
     let mut implemented = serde_json::Map::new();
+    let mut implemented_bands = Vec::new();
     for est in [
         Estimator::Tustin,
         Estimator::Backward,
@@ -232,6 +247,7 @@ pub fn reproduce(opts: &Options, progress: Progress<'_>) -> Result<(Value, Repor
             ..base.controller
         };
         let b = implemented_band(&p).map_err(model_error("implemented band"))?;
+        implemented_bands.push((est, b));
         implemented.insert(
             est.name().into(),
             json!({
@@ -321,8 +337,9 @@ pub fn reproduce(opts: &Options, progress: Progress<'_>) -> Result<(Value, Repor
         true,
     )?;
     let m9a = metrics(&t9a, 0.0);
+    let mean2_ripple_9a = two_sample_mean_ripple(&t9a);
     let mut p9b = base;
-    p9b.controller.delay = 0.01;
+    p9b.controller.delay = FIG9B_DELAY as f32;
     let t9b = run_figure(&p9b, FIG9B_DURATION)?;
     csv(&t9b, "fig9b.csv")?;
     figure_chart(
@@ -343,6 +360,10 @@ pub fn reproduce(opts: &Options, progress: Progress<'_>) -> Result<(Value, Repor
     let critical = critical_damping(&Wall1dParams::paper(Wall1dMethod::Damped))?;
     let scan = ratio_scan(&base, opts.ratio_points)?;
     let range = stable_range(&scan);
+    let band_sufficient_1kg = scan
+        .iter()
+        .filter(|(r, _)| *r > ratio_band.0 && *r < ratio_band.1.unwrap_or(f64::INFINITY))
+        .all(|(_, stable)| *stable);
 
     // Stability maps.
     let maps = default_maps(opts.map_cells);
@@ -351,15 +372,25 @@ pub fn reproduce(opts: &Options, progress: Progress<'_>) -> Result<(Value, Repor
     let mut map_summary = serde_json::Map::new();
     let mut map_notes = String::new();
     let mut tdpa_mass = f64::NAN;
+    let mut tdpa_velocity_mass = f64::NAN;
+    let mut light_band_sufficient = None;
     for (name, title, grid) in &maps {
         let r = grid.run(&|| counter.tick()).map_err(model_error(name))?;
         if grid.base.method == Wall1dMethod::Tdpa && grid.x.param == SweepParam::DampingRatio {
             tdpa_mass = lightest_stable_mass(&r, 0).unwrap_or(f64::NAN);
         }
+        if grid.base.method == Wall1dMethod::TdpaVelocity
+            && grid.x.param == SweepParam::DampingRatio
+        {
+            tdpa_velocity_mass = lightest_stable_mass(&r, 0).unwrap_or(f64::NAN);
+        }
         csv(&sweep_table(&r), &format!("{name}.csv"))?;
         draw_map(&file(&format!("{name}.png")), title, &r, &ratio_band)?;
         let bvs = band_vs_stability(&r, &ratio_band);
         let light = lightest_stable_mass_in_band(&r, &ratio_band);
+        if light.is_some() {
+            light_band_sufficient = bvs.map(|((ok, of), _)| ok == of);
+        }
         map_summary.insert(
             (*name).into(),
             json!({
@@ -397,7 +428,7 @@ pub fn reproduce(opts: &Options, progress: Progress<'_>) -> Result<(Value, Repor
             ));
         }
     }
-    let (light_rho, light_flips) = light_device_mode(0.005, 1.0)?;
+    let (light_rho, light_flips) = light_device_mode(LIGHT_MASS, LIGHT_RATIO)?;
 
     // Accuracy against speed.
     let pts = accuracy::reproduce(out, opts.impedance_freqs, opts.timing_samples)?;
@@ -420,7 +451,7 @@ pub fn reproduce(opts: &Options, progress: Progress<'_>) -> Result<(Value, Repor
                   "min_energy": num(m9a.min_energy), "settling_time": num(m9a.settling_time),
                   "max_penetration": num(m9a.max_penetration)},
         "fig9b": {"settling_time": num(m9b.settling_time), "position_error": num(m9b.position_error),
-                  "min_energy": num(m9b.min_energy), "delay": 0.01, "duration": FIG9B_DURATION},
+                  "min_energy": num(m9b.min_energy), "delay": FIG9B_DELAY, "duration": FIG9B_DURATION},
         "wave_magnitude": {"paper": PAPER_WAVE, "eq1": num(wave_eq1),
                            "b_for_paper_value": num(b_for_paper), "force_for_paper_value": num(f_for_paper)},
         "damped": {"critical_damping": num(critical), "colgate_bound": num(colgate_min_damping(k, period, 0.0))},
@@ -431,7 +462,7 @@ pub fn reproduce(opts: &Options, progress: Progress<'_>) -> Result<(Value, Repor
         }},
         "maps": map_summary,
         "tdpa": {"lightest_stable_mass_undamped": num(tdpa_mass)},
-        "light_device": {"mass": 0.005, "ratio": 1.0, "spectral_radius": num(light_rho),
+        "light_device": {"mass": LIGHT_MASS, "ratio": LIGHT_RATIO, "spectral_radius": num(light_rho),
                          "force_sign_change_share": num(light_flips)},
         "accuracy": pts.iter().map(|p| json!({"method": p.method.name(), "rate_hz": p.rate_hz,
             "impedance_error": num(p.impedance_error), "penetration_error": num(p.penetration_error),
@@ -441,20 +472,26 @@ pub fn reproduce(opts: &Options, progress: Progress<'_>) -> Result<(Value, Repor
     let report = build_report(&ReportInputs {
         band,
         kt,
-        implemented: &implemented,
+        base: &base,
+        implemented: &implemented_bands,
         m5,
         m5_min_x,
         m9a,
+        mean2_ripple_9a,
         m9b,
         wave_eq1,
         b_for_paper,
         f_for_paper,
         critical,
         range,
+        band_sufficient_1kg,
+        light_band_sufficient,
         map_notes,
         light_rho,
         light_flips,
         tdpa_mass,
+        tdpa_velocity_mass,
+        colgate: colgate_min_damping(k, period, 0.0),
         pts: &pts,
     });
     Ok((summary, report))
@@ -463,33 +500,85 @@ pub fn reproduce(opts: &Options, progress: Progress<'_>) -> Result<(Value, Repor
 struct ReportInputs<'a> {
     band: Band,
     kt: f64,
-    implemented: &'a serde_json::Map<String, Value>,
+    base: &'a Wall1dParams,
+    implemented: &'a [(Estimator, Option<Band>)],
     m5: RunMetrics,
     m5_min_x: f64,
     m9a: RunMetrics,
+    mean2_ripple_9a: f64,
     m9b: RunMetrics,
     wave_eq1: f64,
     b_for_paper: f64,
     f_for_paper: f64,
     critical: f64,
     range: Option<(f64, Option<f64>, bool, bool)>,
+    band_sufficient_1kg: bool,
+    light_band_sufficient: Option<bool>,
     map_notes: String,
     light_rho: f64,
     light_flips: f64,
     tdpa_mass: f64,
+    tdpa_velocity_mass: f64,
+    colgate: f64,
     pts: &'a [AccuracyPoint],
 }
 
+/// Peak-to-peak of the two-sample mean of `f` over the last 0.1 s: what is left of the force
+/// once its fs/2 alternation is averaged out.
+fn two_sample_mean_ripple(t: &Table) -> f64 {
+    let f = t.column("f").unwrap_or(&[]);
+    let tail = f.len().min(101);
+    let w = &f[f.len() - tail..];
+    let means: Vec<f64> = w.windows(2).map(|p| 0.5 * (p[0] + p[1])).collect();
+    means.iter().copied().fold(f64::NEG_INFINITY, f64::max)
+        - means.iter().copied().fold(f64::INFINITY, f64::min)
+}
+
+/// `Matches` when `ok`, else `Differs`.
+fn verdict(ok: bool) -> Verdict {
+    if ok {
+        Verdict::Matches
+    } else {
+        Verdict::Differs
+    }
+}
+
+/// A band as `lo - hi` in units of kT, or the words for no band.
+fn ratio_text(b: Option<Band>, kt: f64) -> String {
+    match b {
+        Some(b) => format!("{:.4} - {}", b.lo / kt, fmt_opt(b.hi.map(|h| h / kt))),
+        None => "no passive b".into(),
+    }
+}
+
+/// Relative closeness used by the report's sentences that compare two numbers.
+fn close(a: f64, b: f64, rel: f64) -> bool {
+    (a - b).abs() <= rel * b.abs()
+}
+
 fn build_report(i: &ReportInputs<'_>) -> Report {
+    let c = &i.base.controller;
+    let cpm = c.counts_per_unit as f64;
     let mut r = Report::new(
         "WTDR reproduction report",
-        "Lee, Cho, Kim, Song (2006), *Haptic interface through wave transformation using delayed \
-         reflection*, 1-DOF part. Produced by `wtdr reproduce`; every number below is in \
-         `summary.json` (SI units) and every figure has its CSV beside it. Scene: m_d = 1 kg, \
-         f_h = 3 N constant, wall k = 10 kN/m at x = 0 (fig. 5's caption; the text's 5 kN/m at \
-         10 kHz disagrees with it), T = 1 ms, device at rest on the surface at t = 0, exact \
-         zero-order-hold integration, encoder 1.6e8 counts/m (6.25 nm) over ±0.1 m, WTDR with the Tustin velocity and \
-         the trapezoidal environment, the pair that reproduces eq. (29).",
+        format!(
+            "Lee, Cho, Kim, Song (2006), *Haptic interface through wave transformation using \
+             delayed reflection*, 1-DOF part. Produced by `wtdr reproduce`; every number below is \
+             in `summary.json` (SI units) and every figure has its CSV beside it. Scene: m_d = {} \
+             kg, f_h = {F_H} N constant, wall k = {} kN/m at x = {} (fig. 5's caption; the text's \
+             5 kN/m at 10 kHz disagrees with it), T = {} ms, device at rest on the surface at \
+             t = 0, exact zero-order-hold integration, encoder {cpm:.1e} counts/m ({} nm) over \
+             ±{} m, WTDR with the {} velocity and the {} environment, the pair that reproduces \
+             eq. (29).",
+            i.base.mass,
+            c.stiffness as f64 / 1e3,
+            c.wall_position,
+            c.period as f64 * 1e3,
+            chart::short(1e9 / cpm),
+            c.position_limit,
+            c.estimator.name(),
+            c.integrator.name(),
+        ),
     );
     let lo = i.band.lo / i.kt;
     let hi = i.band.hi.map(|h| h / i.kt);
@@ -498,38 +587,79 @@ fn build_report(i: &ReportInputs<'_>) -> Report {
         "eq. (29) passive band, b/(kT), lower edge",
         "0.333",
         format!("{lo:.4}"),
-        if (lo - PAPER_BAND.0).abs() < 1e-3 {
-            Verdict::Matches
-        } else {
-            Verdict::Differs
-        },
-        "closed-form max of eq. (26) with the corrected case split of eq. (28); exactly 1/3",
+        verdict((lo - PAPER_BAND.0).abs() < 1e-3),
+        format!(
+            "closed-form max of eq. (26) with the corrected case split of eq. (28){}",
+            if (lo - 1.0 / 3.0).abs() < 1e-9 {
+                "; exactly 1/3".to_string()
+            } else {
+                format!("; {lo:.6}, not 1/3")
+            }
+        ),
     );
     r.row(
         "eq. (29) passive band, b/(kT), upper edge",
         "3.579",
         fmt_opt(hi),
-        if hi.is_some_and(|h| (h - PAPER_BAND.1).abs() < 1e-3) {
-            Verdict::Matches
-        } else {
-            Verdict::Differs
+        verdict(hi.is_some_and(|h| (h - PAPER_BAND.1).abs() < 1e-3)),
+        match hi {
+            Some(h) if (h * 1e3).trunc() / 1e3 == PAPER_BAND.1 => {
+                format!("{h:.4} is printed truncated as {}", PAPER_BAND.1)
+            }
+            Some(h) => format!("{h:.4} against the printed {}", PAPER_BAND.1),
+            None => "no upper edge".to_string(),
         },
-        "3.5796 is printed truncated as 3.579",
     );
-    let tustin = &i.implemented["tustin"];
+    let implemented = |e: Estimator| {
+        i.implemented
+            .iter()
+            .find(|(est, _)| *est == e)
+            .and_then(|(_, b)| *b)
+    };
+    let tustin = implemented(Estimator::Tustin);
+    let others: Vec<String> = i
+        .implemented
+        .iter()
+        .filter(|(e, _)| *e != Estimator::Tustin)
+        .map(|(e, b)| {
+            let name = match e {
+                Estimator::Filtered { cutoff_hz } => format!("a {cutoff_hz} Hz filtered estimate"),
+                _ => format!("the {} estimate", e.name()),
+            };
+            format!("{name}: {}", ratio_text(*b, i.kt))
+        })
+        .collect();
     r.row(
         "band of the implemented controller (eq. (13) probed from its step), Tustin velocity",
-        "0.333 - 3.579",
-        format!("{} - {}", tustin["b_min_ratio"], tustin["b_max_ratio"]),
-        Verdict::Matches,
-        "the paper's algebra assumes this estimator; backward difference and a 100 Hz filtered estimate give no passive b at all (see summary.json band.implemented)",
+        format!("{} - {}", PAPER_BAND.0, PAPER_BAND.1),
+        ratio_text(tustin, i.kt),
+        verdict(tustin.is_some_and(|b| {
+            (b.lo / i.kt - PAPER_BAND.0).abs() < 1e-3
+                && b.hi.is_some_and(|h| (h / i.kt - PAPER_BAND.1).abs() < 1e-3)
+        })),
+        format!(
+            "the paper's algebra assumes this estimator; {} (summary.json band.implemented)",
+            others.join("; ")
+        ),
     );
     r.row(
         "fig. 5: the conventional wall is active (stored energy goes negative)",
         "negative energy, highly oscillatory",
-        format!("min E = {:.3e} J, max penetration {:.2} mm in 2 s", i.m5.min_energy, i.m5.max_penetration * 1e3),
-        if i.m5.min_energy < 0.0 { Verdict::Matches } else { Verdict::Differs },
-        "eq. (14): the sampled spring behaves as negative damping kT/2 = 5 N·s/m; contact is lost and regained ever harder",
+        format!(
+            "min E = {:.3e} J, max penetration {:.2} mm in 2 s",
+            i.m5.min_energy,
+            i.m5.max_penetration * 1e3
+        ),
+        verdict(i.m5.min_energy < 0.0),
+        format!(
+            "eq. (14): the sampled spring behaves as negative damping kT/2 = {} N·s/m; {}",
+            chart::short(i.kt / 2.0),
+            if i.m5_min_x < c.wall_position as f64 {
+                "contact is lost and regained"
+            } else {
+                "the device stays in contact"
+            }
+        ),
     );
     r.row(
         "fig. 5: penetration",
@@ -539,8 +669,31 @@ fn build_report(i: &ReportInputs<'_>) -> Report {
             i.m5.max_penetration * 1e3,
             i.m5_min_x * 1e3
         ),
-        Verdict::Differs,
-        "the oscillation grows without bound, so any amplitude depends on the run length; the 0.01 m scale is that of the excursion out of the wall, not of the penetration",
+        verdict(close(i.m5.max_penetration, PAPER_FIG5_DEFORMATION, 0.2)),
+        {
+            let out = (c.wall_position as f64 - i.m5_min_x).max(0.0);
+            let growth = if i.m5.min_energy < 0.0 {
+                "the wall generates energy (fig. 5 row above), so any amplitude depends on the run length; "
+            } else {
+                ""
+            };
+            let scale = if (out - PAPER_FIG5_DEFORMATION).abs()
+                < (i.m5.max_penetration - PAPER_FIG5_DEFORMATION).abs()
+            {
+                format!(
+                    "the {PAPER_FIG5_DEFORMATION} m scale is nearer the excursion out of the wall ({:.2} mm) than the penetration ({:.2} mm)",
+                    out * 1e3,
+                    i.m5.max_penetration * 1e3
+                )
+            } else {
+                format!(
+                    "the penetration ({:.2} mm) is nearer the {PAPER_FIG5_DEFORMATION} m scale than the excursion out of the wall ({:.2} mm)",
+                    i.m5.max_penetration * 1e3,
+                    out * 1e3
+                )
+            };
+            format!("{growth}{scale}")
+        },
     );
     r.row(
         "fig. 9a: stored energy kept positive",
@@ -551,14 +704,32 @@ fn build_report(i: &ReportInputs<'_>) -> Report {
         } else {
             Verdict::Differs
         },
-        "b = 35 lies inside the band: the environment with the delayed reflection is passive",
+        {
+            let b = c.wave_impedance as f64;
+            let inside = b > i.band.lo && i.band.hi.is_none_or(|h| b < h);
+            format!(
+                "b = {b} lies {} the band of eq. (29)",
+                if inside { "inside" } else { "outside" }
+            )
+        },
     );
     r.row(
         "fig. 9a: steady force",
         "3 N (balances the hand)",
         format!("{:.4} N (mean of the last 0.1 s; fs/2 ripple {:.3} N peak to peak)", i.m9a.final_force, i.m9a.final_force_ripple),
-        if (i.m9a.final_force - 3.0).abs() < 0.05 { Verdict::Matches } else { Verdict::Differs },
-        "the Tustin estimate's pole at z = -1 is marginal: encoder count steps keep an fs/2 alternation in f_d that the 1 kg mass filters out (position settles)",
+        verdict((i.m9a.final_force - F_H).abs() < 0.05),
+        if i.mean2_ripple_9a < 0.5 * i.m9a.final_force_ripple {
+            format!(
+                "the ripple alternates at fs/2: the two-sample mean of f_d varies by {:.1e} N only; the Tustin estimate's pole at z = -1 is marginal and encoder count steps excite it; the position {}",
+                i.mean2_ripple_9a,
+                if i.m9a.settling_time.is_finite() { "settles" } else { "does not settle" }
+            )
+        } else {
+            format!(
+                "the ripple is not an fs/2 alternation: the two-sample mean varies by {:.3} N",
+                i.mean2_ripple_9a
+            )
+        },
     );
     r.row(
         "fig. 9a: u = -v in steady state",
@@ -567,22 +738,30 @@ fn build_report(i: &ReportInputs<'_>) -> Report {
             "u = {:.4}, v = {:.4} sqrt(W)",
             i.m9a.steady_u, i.m9a.steady_v
         ),
-        if (i.m9a.steady_u + i.m9a.steady_v).abs() < 1e-2 * i.m9a.steady_u.abs() {
-            Verdict::Matches
-        } else {
-            Verdict::Differs
-        },
+        verdict((i.m9a.steady_u + i.m9a.steady_v).abs() < 1e-2 * i.m9a.steady_u.abs()),
         "with xdot = 0 eq. (1) gives u = f/sqrt(2b) = -v",
     );
     r.row(
         "fig. 9: steady wave magnitude",
         "0.118 sqrt(N·m/s)",
-        format!("{:.4} (simulated), {:.4} from eq. (1) with f = 3 N, b = 35", i.m9a.steady_u.abs(), i.wave_eq1),
-        Verdict::Differs,
         format!(
-            "0.118 would need b = {:.0} N·s/m at 3 N, or a steady force of {:.3} N at b = 35; neither matches the stated scene",
-            i.b_for_paper, i.f_for_paper
+            "{:.4} (simulated), {:.4} from eq. (1) with f = {F_H} N, b = {}",
+            i.m9a.steady_u.abs(),
+            i.wave_eq1,
+            c.wave_impedance
         ),
+        verdict(close(i.m9a.steady_u.abs(), PAPER_WAVE, 0.05)),
+        {
+            let b = c.wave_impedance as f64;
+            let fits = |a: f64, b: f64| if close(a, b, 0.05) { "matches" } else { "does not match" };
+            format!(
+                "{PAPER_WAVE} would need b = {:.0} N·s/m at {F_H} N, which {} the scene's b = {b}, or a steady force of {:.3} N at b = {b}, which {} its f_h = {F_H} N",
+                i.b_for_paper,
+                fits(i.b_for_paper, b),
+                i.f_for_paper,
+                fits(i.f_for_paper, F_H)
+            )
+        },
     );
     r.row(
         "fig. 9a: settling time (2 % of final position)",
@@ -598,26 +777,36 @@ fn build_report(i: &ReportInputs<'_>) -> Report {
             "{:.3} s vs {:.3} s",
             i.m9b.settling_time, i.m9a.settling_time
         ),
-        if i.m9b.settling_time > i.m9a.settling_time {
-            Verdict::Matches
-        } else {
-            Verdict::Differs
-        },
-        "the wave round trip adds 20 ms of lag to the loop",
+        verdict(i.m9b.settling_time > i.m9a.settling_time),
+        format!(
+            "the wave round trip adds 2 T_d = {} ms of lag to the loop",
+            chart::short(2.0 * FIG9B_DELAY * 1e3)
+        ),
     );
     r.row(
         "fig. 9b: position error between device and environment",
         "a position error occurs",
         format!("{:.3e} m at the end", i.m9b.position_error),
-        if i.m9b.position_error.abs() > 1e-7 { Verdict::Matches } else { Verdict::Differs },
+        verdict(i.m9b.position_error.abs() > 1e-7),
         "wave variables transmit velocity, not position: the delay integrates into a constant offset (position drift)",
     );
     r.row(
         "conventional wall: damping needed for stability (simulation)",
         "b_d > kT/2 = 5 N·s/m (eq. (14), Colgate)",
         format!("{:.3} N·s/m", i.critical),
-        if (i.critical - 5.0).abs() < 0.25 { Verdict::Matches } else { Verdict::Differs },
-        "bisection on b_d with the simulation rule of the stability maps (8 s runs); Colgate's bound is for passivity, the stability edge of a 1 kg device lies at it within the rule's resolution",
+        verdict(close(i.critical, i.colgate, 0.05)),
+        format!(
+            "bisection on b_d with the simulation rule of the stability maps (8 s runs); Colgate's bound kT/2 = {} N·s/m is for passivity; the stability edge of a {} kg device lies {}",
+            chart::short(i.colgate),
+            i.base.mass,
+            if close(i.critical, i.colgate, 0.05) {
+                "at it within 5 %"
+            } else if i.critical < i.colgate {
+                "below it"
+            } else {
+                "above it"
+            }
+        ),
     );
     let range_text = match i.range {
         Some((lo, hi, edge, contiguous)) => format!(
@@ -667,40 +856,95 @@ fn build_report(i: &ReportInputs<'_>) -> Report {
         verdict,
         why,
     );
+    let light_unstable = i.light_rho > 1.0 + stability::RADIUS_TOLERANCE;
+    let heading = match (i.band_sufficient_1kg, i.light_band_sufficient) {
+        (true, Some(false)) => {
+            "The passive band is sufficient at the paper's mass, not for light devices."
+        }
+        (true, _) => "The passive band is sufficient at the paper's mass.",
+        (false, _) => "The passive band is not sufficient even at the paper's mass.",
+    };
+    let light =
+        format!(
+        "At m_d = {} g and b/(kT) = {} ({} eq. (29)) the closed loop's spectral radius is {:.3} \
+         and the force changes sign in {:.0} % of consecutive samples{}",
+        LIGHT_MASS * 1e3,
+        LIGHT_RATIO,
+        if LIGHT_RATIO > lo_band && LIGHT_RATIO < hi_band { "inside" } else { "outside" },
+        i.light_rho,
+        100.0 * i.light_flips,
+        if light_unstable && i.light_flips > 0.9 {
+            ": the instability sits at fs/2, the one frequency eq. (13) leaves out (a 0/0 point), \
+             where the Tustin estimator that reproduces eq. (29) has its pole"
+        } else if light_unstable {
+            ": unstable, though not by an fs/2 alternation"
+        } else {
+            ": stable"
+        }
+    );
+    let necessary = match i.range {
+        Some((lo, hi, edge, _)) => {
+            let upper = if edge {
+                format!(
+                    "the grid edge {RATIO_SCAN_HI} ({})",
+                    if RATIO_SCAN_HI > hi_band {
+                        "beyond the passive band: the band is not necessary"
+                    } else {
+                        "inside the passive band"
+                    }
+                )
+            } else {
+                fmt_opt(hi)
+            };
+            let lower = if close(lo, lo_band, 0.05) {
+                "the lower edge lies at b = kT/3, where Q(b, 0) of eq. (27a) changes sign"
+            } else {
+                "the lower edge is away from b = kT/3, where Q(b, 0) of eq. (27a) changes sign"
+            };
+            format!("b/(kT) from {lo:.3} to {upper}; {lower}")
+        }
+        None => "empty".into(),
+    };
+    let tustin_ripple = if i.mean2_ripple_9a < 0.5 * i.m9a.final_force_ripple {
+        format!(
+            "in fig. 9a f_d keeps an fs/2 alternation of {:.3} N peak to peak driven by encoder \
+             count steps, while its two-sample mean varies by {:.1e} N only",
+            i.m9a.final_force_ripple, i.mean2_ripple_9a
+        )
+    } else {
+        format!(
+            "in fig. 9a the force ripple ({:.3} N) is not an fs/2 alternation",
+            i.m9a.final_force_ripple
+        )
+    };
+    let mass_text = |m: f64| {
+        if m.is_finite() {
+            format!("only for devices heavier than {} kg", chart::short(m))
+        } else {
+            "for no device mass of the map".to_string()
+        }
+    };
     r.section(
         "Findings beyond the paper",
         format!(
-            "- **The passive band is sufficient at the paper's mass, not for light devices.** At \
-             m_d = 5 g and b/(kT) = 1 (inside eq. (29)) the closed loop's spectral radius is {:.3} \
-             and the force changes sign in {:.0} % of consecutive samples: the instability sits at \
-             fs/2, the one frequency eq. (13) leaves out (a 0/0 point), where the Tustin estimator \
-             that reproduces eq. (29) has its pole. See `map_wtdr_mass.png`.\n\
-             - **Necessary?** At m_d = 1 kg the stable range found by simulation is {}; the lower \
-             edge b = kT/3 is where Q(b, 0) of eq. (27a) changes sign.\n\
-             - **Tustin's marginal pole:** in fig. 9a the position settles but f_d keeps a small \
-             fs/2 alternation driven by encoder count steps (the two-sample mean is flat at 3 N).\n\
+            "- **{heading}** {light}. See `map_wtdr_mass.png`.\n\
+             - **Necessary?** At m_d = {} kg the stable range found by simulation is {necessary}.\n\
+             - **Tustin's marginal pole:** {tustin_ripple}.\n\
              - **TDPA:** the observer here sums the held force times the measured displacement, \
              the energy a zero-order hold really delivers. Hannaford & Ryu's `T·Σ f(n)ẋ(n)`, paired \
              with the previous period's velocity (method `tdpa-velocity`), reports the sampled \
              spring's generated energy with the wrong sign: its observed energy stays >= 0 after \
-             every sample by construction while the wall bounces like fig. 5 \
-             (`map_tdpa_velocity_mass.png`). The damper is capped at kT (twice Colgate's bound): uncapped, a velocity \
-             estimate near zero at a turning point asked for the full force limit and injected \
-             more energy than it removed. Observed energy therefore dips below zero at each release \
-             (bounded by one compression's energy f_h²/(2k)), and TDPA without device damping \
-             keeps the wall stable only for devices heavier than {} kg (`map_tdpa_mass.png`).\n\
+             every sample by construction, and without device damping it keeps the wall stable \
+             {} (`map_tdpa_velocity_mass.png`). The damper is capped at kT = {} N·s/m (twice \
+             Colgate's bound; `wtdr_core::tdpa` says why), so the observed energy can dip below \
+             zero for a sample before the controller pulls it back; TDPA without device damping \
+             keeps the wall stable {} (`map_tdpa_mass.png`).\n\
              - **Fig. 5's text and caption disagree** (5 kN/m at 10 kHz vs 10 kN/m at 1 ms): the \
              caption's values are used.",
-            i.light_rho,
-            100.0 * i.light_flips,
-            match i.range {
-                Some((lo, hi, edge, _)) => format!(
-                    "b/(kT) from {lo:.3} to {}",
-                    if edge { "the grid edge 30 (beyond the passive band: the band is not necessary)".to_string() } else { fmt_opt(hi) }
-                ),
-                None => "empty".into(),
-            },
-            chart::short(i.tdpa_mass)
+            i.base.mass,
+            mass_text(i.tdpa_velocity_mass),
+            chart::short(i.kt),
+            mass_text(i.tdpa_mass),
         ),
     );
     r.section(
@@ -716,20 +960,25 @@ fn build_report(i: &ReportInputs<'_>) -> Report {
              x* = f_h/k with velocity ω x*/2 (ω = √(k/m_d)), judged by one rule \
              (`device_sim::stability::judge`): unstable iff a value diverged, the device left the \
              wall in the last quarter of the run (chatter), or between the second and the last quarter \
-             the peak-to-peak position grew by more than 5 %, or the energy generated by the wall \
-             and dampers (hand work minus kinetic energy, when negative) grew by more than 5 %. Where the closed loop \
+             the peak-to-peak position grew by more than {growth} %, or the energy generated by the wall \
+             and dampers (hand work minus kinetic energy, when negative) grew by more than {growth} %. Where the closed loop \
              is linear (all but TDPA) the spectral radius of its state matrix, probed from the \
-             implemented step with a bilateral wall, is compared: radius < 1 + 1e-9 counts as \
+             implemented step with a bilateral wall, is compared: radius < 1 + {:.0e} counts as \
              stable (the Tustin pole at z = -1 is marginal).\n\n{}\n\
              ![](map_wtdr_mass.png)\n\n![](map_wtdr_stiffness.png)\n\n![](map_damped_mass.png)\n\n![](map_tdpa_mass.png)\n\n![](map_tdpa_velocity_mass.png)",
-            i.map_notes
+            stability::RADIUS_TOLERANCE,
+            i.map_notes,
+            growth = chart::short((stability::GROWTH - 1.0) * 100.0),
         ),
     );
-    let mut acc = String::from(
-        "Each method at 0.5-20 kHz with b/(kT) = 3.5 (WTDR) and b_d/(kT) = 0.6 (damped) kept. \
+    let mut acc = format!(
+        "Each method at {} with b/(kT) = {} (WTDR) and b_d/(kT) = {} (damped) kept. \
          Cost is the wall-clock time of one controller step measured during this run, times the \
          rate (criterion's numbers: `cargo bench --bench sim`).\n\n\
          | method | rate (Hz) | impedance error | penetration error | energy injected (J) | ns/step |\n|---|---|---|---|---|---|\n",
+        accuracy::rates_text(),
+        device_sim::accuracy::WTDR_RATIO,
+        device_sim::accuracy::DAMPED_RATIO,
     );
     for p in i.pts {
         acc.push_str(&format!(
