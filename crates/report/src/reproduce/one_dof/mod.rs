@@ -373,6 +373,7 @@ pub fn reproduce(opts: &Options, progress: Progress<'_>) -> Result<(Value, Repor
     let mut map_notes = String::new();
     let mut tdpa_mass = f64::NAN;
     let mut tdpa_velocity_mass = f64::NAN;
+    let mut tdpa_velocity_any_stable = false;
     let mut light_band_sufficient = None;
     for (name, title, grid) in &maps {
         let r = grid.run(&|| counter.tick()).map_err(model_error(name))?;
@@ -383,6 +384,10 @@ pub fn reproduce(opts: &Options, progress: Progress<'_>) -> Result<(Value, Repor
             && grid.x.param == SweepParam::DampingRatio
         {
             tdpa_velocity_mass = lightest_stable_mass(&r, 0).unwrap_or(f64::NAN);
+            tdpa_velocity_any_stable = r
+                .cells
+                .first()
+                .is_some_and(|c| c.iter().any(|c| c.sim_stable));
         }
         csv(&sweep_table(&r), &format!("{name}.csv"))?;
         draw_map(&file(&format!("{name}.png")), title, &r, &ratio_band)?;
@@ -491,6 +496,7 @@ pub fn reproduce(opts: &Options, progress: Progress<'_>) -> Result<(Value, Repor
         light_flips,
         tdpa_mass,
         tdpa_velocity_mass,
+        tdpa_velocity_any_stable,
         colgate: colgate_min_damping(k, period, 0.0),
         pts: &pts,
     });
@@ -519,6 +525,7 @@ struct ReportInputs<'a> {
     light_flips: f64,
     tdpa_mass: f64,
     tdpa_velocity_mass: f64,
+    tdpa_velocity_any_stable: bool,
     colgate: f64,
     pts: &'a [AccuracyPoint],
 }
@@ -573,7 +580,7 @@ fn build_report(i: &ReportInputs<'_>) -> Report {
             i.base.mass,
             c.stiffness as f64 / 1e3,
             c.wall_position,
-            c.period as f64 * 1e3,
+            chart::short(c.period as f64 * 1e3),
             chart::short(1e9 / cpm),
             c.position_limit,
             c.estimator.name(),
@@ -917,9 +924,11 @@ fn build_report(i: &ReportInputs<'_>) -> Report {
             i.m9a.final_force_ripple
         )
     };
-    let mass_text = |m: f64| {
+    let mass_text = |m: f64, any_stable: bool| {
         if m.is_finite() {
             format!("only for devices heavier than {} kg", chart::short(m))
+        } else if any_stable {
+            "not for the heaviest device of the map".to_string()
         } else {
             "for no device mass of the map".to_string()
         }
@@ -942,9 +951,9 @@ fn build_report(i: &ReportInputs<'_>) -> Report {
              - **Fig. 5's text and caption disagree** (5 kN/m at 10 kHz vs 10 kN/m at 1 ms): the \
              caption's values are used.",
             i.base.mass,
-            mass_text(i.tdpa_velocity_mass),
+            mass_text(i.tdpa_velocity_mass, i.tdpa_velocity_any_stable),
             chart::short(i.kt),
-            mass_text(i.tdpa_mass),
+            mass_text(i.tdpa_mass, true),
         ),
     );
     r.section(
