@@ -76,13 +76,90 @@ fn reproduce_quick_writes_every_figure_and_the_papers_facts() {
     assert!(f("fig9b.position_error").abs() > 3e-5);
     // Colgate's kT/2 = 5 N·s/m, found by simulation to within the stability rule's resolution.
     assert!((f("damped.critical_damping") - 5.0).abs() < 0.5);
+    // The b/(kT) scan at 1 kg: `--quick` takes 24 points log-spaced over [0.05, 30]. Eq. (27a):
+    // Q(b, 0) changes sign at b = kT/3, so the lowest stable point is the first grid point above
+    // 1/3; the closed loop stays stable up to the grid's end (the band is not necessary; the
+    // spectral radius at b/(kT) = 30 is checked by an independent model in
+    // crates/report/tests/claims.rs).
+    let grid: Vec<f64> = (0..24)
+        .map(|i| 0.05 * (30.0f64 / 0.05).powf(i as f64 / 23.0))
+        .collect();
+    let first_above = grid.iter().copied().find(|&r| r > 1.0 / 3.0).unwrap();
     let r = &s["wtdr"]["stable_ratio_range_m1"];
-    assert!(r["lo"].as_f64().unwrap() < 0.5);
-    assert!(r["hi"].is_null() == r["hi_at_grid_edge"].as_bool().unwrap());
-    assert!(s["wave_magnitude"]["paper"].as_f64() == Some(0.118));
+    assert!((r["lo"].as_f64().unwrap() - first_above).abs() < 1e-9, "{r}");
+    assert_eq!(r["hi_at_grid_edge"], true, "{r}");
+    assert_eq!(r["contiguous"], true, "{r}");
+    // Sec. 4.2 prints a steady wave magnitude of 0.118. Eq. (1) with xdot = 0 gives
+    // |u| = f/sqrt(2b): 0.118 needs b = f^2/(2 0.118^2) at f = 3 N, or f = 0.118 sqrt(2b) at b = 35.
+    let paper_wave = 0.118;
+    assert!((f("wave_magnitude.eq1") - u).abs() < 1e-12);
+    assert!((f("wave_magnitude.b_for_paper_value") - 9.0 / (2.0 * paper_wave * paper_wave)).abs() < 1e-9);
+    assert!((f("wave_magnitude.b_for_paper_value") - 323.2).abs() < 0.1);
+    assert!((f("wave_magnitude.force_for_paper_value") - paper_wave * 70f64.sqrt()).abs() < 1e-9);
+    assert!((f("wave_magnitude.force_for_paper_value") - 0.987).abs() < 1e-3);
     let report = std::fs::read_to_string(d.join("REPORT.md")).unwrap();
-    assert!(report.contains("0.118") && report.contains("![fig 5](fig5.png)"));
+    let row = report
+        .lines()
+        .find(|l| l.starts_with("| fig. 9: steady wave magnitude"))
+        .expect("wave magnitude row");
+    // The simulated 3/sqrt(70) = 0.359 is three times the printed 0.118: the row says so.
+    assert!(row.contains("**differs**"), "{row}");
+    assert!(report.contains("![fig 5](fig5.png)"));
+    counts_match_their_csv(&d, &s);
     std::fs::remove_dir_all(&d).unwrap();
+}
+
+/// The robustness and chatter-map counts of summary.json (and REPORT.md), recounted from the
+/// per-point switch counts of their CSV files with the chatter rule (at least
+/// `chatter_transitions` contact switches).
+fn counts_match_their_csv(d: &Path, s: &serde_json::Value) {
+    let wf = &s["wall_follow"];
+    let limit = wf["chatter_transitions"].as_u64().unwrap() as f64;
+    let rows = |name: &str| -> (Vec<String>, Vec<Vec<String>>) {
+        let text = std::fs::read_to_string(d.join(name)).unwrap();
+        let mut lines = text.lines();
+        let head = lines.next().unwrap().split(',').map(String::from).collect();
+        let body = lines
+            .map(|l| l.split(',').map(String::from).collect())
+            .collect();
+        (head, body)
+    };
+    let (head, body) = rows("wall_follow_sweep.csv");
+    let col = |n: &str| head.iter().position(|h| h == n).unwrap();
+    let (conv, wtdr) = (col("conv_transitions"), col("wtdr_transitions"));
+    let num = |r: &Vec<String>, i: usize| r[i].parse::<f64>().unwrap();
+    let conv_chatters = body.iter().filter(|r| num(r, conv) >= limit).count();
+    let both = body
+        .iter()
+        .filter(|r| num(r, conv) >= limit && num(r, wtdr) < limit)
+        .count();
+    let sweep = &wf["sweep"];
+    assert_eq!(sweep["points"], body.len());
+    assert_eq!(sweep["conventional_chatters"], conv_chatters);
+    // WTDR must also touch the wall to follow it: never more than the switch rule allows.
+    assert!(sweep["paper_holds"].as_u64().unwrap() as usize <= both);
+    let (head, body) = rows("wall_follow_chatter.csv");
+    let col = |n: &str| head.iter().position(|h| h == n).unwrap();
+    let (conv, wtdr) = (col("conv_transitions"), col("wtdr_transitions"));
+    let map = &wf["chatter_map"];
+    assert_eq!(map["cells"], body.len());
+    assert_eq!(
+        map["conventional_chatters"],
+        body.iter().filter(|r| num(r, conv) >= limit).count()
+    );
+    assert!(
+        map["wtdr_chatters"].as_u64().unwrap() as usize
+            >= body.iter().filter(|r| num(r, wtdr) >= limit).count()
+    );
+    let report = std::fs::read_to_string(d.join("REPORT.md")).unwrap();
+    assert!(report.contains(&format!(
+        "conventional chatters in {} of {} cells",
+        map["conventional_chatters"], map["cells"]
+    )));
+    assert!(report.contains(&format!(
+        "at {} of {} points",
+        sweep["paper_holds"], sweep["points"]
+    )));
 }
 
 #[test]
