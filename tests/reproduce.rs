@@ -86,14 +86,20 @@ fn reproduce_quick_writes_every_figure_and_the_papers_facts() {
         .collect();
     let first_above = grid.iter().copied().find(|&r| r > 1.0 / 3.0).unwrap();
     let r = &s["wtdr"]["stable_ratio_range_m1"];
-    assert!((r["lo"].as_f64().unwrap() - first_above).abs() < 1e-9, "{r}");
+    assert!(
+        (r["lo"].as_f64().unwrap() - first_above).abs() < 1e-9,
+        "{r}"
+    );
     assert_eq!(r["hi_at_grid_edge"], true, "{r}");
     assert_eq!(r["contiguous"], true, "{r}");
     // Sec. 4.2 prints a steady wave magnitude of 0.118. Eq. (1) with xdot = 0 gives
     // |u| = f/sqrt(2b): 0.118 needs b = f^2/(2 0.118^2) at f = 3 N, or f = 0.118 sqrt(2b) at b = 35.
     let paper_wave = 0.118;
     assert!((f("wave_magnitude.eq1") - u).abs() < 1e-12);
-    assert!((f("wave_magnitude.b_for_paper_value") - 9.0 / (2.0 * paper_wave * paper_wave)).abs() < 1e-9);
+    assert!(
+        (f("wave_magnitude.b_for_paper_value") - 9.0 / (2.0 * paper_wave * paper_wave)).abs()
+            < 1e-9
+    );
     assert!((f("wave_magnitude.b_for_paper_value") - 323.2).abs() < 0.1);
     assert!((f("wave_magnitude.force_for_paper_value") - paper_wave * 70f64.sqrt()).abs() < 1e-9);
     assert!((f("wave_magnitude.force_for_paper_value") - 0.987).abs() < 1e-3);

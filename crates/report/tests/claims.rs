@@ -1,0 +1,256 @@
+//! The report's 1-DOF claims against an independent model: the WTDR recurrences of DESIGN.md
+//! (eqs. (15)-(18) with the Tustin velocity and a trapezoidal wall, no delay), written out here
+//! in f64 with exact measurements and a bilateral wall, and the exact zero-order hold of a free
+//! mass. Its spectral radius is found by power iteration of the sampled loop, its impedance by
+//! a discrete Fourier sum, so neither uses the simulator's probes.
+
+use device_sim::accuracy::{impedance_error, params_at, BAND_HZ};
+use device_sim::wall1d::Wall1dMethod;
+use wtdr_report::reproduce::one_dof::light_device_mode;
+
+/// The paper's wall: k = 10 kN/m, T = 1 ms (fig. 5's caption).
+const K: f64 = 1e4;
+const T: f64 = 1e-3;
+
+/// WTDR's environment as seen from the device: sampled position in, force f_d out.
+#[derive(Clone)]
+struct Wtdr {
+    b: f64,
+    k: f64,
+    t: f64,
+    x_prev: f64,
+    xd_prev: f64,
+    v_l_prev: f64,
+    u_r_prev: f64,
+    xe_prev: f64,
+    xe_dot_prev: f64,
+}
+
+impl Wtdr {
+    fn new(b: f64, k: f64, t: f64, x0: f64) -> Self {
+        Self {
+            b,
+            k,
+            t,
+            x_prev: x0,
+            xd_prev: 0.0,
+            v_l_prev: 0.0,
+            u_r_prev: 0.0,
+            xe_prev: x0,
+            xe_dot_prev: 0.0,
+        }
+    }
+
+    fn state(&self) -> [f64; 6] {
+        [
+            self.x_prev,
+            self.xd_prev,
+            self.v_l_prev,
+            self.u_r_prev,
+            self.xe_prev,
+            self.xe_dot_prev,
+        ]
+    }
+
+    fn scale(&mut self, s: f64) {
+        self.x_prev *= s;
+        self.xd_prev *= s;
+        self.v_l_prev *= s;
+        self.u_r_prev *= s;
+        self.xe_prev *= s;
+        self.xe_dot_prev *= s;
+    }
+
+    fn step(&mut self, x: f64) -> f64 {
+        let (b, k, t) = (self.b, self.k, self.t);
+        let s2b = (2.0 * b).sqrt();
+        // Tustin: xd(n) = 2/T (x(n) - x(n-1)) - xd(n-1).
+        let xd = 2.0 / t * (x - self.x_prev) - self.xd_prev;
+        // Eq. (15), device side: the delayed reflection.
+        let u_r = s2b * xd - self.v_l_prev;
+        // Eq. (16), environment side, with the spring f_e = k x_e integrated trapezoidally:
+        // x_e(n) = x_e(n-1) + T/2 (xe_dot(n) + xe_dot(n-1)), xe_dot = (s2b u_r - f_e)/b.
+        let a = self.xe_prev + 0.5 * t * self.xe_dot_prev;
+        let f_e = k * (a + t / (2.0 * b) * s2b * u_r) / (1.0 + k * t / (2.0 * b));
+        let xe_dot = (s2b * u_r - f_e) / b;
+        let v_l = self.u_r_prev - (2.0 / b).sqrt() * f_e;
+        let f_d = b * xd - s2b * v_l;
+        self.x_prev = x;
+        self.xd_prev = xd;
+        self.v_l_prev = v_l;
+        self.u_r_prev = u_r;
+        self.xe_prev = f_e / k;
+        self.xe_dot_prev = xe_dot;
+        f_d
+    }
+}
+
+/// The closed loop of a free mass `m` and WTDR with `b`: its largest eigenvalue modulus by
+/// power iteration (renormalised every sample, geometric mean growth over the second half of
+/// `n` samples), and the share of sign changes of f_d over the last 50 samples.
+fn closed_loop(m: f64, b: f64, n: usize) -> (f64, f64) {
+    let mut env = Wtdr::new(b, K, T, 0.0);
+    // An arbitrary start that excites every mode.
+    let (mut x, mut v) = (1e-3, 0.3);
+    env.xd_prev = 0.7;
+    env.v_l_prev = -0.2;
+    env.u_r_prev = 0.1;
+    env.xe_prev = -4e-4;
+    env.xe_dot_prev = 0.05;
+    let norm = |x: f64, v: f64, e: &Wtdr| {
+        let s = e.state();
+        (x * x + v * v + s.iter().map(|q| q * q).sum::<f64>()).sqrt()
+    };
+    let (mut log_growth, mut forces) = (0.0, Vec::new());
+    for i in 0..n {
+        let before = norm(x, v, &env);
+        let f = env.step(x);
+        // Exact zero-order hold of m xddot = -f over one period.
+        x += v * T - f * T * T / (2.0 * m);
+        v -= f * T / m;
+        let after = norm(x, v, &env);
+        if i >= n / 2 {
+            log_growth += (after / before).ln();
+        }
+        forces.push(f);
+        let s = 1.0 / after;
+        x *= s;
+        v *= s;
+        env.scale(s);
+    }
+    let w = &forces[n - 50..];
+    let flips = w.windows(2).filter(|p| p[0] * p[1] < 0.0).count();
+    (
+        (log_growth / (n - n / 2) as f64).exp(),
+        flips as f64 / (w.len() - 1) as f64,
+    )
+}
+
+/// Displayed impedance of the independent WTDR, as `device_sim::accuracy` defines it: RMS over
+/// `n_freq` log-spaced frequencies of |H · ZOH − k| / k, with H the force over the position by
+/// a Fourier sum over four whole periods after two.
+fn independent_impedance_error(b: f64, k: f64, t: f64, n_freq: usize) -> f64 {
+    let fs = 1.0 / t;
+    let (amp, offset) = (0.5e-3, 1.0e-3);
+    let mut sum = 0.0;
+    for i in 0..n_freq {
+        let s = i as f64 / (n_freq - 1) as f64;
+        let f_req = BAND_HZ.0 * (BAND_HZ.1 / BAND_HZ.0).powf(s);
+        let per = (fs / f_req).round().max(4.0) as usize;
+        let w = std::f64::consts::TAU / per as f64;
+        let mut env = Wtdr::new(b, k, t, offset);
+        let (mut fr, mut fi, mut xr, mut xi) = (0.0, 0.0, 0.0, 0.0);
+        for n in 0..6 * per {
+            let x = offset + amp * (w * n as f64).sin();
+            let f = env.step(x);
+            if n >= 2 * per {
+                let (sn, cs) = (w * n as f64).sin_cos();
+                fr += f * cs;
+                fi -= f * sn;
+                xr += (x - offset) * cs;
+                xi -= (x - offset) * sn;
+            }
+        }
+        let d = xr * xr + xi * xi;
+        let (hr, hi) = ((fr * xr + fi * xi) / d, (fi * xr - fr * xi) / d);
+        let (zr, zi) = (w.sin() / w, (w.cos() - 1.0) / w);
+        let (gr, gi) = (hr * zr - hi * zi - k, hr * zi + hi * zr);
+        sum += (gr * gr + gi * gi) / (k * k);
+    }
+    (sum / n_freq as f64).sqrt()
+}
+
+#[test]
+fn the_band_is_not_necessary_at_one_kilogram() {
+    // Inside eq. (29) and far above its upper edge 3.58 kT the loop is at most marginal (the
+    // Tustin pole at z = -1 has modulus 1); below kT/3, where Q(b, 0) of eq. (27a) is positive,
+    // it grows.
+    let kt = K * T;
+    for ratio in [0.4, 1.0, 3.5, 10.0, 30.0] {
+        let (rho, _) = closed_loop(1.0, ratio * kt, 20_000);
+        assert!(rho < 1.0 + 1e-5, "b/(kT) = {ratio}: radius {rho}");
+    }
+    for ratio in [0.2, 0.3] {
+        let (rho, _) = closed_loop(1.0, ratio * kt, 20_000);
+        assert!(rho > 1.0 + 1e-4, "b/(kT) = {ratio}: radius {rho}");
+    }
+}
+
+#[test]
+fn a_five_gram_device_is_unstable_at_half_the_sample_rate() {
+    // b = kT lies inside eq. (29); with m_d = 5 g the loop grows, and its dominant mode
+    // alternates sign every sample (fs/2).
+    let (rho, flips) = closed_loop(0.005, K * T, 4_000);
+    assert!(rho > 1.5, "radius {rho}");
+    assert!(flips > 0.9, "sign changes {flips}");
+    // The report's numbers (simulator's radius, its force sign changes) agree.
+    let (report_rho, report_flips) = light_device_mode(0.005, 1.0).unwrap();
+    assert!(
+        (report_rho / rho - 1.0).abs() < 1e-3,
+        "{report_rho} vs {rho}"
+    );
+    assert!(report_flips > 0.9, "{report_flips}");
+}
+
+#[test]
+fn wtdr_impedance_error_of_the_accuracy_table() {
+    // The accuracy table's WTDR rows (b = 3.5 kT at every rate) against the independent model;
+    // the simulator's quantised f32 step may differ from the exact f64 recurrences by a little.
+    for rate in [1000.0, 10_000.0] {
+        let p = params_at(Wall1dMethod::Wtdr, rate);
+        let (b, t) = (
+            p.controller.wave_impedance as f64,
+            p.controller.period as f64,
+        );
+        let mine = independent_impedance_error(b, p.controller.stiffness as f64, t, 4);
+        let theirs = impedance_error(&p, 4).unwrap();
+        assert!(
+            (theirs / mine - 1.0).abs() < 0.02,
+            "{rate} Hz: simulator {theirs}, independent {mine}"
+        );
+    }
+}
+
+#[test]
+fn wtdr_contact_damping_with_tustin_fits_its_closed_form() {
+    // Im H(e^{jωT}) / ω of the independent model at 5 Hz, the damping the report quotes,
+    // against 2kT - (kT)^2/(2b) and the simulator's least-squares fit.
+    use device_sim::wall_follow::{contact_damping, WallFollowParams};
+    use wtdr_core::controller::Method;
+    use wtdr_core::velocity::Estimator;
+    let kt = K * T;
+    for b in [5.0, 10.0, 35.0, 100.0] {
+        let per = 200;
+        let w = std::f64::consts::TAU / per as f64;
+        let (x0, amp) = (5e-4, 1e-4);
+        let mut env = Wtdr::new(b, K, T, x0);
+        let (mut fr, mut fi, mut xr, mut xi) = (0.0, 0.0, 0.0, 0.0);
+        for n in 0..20 * per {
+            let x = x0 + amp * (w * n as f64).sin();
+            let f = env.step(x);
+            if n >= 10 * per {
+                let (sn, cs) = (w * n as f64).sin_cos();
+                fr += f * cs;
+                fi -= f * sn;
+                xr += (x - x0) * cs;
+                xi -= (x - x0) * sn;
+            }
+        }
+        let d = xr * xr + xi * xi;
+        let h_im = (fi * xr - fr * xi) / d;
+        let damping = h_im / (w / T);
+        let fit = 2.0 * kt - kt * kt / (2.0 * b);
+        assert!(
+            (damping / fit - 1.0).abs() < 0.02,
+            "b = {b}: {damping} vs {fit}"
+        );
+        let sim = contact_damping(&WallFollowParams {
+            method: Method::Wtdr,
+            estimator: Estimator::Tustin,
+            wave_impedance: b,
+            ..WallFollowParams::default()
+        })
+        .unwrap();
+        assert!((sim / fit - 1.0).abs() < 0.02, "b = {b}: {sim} vs {fit}");
+    }
+}
