@@ -72,6 +72,7 @@ fn reproduce_quick_writes_every_figure_and_the_papers_facts() {
     assert!((f("fig9a.steady_u") - u).abs() < 0.01 * u);
     assert!((f("fig9a.steady_v") + u).abs() < 0.01 * u);
     assert!((f("fig9a.final_force") - 3.0).abs() < 0.01);
+    fig9a_ripple_is_at_half_the_sample_rate(&d);
     assert!(f("fig9b.settling_time") > f("fig9a.settling_time"));
     assert!(f("fig9b.position_error").abs() > 3e-5);
     // Colgate's kT/2 = 5 N·s/m, found by simulation to within the stability rule's resolution.
@@ -113,6 +114,32 @@ fn reproduce_quick_writes_every_figure_and_the_papers_facts() {
     assert!(report.contains("![fig 5](fig5.png)"));
     counts_match_their_csv(&d, &s);
     std::fs::remove_dir_all(&d).unwrap();
+}
+
+/// Fig. 9a's last 0.1 s: f_d keeps a ripple while the position has settled, and the two-sample
+/// mean (1 + z^-1)/2, whose only zero is at z = -1, removes most of it: the ripple is at fs/2.
+fn fig9a_ripple_is_at_half_the_sample_rate(d: &Path) {
+    let text = std::fs::read_to_string(d.join("fig9a.csv")).unwrap();
+    let mut lines = text.lines();
+    let head: Vec<&str> = lines.next().unwrap().split(',').collect();
+    let col = |n: &str| head.iter().position(|h| *h == n).unwrap();
+    let (ix, i_f) = (col("x"), col("f"));
+    let rows: Vec<Vec<f64>> = lines
+        .map(|l| l.split(',').map(|v| v.parse().unwrap()).collect())
+        .collect();
+    let tail = &rows[rows.len() - 100..];
+    let pp = |v: &[f64]| {
+        v.iter().copied().fold(f64::NEG_INFINITY, f64::max)
+            - v.iter().copied().fold(f64::INFINITY, f64::min)
+    };
+    let f: Vec<f64> = tail.iter().map(|r| r[i_f]).collect();
+    let x: Vec<f64> = tail.iter().map(|r| r[ix]).collect();
+    let mean2: Vec<f64> = f.windows(2).map(|p| 0.5 * (p[0] + p[1])).collect();
+    let ripple = pp(&f);
+    assert!(ripple > 1e-3, "ripple {ripple} N");
+    assert!(pp(&mean2) < 0.2 * ripple, "{} vs {ripple}", pp(&mean2));
+    // Settled: the position varies by under 1 % of the rest penetration f_h/k = 0.3 mm.
+    assert!(pp(&x) < 0.01 * 3e-4, "{}", pp(&x));
 }
 
 /// The robustness and chatter-map counts of summary.json (and REPORT.md), recounted from the

@@ -254,3 +254,123 @@ fn wtdr_contact_damping_with_tustin_fits_its_closed_form() {
         assert!((sim / fit - 1.0).abs() < 0.02, "b = {b}: {sim} vs {fit}");
     }
 }
+
+#[test]
+fn the_tdpa_damper_is_capped_at_kt() {
+    // A wall pressed 1 mm for a few samples, then released by 0.5 mm in one period. The
+    // observer W(n) = Σ f(k)(x(k+1) - x(k)) reads -k·1 mm·0.5 mm = -5 mJ at the release; the
+    // damper that returns it in one period, -W/(T xd²) with the backward velocity
+    // xd = -0.5 m/s, is 2kT = 20 N·s/m, above the cap kT (twice Colgate's kT/2, eq. (14)), so
+    // the damper force is kT·xd = -5 N.
+    use wtdr_core::controller::{Config, Method, Params, Sample};
+    use wtdr_core::velocity::Estimator;
+    let p = Params {
+        method: Method::Tdpa,
+        estimator: Estimator::Backward,
+        counts_per_unit: 1e9,
+        position_limit: 1e-2,
+        ..Params::default()
+    };
+    let cfg = Config::new(&p).unwrap();
+    let mut st = cfg.new_state();
+    let mut last = None;
+    for x in [0.0, 1e-3, 1e-3, 1e-3, 0.5e-3] {
+        cfg.step(
+            &mut st,
+            &Sample {
+                counts: [(x * 1e9) as i32, 0],
+                hand: [0.0; 2],
+            },
+        );
+        last = Some(st.telemetry());
+    }
+    let t = last.unwrap();
+    let kt = p.stiffness as f64 * p.period as f64;
+    let damper = t.force as f64 - t.env_force as f64;
+    assert!((t.velocity as f64 + 0.5).abs() < 1e-4, "{t:?}");
+    assert!(
+        (damper - kt * -0.5).abs() < 1e-3,
+        "damper force {damper} N: {t:?}"
+    );
+}
+
+/// Runs `wall1d` with TDPA and no device damping at mass `m` from the stability maps' start
+/// (rest position with a velocity kick) for 3 s; true when the device stays in the wall over
+/// the last second and its peak-to-peak position there has not grown by more than 5 % over the
+/// second before. (TDPA removes generated energy but adds no damping, so the kick's
+/// oscillation stays.)
+fn tdpa_holds_the_wall(m: f64) -> bool {
+    use device_sim::stability::perturbed_equilibrium;
+    use device_sim::wall1d::{Wall1d, Wall1dParams};
+    let mut p = Wall1dParams::paper(Wall1dMethod::Tdpa);
+    p.mass = m;
+    perturbed_equilibrium(&mut p);
+    let mut s = Wall1d::new(&p).unwrap();
+    let xs: Vec<f64> = (0..3000).map(|_| s.advance().x).collect();
+    let range = |w: &[f64]| {
+        w.iter()
+            .fold((f64::INFINITY, f64::NEG_INFINITY), |(a, b), &x| {
+                (a.min(x), b.max(x))
+            })
+    };
+    let (lo, hi) = range(&xs[2000..]);
+    let (lo1, hi1) = range(&xs[1000..2000]);
+    lo > p.controller.wall_position as f64 && hi - lo <= 1.05 * (hi1 - lo1)
+}
+
+#[test]
+fn tdpa_without_damping_holds_the_wall_only_above_a_few_tens_of_grams() {
+    // The report's lightest stable mass for undamped TDPA (about 0.03 kg on the full map) lies
+    // between the first two devices, by a criterion read off the position alone.
+    assert!(!tdpa_holds_the_wall(0.02));
+    assert!(tdpa_holds_the_wall(0.04));
+    assert!(tdpa_holds_the_wall(1.0));
+}
+
+/// Contact/non-contact switches of a `wall_follow` run after its first contact, counted on the
+/// exact penetration with a hysteresis of ±`h`: in contact above `h`, out below `-h`.
+fn switches(t: &device_sim::Table, h: f64) -> usize {
+    let mut inside: Option<bool> = None;
+    let mut n = 0;
+    for &p in t.column("penetration").unwrap() {
+        let now = if p > h {
+            Some(true)
+        } else if p < -h {
+            Some(false)
+        } else {
+            inside
+        };
+        if let (Some(a), Some(b)) = (inside, now) {
+            n += (a != b) as usize;
+        }
+        if inside.is_some() || now == Some(true) {
+            inside = now;
+        }
+    }
+    n
+}
+
+#[test]
+fn the_conventional_wall_chatters_with_2kt_of_damping_not_with_k_times_the_brake_lag() {
+    // The report's default two-link scene (figs. 12 and 14): damping 2kT, the bound of WTDR's
+    // contact damping with the Tustin estimate, leaves the conventional wall chattering; the
+    // damping k x brake lag, which spans the brake's torque lag, stops it.
+    use device_sim::wall_follow::{run, WallFollowParams, CHATTER_TRANSITIONS, CONTACT_HYSTERESIS};
+    use wtdr_core::controller::Method;
+    let base = WallFollowParams {
+        method: Method::Conventional,
+        ..WallFollowParams::default()
+    };
+    let with = |wall_damping: f64| {
+        let t = run(&WallFollowParams {
+            wall_damping,
+            ..base
+        })
+        .unwrap();
+        switches(&t, CONTACT_HYSTERESIS)
+    };
+    let two_kt = with(2.0 * base.stiffness * base.period);
+    let lag = with(base.stiffness * base.brake_lag);
+    assert!(two_kt >= CHATTER_TRANSITIONS, "2kT: {two_kt} switches");
+    assert!(lag < CHATTER_TRANSITIONS, "k x lag: {lag} switches");
+}
