@@ -587,11 +587,14 @@ pub fn reproduce(out: &Path, report: &mut Report) -> Result<Map<String, Value>, 
         .collect::<Vec<_>>()
         .join(", ");
     let why12 = if chatter {
-        "the stick-slip cycle of brake 2 leaves the wall".to_string()
+        format!(
+            "at least {CHATTER_TRANSITIONS} switches count as chatter: the handle leaves the wall \
+             and comes back"
+        )
     } else {
         format!(
-            "in the default scene the stick-slip cycle of brake 2 stays inside the wall; the \
-             sweep finds chatter at: {chatter_points}"
+            "fewer than {CHATTER_TRANSITIONS} switches in the default scene; the sweep finds \
+             chatter at: {chatter_points}"
         )
     };
     report.row(
@@ -612,6 +615,7 @@ pub fn reproduce(out: &Path, report: &mut Report) -> Result<Map<String, Value>, 
         wtdr: m14,
     };
     let smoother = fig.wtdr_clearly_smoother();
+    let quarter = chart::short((1.0 - CLEARLY_SMOOTHER) * 100.0);
     report.row(
         "Fig. 14: WTDR, penetration spread and y-velocity RMS against fig. 12",
         "smooth path, steady penetration, y velocity near zero",
@@ -623,17 +627,28 @@ pub fn reproduce(out: &Path, report: &mut Report) -> Result<Map<String, Value>, 
             m14.y_velocity_rms,
             m12.y_velocity_rms
         ),
-        if smoother { Verdict::Matches } else { Verdict::Differs },
         if smoother {
-            "spread and RMS at least a quarter below the conventional interface's"
-        } else if fig.wtdr_smoother() {
-            "WTDR is smoother, but by less than a quarter: the stick-slip cycle of brake 2 is there with both"
+            Verdict::Matches
         } else {
-            "WTDR is not smoother than the conventional interface here"
+            Verdict::Differs
+        },
+        if smoother {
+            format!("spread and RMS at least {quarter} % below the conventional interface's")
+        } else if fig.wtdr_smoother() {
+            format!(
+                "WTDR is smoother, but by less than {quarter} %{}",
+                if m14.contact_transitions >= CHATTER_TRANSITIONS {
+                    ": it leaves the wall too"
+                } else {
+                    ""
+                }
+            )
+        } else {
+            "WTDR is not smoother than the conventional interface here".to_string()
         },
     );
     report.row(
-        "WTDR's damping along the normal in contact (fit of f_d to a 5 Hz sinusoid)",
+        "WTDR's damping along the normal in contact (fit of f_d to a sinusoid, device_sim::wall_follow::contact_damping)",
         "\"the effect of positive damping\" (section 4)",
         format!(
             "{b_default:.2} N·s/m with the scene's {} estimate; {b_tustin:.2} with Tustin, \
@@ -698,7 +713,7 @@ pub fn reproduce(out: &Path, report: &mut Report) -> Result<Map<String, Value>, 
         "Robustness of figs. 12/14 over unstated parameters",
         "(not in paper)",
         format!(
-            "conventional chatters and WTDR does not at {n_paper} of {} points; WTDR smoother at {n_smoother}, by a quarter or more at {n_clearly}; conventional chatters at {n_chatter}",
+            "conventional chatters and WTDR does not at {n_paper} of {} points; WTDR smoother at {n_smoother}, by {quarter} % or more at {n_clearly}; conventional chatters at {n_chatter}",
             points.len()
         ),
         Verdict::New,
