@@ -259,7 +259,6 @@ pub fn critical_damping(base: &Wall1dParams) -> Result<f64, ReproduceError> {
 /// The b/(kT) values (log-spaced in [0.05, 30]) and their simulation verdicts at `base`
 /// (runs from [`stability::perturbed_equilibrium`]).
 pub fn ratio_scan(base: &Wall1dParams, n: usize) -> Result<Vec<(f64, bool)>, ReproduceError> {
-    let kt = base.controller.stiffness as f64 * base.controller.period as f64;
     let axis = GridAxis {
         param: SweepParam::ImpedanceRatio,
         lo: 0.05,
@@ -267,18 +266,22 @@ pub fn ratio_scan(base: &Wall1dParams, n: usize) -> Result<Vec<(f64, bool)>, Rep
         n: n.max(2),
         log: true,
     };
-    use rayon::prelude::*;
-    axis.values()
-        .into_par_iter()
-        .map(|r| {
-            let mut p = *base;
-            p.method = Wall1dMethod::Wtdr;
-            p.controller.wave_impedance = (r * kt) as f32;
-            stability::perturbed_equilibrium(&mut p);
-            let s = stability::run_stats(&p, MAP_DURATION).map_err(ctx("wtdr scene"))?;
-            Ok((r, stability::judge(&s)))
-        })
-        .collect()
+    let mut p = *base;
+    p.method = Wall1dMethod::Wtdr;
+    let grid = Grid {
+        base: p,
+        x: axis,
+        y: GridAxis {
+            param: SweepParam::Mass,
+            lo: p.mass,
+            hi: p.mass,
+            n: 1,
+            log: false,
+        },
+        duration: MAP_DURATION,
+    };
+    let r = grid.run(&|| ()).map_err(ctx("wtdr scene"))?;
+    Ok(r.cells.iter().flatten().map(|c| (c.x, c.sim_stable)).collect())
 }
 
 /// The stable range of a scan: `(lo, hi, hi_at_grid_edge, contiguous)`.

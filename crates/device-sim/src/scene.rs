@@ -6,10 +6,13 @@
 //! a name, a short statement of its model and integrator, its column names, and a `step`
 //! that advances one sample period and writes one value per column.
 
+use crate::snapshot::Snapshot;
 use crate::table::Table;
 
 /// A simulated device in closed loop with the controller, advanced one sample at a time.
-pub trait Scene {
+///
+/// `Send`, so an app can run a scene on a worker thread.
+pub trait Scene: Send {
     /// Short identifier used on the command line (`wall1d`, `wall_follow`).
     fn name(&self) -> &'static str;
 
@@ -31,6 +34,15 @@ pub trait Scene {
     /// `row.len()` equals `columns().len()`; a scene never panics on a diverging state, it
     /// writes non-finite values or the controller's fault flags instead.
     fn step(&mut self, row: &mut [f64]);
+
+    /// Back to the state right after construction, with the same parameters: the run that
+    /// follows is bit-identical to the first one (inputs set on the scene, such as a hand
+    /// target, stay set).
+    fn reset(&mut self);
+
+    /// The sample the last [`Scene::step`] wrote, typed and with units (before the first step:
+    /// the initial state, with zero force).
+    fn snapshot(&self) -> Snapshot;
 }
 
 /// Runs `scene` for `duration` seconds and keeps every `every`-th row (1 keeps all).
@@ -56,4 +68,14 @@ pub fn steps_for(duration: f64, period: f64) -> usize {
         return 0;
     }
     (duration / period).round() as usize
+}
+
+/// What a scene's `set_params` did with the running state.
+#[derive(Clone, Copy, Debug, PartialEq, Eq)]
+pub enum Retune {
+    /// The state survived: the run goes on from where it was under the new parameters.
+    Live,
+    /// The state's shape changed (method, period, delay, estimator, ...): the scene restarted
+    /// from its initial state under the new parameters.
+    Reset,
 }

@@ -24,8 +24,9 @@
 
 use crate::chart::Verdict;
 use crate::plant::Zoh;
+use crate::sweep::{self, CellUpdate, Cells, SweepJob};
 use crate::wall1d::{Hand, Wall1d, Wall1dMethod, Wall1dParams};
-use rayon::prelude::*;
+use std::sync::atomic::AtomicBool;
 use wtdr_core::analysis::PROBE_CAPACITY;
 use wtdr_core::controller::{Linearised, Renderer};
 use wtdr_core::passivity::{probe, LinearSampled};
@@ -354,21 +355,22 @@ pub struct GridAxis {
 impl GridAxis {
     /// The axis' values.
     pub fn values(&self) -> Vec<f64> {
+        (0..self.n).map(|i| self.value(i)).collect()
+    }
+
+    /// Value `i` of the axis (`i < n`).
+    pub fn value(&self, i: usize) -> f64 {
         let n = self.n;
-        (0..n)
-            .map(|i| {
-                let s = if n == 1 {
-                    0.0
-                } else {
-                    i as f64 / (n - 1) as f64
-                };
-                if self.log {
-                    self.lo * (self.hi / self.lo).powf(s)
-                } else {
-                    self.lo + (self.hi - self.lo) * s
-                }
-            })
-            .collect()
+        let s = if n == 1 {
+            0.0
+        } else {
+            i as f64 / (n - 1) as f64
+        };
+        if self.log {
+            self.lo * (self.hi / self.lo).powf(s)
+        } else {
+            self.lo + (self.hi - self.lo) * s
+        }
     }
 
     fn validate(&self, which: &'static str) -> Result<(), Error> {
@@ -471,30 +473,96 @@ impl Grid {
         self.len() == 0
     }
 
-    /// Runs every cell in parallel; `progress` is called once per finished cell.
+    /// `(i, j)` of cell `index`: `x[i]`, `y[j]`, the cells of one `x` value next to each other.
+    pub fn coordinates(&self, index: usize) -> (usize, usize) {
+        (index / self.y.n, index % self.y.n)
+    }
+
+    /// Runs every cell (in parallel with the feature `parallel`); `progress` is called once per
+    /// finished cell.
     pub fn run(&self, progress: &(dyn Fn() + Sync)) -> Result<SweepResult, Error> {
+        self.run_with(&|_| progress(), &AtomicBool::new(false))?
+            .into_result()
+            .ok_or(Error::OutOfRange(wtdr_core::Param::Other("sweep")))
+    }
+
+    /// Validates the grid and runs its cells (see [`sweep::run`]): `on_cell` gets each finished
+    /// cell with its index ([`Grid::coordinates`]) and the progress; once `cancel` is set no new
+    /// cell starts and the cells done are returned with `complete: false`.
+    pub fn run_with(
+        &self,
+        on_cell: &(dyn Fn(CellUpdate<'_, Cell>) + Sync),
+        cancel: &AtomicBool,
+    ) -> Result<GridSweep, Error> {
         self.validate()?;
-        let xs = self.x.values();
-        let ys = self.y.values();
-        let flat: Result<Vec<Cell>, Error> = (0..self.len())
-            .into_par_iter()
-            .map(|idx| {
-                let (i, j) = (idx / ys.len(), idx % ys.len());
-                let p = self.params_at(xs[i], ys[j]);
-                let stats = run_stats(&p, self.duration)?;
-                let radius = closed_loop_radius(&p)?;
-                progress();
-                Ok(Cell {
-                    x: xs[i],
-                    y: ys[j],
-                    sim_stable: judge(&stats),
-                    radius,
-                    stats,
-                })
-            })
-            .collect();
-        let flat = flat?;
-        let cells = flat.chunks(ys.len()).map(|c| c.to_vec()).collect();
-        Ok(SweepResult { grid: *self, cells })
+        let swept = sweep::run(self, on_cell, cancel)?;
+        Ok(GridSweep {
+            grid: *self,
+            cells: swept.cells,
+            complete: swept.complete,
+        })
+    }
+
+    /// The validated grid as a job that runs a bounded number of cells per
+    /// [`SweepJob::step`] on the caller's thread.
+    pub fn job(&self) -> Result<SweepJob<Grid>, Error> {
+        self.validate()?;
+        Ok(SweepJob::new(*self))
+    }
+}
+
+impl Cells for Grid {
+    type Cell = Cell;
+
+    fn cell_count(&self) -> usize {
+        self.len()
+    }
+
+    fn run_cell(&self, index: usize) -> Result<Cell, Error> {
+        let (i, j) = self.coordinates(index);
+        let (x, y) = (self.x.value(i), self.y.value(j));
+        let p = self.params_at(x, y);
+        let stats = run_stats(&p, self.duration)?;
+        let radius = closed_loop_radius(&p)?;
+        Ok(Cell {
+            x,
+            y,
+            sim_stable: judge(&stats),
+            radius,
+            stats,
+        })
+    }
+}
+
+/// A sweep of a [`Grid`] as far as it ran: flat cells in index order ([`Grid::coordinates`]),
+/// `None` where a cancelled sweep did not get to a cell.
+#[derive(Clone, Debug)]
+pub struct GridSweep {
+    /// The grid swept.
+    pub grid: Grid,
+    /// Cell `index` at [`Grid::coordinates`]`(index)`.
+    pub cells: Vec<Option<Cell>>,
+    /// Every cell ran.
+    pub complete: bool,
+}
+
+impl GridSweep {
+    /// Cell `(i, j)`, if it ran.
+    pub fn cell(&self, i: usize, j: usize) -> Option<&Cell> {
+        self.cells.get(i * self.grid.y.n + j)?.as_ref()
+    }
+
+    /// The finished sweep as rows of cells, when every cell ran.
+    pub fn into_result(self) -> Option<SweepResult> {
+        if !self.complete {
+            return None;
+        }
+        let ny = self.grid.y.n.max(1);
+        let flat: Option<Vec<Cell>> = self.cells.into_iter().collect();
+        let cells = flat?.chunks(ny).map(|c| c.to_vec()).collect();
+        Some(SweepResult {
+            grid: self.grid,
+            cells,
+        })
     }
 }

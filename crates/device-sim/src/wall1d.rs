@@ -11,7 +11,8 @@
 //! the exact integration includes. Stored energy is the plant-side work of DESIGN.md.
 
 use crate::plant::{PlantEnergy, Zoh};
-use crate::scene::Scene;
+use crate::scene::{Retune, Scene};
+use crate::snapshot::{Snapshot, Wall1dSnapshot};
 use wtdr_core::controller::{Config, Method, Params, Sample, State, Status};
 use wtdr_core::{Error, Param};
 
@@ -84,6 +85,88 @@ pub enum Hand {
         /// Where the hand spring is relaxed, m.
         setpoint: f64,
     },
+}
+
+impl Hand {
+    /// Force the hand applies to the device at position `x` (m) and velocity `v` (m/s), N.
+    #[inline]
+    pub fn force(&self, x: f64, v: f64) -> f64 {
+        match *self {
+            Hand::Force(f) => f,
+            Hand::Impedance {
+                damping,
+                stiffness,
+                setpoint,
+                ..
+            } => stiffness * (setpoint - x) - damping * v,
+        }
+    }
+
+    /// The part of the hand force that does not depend on the state, N: what the plant holds
+    /// over a period besides the hand's spring and damper, which its exact map includes.
+    #[inline]
+    pub fn held_force(&self) -> f64 {
+        match *self {
+            Hand::Force(f) => f,
+            Hand::Impedance {
+                stiffness,
+                setpoint,
+                ..
+            } => stiffness * setpoint,
+        }
+    }
+
+    /// Mass the hand adds to the device, kg.
+    pub fn mass(&self) -> f64 {
+        match *self {
+            Hand::Force(_) => 0.0,
+            Hand::Impedance { mass, .. } => mass,
+        }
+    }
+
+    /// Damping the hand adds to the device, N·s/m.
+    pub fn damping(&self) -> f64 {
+        match *self {
+            Hand::Force(_) => 0.0,
+            Hand::Impedance { damping, .. } => damping,
+        }
+    }
+
+    /// Stiffness of the hand's spring, N/m.
+    pub fn stiffness(&self) -> f64 {
+        match *self {
+            Hand::Force(_) => 0.0,
+            Hand::Impedance { stiffness, .. } => stiffness,
+        }
+    }
+
+    /// Work the hand does on the device from `x0` to `x` (m), J.
+    pub fn work(&self, x0: f64, x: f64) -> f64 {
+        match *self {
+            Hand::Force(f) => f * (x - x0),
+            Hand::Impedance {
+                stiffness,
+                setpoint,
+                ..
+            } => 0.5 * stiffness * ((x0 - setpoint).powi(2) - (x - setpoint).powi(2)),
+        }
+    }
+
+    /// The exact one-period map of the device of mass `mass` (kg) and damping `damping`
+    /// (N·s/m) with this hand on it.
+    pub fn plant(&self, mass: f64, damping: f64, period: f64) -> Zoh {
+        Zoh::new(
+            mass + self.mass(),
+            damping + self.damping(),
+            self.stiffness(),
+            period,
+        )
+    }
+
+    /// Same kind of hand (constant force or impedance).
+    fn same_kind(&self, other: &Hand) -> bool {
+        core::mem::discriminant(self) == core::mem::discriminant(other)
+    }
 }
 
 /// Parameters of `wall1d`. `Default` is the paper's fig. 9a scene (DESIGN.md).
@@ -175,6 +258,8 @@ pub struct StepOut {
     pub energy: f64,
     /// Controller status of the sample.
     pub status: Status,
+    /// Force of the hand at the sample, N.
+    pub hand: f64,
 }
 
 /// The running scene.
@@ -184,11 +269,17 @@ pub struct Wall1d {
     config: Config,
     state: State,
     zoh: Zoh,
+    /// The hand acting now: `params.hand` with the set point or force set by
+    /// [`Wall1d::set_hand_target`] or [`Wall1d::set_hand_force`].
+    hand: Hand,
+    /// The set point (impedance hand) or force (constant-force hand) set on the scene.
+    hand_input: Option<f64>,
     counts_per_unit: f64,
     x: f64,
     v: f64,
     energy: PlantEnergy,
     k: u64,
+    last: Option<StepOut>,
 }
 
 fn check(x: f64, p: Param, positive: bool) -> Result<f64, Error> {
@@ -218,12 +309,11 @@ impl Wall1d {
         }
         let config = Config::new(&p.controller)?;
         let t = p.controller.period as f64;
-        let zoh = match p.hand {
+        match p.hand {
             Hand::Force(f) => {
                 if !f.is_finite() {
                     return Err(Error::NonFinite(Param::Other("hand force")));
                 }
-                Zoh::new(p.mass, p.device_damping, 0.0, t)
             }
             Hand::Impedance {
                 mass,
@@ -237,21 +327,101 @@ impl Wall1d {
                 if !setpoint.is_finite() {
                     return Err(Error::NonFinite(Param::Other("hand set point")));
                 }
-                Zoh::new(p.mass + mass, p.device_damping + damping, stiffness, t)
             }
-        };
+        }
+        let zoh = p.hand.plant(p.mass, p.device_damping, t);
         let state = config.new_state();
         Ok(Self {
             params: p,
             config,
             state,
             zoh,
+            hand: p.hand,
+            hand_input: None,
             counts_per_unit: p.controller.counts_per_unit as f64,
             x: p.x0,
             v: p.v0,
             energy: PlantEnergy::default(),
             k: 0,
+            last: None,
         })
+    }
+
+    /// Retunes the running scene to `params`. Where the controller's state survives the new
+    /// configuration (the same method, delay, period, estimator, integrator, encoder and device,
+    /// and the same kind of hand: e.g. a new `b`, `k`, wall damping, mass or hand impedance) the
+    /// run goes on from its current state ([`Retune::Live`]; the core itself zeroes the waves on
+    /// a change of `b`). Otherwise the scene restarts from its initial state under the new
+    /// parameters ([`Retune::Reset`]). Refused parameters leave the scene as it was.
+    pub fn set_params(&mut self, params: &Wall1dParams) -> Result<Retune, Error> {
+        let fresh = Wall1d::new(params)?;
+        let (a, b) = (&self.params.controller, &fresh.params.controller);
+        let live = self.params.method == fresh.params.method
+            && a.delay == b.delay
+            && a.period == b.period
+            && a.estimator == b.estimator
+            && a.integrator == b.integrator
+            && a.counts_per_unit == b.counts_per_unit
+            && a.device == b.device
+            && self.params.hand.same_kind(&fresh.params.hand);
+        let input = self.hand_input;
+        if live {
+            self.params = fresh.params;
+            self.config = fresh.config;
+            self.zoh = fresh.zoh;
+        } else {
+            let same_hand = self.params.hand.same_kind(&fresh.params.hand);
+            *self = fresh;
+            if !same_hand {
+                return Ok(Retune::Reset);
+            }
+        }
+        self.hand_input = input;
+        self.hand = with_input(self.params.hand, input);
+        Ok(if live { Retune::Live } else { Retune::Reset })
+    }
+
+    /// Moves the set point of the impedance hand to `target` (m), e.g. from a mouse; `None`
+    /// returns to the set point of the parameters. Refused for a constant-force hand and for a
+    /// non-finite set point.
+    pub fn set_hand_target(&mut self, target: Option<f64>) -> Result<(), Error> {
+        if !matches!(self.params.hand, Hand::Impedance { .. }) {
+            return Err(Error::OutOfRange(Param::Other("hand set point")));
+        }
+        self.set_hand_input(target, "hand set point")
+    }
+
+    /// Sets the constant hand force to `force` (N); `None` returns to the force of the
+    /// parameters. Refused for an impedance hand and for a non-finite force.
+    pub fn set_hand_force(&mut self, force: Option<f64>) -> Result<(), Error> {
+        if !matches!(self.params.hand, Hand::Force(_)) {
+            return Err(Error::OutOfRange(Param::Other("hand force")));
+        }
+        self.set_hand_input(force, "hand force")
+    }
+
+    fn set_hand_input(&mut self, input: Option<f64>, name: &'static str) -> Result<(), Error> {
+        if input.is_some_and(|x| !x.is_finite()) {
+            return Err(Error::NonFinite(Param::Other(name)));
+        }
+        self.hand_input = input;
+        self.hand = with_input(self.params.hand, input);
+        Ok(())
+    }
+
+    /// The hand acting now (the parameters' hand with any set point or force set on the scene).
+    pub fn hand(&self) -> &Hand {
+        &self.hand
+    }
+
+    /// Exact device position now (the state the next sample reads), m.
+    pub fn position(&self) -> f64 {
+        self.x
+    }
+
+    /// Exact device velocity now, m/s.
+    pub fn velocity(&self) -> f64 {
+        self.v
     }
 
     /// The validated parameters.
@@ -278,41 +448,15 @@ impl Wall1d {
         }
     }
 
-    /// Force the hand applies at `(x, v)`, N.
-    #[inline]
-    fn hand_force(&self, x: f64, v: f64) -> f64 {
-        match self.params.hand {
-            Hand::Force(f) => f,
-            Hand::Impedance {
-                damping,
-                stiffness,
-                setpoint,
-                ..
-            } => stiffness * (setpoint - x) - damping * v,
-        }
-    }
-
-    /// The constant part of the plant's held input force (the rest is inside `Zoh`).
-    #[inline]
-    fn hand_input(&self) -> f64 {
-        match self.params.hand {
-            Hand::Force(f) => f,
-            Hand::Impedance {
-                stiffness,
-                setpoint,
-                ..
-            } => stiffness * setpoint,
-        }
-    }
-
     /// One sample: encoder -> controller -> held force -> exact plant over one period.
     /// Returns the state at the sample and the force held after it.
     #[inline]
     pub fn advance(&mut self) -> StepOut {
         let (x, v) = (self.x, self.v);
+        let hand = self.hand.force(x, v);
         let sample = Sample {
             counts: [self.counts(x), 0],
-            hand: [self.hand_force(x, v) as f32, 0.0],
+            hand: [hand as f32, 0.0],
         };
         let cmd = self.config.step(&mut self.state, &sample);
         let f = cmd.output[0] as f64;
@@ -322,13 +466,37 @@ impl Wall1d {
             f,
             energy: self.energy.value(),
             status: cmd.status,
+            hand,
         };
-        let (x1, v1) = self.zoh.advance(x, v, self.hand_input() - f);
+        let (x1, v1) = self.zoh.advance(x, v, self.hand.held_force() - f);
         self.energy.add(f, x1 - x);
         self.x = x1;
         self.v = v1;
         self.k += 1;
+        self.last = Some(out);
         out
+    }
+}
+
+/// `hand` with its set point (impedance) or force (constant) replaced by `input` when given.
+fn with_input(hand: Hand, input: Option<f64>) -> Hand {
+    match (hand, input) {
+        (Hand::Force(_), Some(f)) => Hand::Force(f),
+        (
+            Hand::Impedance {
+                mass,
+                damping,
+                stiffness,
+                ..
+            },
+            Some(setpoint),
+        ) => Hand::Impedance {
+            mass,
+            damping,
+            stiffness,
+            setpoint,
+        },
+        (h, None) => h,
     }
 }
 
@@ -399,7 +567,6 @@ impl Scene for Wall1d {
     }
 
     fn step(&mut self, row: &mut [f64]) {
-        let f_hand = self.hand_force(self.x, self.v);
         let out = self.advance();
         let tel = self.state.telemetry();
         let tdpa = self.state.tdpa();
@@ -413,7 +580,7 @@ impl Scene for Wall1d {
             tel.env_position as f64,
             tel.env_force as f64,
             tel.velocity as f64,
-            f_hand,
+            out.hand,
             tel.energy,
             tdpa.energy as f64,
             tdpa.damping as f64,
@@ -422,5 +589,40 @@ impl Scene for Wall1d {
         for (r, v) in row.iter_mut().zip(vals) {
             *r = v;
         }
+    }
+
+    fn reset(&mut self) {
+        self.state = self.config.new_state();
+        self.x = self.params.x0;
+        self.v = self.params.v0;
+        self.energy = PlantEnergy::default();
+        self.k = 0;
+        self.last = None;
+    }
+
+    fn snapshot(&self) -> Snapshot {
+        let Some(o) = self.last else {
+            return Snapshot::Wall1d(Wall1dSnapshot {
+                t: 0.0,
+                x: self.x,
+                xdot: self.v,
+                f_hand: self.hand.force(self.x, self.v),
+                ..Wall1dSnapshot::default()
+            });
+        };
+        let tel = self.state.telemetry();
+        Snapshot::Wall1d(Wall1dSnapshot {
+            t: (self.k - 1) as f64 * self.period(),
+            x: o.x,
+            x_env: tel.env_position as f64,
+            xdot: o.v,
+            xdot_est: tel.velocity as f64,
+            f: o.f,
+            f_hand: o.hand,
+            u: tel.u as f64,
+            v: tel.v as f64,
+            energy: o.energy,
+            status: o.status,
+        })
     }
 }

@@ -33,8 +33,11 @@ use wtdr_core::velocity::Estimator;
 use wtdr_core::{Error, Param};
 
 use crate::brake_plant::{karnopp, BrakeHardware, BrakeTorque};
-use crate::scene::{record, Scene};
+use crate::scene::{record, Retune, Scene};
+use crate::snapshot::{BrakeState, Snapshot, WallFollowSnapshot};
+use crate::sweep::{self, CellUpdate, Cells, SweepJob, Swept};
 use crate::table::Table;
+use std::sync::atomic::AtomicBool;
 
 /// Every parameter of the scene. The paper gives the wall (y = 0.2 m, 10 kN/m, no damping), the
 /// wave impedance (35 N·s/m), the rate (1 kHz), the link lengths (0.15 m) and `k2 = 0.4`; the rest
@@ -291,6 +294,11 @@ pub struct WallFollow {
     dissipated: f64,
     mean_force: DVec2,
     mean_torque: DVec2,
+    /// Which brakes held over the last integration step.
+    stuck: [bool; 2],
+    /// The hand's set point when driven from outside (a mouse), m.
+    hand_target: Option<DVec2>,
+    last: Option<WallFollowSnapshot>,
 }
 
 impl WallFollow {
@@ -389,7 +397,58 @@ impl WallFollow {
             dissipated: 0.0,
             mean_force: DVec2::ZERO,
             mean_torque: DVec2::ZERO,
+            stuck: [false; 2],
+            hand_target: None,
+            last: None,
         })
+    }
+
+    /// Retunes the running scene to `p`. Where the state survives (the same method, period,
+    /// estimators, encoder, anchoring, tendon, start and sub-steps: e.g. a new `b`, `k`, wall
+    /// damping, wall position, masses, brake hardware or hand) the run goes on from its current
+    /// state ([`Retune::Live`]; the core zeroes the waves on a change of `b`); otherwise the
+    /// scene restarts from its start under `p` ([`Retune::Reset`]). Refused parameters leave the
+    /// scene as it was.
+    pub fn set_params(&mut self, p: &WallFollowParams) -> Result<Retune, Error> {
+        let fresh = WallFollow::new(p)?;
+        let a = &self.p;
+        let live = a.method == p.method
+            && a.period == p.period
+            && a.estimator == p.estimator
+            && a.shaft_estimator == p.shaft_estimator
+            && a.counts_per_rev == p.counts_per_rev
+            && a.anchor == p.anchor
+            && a.k1 == p.k1
+            && a.k2 == p.k2
+            && a.start == p.start
+            && a.substeps == p.substeps;
+        let target = self.hand_target;
+        if live {
+            self.p = fresh.p;
+            self.cfg = fresh.cfg;
+            self.inertia = fresh.inertia;
+            self.hw = fresh.hw;
+        } else {
+            *self = fresh;
+            self.hand_target = target;
+        }
+        Ok(if live { Retune::Live } else { Retune::Reset })
+    }
+
+    /// Drives the hand from outside: its spring-damper (the scene's `hand_stiffness` and
+    /// `hand_damping`) pulls the handle toward `target` (m), at rest; `None` returns to the
+    /// scene's scripted hand. A non-finite target is refused.
+    pub fn set_hand_target(&mut self, target: Option<DVec2>) -> Result<(), Error> {
+        if target.is_some_and(|t| !t.is_finite()) {
+            return Err(Error::NonFinite(Param::Other("hand target")));
+        }
+        self.hand_target = target;
+        Ok(())
+    }
+
+    /// The parameters the scene runs.
+    pub fn params(&self) -> &WallFollowParams {
+        &self.p
     }
 
     /// The controller configuration the scene runs.
@@ -440,6 +499,9 @@ impl WallFollow {
     /// `press_force / hand_stiffness` beyond the surface.
     fn hand_force(&self, t: f64, p: DVec2, pd: DVec2) -> DVec2 {
         let hp = &self.p;
+        if let Some(target) = self.hand_target {
+            return hp.hand_stiffness * (target - p) - hp.hand_damping * pd;
+        }
         let y_end = hp.wall_y
             + if hp.hand_stiffness > 0.0 {
                 hp.press_force / hp.hand_stiffness
@@ -537,6 +599,32 @@ impl WallFollow {
         for (r, v) in row.iter_mut().zip(values) {
             *r = v;
         }
+        let currents = [cmd.output[0] as f64, cmd.output[1] as f64];
+        let brake = |i: usize| {
+            if currents[i] == 0.0 {
+                BrakeState::Released
+            } else if self.stuck[i] {
+                BrakeState::Holding
+            } else {
+                BrakeState::Slipping
+            }
+        };
+        self.last = Some(WallFollowSnapshot {
+            t,
+            joint_angles: self.q,
+            handle: p,
+            handle_velocity: pd,
+            elbow: self.arm.elbow(self.q),
+            desired_force: DVec2::new(detail.desired.x as f64, detail.desired.y as f64),
+            displayed_force: self.mean_force,
+            hand_force: hand,
+            currents,
+            brakes: [brake(0), brake(1)],
+            wall_y: self.p.wall_y,
+            penetration: p.y - self.p.wall_y,
+            energy: self.energy,
+            status: cmd.status,
+        });
         let y0 = p.y;
         self.advance(t, [cmd.output[0] as f64, cmd.output[1] as f64]);
         self.energy += tel.force as f64 * (self.arm.forward(self.q).y - y0);
@@ -576,6 +664,7 @@ impl WallFollow {
             );
             let omega_new = omega + fr.acceleration * h;
             self.dissipated -= fr.torque.dot(omega_new) * h;
+            self.stuck = fr.stuck;
             torque_sum += fr.torque;
             if let Some(jit) = self.arm.jacobian_inv_t(q, 1e-9) {
                 force_sum += jit.mul_vec2(self.tendon.joint_torque(fr.torque));
@@ -627,6 +716,35 @@ impl Scene for WallFollow {
 
     fn step(&mut self, row: &mut [f64]) {
         WallFollow::step(self, row)
+    }
+
+    fn reset(&mut self) {
+        self.st = self.cfg.new_state();
+        self.q = self.home;
+        self.qd = DVec2::ZERO;
+        self.brake = BrakeTorque::default();
+        self.k = 0;
+        self.energy = 0.0;
+        self.dissipated = 0.0;
+        self.mean_force = DVec2::ZERO;
+        self.mean_torque = DVec2::ZERO;
+        self.stuck = [false; 2];
+        self.last = None;
+    }
+
+    fn snapshot(&self) -> Snapshot {
+        Snapshot::WallFollow(self.last.unwrap_or_else(|| {
+            let p = self.arm.forward(self.q);
+            WallFollowSnapshot {
+                joint_angles: self.q,
+                handle: p,
+                elbow: self.arm.elbow(self.q),
+                hand_force: self.hand_force(0.0, p, DVec2::ZERO),
+                wall_y: self.p.wall_y,
+                penetration: p.y - self.p.wall_y,
+                ..WallFollowSnapshot::default()
+            }
+        }))
     }
 }
 
@@ -994,27 +1112,94 @@ pub fn chatter_grid(base: &WallFollowParams) -> Vec<(usize, usize, WallFollowPar
     out
 }
 
-/// Runs [`sweep_grid`]: both methods at every point.
-pub fn robustness_sweep(base: &WallFollowParams) -> Result<Vec<SweepPoint>, Error> {
-    sweep_grid(base)
-        .into_iter()
-        .map(|(parameter, value, p)| {
-            let conventional = metrics(&run(&WallFollowParams {
-                method: Method::Conventional,
-                ..p
-            })?);
-            let wtdr = metrics(&run(&WallFollowParams {
-                method: Method::Wtdr,
-                ..p
-            })?);
-            Ok(SweepPoint {
-                parameter,
-                value,
-                conventional,
-                wtdr,
-            })
+/// The wall-following sweeps: points of the scene, each run with both methods into a
+/// [`SweepPoint`]. The robustness sweep ([`sweep_grid`]) and the chatter map ([`chatter_grid`])
+/// are two sets of points of this one loop.
+#[derive(Clone, Debug, PartialEq)]
+pub struct WallFollowSweep {
+    /// Label, value and parameters of each point.
+    pub points: Vec<(&'static str, f64, WallFollowParams)>,
+}
+
+impl WallFollowSweep {
+    /// The robustness sweep around `base` ([`sweep_grid`]).
+    pub fn robustness(base: &WallFollowParams) -> Self {
+        Self {
+            points: sweep_grid(base),
+        }
+    }
+
+    /// The chatter map around `base` ([`chatter_grid`]); point `index` lies at
+    /// [`chatter_coordinates`]`(index)`, its label is `map` and its value 0.
+    pub fn chatter_map(base: &WallFollowParams) -> Self {
+        Self {
+            points: chatter_grid(base)
+                .into_iter()
+                .map(|(_, _, p)| ("map", 0.0, p))
+                .collect(),
+        }
+    }
+
+    /// Runs every point (see [`crate::sweep::run`]): `on_cell` gets each finished point with its
+    /// index and the progress; once `cancel` is set no new point starts and the points done are
+    /// returned with `complete: false`.
+    pub fn run_with(
+        &self,
+        on_cell: &(dyn Fn(CellUpdate<'_, SweepPoint>) + Sync),
+        cancel: &AtomicBool,
+    ) -> Result<Swept<SweepPoint>, Error> {
+        sweep::run(self, on_cell, cancel)
+    }
+
+    /// Every point, in order.
+    pub fn run(&self) -> Result<Vec<SweepPoint>, Error> {
+        self.run_with(&|_| (), &AtomicBool::new(false))?
+            .into_complete()
+            .ok_or(Error::OutOfRange(Param::Other("sweep")))
+    }
+
+    /// The sweep as a job that runs a bounded number of points per [`SweepJob::step`].
+    pub fn job(self) -> SweepJob<Self> {
+        SweepJob::new(self)
+    }
+}
+
+impl Cells for WallFollowSweep {
+    type Cell = SweepPoint;
+
+    fn cell_count(&self) -> usize {
+        self.points.len()
+    }
+
+    fn run_cell(&self, index: usize) -> Result<SweepPoint, Error> {
+        let Some(&(parameter, value, p)) = self.points.get(index) else {
+            return Err(Error::OutOfRange(Param::Other("sweep point")));
+        };
+        let conventional = metrics(&run(&WallFollowParams {
+            method: Method::Conventional,
+            ..p
+        })?);
+        let wtdr = metrics(&run(&WallFollowParams {
+            method: Method::Wtdr,
+            ..p
+        })?);
+        Ok(SweepPoint {
+            parameter,
+            value,
+            conventional,
+            wtdr,
         })
-        .collect()
+    }
+}
+
+/// `(lag index, press index)` of point `index` of the chatter map.
+pub fn chatter_coordinates(index: usize) -> (usize, usize) {
+    (index / MAP_PRESS.len(), index % MAP_PRESS.len())
+}
+
+/// Runs the robustness sweep ([`sweep_grid`]): both methods at every point.
+pub fn robustness_sweep(base: &WallFollowParams) -> Result<Vec<SweepPoint>, Error> {
+    WallFollowSweep::robustness(base).run()
 }
 
 #[cfg(test)]

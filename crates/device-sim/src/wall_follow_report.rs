@@ -11,7 +11,6 @@
 
 use std::path::Path;
 
-use rayon::prelude::*;
 use serde_json::{json, Map, Value};
 use wtdr_core::controller::Method;
 use wtdr_core::two_link::Anchor;
@@ -21,9 +20,9 @@ use crate::chart::{self, Axis, HeatMap, Panel, Series};
 use crate::report::{num, Report, Verdict};
 use crate::table::Table;
 use crate::wall_follow::{
-    chatter_grid, contact_damping, metrics, normal_passivity, run, sweep_grid, Metrics, SweepPoint,
-    WallFollowParams, CHATTER_TRANSITIONS, CLEARLY_SMOOTHER, CONTACT_HYSTERESIS, MAP_LAGS,
-    MAP_PRESS, SETTLE,
+    chatter_coordinates, contact_damping, metrics, normal_passivity, run, Metrics, SweepPoint,
+    WallFollowParams, WallFollowSweep, CHATTER_TRANSITIONS, CLEARLY_SMOOTHER, CONTACT_HYSTERESIS,
+    MAP_LAGS, MAP_PRESS, SETTLE,
 };
 
 fn col<'a>(t: &'a Table, name: &str) -> &'a [f64] {
@@ -344,26 +343,7 @@ pub fn reproduce(out: &Path, report: &mut Report) -> Result<Map<String, Value>, 
 
     let (need, band) = normal_passivity(&base).map_err(e)?;
 
-    let points: Vec<SweepPoint> = sweep_grid(&base)
-        .into_par_iter()
-        .map(|(parameter, value, p)| {
-            let c = run(&WallFollowParams {
-                method: Method::Conventional,
-                ..p
-            })?;
-            let w = run(&WallFollowParams {
-                method: Method::Wtdr,
-                ..p
-            })?;
-            Ok(SweepPoint {
-                parameter,
-                value,
-                conventional: metrics(&c),
-                wtdr: metrics(&w),
-            })
-        })
-        .collect::<Result<_, wtdr_core::Error>>()
-        .map_err(e)?;
+    let points: Vec<SweepPoint> = WallFollowSweep::robustness(&base).run().map_err(e)?;
     crate::report::write_atomic(
         &file("wall_follow_sweep.csv"),
         sweep_table(&points).as_bytes(),
@@ -379,27 +359,16 @@ pub fn reproduce(out: &Path, report: &mut Report) -> Result<Map<String, Value>, 
     );
 
     // Chatter map over brake lag x press force, both methods.
-    let cells: Vec<(usize, usize, SweepPoint)> = chatter_grid(&base)
-        .into_par_iter()
-        .map(|(i, j, p)| {
-            let c = run(&WallFollowParams {
-                method: Method::Conventional,
-                ..p
-            })?;
-            let w = run(&WallFollowParams {
-                method: Method::Wtdr,
-                ..p
-            })?;
-            let point = SweepPoint {
-                parameter: "map",
-                value: 0.0,
-                conventional: metrics(&c),
-                wtdr: metrics(&w),
-            };
-            Ok((i, j, point))
+    let cells: Vec<(usize, usize, SweepPoint)> = WallFollowSweep::chatter_map(&base)
+        .run()
+        .map_err(e)?
+        .into_iter()
+        .enumerate()
+        .map(|(index, point)| {
+            let (i, j) = chatter_coordinates(index);
+            (i, j, point)
         })
-        .collect::<Result<_, wtdr_core::Error>>()
-        .map_err(e)?;
+        .collect();
     let grid = |f: &dyn Fn(&SweepPoint) -> f64| -> Vec<Vec<f64>> {
         let mut z = vec![vec![f64::NAN; MAP_PRESS.len()]; MAP_LAGS.len()];
         for (i, j, p) in &cells {

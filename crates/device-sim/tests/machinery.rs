@@ -1,7 +1,7 @@
 //! Tests of the shared scene machinery: the run table and its CSV, the charts, the report files.
 
 use device_sim::chart::{self, Axis, HeatMap, Panel, Series};
-use device_sim::{record, Scene, Table};
+use device_sim::{record, Scene, Snapshot, Table, Wall1dSnapshot};
 
 /// A scene whose exact answer is known: x(t) = t^2 sampled at T.
 struct Parabola {
@@ -29,6 +29,12 @@ impl Scene for Parabola {
         row[0] = t * t;
         row[1] = -1.0;
         self.k += 1;
+    }
+    fn reset(&mut self) {
+        self.k = 0;
+    }
+    fn snapshot(&self) -> Snapshot {
+        Snapshot::Wall1d(Wall1dSnapshot::default())
     }
 }
 
