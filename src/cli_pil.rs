@@ -2,7 +2,7 @@
 //! host; every control step is computed by the firmware over a serial port (`--port`), by the
 //! firmware on QEMU (`--qemu`), or by the host's own controller (`--local`), in lock step.
 
-use crate::pil_plant::Wall1dPlant;
+use crate::pil_plant::PilWall1d;
 use clap::{Args, ValueEnum};
 use device_sim::Table;
 use firmware_link::frame::{self, Frame, MAX_FRAME};
@@ -161,7 +161,7 @@ pub fn run(args: &PilArgs) -> Result<(), String> {
 }
 
 fn run_wall1d(args: &PilArgs) -> Result<(), String> {
-    let (mut plant, p) = Wall1dPlant::new(&args.wall1d.params()?)?;
+    let (mut plant, p) = PilWall1d::new(&args.wall1d.params()?)?;
     let period = f64::from(p.period);
     let steps = device_sim::scene::steps_for(args.duration, period);
     let (mut ctl, source) = Controller::open(args, &p)?;

@@ -79,6 +79,76 @@ fn pil_with_the_host_controller_reproduces_wtdr_scene() {
     std::fs::remove_dir_all(&dir).unwrap();
 }
 
+/// PIL drives the scene's own plant, so every hand model runs in the loop: with a passive hand
+/// (mass, damper and spring to a set point) the host-controller PIL trace is `wtdr scene
+/// wall1d`'s with the same hand, bit for bit (shortest round-trip printing: equal text is equal
+/// bits). The hand column is the hand channel sent to the controller, which is `f32`: it equals
+/// the scene's `f64` hand force rounded to `f32`.
+#[test]
+fn pil_wall1d_with_a_passive_hand_matches_wtdr_scene() {
+    let dir = std::env::temp_dir().join(format!("wtdr-cli-pil-hand-{}", std::process::id()));
+    std::fs::create_dir_all(&dir).unwrap();
+    let (a, b) = (dir.join("pil.csv"), dir.join("scene.csv"));
+    let hand = [
+        "--hand-stiffness",
+        "400",
+        "--hand-damping",
+        "3",
+        "--hand-mass",
+        "0.2",
+        "--hand-setpoint",
+        "0.008",
+        "--duration",
+        "0.5",
+    ];
+    for method in ["wtdr", "conventional"] {
+        let mut pil = vec!["pil", "--local", "--telemetry", "--method", method];
+        pil.extend(hand);
+        pil.extend(["--csv", a.to_str().unwrap()]);
+        let out = wtdr(&pil);
+        assert!(
+            out.status.success(),
+            "{}",
+            String::from_utf8_lossy(&out.stderr)
+        );
+        let mut scene = vec!["scene", "wall1d", "--method", method];
+        scene.extend(hand);
+        scene.extend(["--csv", b.to_str().unwrap()]);
+        let out = wtdr(&scene);
+        assert!(
+            out.status.success(),
+            "{}",
+            String::from_utf8_lossy(&out.stderr)
+        );
+        let (ha, ra) = csv(&a);
+        let (hb, rb) = csv(&b);
+        assert_eq!((ra.len(), rb.len()), (500, 500));
+        let col = |h: &[String], name: &str| h.iter().position(|c| c == name).unwrap();
+        // The hand moves: the run is not the constant-force scene in disguise.
+        let f_hand: Vec<f64> = rb
+            .iter()
+            .map(|r| r[col(&hb, "f_hand")].parse().unwrap())
+            .collect();
+        assert!(
+            f_hand.iter().any(|&f| (f - f_hand[0]).abs() > 0.1),
+            "{method}"
+        );
+        for name in &ha {
+            let (ia, ib) = (col(&ha, name), col(&hb, name));
+            for (k, (x, y)) in ra.iter().zip(&rb).enumerate() {
+                if name == "f_hand" {
+                    let sent: f64 = x[ia].parse().unwrap();
+                    let exact: f64 = y[ib].parse().unwrap();
+                    assert_eq!(sent, exact as f32 as f64, "{method}: f_hand at row {k}");
+                } else {
+                    assert_eq!(x[ia], y[ib], "{method}: column {name} at row {k}");
+                }
+            }
+        }
+    }
+    std::fs::remove_dir_all(&dir).unwrap();
+}
+
 #[test]
 fn missing_controller_choice_missing_elf_and_missing_port_fail_clearly() {
     let out = wtdr(&["pil", "--scene", "wall1d"]);

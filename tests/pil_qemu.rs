@@ -19,7 +19,7 @@ use firmware_link::frame::Counters;
 use firmware_link::host::{firmware_elf, Link, LinkError, Qemu};
 use firmware_link::pil;
 use firmware_link::wire::{ErrorCode, Fault, Request, Response, PROTOCOL_VERSION};
-use pil_plant::Wall1dPlant;
+use pil_plant::PilWall1d;
 use std::sync::{Mutex, MutexGuard};
 use std::time::{Duration, Instant};
 use wtdr_core::controller::{Method, Params, Sample};
@@ -52,7 +52,7 @@ fn identical_traces(method: Wall1dMethod) {
         return;
     };
     let scene = Wall1dParams::paper(method);
-    let (mut plant, params) = Wall1dPlant::new(&scene).unwrap();
+    let (mut plant, params) = PilWall1d::new(&scene).unwrap();
     link.set_params(&params).expect("paper parameters accepted");
     let before = link.counters();
     let steps = 2000; // 2 s at T = 1 ms

@@ -25,7 +25,7 @@
 use crate::chart::Verdict;
 use crate::plant::Zoh;
 use crate::sweep::{self, CellUpdate, Cells, SweepJob};
-use crate::wall1d::{Hand, Wall1d, Wall1dMethod, Wall1dParams};
+use crate::wall1d::{Wall1d, Wall1dMethod, Wall1dParams};
 use std::sync::atomic::AtomicBool;
 use wtdr_core::analysis::PROBE_CAPACITY;
 use wtdr_core::controller::{Linearised, Renderer};
@@ -84,11 +84,7 @@ pub fn run_stats(params: &Wall1dParams, duration: f64) -> Result<RunStats, Error
     let mut left = false;
     let wall = params.controller.wall_position as f64;
     let (x0, v0) = (params.x0, params.v0);
-    let m = params.mass
-        + match params.hand {
-            Hand::Impedance { mass, .. } => mass,
-            Hand::Force(_) => 0.0,
-        };
+    let m = params.mass + params.hand.mass();
     for i in 0..steps {
         let o = scene.advance();
         if !(o.x.is_finite() && o.v.is_finite() && o.f.is_finite()) || o.status.is_fault() {
@@ -97,14 +93,7 @@ pub fn run_stats(params: &Wall1dParams, duration: f64) -> Result<RunStats, Error
         }
         emin = emin.min(o.energy);
         maxp = maxp.max(o.x - wall);
-        let w_hand = match params.hand {
-            Hand::Force(f) => f * (o.x - x0),
-            Hand::Impedance {
-                stiffness,
-                setpoint,
-                ..
-            } => 0.5 * stiffness * ((x0 - setpoint).powi(2) - (o.x - setpoint).powi(2)),
-        };
+        let w_hand = params.hand.work(x0, o.x);
         eabs_min = eabs_min.min(w_hand - 0.5 * m * (o.v * o.v - v0 * v0));
         if (q..2 * q).contains(&i) {
             lo2 = lo2.min(o.x);
@@ -116,14 +105,7 @@ pub fn run_stats(params: &Wall1dParams, duration: f64) -> Result<RunStats, Error
             left |= o.x <= wall;
         }
     }
-    let hand = match params.hand {
-        Hand::Force(f) => f,
-        Hand::Impedance {
-            stiffness,
-            setpoint,
-            ..
-        } => stiffness * setpoint,
-    };
+    let hand = params.hand.held_force();
     Ok(RunStats {
         amplitude_2: hi2 - lo2,
         amplitude_4: hi4 - lo4,
@@ -170,21 +152,9 @@ impl ClosedLoop {
         let mut c = params.controller;
         c.method = params.method.controller_method();
         let renderer = Renderer::<f64>::new(&c)?.bilateral();
-        let t = c.period as f64;
-        let zoh = match params.hand {
-            Hand::Force(_) => Zoh::new(params.mass, params.device_damping, 0.0, t),
-            Hand::Impedance {
-                mass,
-                damping,
-                stiffness,
-                ..
-            } => Zoh::new(
-                params.mass + mass,
-                params.device_damping + damping,
-                stiffness,
-                t,
-            ),
-        };
+        let zoh = params
+            .hand
+            .plant(params.mass, params.device_damping, c.period as f64);
         Ok(Some(Self {
             zoh,
             x: 0.0,

@@ -262,22 +262,129 @@ pub struct StepOut {
     pub hand: f64,
 }
 
-/// The running scene.
+/// The plant of `wall1d` without its controller: the device mass with the hand on it, its
+/// encoder, and the plant-side energy. [`Wall1dPlant::read`] gives the controller's sample,
+/// [`Wall1dPlant::apply`] holds the controller's force for one period. [`Wall1d`] is this plant
+/// with the scene's own controller in between; a processor-in-the-loop run puts another one
+/// there.
+#[derive(Clone, Debug)]
+pub struct Wall1dPlant {
+    /// Exact one-period map of the device with the hand's mass, damper and spring.
+    zoh: Zoh,
+    /// The hand acting now.
+    hand: Hand,
+    counts_per_unit: f64,
+    x: f64,
+    v: f64,
+    energy: PlantEnergy,
+}
+
+/// What [`Wall1dPlant::read`] shows the controller, with the exact state it came from.
+#[derive(Clone, Copy, Debug, PartialEq)]
+pub struct Wall1dReading {
+    /// The controller's input: encoder counts and the hand channel (`f32`).
+    pub sample: Sample,
+    /// Exact position, m.
+    pub x: f64,
+    /// Exact velocity, m/s.
+    pub v: f64,
+    /// Force of the hand, N.
+    pub hand: f64,
+}
+
+impl Wall1dPlant {
+    /// The plant of validated parameters `p` (see [`Wall1d::new`]), at its initial state.
+    fn of(p: &Wall1dParams) -> Self {
+        Self {
+            zoh: p
+                .hand
+                .plant(p.mass, p.device_damping, p.controller.period as f64),
+            hand: p.hand,
+            counts_per_unit: p.controller.counts_per_unit as f64,
+            x: p.x0,
+            v: p.v0,
+            energy: PlantEnergy::default(),
+        }
+    }
+
+    /// Validates `p` exactly as [`Wall1d::new`] does and returns the plant at its initial state
+    /// with the controller parameters it is rendered with (`method` set from `p.method`).
+    pub fn new(p: &Wall1dParams) -> Result<(Self, Params), Error> {
+        let scene = Wall1d::new(p)?;
+        Ok((scene.plant, scene.params.controller))
+    }
+
+    /// Encoder reading of position `x`: rounded to the nearest count; a non-finite position
+    /// reads as the largest count, which the controller refuses as out of range.
+    #[inline]
+    pub fn counts(&self, x: f64) -> i32 {
+        let c = x * self.counts_per_unit;
+        if c.is_nan() {
+            i32::MAX
+        } else {
+            // Half away from zero, as `f64::round`, without its library call on baseline x86-64
+            // (the cast saturates out-of-range values).
+            (c + 0.5f64.copysign(c)) as i32
+        }
+    }
+
+    /// What the controller is sent now.
+    #[inline]
+    pub fn read(&self) -> Wall1dReading {
+        let (x, v) = (self.x, self.v);
+        let hand = self.hand.force(x, v);
+        Wall1dReading {
+            sample: Sample {
+                counts: [self.counts(x), 0],
+                hand: [hand as f32, 0.0],
+            },
+            x,
+            v,
+            hand,
+        }
+    }
+
+    /// Holds `force` (N, positive pushes out of the wall) for one period: the exact map of the
+    /// device and the hand, and the work of the force on the exact position.
+    #[inline]
+    pub fn apply(&mut self, force: f64) {
+        let (x, v) = (self.x, self.v);
+        let (x1, v1) = self.zoh.advance(x, v, self.hand.held_force() - force);
+        self.energy.add(force, x1 - x);
+        self.x = x1;
+        self.v = v1;
+    }
+
+    /// Exact position, m.
+    pub fn position(&self) -> f64 {
+        self.x
+    }
+
+    /// Exact velocity, m/s.
+    pub fn velocity(&self) -> f64 {
+        self.v
+    }
+
+    /// Plant-side stored energy up to now, J (DESIGN.md, "Energy, defined once").
+    pub fn energy(&self) -> f64 {
+        self.energy.value()
+    }
+
+    /// The hand acting now.
+    pub fn hand(&self) -> &Hand {
+        &self.hand
+    }
+}
+
+/// The running scene: [`Wall1dPlant`] driven by the `wtdr-core` controller.
 #[derive(Clone, Debug)]
 pub struct Wall1d {
     params: Wall1dParams,
     config: Config,
     state: State,
-    zoh: Zoh,
-    /// The hand acting now: `params.hand` with the set point or force set by
-    /// [`Wall1d::set_hand_target`] or [`Wall1d::set_hand_force`].
-    hand: Hand,
+    plant: Wall1dPlant,
     /// The set point (impedance hand) or force (constant-force hand) set on the scene.
     hand_input: Option<f64>,
-    counts_per_unit: f64,
-    x: f64,
-    v: f64,
-    energy: PlantEnergy,
     k: u64,
     last: Option<StepOut>,
 }
@@ -308,7 +415,6 @@ impl Wall1d {
             return Err(Error::NonFinite(Param::Other("initial velocity")));
         }
         let config = Config::new(&p.controller)?;
-        let t = p.controller.period as f64;
         match p.hand {
             Hand::Force(f) => {
                 if !f.is_finite() {
@@ -329,19 +435,13 @@ impl Wall1d {
                 }
             }
         }
-        let zoh = p.hand.plant(p.mass, p.device_damping, t);
         let state = config.new_state();
         Ok(Self {
             params: p,
             config,
             state,
-            zoh,
-            hand: p.hand,
+            plant: Wall1dPlant::of(&p),
             hand_input: None,
-            counts_per_unit: p.controller.counts_per_unit as f64,
-            x: p.x0,
-            v: p.v0,
-            energy: PlantEnergy::default(),
             k: 0,
             last: None,
         })
@@ -368,7 +468,7 @@ impl Wall1d {
         if live {
             self.params = fresh.params;
             self.config = fresh.config;
-            self.zoh = fresh.zoh;
+            self.plant.zoh = fresh.plant.zoh;
         } else {
             let same_hand = self.params.hand.same_kind(&fresh.params.hand);
             *self = fresh;
@@ -377,7 +477,7 @@ impl Wall1d {
             }
         }
         self.hand_input = input;
-        self.hand = with_input(self.params.hand, input);
+        self.plant.hand = with_input(self.params.hand, input);
         Ok(if live { Retune::Live } else { Retune::Reset })
     }
 
@@ -405,23 +505,28 @@ impl Wall1d {
             return Err(Error::NonFinite(Param::Other(name)));
         }
         self.hand_input = input;
-        self.hand = with_input(self.params.hand, input);
+        self.plant.hand = with_input(self.params.hand, input);
         Ok(())
+    }
+
+    /// The plant (device, hand, encoder, energy) in its present state.
+    pub fn plant(&self) -> &Wall1dPlant {
+        &self.plant
     }
 
     /// The hand acting now (the parameters' hand with any set point or force set on the scene).
     pub fn hand(&self) -> &Hand {
-        &self.hand
+        &self.plant.hand
     }
 
     /// Exact device position now (the state the next sample reads), m.
     pub fn position(&self) -> f64 {
-        self.x
+        self.plant.x
     }
 
     /// Exact device velocity now, m/s.
     pub fn velocity(&self) -> f64 {
-        self.v
+        self.plant.v
     }
 
     /// The validated parameters.
@@ -434,44 +539,27 @@ impl Wall1d {
         &self.state
     }
 
-    /// Encoder reading of position `x`: rounded to the nearest count; a non-finite position
-    /// reads as the largest count, which the controller refuses as out of range.
+    /// Encoder reading of position `x` ([`Wall1dPlant::counts`]).
     #[inline]
     pub fn counts(&self, x: f64) -> i32 {
-        let c = x * self.counts_per_unit;
-        if c.is_nan() {
-            i32::MAX
-        } else {
-            // Half away from zero, as `f64::round`, without its library call on baseline x86-64
-            // (the cast saturates out-of-range values).
-            (c + 0.5f64.copysign(c)) as i32
-        }
+        self.plant.counts(x)
     }
 
     /// One sample: encoder -> controller -> held force -> exact plant over one period.
     /// Returns the state at the sample and the force held after it.
     #[inline]
     pub fn advance(&mut self) -> StepOut {
-        let (x, v) = (self.x, self.v);
-        let hand = self.hand.force(x, v);
-        let sample = Sample {
-            counts: [self.counts(x), 0],
-            hand: [hand as f32, 0.0],
-        };
-        let cmd = self.config.step(&mut self.state, &sample);
-        let f = cmd.output[0] as f64;
+        let reading = self.plant.read();
+        let cmd = self.config.step(&mut self.state, &reading.sample);
         let out = StepOut {
-            x,
-            v,
-            f,
-            energy: self.energy.value(),
+            x: reading.x,
+            v: reading.v,
+            f: cmd.output[0] as f64,
+            energy: self.plant.energy(),
             status: cmd.status,
-            hand,
+            hand: reading.hand,
         };
-        let (x1, v1) = self.zoh.advance(x, v, self.hand.held_force() - f);
-        self.energy.add(f, x1 - x);
-        self.x = x1;
-        self.v = v1;
+        self.plant.apply(out.f);
         self.k += 1;
         self.last = Some(out);
         out
@@ -593,20 +681,21 @@ impl Scene for Wall1d {
 
     fn reset(&mut self) {
         self.state = self.config.new_state();
-        self.x = self.params.x0;
-        self.v = self.params.v0;
-        self.energy = PlantEnergy::default();
+        self.plant.x = self.params.x0;
+        self.plant.v = self.params.v0;
+        self.plant.energy = PlantEnergy::default();
         self.k = 0;
         self.last = None;
     }
 
     fn snapshot(&self) -> Snapshot {
         let Some(o) = self.last else {
+            let r = self.plant.read();
             return Snapshot::Wall1d(Wall1dSnapshot {
                 t: 0.0,
-                x: self.x,
-                xdot: self.v,
-                f_hand: self.hand.force(self.x, self.v),
+                x: r.x,
+                xdot: r.v,
+                f_hand: r.hand,
                 ..Wall1dSnapshot::default()
             });
         };
