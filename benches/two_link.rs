@@ -4,43 +4,27 @@
 use std::hint::black_box;
 
 use criterion::{criterion_group, criterion_main, Criterion};
-use wtdr_core::controller::{Config, Method, Params, Sample};
-use wtdr_core::kinematics::{DCoupledTendon, DTwoLink};
-use wtdr_core::two_link::{Device, TwoLinkParams};
-use wtdr_core::velocity::Estimator;
+use device_sim::wall_follow::{WallFollow, WallFollowParams, COLUMNS};
+use device_sim::Scene;
+use wtdr_core::controller::{Config, Method, Sample};
 
-/// Counts per brake-shaft radian of a 10000-count encoder.
-const CPR: f64 = 10_000.0 / std::f64::consts::TAU;
-
+/// The controller of the `wall_follow` scene with `method`, and the samples that scene sends it
+/// over its first second (approach, contact, stick and slip).
 fn config(method: Method) -> (Config, Vec<Sample>) {
-    let arm = DTwoLink::PAPER;
-    let home = arm.inverse(glam::DVec2::new(0.0, 0.19)).unwrap();
-    let params = Params {
+    let p = WallFollowParams {
         method,
-        wall_position: 0.2,
-        estimator: Estimator::Filtered { cutoff_hz: 50.0 },
-        counts_per_unit: CPR as f32,
-        force_limit: 50.0,
-        position_limit: 6.0,
-        device: Device::TwoLink(TwoLinkParams {
-            home: home.as_vec2(),
-            ..TwoLinkParams::default()
-        }),
-        ..Params::default()
+        ..WallFollowParams::default()
     };
-    // A path that goes in and out of the wall, so contact, free space, stick and slip all occur.
+    let mut scene = WallFollow::new(&p).unwrap();
+    let mut row = vec![0.0; COLUMNS.len()];
     let samples = (0..1000)
-        .map(|k| {
-            let s = k as f64 * 1e-3;
-            let p = glam::DVec2::new(-0.05 + 0.1 * s, 0.2 + 0.002 * (20.0 * s).sin());
-            let tb = DCoupledTendon::PAPER.to_brake(arm.inverse(p).unwrap() - home) * CPR;
-            Sample {
-                counts: [tb.x.round() as i32, tb.y.round() as i32],
-                hand: [1.0, 3.0 + (7.0 * s).cos() as f32],
-            }
+        .map(|_| {
+            let sample = scene.read().sample;
+            scene.step(&mut row);
+            sample
         })
         .collect();
-    (Config::new(&params).unwrap(), samples)
+    (*scene.config(), samples)
 }
 
 fn bench(c: &mut Criterion) {
@@ -58,7 +42,6 @@ fn bench(c: &mut Criterion) {
 }
 
 fn scene(c: &mut Criterion) {
-    use device_sim::wall_follow::{WallFollow, WallFollowParams, COLUMNS};
     let p = WallFollowParams::default();
     let mut scene = WallFollow::new(&p).unwrap();
     let mut row = vec![0.0; COLUMNS.len()];
@@ -66,7 +49,7 @@ fn scene(c: &mut Criterion) {
         b.iter(|| {
             // Start over at the end of the scene, so the arm stays on the path of figs. 12/14.
             if scene.time() >= p.duration {
-                scene = WallFollow::new(&p).unwrap();
+                scene.reset();
             }
             scene.step(&mut row);
             black_box(row[1])

@@ -140,6 +140,17 @@ impl ClosedLoop {
     /// The closed loop of `params` (constant-force or impedance hand; bilateral wall). `None`
     /// for TDPA, which is not linear.
     pub fn new(params: &Wall1dParams) -> Result<Option<Self>, Error> {
+        Self::with_wall(params, true)
+    }
+
+    /// The closed loop of `params` in free space: the scene's own unilateral wall, which the
+    /// loop never reaches as long as the device stays out of it, so it is linear there (the
+    /// free-space loop of eq. (22)). `None` for TDPA.
+    pub fn free_space(params: &Wall1dParams) -> Result<Option<Self>, Error> {
+        Self::with_wall(params, false)
+    }
+
+    fn with_wall(params: &Wall1dParams, bilateral: bool) -> Result<Option<Self>, Error> {
         if matches!(
             params.method,
             Wall1dMethod::Tdpa | Wall1dMethod::TdpaVelocity
@@ -150,7 +161,10 @@ impl ClosedLoop {
         Wall1d::new(params)?;
         let mut c = params.controller;
         c.method = params.method.controller_method();
-        let renderer = Renderer::<f64>::new(&c)?.bilateral();
+        let mut renderer = Renderer::<f64>::new(&c)?;
+        if bilateral {
+            renderer = renderer.bilateral();
+        }
         let zoh = params
             .hand
             .plant(params.mass, params.device_damping, c.period as f64);
@@ -380,9 +394,8 @@ impl GridAxis {
         if self.n == 0 {
             return Err(Error::OutOfRange(wtdr_core::Param::Other(which)));
         }
-        if !(self.lo.is_finite() && self.hi.is_finite()) {
-            return Err(Error::NonFinite(wtdr_core::Param::Other(which)));
-        }
+        wtdr_core::finite(self.lo, wtdr_core::Param::Other(which))?;
+        wtdr_core::finite(self.hi, wtdr_core::Param::Other(which))?;
         if self.log && !(self.lo > 0.0 && self.hi > 0.0) {
             return Err(Error::NonPositive(wtdr_core::Param::Other(which)));
         }
@@ -455,9 +468,7 @@ impl Grid {
     pub fn validate(&self) -> Result<(), Error> {
         self.x.validate("sweep x axis")?;
         self.y.validate("sweep y axis")?;
-        if !(self.duration.is_finite() && self.duration > 0.0) {
-            return Err(Error::NonPositive(wtdr_core::Param::Other("duration")));
-        }
+        wtdr_core::positive(self.duration, wtdr_core::Param::Other("duration"))?;
         for xv in [self.x.lo, self.x.hi] {
             for yv in [self.y.lo, self.y.hi] {
                 Wall1d::new(&self.params_at(xv, yv))?;

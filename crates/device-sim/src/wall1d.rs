@@ -14,7 +14,7 @@ use crate::plant::{PlantEnergy, Zoh};
 use crate::scene::{Retune, Scene};
 use crate::snapshot::{Snapshot, Wall1dSnapshot};
 use wtdr_core::controller::{Config, Method, Params, Sample, State, Status};
-use wtdr_core::{Error, Param};
+use wtdr_core::{finite, non_negative, positive, Error, Param};
 
 /// The four ways `wall1d` renders the wall.
 #[derive(Clone, Copy, Debug, PartialEq, Eq)]
@@ -389,37 +389,19 @@ pub struct Wall1d {
     last: Option<StepOut>,
 }
 
-fn check(x: f64, p: Param, positive: bool) -> Result<f64, Error> {
-    if !x.is_finite() {
-        Err(Error::NonFinite(p))
-    } else if positive && x <= 0.0 {
-        Err(Error::NonPositive(p))
-    } else if x < 0.0 {
-        Err(Error::Negative(p))
-    } else {
-        Ok(x)
-    }
-}
-
 impl Wall1d {
     /// Validates `params` and builds the scene at its initial state.
     pub fn new(params: &Wall1dParams) -> Result<Self, Error> {
         let mut p = *params;
         p.controller.method = p.method.controller_method();
-        check(p.mass, Param::Mass, true)?;
-        check(p.device_damping, Param::Damping, false)?;
-        if !p.x0.is_finite() {
-            return Err(Error::NonFinite(Param::Other("initial position")));
-        }
-        if !p.v0.is_finite() {
-            return Err(Error::NonFinite(Param::Other("initial velocity")));
-        }
+        positive(p.mass, Param::Mass)?;
+        non_negative(p.device_damping, Param::Damping)?;
+        finite(p.x0, Param::Other("initial position"))?;
+        finite(p.v0, Param::Other("initial velocity"))?;
         let config = Config::new(&p.controller)?;
         match p.hand {
             Hand::Force(f) => {
-                if !f.is_finite() {
-                    return Err(Error::NonFinite(Param::Other("hand force")));
-                }
+                finite(f, Param::Other("hand force"))?;
             }
             Hand::Impedance {
                 mass,
@@ -427,12 +409,10 @@ impl Wall1d {
                 stiffness,
                 setpoint,
             } => {
-                check(mass, Param::Other("hand mass"), false)?;
-                check(damping, Param::Other("hand damping"), false)?;
-                check(stiffness, Param::Other("hand stiffness"), false)?;
-                if !setpoint.is_finite() {
-                    return Err(Error::NonFinite(Param::Other("hand set point")));
-                }
+                non_negative(mass, Param::Other("hand mass"))?;
+                non_negative(damping, Param::Other("hand damping"))?;
+                non_negative(stiffness, Param::Other("hand stiffness"))?;
+                finite(setpoint, Param::Other("hand set point"))?;
             }
         }
         let state = config.new_state();
@@ -501,8 +481,8 @@ impl Wall1d {
     }
 
     fn set_hand_input(&mut self, input: Option<f64>, name: &'static str) -> Result<(), Error> {
-        if input.is_some_and(|x| !x.is_finite()) {
-            return Err(Error::NonFinite(Param::Other(name)));
+        if let Some(x) = input {
+            finite(x, Param::Other(name))?;
         }
         self.hand_input = input;
         self.plant.hand = with_input(self.params.hand, input);

@@ -30,7 +30,7 @@ use wtdr_core::kinematics::{CoupledTendon, DCoupledTendon, DTwoLink, TwoLink};
 use wtdr_core::passivity::Band;
 use wtdr_core::two_link::{Anchor, Device, TwoLinkParams, TwoLinkTelemetry};
 use wtdr_core::velocity::Estimator;
-use wtdr_core::{Error, Param};
+use wtdr_core::{non_negative, positive, Error, Param};
 
 use crate::brake_plant::{karnopp, BrakeHardware, BrakeTorque};
 use crate::scene::{record, Retune, Scene};
@@ -188,24 +188,6 @@ pub const COLUMNS: &[&str] = &[
     "status",           // controller status flags
 ];
 
-fn check(x: f64, p: &'static str) -> Result<f64, Error> {
-    if !x.is_finite() {
-        Err(Error::NonFinite(Param::Other(p)))
-    } else if x < 0.0 {
-        Err(Error::Negative(Param::Other(p)))
-    } else {
-        Ok(x)
-    }
-}
-
-fn check_positive(x: f64, p: &'static str) -> Result<f64, Error> {
-    if check(x, p)? == 0.0 {
-        Err(Error::NonPositive(Param::Other(p)))
-    } else {
-        Ok(x)
-    }
-}
-
 /// Inertia of the arm: link masses as uniform rods, handle as a point at the tip.
 #[derive(Clone, Copy, Debug, PartialEq)]
 struct Inertia {
@@ -304,22 +286,22 @@ pub struct WallFollow {
 impl WallFollow {
     /// Validates `p` and builds the scene at its start.
     pub fn new(p: &WallFollowParams) -> Result<Self, Error> {
-        check(p.link_mass[0], "link mass 1")?;
-        check(p.link_mass[1], "link mass 2")?;
-        check(p.handle_mass, "handle mass")?;
-        check_positive(p.rotor_inertia, "rotor inertia")?;
-        check(p.joint_damping, "joint damping")?;
-        check(p.wall_damping, "wall damping")?;
-        check(p.brake_lag, "brake lag")?;
-        check(p.residual_torque, "residual torque")?;
-        check_positive(p.stick_band, "stick band")?;
-        check_positive(p.counts_per_rev, "counts per revolution")?;
-        check(p.hand_stiffness, "hand stiffness")?;
-        check(p.hand_damping, "hand damping")?;
-        check(p.press_force, "press force")?;
-        check(p.hand_speed, "hand speed")?;
-        check(p.approach_speed, "approach speed")?;
-        check_positive(p.duration, "duration")?;
+        non_negative(p.link_mass[0], Param::Other("link mass 1"))?;
+        non_negative(p.link_mass[1], Param::Other("link mass 2"))?;
+        non_negative(p.handle_mass, Param::Other("handle mass"))?;
+        positive(p.rotor_inertia, Param::Other("rotor inertia"))?;
+        non_negative(p.joint_damping, Param::Other("joint damping"))?;
+        non_negative(p.wall_damping, Param::Other("wall damping"))?;
+        non_negative(p.brake_lag, Param::Other("brake lag"))?;
+        non_negative(p.residual_torque, Param::Other("residual torque"))?;
+        positive(p.stick_band, Param::Other("stick band"))?;
+        positive(p.counts_per_rev, Param::Other("counts per revolution"))?;
+        non_negative(p.hand_stiffness, Param::Other("hand stiffness"))?;
+        non_negative(p.hand_damping, Param::Other("hand damping"))?;
+        non_negative(p.press_force, Param::Other("press force"))?;
+        non_negative(p.hand_speed, Param::Other("hand speed"))?;
+        non_negative(p.approach_speed, Param::Other("approach speed"))?;
+        positive(p.duration, Param::Other("duration"))?;
         if p.release_time.is_nan() {
             return Err(Error::NonFinite(Param::Other("release time")));
         }
@@ -439,8 +421,9 @@ impl WallFollow {
     /// `hand_damping`) pulls the handle toward `target` (m), at rest; `None` returns to the
     /// scene's scripted hand. A non-finite target is refused.
     pub fn set_hand_target(&mut self, target: Option<DVec2>) -> Result<(), Error> {
-        if target.is_some_and(|t| !t.is_finite()) {
-            return Err(Error::NonFinite(Param::Other("hand target")));
+        if let Some(t) = target {
+            wtdr_core::finite(t.x, Param::Other("hand target"))?;
+            wtdr_core::finite(t.y, Param::Other("hand target"))?;
         }
         self.hand_target = target;
         Ok(())

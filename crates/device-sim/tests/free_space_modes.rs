@@ -3,64 +3,35 @@
 //! device and the velocity estimate can damp. 1 kg mass, exact zero-order hold, b = 35 N·s/m,
 //! T = 1 ms, the wall far out of reach.
 
-use device_sim::plant::Zoh;
-use wtdr_core::controller::{Config, Linearised, Params, Renderer, Sample, Status};
+use device_sim::stability::ClosedLoop;
+use device_sim::wall1d::{Hand, Wall1d, Wall1dMethod, Wall1dParams};
+use wtdr_core::controller::{Params, Status};
 use wtdr_core::passivity::{probe, LinearSampled, StateSpace};
 use wtdr_core::velocity::Estimator;
 
-const T: f64 = 1e-3;
 const FILTERED: Estimator = Estimator::Filtered { cutoff_hz: 100.0 };
 
-fn params(estimator: Estimator) -> Params {
-    Params {
-        estimator,
-        wall_position: 0.9,
-        ..Params::default()
+/// The paper's 1 kg device under WTDR with `estimator`, the wall far out of reach.
+fn params(estimator: Estimator) -> Wall1dParams {
+    Wall1dParams {
+        method: Wall1dMethod::Wtdr,
+        controller: Params {
+            estimator,
+            wall_position: 0.9,
+            ..Params::default()
+        },
+        mass: 1.0,
+        ..Wall1dParams::default()
     }
 }
 
 /// Mass + controller in free space; linear because the unilateral wall is never reached.
-struct FreeLoop {
-    zoh: Zoh,
-    x: f64,
-    v: f64,
-    c: Linearised<f64>,
-}
-
-impl FreeLoop {
-    fn new(estimator: Estimator) -> Self {
-        Self {
-            zoh: Zoh::new(1.0, 0.0, 0.0, T),
-            x: 0.0,
-            v: 0.0,
-            c: Linearised::new(Renderer::<f64>::new(&params(estimator)).unwrap()),
-        }
-    }
-}
-
-impl LinearSampled for FreeLoop {
-    fn dim(&self) -> usize {
-        2 + self.c.dim()
-    }
-    fn read_state(&self, out: &mut [f64]) {
-        out[0] = self.x;
-        out[1] = self.v;
-        self.c.read_state(&mut out[2..]);
-    }
-    fn write_state(&mut self, s: &[f64]) {
-        self.x = s[0];
-        self.v = s[1];
-        self.c.write_state(&s[2..]);
-    }
-    fn step_linear(&mut self, hand: f64) -> f64 {
-        let f = self.c.step_linear(self.x);
-        (self.x, self.v) = self.zoh.advance(self.x, self.v, hand - f);
-        f
-    }
+fn free_loop(estimator: Estimator) -> ClosedLoop {
+    ClosedLoop::free_space(&params(estimator)).unwrap().unwrap()
 }
 
 fn radius(estimator: Estimator) -> f64 {
-    let ss: StateSpace<16> = probe(&mut FreeLoop::new(estimator)).unwrap();
+    let ss: StateSpace<16> = probe(&mut free_loop(estimator)).unwrap();
     ss.spectral_radius()
 }
 
@@ -80,7 +51,7 @@ fn quarter_rate_amplitude(f: &[f64], start: usize, w: usize) -> f64 {
 
 /// Force trace of the linear free loop after a 10 ms, 3 N push from rest (exact positions).
 fn pushed(estimator: Estimator, samples: usize) -> Vec<f64> {
-    let mut l = FreeLoop::new(estimator);
+    let mut l = free_loop(estimator);
     (0..samples)
         .map(|k| l.step_linear(if k < 10 { 3.0 } else { 0.0 }))
         .collect()
@@ -119,29 +90,19 @@ fn tustin_damps_the_quarter_rate_ring_and_keeps_a_marginal_nyquist_mode() {
 #[test]
 fn quantised_filtered_estimate_drives_the_force_to_its_limit() {
     // With a 0.1 µm encoder the filtered estimator's growing fs/4 mode saturates the force within 5 s.
-    let p = Params {
-        counts_per_unit: 1e7,
-        ..params(FILTERED)
-    };
-    let cfg = Config::new(&p).unwrap();
-    let mut st = cfg.new_state();
-    let zoh = Zoh::new(1.0, 0.0, 0.0, T);
-    let (mut x, mut v) = (0.0f64, 0.0f64);
+    let mut p = params(FILTERED);
+    p.controller.counts_per_unit = 1e7;
+    p.hand = Hand::Force(3.0);
+    let mut scene = Wall1d::new(&p).unwrap();
     let mut saturated_at = None;
     for k in 0..5000 {
-        let counts = (x * 1e7).round() as i32;
-        let c = cfg.step(
-            &mut st,
-            &Sample {
-                counts: [counts, 0],
-                hand: [0.0; 2],
-            },
-        );
-        if c.status.contains(Status::SATURATED) && saturated_at.is_none() {
+        if k == 10 {
+            scene.set_hand_force(Some(0.0)).unwrap();
+        }
+        let out = scene.advance();
+        if out.status.contains(Status::SATURATED) && saturated_at.is_none() {
             saturated_at = Some(k);
         }
-        let hand = if k < 10 { 3.0 } else { 0.0 };
-        (x, v) = zoh.advance(x, v, hand - c.output[0] as f64);
     }
     assert!(saturated_at.is_some(), "force never reached its limit");
 }

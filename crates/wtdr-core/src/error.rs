@@ -110,7 +110,7 @@ impl fmt::Display for Error {
 impl core::error::Error for Error {}
 
 /// `x` must be finite and > 0.
-pub(crate) fn positive<R: crate::Real>(x: R, p: Param) -> Result<R, Error> {
+pub fn positive<R: crate::Real>(x: R, p: Param) -> Result<R, Error> {
     if !x.is_finite() {
         Err(Error::NonFinite(p))
     } else if x <= R::ZERO {
@@ -121,7 +121,7 @@ pub(crate) fn positive<R: crate::Real>(x: R, p: Param) -> Result<R, Error> {
 }
 
 /// `x` must be finite and >= 0.
-pub(crate) fn non_negative<R: crate::Real>(x: R, p: Param) -> Result<R, Error> {
+pub fn non_negative<R: crate::Real>(x: R, p: Param) -> Result<R, Error> {
     if !x.is_finite() {
         Err(Error::NonFinite(p))
     } else if x < R::ZERO {
@@ -132,7 +132,7 @@ pub(crate) fn non_negative<R: crate::Real>(x: R, p: Param) -> Result<R, Error> {
 }
 
 /// `x` must be finite.
-pub(crate) fn finite<R: crate::Real>(x: R, p: Param) -> Result<R, Error> {
+pub fn finite<R: crate::Real>(x: R, p: Param) -> Result<R, Error> {
     if x.is_finite() {
         Ok(x)
     } else {

@@ -29,5 +29,5 @@ pub mod velocity;
 pub mod wall;
 pub mod wave;
 
-pub use error::{Error, Param};
+pub use error::{finite, non_negative, positive, Error, Param};
 pub use num::Real;
