@@ -1,34 +1,13 @@
 //! `wtdr band`: the passive range of `b` (eq. 29 in closed form, or eq. 13 applied to the
 //! implemented WTDR with a chosen velocity estimator) and Colgate's bound for the conventional wall.
 
-use crate::cli_scene::to_f32;
-use clap::{Args, ValueEnum};
+use crate::args::{to_f32, Velocity, WallIntegrator};
+use clap::Args;
 use serde_json::json;
 use wtdr_core::analysis::{implemented_band, required_damping};
 use wtdr_core::controller::Params;
 use wtdr_core::passivity::{band_closed_form, colgate_min_damping, Band};
-use wtdr_core::velocity::Estimator;
-use wtdr_core::wall::{Integrator, Wall};
-
-/// Velocity estimator, as the CLI names it.
-#[derive(Clone, Copy, Debug, ValueEnum)]
-pub enum Velocity {
-    /// Tustin (bilinear) differentiator: reproduces eq. (29) with the trapezoidal wall.
-    Tustin,
-    /// Backward difference.
-    Backward,
-    /// Backward difference through a first-order low-pass (see --cutoff).
-    Filtered,
-}
-
-/// Wall integrator, as the CLI names it.
-#[derive(Clone, Copy, Debug, ValueEnum)]
-pub enum WallIntegrator {
-    /// Trapezoidal (eq. 23, corrected).
-    Trapezoidal,
-    /// Backward Euler.
-    BackwardEuler,
-}
+use wtdr_core::wall::Wall;
 
 /// Arguments of `wtdr band`.
 #[derive(Args, Debug)]
@@ -79,20 +58,11 @@ pub fn run(a: &BandArgs) -> Result<(), String> {
             stiffness: to_f32(a.stiffness, "stiffness k")?,
             period: to_f32(a.period, "period T")?,
             estimator,
-            integrator: match a.integrator {
-                WallIntegrator::Trapezoidal => Integrator::Trapezoidal,
-                WallIntegrator::BackwardEuler => Integrator::BackwardEuler,
-            },
+            integrator: a.integrator.integrator(),
             ..Params::default()
         })
     };
-    let estimator = match a.velocity {
-        None | Some(Velocity::Tustin) => Estimator::Tustin,
-        Some(Velocity::Backward) => Estimator::Backward,
-        Some(Velocity::Filtered) => Estimator::Filtered {
-            cutoff_hz: a.cutoff,
-        },
-    };
+    let estimator = a.velocity.unwrap_or(Velocity::Tustin).estimator(a.cutoff);
     let (source, band) = match a.velocity {
         None => (
             "closed form, eqs. (27)-(29)".to_string(),

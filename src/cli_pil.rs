@@ -2,6 +2,7 @@
 //! host; every control step is computed by the firmware over a serial port (`--port`), by the
 //! firmware on QEMU (`--qemu`), or by the host's own controller (`--local`), in lock step.
 
+use crate::args::{Wall1dArgs, WallFollowArgs};
 use crate::pil_plant::PilWall1d;
 use clap::{Args, ValueEnum};
 use device_sim::Table;
@@ -34,10 +35,10 @@ pub struct PilArgs {
     pub scene: Scene,
     /// The scene's options, as `wtdr scene wall1d` takes them.
     #[command(flatten)]
-    pub wall1d: crate::cli_scene::Wall1dArgs,
+    pub wall1d: Wall1dArgs,
     /// The options of `wtdr scene wall_follow`.
     #[command(flatten)]
-    pub wall_follow: crate::cli_wall_follow::WallFollowArgs,
+    pub wall_follow: WallFollowArgs,
     /// Serial port of a board running the firmware.
     #[arg(long, conflicts_with_all = ["qemu", "local"])]
     pub port: Option<String>,

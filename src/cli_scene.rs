@@ -1,194 +1,14 @@
 //! `wtdr scene`: run one scene (`wall1d`) with every parameter settable, write its table as CSV
 //! (`-` for stdout) and optionally a PNG chart. The scene flags are shared with `wtdr sweep`.
 
-use crate::cli_band::{Velocity, WallIntegrator};
-use clap::{Args, ValueEnum};
-use device_sim::wall1d::{Hand, Wall1d, Wall1dMethod, Wall1dParams, DEFAULT_DAMPED_DAMPING};
+use crate::args::{Wall1dArgs, WallFollowArgs};
+use clap::Args;
+use device_sim::wall1d::Wall1d;
 use device_sim::wall_follow::WallFollow;
 use device_sim::{record, Scene};
 use std::path::PathBuf;
-use wtdr_core::controller::Params;
-use wtdr_core::velocity::Estimator;
-use wtdr_core::wall::Integrator;
 use wtdr_report::chart::{self, Panel, Series};
 use wtdr_report::reproduce::two_link::figure_chart;
-
-/// Rendering method of `wall1d`, as the CLI names it.
-#[derive(Clone, Copy, Debug, ValueEnum)]
-pub enum MethodArg {
-    /// The conventional sampled spring (fig. 5).
-    Conventional,
-    /// The conventional spring on a device with physical damping (--damping).
-    Damped,
-    /// Wave transformation with delayed reflection (fig. 9).
-    Wtdr,
-    /// The conventional spring with the time-domain passivity observer/controller.
-    Tdpa,
-    /// TDPA with Hannaford & Ryu's original velocity observer (baseline).
-    TdpaVelocity,
-}
-
-impl MethodArg {
-    fn method(self) -> Wall1dMethod {
-        match self {
-            MethodArg::Conventional => Wall1dMethod::Conventional,
-            MethodArg::Damped => Wall1dMethod::Damped,
-            MethodArg::Wtdr => Wall1dMethod::Wtdr,
-            MethodArg::Tdpa => Wall1dMethod::Tdpa,
-            MethodArg::TdpaVelocity => Wall1dMethod::TdpaVelocity,
-        }
-    }
-}
-
-/// Parameters of the `wall1d` scene (defaults: the paper's fig. 9a).
-#[derive(Args, Debug, Clone)]
-pub struct Wall1dArgs {
-    /// Rendering method.
-    #[arg(long, value_enum, default_value = "wtdr")]
-    pub method: MethodArg,
-    /// Wave impedance b, N·s/m (wtdr).
-    #[arg(
-        long,
-        short = 'b',
-        default_value_t = 35.0,
-        allow_negative_numbers = true
-    )]
-    pub impedance: f64,
-    /// Transmission delay T_d, s, a whole number of periods (wtdr).
-    #[arg(long, default_value_t = 0.0, allow_negative_numbers = true)]
-    pub delay: f64,
-    /// Device mass m_d, kg.
-    #[arg(long, default_value_t = 1.0, allow_negative_numbers = true)]
-    pub mass: f64,
-    /// Physical device damping b_d, N·s/m (default: 0, or 6 for --method damped).
-    #[arg(long, allow_negative_numbers = true)]
-    pub damping: Option<f64>,
-    /// Wall stiffness k, N/m.
-    #[arg(
-        long,
-        short = 'k',
-        default_value_t = 10_000.0,
-        allow_negative_numbers = true
-    )]
-    pub stiffness: f64,
-    /// Virtual wall damping B, N·s/m.
-    #[arg(long, default_value_t = 0.0, allow_negative_numbers = true)]
-    pub wall_damping: f64,
-    /// Sample period T, s.
-    #[arg(
-        long,
-        short = 'T',
-        default_value_t = 1e-3,
-        allow_negative_numbers = true
-    )]
-    pub period: f64,
-    /// Velocity estimator.
-    #[arg(long, value_enum, default_value = "tustin")]
-    pub velocity: Velocity,
-    /// Cut-off of the filtered estimator, Hz.
-    #[arg(long, default_value_t = 100.0, allow_negative_numbers = true)]
-    pub cutoff: f32,
-    /// Environment integrator (wtdr).
-    #[arg(long, value_enum, default_value = "trapezoidal")]
-    pub integrator: WallIntegrator,
-    /// Encoder resolution, counts per metre (the finest the controller takes over the
-    /// ±--position-limit range is 2^24 / limit).
-    #[arg(long, default_value_t = 1.6e8, allow_negative_numbers = true)]
-    pub counts_per_metre: f64,
-    /// Position range, m: beyond it the controller faults.
-    #[arg(long, default_value_t = 0.1, allow_negative_numbers = true)]
-    pub position_limit: f64,
-    /// Force limit of the controller, N.
-    #[arg(long, default_value_t = 100.0, allow_negative_numbers = true)]
-    pub force_limit: f64,
-    /// Constant hand force, N (positive pushes into the wall).
-    #[arg(long, default_value_t = 3.0, allow_negative_numbers = true)]
-    pub hand_force: f64,
-    /// Passive hand instead of a constant force: hand spring stiffness, N/m.
-    #[arg(long, allow_negative_numbers = true)]
-    pub hand_stiffness: Option<f64>,
-    /// Passive hand: damping, N·s/m.
-    #[arg(long, default_value_t = 0.0, allow_negative_numbers = true)]
-    pub hand_damping: f64,
-    /// Passive hand: mass moving with the device, kg.
-    #[arg(long, default_value_t = 0.0, allow_negative_numbers = true)]
-    pub hand_mass: f64,
-    /// Passive hand: set point of the hand spring, m (default: where it pushes with --hand-force at x = 0).
-    #[arg(long, allow_negative_numbers = true)]
-    pub hand_setpoint: Option<f64>,
-    /// Initial position, m (the wall surface is at 0).
-    #[arg(long, default_value_t = 0.0, allow_negative_numbers = true)]
-    pub x0: f64,
-    /// Initial velocity, m/s.
-    #[arg(long, default_value_t = 0.0, allow_negative_numbers = true)]
-    pub v0: f64,
-}
-
-/// `x` as the controller's `f32`, or an error naming the parameter if it does not fit.
-pub(crate) fn to_f32(x: f64, name: &str) -> Result<f32, String> {
-    let y = x as f32;
-    if x.is_finite() && !y.is_finite() {
-        return Err(format!("{name} = {x} does not fit the controller's f32"));
-    }
-    Ok(y)
-}
-
-impl Wall1dArgs {
-    /// The scene parameters; the scene validates them (see [`Wall1d::new`]).
-    pub fn params(&self) -> Result<Wall1dParams, String> {
-        let method = self.method.method();
-        let base = Wall1dParams::paper(method);
-        let hand = match self.hand_stiffness {
-            None => Hand::Force(self.hand_force),
-            Some(ks) => Hand::Impedance {
-                mass: self.hand_mass,
-                damping: self.hand_damping,
-                stiffness: ks,
-                setpoint: self.hand_setpoint.unwrap_or(if ks > 0.0 {
-                    self.hand_force / ks
-                } else {
-                    0.0
-                }),
-            },
-        };
-        let p = Wall1dParams {
-            method,
-            controller: Params {
-                wave_impedance: to_f32(self.impedance, "impedance b")?,
-                delay: to_f32(self.delay, "delay")?,
-                stiffness: to_f32(self.stiffness, "stiffness k")?,
-                wall_damping: to_f32(self.wall_damping, "wall damping")?,
-                period: to_f32(self.period, "period T")?,
-                estimator: match self.velocity {
-                    Velocity::Tustin => Estimator::Tustin,
-                    Velocity::Backward => Estimator::Backward,
-                    Velocity::Filtered => Estimator::Filtered {
-                        cutoff_hz: self.cutoff,
-                    },
-                },
-                integrator: match self.integrator {
-                    WallIntegrator::Trapezoidal => Integrator::Trapezoidal,
-                    WallIntegrator::BackwardEuler => Integrator::BackwardEuler,
-                },
-                counts_per_unit: to_f32(self.counts_per_metre, "counts per metre")?,
-                force_limit: to_f32(self.force_limit, "force limit")?,
-                position_limit: to_f32(self.position_limit, "position limit")?,
-                ..base.controller
-            },
-            mass: self.mass,
-            device_damping: self.damping.unwrap_or(if method == Wall1dMethod::Damped {
-                DEFAULT_DAMPED_DAMPING
-            } else {
-                0.0
-            }),
-            hand,
-            x0: self.x0,
-            v0: self.v0,
-        };
-        Wall1d::new(&p).map_err(|e| e.to_string())?;
-        Ok(p)
-    }
-}
 
 /// Arguments of `wtdr scene`.
 #[derive(Args, Debug)]
@@ -198,7 +18,7 @@ pub struct SceneArgs {
     #[command(flatten)]
     pub wall1d: Wall1dArgs,
     #[command(flatten)]
-    pub wall_follow: crate::cli_wall_follow::WallFollowArgs,
+    pub wall_follow: WallFollowArgs,
     /// Simulated time, s.
     #[arg(long, default_value_t = 2.0, allow_negative_numbers = true)]
     pub duration: f64,

@@ -2,7 +2,7 @@
 //! and, where the loop is linear, by the spectral radius; PNG with the eq. (29) band or Colgate's
 //! bound overlaid, the grid as CSV, verdict counts as JSON.
 
-use crate::cli_scene::Wall1dArgs;
+use crate::args::Wall1dArgs;
 use crate::progress::CellBar;
 use clap::{Args, ValueEnum};
 use device_sim::stability::{Grid, GridAxis, SweepParam};

@@ -3,13 +3,13 @@
 use clap::{Parser, Subcommand};
 use std::process::ExitCode;
 
+mod args;
 mod cli_band;
 mod cli_link;
 mod cli_pil;
 mod cli_reproduce;
 mod cli_scene;
 mod cli_sweep;
-mod cli_wall_follow;
 mod pil_plant;
 mod pil_wall_follow;
 mod progress;

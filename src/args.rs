@@ -1,0 +1,362 @@
+//! Argument types of the `wtdr` subcommands and their conversions into the simulator's and the
+//! core's parameters, in one leaf module: every `cli_*` module takes its shared options from
+//! here and from nowhere else, so no subcommand imports another.
+
+use clap::{Args, ValueEnum};
+use device_sim::wall1d::{Hand, Wall1d, Wall1dMethod, Wall1dParams, DEFAULT_DAMPED_DAMPING};
+use device_sim::wall_follow::WallFollowParams;
+use wtdr_core::controller::{Method, Params};
+use wtdr_core::two_link::Anchor;
+use wtdr_core::velocity::Estimator;
+use wtdr_core::wall::Integrator;
+
+/// Velocity estimator, as the CLI names it.
+#[derive(Clone, Copy, Debug, ValueEnum)]
+pub enum Velocity {
+    /// Tustin (bilinear) differentiator: reproduces eq. (29) with the trapezoidal wall.
+    Tustin,
+    /// Backward difference.
+    Backward,
+    /// Backward difference through a first-order low-pass (see --cutoff).
+    Filtered,
+}
+
+impl Velocity {
+    /// The estimator, with `cutoff` (Hz) for the filtered one.
+    pub fn estimator(self, cutoff: f32) -> Estimator {
+        match self {
+            Velocity::Tustin => Estimator::Tustin,
+            Velocity::Backward => Estimator::Backward,
+            Velocity::Filtered => Estimator::Filtered { cutoff_hz: cutoff },
+        }
+    }
+}
+
+/// Wall integrator, as the CLI names it.
+#[derive(Clone, Copy, Debug, ValueEnum)]
+pub enum WallIntegrator {
+    /// Trapezoidal (eq. 23, corrected).
+    Trapezoidal,
+    /// Backward Euler.
+    BackwardEuler,
+}
+
+impl WallIntegrator {
+    /// The integrator.
+    pub fn integrator(self) -> Integrator {
+        match self {
+            WallIntegrator::Trapezoidal => Integrator::Trapezoidal,
+            WallIntegrator::BackwardEuler => Integrator::BackwardEuler,
+        }
+    }
+}
+
+/// Rendering method of `wall1d`, as the CLI names it.
+#[derive(Clone, Copy, Debug, ValueEnum)]
+pub enum MethodArg {
+    /// The conventional sampled spring (fig. 5).
+    Conventional,
+    /// The conventional spring on a device with physical damping (--damping).
+    Damped,
+    /// Wave transformation with delayed reflection (fig. 9).
+    Wtdr,
+    /// The conventional spring with the time-domain passivity observer/controller.
+    Tdpa,
+    /// TDPA with Hannaford & Ryu's original velocity observer (baseline).
+    TdpaVelocity,
+}
+
+impl MethodArg {
+    /// The scene's method.
+    pub fn method(self) -> Wall1dMethod {
+        match self {
+            MethodArg::Conventional => Wall1dMethod::Conventional,
+            MethodArg::Damped => Wall1dMethod::Damped,
+            MethodArg::Wtdr => Wall1dMethod::Wtdr,
+            MethodArg::Tdpa => Wall1dMethod::Tdpa,
+            MethodArg::TdpaVelocity => Wall1dMethod::TdpaVelocity,
+        }
+    }
+}
+
+/// Parameters of the `wall1d` scene (defaults: the paper's fig. 9a).
+#[derive(Args, Debug, Clone)]
+pub struct Wall1dArgs {
+    /// Rendering method.
+    #[arg(long, value_enum, default_value = "wtdr")]
+    pub method: MethodArg,
+    /// Wave impedance b, N·s/m (wtdr).
+    #[arg(
+        long,
+        short = 'b',
+        default_value_t = 35.0,
+        allow_negative_numbers = true
+    )]
+    pub impedance: f64,
+    /// Transmission delay T_d, s, a whole number of periods (wtdr).
+    #[arg(long, default_value_t = 0.0, allow_negative_numbers = true)]
+    pub delay: f64,
+    /// Device mass m_d, kg.
+    #[arg(long, default_value_t = 1.0, allow_negative_numbers = true)]
+    pub mass: f64,
+    /// Physical device damping b_d, N·s/m (default: 0, or 6 for --method damped).
+    #[arg(long, allow_negative_numbers = true)]
+    pub damping: Option<f64>,
+    /// Wall stiffness k, N/m.
+    #[arg(
+        long,
+        short = 'k',
+        default_value_t = 10_000.0,
+        allow_negative_numbers = true
+    )]
+    pub stiffness: f64,
+    /// Virtual wall damping B, N·s/m.
+    #[arg(long, default_value_t = 0.0, allow_negative_numbers = true)]
+    pub wall_damping: f64,
+    /// Sample period T, s.
+    #[arg(
+        long,
+        short = 'T',
+        default_value_t = 1e-3,
+        allow_negative_numbers = true
+    )]
+    pub period: f64,
+    /// Velocity estimator.
+    #[arg(long, value_enum, default_value = "tustin")]
+    pub velocity: Velocity,
+    /// Cut-off of the filtered estimator, Hz.
+    #[arg(long, default_value_t = 100.0, allow_negative_numbers = true)]
+    pub cutoff: f32,
+    /// Environment integrator (wtdr).
+    #[arg(long, value_enum, default_value = "trapezoidal")]
+    pub integrator: WallIntegrator,
+    /// Encoder resolution, counts per metre (the finest the controller takes over the
+    /// ±--position-limit range is 2^24 / limit).
+    #[arg(long, default_value_t = 1.6e8, allow_negative_numbers = true)]
+    pub counts_per_metre: f64,
+    /// Position range, m: beyond it the controller faults.
+    #[arg(long, default_value_t = 0.1, allow_negative_numbers = true)]
+    pub position_limit: f64,
+    /// Force limit of the controller, N.
+    #[arg(long, default_value_t = 100.0, allow_negative_numbers = true)]
+    pub force_limit: f64,
+    /// Constant hand force, N (positive pushes into the wall).
+    #[arg(long, default_value_t = 3.0, allow_negative_numbers = true)]
+    pub hand_force: f64,
+    /// Passive hand instead of a constant force: hand spring stiffness, N/m.
+    #[arg(long, allow_negative_numbers = true)]
+    pub hand_stiffness: Option<f64>,
+    /// Passive hand: damping, N·s/m.
+    #[arg(long, default_value_t = 0.0, allow_negative_numbers = true)]
+    pub hand_damping: f64,
+    /// Passive hand: mass moving with the device, kg.
+    #[arg(long, default_value_t = 0.0, allow_negative_numbers = true)]
+    pub hand_mass: f64,
+    /// Passive hand: set point of the hand spring, m (default: where it pushes with --hand-force at x = 0).
+    #[arg(long, allow_negative_numbers = true)]
+    pub hand_setpoint: Option<f64>,
+    /// Initial position, m (the wall surface is at 0).
+    #[arg(long, default_value_t = 0.0, allow_negative_numbers = true)]
+    pub x0: f64,
+    /// Initial velocity, m/s.
+    #[arg(long, default_value_t = 0.0, allow_negative_numbers = true)]
+    pub v0: f64,
+}
+
+/// `x` as the controller's `f32`, or an error naming the parameter if it does not fit.
+pub(crate) fn to_f32(x: f64, name: &str) -> Result<f32, String> {
+    let y = x as f32;
+    if x.is_finite() && !y.is_finite() {
+        return Err(format!("{name} = {x} does not fit the controller's f32"));
+    }
+    Ok(y)
+}
+
+impl Wall1dArgs {
+    /// The scene parameters; the scene validates them (see [`Wall1d::new`]).
+    pub fn params(&self) -> Result<Wall1dParams, String> {
+        let method = self.method.method();
+        let base = Wall1dParams::paper(method);
+        let hand = match self.hand_stiffness {
+            None => Hand::Force(self.hand_force),
+            Some(ks) => Hand::Impedance {
+                mass: self.hand_mass,
+                damping: self.hand_damping,
+                stiffness: ks,
+                setpoint: self.hand_setpoint.unwrap_or(if ks > 0.0 {
+                    self.hand_force / ks
+                } else {
+                    0.0
+                }),
+            },
+        };
+        let p = Wall1dParams {
+            method,
+            controller: Params {
+                wave_impedance: to_f32(self.impedance, "impedance b")?,
+                delay: to_f32(self.delay, "delay")?,
+                stiffness: to_f32(self.stiffness, "stiffness k")?,
+                wall_damping: to_f32(self.wall_damping, "wall damping")?,
+                period: to_f32(self.period, "period T")?,
+                estimator: self.velocity.estimator(self.cutoff),
+                integrator: self.integrator.integrator(),
+                counts_per_unit: to_f32(self.counts_per_metre, "counts per metre")?,
+                force_limit: to_f32(self.force_limit, "force limit")?,
+                position_limit: to_f32(self.position_limit, "position limit")?,
+                ..base.controller
+            },
+            mass: self.mass,
+            device_damping: self.damping.unwrap_or(if method == Wall1dMethod::Damped {
+                DEFAULT_DAMPED_DAMPING
+            } else {
+                0.0
+            }),
+            hand,
+            x0: self.x0,
+            v0: self.v0,
+        };
+        Wall1d::new(&p).map_err(|e| e.to_string())?;
+        Ok(p)
+    }
+}
+
+/// Anchoring of the WTDR environment, as the CLI names it.
+#[derive(Clone, Copy, Debug, ValueEnum)]
+pub enum AnchorArg {
+    /// No anchor: the environment only follows the wave (drifts; free space rings).
+    None,
+    /// Put at the measured position (waves at free motion, no force) whenever outside the wall.
+    FreeSpace,
+    /// As free-space, but only once the environment has left the wall too.
+    Released,
+}
+
+/// Options of `wall_follow` (defaults: `WallFollowParams::default()`).
+#[derive(Args, Debug, Clone)]
+pub struct WallFollowArgs {
+    /// wall_follow: velocity estimate along the wall normal (the wall and WTDR see it).
+    #[arg(long, value_enum, default_value = "filtered")]
+    pub normal_velocity: Velocity,
+    /// wall_follow: cut-off of the filtered normal-velocity estimate, Hz.
+    #[arg(long, default_value_t = 300.0, allow_negative_numbers = true)]
+    pub normal_cutoff: f32,
+    /// wall_follow: cut-off of the filtered brake-shaft speed estimate (stick-slip), Hz.
+    #[arg(long, default_value_t = 100.0, allow_negative_numbers = true)]
+    pub shaft_cutoff: f32,
+    /// wall_follow: time constant of the brake torque, s.
+    #[arg(long, default_value_t = 10e-3, allow_negative_numbers = true)]
+    pub brake_lag: f64,
+    /// wall_follow: largest brake torque, N·m.
+    #[arg(long, default_value_t = 1.0, allow_negative_numbers = true)]
+    pub brake_torque: f64,
+    /// wall_follow: force with which the hand presses into the wall, N.
+    #[arg(long, default_value_t = 2.0, allow_negative_numbers = true)]
+    pub press_force: f64,
+    /// wall_follow: stiffness of the hand toward its moving target, N/m.
+    #[arg(long, default_value_t = 200.0, allow_negative_numbers = true)]
+    pub grip_stiffness: f64,
+    /// wall_follow: damping of the hand, N·s/m.
+    #[arg(long, default_value_t = 2.0, allow_negative_numbers = true)]
+    pub grip_damping: f64,
+    /// wall_follow: speed of the hand along +x, m/s.
+    #[arg(long, default_value_t = 0.04, allow_negative_numbers = true)]
+    pub hand_speed: f64,
+    /// wall_follow: time at which the hand lets go of the wall, s (default: never).
+    #[arg(long, allow_negative_numbers = true)]
+    pub release_time: Option<f64>,
+    /// wall_follow: encoder counts per brake-shaft revolution.
+    #[arg(long, default_value_t = 10_000.0, allow_negative_numbers = true)]
+    pub counts_per_rev: f64,
+    /// wall_follow: factor on every mass and inertia of the arm.
+    #[arg(long, default_value_t = 1.0, allow_negative_numbers = true)]
+    pub mass_scale: f64,
+    /// wall_follow: anchoring of the WTDR environment.
+    #[arg(long, value_enum, default_value = "free-space")]
+    pub anchor: AnchorArg,
+    /// wall_follow: integration steps per sample period.
+    #[arg(long, default_value_t = 20)]
+    pub substeps: usize,
+    /// wall_follow: the controller does not read the hand force.
+    #[arg(long)]
+    pub no_hand_sensor: bool,
+}
+
+impl WallFollowArgs {
+    /// The scene parameters; `WallFollow::new` validates them.
+    pub fn params(&self, shared: &Wall1dArgs, duration: f64) -> Result<WallFollowParams, String> {
+        let method = match shared.method {
+            MethodArg::Conventional => Method::Conventional,
+            MethodArg::Wtdr => Method::Wtdr,
+            other => {
+                return Err(format!(
+                    "wall_follow renders with --method conventional or wtdr, not {other:?}"
+                ))
+            }
+        };
+        if !(self.mass_scale.is_finite() && self.mass_scale > 0.0) {
+            return Err(format!("--mass-scale must be > 0, got {}", self.mass_scale));
+        }
+        let d = WallFollowParams::default();
+        let s = self.mass_scale;
+        Ok(WallFollowParams {
+            method,
+            wave_impedance: shared.impedance,
+            stiffness: shared.stiffness,
+            wall_damping: shared.wall_damping,
+            period: shared.period,
+            duration,
+            link_mass: [d.link_mass[0] * s, d.link_mass[1] * s],
+            handle_mass: d.handle_mass * s,
+            rotor_inertia: d.rotor_inertia * s,
+            brake_max_torque: self.brake_torque,
+            brake_lag: self.brake_lag,
+            counts_per_rev: self.counts_per_rev,
+            hand_stiffness: self.grip_stiffness,
+            hand_damping: self.grip_damping,
+            press_force: self.press_force,
+            hand_speed: self.hand_speed,
+            release_time: self.release_time.unwrap_or(f64::INFINITY),
+            hand_sensor: !self.no_hand_sensor,
+            estimator: self.normal_velocity.estimator(self.normal_cutoff),
+            shaft_estimator: Estimator::Filtered {
+                cutoff_hz: self.shaft_cutoff,
+            },
+            anchor: match self.anchor {
+                AnchorArg::None => Anchor::None,
+                AnchorArg::FreeSpace => Anchor::FreeSpace,
+                AnchorArg::Released => Anchor::Released,
+            },
+            substeps: self.substeps,
+            ..d
+        })
+    }
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+    use clap::{FromArgMatches, Parser};
+
+    /// The scene options as `wtdr scene` flattens them.
+    #[derive(Parser)]
+    struct Wrap {
+        #[command(flatten)]
+        wall1d: Wall1dArgs,
+        #[command(flatten)]
+        wall_follow: WallFollowArgs,
+    }
+
+    /// `wtdr scene wall_follow --method wtdr` with no other option runs the documented scene:
+    /// every option's default is the field of `WallFollowParams::default()` it sets (the
+    /// duration, which the CLI chooses, aside).
+    #[test]
+    fn cli_defaults_are_the_scene_defaults() {
+        let m = <Wrap as clap::CommandFactory>::command()
+            .try_get_matches_from(["wtdr", "--method", "wtdr"])
+            .unwrap();
+        let a = Wrap::from_arg_matches(&m).unwrap();
+        let d = WallFollowParams::default();
+        let p = a.wall_follow.params(&a.wall1d, d.duration).unwrap();
+        assert_eq!(p, d);
+    }
+}
