@@ -23,7 +23,7 @@ fn bench_steps(c: &mut Criterion) {
                     k = 0;
                     scene = Wall1d::new(&p).expect("valid bench parameters");
                 }
-                black_box(scene.advance())
+                black_box(scene.step_sample())
             })
         });
     }

@@ -61,10 +61,10 @@ fn identical_traces(method: Wall1dMethod) {
     let mut sim = Wall1d::new(&scene).unwrap();
     let mut contact = 0;
     for (k, f) in fw.rows.iter().enumerate() {
-        let h = sim.advance();
+        let h = sim.step_sample();
         let t = k as f64 * 1e-3;
         assert_eq!(h.x.to_bits(), f.x.to_bits(), "t = {t}: x");
-        assert_eq!(h.v.to_bits(), f.xdot.to_bits(), "t = {t}: xdot");
+        assert_eq!(h.xdot.to_bits(), f.xdot.to_bits(), "t = {t}: xdot");
         assert_eq!(
             h.f.to_bits(),
             f64::from(f.force).to_bits(),

@@ -109,7 +109,7 @@ pub fn steady_errors(p: &Wall1dParams) -> Result<(f64, f64), Error> {
     let ideal = p.controller.wall_position as f64 + p.ideal_penetration();
     let (mut sq, mut emin) = (0.0, 0.0f64);
     for i in 0..steps {
-        let o = scene.advance();
+        let o = scene.step_sample();
         emin = emin.min(o.energy);
         if i >= steps - last {
             sq += (o.x - ideal) * (o.x - ideal);

@@ -5,7 +5,7 @@ use crate::table::Table;
 
 /// Measurements of one figure run.
 #[derive(Clone, Copy, Debug, PartialEq)]
-pub struct RunMetrics {
+pub struct FigureMetrics {
     /// Smallest plant-side stored energy, J.
     pub min_energy: f64,
     /// Largest penetration, m.
@@ -40,7 +40,7 @@ pub fn settling_time(t: &[f64], x: &[f64]) -> f64 {
 }
 
 /// Measures a figure table (columns of [`crate::wall1d::COLUMNS`]).
-pub fn metrics(table: &Table, wall_position: f64) -> RunMetrics {
+pub fn metrics(table: &Table, wall_position: f64) -> FigureMetrics {
     let col = |n: &str| table.column(n).unwrap_or(&[]);
     let (t, x, f, e) = (table.t(), col("x"), col("f"), col("energy"));
     let dt = if t.len() > 1 { t[1] - t[0] } else { 1.0 };
@@ -50,7 +50,7 @@ pub fn metrics(table: &Table, wall_position: f64) -> RunMetrics {
     }
     let mean = |c: &[f64]| last(c, tail).iter().sum::<f64>() / last(c, tail).len().max(1) as f64;
     let fl = last(f, tail);
-    RunMetrics {
+    FigureMetrics {
         min_energy: e.iter().copied().fold(f64::INFINITY, f64::min),
         max_penetration: x
             .iter()

@@ -224,8 +224,8 @@ mod tests {
         // W = F * (x_end - x_start) for a constant force, however the path is cut.
         let mut e = PlantEnergy::default();
         let mut x = 0.0;
-        for k in 0..100_000 {
-            let dx = 1e-6 * ((k % 7) as f64 - 3.0);
+        for n in 0..100_000 {
+            let dx = 1e-6 * ((n % 7) as f64 - 3.0);
             e.add(2.5, dx);
             x += dx;
         }

@@ -40,7 +40,7 @@ pub const ENERGY_FLOOR: f64 = 0.05;
 
 /// What a stability run measured.
 #[derive(Clone, Copy, Debug, PartialEq)]
-pub struct RunStats {
+pub struct GrowthStats {
     /// Peak-to-peak `x` over the second quarter, m.
     pub amplitude_2: f64,
     /// Peak-to-peak `x` over the last quarter, m.
@@ -72,8 +72,8 @@ pub fn perturbed_equilibrium(p: &mut Wall1dParams) {
     p.v0 = 0.5 * omega * pen;
 }
 
-/// Runs `wall1d` for `duration` seconds and gathers [`RunStats`] without storing a table.
-pub fn run_stats(params: &Wall1dParams, duration: f64) -> Result<RunStats, Error> {
+/// Runs `wall1d` for `duration` seconds and gathers [`GrowthStats`] without storing a table.
+pub fn growth_stats(params: &Wall1dParams, duration: f64) -> Result<GrowthStats, Error> {
     let mut scene = Wall1d::new(params)?;
     let steps = crate::scene::steps_for(duration, params.controller.period as f64).max(4);
     let q = steps / 4;
@@ -82,18 +82,18 @@ pub fn run_stats(params: &Wall1dParams, duration: f64) -> Result<RunStats, Error
     let mut finite = true;
     let mut left = false;
     let wall = params.controller.wall_position as f64;
-    let (x0, v0) = (params.x0, params.v0);
+    let (x0, xdot0) = (params.x0, params.v0);
     let m = params.mass + params.hand.mass();
     for i in 0..steps {
-        let o = scene.advance();
-        if !(o.x.is_finite() && o.v.is_finite() && o.f.is_finite()) || o.status.is_fault() {
+        let o = scene.step_sample();
+        if !(o.x.is_finite() && o.xdot.is_finite() && o.f.is_finite()) || o.status.is_fault() {
             finite = false;
             break;
         }
         emin = emin.min(o.energy);
         maxp = maxp.max(o.x - wall);
         let w_hand = params.hand.work(x0, o.x);
-        eabs_min = eabs_min.min(w_hand - 0.5 * m * (o.v * o.v - v0 * v0));
+        eabs_min = eabs_min.min(w_hand - 0.5 * m * (o.xdot * o.xdot - xdot0 * xdot0));
         if (q..2 * q).contains(&i) {
             lo2 = lo2.min(o.x);
             hi2 = hi2.max(o.x);
@@ -105,7 +105,7 @@ pub fn run_stats(params: &Wall1dParams, duration: f64) -> Result<RunStats, Error
         }
     }
     let hand = params.hand.held_force();
-    Ok(RunStats {
+    Ok(GrowthStats {
         amplitude_2: hi2 - lo2,
         amplitude_4: hi4 - lo4,
         generated_2: g2,
@@ -120,7 +120,7 @@ pub fn run_stats(params: &Wall1dParams, duration: f64) -> Result<RunStats, Error
 }
 
 /// The simulation rule of this module: `true` when stable.
-pub fn judge(s: &RunStats) -> bool {
+pub fn judge(s: &GrowthStats) -> bool {
     s.finite
         && !s.left_wall_late
         && s.amplitude_4 <= GROWTH * s.amplitude_2 + s.amplitude_floor
@@ -221,7 +221,7 @@ pub const RADIUS_TOLERANCE: f64 = 1e-9;
 /// Category of one cell of a stability map: the two judges (simulation, spectral radius)
 /// together.
 #[derive(Clone, Copy, Debug, PartialEq, Eq)]
-pub enum Verdict {
+pub enum Category {
     /// Both judges (simulation and spectral radius) say stable, or simulation only when no radius exists.
     Stable,
     /// Both judges say unstable, or simulation only when no radius exists.
@@ -232,22 +232,22 @@ pub enum Verdict {
     SimUnstableRadiusStable,
 }
 
-impl Verdict {
+impl Category {
     /// Every category, in legend order.
-    pub const ALL: [Verdict; 4] = [
-        Verdict::Stable,
-        Verdict::Unstable,
-        Verdict::SimStableRadiusUnstable,
-        Verdict::SimUnstableRadiusStable,
+    pub const ALL: [Category; 4] = [
+        Category::Stable,
+        Category::Unstable,
+        Category::SimStableRadiusUnstable,
+        Category::SimUnstableRadiusStable,
     ];
 
     /// Legend text.
     pub fn label(self) -> &'static str {
         match self {
-            Verdict::Stable => "stable",
-            Verdict::Unstable => "unstable",
-            Verdict::SimStableRadiusUnstable => "sim stable, radius >= 1",
-            Verdict::SimUnstableRadiusStable => "sim unstable, radius < 1",
+            Category::Stable => "stable",
+            Category::Unstable => "unstable",
+            Category::SimStableRadiusUnstable => "sim stable, radius >= 1",
+            Category::SimUnstableRadiusStable => "sim unstable, radius < 1",
         }
     }
 }
@@ -264,7 +264,7 @@ pub struct Cell {
     /// Spectral radius, if the closed loop is linear.
     pub radius: Option<f64>,
     /// The run's statistics.
-    pub stats: RunStats,
+    pub stats: GrowthStats,
 }
 
 impl Cell {
@@ -274,12 +274,12 @@ impl Cell {
     }
 
     /// Both verdicts as one map category.
-    pub fn verdict(&self) -> Verdict {
+    pub fn category(&self) -> Category {
         match (self.sim_stable, self.radius_stable()) {
-            (true, None | Some(true)) => Verdict::Stable,
-            (false, None | Some(false)) => Verdict::Unstable,
-            (true, Some(false)) => Verdict::SimStableRadiusUnstable,
-            (false, Some(true)) => Verdict::SimUnstableRadiusStable,
+            (true, None | Some(true)) => Category::Stable,
+            (false, None | Some(false)) => Category::Unstable,
+            (true, Some(false)) => Category::SimStableRadiusUnstable,
+            (false, Some(true)) => Category::SimUnstableRadiusStable,
         }
     }
 }
@@ -536,7 +536,7 @@ impl Cells for Grid {
         let (i, j) = self.coordinates(index);
         let (x, y) = (self.x.value(i), self.y.value(j));
         let p = self.params_at(x, y);
-        let stats = run_stats(&p, self.duration)?;
+        let stats = growth_stats(&p, self.duration)?;
         let radius = closed_loop_radius(&p)?;
         Ok(Cell {
             x,

@@ -88,9 +88,9 @@ pub enum Hand {
 }
 
 impl Hand {
-    /// Force the hand applies to the device at position `x` (m) and velocity `v` (m/s), N.
+    /// Force the hand applies to the device at position `x` (m) and velocity `xdot` (m/s), N.
     #[inline]
-    pub fn force(&self, x: f64, v: f64) -> f64 {
+    pub fn force(&self, x: f64, xdot: f64) -> f64 {
         match *self {
             Hand::Force(f) => f,
             Hand::Impedance {
@@ -98,7 +98,7 @@ impl Hand {
                 stiffness,
                 setpoint,
                 ..
-            } => stiffness * (setpoint - x) - damping * v,
+            } => stiffness * (setpoint - x) - damping * xdot,
         }
     }
 
@@ -251,7 +251,7 @@ pub struct StepOut {
     /// Exact position at the sample, m.
     pub x: f64,
     /// Exact velocity at the sample, m/s.
-    pub v: f64,
+    pub xdot: f64,
     /// Force held over the next period, N.
     pub f: f64,
     /// Plant-side stored energy up to the sample, J.
@@ -275,7 +275,7 @@ pub struct Wall1dPlant {
     hand: Hand,
     counts_per_unit: f64,
     x: f64,
-    v: f64,
+    xdot: f64,
     energy: PlantEnergy,
 }
 
@@ -287,7 +287,7 @@ pub struct Wall1dReading {
     /// Exact position, m.
     pub x: f64,
     /// Exact velocity, m/s.
-    pub v: f64,
+    pub xdot: f64,
     /// Force of the hand, N.
     pub hand: f64,
 }
@@ -302,7 +302,7 @@ impl Wall1dPlant {
             hand: p.hand,
             counts_per_unit: p.controller.counts_per_unit as f64,
             x: p.x0,
-            v: p.v0,
+            xdot: p.v0,
             energy: PlantEnergy::default(),
         }
     }
@@ -331,15 +331,15 @@ impl Wall1dPlant {
     /// What the controller is sent now.
     #[inline]
     pub fn read(&self) -> Wall1dReading {
-        let (x, v) = (self.x, self.v);
-        let hand = self.hand.force(x, v);
+        let (x, xdot) = (self.x, self.xdot);
+        let hand = self.hand.force(x, xdot);
         Wall1dReading {
             sample: Sample {
                 counts: [self.counts(x), 0],
                 hand: [hand as f32, 0.0],
             },
             x,
-            v,
+            xdot,
             hand,
         }
     }
@@ -348,11 +348,11 @@ impl Wall1dPlant {
     /// device and the hand, and the work of the force on the exact position.
     #[inline]
     pub fn apply(&mut self, force: f64) {
-        let (x, v) = (self.x, self.v);
-        let (x1, v1) = self.zoh.advance(x, v, self.hand.held_force() - force);
+        let (x, xdot) = (self.x, self.xdot);
+        let (x1, xdot1) = self.zoh.advance(x, xdot, self.hand.held_force() - force);
         self.energy.add(force, x1 - x);
         self.x = x1;
-        self.v = v1;
+        self.xdot = xdot1;
     }
 
     /// Exact position, m.
@@ -362,7 +362,7 @@ impl Wall1dPlant {
 
     /// Exact velocity, m/s.
     pub fn velocity(&self) -> f64 {
-        self.v
+        self.xdot
     }
 
     /// Plant-side stored energy up to now, J (DESIGN.md, "Energy, defined once").
@@ -385,7 +385,8 @@ pub struct Wall1d {
     plant: Wall1dPlant,
     /// The set point (impedance hand) or force (constant-force hand) set on the scene.
     hand_input: Option<f64>,
-    k: u64,
+    /// Samples run so far (the next sample's index).
+    sample: u64,
     last: Option<StepOut>,
 }
 
@@ -422,7 +423,7 @@ impl Wall1d {
             state,
             plant: Wall1dPlant::of(&p),
             hand_input: None,
-            k: 0,
+            sample: 0,
             last: None,
         })
     }
@@ -506,7 +507,7 @@ impl Wall1d {
 
     /// Exact device velocity now, m/s.
     pub fn velocity(&self) -> f64 {
-        self.plant.v
+        self.plant.xdot
     }
 
     /// The validated parameters.
@@ -528,19 +529,19 @@ impl Wall1d {
     /// One sample: encoder -> controller -> held force -> exact plant over one period.
     /// Returns the state at the sample and the force held after it.
     #[inline]
-    pub fn advance(&mut self) -> StepOut {
+    pub fn step_sample(&mut self) -> StepOut {
         let reading = self.plant.read();
         let cmd = self.config.step(&mut self.state, &reading.sample);
         let out = StepOut {
             x: reading.x,
-            v: reading.v,
+            xdot: reading.xdot,
             f: cmd.output[0] as f64,
             energy: self.plant.energy(),
             status: cmd.status,
             hand: reading.hand,
         };
         self.plant.apply(out.f);
-        self.k += 1;
+        self.sample += 1;
         self.last = Some(out);
         out
     }
@@ -631,16 +632,16 @@ impl Scene for Wall1d {
     }
 
     fn time(&self) -> f64 {
-        self.k as f64 * self.period()
+        self.sample as f64 * self.period()
     }
 
     fn step(&mut self, row: &mut [f64]) {
-        let out = self.advance();
+        let out = self.step_sample();
         let tel = self.state.telemetry();
         let tdpa = self.state.tdpa();
         let vals = [
             out.x,
-            out.v,
+            out.xdot,
             out.f,
             tel.u as f64,
             tel.v as f64,
@@ -654,17 +655,17 @@ impl Scene for Wall1d {
             tdpa.damping as f64,
             out.status.0 as f64,
         ];
-        for (r, v) in row.iter_mut().zip(vals) {
-            *r = v;
+        for (r, value) in row.iter_mut().zip(vals) {
+            *r = value;
         }
     }
 
     fn reset(&mut self) {
         self.state = self.config.new_state();
         self.plant.x = self.params.x0;
-        self.plant.v = self.params.v0;
+        self.plant.xdot = self.params.v0;
         self.plant.energy = PlantEnergy::default();
-        self.k = 0;
+        self.sample = 0;
         self.last = None;
     }
 
@@ -674,17 +675,17 @@ impl Scene for Wall1d {
             return Snapshot::Wall1d(Wall1dSnapshot {
                 t: 0.0,
                 x: r.x,
-                xdot: r.v,
+                xdot: r.xdot,
                 f_hand: r.hand,
                 ..Wall1dSnapshot::default()
             });
         };
         let tel = self.state.telemetry();
         Snapshot::Wall1d(Wall1dSnapshot {
-            t: (self.k - 1) as f64 * self.period(),
+            t: (self.sample - 1) as f64 * self.period(),
             x: o.x,
             x_env: tel.env_position as f64,
-            xdot: o.v,
+            xdot: o.xdot,
             xdot_est: tel.velocity as f64,
             f: o.f,
             f_hand: o.hand,

@@ -11,7 +11,7 @@
 //! - encoders on the brake shafts, quantised by `floor`;
 //! - links as uniform rods, the handle (and fingers) as a point mass at the tip;
 //! - hand: a spring-damper toward a target that moves along +x and approaches the wall until it
-//!   lies `press_force / hand_stiffness` beyond it, so that the hand finally presses with
+//!   lies `press_force / grip_stiffness` beyond it, so that the hand finally presses with
 //!   `press_force`; it may let go at `release_time`; the controller's hand channel reads this
 //!   force;
 //! - integrator: semi-implicit Euler with `substeps` steps per sample period (the Karnopp
@@ -87,12 +87,12 @@ pub struct WallFollowParams {
     /// Encoder counts per brake-shaft revolution (2500 lines, quadrature).
     pub counts_per_rev: f64,
     /// Hand stiffness toward its moving target (N/m): a relaxed grip, 100-500 N/m.
-    pub hand_stiffness: f64,
+    pub grip_stiffness: f64,
     /// Hand damping (N·s/m).
-    pub hand_damping: f64,
+    pub grip_damping: f64,
     /// Force with which the hand finally presses into the wall (N): 2 N, a light touch while
     /// tracing a surface (fig. 5's 1-DOF scene uses 3 N). The hand's target ends
-    /// `press_force / hand_stiffness` beyond the surface.
+    /// `press_force / grip_stiffness` beyond the surface.
     pub press_force: f64,
     /// Speed of the hand's target along +x (m/s).
     pub hand_speed: f64,
@@ -144,8 +144,8 @@ impl Default for WallFollowParams {
             residual_torque: 2e-3,
             stick_band: 1e-3,
             counts_per_rev: 10_000.0,
-            hand_stiffness: 200.0,
-            hand_damping: 2.0,
+            grip_stiffness: 200.0,
+            grip_damping: 2.0,
             press_force: 2.0,
             hand_speed: 0.04,
             approach_speed: 0.02,
@@ -271,7 +271,8 @@ pub struct WallFollow {
     q: DVec2,
     qd: DVec2,
     brake: BrakeTorque,
-    k: usize,
+    /// Samples run so far (the next sample's index).
+    sample: usize,
     energy: f64,
     dissipated: f64,
     mean_force: DVec2,
@@ -296,8 +297,8 @@ impl WallFollow {
         non_negative(p.residual_torque, Param::Other("residual torque"))?;
         positive(p.stick_band, Param::Other("stick band"))?;
         positive(p.counts_per_rev, Param::Other("counts per revolution"))?;
-        non_negative(p.hand_stiffness, Param::Other("hand stiffness"))?;
-        non_negative(p.hand_damping, Param::Other("hand damping"))?;
+        non_negative(p.grip_stiffness, Param::Other("grip stiffness"))?;
+        non_negative(p.grip_damping, Param::Other("grip damping"))?;
         non_negative(p.press_force, Param::Other("press force"))?;
         non_negative(p.hand_speed, Param::Other("hand speed"))?;
         non_negative(p.approach_speed, Param::Other("approach speed"))?;
@@ -374,7 +375,7 @@ impl WallFollow {
             q: home,
             qd: DVec2::ZERO,
             brake: BrakeTorque::default(),
-            k: 0,
+            sample: 0,
             energy: 0.0,
             dissipated: 0.0,
             mean_force: DVec2::ZERO,
@@ -417,8 +418,8 @@ impl WallFollow {
         Ok(if live { Retune::Live } else { Retune::Reset })
     }
 
-    /// Drives the hand from outside: its spring-damper (the scene's `hand_stiffness` and
-    /// `hand_damping`) pulls the handle toward `target` (m), at rest; `None` returns to the
+    /// Drives the hand from outside: its spring-damper (the scene's `grip_stiffness` and
+    /// `grip_damping`) pulls the handle toward `target` (m), at rest; `None` returns to the
     /// scene's scripted hand. A non-finite target is refused.
     pub fn set_hand_target(&mut self, target: Option<DVec2>) -> Result<(), Error> {
         if let Some(t) = target {
@@ -446,7 +447,7 @@ impl WallFollow {
 
     /// Time (s) of the state the next row describes.
     pub fn time(&self) -> f64 {
-        self.k as f64 * self.p.period
+        self.sample as f64 * self.p.period
     }
 
     /// One paragraph on the model and integrator.
@@ -465,8 +466,8 @@ impl WallFollow {
             self.p.brake_max_torque,
             self.p.brake_lag * 1e3,
             self.p.counts_per_rev,
-            self.p.hand_stiffness,
-            self.p.hand_damping,
+            self.p.grip_stiffness,
+            self.p.grip_damping,
             self.p.hand_speed,
             self.p.press_force,
             self.p.wall_y,
@@ -479,15 +480,15 @@ impl WallFollow {
 
     /// The hand's force on the handle at time `t`: a spring-damper toward a target that moves
     /// along +x at `hand_speed` and toward the wall at `approach_speed` until it is
-    /// `press_force / hand_stiffness` beyond the surface.
+    /// `press_force / grip_stiffness` beyond the surface.
     fn hand_force(&self, t: f64, p: DVec2, pd: DVec2) -> DVec2 {
         let hp = &self.p;
         if let Some(target) = self.hand_target {
-            return hp.hand_stiffness * (target - p) - hp.hand_damping * pd;
+            return hp.grip_stiffness * (target - p) - hp.grip_damping * pd;
         }
         let y_end = hp.wall_y
-            + if hp.hand_stiffness > 0.0 {
-                hp.press_force / hp.hand_stiffness
+            + if hp.grip_stiffness > 0.0 {
+                hp.press_force / hp.grip_stiffness
             } else {
                 0.0
             };
@@ -504,7 +505,7 @@ impl WallFollow {
         }
         let target = DVec2::new(hp.start[0] + hp.hand_speed * t, y);
         let target_v = DVec2::new(hp.hand_speed, vy);
-        hp.hand_stiffness * (target - p) + hp.hand_damping * (target_v - pd)
+        hp.grip_stiffness * (target - p) + hp.grip_damping * (target_v - pd)
     }
 
     fn counts(&self) -> [i32; 2] {
@@ -611,7 +612,7 @@ impl WallFollow {
         let y0 = p.y;
         self.advance(t, [cmd.output[0] as f64, cmd.output[1] as f64]);
         self.energy += tel.force as f64 * (self.arm.forward(self.q).y - y0);
-        self.k += 1;
+        self.sample += 1;
     }
 
     /// Integrates the plant over one period under constant currents.
@@ -706,7 +707,7 @@ impl Scene for WallFollow {
         self.q = self.home;
         self.qd = DVec2::ZERO;
         self.brake = BrakeTorque::default();
-        self.k = 0;
+        self.sample = 0;
         self.energy = 0.0;
         self.dissipated = 0.0;
         self.mean_force = DVec2::ZERO;
@@ -746,7 +747,7 @@ pub const SETTLE: f64 = 0.25;
 
 /// The scene's figures of merit, computed on the exact handle motion.
 #[derive(Clone, Copy, Debug, PartialEq, Default)]
-pub struct Metrics {
+pub struct ContactMetrics {
     /// Time of the first contact (s); NaN if the handle never reached the wall.
     pub first_contact: f64,
     /// Contact/non-contact switches after the first contact, with [`CONTACT_HYSTERESIS`].
@@ -766,7 +767,7 @@ pub struct Metrics {
 }
 
 /// Metrics of a finished run.
-pub fn metrics(c: &Table) -> Metrics {
+pub fn metrics(c: &Table) -> ContactMetrics {
     let t = c.t();
     let (Some(pen), Some(yd), Some(x), Some(dis)) = (
         c.column("penetration"),
@@ -774,13 +775,13 @@ pub fn metrics(c: &Table) -> Metrics {
         c.column("x"),
         c.column("brake_dissipated"),
     ) else {
-        return Metrics::default();
+        return ContactMetrics::default();
     };
-    let mut m = Metrics {
+    let mut m = ContactMetrics {
         first_contact: f64::NAN,
         penetration_max: pen.iter().copied().fold(f64::NEG_INFINITY, f64::max),
         dissipated_min: dis.iter().copied().fold(f64::INFINITY, f64::min),
-        ..Metrics::default()
+        ..ContactMetrics::default()
     };
     let mut contact = false;
     let mut first = None;
@@ -847,8 +848,8 @@ pub fn contact_damping(p: &WallFollowParams) -> Result<f64, Error> {
     let n = (10.0 / p.period) as usize;
     let (mut sxx, mut sxv, mut svv, mut sfx, mut sfv, mut sf) = (0.0, 0.0, 0.0, 0.0, 0.0, 0.0);
     let mut rows = Vec::with_capacity(n / 2);
-    for k in 0..n {
-        let t = k as f64 * p.period;
+    for sample in 0..n {
+        let t = sample as f64 * p.period;
         let x = x0 + amp * (w * t).sin();
         cfg.step(
             &mut st,
@@ -857,7 +858,7 @@ pub fn contact_damping(p: &WallFollowParams) -> Result<f64, Error> {
                 hand: [0.0; 2],
             },
         );
-        if k >= n / 2 {
+        if sample >= n / 2 {
             let f = st.telemetry().force as f64;
             rows.push((amp * (w * t).sin(), amp * w * (w * t).cos(), f));
             sf += f;
@@ -906,9 +907,9 @@ pub struct SweepPoint {
     /// Its value (in the unit of [`WallFollowParams`]; `mass scale` is a factor on every mass).
     pub value: f64,
     /// Metrics of the conventional interface (fig. 12).
-    pub conventional: Metrics,
-    /// Metrics through WTDR (fig. 14).
-    pub wtdr: Metrics,
+    pub conventional: ContactMetrics,
+    /// ContactMetrics through WTDR (fig. 14).
+    pub wtdr: ContactMetrics,
 }
 
 impl SweepPoint {
@@ -962,7 +963,7 @@ pub fn sweep_grid(base: &WallFollowParams) -> Vec<(&'static str, f64, WallFollow
             "hand stiffness",
             v,
             WallFollowParams {
-                hand_stiffness: v,
+                grip_stiffness: v,
                 ..*base
             },
         ));
@@ -1189,7 +1190,7 @@ pub fn robustness_sweep(base: &WallFollowParams) -> Result<Vec<SweepPoint>, Erro
 mod tests {
     use super::*;
 
-    fn run_ok(p: &WallFollowParams) -> (Table, Metrics) {
+    fn run_ok(p: &WallFollowParams) -> (Table, ContactMetrics) {
         let c = run(p).unwrap();
         let m = metrics(&c);
         (c, m)
@@ -1202,8 +1203,8 @@ mod tests {
     #[test]
     fn free_arm_conserves_energy() {
         let p = WallFollowParams {
-            hand_stiffness: 0.0,
-            hand_damping: 0.0,
+            grip_stiffness: 0.0,
+            grip_damping: 0.0,
             press_force: 0.0,
             hand_speed: 0.0,
             approach_speed: 0.0,
@@ -1375,14 +1376,14 @@ mod tests {
             let pen = c.column("penetration").unwrap();
             let i1 = c.column("current1").unwrap();
             let i2 = c.column("current2").unwrap();
-            for k in (0..t.len()).filter(|&k| t[k] > 2.2) {
-                assert!(pen[k] < -1e-3, "{method:?} t = {}", t[k]);
+            for n in (0..t.len()).filter(|&n| t[n] > 2.2) {
+                assert!(pen[n] < -1e-3, "{method:?} t = {}", t[n]);
                 assert!(
-                    i1[k] == 0.0 && i2[k] == 0.0,
+                    i1[n] == 0.0 && i2[n] == 0.0,
                     "{method:?} t = {}: {} {}",
-                    t[k],
-                    i1[k],
-                    i2[k]
+                    t[n],
+                    i1[n],
+                    i2[n]
                 );
             }
         }

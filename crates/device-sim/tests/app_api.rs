@@ -66,7 +66,7 @@ fn live_retune_of_b_continues_from_the_state() {
     let p = Wall1dParams::paper(Wall1dMethod::Wtdr);
     let mut s = Wall1d::new(&p).unwrap();
     for _ in 0..700 {
-        s.advance();
+        s.step_sample();
     }
     let (x, v, t) = (s.position(), s.velocity(), s.time());
     let mut state = *s.controller_state();
@@ -85,7 +85,7 @@ fn live_retune_of_b_continues_from_the_state() {
             hand: [3.0, 0.0],
         },
     );
-    let out = s.advance();
+    let out = s.step_sample();
     assert_eq!(out.x, x);
     assert_eq!(out.f, cmd.output[0] as f64);
     assert_eq!(*s.controller_state(), state);
@@ -150,7 +150,7 @@ fn refused_params_leave_the_scene_unchanged() {
     record(&mut w, 0.2, 1);
     let before = (Scene::time(&w), w.handle(), w.snapshot());
     let bad = WallFollowParams {
-        hand_stiffness: -1.0,
+        grip_stiffness: -1.0,
         ..q
     };
     assert!(w.set_params(&bad).is_err());

@@ -95,13 +95,13 @@ fn quantised_filtered_estimate_drives_the_force_to_its_limit() {
     p.hand = Hand::Force(3.0);
     let mut scene = Wall1d::new(&p).unwrap();
     let mut saturated_at = None;
-    for k in 0..5000 {
-        if k == 10 {
+    for n in 0..5000 {
+        if n == 10 {
             scene.set_hand_force(Some(0.0)).unwrap();
         }
-        let out = scene.advance();
+        let out = scene.step_sample();
         if out.status.contains(Status::SATURATED) && saturated_at.is_none() {
-            saturated_at = Some(k);
+            saturated_at = Some(n);
         }
     }
     assert!(saturated_at.is_some(), "force never reached its limit");

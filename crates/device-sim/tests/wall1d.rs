@@ -3,7 +3,7 @@
 
 use device_sim::metrics::{metrics, settling_time};
 use device_sim::record;
-use device_sim::stability::{closed_loop_radius, judge, perturbed_equilibrium, run_stats};
+use device_sim::stability::{closed_loop_radius, growth_stats, judge, perturbed_equilibrium};
 use device_sim::wall1d::{Hand, Wall1d, Wall1dMethod, Wall1dParams};
 use device_sim::Table;
 use wtdr_core::velocity::Estimator;
@@ -85,7 +85,7 @@ fn damped_wall_turns_stable_across_colgates_bound() {
         let mut p = Wall1dParams::paper(Wall1dMethod::Damped);
         p.device_damping = bd;
         perturbed_equilibrium(&mut p);
-        judge(&run_stats(&p, 8.0).unwrap())
+        judge(&growth_stats(&p, 8.0).unwrap())
     };
     assert!(!stable(0.0));
     assert!(!stable(0.9 * kt2));
@@ -209,7 +209,7 @@ fn simulation_and_spectral_radius_agree_away_from_the_boundary() {
         let mut p = Wall1dParams::paper(Wall1dMethod::Wtdr);
         p.controller.wave_impedance = (ratio * 10.0) as f32;
         perturbed_equilibrium(&mut p);
-        let sim = judge(&run_stats(&p, 3.0).unwrap());
+        let sim = judge(&growth_stats(&p, 3.0).unwrap());
         let rho = closed_loop_radius(&p).unwrap().unwrap();
         assert_eq!(sim, want, "ratio {ratio}");
         assert_eq!(rho < 1.0 + 1e-9, want, "ratio {ratio}: radius {rho}");
@@ -260,7 +260,7 @@ fn a_diverging_run_faults_instead_of_panicking() {
     p.mass = 1e-3;
     let t = run(&p, 1.0);
     assert!(col(&t, "status").iter().any(|&s| s as u8 & 1 == 1));
-    let s = run_stats(&p, 1.0).unwrap();
+    let s = growth_stats(&p, 1.0).unwrap();
     assert!(!judge(&s));
 }
 

@@ -4,17 +4,17 @@
 use super::{
     cell_chart, check_grid, draw_overlays, err, init_fonts, Axis, ChartError, Overlay, FONT,
 };
-use device_sim::stability::Verdict;
+use device_sim::stability::Category;
 use plotters::prelude::*;
 use std::path::Path;
 
 /// Fill colour of a cell category.
-fn color(v: Verdict) -> RGBColor {
+fn color(v: Category) -> RGBColor {
     match v {
-        Verdict::Stable => RGBColor(171, 221, 164),
-        Verdict::Unstable => RGBColor(244, 165, 130),
-        Verdict::SimStableRadiusUnstable => RGBColor(254, 224, 80),
-        Verdict::SimUnstableRadiusStable => RGBColor(128, 100, 162),
+        Category::Stable => RGBColor(171, 221, 164),
+        Category::Unstable => RGBColor(244, 165, 130),
+        Category::SimStableRadiusUnstable => RGBColor(254, 224, 80),
+        Category::SimUnstableRadiusStable => RGBColor(128, 100, 162),
     }
 }
 
@@ -28,7 +28,7 @@ pub struct StabilityMap {
     /// Vertical axis.
     pub y: Axis,
     /// `cells[i][j]` at `(x.values[i], y.values[j])`.
-    pub cells: Vec<Vec<Verdict>>,
+    pub cells: Vec<Vec<Category>>,
     /// Bounds drawn over the map (e.g. the passivity band of eq. (29)).
     pub overlays: Vec<Overlay>,
 }
@@ -46,7 +46,7 @@ pub fn stability_map(path: &Path, map: &StabilityMap) -> Result<(), ChartError> 
     root.fill(&WHITE).map_err(err)?;
     let (xe, ye) = (map.x.edges(), map.y.edges());
     let mut chart = cell_chart(&root, &map.title, 19, &map.x, &map.y)?;
-    for verdict in Verdict::ALL {
+    for verdict in Category::ALL {
         let present = map.cells.iter().flatten().any(|&c| c == verdict);
         if !present {
             continue;

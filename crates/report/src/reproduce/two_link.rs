@@ -22,9 +22,9 @@ use crate::chart::{self, Axis, HeatMap, Panel, Series};
 use crate::markdown::{Report, Verdict};
 use crate::summary::{num, write_atomic};
 use device_sim::wall_follow::{
-    chatter_coordinates, contact_damping, metrics, normal_passivity, run, Metrics, SweepPoint,
-    WallFollowParams, WallFollowSweep, CHATTER_TRANSITIONS, CLEARLY_SMOOTHER, CONTACT_HYSTERESIS,
-    MAP_LAGS, MAP_PRESS, SETTLE,
+    chatter_coordinates, contact_damping, metrics, normal_passivity, run, ContactMetrics,
+    SweepPoint, WallFollowParams, WallFollowSweep, CHATTER_TRANSITIONS, CLEARLY_SMOOTHER,
+    CONTACT_HYSTERESIS, MAP_LAGS, MAP_PRESS, SETTLE,
 };
 
 fn col<'a>(t: &'a Table, name: &str) -> &'a [f64] {
@@ -35,7 +35,7 @@ fn scaled(t: &Table, name: &str, s: f64) -> Vec<f64> {
     col(t, name).iter().map(|v| v * s).collect()
 }
 
-fn metrics_json(m: &Metrics) -> Value {
+fn metrics_json(m: &ContactMetrics) -> Value {
     json!({
         "contact_transitions": m.contact_transitions,
         "penetration_std": num(m.penetration_std),
@@ -597,7 +597,7 @@ pub fn reproduce(out: &Path, report: &mut Report) -> Result<Map<String, Value>, 
          k tau_g from the damping (1.6 ms, 16 N·s/m at 100 Hz), so a heavily filtered estimate \
          leaves WTDR almost a plain spring",
     );
-    let brief = |m: &Metrics| {
+    let brief = |m: &ContactMetrics| {
         format!(
             "{} switches, std {:.3} mm, ydot RMS {:.4} m/s",
             m.contact_transitions,

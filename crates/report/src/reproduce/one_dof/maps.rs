@@ -164,7 +164,7 @@ pub fn draw_map(
         cells: r
             .cells
             .iter()
-            .map(|col| col.iter().map(|c| c.verdict()).collect())
+            .map(|col| col.iter().map(|c| c.category()).collect())
             .collect(),
         overlays: map_overlays(r, band),
     };

@@ -11,7 +11,7 @@ use crate::chart::{self, Axis, HeatMap, Overlay, Panel, Series};
 use crate::markdown::{Report, Verdict};
 use crate::summary::num;
 use accuracy::AccuracyPoint;
-use device_sim::metrics::{metrics, RunMetrics};
+use device_sim::metrics::{metrics, FigureMetrics};
 use device_sim::record;
 use device_sim::stability::{self, Grid, GridAxis, SweepParam};
 use device_sim::wall1d::{Wall1d, Wall1dMethod, Wall1dParams};
@@ -122,7 +122,7 @@ pub fn critical_damping(base: &Wall1dParams) -> Result<f64, ReproduceError> {
         p.device_damping = bd;
         stability::perturbed_equilibrium(&mut p);
         Ok(stability::judge(
-            &stability::run_stats(&p, 8.0).map_err(ctx("damped scene"))?,
+            &stability::growth_stats(&p, 8.0).map_err(ctx("damped scene"))?,
         ))
     };
     let (mut lo, mut hi) = (0.0, 2.0 * kt);
@@ -197,7 +197,7 @@ pub fn light_device_mode(mass: f64, ratio: f64) -> Result<(f64, f64), ReproduceE
         .map_err(ctx("light device"))?
         .unwrap_or(f64::NAN);
     let mut s = Wall1d::new(&p).map_err(ctx("light device"))?;
-    let f: Vec<f64> = (0..150).map(|_| s.advance().f).collect();
+    let f: Vec<f64> = (0..150).map(|_| s.step_sample().f).collect();
     let w = &f[100..150];
     let flips = w.windows(2).filter(|p| p[0] * p[1] < 0.0).count();
     Ok((rho, flips as f64 / (w.len() - 1) as f64))
@@ -470,10 +470,10 @@ struct ReportInputs<'a> {
     band: Band,
     kt: f64,
     implemented: &'a serde_json::Map<String, Value>,
-    m5: RunMetrics,
+    m5: FigureMetrics,
     m5_min_x: f64,
-    m9a: RunMetrics,
-    m9b: RunMetrics,
+    m9a: FigureMetrics,
+    m9b: FigureMetrics,
     wave_eq1: f64,
     b_for_paper: f64,
     f_for_paper: f64,
