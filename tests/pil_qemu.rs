@@ -19,7 +19,7 @@ use firmware_link::frame::Counters;
 use firmware_link::host::{firmware_elf, Link, LinkError, Qemu};
 use firmware_link::pil;
 use firmware_link::wire::{ErrorCode, Fault, Request, Response, PROTOCOL_VERSION};
-use pil_plant::Wall1dPlant;
+use pil_plant::PilWall1d;
 use std::sync::{Mutex, MutexGuard};
 use std::time::{Duration, Instant};
 use wtdr_core::controller::{Method, Params, Sample};
@@ -52,7 +52,7 @@ fn identical_traces(method: Wall1dMethod) {
         return;
     };
     let scene = Wall1dParams::paper(method);
-    let (mut plant, params) = Wall1dPlant::new(&scene).unwrap();
+    let (mut plant, params) = PilWall1d::new(&scene).unwrap();
     link.set_params(&params).expect("paper parameters accepted");
     let before = link.counters();
     let steps = 2000; // 2 s at T = 1 ms
@@ -61,10 +61,10 @@ fn identical_traces(method: Wall1dMethod) {
     let mut sim = Wall1d::new(&scene).unwrap();
     let mut contact = 0;
     for (k, f) in fw.rows.iter().enumerate() {
-        let h = sim.advance();
+        let h = sim.step_sample();
         let t = k as f64 * 1e-3;
         assert_eq!(h.x.to_bits(), f.x.to_bits(), "t = {t}: x");
-        assert_eq!(h.v.to_bits(), f.xdot.to_bits(), "t = {t}: xdot");
+        assert_eq!(h.xdot.to_bits(), f.xdot.to_bits(), "t = {t}: xdot");
         assert_eq!(
             h.f.to_bits(),
             f64::from(f.force).to_bits(),

@@ -306,7 +306,7 @@ fn tdpa_holds_the_wall(m: f64) -> bool {
     p.mass = m;
     perturbed_equilibrium(&mut p);
     let mut s = Wall1d::new(&p).unwrap();
-    let xs: Vec<f64> = (0..3000).map(|_| s.advance().x).collect();
+    let xs: Vec<f64> = (0..3000).map(|_| s.step_sample().x).collect();
     let range = |w: &[f64]| {
         w.iter()
             .fold((f64::INFINITY, f64::NEG_INFINITY), |(a, b), &x| {
