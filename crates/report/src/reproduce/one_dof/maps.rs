@@ -160,7 +160,7 @@ pub fn draw_map(path: &Path, title: &str, r: &SweepResult, band: &RatioBand) -> 
         cells: r
             .cells
             .iter()
-            .map(|col| col.iter().map(|c| c.verdict()).collect())
+            .map(|col| col.iter().map(|c| c.category()).collect())
             .collect(),
         overlays: map_overlays(r, band),
     };
