@@ -59,7 +59,7 @@ pub enum Action {
         #[arg(long, default_value_t = 100.0)]
         cutoff: f32,
     },
-    /// Set the watchdog period, ms (0 disables it).
+    /// Set the watchdog period, ms (1..=1000; the wire cannot disable it).
     Watchdog {
         /// Period, ms.
         ms: u16,

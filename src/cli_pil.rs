@@ -282,6 +282,10 @@ pub fn telemetry_frame_sizes() -> (usize, usize) {
                 joints: [0.5, 1.5],
                 ..WireTwoLinkTelemetry::default()
             }),
+            uart_overruns: 0,
+            now_ms: big,
+            fed_ms: big,
+            fault_ms: 0,
         }),
     };
     let ns = frame::encode(&s, &mut buf).map(|b| b.len()).unwrap_or(0);

@@ -52,7 +52,7 @@ impl core::fmt::Display for EncodeError {
 }
 
 /// Why a received frame was rejected.
-#[derive(Clone, Copy, Debug, PartialEq, Eq)]
+#[derive(Serialize, Deserialize, Clone, Copy, Debug, PartialEq, Eq)]
 #[non_exhaustive]
 pub enum DecodeError {
     /// More than the decoder's capacity arrived before a delimiter; bytes up to the next
@@ -310,6 +310,11 @@ impl SeqTracker {
     /// that it counts as out of order should it still arrive).
     pub fn expect(&mut self, next: u32) {
         self.next = Some(next);
+    }
+
+    /// The number expected next (0 before any was seen).
+    pub fn expected(&self) -> u32 {
+        self.next.unwrap_or(0)
     }
 
     /// Forgets the history (a new session starts).

@@ -111,6 +111,10 @@ pub fn describe(code: &ErrorCode) -> String {
             .into(),
         ErrorCode::SafeState(f) => format!("device is in its safe state ({})", fault_name(f)),
         ErrorCode::Unsupported => "request not supported by this device".into(),
+        ErrorCode::WatchdogPeriod { min_ms, max_ms } => {
+            format!("watchdog period must be {min_ms}..={max_ms} ms")
+        }
+        ErrorCode::Malformed(e) => format!("the device received a malformed request: {e}"),
     }
 }
 
@@ -120,6 +124,9 @@ pub fn fault_name(f: Fault) -> &'static str {
         Fault::Watchdog => "watchdog: the host fell silent",
         Fault::NonFinite => "non-finite value",
         Fault::RefusedParams => "parameters refused",
+        Fault::Panic => "firmware panic",
+        Fault::HardFault => "processor fault",
+        Fault::LoopStalled => "hardware watchdog: the firmware's main loop stopped",
     }
 }
 
@@ -132,6 +139,7 @@ fn request_name(r: &Request) -> &'static str {
         Request::GetTelemetry => "get-telemetry",
         Request::SetWatchdog { .. } => "set-watchdog",
         Request::Reset => "reset",
+        Request::TestPanic => "test-panic",
     }
 }
 
@@ -216,8 +224,7 @@ impl Link {
         let deadline = Instant::now() + timeout;
         loop {
             while let Some(f) = self.inbox.pop_front() {
-                if let Response::Fault(fault) = f.body {
-                    self.faults.push(fault);
+                if self.record_unsolicited(&f.body) {
                     continue;
                 }
                 let mut c = Counters::default();
@@ -245,12 +252,20 @@ impl Link {
 
     /// Waits up to `timeout` for an unsolicited fault report.
     pub fn wait_fault(&mut self, timeout: Duration) -> Result<Fault, LinkError> {
+        match self.wait_unsolicited(timeout)? {
+            Response::Fault(f) | Response::Halted { why: f, .. } => Ok(f),
+            other => Err(unexpected(other)),
+        }
+    }
+
+    /// Waits up to `timeout` for an unsolicited frame (`Fault` or `Halted`) and returns it;
+    /// replies to requests that arrive meanwhile are counted as out of order.
+    pub fn wait_unsolicited(&mut self, timeout: Duration) -> Result<Response, LinkError> {
         let deadline = Instant::now() + timeout;
         loop {
             while let Some(f) = self.inbox.pop_front() {
-                if let Response::Fault(fault) = f.body {
-                    self.faults.push(fault);
-                    return Ok(fault);
+                if self.record_unsolicited(&f.body) {
+                    return Ok(f.body);
                 }
                 self.out_of_order = self.out_of_order.wrapping_add(1);
             }
@@ -262,6 +277,17 @@ impl Link {
                 });
             }
             self.fill(deadline - now)?;
+        }
+    }
+
+    /// Records an unsolicited frame; `false` for a reply to a request.
+    fn record_unsolicited(&mut self, body: &Response) -> bool {
+        match *body {
+            Response::Fault(fault) | Response::Halted { why: fault, .. } => {
+                self.faults.push(fault);
+                true
+            }
+            _ => false,
         }
     }
 
@@ -364,7 +390,7 @@ impl Link {
         }
     }
 
-    /// Sets the device watchdog period (0 disables it).
+    /// Sets the device watchdog period, ms (within the protocol's `WATCHDOG_MIN_MS..=WATCHDOG_MAX_MS`).
     pub fn set_watchdog(&mut self, period_ms: u16) -> Result<(), LinkError> {
         expect_ack(self.request(Request::SetWatchdog { period_ms })?)
     }

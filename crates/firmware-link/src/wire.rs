@@ -2,11 +2,18 @@
 //! messages mirror `wtdr_core::controller` field for field (see `convert` for the mapping);
 //! the core itself carries no serde.
 
-use crate::frame::Counters;
+use crate::frame::{Counters, DecodeError};
 use serde::{Deserialize, Serialize};
 
 /// Protocol version; a device answering `Hello` with another number is refused by the host.
 pub const PROTOCOL_VERSION: u16 = 2;
+
+/// Shortest watchdog period a device accepts, ms.
+pub const WATCHDOG_MIN_MS: u16 = 1;
+/// Longest watchdog period a device accepts, ms: a device left pushing longer than this after
+/// the host falls silent is not failing safe. (`SetWatchdog` cannot disable the watchdog; only a
+/// bench build of the firmware can.)
+pub const WATCHDOG_MAX_MS: u16 = 1000;
 
 /// Number of axes in samples and commands: the controller's.
 pub use wtdr_core::controller::AXES;
@@ -209,6 +216,12 @@ pub enum Fault {
     NonFinite,
     /// A parameter set was refused while the device was running.
     RefusedParams,
+    /// The firmware panicked (reported in [`Response::Halted`]).
+    Panic,
+    /// The processor took a HardFault (reported in [`Response::Halted`]).
+    HardFault,
+    /// The hardware watchdog ran out: the main loop stopped (reported in [`Response::Halted`]).
+    LoopStalled,
 }
 
 /// Which parameter a refusal names (`wtdr_core::Param`, same order).
@@ -283,6 +296,16 @@ pub enum ErrorCode {
     /// with the closed form of eqs. (27)-(29), which holds for the Tustin estimator, the
     /// trapezoidal integrator and no wall damping only.
     BandNotChecked,
+    /// A watchdog period outside the protocol's bounds (0 included: the wire cannot disable it).
+    WatchdogPeriod {
+        /// Shortest period accepted, ms.
+        min_ms: u16,
+        /// Longest period accepted, ms.
+        max_ms: u16,
+    },
+    /// The bytes up to a delimiter were not a valid request frame. The reply carries the
+    /// sequence number the device expected next, since the frame's own cannot be trusted.
+    Malformed(DecodeError),
 }
 
 /// What the device reports about itself.
@@ -335,6 +358,10 @@ pub enum Request {
     },
     /// Leave the safe state and restart the controller from a clean state.
     Reset,
+    /// Test builds of the firmware only (feature `test-panic`): acknowledge, then panic, so a
+    /// test can check that the panic handler leaves zero outputs. Other builds answer
+    /// `Error(Unsupported)`.
+    TestPanic,
 }
 
 /// Device state reported with telemetry.
@@ -348,6 +375,14 @@ pub struct DeviceStatus {
     pub counters: Counters,
     /// The two-link controller's detail (`None` for the 1-DOF device).
     pub two_link: Option<WireTwoLinkTelemetry>,
+    /// Receive overruns of the device's UART (bytes lost in the hardware), since start.
+    pub uart_overruns: u32,
+    /// The device's clock when it answered, ms.
+    pub now_ms: u32,
+    /// The device's clock at the last fresh sample (the watchdog's last feed), ms.
+    pub fed_ms: u32,
+    /// The device's clock when the current fault latched, ms (0 when there is none).
+    pub fault_ms: u32,
 }
 
 /// Device -> host. Every reply carries the sequence number of its request, except
@@ -368,4 +403,12 @@ pub enum Response {
     Error(ErrorCode),
     /// Unsolicited: the device entered its safe state.
     Fault(Fault),
+    /// Unsolicited, the last frame before the firmware halts: it has already driven every
+    /// output to its safe state, and `outputs` is what the actuator layer holds after that.
+    Halted {
+        /// Why it halts.
+        why: Fault,
+        /// The actuator outputs read back after the safe-state write.
+        outputs: [f32; AXES],
+    },
 }

@@ -73,7 +73,7 @@ fn ramp(n: usize) -> Vec<Sample> {
 
 #[test]
 fn handshake_and_steps_match_the_host_controller_bit_for_bit() {
-    let mut r = rig(0);
+    let mut r = rig(WATCHDOG_MAX_MS);
     let info = r.link.hello().expect("hello");
     assert_eq!(info.protocol, PROTOCOL_VERSION);
     assert_eq!(info.board_name(), "pty");
@@ -105,7 +105,7 @@ fn two_link_device_over_the_link_matches_the_host_controller_bit_for_bit() {
     // field of the two-link detail the device reports equals the host controller's, bit for
     // bit. Home pose q = (0, pi/2): handle at (0.15, 0.15) m; the base shaft turns slowly so the
     // handle rises about 2.8 mm and crosses the wall y = 0.151 m, the elbow shaft swings.
-    let mut r = rig(0);
+    let mut r = rig(WATCHDOG_MAX_MS);
     r.link.hello().expect("hello");
     let p = Params {
         method: wtdr_core::controller::Method::Wtdr,
@@ -154,7 +154,7 @@ fn two_link_device_over_the_link_matches_the_host_controller_bit_for_bit() {
 fn b_outside_the_eq29_band_is_refused_and_old_params_kept() {
     // With the Tustin estimator and the trapezoidal wall the implemented band is eq. (29):
     // 0.333 kT < b < 3.579 kT (kT = 10 N·s/m here), checked against the closed form.
-    let mut r = rig(0);
+    let mut r = rig(WATCHDOG_MAX_MS);
     r.link.hello().unwrap();
     let p = Params::default();
     let band = band_closed_form(p.stiffness as f64, p.period as f64).unwrap();
@@ -191,7 +191,7 @@ fn b_outside_the_eq29_band_is_refused_and_old_params_kept() {
 
 #[test]
 fn non_finite_or_invalid_params_are_refused_naming_the_parameter() {
-    let mut r = rig(0);
+    let mut r = rig(WATCHDOG_MAX_MS);
     let p = Params::default();
     let cases = [
         (
@@ -262,7 +262,7 @@ fn watchdog_trips_and_reports_within_its_period() {
 
 #[test]
 fn non_finite_sample_enters_the_safe_state() {
-    let mut r = rig(0);
+    let mut r = rig(WATCHDOG_MAX_MS);
     let bad = Sample {
         counts: [0, 0],
         hand: [f32::NAN, 0.0],
@@ -276,7 +276,7 @@ fn non_finite_sample_enters_the_safe_state() {
 
 #[test]
 fn version_mismatch_is_an_error_naming_both_versions() {
-    let mut r = rig(0);
+    let mut r = rig(WATCHDOG_MAX_MS);
     let reply = r
         .link
         .request(Request::Hello {
@@ -334,7 +334,10 @@ fn garbage_on_the_line_is_counted_and_the_next_request_answered() {
     let stop = Arc::new(AtomicBool::new(false));
     let s = stop.clone();
     let t = std::thread::spawn(move || {
-        let mut device = Device::new(Config::new(&Params::default()).unwrap(), info(0));
+        let mut device = Device::new(
+            Config::new(&Params::default()).unwrap(),
+            info(WATCHDOG_MAX_MS),
+        );
         serve(&mut dev_port, &mut device, &s).unwrap();
     });
     // Three junk segments: bytes ending in a delimiter, a valid frame with one byte flipped,

@@ -1,20 +1,16 @@
 //! Board layer: what the firmware needs from a board (a byte UART, a millisecond clock, actuator
-//! outputs, a fatal stop). A new board is a new module implementing these traits.
+//! outputs, a hardware watchdog, a fatal stop). A new board is a new module implementing these
+//! traits and the module-level functions `safe_outputs`, `outputs` and `fatal`.
 
 pub mod mps2_an386;
 
-/// A byte-oriented serial port.
-pub trait Uart {
-    /// One received byte, if any (never blocks).
-    fn read(&mut self) -> Option<u8>;
-    /// Sends one byte (blocks while the transmitter is full).
-    fn write(&mut self, byte: u8);
-    /// Sends all bytes.
-    fn write_all(&mut self, bytes: &[u8]) {
-        for &b in bytes {
-            self.write(b);
-        }
-    }
+pub use firmware_link::device::Port;
+
+/// A byte-oriented serial port ([`Port`]: non-blocking read, blocking write) that counts what
+/// its receiver lost.
+pub trait Uart: Port {
+    /// Receive overruns (bytes lost in the hardware) since the last call.
+    fn take_overruns(&mut self) -> u32;
 }
 
 /// A free-running millisecond clock (wraps at 2^32 ms).
@@ -25,6 +21,17 @@ pub trait Clock {
 
 /// The actuator outputs (force or brake currents per axis).
 pub trait Actuators {
-    /// Applies the outputs; zero is the safe state.
+    /// Applies the outputs; zero is the safe state (no force, brakes released).
     fn apply(&mut self, output: [f32; 2]);
+}
+
+/// A hardware watchdog: resets the chip when the main loop stops feeding it, so a hung
+/// firmware cannot hold an output (the outputs are zero from reset on).
+pub trait HardwareWatchdog {
+    /// The period after which a missed feed acts, ms.
+    const PERIOD_MS: u32;
+    /// Starts it (it cannot be stopped again).
+    fn start(&mut self);
+    /// Restarts its period; called once per main-loop pass.
+    fn feed(&mut self);
 }
