@@ -282,6 +282,7 @@ pub fn telemetry_frame_sizes() -> (usize, usize) {
                 joints: [0.5, 1.5],
                 ..WireTwoLinkTelemetry::default()
             }),
+            output: [0.5, 0.25],
             uart_overruns: 0,
             now_ms: big,
             fed_ms: big,

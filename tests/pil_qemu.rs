@@ -5,13 +5,14 @@
 //! (watchdog, refused parameters, version mismatch).
 //!
 //! Needs `qemu-system-arm` and the firmware ELF (`cd firmware && cargo build --release`, or
-//! `$WTDR_FIRMWARE_ELF`); without them these tests fail unless `WTDR_SKIP_QEMU=1`. QEMU tests
-//! run one at a time (a process-wide lock) and every wait has a hard timeout.
+//! `$WTDR_FIRMWARE_ELF`); without them these tests fail (`cargo test -- --skip qemu` leaves them
+//! out, counted as filtered out). QEMU tests run one at a time and every wait has a hard timeout.
 
 #[path = "../src/pil_plant.rs"]
 mod pil_plant;
 #[path = "../src/pil_wall_follow.rs"]
 mod pil_wall_follow;
+mod qemu_common;
 
 use device_sim::wall1d::{Wall1d, Wall1dMethod, Wall1dParams};
 use device_sim::wall_follow::{self, WallFollowParams};
@@ -20,30 +21,15 @@ use firmware_link::host::{firmware_elf, Link, LinkError, Qemu};
 use firmware_link::pil;
 use firmware_link::wire::{ErrorCode, Fault, Request, Response, PROTOCOL_VERSION};
 use pil_plant::Wall1dPlant;
-use std::sync::{Mutex, MutexGuard};
+use std::sync::MutexGuard;
 use std::time::{Duration, Instant};
 use wtdr_core::controller::{Method, Params, Sample};
 use wtdr_core::passivity::band_closed_form;
 use wtdr_core::velocity::Estimator;
 
-static QEMU_LOCK: Mutex<()> = Mutex::new(());
-
-/// QEMU with the firmware and an open link, or `None` when `WTDR_SKIP_QEMU=1`.
+/// QEMU with the release firmware and an open link.
 fn qemu() -> Option<(MutexGuard<'static, ()>, Qemu, Link)> {
-    let guard = QEMU_LOCK.lock().unwrap_or_else(|e| e.into_inner());
-    if std::env::var("WTDR_SKIP_QEMU").as_deref() == Ok("1") {
-        eprintln!("WTDR_SKIP_QEMU=1: QEMU test skipped");
-        return None;
-    }
-    let elf = firmware_elf();
-    let qemu = match Qemu::spawn(&elf, Duration::from_secs(20)) {
-        Ok(q) => q,
-        Err(e) => panic!("{e} (set WTDR_SKIP_QEMU=1 to skip the QEMU tests)"),
-    };
-    let (link, info) = qemu
-        .link(Duration::from_secs(3), Duration::from_secs(15))
-        .unwrap_or_else(|e| panic!("firmware on QEMU did not answer: {e}; {}", qemu.output()));
-    assert_eq!(info.protocol, PROTOCOL_VERSION);
+    let (guard, qemu, link, _) = qemu_common::start(&firmware_elf());
     Some((guard, qemu, link))
 }
 

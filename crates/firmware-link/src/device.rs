@@ -211,6 +211,7 @@ impl<C: Controller> Device<C> {
                 fault: self.fault,
                 counters: self.counters,
                 two_link: self.ctrl.two_link_telemetry(&self.state),
+                output: self.output,
                 uart_overruns: self.uart_overruns,
                 now_ms,
                 fed_ms: self.fed_ms,

@@ -422,19 +422,36 @@ pub const FIRMWARE_ELF_VAR: &str = "WTDR_FIRMWARE_ELF";
 pub const DEFAULT_FIRMWARE_ELF: &str =
     "firmware/target/thumbv7em-none-eabihf/release/wtdr-firmware";
 
-/// The firmware ELF: `$WTDR_FIRMWARE_ELF`, else the default build location relative to the
-/// current directory, else relative to this source tree.
+/// The firmware ELF: `$WTDR_FIRMWARE_ELF`, else the default build location (`firmware/target`,
+/// relative to the current directory, then to this source tree), else the same build under
+/// `$CARGO_TARGET_DIR` (where `cargo build` inside `firmware/` puts it when that variable is
+/// set). When none exists, the first candidate, so the error names where it was looked for.
 pub fn firmware_elf() -> PathBuf {
-    if let Some(p) = std::env::var_os(FIRMWARE_ELF_VAR) {
+    firmware_elf_in(FIRMWARE_ELF_VAR, "")
+}
+
+/// As [`firmware_elf`] for a build in `firmware/target/<sub>` (e.g. `cargo build --release
+/// --target-dir target/test-panic`), named by the environment variable `var`.
+pub fn firmware_elf_in(var: &str, sub: &str) -> PathBuf {
+    if let Some(p) = std::env::var_os(var) {
         return PathBuf::from(p);
     }
-    let local = PathBuf::from(DEFAULT_FIRMWARE_ELF);
-    if local.exists() {
-        return local;
+    let tail = Path::new("thumbv7em-none-eabihf/release/wtdr-firmware");
+    let mut candidates = vec![
+        Path::new("firmware/target").join(sub).join(tail),
+        Path::new(env!("CARGO_MANIFEST_DIR"))
+            .join("../../firmware/target")
+            .join(sub)
+            .join(tail),
+    ];
+    if let Some(dir) = std::env::var_os("CARGO_TARGET_DIR") {
+        candidates.push(PathBuf::from(dir).join(sub).join(tail));
     }
-    Path::new(env!("CARGO_MANIFEST_DIR"))
-        .join("../..")
-        .join(DEFAULT_FIRMWARE_ELF)
+    candidates
+        .iter()
+        .find(|p| p.is_file())
+        .unwrap_or(&candidates[0])
+        .clone()
 }
 
 /// Why QEMU could not be started.

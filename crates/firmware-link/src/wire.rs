@@ -375,6 +375,8 @@ pub struct DeviceStatus {
     pub counters: Counters,
     /// The two-link controller's detail (`None` for the 1-DOF device).
     pub two_link: Option<WireTwoLinkTelemetry>,
+    /// The outputs the device holds (what its main loop applies to the actuators).
+    pub output: [f32; AXES],
     /// Receive overruns of the device's UART (bytes lost in the hardware), since start.
     pub uart_overruns: u32,
     /// The device's clock when it answered, ms.

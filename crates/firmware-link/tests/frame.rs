@@ -291,6 +291,7 @@ fn golden_responses() {
                 out_of_order: 5,
             },
             two_link: None,
+            output: [0.5, -0.25],
             uart_overruns: 6,
             now_ms: 300,
             fed_ms: 7,
@@ -304,9 +305,12 @@ fn golden_responses() {
     p.extend((-0.5f64).to_le_bytes());
     // status 1, fault Some (01) Watchdog (00), counters 1..5, two_link None (00).
     p.extend([1, 0x01, 0x00, 1, 2, 3, 4, 5, 0x00]);
-    // uart_overruns 6, now_ms 300 (varint AC 02), fed_ms 7, fault_ms 8.
-    let tail = [6u8, 0xAC, 0x02, 7, 8];
-    p.extend(tail);
+    // output [0.5, -0.25], uart_overruns 6, now_ms 300 (varint AC 02), fed_ms 7, fault_ms 8.
+    let mut tail = Vec::new();
+    tail.extend(f(0.5));
+    tail.extend(f(-0.25));
+    tail.extend([6u8, 0xAC, 0x02, 7, 8]);
+    p.extend(&tail);
     assert_eq!(enc(&status), frame_ref(&p));
 
     // With the two-link detail: Some (01), six f32 pairs, mode [Slip (00), Stick (01)], currents.
@@ -340,7 +344,7 @@ fn golden_responses() {
     p.extend([0x00, 0x01]);
     p.extend(f(1.5));
     p.extend(f(0.5));
-    p.extend(tail);
+    p.extend(&tail);
     assert_eq!(enc(&status2), frame_ref(&p));
 
     for (body, payload) in [
@@ -444,6 +448,7 @@ fn largest_messages_fit_max_frame() {
                 mode: [WireMode::Stick; 2],
                 currents: [1.5; 2],
             }),
+            output: [1.5; 2],
             uart_overruns: u32::MAX,
             now_ms: u32::MAX,
             fed_ms: u32::MAX,

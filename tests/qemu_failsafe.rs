@@ -1,0 +1,158 @@
+//! The firmware's safe state on QEMU (`mps2-an386`): the protocol watchdog, fed by fresh sample
+//! requests only, zeroes the output within its period plus one sample; a panic zeroes the
+//! outputs before the firmware halts, and the hardware watchdog then resets the chip.
+//!
+//! Timing is read from the device's own millisecond clock (`DeviceStatus::{fed_ms, fault_ms}`),
+//! not from the host's: QEMU runs the guest's SysTick on a virtual clock that follows the host
+//! only loosely, and the pty adds up to a second of latency, so a host stopwatch can only bound
+//! the trip loosely. On the device clock the bound is exact: the main loop passes at least once
+//! per 1 ms tick (SysTick wakes its `wfi`), each pass does bounded work and checks the watchdog,
+//! and the check trips once more than the period has passed since the last fresh sample. So the
+//! trip, and the zero output applied in the same pass, come exactly one tick (one sample of
+//! T = 1 ms) after the period.
+//!
+//! Needs `qemu-system-arm`, the release ELF, and the test build with the `TestPanic` request:
+//! `cd firmware && cargo build --release --features test-panic --target-dir target/test-panic`
+//! (or `$WTDR_FIRMWARE_TEST_ELF`); `.ci/firmware.sh` builds both.
+
+mod qemu_common;
+
+use firmware_link::host::{firmware_elf, firmware_elf_in, Link, LinkError};
+use firmware_link::wire::{ErrorCode, Fault, Request, Response, WATCHDOG_MAX_MS};
+use std::time::{Duration, Instant};
+use wtdr_core::controller::{Method, Params, Sample};
+
+/// The conventional wall of the paper's fig. 9a scene (k = 10^4 N/m at x = 0, 10^6 counts/m).
+fn wall() -> Params {
+    Params {
+        method: Method::Conventional,
+        ..Params::default()
+    }
+}
+
+/// 3.5 mm inside the wall, held still.
+const PRESS: Sample = Sample {
+    counts: [3500, 0],
+    hand: [0.0, 0.0],
+};
+
+/// Sets up the wall with watchdog `period_ms` and presses into it until the output is the
+/// spring's k x = 10^4 N/m * 3.5 mm = 35 N (no damping, the handle at rest).
+fn pressing(link: &mut Link, period_ms: u16) {
+    link.set_params(&wall()).unwrap();
+    link.set_watchdog(period_ms).unwrap();
+    let mut force = 0.0;
+    for _ in 0..5 {
+        force = link.step(&PRESS).unwrap().output[0];
+    }
+    assert!((force.abs() - 35.0).abs() < 1e-3, "force {force} N");
+    let st = link.status().unwrap();
+    assert_eq!(st.fault, None);
+    assert_eq!(st.output[0], force, "the device holds the last command");
+}
+
+/// After a trip: the fault is the watchdog, the output zero, and the trip came one tick after
+/// the period on the device's clock.
+fn assert_tripped_on_time(link: &mut Link, period_ms: u16) {
+    let st = link.status().unwrap();
+    assert_eq!(st.fault, Some(Fault::Watchdog));
+    assert_eq!(st.output, [0.0, 0.0]);
+    let after = st.fault_ms.wrapping_sub(st.fed_ms);
+    assert_eq!(
+        after,
+        u32::from(period_ms) + 1,
+        "tripped {after} ms after the last sample (fed at {} ms, fault at {} ms)",
+        st.fed_ms,
+        st.fault_ms
+    );
+    match link.step(&PRESS) {
+        Err(LinkError::Device(ErrorCode::SafeState(Fault::Watchdog))) => {}
+        other => panic!("expected the safe state, got {other:?}"),
+    }
+}
+
+#[test]
+fn qemu_watchdog_zeroes_the_output_one_sample_after_its_period_when_the_host_falls_silent() {
+    let (_guard, _qemu, mut link, _) = qemu_common::start(&firmware_elf());
+    for period in [5u16, 50] {
+        pressing(&mut link, period);
+        let silent = Instant::now();
+        assert_eq!(
+            link.wait_fault(Duration::from_secs(5)).unwrap(),
+            Fault::Watchdog
+        );
+        // Loose on the host clock (pty polling), exact on the device's.
+        assert!(silent.elapsed() < Duration::from_secs(3));
+        assert_tripped_on_time(&mut link, period);
+    }
+}
+
+#[test]
+fn qemu_watchdog_is_not_fed_by_requests_other_than_samples() {
+    let (_guard, _qemu, mut link, _) = qemu_common::start(&firmware_elf());
+    const PERIOD_MS: u16 = 20;
+    pressing(&mut link, PERIOD_MS);
+    // Telemetry and parameter reads, as fast as the link goes,
+    // until the device reports its safe state.
+    let mut last = link.status().unwrap();
+    let end = Instant::now() + Duration::from_secs(5);
+    let mut requests = 0;
+    while last.fault.is_none() {
+        assert!(
+            Instant::now() < end,
+            "not tripped after {requests} requests"
+        );
+        link.params().unwrap();
+        last = link.status().unwrap();
+        requests += 2;
+    }
+    assert!(requests >= 2);
+    assert!(link.faults().contains(&Fault::Watchdog), "fault reported");
+    assert_tripped_on_time(&mut link, PERIOD_MS);
+    // The wire cannot disable the watchdog or stretch it past the protocol's bound.
+    for bad in [0, WATCHDOG_MAX_MS + 1] {
+        match link.set_watchdog(bad) {
+            Err(LinkError::Device(ErrorCode::WatchdogPeriod { min_ms, max_ms })) => {
+                assert_eq!((min_ms, max_ms), (1, WATCHDOG_MAX_MS));
+            }
+            other => panic!("SetWatchdog({bad}): expected a refusal, got {other:?}"),
+        }
+    }
+    // The release firmware has no test panic.
+    assert_eq!(
+        link.request(Request::TestPanic).unwrap(),
+        Response::Error(ErrorCode::Unsupported)
+    );
+}
+
+#[test]
+fn qemu_panic_zeroes_the_outputs_before_halting_and_the_hardware_watchdog_resets() {
+    let elf = firmware_elf_in("WTDR_FIRMWARE_TEST_ELF", "test-panic");
+    let (_guard, qemu, mut link, _) = qemu_common::start(&elf);
+    pressing(&mut link, WATCHDOG_MAX_MS);
+    assert_eq!(link.request(Request::TestPanic).unwrap(), Response::Ack);
+    match link.wait_unsolicited(Duration::from_secs(5)).unwrap() {
+        Response::Halted { why, outputs } => {
+            assert_eq!(why, Fault::Panic);
+            assert_eq!(
+                outputs,
+                [0.0, 0.0],
+                "outputs read back after the safe-state write"
+            );
+        }
+        other => panic!("expected Halted, got {other:?}"),
+    }
+    // Halted: no request is answered, however long the host waits (until the reset).
+    match link.request_within(Request::GetTelemetry, Duration::from_millis(150)) {
+        Err(LinkError::Timeout { .. }) => {}
+        other => panic!("a halted firmware answered: {other:?}"),
+    }
+    // The hardware watchdog, no longer fed, restarts the firmware: it answers a handshake again,
+    // with zero outputs and no fault.
+    let info = link
+        .connect(Duration::from_secs(10))
+        .unwrap_or_else(|e| panic!("no restart after the halt: {e}; {}", qemu.output()));
+    assert_eq!(info.board_name(), "qemu-mps2-an386");
+    let st = link.status().unwrap();
+    assert_eq!((st.fault, st.output), (None, [0.0, 0.0]));
+}
