@@ -1,22 +1,57 @@
 //! Framing: postcard payload + CRC-32C, COBS-encoded, terminated by 0x00; the resynchronising
 //! decoder and the sequence-number bookkeeping (lost / out-of-order frames).
 //!
-//! On the wire one frame is `COBS(postcard(seq, body) ++ crc32c_le) ++ [0x00]`. The decoder
-//! buffers bytes up to the 0x00 delimiter, COBS-decodes in place, then deserialises with
-//! [`postcard::take_from_bytes_crc32`] and requires that nothing is left over, so a frame whose
-//! CRC does not match, or which carries trailing bytes, is rejected rather than accepted by a
-//! lenient `from_bytes`.
+//! On the wire one frame is `COBS(postcard(seq, body) ++ crc32c_le) ++ [0x00]`, the CRC over
+//! the postcard bytes. The decoder buffers bytes up to the 0x00 delimiter, COBS-decodes in
+//! place, deserialises with [`postcard::take_from_bytes`], then requires the CRC of the bytes
+//! it used to follow them and nothing after it, so a frame whose CRC does not match, or which
+//! carries trailing bytes, is rejected rather than accepted by a lenient `from_bytes`.
 //!
-//! COBS (Cheshire & Baker, "Consistent Overhead Byte Stuffing", IEEE/ACM ToN 1999) is written
-//! out here with checked slice access only, so that no panic path reaches the firmware.
+//! COBS (Cheshire & Baker, "Consistent Overhead Byte Stuffing", IEEE/ACM ToN 1999), the CRC and
+//! the serialiser ([`crate::ser`]) are written out here with checked slice access only, so that
+//! no panic path reaches the firmware.
 
-use crc::{Crc, CRC_32_ISCSI};
+use crate::ser;
 use serde::{de::DeserializeOwned, Deserialize, Serialize};
 
-/// CRC-32C (Castagnoli, the iSCSI polynomial): Hamming distance 6 up to 177 bits and 4 up to
-/// 5243 bits, better than the Ethernet polynomial for the short frames of this protocol.
-/// The table is built at compile time (1 KiB of flash).
-pub static CRC32C: Crc<u32> = Crc::<u32>::new(&CRC_32_ISCSI);
+/// The reflected CRC-32C (Castagnoli, the iSCSI polynomial) polynomial: Hamming distance 6 up
+/// to 177 bits and 4 up to 5243 bits, better than the Ethernet polynomial for the short frames
+/// of this protocol.
+const CRC32C_POLY: u32 = 0x82F6_3B78;
+
+/// The CRC of each 4-bit value: a 64-byte table (a byte-wide one is 1 KiB of flash), two
+/// look-ups a byte.
+const CRC32C_NIBBLES: [u32; 16] = {
+    let mut t = [0u32; 16];
+    let mut i = 0;
+    while i < 16 {
+        let mut c = i as u32;
+        let mut k = 0;
+        while k < 4 {
+            c = if c & 1 != 0 {
+                (c >> 1) ^ CRC32C_POLY
+            } else {
+                c >> 1
+            };
+            k += 1;
+        }
+        t[i] = c;
+        i += 1;
+    }
+    t
+};
+
+/// CRC-32C of `bytes` (initial value and final XOR 0xFFFF_FFFF, reflected; the check value of
+/// "123456789" is 0xE306_9283).
+pub fn crc32c(bytes: &[u8]) -> u32 {
+    let mut c = !0u32;
+    for &b in bytes {
+        c ^= u32::from(b);
+        c = (c >> 4) ^ CRC32C_NIBBLES[(c & 0xF) as usize];
+        c = (c >> 4) ^ CRC32C_NIBBLES[(c & 0xF) as usize];
+    }
+    !c
+}
 
 /// Upper bound of an encoded frame in bytes, delimiter included. Every message of this protocol
 /// fits (the largest, a two-link telemetry reply, with room to spare; see the size tests).
@@ -83,11 +118,15 @@ impl core::fmt::Display for DecodeError {
 /// Encodes `frame` into `buf`; returns the used prefix (ending in the 0x00 delimiter).
 pub fn encode<'a, T: Serialize>(frame: &T, buf: &'a mut [u8]) -> Result<&'a [u8], EncodeError> {
     let mut raw = [0u8; MAX_FRAME];
-    let payload = match postcard::to_slice_crc32(frame, &mut raw, CRC32C.digest()) {
-        Ok(p) => p,
-        Err(postcard::Error::SerializeBufferFull) => return Err(EncodeError::BufferFull),
-        Err(_) => return Err(EncodeError::Serialize),
+    let n = match ser::to_slice(frame, &mut raw) {
+        Ok(n) => n,
+        Err(ser::SerError::Full) => return Err(EncodeError::BufferFull),
+        Err(ser::SerError::Unsupported) => return Err(EncodeError::Serialize),
     };
+    let (body, tail) = raw.split_at_mut_checked(n).ok_or(EncodeError::BufferFull)?;
+    let crc = tail.first_chunk_mut::<4>().ok_or(EncodeError::BufferFull)?;
+    *crc = crc32c(body).to_le_bytes();
+    let payload = raw.get(..n + 4).ok_or(EncodeError::BufferFull)?;
     let n = cobs_encode(payload, buf).ok_or(EncodeError::BufferFull)?;
     buf.get(..n).ok_or(EncodeError::BufferFull)
 }
@@ -154,11 +193,20 @@ pub fn cobs_decode_in_place(buf: &mut [u8]) -> Option<usize> {
 pub fn decode_in_place<T: DeserializeOwned>(data: &mut [u8]) -> Result<T, DecodeError> {
     let n = cobs_decode_in_place(data).ok_or(DecodeError::Cobs)?;
     let payload = data.get(..n).ok_or(DecodeError::Cobs)?;
-    match postcard::take_from_bytes_crc32::<T>(payload, CRC32C.digest()) {
-        Ok((value, [])) => Ok(value),
-        Ok(_) => Err(DecodeError::Trailing),
-        Err(postcard::Error::DeserializeBadCrc) => Err(DecodeError::Crc),
-        Err(_) => Err(DecodeError::Payload),
+    let (value, rest) =
+        postcard::take_from_bytes::<T>(payload).map_err(|_| DecodeError::Payload)?;
+    let body = payload
+        .get(..payload.len() - rest.len())
+        .ok_or(DecodeError::Payload)?;
+    // Fewer than four bytes left: the message ran into where its CRC should be.
+    let (crc, trailing) = rest.split_first_chunk::<4>().ok_or(DecodeError::Payload)?;
+    if u32::from_le_bytes(*crc) != crc32c(body) {
+        return Err(DecodeError::Crc);
+    }
+    if trailing.is_empty() {
+        Ok(value)
+    } else {
+        Err(DecodeError::Trailing)
     }
 }
 

@@ -11,6 +11,7 @@ pub mod frame;
 pub mod host;
 #[cfg(feature = "host")]
 pub mod pil;
+mod ser;
 pub mod wire;
 
 pub use frame::{Counters, DecodeError, Decoder, EncodeError, Frame, SeqCheck, SeqTracker};

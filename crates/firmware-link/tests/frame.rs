@@ -742,3 +742,14 @@ proptest! {
         }
     }
 }
+
+#[test]
+fn crc32c_is_the_castagnoli_crc() {
+    // The check value of the CRC catalogue (CRC-32/ISCSI), and the bitwise reference above.
+    assert_eq!(frame::crc32c(b"123456789"), 0xE306_9283);
+    let mut rng = Rng(7);
+    for n in 0..300 {
+        let data: Vec<u8> = (0..n).map(|_| rng.next() as u8).collect();
+        assert_eq!(frame::crc32c(&data), crc32c_ref(&data));
+    }
+}

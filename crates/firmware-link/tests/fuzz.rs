@@ -169,6 +169,17 @@ fn encode<T: serde::Serialize>(f: &T) -> Vec<u8> {
     frame::encode(f, &mut buf).unwrap().to_vec()
 }
 
+/// The frame as postcard's own serializer writes it (the crate's serializer is its own, with
+/// checked writes only, and must write the same bytes).
+fn postcard_frame<T: serde::Serialize>(f: &T) -> Vec<u8> {
+    let mut raw = [0u8; 2 * MAX_FRAME];
+    let mut p = postcard::to_slice(f, &mut raw).unwrap().to_vec();
+    p.extend(frame::crc32c(&p).to_le_bytes());
+    let mut out = [0u8; 2 * MAX_FRAME];
+    let n = frame::cobs_encode(&p, &mut out).unwrap();
+    out[..n].to_vec()
+}
+
 /// Corrupts one frame (COBS data and delimiter): bit flips, a byte changed, inserted or
 /// deleted, truncation. The result always differs from the input.
 fn corrupt(rng: &mut Rng, good: &[u8]) -> Vec<u8> {
@@ -253,6 +264,15 @@ fn a_million_random_and_corrupted_inputs_never_get_a_changed_frame_through_the_d
     assert_eq!(dec.received() as usize, accepted_good);
 }
 
+fn reply_of(bytes: &[u8]) -> Frame<Response> {
+    let mut d = Decoder::<MAX_FRAME>::new();
+    bytes
+        .iter()
+        .find_map(|&b| d.push::<Frame<Response>>(b))
+        .unwrap()
+        .unwrap()
+}
+
 #[test]
 fn a_million_random_valid_requests_leave_every_output_finite_within_limits_and_zero_in_a_fault() {
     const CASES: u32 = 1_000_000;
@@ -281,13 +301,16 @@ fn a_million_random_valid_requests_leave_every_output_finite_within_limits_and_z
             body: request(&mut rng),
         };
         let mut replies = 0;
-        for &b in &encode(&req) {
+        let bytes = encode(&req);
+        assert_eq!(bytes, postcard_frame(&req), "case {case}: {req:?}");
+        for &b in &bytes {
             if let Some(bytes) = dev.on_byte(b, now, &mut out) {
                 replies += 1;
                 let mut reply = None;
                 for &c in bytes {
                     reply = dec.push::<Frame<Response>>(c).or(reply);
                 }
+                assert_eq!(bytes, postcard_frame(&reply_of(bytes)), "case {case}");
                 let reply = reply.expect("a whole frame").expect("a valid frame");
                 assert_eq!(reply.seq, seq, "case {case}: reply to {req:?}");
                 match reply.body {
