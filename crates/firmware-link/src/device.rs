@@ -174,6 +174,7 @@ impl<C: Controller> Device<C> {
     }
 
     /// Answers one decoded request (the whole protocol logic, independent of bytes).
+    #[inline(never)]
     pub fn handle(&mut self, request: Frame<Request>, now_ms: u32) -> Frame<Response> {
         // A request that arrives after the period ran out finds the device already safe.
         self.check_watchdog(now_ms);
@@ -247,6 +248,7 @@ impl<C: Controller> Device<C> {
         }
     }
 
+    #[inline(never)]
     fn sample(&mut self, s: &WireSample, fresh: bool, now_ms: u32) -> Response {
         if let Some(f) = self.fault {
             return Response::Error(ErrorCode::SafeState(f));

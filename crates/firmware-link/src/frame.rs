@@ -190,6 +190,7 @@ pub fn cobs_decode_in_place(buf: &mut [u8]) -> Option<usize> {
 }
 
 /// Decodes one complete frame (COBS data without the delimiter) in place.
+#[inline(never)]
 pub fn decode_in_place<T: DeserializeOwned>(data: &mut [u8]) -> Result<T, DecodeError> {
     let n = cobs_decode_in_place(data).ok_or(DecodeError::Cobs)?;
     let payload = data.get(..n).ok_or(DecodeError::Cobs)?;
