@@ -1,23 +1,61 @@
 #!/usr/bin/env bash
-# Builds the firmware for thumbv7em-none-eabihf, checks its formatting and lints, prints its
-# flash/RAM size and whether any panic path is left in the release ELF.
-# Usage: .ci/firmware.sh   (from anywhere; needs rustup)
+# Builds the firmware for thumbv7em-none-eabihf (the release ELF, the test build with
+# `TestPanic`, the stack-painting build), checks its formatting and lints, and fails when the
+# release ELF has a panic branch left or outgrows its flash budget. Prints flash and RAM per
+# board, the largest symbols, and the stack high-water mark measured on QEMU (paint and scan).
+# Usage: .ci/firmware.sh   (from anywhere; needs rustup; qemu-system-arm for the stack step)
 set -euo pipefail
-cd "$(dirname "$0")/../firmware"
+ROOT="$(cd "$(dirname "$0")/.." && pwd)"
+cd "$ROOT/firmware"
+
+# The firmware is outside the workspace, with its own lockfile and target dir; the tests look
+# for it in firmware/target. A CARGO_TARGET_DIR set for the workspace must not move it.
+fw_cargo() { env -u CARGO_TARGET_DIR cargo "$@"; }
+
+# Flash budget of the release image, bytes (.vector_table + .text + .rodata + .data). The goal
+# of issue 10 is 16 KiB; the image does not meet it yet (see firmware/README.md, "Size").
+FLASH_LIMIT=28672
 
 rustup target add thumbv7em-none-eabihf
 rustup component add llvm-tools rustfmt clippy
 
-cargo build --release
-cargo fmt --check
-cargo clippy --release -- -D warnings
+fw_cargo build --release
+fw_cargo build --release --features test-panic --target-dir target/test-panic
+fw_cargo build --release --features paint-stack --target-dir target/paint-stack
+fw_cargo fmt --check
+fw_cargo clippy --release -- -D warnings
+fw_cargo clippy --release --features test-panic --target-dir target/test-panic -- -D warnings
 
 ELF=target/thumbv7em-none-eabihf/release/wtdr-firmware
 SYSROOT=$(rustc --print sysroot)
 HOST=$(rustc -vV | sed -n 's/^host: //p')
 BIN="$SYSROOT/lib/rustlib/$HOST/bin"
 
-echo "== size of $ELF (text = flash, bss + data = static RAM; the stack comes on top)"
-"$BIN/llvm-size" "$ELF"
-echo "== functions that branch to a panic entry point (none = no panic path left)"
-"$BIN/llvm-objdump" -d -C --no-show-raw-insn "$ELF" | awk -f panic-callers.awk | sort | uniq -c || true
+section() { "$BIN/llvm-size" -A "$ELF" | awk -v s="$1" '$1 == s { print $2 }'; }
+FLASH=$(( $(section .vector_table) + $(section .text) + $(section .rodata) + $(section .data) ))
+RAM=$(( $(section .data) + $(section .bss) + $(section .uninit) ))
+echo "== board qemu-mps2-an386: flash $FLASH B (limit $FLASH_LIMIT B), static RAM $RAM B (+ stack, below)"
+"$BIN/llvm-size" -A "$ELF" | grep -E '^(\.vector_table|\.text|\.rodata|\.data|\.bss|\.uninit) '
+
+echo "== largest symbols (bytes)"
+"$BIN/llvm-nm" --size-sort --radix=d -S -C "$ELF" | awk '$3 ~ /^[tTrRdD]$/' | tail -25 |
+  awk '{ n = $4; for (i = 5; i <= NF; i++) n = n " " $i; printf "%7d  %s\n", $2, substr(n, 1, 110) }'
+
+echo "== functions that branch to a panic entry point (must be none)"
+PANICS=$("$BIN/llvm-objdump" -d -C --no-show-raw-insn "$ELF" | awk -f panic-callers.awk | sort | uniq -c)
+if [ -n "$PANICS" ]; then
+  echo "$PANICS"
+  echo "error: the release ELF has panic branches left" >&2
+  exit 1
+fi
+echo "none"
+
+if [ "$FLASH" -gt "$FLASH_LIMIT" ]; then
+  echo "error: flash $FLASH B exceeds the budget of $FLASH_LIMIT B" >&2
+  exit 1
+fi
+
+echo "== stack high-water mark (paint and scan on QEMU)"
+cd "$ROOT"
+cargo test --test qemu_stack -- --nocapture 2>&1 | grep -E 'stack high-water mark|test result|panicked|error' 
+test "${PIPESTATUS[0]}" -eq 0

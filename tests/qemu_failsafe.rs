@@ -17,7 +17,7 @@
 
 mod qemu_common;
 
-use firmware_link::host::{firmware_elf, firmware_elf_in, Link, LinkError};
+use firmware_link::host::{firmware_elf, Link, LinkError};
 use firmware_link::wire::{ErrorCode, Fault, Request, Response, WATCHDOG_MAX_MS};
 use std::time::{Duration, Instant};
 use wtdr_core::controller::{Method, Params, Sample};
@@ -127,7 +127,7 @@ fn qemu_watchdog_is_not_fed_by_requests_other_than_samples() {
 
 #[test]
 fn qemu_panic_zeroes_the_outputs_before_halting_and_the_hardware_watchdog_resets() {
-    let elf = firmware_elf_in("WTDR_FIRMWARE_TEST_ELF", "test-panic");
+    let elf = qemu_common::test_build("WTDR_FIRMWARE_TEST_ELF", "test-panic", "test-panic");
     let (_guard, qemu, mut link, _) = qemu_common::start(&elf);
     pressing(&mut link, WATCHDOG_MAX_MS);
     assert_eq!(link.request(Request::TestPanic).unwrap(), Response::Ack);

@@ -12,12 +12,35 @@ use std::time::Duration;
 
 static QEMU_LOCK: Mutex<()> = Mutex::new(());
 
+/// A firmware test build in `firmware/target/<sub>` (or at `$var`), built with `features`;
+/// a missing one fails the test with the command that builds it.
+#[allow(dead_code)]
+pub fn test_build(var: &str, sub: &str, features: &str) -> std::path::PathBuf {
+    let elf = firmware_link::host::firmware_elf_in(var, sub);
+    assert!(
+        elf.is_file(),
+        "firmware test build {} not found: `cd firmware && cargo build --release --features \
+         {features} --target-dir target/{sub}` (or `.ci/firmware.sh`), or set {var}",
+        elf.display()
+    );
+    elf
+}
+
+/// The lock every QEMU test holds while its emulator runs.
+pub fn lock() -> MutexGuard<'static, ()> {
+    QEMU_LOCK.lock().unwrap_or_else(|e| e.into_inner())
+}
+
+/// What a QEMU that could not start means for a test.
+pub fn missing(e: impl std::fmt::Display) -> ! {
+    panic!("{e} (the QEMU tests need it; `cargo test -- --skip qemu` leaves them out)")
+}
+
 /// QEMU running `elf`, with an open link after the handshake.
+#[allow(dead_code)]
 pub fn start(elf: &Path) -> (MutexGuard<'static, ()>, Qemu, Link, DeviceInfo) {
-    let guard = QEMU_LOCK.lock().unwrap_or_else(|e| e.into_inner());
-    let qemu = Qemu::spawn(elf, Duration::from_secs(20)).unwrap_or_else(|e| {
-        panic!("{e} (the QEMU tests need it; `cargo test -- --skip qemu` leaves them out)")
-    });
+    let guard = lock();
+    let qemu = Qemu::spawn(elf, Duration::from_secs(20)).unwrap_or_else(|e| missing(e));
     let (link, info) = qemu
         .link(Duration::from_secs(3), Duration::from_secs(15))
         .unwrap_or_else(|e| panic!("firmware on QEMU did not answer: {e}; {}", qemu.output()));

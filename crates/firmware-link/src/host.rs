@@ -510,6 +510,24 @@ pub struct Qemu {
 impl Qemu {
     /// Starts QEMU on `elf` and waits up to `timeout` for the pty line.
     pub fn spawn(elf: &Path, timeout: Duration) -> Result<Qemu, QemuError> {
+        Self::spawn_inner(elf, timeout, None)
+    }
+
+    /// As [`Qemu::spawn`], with the QEMU monitor on the Unix socket `monitor` (QEMU listens;
+    /// e.g. `pmemsave ADDR SIZE FILE` dumps guest memory).
+    pub fn spawn_with_monitor(
+        elf: &Path,
+        timeout: Duration,
+        monitor: &Path,
+    ) -> Result<Qemu, QemuError> {
+        Self::spawn_inner(elf, timeout, Some(monitor))
+    }
+
+    fn spawn_inner(
+        elf: &Path,
+        timeout: Duration,
+        monitor: Option<&Path>,
+    ) -> Result<Qemu, QemuError> {
         if !elf.is_file() {
             return Err(QemuError::MissingElf(elf.to_path_buf()));
         }
@@ -522,7 +540,12 @@ impl Qemu {
             "-display",
             "none",
             "-monitor",
-            "none",
+        ])
+        .arg(match monitor {
+            Some(m) => format!("unix:{},server=on,wait=off", m.display()),
+            None => "none".into(),
+        })
+        .args([
             "-semihosting-config",
             "enable=on,target=native",
             "-serial",

@@ -123,7 +123,7 @@ impl<'a> ser::Serializer for &mut Writer<'a> {
         self.signed(v.into())
     }
     fn serialize_i64(self, v: i64) -> Result<(), SerError> {
-        self.signed(v.into())
+        self.signed(v)
     }
     fn serialize_i128(self, v: i128) -> Result<(), SerError> {
         self.varint128(((v << 1) ^ (v >> 127)) as u128)
@@ -138,7 +138,7 @@ impl<'a> ser::Serializer for &mut Writer<'a> {
         self.varint(v.into())
     }
     fn serialize_u64(self, v: u64) -> Result<(), SerError> {
-        self.varint(v.into())
+        self.varint(v)
     }
     fn serialize_u128(self, v: u128) -> Result<(), SerError> {
         self.varint128(v)
