@@ -1,6 +1,6 @@
 #!/usr/bin/env bash
 # Builds the firmware for thumbv7em-none-eabihf (the release ELF, the test build with
-# `TestPanic`, the stack-painting build), checks its formatting and lints, and fails when the
+# `TestFault`, the stack-painting build), checks its formatting and lints, and fails when the
 # release ELF has a panic branch left or outgrows its flash budget. Prints flash and RAM per
 # board, the largest symbols, and the stack high-water mark measured on QEMU (paint and scan).
 # Usage: .ci/firmware.sh   (from anywhere; needs rustup; qemu-system-arm for the stack step)
@@ -20,11 +20,11 @@ rustup target add thumbv7em-none-eabihf
 rustup component add llvm-tools rustfmt clippy
 
 fw_cargo build --release
-fw_cargo build --release --features test-panic --target-dir target/test-panic
+fw_cargo build --release --features test-faults --target-dir target/test-faults
 fw_cargo build --release --features paint-stack --target-dir target/paint-stack
 fw_cargo fmt --check
 fw_cargo clippy --release -- -D warnings
-fw_cargo clippy --release --features test-panic --target-dir target/test-panic -- -D warnings
+fw_cargo clippy --release --features test-faults --target-dir target/test-faults -- -D warnings
 
 ELF=target/thumbv7em-none-eabihf/release/wtdr-firmware
 SYSROOT=$(rustc --print sysroot)

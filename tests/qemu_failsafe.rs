@@ -1,6 +1,7 @@
 //! The firmware's safe state on QEMU (`mps2-an386`): the protocol watchdog, fed by fresh sample
-//! requests only, zeroes the output within its period plus one sample; a panic zeroes the
-//! outputs before the firmware halts, and the hardware watchdog then resets the chip.
+//! requests only, zeroes the output within its period plus one sample; a panic, a HardFault and
+//! a stalled main loop (caught by the hardware watchdog's first expiry, an NMI) zero the outputs
+//! before the firmware halts, and the hardware watchdog's second expiry then resets the chip.
 //!
 //! Timing is read from the device's own millisecond clock (`DeviceStatus::{fed_ms, fault_ms}`),
 //! not from the host's: QEMU runs the guest's SysTick on a virtual clock that follows the host
@@ -11,14 +12,14 @@
 //! trip, and the zero output applied in the same pass, come exactly one tick (one sample of
 //! T = 1 ms) after the period.
 //!
-//! Needs `qemu-system-arm`, the release ELF, and the test build with the `TestPanic` request:
-//! `cd firmware && cargo build --release --features test-panic --target-dir target/test-panic`
+//! Needs `qemu-system-arm`, the release ELF, and the test build with the `TestFault` request:
+//! `cd firmware && cargo build --release --features test-faults --target-dir target/test-faults`
 //! (or `$WTDR_FIRMWARE_TEST_ELF`); `.ci/firmware.sh` builds both.
 
 mod qemu_common;
 
 use firmware_link::host::{firmware_elf, Link, LinkError};
-use firmware_link::wire::{ErrorCode, Fault, Request, Response, WATCHDOG_MAX_MS};
+use firmware_link::wire::{ErrorCode, Fault, Request, Response, TestFault, WATCHDOG_MAX_MS};
 use std::time::{Duration, Instant};
 use wtdr_core::controller::{Method, Params, Sample};
 
@@ -118,22 +119,26 @@ fn qemu_watchdog_is_not_fed_by_requests_other_than_samples() {
             other => panic!("SetWatchdog({bad}): expected a refusal, got {other:?}"),
         }
     }
-    // The release firmware has no test panic.
+    // The release firmware has no test faults.
     assert_eq!(
-        link.request(Request::TestPanic).unwrap(),
+        link.request(Request::TestFault(TestFault::Panic)).unwrap(),
         Response::Error(ErrorCode::Unsupported)
     );
 }
 
-#[test]
-fn qemu_panic_zeroes_the_outputs_before_halting_and_the_hardware_watchdog_resets() {
-    let elf = qemu_common::test_build("WTDR_FIRMWARE_TEST_ELF", "test-panic", "test-panic");
+/// Presses into the wall, asks for `fault`, and checks the halt report, the halt, and the restart
+/// by the hardware watchdog.
+fn halts_safely(fault: TestFault, why: Fault) {
+    let elf = qemu_common::test_build("WTDR_FIRMWARE_TEST_ELF", "test-faults", "test-faults");
     let (_guard, qemu, mut link, _) = qemu_common::start(&elf);
     pressing(&mut link, WATCHDOG_MAX_MS);
-    assert_eq!(link.request(Request::TestPanic).unwrap(), Response::Ack);
+    assert_eq!(
+        link.request(Request::TestFault(fault)).unwrap(),
+        Response::Ack
+    );
     match link.wait_unsolicited(Duration::from_secs(5)).unwrap() {
-        Response::Halted { why, outputs } => {
-            assert_eq!(why, Fault::Panic);
+        Response::Halted { why: got, outputs } => {
+            assert_eq!(got, why);
             assert_eq!(
                 outputs,
                 [0.0, 0.0],
@@ -142,7 +147,7 @@ fn qemu_panic_zeroes_the_outputs_before_halting_and_the_hardware_watchdog_resets
         }
         other => panic!("expected Halted, got {other:?}"),
     }
-    // Halted: no request is answered, however long the host waits (until the reset).
+    // Halted: no request is answered (until the reset).
     match link.request_within(Request::GetTelemetry, Duration::from_millis(150)) {
         Err(LinkError::Timeout { .. }) => {}
         other => panic!("a halted firmware answered: {other:?}"),
@@ -155,4 +160,19 @@ fn qemu_panic_zeroes_the_outputs_before_halting_and_the_hardware_watchdog_resets
     assert_eq!(info.board_name(), "qemu-mps2-an386");
     let st = link.status().unwrap();
     assert_eq!((st.fault, st.output), (None, [0.0, 0.0]));
+}
+
+#[test]
+fn qemu_panic_zeroes_the_outputs_before_halting_and_the_hardware_watchdog_resets() {
+    halts_safely(TestFault::Panic, Fault::Panic);
+}
+
+#[test]
+fn qemu_hard_fault_zeroes_the_outputs_before_halting_and_the_hardware_watchdog_resets() {
+    halts_safely(TestFault::HardFault, Fault::HardFault);
+}
+
+#[test]
+fn qemu_stalled_main_loop_is_caught_by_the_hardware_watchdog_with_zero_outputs() {
+    halts_safely(TestFault::Stall, Fault::LoopStalled);
 }

@@ -39,12 +39,23 @@ fn main() -> ! {
         device.pass(&mut board.uart, board.clock.now_ms(), &mut out);
         device.note_uart_overruns(board.uart.take_overruns());
         board.actuators.apply(device.output());
-        #[cfg(feature = "test-panic")]
-        if device.panic_requested() {
-            panic!("test panic");
-        }
+        #[cfg(feature = "test-faults")]
+        test_fault(device.test_fault());
         board.watchdog.feed();
         board.wait();
+    }
+}
+
+/// Brings about the failure a `TestFault` request asked for (test builds only).
+#[cfg(feature = "test-faults")]
+fn test_fault(fault: Option<firmware_link::wire::TestFault>) {
+    use firmware_link::wire::TestFault;
+    match fault {
+        Some(TestFault::Panic) => panic!("test panic"),
+        Some(TestFault::HardFault) => cortex_m::asm::udf(),
+        #[allow(clippy::empty_loop)]
+        Some(TestFault::Stall) => loop {},
+        None => {}
     }
 }
 

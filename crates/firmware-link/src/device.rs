@@ -20,9 +20,9 @@
 
 use crate::frame::{self, Counters, Decoder, Frame, SeqCheck, SeqTracker, MAX_FRAME};
 use crate::wire::{
-    DeviceInfo, DeviceStatus, ErrorCode, Fault, Request, Response, WireCommand, WireParams,
-    WireSample, WireTelemetry, WireTwoLinkTelemetry, AXES, PROTOCOL_VERSION, WATCHDOG_MAX_MS,
-    WATCHDOG_MIN_MS,
+    DeviceInfo, DeviceStatus, ErrorCode, Fault, Request, Response, TestFault, WireCommand,
+    WireParams, WireSample, WireTelemetry, WireTwoLinkTelemetry, AXES, PROTOCOL_VERSION,
+    WATCHDOG_MAX_MS, WATCHDOG_MIN_MS,
 };
 
 /// Default watchdog period, ms.
@@ -80,7 +80,7 @@ pub struct Device<C: Controller> {
     last_cmd: WireCommand,
     output: [f32; AXES],
     uart_overruns: u32,
-    panic_requested: bool,
+    test_fault: Option<TestFault>,
 }
 
 impl<C: Controller> Device<C> {
@@ -109,7 +109,7 @@ impl<C: Controller> Device<C> {
             last_cmd: WireCommand::default(),
             output: [0.0; AXES],
             uart_overruns: 0,
-            panic_requested: false,
+            test_fault: None,
         }
     }
 
@@ -236,11 +236,11 @@ impl<C: Controller> Device<C> {
                 self.restart(now_ms);
                 Response::Ack
             }
-            Request::TestPanic if cfg!(feature = "test-panic") => {
-                self.panic_requested = true;
+            Request::TestFault(f) if cfg!(feature = "test-faults") => {
+                self.test_fault = Some(f);
                 Response::Ack
             }
-            Request::TestPanic => Response::Error(ErrorCode::Unsupported),
+            Request::TestFault(_) => Response::Error(ErrorCode::Unsupported),
         };
         Frame {
             seq: request.seq,
@@ -305,10 +305,10 @@ impl<C: Controller> Device<C> {
         self.uart_overruns = self.uart_overruns.wrapping_add(n);
     }
 
-    /// Whether a `TestPanic` request was acknowledged (test builds only): the main loop then
-    /// panics, after sending the acknowledgement.
-    pub fn panic_requested(&self) -> bool {
-        self.panic_requested
+    /// The failure an acknowledged `TestFault` request asked for (test builds only): the main
+    /// loop brings it about after sending the acknowledgement.
+    pub fn test_fault(&self) -> Option<TestFault> {
+        self.test_fault
     }
 
     /// The outputs the actuators must hold now (zero in the safe state and before the first step).

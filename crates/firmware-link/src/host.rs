@@ -139,7 +139,7 @@ fn request_name(r: &Request) -> &'static str {
         Request::GetTelemetry => "get-telemetry",
         Request::SetWatchdog { .. } => "set-watchdog",
         Request::Reset => "reset",
-        Request::TestPanic => "test-panic",
+        Request::TestFault(_) => "test-fault",
     }
 }
 
@@ -431,7 +431,7 @@ pub fn firmware_elf() -> PathBuf {
 }
 
 /// As [`firmware_elf`] for a build in `firmware/target/<sub>` (e.g. `cargo build --release
-/// --target-dir target/test-panic`), named by the environment variable `var`.
+/// --target-dir target/test-faults`), named by the environment variable `var`.
 pub fn firmware_elf_in(var: &str, sub: &str) -> PathBuf {
     if let Some(p) = std::env::var_os(var) {
         return PathBuf::from(p);

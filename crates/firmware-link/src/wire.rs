@@ -358,10 +358,21 @@ pub enum Request {
     },
     /// Leave the safe state and restart the controller from a clean state.
     Reset,
-    /// Test builds of the firmware only (feature `test-panic`): acknowledge, then panic, so a
-    /// test can check that the panic handler leaves zero outputs. Other builds answer
-    /// `Error(Unsupported)`.
-    TestPanic,
+    /// Test builds of the firmware only (feature `test-faults`): acknowledge, then fail in the
+    /// way asked, so a test can check that the fault path leaves zero outputs. Other builds
+    /// answer `Error(Unsupported)`.
+    TestFault(TestFault),
+}
+
+/// The failure a [`Request::TestFault`] asks a firmware test build for.
+#[derive(Serialize, Deserialize, Clone, Copy, Debug, PartialEq, Eq)]
+pub enum TestFault {
+    /// A Rust panic.
+    Panic,
+    /// An undefined instruction, escalated to a HardFault.
+    HardFault,
+    /// The main loop stops (spins), so the hardware watchdog runs out.
+    Stall,
 }
 
 /// Device state reported with telemetry.

@@ -319,12 +319,12 @@ fn set_watchdog_accepts_the_protocol_range_only() {
         );
         assert_eq!(dev.watchdog_ms(), good);
     }
-    // Without the test build, no panic on request.
+    // Without the test build, no fault on request.
     assert_eq!(
-        req(&mut dev, 2, Request::TestPanic, 0),
+        req(&mut dev, 2, Request::TestFault(TestFault::Panic), 0),
         Response::Error(ErrorCode::Unsupported)
     );
-    assert!(!dev.panic_requested());
+    assert_eq!(dev.test_fault(), None);
 }
 
 #[test]

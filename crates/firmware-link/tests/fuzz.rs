@@ -138,7 +138,9 @@ fn request(rng: &mut Rng) -> Request {
         92..=95 => Request::Hello {
             protocol: PROTOCOL_VERSION + (rng.below(8) == 0) as u16,
         },
-        _ => Request::TestPanic,
+        _ => Request::TestFault(
+            [TestFault::Panic, TestFault::HardFault, TestFault::Stall][rng.below(3) as usize],
+        ),
     }
 }
 
