@@ -203,17 +203,20 @@ fn qemu_watchdog_trips_when_the_host_falls_silent() {
         .expect("fault report");
     let waited = silent.elapsed();
     assert_eq!(fault, Fault::Watchdog);
-    // QEMU's SysTick runs on virtual time that follows the host clock; allow for emulator
-    // scheduling on a loaded machine but require the report to follow the period.
-    assert!(
-        waited >= Duration::from_millis(u64::from(PERIOD_MS) / 2),
-        "{waited:?}"
+    // The host clock sees the report late by the pty's polling and the emulator's scheduling;
+    // the device's own clock sees the trip exactly one 1 ms tick after the period (the main
+    // loop passes once per tick at least; see tests/qemu_failsafe.rs).
+    assert!(waited < Duration::from_secs(3), "{waited:?}");
+    let st = link.status().unwrap();
+    assert_eq!(st.fault, Some(Fault::Watchdog));
+    assert_eq!(st.output, [0.0, 0.0]);
+    assert_eq!(
+        st.fault_ms.wrapping_sub(st.fed_ms),
+        u32::from(PERIOD_MS) + 1,
+        "fed at {} ms, tripped at {} ms",
+        st.fed_ms,
+        st.fault_ms
     );
-    assert!(
-        waited < Duration::from_millis(u64::from(PERIOD_MS) + 1500),
-        "{waited:?}"
-    );
-    assert_eq!(link.status().unwrap().fault, Some(Fault::Watchdog));
     match link.step(&Sample::default()) {
         Err(LinkError::Device(ErrorCode::SafeState(Fault::Watchdog))) => {}
         other => panic!("expected the safe state, got {other:?}"),

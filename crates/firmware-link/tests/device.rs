@@ -422,3 +422,15 @@ fn a_pass_reads_a_bounded_number_of_bytes_and_sends_at_most_one_reply_and_the_re
         }
     }
 }
+
+#[test]
+fn uart_overruns_are_counted_and_reported() {
+    let mut dev = device(100);
+    dev.note_uart_overruns(2);
+    dev.note_uart_overruns(0);
+    dev.note_uart_overruns(3);
+    let Response::Status(st) = req(&mut dev, 1, Request::GetTelemetry, 7) else {
+        panic!("no status");
+    };
+    assert_eq!((st.uart_overruns, st.now_ms), (5, 7));
+}
