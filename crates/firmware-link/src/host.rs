@@ -111,6 +111,10 @@ pub fn describe(code: &ErrorCode) -> String {
             .into(),
         ErrorCode::SafeState(f) => format!("device is in its safe state ({})", fault_name(f)),
         ErrorCode::Unsupported => "request not supported by this device".into(),
+        ErrorCode::WatchdogPeriod { min_ms, max_ms } => {
+            format!("watchdog period must be {min_ms}..={max_ms} ms")
+        }
+        ErrorCode::Malformed(e) => format!("the device received a malformed request: {e}"),
     }
 }
 
@@ -120,6 +124,9 @@ pub fn fault_name(f: Fault) -> &'static str {
         Fault::Watchdog => "watchdog: the host fell silent",
         Fault::NonFinite => "non-finite value",
         Fault::RefusedParams => "parameters refused",
+        Fault::Panic => "firmware panic",
+        Fault::HardFault => "processor fault",
+        Fault::LoopStalled => "hardware watchdog: the firmware's main loop stopped",
     }
 }
 
@@ -132,6 +139,7 @@ fn request_name(r: &Request) -> &'static str {
         Request::GetTelemetry => "get-telemetry",
         Request::SetWatchdog { .. } => "set-watchdog",
         Request::Reset => "reset",
+        Request::TestFault(_) => "test-fault",
     }
 }
 
@@ -216,8 +224,7 @@ impl Link {
         let deadline = Instant::now() + timeout;
         loop {
             while let Some(f) = self.inbox.pop_front() {
-                if let Response::Fault(fault) = f.body {
-                    self.faults.push(fault);
+                if self.record_unsolicited(&f.body) {
                     continue;
                 }
                 let mut c = Counters::default();
@@ -245,12 +252,20 @@ impl Link {
 
     /// Waits up to `timeout` for an unsolicited fault report.
     pub fn wait_fault(&mut self, timeout: Duration) -> Result<Fault, LinkError> {
+        match self.wait_unsolicited(timeout)? {
+            Response::Fault(f) | Response::Halted { why: f, .. } => Ok(f),
+            other => Err(unexpected(other)),
+        }
+    }
+
+    /// Waits up to `timeout` for an unsolicited frame (`Fault` or `Halted`) and returns it;
+    /// replies to requests that arrive meanwhile are counted as out of order.
+    pub fn wait_unsolicited(&mut self, timeout: Duration) -> Result<Response, LinkError> {
         let deadline = Instant::now() + timeout;
         loop {
             while let Some(f) = self.inbox.pop_front() {
-                if let Response::Fault(fault) = f.body {
-                    self.faults.push(fault);
-                    return Ok(fault);
+                if self.record_unsolicited(&f.body) {
+                    return Ok(f.body);
                 }
                 self.out_of_order = self.out_of_order.wrapping_add(1);
             }
@@ -262,6 +277,17 @@ impl Link {
                 });
             }
             self.fill(deadline - now)?;
+        }
+    }
+
+    /// Records an unsolicited frame; `false` for a reply to a request.
+    fn record_unsolicited(&mut self, body: &Response) -> bool {
+        match *body {
+            Response::Fault(fault) | Response::Halted { why: fault, .. } => {
+                self.faults.push(fault);
+                true
+            }
+            _ => false,
         }
     }
 
@@ -364,7 +390,7 @@ impl Link {
         }
     }
 
-    /// Sets the device watchdog period (0 disables it).
+    /// Sets the device watchdog period, ms (within the protocol's `WATCHDOG_MIN_MS..=WATCHDOG_MAX_MS`).
     pub fn set_watchdog(&mut self, period_ms: u16) -> Result<(), LinkError> {
         expect_ack(self.request(Request::SetWatchdog { period_ms })?)
     }
@@ -396,19 +422,36 @@ pub const FIRMWARE_ELF_VAR: &str = "WTDR_FIRMWARE_ELF";
 pub const DEFAULT_FIRMWARE_ELF: &str =
     "firmware/target/thumbv7em-none-eabihf/release/wtdr-firmware";
 
-/// The firmware ELF: `$WTDR_FIRMWARE_ELF`, else the default build location relative to the
-/// current directory, else relative to this source tree.
+/// The firmware ELF: `$WTDR_FIRMWARE_ELF`, else the default build location (`firmware/target`,
+/// relative to the current directory, then to this source tree), else the same build under
+/// `$CARGO_TARGET_DIR` (where `cargo build` inside `firmware/` puts it when that variable is
+/// set). When none exists, the first candidate, so the error names where it was looked for.
 pub fn firmware_elf() -> PathBuf {
-    if let Some(p) = std::env::var_os(FIRMWARE_ELF_VAR) {
+    firmware_elf_in(FIRMWARE_ELF_VAR, "")
+}
+
+/// As [`firmware_elf`] for a build in `firmware/target/<sub>` (e.g. `cargo build --release
+/// --target-dir target/test-faults`), named by the environment variable `var`.
+pub fn firmware_elf_in(var: &str, sub: &str) -> PathBuf {
+    if let Some(p) = std::env::var_os(var) {
         return PathBuf::from(p);
     }
-    let local = PathBuf::from(DEFAULT_FIRMWARE_ELF);
-    if local.exists() {
-        return local;
+    let tail = Path::new("thumbv7em-none-eabihf/release/wtdr-firmware");
+    let mut candidates = vec![
+        Path::new("firmware/target").join(sub).join(tail),
+        Path::new(env!("CARGO_MANIFEST_DIR"))
+            .join("../../firmware/target")
+            .join(sub)
+            .join(tail),
+    ];
+    if let Some(dir) = std::env::var_os("CARGO_TARGET_DIR") {
+        candidates.push(PathBuf::from(dir).join(sub).join(tail));
     }
-    Path::new(env!("CARGO_MANIFEST_DIR"))
-        .join("../..")
-        .join(DEFAULT_FIRMWARE_ELF)
+    candidates
+        .iter()
+        .find(|p| p.is_file())
+        .unwrap_or(&candidates[0])
+        .clone()
 }
 
 /// Why QEMU could not be started.
@@ -467,6 +510,24 @@ pub struct Qemu {
 impl Qemu {
     /// Starts QEMU on `elf` and waits up to `timeout` for the pty line.
     pub fn spawn(elf: &Path, timeout: Duration) -> Result<Qemu, QemuError> {
+        Self::spawn_inner(elf, timeout, None)
+    }
+
+    /// As [`Qemu::spawn`], with the QEMU monitor on the Unix socket `monitor` (QEMU listens;
+    /// e.g. `pmemsave ADDR SIZE FILE` dumps guest memory).
+    pub fn spawn_with_monitor(
+        elf: &Path,
+        timeout: Duration,
+        monitor: &Path,
+    ) -> Result<Qemu, QemuError> {
+        Self::spawn_inner(elf, timeout, Some(monitor))
+    }
+
+    fn spawn_inner(
+        elf: &Path,
+        timeout: Duration,
+        monitor: Option<&Path>,
+    ) -> Result<Qemu, QemuError> {
         if !elf.is_file() {
             return Err(QemuError::MissingElf(elf.to_path_buf()));
         }
@@ -479,7 +540,12 @@ impl Qemu {
             "-display",
             "none",
             "-monitor",
-            "none",
+        ])
+        .arg(match monitor {
+            Some(m) => format!("unix:{},server=on,wait=off", m.display()),
+            None => "none".into(),
+        })
+        .args([
             "-semihosting-config",
             "enable=on,target=native",
             "-serial",
