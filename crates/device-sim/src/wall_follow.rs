@@ -1297,6 +1297,35 @@ mod tests {
         assert!(slow.contact_transitions >= CHATTER_TRANSITIONS, "{slow:?}");
     }
 
+    /// The default scene, the one the fig. 12 and fig. 14 rows of the report run
+    /// ([`crate::presets::fig12`], [`crate::presets::fig14`]): the conventional interface
+    /// chatters (fig. 12: repeated contact and non-contact); through WTDR the path is smoother on
+    /// every measure (fig. 14: no more switches, smaller penetration spread and y-velocity RMS);
+    /// WTDR's mean penetration lies between the force balance press_force / k (the brakes show
+    /// only the part of F_d along their reference force, eq. 31, so never more than k·y) and three
+    /// times it; both runs are passive (the brakes only absorb).
+    #[test]
+    fn default_scene_of_figs_12_and_14() {
+        let (f12, f14) = (crate::presets::fig12(), crate::presets::fig14());
+        let conv = metrics(&f12.record().unwrap());
+        let wtdr = metrics(&f14.record().unwrap());
+        let point = SweepPoint {
+            parameter: "default",
+            value: 1.0,
+            conventional: conv,
+            wtdr,
+        };
+        assert!(point.conventional_chatters(), "{conv:?}");
+        assert!(point.wtdr_smoother(), "{conv:?} {wtdr:?}");
+        let p = f14.wall_follow().unwrap();
+        let balance = p.press_force / p.stiffness;
+        assert!(
+            wtdr.penetration_mean > balance && wtdr.penetration_mean < 3.0 * balance,
+            "{wtdr:?}"
+        );
+        assert!(conv.dissipated_min >= 0.0 && wtdr.dissipated_min >= 0.0);
+    }
+
     /// Fig. 14 with a firm press (3 N) and a fast brake (5 ms): WTDR reaches the wall and
     /// follows it, with no contact switch after the first contact, the handle travelling along x
     /// with the hand (at least 80 % of the hand target's travel over the window), and a steady

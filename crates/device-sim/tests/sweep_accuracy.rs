@@ -19,10 +19,11 @@ fn axis(param: SweepParam, lo: f64, hi: f64, n: usize, log: bool) -> GridAxis {
 #[test]
 fn a_small_wtdr_map_splits_at_the_lower_band_edge() {
     // At m_d = 1 kg the lower stability edge is the lower passive edge b = kT/3 (eq. (27a) at
-    // w = 0 changes sign there), so b/(kT) = 0.1 is unstable and 1 is stable, at every stiffness.
+    // w = 0 changes sign there), so b/(kT) = 0.32 (4 % below) is unstable and 0.35 (5 % above)
+    // is stable, at every stiffness.
     let grid = Grid {
         base: Wall1dParams::paper(Wall1dMethod::Wtdr),
-        x: axis(SweepParam::ImpedanceRatio, 0.1, 1.0, 2, true),
+        x: axis(SweepParam::ImpedanceRatio, 0.32, 0.35, 2, true),
         y: axis(SweepParam::Stiffness, 5e3, 2e4, 3, true),
         duration: 3.0,
     };

@@ -34,6 +34,44 @@ fn fig5_conventional_wall_generates_energy_and_does_not_settle() {
     assert!(x[1500..].iter().any(|&v| v < 0.0));
 }
 
+/// The rate at which fig. 5's oscillation grows is the one eq. (14) predicts: the sampled spring
+/// is a negative damper of kT/2, so in contact the amplitude grows as exp(σt) with
+/// σ = (kT/2)/(2 m_d) = 2.5 /s (k = 10 kN/m, T = 1 ms, m_d = 1 kg). Measured on the peaks of a
+/// run that starts in contact with a small oscillation (so that it stays in contact for a second),
+/// and from the closed loop's spectral radius, σ = ln(ρ)/T. Eq. (14) is first order in T
+/// (ωT = 0.1 here): 2 % for the simulation, 1 % for the radius.
+#[test]
+fn fig5_grows_at_the_rate_of_eq14s_negative_damping() {
+    let p = Wall1dParams::paper(Wall1dMethod::Conventional);
+    let (k, t, m) = (10_000.0, 1e-3, 1.0);
+    let sigma = (k * t / 2.0) / (2.0 * m);
+    let rho = closed_loop_radius(&p).unwrap().unwrap();
+    let from_radius = rho.ln() / t;
+    assert!(
+        (from_radius / sigma - 1.0).abs() < 0.01,
+        "{from_radius} vs {sigma}"
+    );
+
+    let mut q = p;
+    perturbed_equilibrium(&mut q);
+    q.v0 *= 0.1;
+    let rest = q.x0;
+    let mut s = Wall1d::new(&q).unwrap();
+    let x: Vec<f64> = (0..1100).map(|_| s.step_sample().x - rest).collect();
+    assert!(x.iter().all(|&e| e + rest > 0.0), "left the wall");
+    let peaks: Vec<(usize, f64)> = (1..x.len() - 1)
+        .filter(|&i| x[i] > 0.0 && x[i] > x[i - 1] && x[i] >= x[i + 1])
+        .map(|i| (i, x[i]))
+        .collect();
+    let ((i0, a0), (i1, a1)) = (peaks[1], peaks[peaks.len() - 1]);
+    let measured = (a1 / a0).ln() / ((i1 - i0) as f64 * t);
+    assert!(peaks.len() > 15);
+    assert!(
+        (measured / sigma - 1.0).abs() < 0.02,
+        "{measured} vs {sigma}"
+    );
+}
+
 #[test]
 fn fig9a_settles_with_nonnegative_energy_and_eq1_waves() {
     let p = Wall1dParams::paper(Wall1dMethod::Wtdr);
@@ -60,10 +98,15 @@ fn fig9a_settles_with_nonnegative_energy_and_eq1_waves() {
     assert!((m.final_force - 3.0).abs() < 0.01);
 }
 
+/// Paper sec. 4.2: with T_d = 10 ms the interface is stable, settles later than without delay,
+/// and the device and the environment end at different positions. The offset has a closed form:
+/// by eq. (1) at both ends, `b(ẋ_d − ẋ_e) = √(2b)(u_l − u_r) − (f_d − f_e)` and
+/// `f_d − f_e = b(ẋ_d − ẋ_e) − √(2b)(v_l − v_r)`; the line delays each wave by T_d, so summed
+/// over the run `Σ(u_l − u_r)` and `Σ(v_r − v_l)` are T_d times the steady waves
+/// u = −v = f/√(2b) (eq. (1) at rest), and the offset is `x_d − x_e = T_d·f/b`
+/// = 0.01 · 3 / 35 = 0.857 mm.
 #[test]
 fn fig9b_settles_later_with_a_position_error() {
-    // Paper sec. 4.2: with T_d = 10 ms the interface is stable, settles later than without delay,
-    // and the device and the environment end at different positions.
     let a = metrics(&run(&Wall1dParams::paper(Wall1dMethod::Wtdr), 10.0), 0.0);
     let mut p = Wall1dParams::paper(Wall1dMethod::Wtdr);
     p.controller.delay = 0.01;
@@ -72,8 +115,12 @@ fn fig9b_settles_later_with_a_position_error() {
     assert!(b.min_energy >= -1e-12);
     assert!(b.settling_time > a.settling_time);
     assert!(b.settling_time < 9.0, "9b never settled");
-    // An error of at least a tenth of the 0.3 mm penetration.
-    assert!(b.position_error.abs() > 3e-5, "error {}", b.position_error);
+    let offset = 0.01 * 3.0 / 35.0;
+    assert!(
+        (b.position_error / offset - 1.0).abs() < 0.01,
+        "error {} vs T_d f/b = {offset}",
+        b.position_error
+    );
     assert!(a.position_error.abs() < 1e-6);
 }
 

@@ -228,6 +228,8 @@ fn wtdr_steady_state_matches_eq1() {
         tel.env_force
     );
     let f = tel.env_force;
+    // The spring at rest: f = k·x = 10 kN/m · 0.3 mm = 3 N, the paper's hand force f_h.
+    assert!((f - 3.0).abs() < 1e-3, "steady force {f} vs f_h = 3 N");
     assert!((tel.u - f / (2.0 * b).sqrt()).abs() < 1e-3);
     assert!((tel.v + f / (2.0 * b).sqrt()).abs() < 1e-3);
     assert!(tel.status.contains(Status::CONTACT));
