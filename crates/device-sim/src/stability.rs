@@ -580,3 +580,91 @@ impl GridSweep {
         })
     }
 }
+
+/// One value of a one-parameter stability scan and its simulation verdict.
+#[derive(Clone, Copy, Debug, PartialEq)]
+pub struct ScanPoint {
+    /// The scanned parameter's value.
+    pub value: f64,
+    /// Stable by the simulation rule ([`judge`]).
+    pub stable: bool,
+}
+
+/// The stable part of a scan, from its first to its last stable value.
+#[derive(Clone, Copy, Debug, PartialEq)]
+pub struct StableRange {
+    /// First stable value.
+    pub lo: f64,
+    /// Last stable value; `None` when the scan is stable up to its last value (the true upper
+    /// edge lies beyond the scan).
+    pub hi: Option<f64>,
+    /// Every value between the first and the last stable one is stable too.
+    pub contiguous: bool,
+}
+
+impl StableRange {
+    /// The stable range of `scan` (in scan order); `None` when no value is stable.
+    pub fn of(scan: &[ScanPoint]) -> Option<Self> {
+        let first = scan.iter().position(|s| s.stable)?;
+        let last = scan.iter().rposition(|s| s.stable)?;
+        Some(Self {
+            lo: scan[first].value,
+            hi: (last + 1 < scan.len()).then_some(scan[last].value),
+            contiguous: scan[first..=last].iter().all(|s| s.stable),
+        })
+    }
+
+    /// Stable up to the scan's last value.
+    pub fn reaches_scan_end(&self) -> bool {
+        self.hi.is_none()
+    }
+}
+
+/// How the cells of a map over `b/(kT)` fall inside and outside a band of `b/(kT)`, by the
+/// simulation verdict: whether the band is sufficient (every cell inside stable) and necessary
+/// (every cell outside unstable) for stability.
+#[derive(Clone, Copy, Debug, PartialEq, Eq, Default)]
+pub struct BandSplit {
+    /// Cells strictly inside the band.
+    pub inside: usize,
+    /// Of those, stable ones.
+    pub inside_stable: usize,
+    /// Cells outside the band (edges included).
+    pub outside: usize,
+    /// Of those, unstable ones.
+    pub outside_unstable: usize,
+}
+
+impl BandSplit {
+    /// Every cell inside the band is stable.
+    pub fn sufficient(&self) -> bool {
+        self.inside_stable == self.inside
+    }
+
+    /// Every cell outside the band is unstable.
+    pub fn necessary(&self) -> bool {
+        self.outside_unstable == self.outside
+    }
+}
+
+impl SweepResult {
+    /// The cells of a map whose horizontal axis is `b/(kT)`, split by the band
+    /// `lo < b/(kT) < hi` (`hi: None`, no upper edge); `None` for other maps.
+    pub fn band_split(&self, lo: f64, hi: Option<f64>) -> Option<BandSplit> {
+        if self.grid.x.param != SweepParam::ImpedanceRatio {
+            return None;
+        }
+        let hi = hi.unwrap_or(f64::INFINITY);
+        let mut s = BandSplit::default();
+        for c in self.cells.iter().flatten() {
+            if c.x > lo && c.x < hi {
+                s.inside += 1;
+                s.inside_stable += c.sim_stable as usize;
+            } else {
+                s.outside += 1;
+                s.outside_unstable += !c.sim_stable as usize;
+            }
+        }
+        Some(s)
+    }
+}

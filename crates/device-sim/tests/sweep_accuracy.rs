@@ -2,7 +2,7 @@
 //! independent computations.
 
 use device_sim::accuracy::{impedance_error, params_at, steady_errors, BAND_HZ};
-use device_sim::stability::{Grid, GridAxis, SweepParam};
+use device_sim::stability::{BandSplit, Grid, GridAxis, ScanPoint, StableRange, SweepParam};
 use device_sim::wall1d::{Wall1dMethod, Wall1dParams};
 use std::sync::atomic::{AtomicUsize, Ordering};
 
@@ -39,6 +39,19 @@ fn a_small_wtdr_map_splits_at_the_lower_band_edge() {
     assert!(r.cells[1].iter().all(|c| c.sim_stable));
     assert_eq!(r.with_radius(), 6);
     assert_eq!(r.disagreements(), 0);
+    // The band b/(kT) > 1/3 (eq. (29)'s lower edge, no upper edge) holds the stable column and
+    // none of the unstable one: sufficient and necessary on this map.
+    let split = r.band_split(1.0 / 3.0, None).unwrap();
+    assert_eq!(
+        split,
+        BandSplit {
+            inside: 3,
+            inside_stable: 3,
+            outside: 3,
+            outside_unstable: 3
+        }
+    );
+    assert!(split.sufficient() && split.necessary());
     // Each cell carries its own parameters: the stiffness axis is log-spaced 5e3, 1e4, 2e4.
     assert!((r.cells[0][1].y - 1e4).abs() < 1e-6);
 }
@@ -98,4 +111,28 @@ fn wtdr_renders_the_steady_spring_without_injecting_energy() {
     // The conventional wall at the same rate injects energy and misses the rest position.
     let (pen_c, inj_c) = steady_errors(&params_at(Wall1dMethod::Conventional, 1000.0)).unwrap();
     assert!(pen_c > 1.0 && inj_c > 0.0);
+}
+
+/// The stable range of a scan names its first and last stable value, says when the scan is
+/// stable up to its end, and whether a gap lies between.
+#[test]
+fn stable_range_of_a_scan() {
+    let scan = |v: &[(f64, bool)]| -> Vec<ScanPoint> {
+        v.iter()
+            .map(|&(value, stable)| ScanPoint { value, stable })
+            .collect()
+    };
+    let r = StableRange::of(&scan(&[
+        (0.1, false),
+        (0.5, true),
+        (1.0, true),
+        (2.0, false),
+    ]))
+    .unwrap();
+    assert_eq!((r.lo, r.hi, r.contiguous), (0.5, Some(1.0), true));
+    assert!(!r.reaches_scan_end());
+    let r = StableRange::of(&scan(&[(0.1, true), (0.5, false), (1.0, true)])).unwrap();
+    assert_eq!((r.lo, r.hi, r.contiguous), (0.1, None, false));
+    assert!(r.reaches_scan_end());
+    assert!(StableRange::of(&scan(&[(0.1, false)])).is_none());
 }

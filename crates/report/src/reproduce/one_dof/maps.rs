@@ -167,29 +167,6 @@ pub fn draw_map(path: &Path, title: &str, r: &SweepResult, band: &RatioBand) -> 
     chart::stability_map(path, &map).map_err(chart_error(path))
 }
 
-/// Is the eq. (29) band (on the ratio axis) sufficient / necessary for stability in `r`?
-/// `(cells inside stable / inside, cells outside unstable / outside)`.
-pub fn band_vs_stability(
-    r: &SweepResult,
-    band: &RatioBand,
-) -> Option<((usize, usize), (usize, usize))> {
-    if r.grid.x.param != SweepParam::ImpedanceRatio {
-        return None;
-    }
-    let (lo, hi) = (band.0, band.1.unwrap_or(f64::INFINITY));
-    let (mut ins, mut ins_ok, mut out, mut out_bad) = (0, 0, 0, 0);
-    for c in r.cells.iter().flatten() {
-        if c.x > lo && c.x < hi {
-            ins += 1;
-            ins_ok += c.sim_stable as usize;
-        } else {
-            out += 1;
-            out_bad += !c.sim_stable as usize;
-        }
-    }
-    Some(((ins_ok, ins), (out_bad, out)))
-}
-
 /// For a ratio-against-mass map: over the columns inside the passive band, the lightest mass
 /// above which every cell is stable by simulation, as `(smallest, largest)` over those columns.
 pub fn lightest_stable_mass_in_band(r: &SweepResult, band: &RatioBand) -> Option<(f64, f64)> {
@@ -241,7 +218,7 @@ pub fn sweep_to_files(
         .write_csv_file(&csv_path)
         .map_err(write_error(&csv_path))?;
     draw_map(&dir.join(format!("{name}.png")), title, &r, &ratio_band)?;
-    let bvs = band_vs_stability(&r, &ratio_band);
+    let bvs = r.band_split(ratio_band.0, ratio_band.1);
     let summary = json!({
         "method": grid.base.method.name(),
         "x": {"param": grid.x.param.name(), "lo": grid.x.lo, "hi": grid.x.hi, "n": grid.x.n, "log": grid.x.log},
@@ -252,8 +229,8 @@ pub fn sweep_to_files(
         "with_spectral_radius": r.with_radius(),
         "disagreements": r.disagreements(),
         "band_ratio": {"lo": num(ratio_band.0), "hi": ratio_band.1.map(num)},
-        "band_inside_stable": bvs.map(|b| json!({"stable": b.0.0, "of": b.0.1})),
-        "band_outside_unstable": bvs.map(|b| json!({"unstable": b.1.0, "of": b.1.1})),
+        "band_inside_stable": bvs.map(|b| json!({"stable": b.inside_stable, "of": b.inside})),
+        "band_outside_unstable": bvs.map(|b| json!({"unstable": b.outside_unstable, "of": b.outside})),
     });
     let json_path = dir.join(format!("{name}.json"));
     write_summary(&json_path, &summary).map_err(write_error(&json_path))?;

@@ -14,12 +14,12 @@ use crate::summary::num;
 use accuracy::AccuracyPoint;
 use device_sim::metrics::{metrics, FigureMetrics};
 use device_sim::record;
-use device_sim::stability::{self, Grid, GridAxis, SweepParam};
+use device_sim::stability::{self, Grid, GridAxis, ScanPoint, StableRange, SweepParam};
 use device_sim::wall1d::{Wall1d, Wall1dMethod, Wall1dParams};
 use device_sim::Table;
 use maps::{
-    band_vs_stability, default_maps, draw_map, lightest_stable_mass, lightest_stable_mass_in_band,
-    sweep_table, RatioBand,
+    default_maps, draw_map, lightest_stable_mass, lightest_stable_mass_in_band, sweep_table,
+    RatioBand,
 };
 use serde_json::{json, Value};
 use std::path::Path;
@@ -157,7 +157,7 @@ pub fn critical_damping(base: &Wall1dParams) -> Result<f64, Error> {
 
 /// The b/(kT) values (log-spaced in [`RATIO_SCAN_LO`, `RATIO_SCAN_HI`]) and their simulation verdicts at `base`
 /// (runs from [`stability::perturbed_equilibrium`]).
-pub fn ratio_scan(base: &Wall1dParams, n: usize) -> Result<Vec<(f64, bool)>, Error> {
+pub fn ratio_scan(base: &Wall1dParams, n: usize) -> Result<Vec<ScanPoint>, Error> {
     let axis = GridAxis {
         param: SweepParam::ImpedanceRatio,
         lo: RATIO_SCAN_LO,
@@ -183,22 +183,11 @@ pub fn ratio_scan(base: &Wall1dParams, n: usize) -> Result<Vec<(f64, bool)>, Err
     Ok(r.cells
         .iter()
         .flatten()
-        .map(|c| (c.x, c.sim_stable))
+        .map(|c| ScanPoint {
+            value: c.x,
+            stable: c.sim_stable,
+        })
         .collect())
-}
-
-/// The stable range of a scan: `(lo, hi, hi_at_grid_edge, contiguous)`.
-pub fn stable_range(scan: &[(f64, bool)]) -> Option<(f64, Option<f64>, bool, bool)> {
-    let first = scan.iter().position(|s| s.1)?;
-    let last = scan.iter().rposition(|s| s.1)?;
-    let edge = last + 1 == scan.len();
-    let contiguous = scan[first..=last].iter().all(|s| s.1);
-    Some((
-        scan[first].0,
-        (!edge).then_some(scan[last].0),
-        edge,
-        contiguous,
-    ))
 }
 
 /// The fs/2 signature of an unstable light device: the force alternates sign every sample.
@@ -366,11 +355,11 @@ pub fn reproduce(opts: &Options, progress: Progress<'_>) -> Result<(Value, Repor
     // Damping bound and WTDR's stable range, by simulation.
     let critical = critical_damping(&Wall1dParams::paper(Wall1dMethod::Damped))?;
     let scan = ratio_scan(&base, opts.ratio_points)?;
-    let range = stable_range(&scan);
+    let range = StableRange::of(&scan);
     let band_sufficient_1kg = scan
         .iter()
-        .filter(|(r, _)| *r > ratio_band.0 && *r < ratio_band.1.unwrap_or(f64::INFINITY))
-        .all(|(_, stable)| *stable);
+        .filter(|p| p.value > ratio_band.0 && p.value < ratio_band.1.unwrap_or(f64::INFINITY))
+        .all(|p| p.stable);
 
     // Stability maps.
     let maps = default_maps(opts.map_cells);
@@ -398,10 +387,10 @@ pub fn reproduce(opts: &Options, progress: Progress<'_>) -> Result<(Value, Repor
         }
         csv(&sweep_table(&r), &format!("{name}.csv"))?;
         draw_map(&file(&format!("{name}.png")), title, &r, &ratio_band)?;
-        let bvs = band_vs_stability(&r, &ratio_band);
+        let bvs = r.band_split(ratio_band.0, ratio_band.1);
         let light = lightest_stable_mass_in_band(&r, &ratio_band);
         if light.is_some() {
-            light_band_sufficient = bvs.map(|((ok, of), _)| ok == of);
+            light_band_sufficient = bvs.map(|b| b.sufficient());
         }
         map_summary.insert(
             (*name).into(),
@@ -412,8 +401,8 @@ pub fn reproduce(opts: &Options, progress: Progress<'_>) -> Result<(Value, Repor
                 "sim_stable": r.sim_stable(),
                 "with_spectral_radius": r.with_radius(),
                 "disagreements": r.disagreements(),
-                "band_inside_stable": bvs.map(|b| json!({"stable": b.0.0, "of": b.0.1})),
-                "band_outside_unstable": bvs.map(|b| json!({"unstable": b.1.0, "of": b.1.1})),
+                "band_inside_stable": bvs.map(|b| json!({"stable": b.inside_stable, "of": b.inside})),
+                "band_outside_unstable": bvs.map(|b| json!({"unstable": b.outside_unstable, "of": b.outside})),
                 "lightest_stable_mass_in_band": light.map(|l| json!({"lo": num(l.0), "hi": num(l.1)})),
             }),
         );
@@ -424,11 +413,15 @@ pub fn reproduce(opts: &Options, progress: Progress<'_>) -> Result<(Value, Repor
             r.with_radius(),
             r.disagreements()
         ));
-        if let Some(((a, ai), (b2, bo))) = bvs {
+        if let Some(b) = bvs {
             map_notes.push_str(&format!(
-                " Inside the eq. (29) band {a} of {ai} cells are stable (the band is {} here); outside it {b2} of {bo} are unstable (the band is {} for stability).",
-                if a == ai { "sufficient" } else { "not sufficient" },
-                if b2 == bo { "necessary" } else { "not necessary" }
+                " Inside the eq. (29) band {} of {} cells are stable (the band is {} here); outside it {} of {} are unstable (the band is {} for stability).",
+                b.inside_stable,
+                b.inside,
+                if b.sufficient() { "sufficient" } else { "not sufficient" },
+                b.outside_unstable,
+                b.outside,
+                if b.necessary() { "necessary" } else { "not necessary" }
             ));
         }
         map_notes.push('\n');
@@ -468,8 +461,8 @@ pub fn reproduce(opts: &Options, progress: Progress<'_>) -> Result<(Value, Repor
                            "b_for_paper_value": num(b_for_paper), "force_for_paper_value": num(f_for_paper)},
         "damped": {"critical_damping": num(critical), "colgate_bound": num(colgate_min_damping(k, period, 0.0))},
         "wtdr": {"stable_ratio_range_m1": match range {
-            Some((lo, hi, edge, contiguous)) => json!({"lo": num(lo), "hi": hi.map(num), "hi_at_grid_edge": edge,
-                                                  "contiguous": contiguous, "grid_points": scan.len()}),
+            Some(r) => json!({"lo": num(r.lo), "hi": r.hi.map(num), "hi_at_grid_edge": r.reaches_scan_end(),
+                              "contiguous": r.contiguous, "grid_points": scan.len()}),
             None => json!({"lo": null, "hi": null, "hi_at_grid_edge": false, "contiguous": false, "grid_points": scan.len()}),
         }},
         "maps": map_summary,
@@ -524,7 +517,7 @@ struct ReportInputs<'a> {
     b_for_paper: f64,
     f_for_paper: f64,
     critical: f64,
-    range: Option<(f64, Option<f64>, bool, bool)>,
+    range: Option<StableRange>,
     band_sufficient_1kg: bool,
     light_band_sufficient: Option<bool>,
     map_notes: String,
@@ -823,10 +816,10 @@ fn build_report(i: &ReportInputs<'_>) -> Report {
         ),
     );
     let range_text = match i.range {
-        Some((lo, hi, edge, contiguous)) => format!(
+        Some(StableRange { lo, hi, contiguous }) => format!(
             "{lo:.3} - {}{}{}",
             fmt_opt(hi),
-            if edge {
+            if hi.is_none() {
                 " (stable up to the grid edge, 30)"
             } else {
                 ""
@@ -837,7 +830,7 @@ fn build_report(i: &ReportInputs<'_>) -> Report {
     };
     let (verdict, why) = match i.range {
         None => (Verdict::Differs, "no stable b at all".to_string()),
-        Some((lo, hi, _, _)) => {
+        Some(StableRange { lo, hi, .. }) => {
             let lo_same = (lo / lo_band - 1.0).abs() < 0.05;
             let hi_same = hi.is_some_and(|h| (h / hi_band - 1.0).abs() < 0.05);
             let side = |same: bool, beyond: bool| {
@@ -897,8 +890,8 @@ fn build_report(i: &ReportInputs<'_>) -> Report {
         }
     );
     let necessary = match i.range {
-        Some((lo, hi, edge, _)) => {
-            let upper = if edge {
+        Some(StableRange { lo, hi, .. }) => {
+            let upper = if hi.is_none() {
                 format!(
                     "the grid edge {RATIO_SCAN_HI} ({})",
                     if RATIO_SCAN_HI > hi_band {
