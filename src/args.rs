@@ -10,6 +10,28 @@ use wtdr_core::two_link::Anchor;
 use wtdr_core::velocity::Estimator;
 use wtdr_core::wall::Integrator;
 
+/// A virtual wall of stiffness k sampled at period T: the options `wtdr band` and the scenes
+/// share.
+#[derive(Args, Debug, Clone, Copy)]
+pub struct SampledWall {
+    /// Wall stiffness k, N/m.
+    #[arg(
+        long,
+        short = 'k',
+        default_value_t = 10_000.0,
+        allow_negative_numbers = true
+    )]
+    pub stiffness: f64,
+    /// Sample period T, s.
+    #[arg(
+        long,
+        short = 'T',
+        default_value_t = 1e-3,
+        allow_negative_numbers = true
+    )]
+    pub period: f64,
+}
+
 /// Velocity estimator, as the CLI names it.
 #[derive(Clone, Copy, Debug, ValueEnum)]
 pub enum Velocity {
@@ -102,25 +124,12 @@ pub struct Wall1dArgs {
     /// Physical device damping b_d, N·s/m (default: 0, or 6 for --method damped).
     #[arg(long, allow_negative_numbers = true)]
     pub damping: Option<f64>,
-    /// Wall stiffness k, N/m.
-    #[arg(
-        long,
-        short = 'k',
-        default_value_t = 10_000.0,
-        allow_negative_numbers = true
-    )]
-    pub stiffness: f64,
+    /// The wall's stiffness and sample period.
+    #[command(flatten)]
+    pub wall: SampledWall,
     /// Virtual wall damping B, N·s/m.
     #[arg(long, default_value_t = 0.0, allow_negative_numbers = true)]
     pub wall_damping: f64,
-    /// Sample period T, s.
-    #[arg(
-        long,
-        short = 'T',
-        default_value_t = 1e-3,
-        allow_negative_numbers = true
-    )]
-    pub period: f64,
     /// Velocity estimator.
     #[arg(long, value_enum, default_value = "tustin")]
     pub velocity: Velocity,
@@ -195,9 +204,9 @@ impl Wall1dArgs {
             controller: Params {
                 wave_impedance: to_f32(self.impedance, "impedance b")?,
                 delay: to_f32(self.delay, "delay")?,
-                stiffness: to_f32(self.stiffness, "stiffness k")?,
+                stiffness: to_f32(self.wall.stiffness, "stiffness k")?,
                 wall_damping: to_f32(self.wall_damping, "wall damping")?,
-                period: to_f32(self.period, "period T")?,
+                period: to_f32(self.wall.period, "period T")?,
                 estimator: self.velocity.estimator(self.cutoff),
                 integrator: self.integrator.integrator(),
                 counts_per_unit: to_f32(self.counts_per_metre, "counts per metre")?,
@@ -301,9 +310,9 @@ impl WallFollowArgs {
         Ok(WallFollowParams {
             method,
             wave_impedance: shared.impedance,
-            stiffness: shared.stiffness,
+            stiffness: shared.wall.stiffness,
             wall_damping: shared.wall_damping,
-            period: shared.period,
+            period: shared.wall.period,
             duration,
             link_mass: [d.link_mass[0] * s, d.link_mass[1] * s],
             handle_mass: d.handle_mass * s,

@@ -1,7 +1,7 @@
 //! `wtdr band`: the passive range of `b` (eq. 29 in closed form, or eq. 13 applied to the
 //! implemented WTDR with a chosen velocity estimator) and Colgate's bound for the conventional wall.
 
-use crate::args::{to_f32, Velocity, WallIntegrator};
+use crate::args::{to_f32, SampledWall, Velocity, WallIntegrator};
 use clap::Args;
 use serde_json::json;
 use wtdr_core::analysis::{implemented_band, required_damping};
@@ -12,22 +12,9 @@ use wtdr_core::wall::Wall;
 /// Arguments of `wtdr band`.
 #[derive(Args, Debug)]
 pub struct BandArgs {
-    /// Wall stiffness k, N/m.
-    #[arg(
-        long,
-        short = 'k',
-        default_value_t = 10_000.0,
-        allow_negative_numbers = true
-    )]
-    pub stiffness: f64,
-    /// Sample period T, s.
-    #[arg(
-        long,
-        short = 'T',
-        default_value_t = 1e-3,
-        allow_negative_numbers = true
-    )]
-    pub period: f64,
+    /// The wall's stiffness and sample period.
+    #[command(flatten)]
+    pub wall: SampledWall,
     /// Test the implemented WTDR with this velocity estimator (eq. 13, probed from the
     /// controller's step) instead of the closed form of eq. (29).
     #[arg(long, value_enum)]
@@ -52,11 +39,11 @@ pub struct BandArgs {
 
 /// Runs `wtdr band`.
 pub fn run(a: &BandArgs) -> Result<(), String> {
-    let kt = a.stiffness * a.period;
+    let kt = a.wall.stiffness * a.wall.period;
     let params = |estimator| -> Result<Params, String> {
         Ok(Params {
-            stiffness: to_f32(a.stiffness, "stiffness k")?,
-            period: to_f32(a.period, "period T")?,
+            stiffness: to_f32(a.wall.stiffness, "stiffness k")?,
+            period: to_f32(a.wall.period, "period T")?,
             estimator,
             integrator: a.integrator.integrator(),
             ..Params::default()
@@ -66,7 +53,7 @@ pub fn run(a: &BandArgs) -> Result<(), String> {
     let (source, band) = match a.velocity {
         None => (
             "closed form, eqs. (27)-(29)".to_string(),
-            Some(band_closed_form(a.stiffness, a.period).map_err(|e| e.to_string())?),
+            Some(band_closed_form(a.wall.stiffness, a.wall.period).map_err(|e| e.to_string())?),
         ),
         Some(_) => {
             let p = params(estimator)?;
@@ -92,16 +79,16 @@ pub fn run(a: &BandArgs) -> Result<(), String> {
         }
     };
     // The wall's own validation names the parameter.
-    Wall::new(a.stiffness, a.wall_damping, 0.0).map_err(|e| e.to_string())?;
-    let colgate = colgate_min_damping(a.stiffness, a.period, a.wall_damping);
+    Wall::new(a.wall.stiffness, a.wall_damping, 0.0).map_err(|e| e.to_string())?;
+    let colgate = colgate_min_damping(a.wall.stiffness, a.wall.period, a.wall_damping);
     if a.json {
         let (lo, hi) = match band {
             Some(Band { lo, hi }) => (Some(lo), hi),
             None => (None, None),
         };
         let out = json!({
-            "stiffness": a.stiffness,
-            "period": a.period,
+            "stiffness": a.wall.stiffness,
+            "period": a.wall.period,
             "kt": kt,
             "source": source,
             "b_min": lo,
@@ -119,7 +106,7 @@ pub fn run(a: &BandArgs) -> Result<(), String> {
     }
     println!(
         "wall k = {} N/m, T = {} s, kT = {} N·s/m",
-        a.stiffness, a.period, kt
+        a.wall.stiffness, a.wall.period, kt
     );
     println!("WTDR passive band ({source}):");
     match band {

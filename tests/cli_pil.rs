@@ -10,6 +10,16 @@ fn wtdr(args: &[&str]) -> std::process::Output {
         .expect("run wtdr")
 }
 
+/// Runs `wtdr` with `args` and fails the test with its stderr if it does not succeed.
+fn wtdr_ok(args: &[&str]) {
+    let out = wtdr(args);
+    assert!(
+        out.status.success(),
+        "{}",
+        String::from_utf8_lossy(&out.stderr)
+    );
+}
+
 fn csv(path: &std::path::Path) -> (Vec<String>, Vec<Vec<String>>) {
     let text = std::fs::read_to_string(path).unwrap();
     let mut lines = text.lines();
@@ -28,7 +38,7 @@ fn pil_with_the_host_controller_reproduces_wtdr_scene() {
     std::fs::create_dir_all(&dir).unwrap();
     let (a, b) = (dir.join("pil.csv"), dir.join("scene.csv"));
     for method in ["wtdr", "conventional", "tdpa"] {
-        let out = wtdr(&[
+        wtdr_ok(&[
             "pil",
             "--local",
             "--telemetry",
@@ -39,12 +49,7 @@ fn pil_with_the_host_controller_reproduces_wtdr_scene() {
             "--csv",
             a.to_str().unwrap(),
         ]);
-        assert!(
-            out.status.success(),
-            "{}",
-            String::from_utf8_lossy(&out.stderr)
-        );
-        let out = wtdr(&[
+        wtdr_ok(&[
             "scene",
             "wall1d",
             "--method",
@@ -54,11 +59,6 @@ fn pil_with_the_host_controller_reproduces_wtdr_scene() {
             "--csv",
             b.to_str().unwrap(),
         ]);
-        assert!(
-            out.status.success(),
-            "{}",
-            String::from_utf8_lossy(&out.stderr)
-        );
         let (ha, ra) = csv(&a);
         let (hb, rb) = csv(&b);
         assert_eq!(ra.len(), rb.len());
@@ -105,21 +105,11 @@ fn pil_wall1d_with_a_passive_hand_matches_wtdr_scene() {
         let mut pil = vec!["pil", "--local", "--telemetry", "--method", method];
         pil.extend(hand);
         pil.extend(["--csv", a.to_str().unwrap()]);
-        let out = wtdr(&pil);
-        assert!(
-            out.status.success(),
-            "{}",
-            String::from_utf8_lossy(&out.stderr)
-        );
+        wtdr_ok(&pil);
         let mut scene = vec!["scene", "wall1d", "--method", method];
         scene.extend(hand);
         scene.extend(["--csv", b.to_str().unwrap()]);
-        let out = wtdr(&scene);
-        assert!(
-            out.status.success(),
-            "{}",
-            String::from_utf8_lossy(&out.stderr)
-        );
+        wtdr_ok(&scene);
         let (ha, ra) = csv(&a);
         let (hb, rb) = csv(&b);
         assert_eq!((ra.len(), rb.len()), (500, 500));
@@ -208,12 +198,7 @@ fn wall_follow_pil_with_the_host_controller_writes_the_scene_csv() {
                 "--csv",
                 path.to_str().unwrap(),
             ]);
-            let out = wtdr(&args);
-            assert!(
-                out.status.success(),
-                "{}",
-                String::from_utf8_lossy(&out.stderr)
-            );
+            wtdr_ok(&args);
         }
         let (ha, ra) = csv(&a);
         assert_eq!(ra.len(), 300);

@@ -114,32 +114,36 @@ pub fn fig9b() -> Preset {
     }
 }
 
-/// Fig. 12: the conventional interface on the passive brake device (the default scene).
-pub fn fig12() -> Preset {
+/// The default `wall_follow` scene rendered with `method`.
+fn wall_follow_figure(name: &'static str, title: &'static str, method: Method) -> Preset {
     let p = WallFollowParams {
-        method: Method::Conventional,
+        method,
         ..WallFollowParams::default()
     };
     Preset {
-        name: "fig12",
-        title: "Fig. 12: conventional interface, passive brake device",
+        name,
+        title,
         scene: PresetScene::WallFollow(p),
         duration: p.duration,
     }
 }
 
+/// Fig. 12: the conventional interface on the passive brake device (the default scene).
+pub fn fig12() -> Preset {
+    wall_follow_figure(
+        "fig12",
+        "Fig. 12: conventional interface, passive brake device",
+        Method::Conventional,
+    )
+}
+
 /// Fig. 14: the passive brake device through WTDR (the default scene).
 pub fn fig14() -> Preset {
-    let p = WallFollowParams {
-        method: Method::Wtdr,
-        ..WallFollowParams::default()
-    };
-    Preset {
-        name: "fig14",
-        title: "Fig. 14: through WTDR, passive brake device",
-        scene: PresetScene::WallFollow(p),
-        duration: p.duration,
-    }
+    wall_follow_figure(
+        "fig14",
+        "Fig. 14: through WTDR, passive brake device",
+        Method::Wtdr,
+    )
 }
 
 /// A stability run of `wall1d` with WTDR at `b = ratio · kT` and device mass `mass` (kg), from
