@@ -1,11 +1,11 @@
 //! `wtdr link`: talk to a board (or a pty) running the firmware by hand: handshake, device
 //! state, parameters, watchdog, reset.
 
+use crate::args::Velocity;
 use clap::{Args, Subcommand};
 use firmware_link::host::{describe, fault_name, Link};
 use std::time::{Duration, Instant};
 use wtdr_core::controller::{Method, Params};
-use wtdr_core::velocity::Estimator;
 
 /// Arguments of `wtdr link`.
 #[derive(Args, Debug)]
@@ -52,9 +52,9 @@ pub enum Action {
         /// Force limit, N.
         #[arg(long)]
         force_limit: Option<f32>,
-        /// Velocity estimator: tustin, backward or filtered (with --cutoff).
-        #[arg(long)]
-        estimator: Option<String>,
+        /// Velocity estimator (filtered: with --cutoff).
+        #[arg(long, value_enum)]
+        estimator: Option<Velocity>,
         /// Cut-off of the filtered estimator, Hz.
         #[arg(long, default_value_t = 100.0)]
         cutoff: f32,
@@ -142,16 +142,7 @@ pub fn run(args: &LinkArgs) -> Result<(), String> {
                 }
             };
             if let Some(e) = estimator {
-                p.estimator = match e.as_str() {
-                    "tustin" => Estimator::Tustin,
-                    "backward" => Estimator::Backward,
-                    "filtered" => Estimator::Filtered { cutoff_hz: *cutoff },
-                    other => {
-                        return Err(format!(
-                            "unknown estimator {other:?}: tustin, backward or filtered"
-                        ))
-                    }
-                };
+                p.estimator = e.estimator(*cutoff);
             }
             set(&mut p.wave_impedance, b);
             set(&mut p.stiffness, k);
