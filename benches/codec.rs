@@ -6,7 +6,7 @@ use firmware_link::device::{board_name, Device};
 use firmware_link::frame::{self, Decoder, Frame, MAX_FRAME};
 use firmware_link::wire::{DeviceInfo, Request, WireSample, PROTOCOL_VERSION};
 use std::hint::black_box;
-use wtdr_core::controller::{Config, Params};
+use wtdr_core::controller::{Config, Method, Params};
 
 fn sample_frame(seq: u32) -> Frame<Request> {
     Frame {
@@ -43,7 +43,7 @@ fn bench_codec(c: &mut Criterion) {
         watchdog_ms: 0,
         delay_capacity: 64,
     };
-    let mut device = Device::new(Config::new(&Params::default()).unwrap(), info);
+    let mut device = Device::new(Config::new(Method::Wtdr, &Params::default()).unwrap(), info);
     let mut out = [0u8; MAX_FRAME];
     let mut seq = 0u32;
     c.bench_function("device_turn", |b| {

@@ -18,39 +18,22 @@ fn trajectory() -> Vec<Sample> {
 fn bench_steps(c: &mut Criterion) {
     let samples = trajectory();
     let cases = [
-        (
-            "conventional",
-            Params {
-                method: Method::Conventional,
-                ..Params::default()
-            },
-        ),
-        ("wtdr", Params::default()),
+        ("conventional", Method::Conventional, Params::default()),
+        ("wtdr", Method::Wtdr, Params::default()),
         (
             "wtdr_delay_10ms",
+            Method::Wtdr,
             Params {
                 delay: 0.01,
                 ..Params::default()
             },
         ),
-        (
-            "tdpa",
-            Params {
-                method: Method::Tdpa,
-                ..Params::default()
-            },
-        ),
-        (
-            "tdpa_velocity",
-            Params {
-                method: Method::TdpaVelocity,
-                ..Params::default()
-            },
-        ),
+        ("tdpa", Method::Tdpa, Params::default()),
+        ("tdpa_velocity", Method::TdpaVelocity, Params::default()),
     ];
     let mut g = c.benchmark_group("controller_step");
-    for (name, p) in cases {
-        let cfg = Config::new(&p).expect("valid bench parameters");
+    for (name, method, p) in cases {
+        let cfg = Config::new(method, &p).expect("valid bench parameters");
         let mut st = cfg.new_state();
         let mut i = 0usize;
         g.bench_function(name, |b| {

@@ -4,9 +4,9 @@
 use std::hint::black_box;
 
 use criterion::{criterion_group, criterion_main, Criterion};
-use wtdr_core::controller::{Config, Method, Params, Sample};
+use wtdr_core::controller::{Config, Device, Method, Params, Sample};
 use wtdr_core::kinematics::{DCoupledTendon, DTwoLink};
-use wtdr_core::two_link::{Device, TwoLinkParams};
+use wtdr_core::two_link::TwoLinkParams;
 use wtdr_core::velocity::Estimator;
 
 /// Counts per brake-shaft radian of a 10000-count encoder.
@@ -16,13 +16,12 @@ fn config(method: Method) -> (Config, Vec<Sample>) {
     let arm = DTwoLink::PAPER;
     let home = arm.inverse(glam::DVec2::new(0.0, 0.19)).unwrap();
     let params = Params {
-        method,
         wall_position: 0.2,
         estimator: Estimator::Filtered { cutoff_hz: 50.0 },
-        counts_per_unit: CPR as f32,
         force_limit: 50.0,
-        position_limit: 6.0,
         device: Device::TwoLink(TwoLinkParams {
+            counts_per_radian: CPR as f32,
+            shaft_angle_limit: 6.0,
             home: home.as_vec2(),
             ..TwoLinkParams::default()
         }),
@@ -40,7 +39,7 @@ fn config(method: Method) -> (Config, Vec<Sample>) {
             }
         })
         .collect();
-    (Config::new(&params).unwrap(), samples)
+    (Config::new(method, &params).unwrap(), samples)
 }
 
 fn bench(c: &mut Criterion) {

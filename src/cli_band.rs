@@ -5,7 +5,7 @@ use crate::cli_scene::to_f32;
 use clap::{Args, ValueEnum};
 use serde_json::json;
 use wtdr_core::analysis::{implemented_band, required_damping};
-use wtdr_core::controller::Params;
+use wtdr_core::controller::{Method, Params};
 use wtdr_core::passivity::{band_closed_form, colgate_min_damping, Band};
 use wtdr_core::velocity::Estimator;
 use wtdr_core::wall::{Integrator, Wall};
@@ -100,7 +100,7 @@ pub fn run(a: &BandArgs) -> Result<(), String> {
         ),
         Some(_) => {
             let p = params(estimator)?;
-            let band = implemented_band(&p).map_err(|e| e.to_string())?;
+            let band = implemented_band(&p.renderer_params()).map_err(|e| e.to_string())?;
             (
                 format!(
                     "eq. (13) on the implemented WTDR ({} velocity, {} wall)",
@@ -118,7 +118,10 @@ pub fn run(a: &BandArgs) -> Result<(), String> {
                 wave_impedance: to_f32(b, "wave impedance b")?,
                 ..params(estimator)?
             };
-            Some((b, required_damping(&p).map_err(|e| e.to_string())?))
+            Some((
+                b,
+                required_damping(Method::Wtdr, &p.renderer_params()).map_err(|e| e.to_string())?,
+            ))
         }
     };
     // The wall's own validation names the parameter.

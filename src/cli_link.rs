@@ -128,9 +128,9 @@ pub fn run(args: &LinkArgs) -> Result<(), String> {
             estimator,
             cutoff,
         } => {
-            let mut p: Params = link.params().map_err(|e| e.to_string())?;
+            let (mut active, mut p): (Method, Params) = link.params().map_err(|e| e.to_string())?;
             if let Some(m) = method {
-                p.method = match m.as_str() {
+                active = match m.as_str() {
                     "conventional" => Method::Conventional,
                     "wtdr" => Method::Wtdr,
                     other => return Err(format!("unknown method {other:?}: conventional or wtdr")),
@@ -158,8 +158,8 @@ pub fn run(args: &LinkArgs) -> Result<(), String> {
             set(&mut p.delay, delay);
             set(&mut p.period, period);
             set(&mut p.force_limit, force_limit);
-            match link.set_params(&p) {
-                Ok(()) => println!("accepted {p:?}"),
+            match link.set_params(active, &p) {
+                Ok(()) => println!("accepted {active:?} {p:?}"),
                 Err(firmware_link::host::LinkError::Device(code)) => {
                     return Err(format!(
                         "refused: {}; the device keeps its old parameters and is in its safe \

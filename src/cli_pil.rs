@@ -13,7 +13,7 @@ use firmware_link::wire::{
 };
 use std::path::PathBuf;
 use std::time::Duration;
-use wtdr_core::controller::{Command, Params, Sample, Telemetry};
+use wtdr_core::controller::{Command, Method, Params, Sample, Telemetry};
 use wtdr_core::two_link::TwoLinkTelemetry;
 
 /// Scene, as the CLI names it.
@@ -71,10 +71,11 @@ enum Controller {
 }
 
 impl Controller {
-    /// Opens the controller the arguments choose and sends it `p`; also returns its name.
-    fn open(args: &PilArgs, p: &Params) -> Result<(Self, String), String> {
+    /// Opens the controller the arguments choose and sends it `method` and `p`; also returns
+    /// its name.
+    fn open(args: &PilArgs, method: Method, p: &Params) -> Result<(Self, String), String> {
         if args.local {
-            let local = Local::new(p).map_err(|e| e.to_string())?;
+            let local = Local::new(method, p).map_err(|e| e.to_string())?;
             Ok((Controller::Local(Box::new(local)), "host controller".into()))
         } else if args.qemu {
             let elf = firmware_elf();
@@ -82,7 +83,8 @@ impl Controller {
             let (mut link, info) = qemu
                 .link(Duration::from_secs(2), Duration::from_secs(10))
                 .map_err(|e| in_qemu(&mut qemu, e))?;
-            link.set_params(p).map_err(|e| in_qemu(&mut qemu, e))?;
+            link.set_params(method, p)
+                .map_err(|e| in_qemu(&mut qemu, e))?;
             let name = format!("{} on QEMU ({})", info.board_name(), elf.display());
             Ok((Controller::Qemu(link, qemu), name))
         } else if let Some(port) = &args.port {
@@ -90,7 +92,7 @@ impl Controller {
             let info = link
                 .connect(Duration::from_secs(3))
                 .map_err(|e| e.to_string())?;
-            link.set_params(p).map_err(|e| e.to_string())?;
+            link.set_params(method, p).map_err(|e| e.to_string())?;
             let name = format!("{} on {port}", info.board_name());
             Ok((Controller::Port(link), name))
         } else {
@@ -161,10 +163,10 @@ pub fn run(args: &PilArgs) -> Result<(), String> {
 }
 
 fn run_wall1d(args: &PilArgs) -> Result<(), String> {
-    let (mut plant, p) = Wall1dPlant::new(&args.wall1d.params()?)?;
+    let (mut plant, method, p) = Wall1dPlant::new(&args.wall1d.params()?)?;
     let period = f64::from(p.period);
     let steps = device_sim::scene::steps_for(args.duration, period);
-    let (mut ctl, source) = Controller::open(args, &p)?;
+    let (mut ctl, source) = Controller::open(args, method, &p)?;
     let run = pil::run(&mut plant, &mut ctl, period, steps, args.telemetry)?;
     ctl.report_link();
     report(&run.round_trips, run.elapsed, &source, period);
@@ -183,8 +185,8 @@ fn run_wall1d(args: &PilArgs) -> Result<(), String> {
 
 fn run_wall_follow(args: &PilArgs) -> Result<(), String> {
     let wp = args.wall_follow.params(&args.wall1d, args.duration)?;
-    let (mut scene, p) = crate::pil_wall_follow::scene(&wp)?;
-    let (mut ctl, source) = Controller::open(args, &p)?;
+    let (mut scene, method, p) = crate::pil_wall_follow::scene(&wp)?;
+    let (mut ctl, source) = Controller::open(args, method, &p)?;
     let run = crate::pil_wall_follow::run(&mut scene, &mut ctl, args.duration)?;
     ctl.report_link();
     report(&run.round_trips, run.elapsed, &source, wp.period);

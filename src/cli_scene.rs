@@ -9,7 +9,7 @@ use device_sim::wall_follow::WallFollow;
 use device_sim::wall_follow_report::figure_chart;
 use device_sim::{record, Scene};
 use std::path::PathBuf;
-use wtdr_core::controller::Params;
+use wtdr_core::controller::{Device, OneDofParams, Params};
 use wtdr_core::velocity::Estimator;
 use wtdr_core::wall::Integrator;
 
@@ -170,9 +170,11 @@ impl Wall1dArgs {
                     WallIntegrator::Trapezoidal => Integrator::Trapezoidal,
                     WallIntegrator::BackwardEuler => Integrator::BackwardEuler,
                 },
-                counts_per_unit: to_f32(self.counts_per_metre, "counts per metre")?,
                 force_limit: to_f32(self.force_limit, "force limit")?,
-                position_limit: to_f32(self.position_limit, "position limit")?,
+                device: Device::OneDof(OneDofParams {
+                    counts_per_metre: to_f32(self.counts_per_metre, "counts per metre")?,
+                    position_limit: to_f32(self.position_limit, "position limit")?,
+                }),
                 ..base.controller
             },
             mass: self.mass,

@@ -6,7 +6,7 @@
 use device_sim::plant::{PlantEnergy, Zoh};
 use device_sim::wall1d::{Hand, Wall1dParams};
 use firmware_link::pil::Plant;
-use wtdr_core::controller::{Params, Sample};
+use wtdr_core::controller::{Method, Params, Sample};
 
 /// `wall1d` with a constant hand force.
 #[derive(Clone, Debug)]
@@ -20,9 +20,9 @@ pub struct Wall1dPlant {
 }
 
 impl Wall1dPlant {
-    /// The plant of `p` and the controller parameters it is rendered with (method applied).
-    /// Only the constant-force hand is supported here.
-    pub fn new(p: &Wall1dParams) -> Result<(Self, Params), String> {
+    /// The plant of `p` and the controller method and parameters it is rendered with. Only the
+    /// constant-force hand is supported here.
+    pub fn new(p: &Wall1dParams) -> Result<(Self, Method, Params), String> {
         let Hand::Force(hand) = p.hand else {
             return Err(
                 "processor-in-the-loop wall1d supports the constant hand force only".into(),
@@ -30,17 +30,16 @@ impl Wall1dPlant {
         };
         // Validates exactly as the simulator does.
         device_sim::wall1d::Wall1d::new(p).map_err(|e| e.to_string())?;
-        let mut controller = p.controller;
-        controller.method = p.method.controller_method();
+        let controller = p.controller;
         let plant = Self {
             zoh: Zoh::new(p.mass, p.device_damping, 0.0, controller.period as f64),
             hand,
-            counts_per_unit: controller.counts_per_unit as f64,
+            counts_per_unit: p.counts_per_metre() as f64,
             x: p.x0,
             v: p.v0,
             energy: PlantEnergy::default(),
         };
-        Ok((plant, controller))
+        Ok((plant, p.method.controller_method(), controller))
     }
 }
 

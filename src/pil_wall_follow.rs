@@ -8,7 +8,7 @@ use device_sim::wall_follow::{ControlStep, WallFollow, WallFollowParams, COLUMNS
 use device_sim::Table;
 use firmware_link::pil::Stepper;
 use std::time::{Duration, Instant};
-use wtdr_core::controller::Params;
+use wtdr_core::controller::{Method, Params};
 
 /// A finished `wall_follow` run.
 #[derive(Clone, Debug)]
@@ -22,10 +22,10 @@ pub struct WallFollowRun {
 }
 
 /// The scene of `p` at its start and the controller parameters to send to the device.
-pub fn scene(p: &WallFollowParams) -> Result<(WallFollow, Params), String> {
+pub fn scene(p: &WallFollowParams) -> Result<(WallFollow, Method, Params), String> {
     let scene = WallFollow::new(p).map_err(|e| e.to_string())?;
-    let params = *scene.config().params();
-    Ok((scene, params))
+    let (method, params) = (scene.config().method(), *scene.config().params());
+    Ok((scene, method, params))
 }
 
 /// Runs `scene` for `duration` seconds with every step (and its telemetry, which the table's

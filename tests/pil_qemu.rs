@@ -52,8 +52,9 @@ fn identical_traces(method: Wall1dMethod) {
         return;
     };
     let scene = Wall1dParams::paper(method);
-    let (mut plant, params) = Wall1dPlant::new(&scene).unwrap();
-    link.set_params(&params).expect("paper parameters accepted");
+    let (mut plant, controller_method, params) = Wall1dPlant::new(&scene).unwrap();
+    link.set_params(controller_method, &params)
+        .expect("paper parameters accepted");
     let before = link.counters();
     let steps = 2000; // 2 s at T = 1 ms
     let fw = pil::run(&mut plant, &mut link, f64::from(params.period), steps, true)
@@ -141,11 +142,15 @@ fn wall_follow_identical(method: Method) {
         duration: 2.0,
         ..WallFollowParams::default()
     };
-    let (mut scene, params) = pil_wall_follow::scene(&p).unwrap();
-    link.set_params(&params)
+    let (mut scene, controller_method, params) = pil_wall_follow::scene(&p).unwrap();
+    link.set_params(controller_method, &params)
         .expect("the two-link device accepts the scene's parameters");
     let before = link.counters();
-    assert_eq!(link.params().unwrap(), params, "parameters read back");
+    assert_eq!(
+        link.params().unwrap(),
+        (controller_method, params),
+        "parameters read back"
+    );
     let fw = pil_wall_follow::run(&mut scene, &mut link, p.duration).expect("PIL run through QEMU");
     let host = wall_follow::run(&p).unwrap();
     assert_eq!(fw.table.len(), 2000);
@@ -251,14 +256,14 @@ fn qemu_refuses_bad_parameters_keeps_old_ones_and_reports_versions() {
         return;
     };
     let good = Params::default();
-    link.set_params(&good).unwrap();
+    link.set_params(Method::Wtdr, &good).unwrap();
     // Eq. (29): 0.333 kT < b < 3.579 kT for the Tustin estimator and the trapezoidal wall.
     let band = band_closed_form(good.stiffness as f64, good.period as f64).unwrap();
     let too_big = Params {
         wave_impedance: (1.1 * band.hi.unwrap()) as f32,
         ..good
     };
-    match link.set_params(&too_big) {
+    match link.set_params(Method::Wtdr, &too_big) {
         Err(LinkError::Device(ErrorCode::NotPassive { .. })) => {}
         other => panic!("expected NotPassive, got {other:?}"),
     }
@@ -266,7 +271,7 @@ fn qemu_refuses_bad_parameters_keeps_old_ones_and_reports_versions() {
         stiffness: f32::NAN,
         ..good
     };
-    match link.set_params(&nan) {
+    match link.set_params(Method::Wtdr, &nan) {
         Err(LinkError::Device(ErrorCode::NonFinite(_))) => {}
         other => panic!("expected NonFinite, got {other:?}"),
     }
@@ -276,11 +281,15 @@ fn qemu_refuses_bad_parameters_keeps_old_ones_and_reports_versions() {
         estimator: Estimator::Backward,
         ..good
     };
-    match link.set_params(&unchecked) {
+    match link.set_params(Method::Wtdr, &unchecked) {
         Err(LinkError::Device(ErrorCode::BandNotChecked)) => {}
         other => panic!("expected BandNotChecked, got {other:?}"),
     }
-    assert_eq!(link.params().unwrap(), good, "old parameters kept");
+    assert_eq!(
+        link.params().unwrap(),
+        (Method::Wtdr, good),
+        "old parameters kept"
+    );
     assert_eq!(
         link.status().unwrap().fault,
         Some(Fault::RefusedParams),

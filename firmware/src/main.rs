@@ -11,7 +11,7 @@ use core::panic::PanicInfo;
 use firmware_link::device::{board_name, Device, DEFAULT_WATCHDOG_MS};
 use firmware_link::frame::MAX_FRAME;
 use firmware_link::wire::{DeviceInfo, PROTOCOL_VERSION};
-use wtdr_core::controller::{Config, Params, MAX_DELAY_SAMPLES};
+use wtdr_core::controller::{Config, Method, Params, MAX_DELAY_SAMPLES};
 
 #[cortex_m_rt::entry]
 fn main() -> ! {
@@ -26,7 +26,7 @@ fn main() -> ! {
         delay_capacity: MAX_DELAY_SAMPLES as u32,
     };
     // The paper's fig. 9a scene until the host sends its own parameters.
-    let Ok(config) = Config::new(&Params::default()) else {
+    let Ok(config) = Config::new(Method::Wtdr, &Params::default()) else {
         bsp::fatal()
     };
     let mut device = Device::new(config, info);

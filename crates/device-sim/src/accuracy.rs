@@ -71,13 +71,12 @@ impl AccuracyPoint {
 
 /// (a) for `p`: RMS over `n_freq` log-spaced frequencies in [`BAND_HZ`] of `|H − k|/k`.
 pub fn impedance_error(p: &Wall1dParams, n_freq: usize) -> Result<f64, Error> {
-    let mut c = p.controller;
-    c.method = p.method.controller_method();
-    let cfg = Config::new(&c)?;
+    let c = p.controller;
+    let cfg = Config::new(p.method.controller_method(), &c)?;
     let fs = 1.0 / c.period as f64;
     let k = c.stiffness as f64;
     let (amp, offset) = (0.5e-3, 1.0e-3);
-    let cpu = c.counts_per_unit as f64;
+    let cpu = p.counts_per_metre() as f64;
     let n_freq = n_freq.max(1);
     let mut sum = 0.0;
     for i in 0..n_freq {
@@ -155,9 +154,7 @@ pub fn steady_errors(p: &Wall1dParams) -> Result<(f64, f64), Error> {
 pub fn step_costs_ns(params: &[Wall1dParams], samples: usize) -> Result<Vec<f64>, Error> {
     let mut cfgs = Vec::new();
     for p in params {
-        let mut c = p.controller;
-        c.method = p.method.controller_method();
-        cfgs.push(Config::new(&c)?);
+        cfgs.push(Config::new(p.method.controller_method(), &p.controller)?);
     }
     let traj: Vec<Sample> = (0..1000i32)
         .map(|i| Sample {

@@ -620,7 +620,7 @@ pub fn run(opts: &Options) -> Result<Value, ReproduceError> {
             estimator: est,
             ..base.controller
         };
-        let b = implemented_band(&p).map_err(ctx("implemented band"))?;
+        let b = implemented_band(&p.renderer_params()).map_err(ctx("implemented band"))?;
         implemented.insert(
             est.name().into(),
             json!({
@@ -829,7 +829,7 @@ pub fn run(opts: &Options) -> Result<Value, ReproduceError> {
     let mut summary = json!({
         "scene": {"mass": 1.0, "hand_force": f_h, "stiffness": k, "period": period, "wave_impedance": b,
                   "estimator": base.controller.estimator.name(), "integrator": base.controller.integrator.name(),
-                  "counts_per_metre": base.controller.counts_per_unit},
+                  "counts_per_metre": base.counts_per_metre()},
         "band": {
             "b_min_ratio": num(band.lo / kt),
             "b_max_ratio": band.hi.map(|h| num(h / kt)),

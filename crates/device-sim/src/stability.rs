@@ -26,9 +26,10 @@ use crate::chart::Verdict;
 use crate::plant::Zoh;
 use crate::wall1d::{Hand, Wall1d, Wall1dMethod, Wall1dParams};
 use rayon::prelude::*;
+use wtdr_core::analysis::Linearised;
 use wtdr_core::analysis::PROBE_CAPACITY;
-use wtdr_core::controller::{Linearised, Renderer};
 use wtdr_core::passivity::{probe, LinearSampled};
+use wtdr_core::renderer::Renderer;
 use wtdr_core::Error;
 
 /// Growth factor between the second and the last quarter that counts as growth.
@@ -132,7 +133,7 @@ pub fn run_stats(params: &Wall1dParams, duration: f64) -> Result<RunStats, Error
         max_penetration: maxp,
         finite,
         energy_scale: hand * hand / (2.0 * params.controller.stiffness as f64),
-        amplitude_floor: AMPLITUDE_FLOOR_COUNTS / params.controller.counts_per_unit as f64,
+        amplitude_floor: AMPLITUDE_FLOOR_COUNTS / params.counts_per_metre() as f64,
         left_wall_late: left,
     })
 }
@@ -166,9 +167,10 @@ impl ClosedLoop {
         }
         // Validate the scene as a whole first, for the same error messages.
         Wall1d::new(params)?;
-        let mut c = params.controller;
-        c.method = params.method.controller_method();
-        let renderer = Renderer::<f64>::new(&c)?.bilateral();
+        let c = params.controller;
+        let renderer =
+            Renderer::<f64>::new(params.method.controller_method(), &c.renderer_params())?
+                .bilateral();
         let t = c.period as f64;
         let zoh = match params.hand {
             Hand::Force(_) => Zoh::new(params.mass, params.device_damping, 0.0, t),
@@ -371,15 +373,15 @@ impl GridAxis {
             .collect()
     }
 
-    fn validate(&self, which: &'static str) -> Result<(), Error> {
+    fn validate(&self, which: wtdr_core::Param) -> Result<(), Error> {
         if self.n == 0 {
-            return Err(Error::OutOfRange(wtdr_core::Param::Other(which)));
+            return Err(Error::OutOfRange(which));
         }
         if !(self.lo.is_finite() && self.hi.is_finite()) {
-            return Err(Error::NonFinite(wtdr_core::Param::Other(which)));
+            return Err(Error::NonFinite(which));
         }
         if self.log && !(self.lo > 0.0 && self.hi > 0.0) {
-            return Err(Error::NonPositive(wtdr_core::Param::Other(which)));
+            return Err(Error::NonPositive(which));
         }
         Ok(())
     }
@@ -448,10 +450,10 @@ impl Grid {
 
     /// Validates the grid: non-empty axes, the run length, and the scene at every corner.
     pub fn validate(&self) -> Result<(), Error> {
-        self.x.validate("sweep x axis")?;
-        self.y.validate("sweep y axis")?;
+        self.x.validate(wtdr_core::Param::SweepAxisX)?;
+        self.y.validate(wtdr_core::Param::SweepAxisY)?;
         if !(self.duration.is_finite() && self.duration > 0.0) {
-            return Err(Error::NonPositive(wtdr_core::Param::Other("duration")));
+            return Err(Error::NonPositive(wtdr_core::Param::Duration));
         }
         for xv in [self.x.lo, self.x.hi] {
             for yv in [self.y.lo, self.y.hi] {

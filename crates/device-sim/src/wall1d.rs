@@ -12,7 +12,7 @@
 
 use crate::plant::{PlantEnergy, Zoh};
 use crate::scene::Scene;
-use wtdr_core::controller::{Config, Method, Params, Sample, State, Status};
+use wtdr_core::controller::{Config, Device, Method, OneDofParams, Params, Sample, State, Status};
 use wtdr_core::{Error, Param};
 
 /// The four ways `wall1d` renders the wall.
@@ -91,7 +91,7 @@ pub enum Hand {
 pub struct Wall1dParams {
     /// Rendering method.
     pub method: Wall1dMethod,
-    /// Controller parameters (its `method` field is set from [`Wall1dParams::method`]).
+    /// Controller parameters on the 1-DOF device; the method is [`Wall1dParams::method`].
     pub controller: Params,
     /// Device mass `m_d`, kg.
     pub mass: f64,
@@ -121,8 +121,10 @@ impl Default for Wall1dParams {
         Self {
             method: Wall1dMethod::Wtdr,
             controller: Params {
-                counts_per_unit: FINE_COUNTS_PER_METRE,
-                position_limit: POSITION_LIMIT,
+                device: Device::OneDof(OneDofParams {
+                    counts_per_metre: FINE_COUNTS_PER_METRE,
+                    position_limit: POSITION_LIMIT,
+                }),
                 ..Params::default()
             },
             mass: 1.0,
@@ -145,6 +147,15 @@ impl Wall1dParams {
             p.device_damping = DEFAULT_DAMPED_DAMPING;
         }
         p
+    }
+
+    /// Encoder counts per metre of the controller's 1-DOF device (NaN for another device, which
+    /// [`Wall1d::new`] refuses).
+    pub fn counts_per_metre(&self) -> f32 {
+        match self.controller.device {
+            Device::OneDof(d) => d.counts_per_metre,
+            Device::TwoLink(_) => f32::NAN,
+        }
     }
 
     /// The steady penetration a perfect spring would show, `f_h / k` (m); for the impedance
@@ -206,22 +217,25 @@ fn check(x: f64, p: Param, positive: bool) -> Result<f64, Error> {
 impl Wall1d {
     /// Validates `params` and builds the scene at its initial state.
     pub fn new(params: &Wall1dParams) -> Result<Self, Error> {
-        let mut p = *params;
-        p.controller.method = p.method.controller_method();
+        let p = *params;
         check(p.mass, Param::Mass, true)?;
         check(p.device_damping, Param::Damping, false)?;
         if !p.x0.is_finite() {
-            return Err(Error::NonFinite(Param::Other("initial position")));
+            return Err(Error::NonFinite(Param::InitialPosition));
         }
         if !p.v0.is_finite() {
-            return Err(Error::NonFinite(Param::Other("initial velocity")));
+            return Err(Error::NonFinite(Param::InitialVelocity));
         }
-        let config = Config::new(&p.controller)?;
+        if p.controller.device.is_two_link() {
+            // The scene is the 1-DOF device: its plant is one mass.
+            return Err(Error::OutOfRange(Param::CountsPerMetre));
+        }
+        let config = Config::new(p.method.controller_method(), &p.controller)?;
         let t = p.controller.period as f64;
         let zoh = match p.hand {
             Hand::Force(f) => {
                 if !f.is_finite() {
-                    return Err(Error::NonFinite(Param::Other("hand force")));
+                    return Err(Error::NonFinite(Param::HandForce));
                 }
                 Zoh::new(p.mass, p.device_damping, 0.0, t)
             }
@@ -231,11 +245,11 @@ impl Wall1d {
                 stiffness,
                 setpoint,
             } => {
-                check(mass, Param::Other("hand mass"), false)?;
-                check(damping, Param::Other("hand damping"), false)?;
-                check(stiffness, Param::Other("hand stiffness"), false)?;
+                check(mass, Param::HandMass, false)?;
+                check(damping, Param::HandDamping, false)?;
+                check(stiffness, Param::HandStiffness, false)?;
                 if !setpoint.is_finite() {
-                    return Err(Error::NonFinite(Param::Other("hand set point")));
+                    return Err(Error::NonFinite(Param::HandSetPoint));
                 }
                 Zoh::new(p.mass + mass, p.device_damping + damping, stiffness, t)
             }
@@ -246,7 +260,7 @@ impl Wall1d {
             config,
             state,
             zoh,
-            counts_per_unit: p.controller.counts_per_unit as f64,
+            counts_per_unit: p.counts_per_metre() as f64,
             x: p.x0,
             v: p.v0,
             energy: PlantEnergy::default(),
@@ -382,7 +396,7 @@ impl Scene for Wall1d {
             c.stiffness,
             c.period,
             c.wall_position,
-            c.counts_per_unit
+            self.params.counts_per_metre()
         )
     }
 

@@ -25,10 +25,12 @@
 use glam::{DMat2, DVec2, Vec2};
 use wtdr_core::analysis;
 use wtdr_core::brake::BrakeDrive;
-use wtdr_core::controller::{Command, Config, Method, Params, Sample, State, Telemetry};
+use wtdr_core::controller::{
+    Command, Config, Device, Method, OneDofParams, Params, Sample, State, Telemetry,
+};
 use wtdr_core::kinematics::{CoupledTendon, DCoupledTendon, DTwoLink, TwoLink};
 use wtdr_core::passivity::Band;
-use wtdr_core::two_link::{Anchor, Device, TwoLinkParams, TwoLinkTelemetry};
+use wtdr_core::two_link::{Anchor, TwoLinkParams, TwoLinkTelemetry};
 use wtdr_core::velocity::Estimator;
 use wtdr_core::{Error, Param};
 
@@ -185,19 +187,19 @@ pub const COLUMNS: &[&str] = &[
     "status",           // controller status flags
 ];
 
-fn check(x: f64, p: &'static str) -> Result<f64, Error> {
+fn check(x: f64, p: Param) -> Result<f64, Error> {
     if !x.is_finite() {
-        Err(Error::NonFinite(Param::Other(p)))
+        Err(Error::NonFinite(p))
     } else if x < 0.0 {
-        Err(Error::Negative(Param::Other(p)))
+        Err(Error::Negative(p))
     } else {
         Ok(x)
     }
 }
 
-fn check_positive(x: f64, p: &'static str) -> Result<f64, Error> {
+fn check_positive(x: f64, p: Param) -> Result<f64, Error> {
     if check(x, p)? == 0.0 {
-        Err(Error::NonPositive(Param::Other(p)))
+        Err(Error::NonPositive(p))
     } else {
         Ok(x)
     }
@@ -296,34 +298,34 @@ pub struct WallFollow {
 impl WallFollow {
     /// Validates `p` and builds the scene at its start.
     pub fn new(p: &WallFollowParams) -> Result<Self, Error> {
-        check(p.link_mass[0], "link mass 1")?;
-        check(p.link_mass[1], "link mass 2")?;
-        check(p.handle_mass, "handle mass")?;
-        check_positive(p.rotor_inertia, "rotor inertia")?;
-        check(p.joint_damping, "joint damping")?;
-        check(p.wall_damping, "wall damping")?;
-        check(p.brake_lag, "brake lag")?;
-        check(p.residual_torque, "residual torque")?;
-        check_positive(p.stick_band, "stick band")?;
-        check_positive(p.counts_per_rev, "counts per revolution")?;
-        check(p.hand_stiffness, "hand stiffness")?;
-        check(p.hand_damping, "hand damping")?;
-        check(p.press_force, "press force")?;
-        check(p.hand_speed, "hand speed")?;
-        check(p.approach_speed, "approach speed")?;
-        check_positive(p.duration, "duration")?;
+        check(p.link_mass[0], Param::LinkMass1)?;
+        check(p.link_mass[1], Param::LinkMass2)?;
+        check(p.handle_mass, Param::HandleMass)?;
+        check_positive(p.rotor_inertia, Param::RotorInertia)?;
+        check(p.joint_damping, Param::JointDamping)?;
+        check(p.wall_damping, Param::WallDamping)?;
+        check(p.brake_lag, Param::BrakeLag)?;
+        check(p.residual_torque, Param::ResidualTorque)?;
+        check_positive(p.stick_band, Param::StickBand)?;
+        check_positive(p.counts_per_rev, Param::CountsPerRevolution)?;
+        check(p.hand_stiffness, Param::HandStiffness)?;
+        check(p.hand_damping, Param::HandDamping)?;
+        check(p.press_force, Param::PressForce)?;
+        check(p.hand_speed, Param::HandSpeed)?;
+        check(p.approach_speed, Param::ApproachSpeed)?;
+        check_positive(p.duration, Param::Duration)?;
         if p.release_time.is_nan() {
-            return Err(Error::NonFinite(Param::Other("release time")));
+            return Err(Error::NonFinite(Param::ReleaseTime));
         }
         if p.substeps == 0 {
-            return Err(Error::NonPositive(Param::Other("substeps")));
+            return Err(Error::NonPositive(Param::Substeps));
         }
         let arm = DTwoLink::PAPER;
         let tendon = DCoupledTendon { k1: p.k1, k2: p.k2 };
         let start = DVec2::from_array(p.start);
         let home = arm
             .inverse(start)
-            .ok_or(Error::OutOfRange(Param::Other("start")))?;
+            .ok_or(Error::OutOfRange(Param::StartPosition))?;
         let counts_per_rad = p.counts_per_rev / core::f64::consts::TAU;
         let drive = BrakeDrive {
             max_torque: p.brake_max_torque as f32,
@@ -347,23 +349,22 @@ impl WallFollow {
             },
             anchor: p.anchor,
             shaft_estimator: p.shaft_estimator,
+            counts_per_radian: counts_per_rad as f32,
+            shaft_angle_limit: 2.0 * core::f32::consts::TAU,
             ..TwoLinkParams::default()
         };
         let params = Params {
-            method: p.method,
             wave_impedance: p.wave_impedance as f32,
             stiffness: p.stiffness as f32,
             wall_damping: p.wall_damping as f32,
             wall_position: p.wall_y as f32,
             period: p.period as f32,
             estimator: p.estimator,
-            counts_per_unit: counts_per_rad as f32,
             force_limit: 100.0,
-            position_limit: 2.0 * core::f32::consts::TAU,
             device: Device::TwoLink(two_link),
             ..Params::default()
         };
-        let cfg = Config::new(&params)?;
+        let cfg = Config::new(p.method, &params)?;
         let st = cfg.new_state();
         Ok(Self {
             p: *p,
@@ -727,19 +728,20 @@ pub fn metrics(c: &Table) -> Metrics {
 /// shows the damping of its delayed reflection minus `k` times the estimator's delay.
 pub fn contact_damping(p: &WallFollowParams) -> Result<f64, Error> {
     let params = Params {
-        method: p.method,
         wave_impedance: p.wave_impedance as f32,
         stiffness: p.stiffness as f32,
         wall_damping: p.wall_damping as f32,
         wall_position: 0.0,
         period: p.period as f32,
         estimator: p.estimator,
-        counts_per_unit: 1e9,
         force_limit: 100.0,
-        position_limit: 1e-2,
+        device: Device::OneDof(OneDofParams {
+            counts_per_metre: 1e9,
+            position_limit: 1e-2,
+        }),
         ..Params::default()
     };
-    let cfg = Config::new(&params)?;
+    let cfg = Config::new(p.method, &params)?;
     let mut st = cfg.new_state();
     let w = core::f64::consts::TAU * 5.0;
     let (amp, x0) = (1e-4, 5e-4);
@@ -781,9 +783,9 @@ pub fn contact_damping(p: &WallFollowParams) -> Result<f64, Error> {
 /// (`None`: no `b` is). The damped estimators give no band (docs/passivity-findings.md).
 pub fn normal_passivity(p: &WallFollowParams) -> Result<(f64, Option<Band>), Error> {
     let scene = WallFollow::new(p)?;
-    let params = scene.config().params();
-    let need = analysis::required_damping(params)?;
-    let band = analysis::implemented_band(params)?;
+    let params = scene.config().params().renderer_params();
+    let need = analysis::required_damping(scene.config().method(), &params)?;
+    let band = analysis::implemented_band(&params)?;
     Ok((need, band))
 }
 

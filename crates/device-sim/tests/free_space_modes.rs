@@ -4,8 +4,10 @@
 //! T = 1 ms, the wall far out of reach.
 
 use device_sim::plant::Zoh;
-use wtdr_core::controller::{Config, Linearised, Params, Renderer, Sample, Status};
+use wtdr_core::analysis::Linearised;
+use wtdr_core::controller::{Config, Device, Method, OneDofParams, Params, Sample, Status};
 use wtdr_core::passivity::{probe, LinearSampled, StateSpace};
+use wtdr_core::renderer::Renderer;
 use wtdr_core::velocity::Estimator;
 
 const T: f64 = 1e-3;
@@ -33,7 +35,9 @@ impl FreeLoop {
             zoh: Zoh::new(1.0, 0.0, 0.0, T),
             x: 0.0,
             v: 0.0,
-            c: Linearised::new(Renderer::<f64>::new(&params(estimator)).unwrap()),
+            c: Linearised::new(
+                Renderer::<f64>::new(Method::Wtdr, &params(estimator).renderer_params()).unwrap(),
+            ),
         }
     }
 }
@@ -120,10 +124,13 @@ fn tustin_damps_the_quarter_rate_ring_and_keeps_a_marginal_nyquist_mode() {
 fn quantised_filtered_estimate_drives_the_force_to_its_limit() {
     // With a 0.1 µm encoder the filtered estimator's growing fs/4 mode saturates the force within 5 s.
     let p = Params {
-        counts_per_unit: 1e7,
+        device: Device::OneDof(OneDofParams {
+            counts_per_metre: 1e7,
+            ..OneDofParams::default()
+        }),
         ..params(FILTERED)
     };
-    let cfg = Config::new(&p).unwrap();
+    let cfg = Config::new(Method::Wtdr, &p).unwrap();
     let mut st = cfg.new_state();
     let zoh = Zoh::new(1.0, 0.0, 0.0, T);
     let (mut x, mut v) = (0.0f64, 0.0f64);

@@ -3,23 +3,22 @@
 //! the 1-DOF device the band of eqs. (27)-(29) in closed form, which for the Tustin estimator and
 //! the trapezoidal integrator is exactly eq. (13) applied to the implemented controller
 //! (`wtdr_core::analysis`; `tests/validate.rs` checks the two agree).
+//!
+//! The wire's parameter message carries the method with the parameters; the core keeps them
+//! apart (`Config::new(method, &params)`), so they map as a pair.
 
 use crate::device::Controller;
 use crate::wire::*;
-use wtdr_core::analysis::GRID;
 use wtdr_core::brake::{BrakeDrive, Mode, StickSlip};
 use wtdr_core::controller::{
-    Command, Config, Linearised, Method, Params, Renderer, Sample, State, Status, Telemetry,
+    Command, Config, Device, Method, OneDofParams, Params, Sample, State, Status, Telemetry,
 };
 use wtdr_core::kinematics::{CoupledTendon, TwoLink};
-use wtdr_core::passivity::{eq13_max, probe, q_max_closed_form};
-use wtdr_core::two_link::{Anchor, Device, TwoLinkParams, TwoLinkTelemetry};
+use wtdr_core::passivity::q_max_closed_form;
+use wtdr_core::two_link::{Anchor, TwoLinkParams, TwoLinkTelemetry};
 use wtdr_core::velocity::Estimator;
 use wtdr_core::wall::Integrator;
-use wtdr_core::{Error, Param};
-
-/// State dimension of the delay-free WTDR renderer (estimator 2, ports 2, environment 2).
-const UNDELAYED_DIM: usize = 6;
+use wtdr_core::Error;
 
 /// `From` both ways between a core enum and its wire mirror with the same unit variants: the
 /// exhaustive matches make a variant added on one side a compile error until it is mirrored.
@@ -68,10 +67,10 @@ impl From<WireEstimator> for Estimator {
     }
 }
 
-impl From<Params> for WireParams {
-    fn from(p: Params) -> Self {
+impl From<(Method, Params)> for WireParams {
+    fn from((method, p): (Method, Params)) -> Self {
         Self {
-            method: p.method.into(),
+            method: method.into(),
             wave_impedance: p.wave_impedance,
             delay: p.delay,
             stiffness: p.stiffness,
@@ -80,18 +79,15 @@ impl From<Params> for WireParams {
             period: p.period,
             estimator: p.estimator.into(),
             integrator: p.integrator.into(),
-            counts_per_unit: p.counts_per_unit,
             force_limit: p.force_limit,
-            position_limit: p.position_limit,
             device: p.device.into(),
         }
     }
 }
 
-impl From<WireParams> for Params {
+impl From<WireParams> for (Method, Params) {
     fn from(p: WireParams) -> Self {
-        Self {
-            method: p.method.into(),
+        let params = Params {
             wave_impedance: p.wave_impedance,
             delay: p.delay,
             stiffness: p.stiffness,
@@ -100,18 +96,17 @@ impl From<WireParams> for Params {
             period: p.period,
             estimator: p.estimator.into(),
             integrator: p.integrator.into(),
-            counts_per_unit: p.counts_per_unit,
             force_limit: p.force_limit,
-            position_limit: p.position_limit,
             device: p.device.into(),
-        }
+        };
+        (p.method.into(), params)
     }
 }
 
 impl From<Device> for WireDevice {
     fn from(d: Device) -> Self {
         match d {
-            Device::OneDof => WireDevice::OneDof,
+            Device::OneDof(o) => WireDevice::OneDof(o.into()),
             Device::TwoLink(t) => WireDevice::TwoLink(t.into()),
         }
     }
@@ -120,8 +115,26 @@ impl From<Device> for WireDevice {
 impl From<WireDevice> for Device {
     fn from(d: WireDevice) -> Self {
         match d {
-            WireDevice::OneDof => Device::OneDof,
+            WireDevice::OneDof(o) => Device::OneDof(o.into()),
             WireDevice::TwoLink(t) => Device::TwoLink(t.into()),
+        }
+    }
+}
+
+impl From<OneDofParams> for WireOneDofParams {
+    fn from(p: OneDofParams) -> Self {
+        Self {
+            counts_per_metre: p.counts_per_metre,
+            position_limit: p.position_limit,
+        }
+    }
+}
+
+impl From<WireOneDofParams> for OneDofParams {
+    fn from(p: WireOneDofParams) -> Self {
+        Self {
+            counts_per_metre: p.counts_per_metre,
+            position_limit: p.position_limit,
         }
     }
 }
@@ -129,6 +142,8 @@ impl From<WireDevice> for Device {
 impl From<TwoLinkParams> for WireTwoLinkParams {
     fn from(p: TwoLinkParams) -> Self {
         Self {
+            counts_per_radian: p.counts_per_radian,
+            shaft_angle_limit: p.shaft_angle_limit,
             link_lengths: [p.arm.l1, p.arm.l2],
             reduction: [p.tendon.k1, p.tendon.k2],
             home: p.home.to_array(),
@@ -149,6 +164,8 @@ impl From<WireTwoLinkParams> for TwoLinkParams {
         let [l1, l2] = p.link_lengths;
         let [k1, k2] = p.reduction;
         Self {
+            counts_per_radian: p.counts_per_radian,
+            shaft_angle_limit: p.shaft_angle_limit,
             arm: TwoLink { l1, l2 },
             tendon: CoupledTendon { k1, k2 },
             home: p.home.into(),
@@ -266,47 +283,6 @@ impl From<WireTelemetry> for Telemetry {
     }
 }
 
-impl From<Param> for WireParam {
-    fn from(p: Param) -> Self {
-        match p {
-            Param::WaveImpedance => WireParam::WaveImpedance,
-            Param::Stiffness => WireParam::Stiffness,
-            Param::WallDamping => WireParam::WallDamping,
-            Param::WallPosition => WireParam::WallPosition,
-            Param::Period => WireParam::Period,
-            Param::Delay => WireParam::Delay,
-            Param::CountsPerUnit => WireParam::CountsPerUnit,
-            Param::ForceLimit => WireParam::ForceLimit,
-            Param::PositionLimit => WireParam::PositionLimit,
-            Param::FilterCutoff => WireParam::FilterCutoff,
-            Param::Mass => WireParam::Mass,
-            Param::Damping => WireParam::Damping,
-            _ => WireParam::Other,
-        }
-    }
-}
-
-impl WireParam {
-    /// The parameter's name as the core spells it.
-    pub const fn name(self) -> &'static str {
-        match self {
-            WireParam::WaveImpedance => Param::WaveImpedance.name(),
-            WireParam::Stiffness => Param::Stiffness.name(),
-            WireParam::WallDamping => Param::WallDamping.name(),
-            WireParam::WallPosition => Param::WallPosition.name(),
-            WireParam::Period => Param::Period.name(),
-            WireParam::Delay => Param::Delay.name(),
-            WireParam::CountsPerUnit => Param::CountsPerUnit.name(),
-            WireParam::ForceLimit => Param::ForceLimit.name(),
-            WireParam::PositionLimit => Param::PositionLimit.name(),
-            WireParam::FilterCutoff => Param::FilterCutoff.name(),
-            WireParam::Mass => Param::Mass.name(),
-            WireParam::Damping => Param::Damping.name(),
-            WireParam::Other => "a parameter",
-        }
-    }
-}
-
 impl From<Error> for ErrorCode {
     fn from(e: Error) -> Self {
         let n = |x: usize| u32::try_from(x).unwrap_or(u32::MAX);
@@ -323,20 +299,6 @@ impl From<Error> for ErrorCode {
             _ => ErrorCode::Unsupported,
         }
     }
-}
-
-/// Eq. (13)'s largest right-hand side (N·s/m) for the implemented WTDR controller with `p`'s
-/// b, k, T, estimator and integrator and no transmission delay: the device damping it needs.
-/// Negative: `b` lies inside the passivity band. The transmission delay is left out: this is
-/// the band of eq. (29)'s setting (no delay) for the configured estimator and integrator; the
-/// delayed system has 6 + 2N states, more than the device's analysis holds.
-pub fn required_damping_undelayed(p: &Params) -> Result<f64, Error> {
-    let mut q = *p;
-    q.method = Method::Wtdr;
-    q.delay = 0.0;
-    let renderer = Renderer::<f64>::new(&q)?.bilateral();
-    let ss = probe::<UNDELAYED_DIM>(&mut Linearised::new(renderer))?;
-    Ok(eq13_max(|th| ss.response(th), q.period as f64, GRID))
 }
 
 /// Eq. (13)'s largest right-hand side (N·s/m) for WTDR with the Tustin estimator, the
@@ -363,9 +325,9 @@ pub fn band_checkable(p: &Params) -> bool {
 /// ([`required_damping_closed_form`]; settings it cannot check are refused with
 /// [`ErrorCode::BandNotChecked`]). The two-link device has no band check: its brakes only
 /// take energy out of the arm, whatever `b`, so no choice of `b` makes it active.
-pub fn validate(p: &Params) -> Result<Config, ErrorCode> {
-    let config = Config::new(p)?;
-    if p.method == Method::Wtdr && p.device == Device::OneDof {
+pub fn validate(method: Method, p: &Params) -> Result<Config, ErrorCode> {
+    let config = Config::new(method, p)?;
+    if method == Method::Wtdr && !p.device.is_two_link() {
         if !band_checkable(p) {
             return Err(ErrorCode::BandNotChecked);
         }
@@ -384,11 +346,12 @@ impl Controller for Config {
     type State = State;
 
     fn configure(p: &WireParams) -> Result<Self, ErrorCode> {
-        validate(&Params::from(*p))
+        let (method, params) = (*p).into();
+        validate(method, &params)
     }
 
     fn params(&self) -> WireParams {
-        (*Config::params(self)).into()
+        (self.method(), *Config::params(self)).into()
     }
 
     fn new_state(&self) -> State {
@@ -405,7 +368,7 @@ impl Controller for Config {
 
     fn two_link_telemetry(&self, state: &State) -> Option<WireTwoLinkTelemetry> {
         match Config::params(self).device {
-            Device::OneDof => None,
+            Device::OneDof(_) => None,
             Device::TwoLink(_) => Some((*state.two_link()).into()),
         }
     }

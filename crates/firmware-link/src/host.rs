@@ -12,7 +12,7 @@ use std::path::{Path, PathBuf};
 use std::process::{Child, Command as Process, Stdio};
 use std::sync::{mpsc, Arc, Mutex};
 use std::time::{Duration, Instant};
-use wtdr_core::controller::{Command, Params, Sample};
+use wtdr_core::controller::{Command, Method, Params, Sample};
 
 /// Serial rate used when opening a real port (a pty ignores it). At 1 kHz the lock-step loop
 /// sends a sample and receives a command every period: see the README for the arithmetic.
@@ -333,15 +333,16 @@ impl Link {
         }
     }
 
-    /// Sends controller parameters; the device validates them (refused: old ones kept).
-    pub fn set_params(&mut self, p: &Params) -> Result<(), LinkError> {
+    /// Sends the controller method and parameters; the device validates them (refused: old
+    /// ones kept).
+    pub fn set_params(&mut self, method: Method, p: &Params) -> Result<(), LinkError> {
         // The device checks the parameters before it answers (eq. 29 for WTDR): allow it time.
         let t = self.timeout.max(Duration::from_secs(10));
-        expect_ack(self.request_within(Request::SetParams((*p).into()), t)?)
+        expect_ack(self.request_within(Request::SetParams((method, *p).into()), t)?)
     }
 
-    /// The device's active parameters.
-    pub fn params(&mut self) -> Result<Params, LinkError> {
+    /// The device's active method and parameters.
+    pub fn params(&mut self) -> Result<(Method, Params), LinkError> {
         match self.request(Request::GetParams)? {
             Response::Params(p) => Ok(p.into()),
             other => Err(unexpected(other)),

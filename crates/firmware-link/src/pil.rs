@@ -4,7 +4,7 @@
 
 use crate::host::{Link, LinkError};
 use std::time::{Duration, Instant};
-use wtdr_core::controller::{Command, Config, Params, Sample, State, Telemetry};
+use wtdr_core::controller::{Command, Config, Method, Params, Sample, State, Telemetry};
 use wtdr_core::two_link::TwoLinkTelemetry;
 
 /// A plant that the loop drives: it is sampled, then held at the controller's output for one
@@ -41,9 +41,9 @@ pub struct Local {
 }
 
 impl Local {
-    /// Validates `p` exactly as `Config::new` does.
-    pub fn new(p: &Params) -> Result<Self, wtdr_core::Error> {
-        let config = Config::new(p)?;
+    /// Validates `method` and `p` exactly as `Config::new` does.
+    pub fn new(method: Method, p: &Params) -> Result<Self, wtdr_core::Error> {
+        let config = Config::new(method, p)?;
         let state = config.new_state();
         Ok(Self { config, state })
     }

@@ -1,12 +1,14 @@
 //! Message types of the host <-> device protocol. The parameter, sample, command and telemetry
-//! messages mirror `wtdr_core::controller` field for field (see `convert` for the mapping);
-//! the core itself carries no serde.
+//! messages mirror `wtdr_core::controller` field for field, and [`WireParam`] names every
+//! `wtdr_core::Param` (see `convert` for the mapping); the core itself carries no serde.
 
 use crate::frame::Counters;
 use serde::{Deserialize, Serialize};
 
 /// Protocol version; a device answering `Hello` with another number is refused by the host.
-pub const PROTOCOL_VERSION: u16 = 2;
+/// Version 3: each device carries its own encoder and limit (counts per metre and metres, counts
+/// per radian and radians), and every parameter has its own name in errors.
+pub const PROTOCOL_VERSION: u16 = 3;
 
 /// Number of axes in samples and commands: the controller's.
 pub use wtdr_core::controller::AXES;
@@ -47,7 +49,8 @@ pub enum WireIntegrator {
     BackwardEuler,
 }
 
-/// Controller parameters (`wtdr_core::controller::Params`), same fields, same units.
+/// Controller method and parameters (`wtdr_core::controller::Method` and
+/// `wtdr_core::controller::Params`), same fields, same units.
 #[derive(Serialize, Deserialize, Clone, Copy, Debug, PartialEq)]
 pub struct WireParams {
     /// Method.
@@ -68,24 +71,30 @@ pub struct WireParams {
     pub estimator: WireEstimator,
     /// How the WTDR environment integrates its velocity.
     pub integrator: WireIntegrator,
-    /// Encoder counts per metre (or radian).
-    pub counts_per_unit: f32,
     /// Output force limit, N.
     pub force_limit: f32,
-    /// |x| beyond this is a fault, m.
-    pub position_limit: f32,
-    /// The device (`wtdr_core::two_link::Device`); the two-link device reads the fields above as
-    /// `wtdr_core::two_link` says.
+    /// The device and its own parameters (`wtdr_core::controller::Device`); the two-link
+    /// device reads the fields above as `wtdr_core::two_link` says.
     pub device: WireDevice,
 }
 
-/// Which device the controller drives (`wtdr_core::two_link::Device`).
+/// Which device the controller drives (`wtdr_core::controller::Device`).
 #[derive(Serialize, Deserialize, Clone, Copy, Debug, PartialEq)]
 pub enum WireDevice {
     /// One axis with a force actuator: `output[0]` is the force, N.
-    OneDof,
+    OneDof(WireOneDofParams),
     /// The two-link arm with two passive brakes: the outputs are the brake currents, A.
     TwoLink(WireTwoLinkParams),
+}
+
+/// Parameters of the 1-DOF device (`wtdr_core::controller::OneDofParams`), same fields, same
+/// units.
+#[derive(Serialize, Deserialize, Clone, Copy, Debug, PartialEq)]
+pub struct WireOneDofParams {
+    /// Encoder counts per metre.
+    pub counts_per_metre: f32,
+    /// |x| beyond this is a fault, m.
+    pub position_limit: f32,
 }
 
 /// Anchoring of the WTDR environment (`wtdr_core::two_link::Anchor`).
@@ -103,6 +112,10 @@ pub enum WireAnchor {
 /// structs written out, same units.
 #[derive(Serialize, Deserialize, Clone, Copy, Debug, PartialEq)]
 pub struct WireTwoLinkParams {
+    /// Encoder counts per brake-shaft radian.
+    pub counts_per_radian: f32,
+    /// |theta_B| beyond this is a fault, rad.
+    pub shaft_angle_limit: f32,
     /// Link lengths l1, l2, m.
     pub link_lengths: [f32; 2],
     /// Tendon reduction ratios k1, k2 (eq. 30).
@@ -211,35 +224,104 @@ pub enum Fault {
     RefusedParams,
 }
 
-/// Which parameter a refusal names (`wtdr_core::Param`, same order).
-#[derive(Serialize, Deserialize, Clone, Copy, Debug, PartialEq, Eq)]
-pub enum WireParam {
-    /// Wave impedance b.
+/// Declares [`WireParam`] and its one-to-one mapping onto `wtdr_core::Param` from one list.
+macro_rules! wire_params {
+    ($($v:ident),+ $(,)?) => {
+        /// Which parameter a refusal names: one variant per `wtdr_core::Param`, same name.
+        #[derive(Serialize, Deserialize, Clone, Copy, Debug, PartialEq, Eq)]
+        pub enum WireParam {
+            /// A parameter of a newer core that this protocol version does not name.
+            Unnamed,
+            $(
+                #[doc = concat!("`wtdr_core::Param::", stringify!($v), "`.")]
+                $v,
+            )+
+        }
+
+        impl From<wtdr_core::Param> for WireParam {
+            fn from(p: wtdr_core::Param) -> Self {
+                match p {
+                    $(wtdr_core::Param::$v => WireParam::$v,)+
+                    // `Param` is `#[non_exhaustive]`: tests/validate.rs checks that every
+                    // variant of `Param::ALL` is named here.
+                    _ => WireParam::Unnamed,
+                }
+            }
+        }
+
+        impl WireParam {
+            /// The core parameter this names, `None` for [`WireParam::Unnamed`].
+            pub const fn param(self) -> Option<wtdr_core::Param> {
+                match self {
+                    $(WireParam::$v => Some(wtdr_core::Param::$v),)+
+                    WireParam::Unnamed => None,
+                }
+            }
+
+            /// The parameter's name as the core spells it.
+            pub const fn name(self) -> &'static str {
+                match self.param() {
+                    Some(p) => p.name(),
+                    None => "a parameter",
+                }
+            }
+        }
+    };
+}
+
+// The variant index is what goes on the wire: a change here is a new PROTOCOL_VERSION.
+wire_params! {
     WaveImpedance,
-    /// Wall stiffness k.
     Stiffness,
-    /// Wall damping B.
     WallDamping,
-    /// Wall surface position.
     WallPosition,
-    /// Sample period T.
     Period,
-    /// Transmission delay T_d.
     Delay,
-    /// Encoder counts per unit.
-    CountsPerUnit,
-    /// Output force limit.
-    ForceLimit,
-    /// Position limit.
-    PositionLimit,
-    /// Cut-off of the filtered velocity estimator.
     FilterCutoff,
-    /// Device mass.
+    ForceLimit,
+    TdpaDamperCap,
+    CountsPerMetre,
+    PositionLimit,
+    CountsPerRadian,
+    ShaftAngleLimit,
+    LinkLength1,
+    LinkLength2,
+    ReductionRatio1,
+    ReductionRatio2,
+    HomePose,
+    WallNormal,
+    BrakeTorqueLimit,
+    BrakeTorquePerAmp,
+    StickDeadBand,
+    StickHandThreshold,
+    MinElbowSine,
     Mass,
-    /// Device damping.
     Damping,
-    /// Any other parameter.
-    Other,
+    InitialPosition,
+    InitialVelocity,
+    HandForce,
+    HandMass,
+    HandDamping,
+    HandStiffness,
+    HandSetPoint,
+    LinkMass1,
+    LinkMass2,
+    HandleMass,
+    RotorInertia,
+    JointDamping,
+    BrakeLag,
+    ResidualTorque,
+    StickBand,
+    CountsPerRevolution,
+    PressForce,
+    HandSpeed,
+    ApproachSpeed,
+    Duration,
+    ReleaseTime,
+    Substeps,
+    StartPosition,
+    SweepAxisX,
+    SweepAxisY,
 }
 
 /// Typed error replies (`wtdr_core::Error` plus the device's own refusals).

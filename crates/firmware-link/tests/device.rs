@@ -6,8 +6,8 @@ use firmware_link::device::{board_name, Device};
 use firmware_link::frame::{self, Decoder, Frame, MAX_FRAME};
 use firmware_link::wire::*;
 use proptest::prelude::*;
-use wtdr_core::controller::{Config, Method, Params};
-use wtdr_core::two_link::{Device as TwoLinkDevice, TwoLinkParams};
+use wtdr_core::controller::{Config, Device as ControllerDevice, Method, Params};
+use wtdr_core::two_link::TwoLinkParams;
 
 fn info() -> DeviceInfo {
     DeviceInfo {
@@ -31,24 +31,32 @@ fn request() -> impl Strategy<Value = Request> {
         }),
         1 => (0.5f32..60.0, prop_oneof![Just(1e4f32), Just(f32::NAN), Just(-1.0)]).prop_map(
             |(b, k)| {
-                let p: WireParams = Params { wave_impedance: b, stiffness: k, ..Params::default() }.into();
+                let p: WireParams = (
+                    Method::Wtdr,
+                    Params { wave_impedance: b, stiffness: k, ..Params::default() },
+                ).into();
                 Request::SetParams(p)
             }
         ),
         1 => (0.5f32..60.0, prop_oneof![Just(1e4f32), Just(f32::NAN)], any::<bool>()).prop_map(
             |(b, k, conventional)| {
                 // The two-link brake device (counts per shaft radian, shaft-angle limit in rad).
-                let p: WireParams = Params {
-                    method: if conventional { Method::Conventional } else { Method::Wtdr },
-                    wave_impedance: b,
-                    stiffness: k,
-                    wall_position: 0.151,
-                    counts_per_unit: 1591.5,
-                    position_limit: 12.0,
-                    device: TwoLinkDevice::TwoLink(TwoLinkParams::default()),
-                    ..Params::default()
-                }
-                .into();
+                let method = if conventional { Method::Conventional } else { Method::Wtdr };
+                let p: WireParams = (
+                    method,
+                    Params {
+                        wave_impedance: b,
+                        stiffness: k,
+                        wall_position: 0.151,
+                        device: ControllerDevice::TwoLink(TwoLinkParams {
+                            counts_per_radian: 1591.5,
+                            shaft_angle_limit: 12.0,
+                            ..TwoLinkParams::default()
+                        }),
+                        ..Params::default()
+                    },
+                )
+                    .into();
                 Request::SetParams(p)
             }
         ),
@@ -68,7 +76,7 @@ proptest! {
     fn every_request_is_answered_once_and_the_safe_state_holds_zero(
         steps in proptest::collection::vec((request(), 0u32..30), 1..40),
     ) {
-        let mut dev = Device::new(Config::new(&Params::default()).unwrap(), info());
+        let mut dev = Device::new(Config::new(Method::Wtdr, &Params::default()).unwrap(), info());
         let mut out = [0u8; MAX_FRAME];
         let mut buf = [0u8; MAX_FRAME];
         let mut now = 0u32;

@@ -78,16 +78,19 @@ fn params() -> WireParams {
         period: 1e-3,
         estimator: WireEstimator::Filtered { cutoff_hz: 100.0 },
         integrator: WireIntegrator::BackwardEuler,
-        counts_per_unit: 1e5,
         force_limit: 50.0,
-        position_limit: 0.1,
-        device: WireDevice::OneDof,
+        device: WireDevice::OneDof(WireOneDofParams {
+            counts_per_metre: 1e5,
+            position_limit: 0.1,
+        }),
     }
 }
 
 /// A two-link device with every f32 a distinct, exactly representable value.
 fn two_link() -> WireTwoLinkParams {
     WireTwoLinkParams {
+        counts_per_radian: 1591.5,
+        shaft_angle_limit: 12.0,
         link_lengths: [0.15, 0.25],
         reduction: [1.0, 0.4],
         home: [0.5, 1.5],
@@ -180,11 +183,13 @@ fn golden_requests() {
     p.push(0x02);
     p.extend(f(100.0));
     p.push(0x01);
-    for x in [1e5, 50.0, 0.1] {
+    p.extend(f(50.0));
+    let shared = p.len();
+    // device: variant 0 (OneDof), then counts per metre and the position limit.
+    p.push(0x00);
+    for x in [1e5, 0.1] {
         p.extend(f(x));
     }
-    // device: variant 0 (OneDof), no payload.
-    p.push(0x00);
     assert_eq!(enc(&set), frame_ref(&p));
 
     // The same set for the two-link device: variant 1, then the fields in declaration order
@@ -197,10 +202,10 @@ fn golden_requests() {
             ..params()
         }),
     };
-    p.pop();
+    p.truncate(shared);
     p.push(0x01);
     for x in [
-        0.15, 0.25, 1.0, 0.4, 0.5, 1.5, 0.0, 1.0, 1.0, 0.5, 0.05, 1e-3,
+        1591.5, 12.0, 0.15, 0.25, 1.0, 0.4, 0.5, 1.5, 0.0, 1.0, 1.0, 0.5, 0.05, 1e-3,
     ] {
         p.extend(f(x));
     }
@@ -343,8 +348,9 @@ fn golden_responses() {
             vec![0x03, 0x05, 0x08, 0x00],
         ),
         (
+            // Stiffness is the third parameter name (0 is `Unnamed`, 1 the wave impedance).
             Response::Error(ErrorCode::NonFinite(WireParam::Stiffness)),
-            vec![0x03, 0x05, 0x01, 0x01],
+            vec![0x03, 0x05, 0x01, 0x02],
         ),
         (
             Response::Error(ErrorCode::VersionMismatch { device: 2 }),

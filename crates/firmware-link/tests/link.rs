@@ -12,7 +12,7 @@ use std::sync::atomic::{AtomicBool, Ordering};
 use std::sync::Arc;
 use std::thread::JoinHandle;
 use std::time::{Duration, Instant};
-use wtdr_core::controller::{Config, Params, Sample, Status};
+use wtdr_core::controller::{Config, Method, Params, Sample, Status};
 use wtdr_core::passivity::band_closed_form;
 
 const TIMEOUT: Duration = Duration::from_secs(5);
@@ -47,7 +47,7 @@ fn rig(watchdog_ms: u16) -> Rig {
     let stop = Arc::new(AtomicBool::new(false));
     let s = stop.clone();
     let thread = std::thread::spawn(move || {
-        let config = Config::new(&Params::default()).expect("default params valid");
+        let config = Config::new(Method::Wtdr, &Params::default()).expect("default params valid");
         let mut device = Device::new(config, info(watchdog_ms));
         serve(&mut dev_port, &mut device, &s).expect("serve");
     });
@@ -78,9 +78,9 @@ fn handshake_and_steps_match_the_host_controller_bit_for_bit() {
     assert_eq!(info.protocol, PROTOCOL_VERSION);
     assert_eq!(info.board_name(), "pty");
     r.link
-        .set_params(&Params::default())
+        .set_params(Method::Wtdr, &Params::default())
         .expect("paper params accepted");
-    let config = Config::new(&Params::default()).unwrap();
+    let config = Config::new(Method::Wtdr, &Params::default()).unwrap();
     let mut state = config.new_state();
     let mut contact = 0;
     for s in ramp(300) {
@@ -108,18 +108,25 @@ fn two_link_device_over_the_link_matches_the_host_controller_bit_for_bit() {
     let mut r = rig(0);
     r.link.hello().expect("hello");
     let p = Params {
-        method: wtdr_core::controller::Method::Wtdr,
         wall_position: 0.151,
         estimator: wtdr_core::velocity::Estimator::Filtered { cutoff_hz: 100.0 },
-        counts_per_unit: 1591.5,
         force_limit: 100.0,
-        position_limit: 12.0,
-        device: wtdr_core::two_link::Device::TwoLink(Default::default()),
+        device: wtdr_core::controller::Device::TwoLink(wtdr_core::two_link::TwoLinkParams {
+            counts_per_radian: 1591.5,
+            shaft_angle_limit: 12.0,
+            ..Default::default()
+        }),
         ..Params::default()
     };
-    r.link.set_params(&p).expect("two-link params accepted");
-    assert_eq!(r.link.params().unwrap(), p, "parameters read back");
-    let config = Config::new(&p).unwrap();
+    r.link
+        .set_params(Method::Wtdr, &p)
+        .expect("two-link params accepted");
+    assert_eq!(
+        r.link.params().unwrap(),
+        (Method::Wtdr, p),
+        "parameters read back"
+    );
+    let config = Config::new(Method::Wtdr, &p).unwrap();
     let mut state = config.new_state();
     let (mut braking, mut contact) = (0, 0);
     for i in 0..300 {
@@ -162,13 +169,15 @@ fn b_outside_the_eq29_band_is_refused_and_old_params_kept() {
         wave_impedance: (0.5 * (band.lo + band.hi.unwrap())) as f32,
         ..p
     };
-    r.link.set_params(&inside).expect("inside the band");
+    r.link
+        .set_params(Method::Wtdr, &inside)
+        .expect("inside the band");
     for b in [0.9 * band.lo, 1.1 * band.hi.unwrap()] {
         let outside = Params {
             wave_impedance: b as f32,
             ..p
         };
-        match r.link.set_params(&outside) {
+        match r.link.set_params(Method::Wtdr, &outside) {
             Err(LinkError::Device(ErrorCode::NotPassive {
                 b: got,
                 required_damping,
@@ -178,7 +187,11 @@ fn b_outside_the_eq29_band_is_refused_and_old_params_kept() {
             }
             other => panic!("b = {b}: expected NotPassive, got {other:?}"),
         }
-        assert_eq!(r.link.params().unwrap(), inside, "old parameters kept");
+        assert_eq!(
+            r.link.params().unwrap(),
+            (Method::Wtdr, inside),
+            "old parameters kept"
+        );
         // Refused parameters put the device in its safe state until it is reset.
         match r.link.step(&Sample::default()) {
             Err(LinkError::Device(ErrorCode::SafeState(Fault::RefusedParams))) => {}
@@ -221,11 +234,11 @@ fn non_finite_or_invalid_params_are_refused_naming_the_parameter() {
         ),
     ];
     for (bad, code) in cases {
-        match r.link.set_params(&bad) {
+        match r.link.set_params(Method::Wtdr, &bad) {
             Err(LinkError::Device(got)) => assert_eq!(got, code),
             other => panic!("expected {code:?}, got {other:?}"),
         }
-        assert_eq!(r.link.params().unwrap(), p);
+        assert_eq!(r.link.params().unwrap(), (Method::Wtdr, p));
     }
 }
 
@@ -334,7 +347,10 @@ fn garbage_on_the_line_is_counted_and_the_next_request_answered() {
     let stop = Arc::new(AtomicBool::new(false));
     let s = stop.clone();
     let t = std::thread::spawn(move || {
-        let mut device = Device::new(Config::new(&Params::default()).unwrap(), info(0));
+        let mut device = Device::new(
+            Config::new(Method::Wtdr, &Params::default()).unwrap(),
+            info(0),
+        );
         serve(&mut dev_port, &mut device, &s).unwrap();
     });
     // Three junk segments: bytes ending in a delimiter, a valid frame with one byte flipped,

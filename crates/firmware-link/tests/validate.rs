@@ -3,13 +3,15 @@
 //! Tustin estimator and trapezoidal integrator; other WTDR settings of the 1-DOF device are
 //! refused, the two-link brake device is not band-checked.
 
-use firmware_link::convert::{required_damping_closed_form, required_damping_undelayed, validate};
-use firmware_link::wire::ErrorCode;
-use wtdr_core::analysis::{implemented_band, required_damping};
-use wtdr_core::controller::{Method, Params};
-use wtdr_core::two_link::{Device, TwoLinkParams};
+use firmware_link::convert::{required_damping_closed_form, validate};
+use firmware_link::device::Controller;
+use firmware_link::wire::{ErrorCode, WireDevice, WireParam, WireParams};
+use wtdr_core::analysis::{implemented_band, required_damping, required_damping_undelayed};
+use wtdr_core::controller::{Config, Device, Method, OneDofParams, Params};
+use wtdr_core::two_link::TwoLinkParams;
 use wtdr_core::velocity::Estimator;
 use wtdr_core::wall::Integrator;
+use wtdr_core::Param;
 
 #[test]
 fn undelayed_check_equals_the_core_analysis_without_delay() {
@@ -24,8 +26,8 @@ fn undelayed_check_equals_the_core_analysis_without_delay() {
                 wave_impedance: b,
                 ..Params::default()
             };
-            let ours = required_damping_undelayed(&p).unwrap();
-            let core = required_damping(&p).unwrap();
+            let ours = required_damping_undelayed(&p.renderer_params()).unwrap();
+            let core = required_damping(Method::Wtdr, &p.renderer_params()).unwrap();
             assert!(
                 (ours - core).abs() <= 1e-12 * core.abs().max(1.0),
                 "{ours} vs {core}"
@@ -49,7 +51,7 @@ fn closed_form_equals_eq13_of_the_implemented_controller() {
             ..Params::default()
         };
         let closed = required_damping_closed_form(&p);
-        let numeric = required_damping_undelayed(&p).unwrap();
+        let numeric = required_damping_undelayed(&p.renderer_params()).unwrap();
         assert!(
             (closed - numeric).abs() <= 1e-5 * closed.abs().max(f64::from(p.wave_impedance)),
             "b = {b}: closed form {closed} vs eq. (13) {numeric}"
@@ -61,7 +63,7 @@ fn closed_form_equals_eq13_of_the_implemented_controller() {
 fn validation_refuses_exactly_outside_the_band() {
     // The band of the implemented controller, found by the core's numeric eq. (13) scan.
     let base = Params::default();
-    let band = implemented_band(&base).unwrap().unwrap();
+    let band = implemented_band(&base.renderer_params()).unwrap().unwrap();
     let hi = band.hi.unwrap();
     for (b, ok) in [
         (0.95 * band.lo, false),
@@ -73,7 +75,7 @@ fn validation_refuses_exactly_outside_the_band() {
             wave_impedance: b as f32,
             ..base
         };
-        match validate(&p) {
+        match validate(Method::Wtdr, &p) {
             Ok(_) => assert!(ok, "b = {b} accepted"),
             Err(ErrorCode::NotPassive { .. }) => assert!(!ok, "b = {b} refused"),
             Err(e) => panic!("{e:?}"),
@@ -105,12 +107,12 @@ fn wtdr_settings_without_a_checked_band_are_refused() {
             ..base
         },
     ] {
-        assert_eq!(validate(&p).err(), Some(ErrorCode::BandNotChecked), "{p:?}");
-        let conventional = Params {
-            method: Method::Conventional,
-            ..p
-        };
-        assert!(validate(&conventional).is_ok(), "{conventional:?}");
+        assert_eq!(
+            validate(Method::Wtdr, &p).err(),
+            Some(ErrorCode::BandNotChecked),
+            "{p:?}"
+        );
+        assert!(validate(Method::Conventional, &p).is_ok(), "{p:?}");
     }
 }
 
@@ -121,17 +123,95 @@ fn two_link_device_is_not_band_checked() {
     let p = Params {
         estimator: Estimator::Filtered { cutoff_hz: 100.0 },
         wall_position: 0.2,
-        counts_per_unit: 1591.5,
         force_limit: 100.0,
-        position_limit: 12.0,
-        device: Device::TwoLink(TwoLinkParams::default()),
+        device: Device::TwoLink(TwoLinkParams {
+            counts_per_radian: 1591.5,
+            shaft_angle_limit: 12.0,
+            ..TwoLinkParams::default()
+        }),
         ..Params::default()
     };
-    assert!(validate(&p).is_ok());
+    assert!(validate(Method::Wtdr, &p).is_ok());
     let one_dof = Params {
-        device: Device::OneDof,
-        position_limit: 0.1,
+        device: Device::OneDof(OneDofParams {
+            position_limit: 0.1,
+            ..OneDofParams::default()
+        }),
         ..p
     };
-    assert_eq!(validate(&one_dof).err(), Some(ErrorCode::BandNotChecked));
+    assert_eq!(
+        validate(Method::Wtdr, &one_dof).err(),
+        Some(ErrorCode::BandNotChecked)
+    );
+}
+
+#[test]
+fn every_core_parameter_has_its_own_wire_name() {
+    // One wire variant per core parameter, with the core's name, and no two on one index.
+    let mut seen = std::collections::HashSet::new();
+    for &p in Param::ALL {
+        let w = WireParam::from(p);
+        assert_ne!(w, WireParam::Unnamed, "{p:?}");
+        assert_eq!(w.param(), Some(p));
+        assert_eq!(w.name(), p.name());
+        let mut buf = [0u8; 8];
+        let bytes = postcard::to_slice(&w, &mut buf).unwrap().to_vec();
+        assert!(seen.insert(bytes), "{p:?} shares a wire index");
+    }
+}
+
+#[test]
+fn a_bad_two_link_parameter_names_itself_over_the_wire() {
+    // The device's configure path: wire parameters in, a wire error out that names the
+    // two-link parameter (protocol 2 sent "a parameter" for every one of them).
+    let wire = |tl: TwoLinkParams| -> WireParams {
+        (
+            Method::Wtdr,
+            Params {
+                wall_position: 0.2,
+                device: Device::TwoLink(tl),
+                ..Params::default()
+            },
+        )
+            .into()
+    };
+    let d = TwoLinkParams::default();
+    for (tl, want) in [
+        (
+            TwoLinkParams {
+                tendon: wtdr_core::kinematics::CoupledTendon { k1: 1.0, k2: 0.0 },
+                ..d
+            },
+            ErrorCode::NonPositive(WireParam::ReductionRatio2),
+        ),
+        (
+            TwoLinkParams {
+                arm: wtdr_core::kinematics::TwoLink {
+                    l1: f32::NAN,
+                    l2: 0.15,
+                },
+                ..d
+            },
+            ErrorCode::NonFinite(WireParam::LinkLength1),
+        ),
+        (
+            TwoLinkParams {
+                wall_normal: glam::Vec2::new(0.6, 0.6),
+                ..d
+            },
+            ErrorCode::OutOfRange(WireParam::WallNormal),
+        ),
+        (
+            TwoLinkParams {
+                counts_per_radian: 0.0,
+                ..d
+            },
+            ErrorCode::NonPositive(WireParam::CountsPerRadian),
+        ),
+    ] {
+        let p = wire(tl);
+        assert!(matches!(p.device, WireDevice::TwoLink(_)));
+        assert_eq!(<Config as Controller>::configure(&p).err(), Some(want));
+    }
+    assert_eq!(WireParam::ReductionRatio2.name(), "reduction ratio k2");
 }

@@ -2,57 +2,139 @@
 
 use core::fmt;
 
-/// A configuration parameter, named in errors.
-#[derive(Clone, Copy, Debug, PartialEq, Eq, Hash)]
-#[non_exhaustive]
-pub enum Param {
-    /// Wave impedance `b`, N·s/m.
-    WaveImpedance,
-    /// Wall stiffness `k`, N/m.
-    Stiffness,
-    /// Wall damping `B`, N·s/m.
-    WallDamping,
-    /// Wall surface position, m.
-    WallPosition,
-    /// Sample period `T`, s.
-    Period,
-    /// Transmission delay `T_d`, s.
-    Delay,
-    /// Encoder resolution, counts per metre (or per radian).
-    CountsPerUnit,
-    /// Output force limit, N.
-    ForceLimit,
-    /// Position range beyond which a sample is a fault, m.
-    PositionLimit,
-    /// Cut-off frequency of the filtered velocity estimator, Hz.
-    FilterCutoff,
-    /// Device mass, kg.
-    Mass,
-    /// Device damping, N·s/m.
-    Damping,
-    /// Any other parameter, by name.
-    Other(&'static str),
+/// Declares [`Param`] with each variant's name, and [`Param::ALL`], from one list: a variant
+/// cannot be added without its name, nor left out of `ALL`.
+macro_rules! params {
+    ($($(#[$doc:meta])* $v:ident => $name:literal,)+) => {
+        /// A parameter, named in errors: the controller's, each device's, and those of the
+        /// simulated plants and scenes (which validate with the same [`Error`]).
+        #[derive(Clone, Copy, Debug, PartialEq, Eq, Hash)]
+        #[non_exhaustive]
+        pub enum Param {
+            $($(#[$doc])* $v,)+
+        }
+
+        impl Param {
+            /// Every parameter, in declaration order.
+            pub const ALL: &'static [Param] = &[$(Param::$v,)+];
+
+            /// The parameter's name as the CLI and the error messages spell it.
+            pub const fn name(self) -> &'static str {
+                match self {
+                    $(Param::$v => $name,)+
+                }
+            }
+        }
+    };
 }
 
-impl Param {
-    /// The parameter's name as the CLI spells it.
-    pub const fn name(self) -> &'static str {
-        match self {
-            Param::WaveImpedance => "wave impedance b",
-            Param::Stiffness => "stiffness k",
-            Param::WallDamping => "wall damping",
-            Param::WallPosition => "wall position",
-            Param::Period => "period T",
-            Param::Delay => "delay T_d",
-            Param::CountsPerUnit => "counts per unit",
-            Param::ForceLimit => "force limit",
-            Param::PositionLimit => "position limit",
-            Param::FilterCutoff => "filter cut-off",
-            Param::Mass => "mass",
-            Param::Damping => "damping",
-            Param::Other(name) => name,
-        }
-    }
+params! {
+    // The renderer (every device).
+    /// Wave impedance `b`, N·s/m.
+    WaveImpedance => "wave impedance b",
+    /// Wall stiffness `k`, N/m.
+    Stiffness => "stiffness k",
+    /// Wall damping `B`, N·s/m.
+    WallDamping => "wall damping",
+    /// Wall surface position, m.
+    WallPosition => "wall position",
+    /// Sample period `T`, s.
+    Period => "period T",
+    /// Transmission delay `T_d`, s.
+    Delay => "delay T_d",
+    /// Cut-off frequency of the filtered velocity estimator, Hz.
+    FilterCutoff => "filter cut-off",
+    /// Output force limit, N.
+    ForceLimit => "force limit",
+    /// Damper cap of the time-domain passivity controller, N·s/m.
+    TdpaDamperCap => "TDPA damper cap",
+    // The 1-DOF device.
+    /// Encoder resolution of the 1-DOF axis, counts per metre.
+    CountsPerMetre => "counts per metre",
+    /// Position range beyond which a 1-DOF sample is a fault, m.
+    PositionLimit => "position limit",
+    // The two-link device.
+    /// Encoder resolution of the brake shafts, counts per radian.
+    CountsPerRadian => "counts per radian",
+    /// Brake-shaft angle beyond which a two-link sample is a fault, rad.
+    ShaftAngleLimit => "shaft angle limit",
+    /// Length of the first link `l1`, m.
+    LinkLength1 => "link length l1",
+    /// Length of the second link `l2`, m.
+    LinkLength2 => "link length l2",
+    /// Tendon reduction ratio `k1` (eq. 30).
+    ReductionRatio1 => "reduction ratio k1",
+    /// Tendon reduction ratio `k2` (eq. 30).
+    ReductionRatio2 => "reduction ratio k2",
+    /// Joint angles at zero encoder counts, rad.
+    HomePose => "home pose",
+    /// Unit normal of the wall.
+    WallNormal => "wall normal",
+    /// Largest brake torque, N·m.
+    BrakeTorqueLimit => "brake torque limit",
+    /// Brake torque per current, N·m/A.
+    BrakeTorquePerAmp => "brake torque per amp",
+    /// Dead band of the stick-slip decision, rad/s.
+    StickDeadBand => "stick dead band",
+    /// Hand torque below which a stuck brake takes no sign from the hand, N·m.
+    StickHandThreshold => "stick hand threshold",
+    /// Smallest `|sin θ_2|` at which forces are rendered.
+    MinElbowSine => "minimum elbow sine",
+    // Simulated plants and scenes.
+    /// Device mass, kg.
+    Mass => "mass",
+    /// Device damping, N·s/m.
+    Damping => "damping",
+    /// Initial position, m.
+    InitialPosition => "initial position",
+    /// Initial velocity, m/s.
+    InitialVelocity => "initial velocity",
+    /// Constant hand force, N.
+    HandForce => "hand force",
+    /// Hand mass, kg.
+    HandMass => "hand mass",
+    /// Hand damping, N·s/m.
+    HandDamping => "hand damping",
+    /// Hand stiffness, N/m.
+    HandStiffness => "hand stiffness",
+    /// Where the hand spring is relaxed, m.
+    HandSetPoint => "hand set point",
+    /// Mass of the first link, kg.
+    LinkMass1 => "link mass 1",
+    /// Mass of the second link, kg.
+    LinkMass2 => "link mass 2",
+    /// Mass of the handle, kg.
+    HandleMass => "handle mass",
+    /// Inertia of a brake rotor, kg·m².
+    RotorInertia => "rotor inertia",
+    /// Joint damping, N·m·s/rad.
+    JointDamping => "joint damping",
+    /// Time constant of the brake torque, s.
+    BrakeLag => "brake lag",
+    /// Torque a released brake still applies, N·m.
+    ResidualTorque => "residual torque",
+    /// Speed band of the simulated brakes' stick, rad/s.
+    StickBand => "stick band",
+    /// Encoder resolution of a simulated brake shaft, counts per revolution.
+    CountsPerRevolution => "counts per revolution",
+    /// Force with which the hand presses toward the wall, N.
+    PressForce => "press force",
+    /// Speed of the hand along the wall, m/s.
+    HandSpeed => "hand speed",
+    /// Speed of the hand's approach to the wall, m/s.
+    ApproachSpeed => "approach speed",
+    /// Length of a run, s.
+    Duration => "duration",
+    /// Time at which the hand lets go, s.
+    ReleaseTime => "release time",
+    /// Plant integration steps per sample period.
+    Substeps => "substeps",
+    /// Start position of the handle, m.
+    StartPosition => "start",
+    /// The x axis of a stability sweep.
+    SweepAxisX => "sweep x axis",
+    /// The y axis of a stability sweep.
+    SweepAxisY => "sweep y axis",
 }
 
 /// Why a configuration was refused.

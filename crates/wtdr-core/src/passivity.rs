@@ -333,7 +333,7 @@ pub struct StateSpace<const M: usize> {
 }
 
 /// A system whose step is linear in its state and input, so that probing it with basis vectors
-/// yields its `(A, B, C, D)`. Implemented by the renderers of [`crate::controller`] and by the
+/// yields its `(A, B, C, D)`. Implemented by the renderer ([`crate::analysis::Linearised`]) and by the
 /// closed loops of the simulator.
 pub trait LinearSampled {
     /// State dimension.

@@ -85,7 +85,7 @@ impl<R: Real> PassivityController<R> {
         Ok(Self {
             period: positive(period, Param::Period)?,
             force_limit: positive(force_limit, Param::ForceLimit)?,
-            max_damping: positive(max_damping, Param::Other("TDPA damper cap"))?,
+            max_damping: positive(max_damping, Param::TdpaDamperCap)?,
             observer: Observer::Displacement,
         })
     }

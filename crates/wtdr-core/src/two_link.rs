@@ -10,31 +10,23 @@
 //! currents. Brake-shaft speeds for the stick-slip decision come from the same estimator, one per
 //! shaft.
 //!
-//! Meaning of the shared [`Params`] fields for this device: `counts_per_unit` is counts per
-//! brake-shaft radian; `position_limit` the largest brake-shaft angle from the home pose (rad);
-//! `force_limit` the largest desired handle force (N); `wall_position` the wall's offset along the
-//! normal (m, contact when `n . p > wall_position`); the hand channel is the hand's force on the
-//! handle in task coordinates (N), zero when the device has no force sensor.
+//! The wall's shared parameters ([`RendererParams`]) are read along the normal coordinate:
+//! `wall_position` is the wall's offset along the normal (m, contact when `n . p > wall_position`),
+//! `force_limit` the largest desired handle force (N). The encoder and its limit are the device's
+//! own ([`TwoLinkParams::counts_per_radian`], [`TwoLinkParams::shaft_angle_limit`]); the hand
+//! channel is the hand's force on the handle in task coordinates (N), zero when the device has no
+//! force sensor.
 
 use glam::Vec2;
 
 use crate::brake::{
     approximate, force_per_brake_torque, reference_forces, BrakeDrive, Mode, StickSlip,
 };
-use crate::controller::{Command, Method, Params, Renderer, RendererState, Status, Telemetry};
 use crate::error::{finite, non_negative, positive, Error, Param};
 use crate::kinematics::{CoupledTendon, TwoLink};
+use crate::renderer::{Method, Renderer, RendererParams, RendererState};
+use crate::sample::{counts_exact_in_f32, Command, Status, Telemetry};
 use crate::velocity::{Estimator, EstimatorState, VelocityFilter};
-
-/// Which device the controller drives.
-#[derive(Clone, Copy, Debug, PartialEq, Default)]
-pub enum Device {
-    /// A single axis with a force actuator: `output[0]` is the force (N).
-    #[default]
-    OneDof,
-    /// The two-link arm with two passive brakes: `output` are the brake currents (A).
-    TwoLink(TwoLinkParams),
-}
 
 /// How the WTDR environment is tied to the measured position.
 ///
@@ -51,7 +43,7 @@ pub enum Anchor {
     None,
     /// After every sample whose measured position is outside the wall, the environment is put at
     /// the measured position and velocity, the waves at their steady free-motion values
-    /// ([`Renderer::anchor`](crate::controller::Renderer::anchor)), and the sample's force is
+    /// ([`Renderer::anchor`]), and the sample's force is
     /// zero, as for the conventional wall. In contact WTDR runs untouched. Outside the wall the spring is unloaded, so the move stores no energy in it
     /// (a move from inside to outside discards the spring's energy).
     #[default]
@@ -64,6 +56,10 @@ pub enum Anchor {
 /// `k2 = 0.4`) with plausible values for what the paper does not state.
 #[derive(Clone, Copy, Debug, PartialEq)]
 pub struct TwoLinkParams {
+    /// Encoder counts per brake-shaft radian.
+    pub counts_per_radian: f32,
+    /// A brake-shaft angle from the home pose with `|θ_B| >` this is a fault, rad.
+    pub shaft_angle_limit: f32,
     /// Link lengths (m).
     pub arm: TwoLink,
     /// Tendon reduction ratios (eq. 30).
@@ -77,7 +73,7 @@ pub struct TwoLinkParams {
     /// Dead band of the stick-slip decision.
     pub stick_slip: StickSlip,
     /// Estimator of the brake-shaft speeds for the stick-slip decision; the normal velocity
-    /// that the wall (or WTDR) sees uses [`Params::estimator`].
+    /// that the wall (or WTDR) sees uses [`RendererParams::estimator`].
     pub shaft_estimator: Estimator,
     /// Smallest `|sin(theta_2)|` at which forces are rendered; nearer the stretched or folded
     /// arm the controller releases the brakes and reports a fault.
@@ -89,6 +85,9 @@ pub struct TwoLinkParams {
 impl Default for TwoLinkParams {
     fn default() -> Self {
         Self {
+            // A 10 000-count encoder on each brake shaft.
+            counts_per_radian: 10_000.0 / core::f32::consts::TAU,
+            shaft_angle_limit: 2.0 * core::f32::consts::TAU,
             arm: TwoLink::PAPER,
             tendon: CoupledTendon::PAPER,
             home: Vec2::new(0.0, core::f32::consts::FRAC_PI_2),
@@ -133,10 +132,8 @@ pub struct TwoLinkTelemetry {
 #[derive(Clone, Copy, Debug, PartialEq)]
 pub struct TwoLinkConfig {
     p: TwoLinkParams,
-    method: Method,
     estimator: VelocityFilter<f32>,
     rad_per_count: f32,
-    position_limit: f32,
     force_limit: f32,
     wall_position: f32,
 }
@@ -172,35 +169,36 @@ fn vec_finite(v: Vec2, p: Param) -> Result<Vec2, Error> {
 }
 
 impl TwoLinkConfig {
-    /// Validates the two-link parameters together with the shared ones (already validated by
-    /// [`crate::controller::Config::new`]).
-    pub fn new(shared: &Params, p: &TwoLinkParams) -> Result<Self, Error> {
-        positive(p.arm.l1, Param::Other("link length l1"))?;
-        positive(p.arm.l2, Param::Other("link length l2"))?;
-        positive(p.tendon.k1, Param::Other("reduction ratio k1"))?;
-        positive(p.tendon.k2, Param::Other("reduction ratio k2"))?;
-        vec_finite(p.home, Param::Other("home pose"))?;
-        let n = vec_finite(p.wall_normal, Param::Other("wall normal"))?;
-        if libm::fabsf(n.length() - 1.0) > 1e-3 {
-            return Err(Error::OutOfRange(Param::Other("wall normal")));
+    /// Validates the two-link parameters; `shared` are the renderer's (validated by
+    /// [`Renderer::new`]), of which the device reads the period, the force limit and the wall
+    /// position.
+    pub fn new(shared: &RendererParams, p: &TwoLinkParams) -> Result<Self, Error> {
+        let cpr = positive(p.counts_per_radian, Param::CountsPerRadian)?;
+        positive(p.shaft_angle_limit, Param::ShaftAngleLimit)?;
+        if !counts_exact_in_f32(p.shaft_angle_limit, cpr) {
+            return Err(Error::OutOfRange(Param::ShaftAngleLimit));
         }
-        positive(p.brake.max_torque, Param::Other("brake torque limit"))?;
-        positive(p.brake.torque_per_amp, Param::Other("brake torque per amp"))?;
-        non_negative(p.stick_slip.dead_band, Param::Other("stick dead band"))?;
-        non_negative(
-            p.stick_slip.hand_threshold,
-            Param::Other("stick hand threshold"),
-        )?;
-        let s = positive(p.min_sin_elbow, Param::Other("minimum elbow sine"))?;
+        positive(p.arm.l1, Param::LinkLength1)?;
+        positive(p.arm.l2, Param::LinkLength2)?;
+        positive(p.tendon.k1, Param::ReductionRatio1)?;
+        positive(p.tendon.k2, Param::ReductionRatio2)?;
+        vec_finite(p.home, Param::HomePose)?;
+        let n = vec_finite(p.wall_normal, Param::WallNormal)?;
+        if libm::fabsf(n.length() - 1.0) > 1e-3 {
+            return Err(Error::OutOfRange(Param::WallNormal));
+        }
+        positive(p.brake.max_torque, Param::BrakeTorqueLimit)?;
+        positive(p.brake.torque_per_amp, Param::BrakeTorquePerAmp)?;
+        non_negative(p.stick_slip.dead_band, Param::StickDeadBand)?;
+        non_negative(p.stick_slip.hand_threshold, Param::StickHandThreshold)?;
+        let s = positive(p.min_sin_elbow, Param::MinElbowSine)?;
         if s >= 1.0 {
-            return Err(Error::OutOfRange(Param::Other("minimum elbow sine")));
+            return Err(Error::OutOfRange(Param::MinElbowSine));
         }
         Ok(Self {
             p: *p,
-            method: shared.method,
             estimator: VelocityFilter::new(p.shaft_estimator, shared.period)?,
-            rad_per_count: 1.0 / shared.counts_per_unit,
-            position_limit: shared.position_limit,
+            rad_per_count: 1.0 / cpr,
             force_limit: shared.force_limit,
             wall_position: shared.wall_position,
         })
@@ -232,19 +230,12 @@ impl TwoLinkConfig {
         render.reset();
         st.reset();
         st.detail = TwoLinkTelemetry::default();
-        *telemetry = Telemetry {
-            energy: telemetry.energy,
-            status: Status::FAULT,
-            ..Telemetry::default()
-        };
-        Command {
-            output: [0.0; 2],
-            status: Status::FAULT,
-        }
+        *telemetry = Telemetry::fault(telemetry.energy);
+        Command::FAULT
     }
 
     /// One sample; see the module doc. Never fails, never panics, never allocates: bad input
-    /// (non-finite hand force, a shaft beyond `position_limit`, a pose too near the singularity)
+    /// (non-finite hand force, a shaft beyond `shaft_angle_limit`, a pose too near the singularity)
     /// gives zero currents (brakes released) and [`Status::FAULT`].
     #[inline]
     pub fn step(
@@ -256,12 +247,12 @@ impl TwoLinkConfig {
         counts: [i32; 2],
         hand: [f32; 2],
     ) -> Command {
+        let p = &self.p;
         let theta_b = self.shaft_angles(counts);
         let hand = Vec2::from_array(hand);
-        if !hand.is_finite() || theta_b.abs().max_element() > self.position_limit {
+        if !hand.is_finite() || theta_b.abs().max_element() > p.shaft_angle_limit {
             return self.fault(render, st, telemetry);
         }
-        let p = &self.p;
         let q = p.home + p.tendon.to_joint(theta_b);
         let Some(jit) = p.arm.jacobian_inv_t(q, p.min_sin_elbow) else {
             return self.fault(render, st, telemetry);
@@ -286,7 +277,7 @@ impl TwoLinkConfig {
         };
         let mut status = Status::default();
         let mut f_normal = r.force;
-        if self.method == Method::Wtdr && anchor {
+        if renderer.method() == Method::Wtdr && anchor {
             renderer.anchor(render, xi, r.velocity);
             // Outside the wall the anchored transmission is in steady free motion: no force.
             // What is left of `f_d` is `b` times the change of the estimated velocity, encoder
@@ -353,7 +344,7 @@ impl TwoLinkConfig {
 #[cfg(test)]
 mod tests {
     use super::*;
-    use crate::controller::{Config, Sample};
+    use crate::controller::{Config, Device, Params, Sample};
     use crate::kinematics::{DCoupledTendon, DTwoLink};
     use crate::velocity::Estimator;
     use glam::DVec2;
@@ -361,19 +352,22 @@ mod tests {
     /// Counts per brake-shaft radian: a 10000-count encoder.
     const CPR: f32 = 10_000.0 / (2.0 * core::f32::consts::PI);
 
-    fn params(method: Method) -> Params {
+    fn two_link() -> TwoLinkParams {
         let home = DTwoLink::PAPER.inverse(DVec2::new(0.0, 0.19)).unwrap();
+        TwoLinkParams {
+            counts_per_radian: CPR,
+            shaft_angle_limit: 6.0,
+            home: home.as_vec2(),
+            ..TwoLinkParams::default()
+        }
+    }
+
+    fn params() -> Params {
         Params {
-            method,
             wall_position: 0.2,
             estimator: Estimator::Filtered { cutoff_hz: 50.0 },
-            counts_per_unit: CPR,
             force_limit: 50.0,
-            position_limit: 6.0,
-            device: Device::TwoLink(TwoLinkParams {
-                home: home.as_vec2(),
-                ..TwoLinkParams::default()
-            }),
+            device: Device::TwoLink(two_link()),
             ..Params::default()
         }
     }
@@ -393,8 +387,14 @@ mod tests {
     /// relative to the home pose.
     #[test]
     fn counts_to_joints_eq30() {
-        let cfg =
-            TwoLinkConfig::new(&params(Method::Conventional), &TwoLinkParams::default()).unwrap();
+        let cfg = TwoLinkConfig::new(
+            &params().renderer_params(),
+            &TwoLinkParams {
+                counts_per_radian: CPR,
+                ..TwoLinkParams::default()
+            },
+        )
+        .unwrap();
         let q = cfg.joints_of([1000, -2500]);
         let (b1, b2) = (1000.0 / CPR, -2500.0 / CPR);
         let h = TwoLinkParams::default().home;
@@ -407,7 +407,7 @@ mod tests {
     /// here from the f64 kinematics of the same counts. Out of the wall: brakes released.
     #[test]
     fn conventional_wall_force_in_task_space() {
-        let cfg = Config::new(&params(Method::Conventional)).unwrap();
+        let cfg = Config::new(Method::Conventional, &params()).unwrap();
         let mut st = cfg.new_state();
         let c = counts_at(DVec2::new(0.02, 0.201));
         let home = DTwoLink::PAPER.inverse(DVec2::new(0.0, 0.19)).unwrap();
@@ -447,7 +447,7 @@ mod tests {
     /// arm give zero currents and FAULT; the next good sample is served again.
     #[test]
     fn bad_input_releases_the_brakes() {
-        let cfg = Config::new(&params(Method::Wtdr)).unwrap();
+        let cfg = Config::new(Method::Wtdr, &params()).unwrap();
         let mut st = cfg.new_state();
         let good = Sample {
             counts: counts_at(DVec2::new(0.0, 0.201)),
@@ -488,31 +488,34 @@ mod tests {
     /// Invalid two-link parameters are refused with the parameter named.
     #[test]
     fn validation_names_the_parameter() {
-        let base = params(Method::Wtdr);
+        let base = params();
         let with = |f: &dyn Fn(&mut TwoLinkParams)| {
             let mut tl = TwoLinkParams::default();
             f(&mut tl);
-            Config::new(&Params {
-                device: Device::TwoLink(tl),
-                ..base
-            })
+            Config::new(
+                Method::Wtdr,
+                &Params {
+                    device: Device::TwoLink(tl),
+                    ..base
+                },
+            )
             .map(|_| ())
         };
         assert_eq!(
             with(&|t| t.tendon.k2 = 0.0),
-            Err(Error::NonPositive(Param::Other("reduction ratio k2")))
+            Err(Error::NonPositive(Param::ReductionRatio2))
         );
         assert_eq!(
             with(&|t| t.wall_normal = Vec2::new(0.0, 2.0)),
-            Err(Error::OutOfRange(Param::Other("wall normal")))
+            Err(Error::OutOfRange(Param::WallNormal))
         );
         assert_eq!(
             with(&|t| t.brake.max_torque = f32::NAN),
-            Err(Error::NonFinite(Param::Other("brake torque limit")))
+            Err(Error::NonFinite(Param::BrakeTorqueLimit))
         );
         assert_eq!(
             with(&|t| t.min_sin_elbow = 1.0),
-            Err(Error::OutOfRange(Param::Other("minimum elbow sine")))
+            Err(Error::OutOfRange(Param::MinElbowSine))
         );
     }
 
@@ -522,11 +525,14 @@ mod tests {
     #[test]
     fn free_space_anchor() {
         let run = |anchor| {
-            let mut p = params(Method::Wtdr);
-            if let Device::TwoLink(tl) = &mut p.device {
-                tl.anchor = anchor;
-            }
-            let cfg = Config::new(&p).unwrap();
+            let p = Params {
+                device: Device::TwoLink(TwoLinkParams {
+                    anchor,
+                    ..two_link()
+                }),
+                ..params()
+            };
+            let cfg = Config::new(Method::Wtdr, &p).unwrap();
             let mut st = cfg.new_state();
             let mut forces = [0.0f32; 40];
             for (k, f) in forces.iter_mut().enumerate() {
@@ -568,7 +574,7 @@ mod tests {
             seq in proptest::collection::vec(
                 (-60i32..60, -60i32..60, -20f32..20.0, -20f32..20.0), 1..40),
         ) {
-            let cfg = Config::new(&params(if wtdr { Method::Wtdr } else { Method::Conventional })).unwrap();
+            let cfg = Config::new(if wtdr { Method::Wtdr } else { Method::Conventional }, &params()).unwrap();
             let mut st = cfg.new_state();
             let base = counts_at(DVec2::new(0.01, 0.198));
             let mut c = base;

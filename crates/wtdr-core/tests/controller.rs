@@ -1,7 +1,7 @@
 //! The controller API: validation names the bad parameter, faults fail safe and restart clean,
 //! and the WTDR controller reaches the steady state eq. (1) predicts.
 
-use wtdr_core::controller::{Config, Method, Params, Sample, Status};
+use wtdr_core::controller::{Config, Device, Method, OneDofParams, Params, Sample, Status};
 use wtdr_core::velocity::Estimator;
 use wtdr_core::{Error, Param};
 
@@ -98,10 +98,34 @@ fn bad_parameters_are_named() {
         ),
         (
             Params {
-                counts_per_unit: 0.0,
+                device: Device::OneDof(OneDofParams {
+                    counts_per_metre: 0.0,
+                    ..OneDofParams::default()
+                }),
                 ..d
             },
-            Error::NonPositive(Param::CountsPerUnit),
+            Error::NonPositive(Param::CountsPerMetre),
+        ),
+        (
+            Params {
+                device: Device::OneDof(OneDofParams {
+                    position_limit: -1.0,
+                    ..OneDofParams::default()
+                }),
+                ..d
+            },
+            Error::NonPositive(Param::PositionLimit),
+        ),
+        (
+            // 2^24 counts at 1e6 counts/m is 16.8 m: beyond it an f32 drops counts.
+            Params {
+                device: Device::OneDof(OneDofParams {
+                    position_limit: 17.0,
+                    ..OneDofParams::default()
+                }),
+                ..d
+            },
+            Error::OutOfRange(Param::PositionLimit),
         ),
         (
             Params {
@@ -119,7 +143,7 @@ fn bad_parameters_are_named() {
         ),
     ];
     for (p, want) in cases {
-        assert_eq!(Config::new(&p).err(), Some(want), "{p:?}");
+        assert_eq!(Config::new(Method::Wtdr, &p).err(), Some(want), "{p:?}");
         // The message names the parameter.
         let msg = want.to_string();
         assert!(!msg.is_empty());
@@ -134,7 +158,7 @@ fn bad_parameters_are_named() {
         .to_string()
         .contains("period T"));
     // A whole number of samples is accepted: 10 ms at 1 kHz.
-    assert!(Config::new(&Params { delay: 0.01, ..d }).is_ok());
+    assert!(Config::new(Method::Wtdr, &Params { delay: 0.01, ..d }).is_ok());
 }
 
 /// Runs a constant-velocity press into the wall for `n` samples, returning the outputs.
@@ -147,11 +171,16 @@ fn press(cfg: &Config, st: &mut wtdr_core::controller::State, from: i32, n: i32)
 #[test]
 fn bad_samples_fail_safe_and_restart_clean() {
     for method in [Method::Conventional, Method::Wtdr] {
-        let cfg = Config::new(&Params {
+        let cfg = Config::new(
             method,
-            position_limit: 0.5,
-            ..Params::default()
-        })
+            &Params {
+                device: Device::OneDof(OneDofParams {
+                    position_limit: 0.5,
+                    ..OneDofParams::default()
+                }),
+                ..Params::default()
+            },
+        )
         .unwrap();
         let mut st = cfg.new_state();
         press(&cfg, &mut st, 0, 50);
@@ -181,11 +210,14 @@ fn bad_samples_fail_safe_and_restart_clean() {
 fn change_of_impedance_resets_waves() {
     // Waves scale with √b: carrying them over a change of b would inject energy, so the step
     // that first sees a new b starts from zero waves (estimator and environment kept).
-    let a = Config::new(&Params::default()).unwrap();
-    let b = Config::new(&Params {
-        wave_impedance: 20.0,
-        ..Params::default()
-    })
+    let a = Config::new(Method::Wtdr, &Params::default()).unwrap();
+    let b = Config::new(
+        Method::Wtdr,
+        &Params {
+            wave_impedance: 20.0,
+            ..Params::default()
+        },
+    )
     .unwrap();
     let mut st = a.new_state();
     press(&a, &mut st, 0, 40);
@@ -210,7 +242,7 @@ fn wtdr_steady_state_matches_eq1() {
     // environment settles where f_e = f_d, and the waves satisfy eq. (1) with ẋ = 0:
     // u = f/√(2b), v = −f/√(2b).
     let p = Params::default();
-    let cfg = Config::new(&p).unwrap();
+    let cfg = Config::new(Method::Wtdr, &p).unwrap();
     let mut st = cfg.new_state();
     // Approach from the surface to 0.3 mm in 30 samples, then hold.
     for i in 0..=30 {
@@ -236,11 +268,7 @@ fn wtdr_steady_state_matches_eq1() {
 #[test]
 fn conventional_wall_force_is_k_times_penetration() {
     // Eq. (11) with a static penetration: f = k·x.
-    let cfg = Config::new(&Params {
-        method: Method::Conventional,
-        ..Params::default()
-    })
-    .unwrap();
+    let cfg = Config::new(Method::Conventional, &Params::default()).unwrap();
     let mut st = cfg.new_state();
     cfg.step(&mut st, &sample(250));
     let f = cfg.step(&mut st, &sample(250)).output[0];
@@ -252,11 +280,13 @@ fn conventional_wall_force_is_k_times_penetration() {
 
 #[test]
 fn force_limit_saturates_with_flag() {
-    let cfg = Config::new(&Params {
-        method: Method::Conventional,
-        force_limit: 1.0,
-        ..Params::default()
-    })
+    let cfg = Config::new(
+        Method::Conventional,
+        &Params {
+            force_limit: 1.0,
+            ..Params::default()
+        },
+    )
     .unwrap();
     let mut st = cfg.new_state();
     cfg.step(&mut st, &sample(1000));

@@ -2,11 +2,11 @@
 
 use proptest::prelude::*;
 use wtdr_core::analysis::{implemented_band, required_damping, state_space};
-use wtdr_core::controller::{Method, Params};
 use wtdr_core::passivity::{
     band_closed_form, colgate_min_damping, critical_points, eq13_max, eq13_rhs, q,
     q_max_closed_form, q_max_numeric, spectral_radius, TransferFunction,
 };
+use wtdr_core::renderer::{Method, RendererParams};
 use wtdr_core::velocity::Estimator;
 use wtdr_core::wall::Integrator;
 
@@ -84,11 +84,11 @@ fn eq13_of_implemented_wtdr_over_b_is_q() {
     // The implemented WTDR (Tustin velocity, trapezoidal wall) probed from its step: the
     // right-hand side of eq. (13) divided by b equals Q(b, ω) of eq. (26) at every frequency.
     for b in [2.0f32, 5.0, 20.0, 35.0, 60.0] {
-        let p = Params {
+        let p = RendererParams {
             wave_impedance: b,
-            ..Params::default()
+            ..RendererParams::default()
         };
-        let ss = state_space(&p).unwrap();
+        let ss = state_space(Method::Wtdr, &p).unwrap();
         let t = p.period as f64;
         let k = p.stiffness as f64;
         for i in 1..200 {
@@ -107,10 +107,10 @@ fn eq13_of_implemented_wtdr_over_b_is_q() {
 fn implemented_band_reproduces_eq29_only_with_tustin_and_trapezoid() {
     let closed = band_closed_form(K, T).unwrap();
     let with = |estimator, integrator| {
-        implemented_band(&Params {
+        implemented_band(&RendererParams {
             estimator,
             integrator,
-            ..Params::default()
+            ..RendererParams::default()
         })
         .unwrap()
     };
@@ -137,23 +137,20 @@ fn conventional_wall_needs_colgate_damping() {
         assert!((eq13_rhs(tf.response(th), th, T) - K * T / 2.0).abs() < 1e-9);
     }
     // ...and from the implemented conventional controller, probed.
-    let p = Params {
-        method: Method::Conventional,
-        ..Params::default()
-    };
-    let need = required_damping(&p).unwrap();
+    let p = RendererParams::default();
+    let need = required_damping(Method::Conventional, &p).unwrap();
     let colgate = colgate_min_damping(K, p.period as f64, 0.0);
     assert!(
         (need - colgate).abs() < 1e-6 * colgate,
         "{need} vs {colgate}"
     );
     // With a virtual damper B read through a backward difference, the bound is kT/2 + B.
-    let pb = Params {
+    let pb = RendererParams {
         wall_damping: 3.0,
         estimator: Estimator::Backward,
         ..p
     };
-    let need_b = required_damping(&pb).unwrap();
+    let need_b = required_damping(Method::Conventional, &pb).unwrap();
     let colgate_b = colgate_min_damping(K, pb.period as f64, 3.0);
     assert!(
         (need_b - colgate_b).abs() < 1e-6 * colgate_b,
@@ -167,8 +164,8 @@ proptest! {
     /// Eq. (14): with no device damping the conventional wall fails eq. (13) for every k, T > 0.
     #[test]
     fn undamped_conventional_wall_is_never_passive(k in 1.0f32..1e6, t in 1e-5f32..1e-1) {
-        let p = Params { method: Method::Conventional, stiffness: k, period: t, ..Params::default() };
-        let need = required_damping(&p).unwrap();
+        let p = RendererParams { stiffness: k, period: t, ..RendererParams::default() };
+        let need = required_damping(Method::Conventional, &p).unwrap();
         prop_assert!(need > 0.0);
         prop_assert!((need - 0.5 * k as f64 * t as f64).abs() < 1e-5 * need);
     }
@@ -207,20 +204,21 @@ fn spectral_radius_of_known_matrices() {
 fn probed_state_space_reproduces_the_implemented_step() {
     // The probe is exact: simulating (A, B, C, D) gives the same forces as stepping the
     // renderer itself, for any input sequence, with and without a transmission delay.
-    use wtdr_core::controller::{Linearised, Renderer};
+    use wtdr_core::analysis::Linearised;
     use wtdr_core::passivity::LinearSampled;
+    use wtdr_core::renderer::Renderer;
     for (delay, estimator) in [
         (0.0, Estimator::Tustin),
         (0.005, Estimator::Tustin),
         (0.01, Estimator::Backward),
     ] {
-        let p = Params {
+        let p = RendererParams {
             delay,
             estimator,
-            ..Params::default()
+            ..RendererParams::default()
         };
-        let ss = state_space(&p).unwrap();
-        let mut sys = Linearised::new(Renderer::<f64>::new(&p).unwrap().bilateral());
+        let ss = state_space(Method::Wtdr, &p).unwrap();
+        let mut sys = Linearised::new(Renderer::<f64>::new(Method::Wtdr, &p).unwrap().bilateral());
         let n = ss.n;
         let mut x = vec![0.0; n];
         for k in 0..300 {
@@ -246,27 +244,30 @@ fn delayed_wtdr_is_not_passive_by_eq13() {
     // wave line of eq. (9) is lossless for any delay. (Fig. 9b is stable in simulation with a
     // 1 kg device; it is not guaranteed by passivity.)
     for n in [1.0f32, 3.0] {
-        let p = Params {
+        let p = RendererParams {
             delay: n * 1e-3,
-            ..Params::default()
+            ..RendererParams::default()
         };
         assert!(implemented_band(&p).unwrap().is_none(), "T_d = {n} ms");
     }
-    let p = Params {
+    let p = RendererParams {
         delay: 0.01,
-        ..Params::default()
+        ..RendererParams::default()
     };
-    assert!(required_damping(&p).unwrap() > 0.0);
+    assert!(required_damping(Method::Wtdr, &p).unwrap() > 0.0);
 }
 
 #[test]
 fn passivity_does_not_depend_on_where_the_wall_is() {
     // Moving the surface is a change of coordinates: the same eq. (13) margin.
-    let at_zero = required_damping(&Params::default()).unwrap();
-    let moved = required_damping(&Params {
-        wall_position: 0.2,
-        ..Params::default()
-    })
+    let at_zero = required_damping(Method::Wtdr, &RendererParams::default()).unwrap();
+    let moved = required_damping(
+        Method::Wtdr,
+        &RendererParams {
+            wall_position: 0.2,
+            ..RendererParams::default()
+        },
+    )
     .unwrap();
     assert!(
         (at_zero - moved).abs() < 1e-9 * at_zero.abs(),
