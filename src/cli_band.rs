@@ -132,6 +132,7 @@ pub fn run(a: &BandArgs) -> Result<(), String> {
             Some(Band { lo, hi }) => (Some(lo), hi),
             None => (None, None),
         };
+        let ratio = band.map(|b| b.ratio(a.stiffness, a.period));
         let out = json!({
             "stiffness": a.stiffness,
             "period": a.period,
@@ -139,8 +140,8 @@ pub fn run(a: &BandArgs) -> Result<(), String> {
             "source": source,
             "b_min": lo,
             "b_max": hi,
-            "b_min_ratio": lo.map(|x| x / kt),
-            "b_max_ratio": hi.map(|x| x / kt),
+            "b_min_ratio": ratio.map(|r| r.lo),
+            "b_max_ratio": ratio.and_then(|r| r.hi),
             "b_max_beyond_search": band.is_some() && hi.is_none(),
             "search_ratio_range": [0.05, 30.0],
             "conventional_damping_min": colgate,
@@ -157,11 +158,12 @@ pub fn run(a: &BandArgs) -> Result<(), String> {
     println!("WTDR passive band ({source}):");
     match band {
         None => println!("  none: no b with 0.05 <= b/(kT) <= 30 passes"),
-        Some(Band { lo, hi }) => {
-            println!("  b_min = {lo:.6} N·s/m   (b/(kT) = {:.6})", lo / kt);
-            match hi {
-                Some(hi) => println!("  b_max = {hi:.6} N·s/m   (b/(kT) = {:.6})", hi / kt),
-                None => println!("  b_max: none below b/(kT) = 30 (the search limit)"),
+        Some(b @ Band { lo, hi }) => {
+            let ratio = b.ratio(a.stiffness, a.period);
+            println!("  b_min = {lo:.6} N·s/m   (b/(kT) = {:.6})", ratio.lo);
+            match (hi, ratio.hi) {
+                (Some(hi), Some(r)) => println!("  b_max = {hi:.6} N·s/m   (b/(kT) = {r:.6})"),
+                _ => println!("  b_max: none below b/(kT) = 30 (the search limit)"),
             }
         }
     }

@@ -44,18 +44,23 @@ fn closed_form_equals_eq13_of_the_implemented_controller() {
     // test leaves out w = 0 and w = pi/T, where the maximum can sit, refines a finite grid and
     // solves (e^{jwT} I - A) near its pole at z = 1 for small w, so it agrees to a relative few
     // 1e-6, well inside 1e-5; the accept/refuse edges are tested below.
-    for i in 0..=40 {
-        let b = 10.0 * 0.1 * 200f64.powf(i as f64 / 40.0);
-        let p = Params {
-            wave_impedance: b as f32,
-            ..Params::default()
-        };
-        let closed = required_damping_closed_form(&p);
-        let numeric = required_damping_undelayed(&p.renderer_params()).unwrap();
-        assert!(
-            (closed - numeric).abs() <= 1e-5 * closed.abs().max(f64::from(p.wave_impedance)),
-            "b = {b}: closed form {closed} vs eq. (13) {numeric}"
-        );
+    // The wall surface is a change of coordinates that the closed form does not see: a wall at
+    // 0.2 m gives the same margin.
+    for wall_position in [0.0, 0.2] {
+        for i in 0..=40 {
+            let b = 10.0 * 0.1 * 200f64.powf(i as f64 / 40.0);
+            let p = Params {
+                wave_impedance: b as f32,
+                wall_position,
+                ..Params::default()
+            };
+            let closed = required_damping_closed_form(&p);
+            let numeric = required_damping_undelayed(&p.renderer_params()).unwrap();
+            assert!(
+                (closed - numeric).abs() <= 1e-5 * closed.abs().max(f64::from(p.wave_impedance)),
+                "b = {b}, wall at {wall_position} m: closed form {closed} vs eq. (13) {numeric}"
+            );
+        }
     }
 }
 

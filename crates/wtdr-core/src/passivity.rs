@@ -261,6 +261,18 @@ pub struct Band {
     pub hi: Option<f64>,
 }
 
+impl Band {
+    /// The band as ratios `b/(kT)` for a wall of `stiffness` (N/m) sampled at `period` (s): the
+    /// dimensionless form in which eq. (29) and the stability maps state it.
+    pub fn ratio(&self, stiffness: f64, period: f64) -> Band {
+        let kt = stiffness * period;
+        Band {
+            lo: self.lo / kt,
+            hi: self.hi.map(|h| h / kt),
+        }
+    }
+}
+
 /// Eq. (29): the band of `b` for which the closed-form `max_ω Q < 0`, found by bisection
 /// on the closed form to relative precision 1e-12. For every `k, T > 0` it is
 /// `0.3333·kT < b < 3.5796·kT` (the paper prints `0.333 < b/(kT) < 3.579`).

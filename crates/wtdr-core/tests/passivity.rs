@@ -67,9 +67,8 @@ fn eq28_case_split_is_wrong_between_half_and_golden_ratio() {
 #[test]
 fn band_matches_eq29() {
     // Eq. (29): 0.333 < b/(kT) < 3.579 (printed to three decimals).
-    let band = band_closed_form(K, T).unwrap();
-    let lo = band.lo / (K * T);
-    let hi = band.hi.unwrap() / (K * T);
+    let band = band_closed_form(K, T).unwrap().ratio(K, T);
+    let (lo, hi) = (band.lo, band.hi.unwrap());
     assert!((lo - 1.0 / 3.0).abs() < 1e-9, "lo {lo}");
     assert!((hi - 3.579).abs() < 1e-3, "hi {hi}");
     // The upper edge solves eq. (27b) = 0: 4r² − 8r − 1 = 4√(r(2r+1)).
@@ -77,6 +76,7 @@ fn band_matches_eq29() {
     // Q scales with b/(kT) only: another wall gives the same ratios.
     let other = band_closed_form(3.0e3, 2.5e-4).unwrap();
     assert!((other.lo / (3.0e3 * 2.5e-4) - lo).abs() < 1e-9);
+    assert_eq!(other.ratio(3.0e3, 2.5e-4).lo, other.lo / (3.0e3 * 2.5e-4));
 }
 
 #[test]
