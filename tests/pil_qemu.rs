@@ -81,8 +81,8 @@ fn identical_traces(method: Wall1dMethod) {
             ("position", ht.position, ft.position),
             ("velocity", ht.velocity, ft.velocity),
             ("force", ht.force, ft.force),
-            ("u", ht.u, ft.u),
-            ("v", ht.v, ft.v),
+            ("u", ht.forward_wave, ft.forward_wave),
+            ("v", ht.backward_wave, ft.backward_wave),
             ("env_position", ht.env_position, ft.env_position),
             ("env_force", ht.env_force, ft.env_force),
         ] {

@@ -199,10 +199,10 @@ pub struct WireTelemetry {
     pub velocity: f32,
     /// Output force, N.
     pub force: f32,
-    /// Wave variable u, sqrt(W).
-    pub u: f32,
-    /// Wave variable v, sqrt(W).
-    pub v: f32,
+    /// Forward wave u_l, sqrt(W).
+    pub forward_wave: f32,
+    /// Backward wave v_l, sqrt(W).
+    pub backward_wave: f32,
     /// Environment position, m.
     pub env_position: f32,
     /// Environment force, N.

@@ -221,3 +221,20 @@ pub(crate) fn finite<R: crate::Real>(x: R, p: Param) -> Result<R, Error> {
         Err(Error::NonFinite(p))
     }
 }
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+
+    /// Every parameter names itself: no two share a name, so an error message always says
+    /// which one is at fault.
+    #[test]
+    fn every_parameter_has_its_own_name() {
+        for (i, a) in Param::ALL.iter().enumerate() {
+            assert!(!a.name().is_empty(), "{a:?}");
+            for b in &Param::ALL[i + 1..] {
+                assert_ne!(a.name(), b.name(), "{a:?} and {b:?}");
+            }
+        }
+    }
+}

@@ -328,8 +328,9 @@ fn bisect(passive: &impl Fn(f64) -> bool, mut fail: f64, mut pass: f64) -> f64 {
     pass
 }
 
-/// A sampled linear system probed from its implementation: `x(k+1) = A x(k) + B u(k)`,
-/// `y(k) = C x(k) + D u(k)`, single input and output, dimension `n ≤ M`.
+/// A sampled linear system probed from its implementation: `x(n+1) = A x(n) + B u(n)`,
+/// `y(n) = C x(n) + D u(n)` at sample `n`, single input and output, of state dimension
+/// [`StateSpace::n`] `≤ M`.
 #[derive(Clone, Debug, PartialEq)]
 pub struct StateSpace<const M: usize> {
     /// State dimension.
@@ -482,13 +483,13 @@ pub fn spectral_radius<const M: usize>(a: &[[f64; M]; M], n: usize) -> f64 {
     for _ in 0..40 {
         let mut q = [[0.0; M]; M];
         for i in 0..n {
-            for k in 0..n {
-                let pik = p[i][k];
-                if pik == 0.0 {
+            for m in 0..n {
+                let pim = p[i][m];
+                if pim == 0.0 {
                     continue;
                 }
                 for j in 0..n {
-                    q[i][j] += pik * p[k][j];
+                    q[i][j] += pim * p[m][j];
                 }
             }
         }

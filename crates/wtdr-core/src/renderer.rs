@@ -117,10 +117,10 @@ pub struct Rendered<R> {
     pub velocity: R,
     /// Force on the device `f_d`, N.
     pub force: R,
-    /// `u_l(n)`.
-    pub u: R,
-    /// `v_l(n)`.
-    pub v: R,
+    /// Forward wave `u_l(n)` (√W); 0 for the conventional wall.
+    pub forward_wave: R,
+    /// Backward wave `v_l(n)` (√W); 0 for the conventional wall.
+    pub backward_wave: R,
     /// Environment position, m.
     pub env_position: R,
     /// Environment force, N.
@@ -223,8 +223,8 @@ impl<R: Real> Renderer<R> {
                 Rendered {
                     velocity,
                     force,
-                    u: R::ZERO,
-                    v: R::ZERO,
+                    forward_wave: R::ZERO,
+                    backward_wave: R::ZERO,
                     env_position: x,
                     env_force: force,
                 }
@@ -235,8 +235,8 @@ impl<R: Real> Renderer<R> {
                 Rendered {
                     velocity,
                     force,
-                    u: R::ZERO,
-                    v: R::ZERO,
+                    forward_wave: R::ZERO,
+                    backward_wave: R::ZERO,
                     env_position: x,
                     env_force,
                 }
@@ -260,8 +260,8 @@ impl<R: Real> Renderer<R> {
                 Rendered {
                     velocity,
                     force,
-                    u: u_l,
-                    v: v_l,
+                    forward_wave: u_l,
+                    backward_wave: v_l,
                     env_position: st.env.position,
                     env_force,
                 }

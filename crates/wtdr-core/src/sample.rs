@@ -70,10 +70,10 @@ pub struct Telemetry {
     pub velocity: f32,
     /// Force commanded (after the limit), N.
     pub force: f32,
-    /// Forward wave `u_l` (√W); 0 for the conventional wall.
-    pub u: f32,
-    /// Backward wave `v_l` (√W); 0 for the conventional wall.
-    pub v: f32,
+    /// Forward wave `u_l` (√W), device to environment; 0 for the conventional wall.
+    pub forward_wave: f32,
+    /// Backward wave `v_l` (√W), environment to device; 0 for the conventional wall.
+    pub backward_wave: f32,
     /// Environment position `x_e`, m (the measured position for the conventional wall).
     pub env_position: f32,
     /// Environment force `f_e`, N.
@@ -92,8 +92,8 @@ impl Telemetry {
             position: 0.0,
             velocity: 0.0,
             force: 0.0,
-            u: 0.0,
-            v: 0.0,
+            forward_wave: 0.0,
+            backward_wave: 0.0,
             env_position: 0.0,
             env_force: 0.0,
             energy,

@@ -5,7 +5,7 @@
 //! Impedance causality (position in, force out), one port, sign convention of eq. (10): the
 //! force `f` pushes the device back, so `f·ẋ > 0` is power flowing into the environment.
 //!
-//! - Observer: `W(n) = Σ_{k<n} f(k)·(x(k+1) − x(k))`, the force held over each period times
+//! - Observer: `W(n) = Σ_{j<n} f(j)·(x(j+1) − x(j))`, the force held over each period times
 //!   the measured displacement during that period: under a zero-order hold this is exactly the
 //!   work the device received (up to the encoder). H&R's original sum `T·Σ f(n)·ẋ(n)` pairs each
 //!   force with the velocity of the period *before* it; for the sampled spring of eq. (14) with a
@@ -24,7 +24,7 @@
 //! output is clipped to the force limit here, so that the observer counts the force actually
 //! commanded; without the clip a tiny velocity asks for an unbounded damper.
 //!
-//! [`Observer::Velocity`] is H&R's original form, kept as a baseline: `W(n) = T·Σ_{k≤n} f(k)·ẋ(k)`
+//! [`Observer::Velocity`] is H&R's original form, kept as a baseline: `W(n) = T·Σ_{j≤n} f(j)·ẋ(j)`
 //! with the controller acting in the same sample, `f(n) = f_e(n) + α(n)·ẋ(n)`,
 //! `α(n) = −W'(n)/(T·ẋ(n)²)` for `W'(n) = W(n−1) + T·f_e(n)·ẋ(n) < 0`, no cap. Its observed
 //! energy is then `≥ 0` after every sample by construction (as long as the output is not clipped),
@@ -36,10 +36,10 @@ use crate::Real;
 /// What the passivity observer sums.
 #[derive(Clone, Copy, Debug, PartialEq, Eq, Default)]
 pub enum Observer {
-    /// Held force times measured displacement, `Σ f(k)·(x(k+1) − x(k))` (Ryu, Kim & Hannaford 2004).
+    /// Held force times measured displacement, `Σ f(n)·(x(n+1) − x(n))` (Ryu, Kim & Hannaford 2004).
     #[default]
     Displacement,
-    /// Force times estimated velocity, `T·Σ f(k)·ẋ(k)` (Hannaford & Ryu 2002).
+    /// Force times estimated velocity, `T·Σ f(n)·ẋ(n)` (Hannaford & Ryu 2002).
     Velocity,
 }
 
@@ -107,10 +107,10 @@ impl<R: Real> PassivityController<R> {
         if state.primed {
             state.add(state.last_force * (position - state.last_position));
         }
-        let v2 = velocity * velocity;
+        let velocity_sq = velocity * velocity;
         let mut alpha = R::ZERO;
-        if state.energy < R::ZERO && v2 > R::ZERO {
-            let a = (R::ZERO - state.energy) / (self.period * v2);
+        if state.energy < R::ZERO && velocity_sq > R::ZERO {
+            let a = (R::ZERO - state.energy) / (self.period * velocity_sq);
             if a.is_finite() {
                 alpha = if a > self.max_damping {
                     self.max_damping
@@ -137,11 +137,11 @@ impl<R: Real> PassivityController<R> {
     /// [`Observer::Velocity`]: observe and dissipate within the same sample.
     #[inline]
     fn step_velocity_observer(&self, state: &mut TdpaState<R>, env_force: R, velocity: R) -> R {
-        let v2 = velocity * velocity;
+        let velocity_sq = velocity * velocity;
         let w = state.energy + self.period * env_force * velocity;
         let mut alpha = R::ZERO;
-        if w < R::ZERO && v2 > R::ZERO {
-            let a = (R::ZERO - w) / (self.period * v2);
+        if w < R::ZERO && velocity_sq > R::ZERO {
+            let a = (R::ZERO - w) / (self.period * velocity_sq);
             if a.is_finite() {
                 alpha = a;
             }
@@ -167,7 +167,7 @@ mod tests {
 
     #[test]
     fn observer_sums_held_force_times_displacement() {
-        // W(n) = Σ f(k)(x(k+1) − x(k)): with f = 2 N held while x goes 0 → 1 mm → 3 mm, W = 6 mJ.
+        // W(n) = Σ f(j)(x(j+1) − x(j)): with f = 2 N held while x goes 0 → 1 mm → 3 mm, W = 6 mJ.
         let pc = PassivityController::new(1e-3f64, 1e3, 1e12).unwrap();
         let mut st = TdpaState::default();
         pc.step(&mut st, 2.0, 1.0, 0.0);

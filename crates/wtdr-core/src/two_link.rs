@@ -327,8 +327,8 @@ impl TwoLinkConfig {
             position: xi,
             velocity: r.velocity,
             force: f_normal,
-            u: r.u,
-            v: r.v,
+            forward_wave: r.forward_wave,
+            backward_wave: r.backward_wave,
             env_position: r.env_position,
             env_force: r.env_force,
             energy: telemetry.energy,
@@ -535,8 +535,8 @@ mod tests {
             let cfg = Config::new(Method::Wtdr, &p).unwrap();
             let mut st = cfg.new_state();
             let mut forces = [0.0f32; 40];
-            for (k, f) in forces.iter_mut().enumerate() {
-                let y = 0.19 + 2e-5 * k as f64;
+            for (n, f) in forces.iter_mut().enumerate() {
+                let y = 0.19 + 2e-5 * n as f64;
                 cfg.step(
                     &mut st,
                     &Sample {

@@ -76,7 +76,7 @@ impl<R: Real> VelocityFilter<R> {
         self.alpha
     }
 
-    /// One sample: position `x(k)` in, velocity estimate out. The first sample after a reset
+    /// One sample: position `x(n)` in, velocity estimate out. The first sample after a reset
     /// only records the position and returns 0.
     #[inline]
     pub fn step(&self, state: &mut EstimatorState<R>, x: R) -> R {
@@ -87,23 +87,23 @@ impl<R: Real> VelocityFilter<R> {
             return R::ZERO;
         }
         let diff = (x - state.position) * self.inv_t;
-        let v = match self.kind {
+        let velocity = match self.kind {
             Kind::Backward => diff,
             Kind::Tustin => R::TWO * diff - state.velocity,
             Kind::Filtered => self.alpha * state.velocity + (R::ONE - self.alpha) * diff,
         };
         state.position = x;
-        state.velocity = v;
-        v
+        state.velocity = velocity;
+        velocity
     }
 }
 
 /// State of an estimator: the previous position and estimate.
 #[derive(Clone, Copy, Debug, Default, PartialEq)]
 pub struct EstimatorState<R> {
-    /// `x(k−1)`, m.
+    /// `x(n−1)`, m.
     pub position: R,
-    /// `ẋ(k−1)`, m/s.
+    /// `ẋ(n−1)`, m/s.
     pub velocity: R,
     /// False until the first sample after a reset.
     pub primed: bool,

@@ -9,10 +9,10 @@ use crate::Real;
 /// How the environment integrates its velocity into its position (the admittance side, fig. 7).
 #[derive(Clone, Copy, Debug, PartialEq, Eq, Default)]
 pub enum Integrator {
-    /// `x(k) = x(k−1) + T/2·(ẋ(k) + ẋ(k−1))`: eq. (23) corrected, `T(1+z⁻¹)/(2(1−z⁻¹))`.
+    /// `x(n) = x(n−1) + T/2·(ẋ(n) + ẋ(n−1))`: eq. (23) corrected, `T(1+z⁻¹)/(2(1−z⁻¹))`.
     #[default]
     Trapezoidal,
-    /// `x(k) = x(k−1) + T·ẋ(k)`.
+    /// `x(n) = x(n−1) + T·ẋ(n)`.
     BackwardEuler,
 }
 
@@ -128,7 +128,7 @@ impl<R: Real> AdmittanceWall<R> {
     /// Returns `(ẋ_e, f_e)`.
     #[inline]
     pub fn solve(&self, state: &mut WallState<R>, a: R) -> (R, R) {
-        // x(k) = base + h·ẋ(k)
+        // x(n) = base + h·ẋ(n)
         let base = if self.trapezoidal {
             state.position + self.h * state.velocity
         } else {
@@ -153,8 +153,8 @@ impl<R: Real> AdmittanceWall<R> {
 /// State of the admittance-side environment: its position and last velocity.
 #[derive(Clone, Copy, Debug, Default, PartialEq)]
 pub struct WallState<R> {
-    /// Environment position `x_e(k−1)`, m.
+    /// Environment position `x_e(n−1)`, m.
     pub position: R,
-    /// Environment velocity `ẋ_e(k−1)`, m/s.
+    /// Environment velocity `ẋ_e(n−1)`, m/s.
     pub velocity: R,
 }

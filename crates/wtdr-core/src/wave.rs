@@ -71,22 +71,22 @@ pub fn wave_power<R: Real>(u: R, v: R) -> R {
 
 /// Eq. (15): impedance-type port (device side) with delayed reflection.
 ///
-/// Input: sampled velocity `ẋ_d(k)`; incoming wave `v_l(k)`. Output: `u_l(k) = √(2b)·ẋ_d(k) − v_l(k−1)`
-/// and the force `f_d(k) = b·ẋ_d(k) − √(2b)·v_l(k)`.
+/// Input: sampled velocity `ẋ_d(n)`; incoming wave `v_l(n)`. Output: `u_l(n) = √(2b)·ẋ_d(n) − v_l(n−1)`
+/// and the force `f_d(n) = b·ẋ_d(n) − √(2b)·v_l(n)`.
 #[derive(Clone, Copy, Debug, Default, PartialEq)]
 pub struct ImpedancePort<R> {
-    /// `v_l(k−1)`: the reflection held from the previous sample.
+    /// `v_l(n−1)`: the reflection held from the previous sample.
     pub v_prev: R,
 }
 
 impl<R: Real> ImpedancePort<R> {
-    /// First half of a sample: the outgoing wave `u_l(k)` from the velocity and `v_l(k−1)`.
+    /// First half of a sample: the outgoing wave `u_l(n)` from the velocity and `v_l(n−1)`.
     #[inline]
     pub fn wave_out(&self, z: &WaveImpedance<R>, velocity: R) -> R {
         z.s2b * velocity - self.v_prev
     }
 
-    /// Second half of a sample: the force `f_d(k)` from the velocity and `v_l(k)`; stores `v_l(k)`.
+    /// Second half of a sample: the force `f_d(n)` from the velocity and `v_l(n)`; stores `v_l(n)`.
     #[inline]
     pub fn force(&mut self, z: &WaveImpedance<R>, velocity: R, v_in: R) -> R {
         self.v_prev = v_in;
@@ -96,11 +96,11 @@ impl<R: Real> ImpedancePort<R> {
 
 /// Eq. (16): admittance-type port (environment side) with delayed reflection.
 ///
-/// Input: incoming wave `u_r(k)` and environment force `f_e(k)`. Output: the velocity
-/// `ẋ_e(k) = (√(2b)·u_r(k) − f_e(k))/b` and `v_r(k) = u_r(k−1) − √(2/b)·f_e(k)`.
+/// Input: incoming wave `u_r(n)` and environment force `f_e(n)`. Output: the velocity
+/// `ẋ_e(n) = (√(2b)·u_r(n) − f_e(n))/b` and `v_r(n) = u_r(n−1) − √(2/b)·f_e(n)`.
 #[derive(Clone, Copy, Debug, Default, PartialEq)]
 pub struct AdmittancePort<R> {
-    /// `u_r(k−1)`: the reflection held from the previous sample.
+    /// `u_r(n−1)`: the reflection held from the previous sample.
     pub u_prev: R,
 }
 
@@ -118,16 +118,16 @@ impl<R: Real> AdmittancePort<R> {
         z.inv_b
     }
 
-    /// The outgoing wave `v_r(k)` once `f_e(k)` is known; stores `u_r(k)`.
+    /// The outgoing wave `v_r(n)` once `f_e(n)` is known; stores `u_r(n)`.
     #[inline]
     pub fn wave_out(&mut self, z: &WaveImpedance<R>, u_in: R, env_force: R) -> R {
-        let v = self.u_prev - z.sqrt_2_over_b * env_force;
+        let v_r = self.u_prev - z.sqrt_2_over_b * env_force;
         self.u_prev = u_in;
-        v
+        v_r
     }
 }
 
-/// A fixed-capacity delay line `y(k) = x(k − N)`, N runtime, `N ≤ CAP`; no allocation.
+/// A fixed-capacity delay line `y(n) = x(n − N)`, N runtime, `N ≤ CAP`; no allocation.
 #[derive(Clone, Copy, Debug, PartialEq)]
 pub struct DelayLine<R, const CAP: usize> {
     buf: [R; CAP],
@@ -172,7 +172,7 @@ impl<R: Real, const CAP: usize> DelayLine<R, CAP> {
         self.len == 0
     }
 
-    /// Push `x(k)`, return `x(k − N)`.
+    /// Push `x(n)`, return `x(n − N)`.
     #[inline]
     pub fn push(&mut self, x: R) -> R {
         if self.len == 0 {
@@ -242,7 +242,7 @@ pub fn delay_samples(delay: f64, period: f64) -> Result<usize, Error> {
     Ok(n as usize)
 }
 
-/// The bilateral transmission line of fig. 2: `u_r(k) = u_l(k−N)`, `v_l(k) = v_r(k−N)`.
+/// The bilateral transmission line of fig. 2: `u_r(n) = u_l(n−N)`, `v_l(n) = v_r(n−N)`.
 #[derive(Clone, Copy, Debug, PartialEq)]
 pub struct TransmissionLine<R, const CAP: usize> {
     forward: DelayLine<R, CAP>,
@@ -278,20 +278,20 @@ impl<R: Real, const CAP: usize> TransmissionLine<R, CAP> {
         self.forward.is_empty()
     }
 
-    /// `u_r(k) = u_l(k − N)`.
+    /// `u_r(n) = u_l(n − N)`.
     #[inline]
     pub fn forward(&mut self, u_l: R) -> R {
         self.forward.push(u_l)
     }
 
-    /// `v_l(k) = v_r(k − N)`.
+    /// `v_l(n) = v_r(n − N)`.
     #[inline]
     pub fn backward(&mut self, v_r: R) -> R {
         self.backward.push(v_r)
     }
 
     /// Eq. (9), sampled: the energy in flight, `T/2 · Σ (u_l² + v_r²)` over the last N samples.
-    /// It equals the sum of `T·P_in(k)` of eq. (8) since the start; zero when N = 0.
+    /// It equals the sum of `T·P_in(n)` of eq. (8) since the start; zero when N = 0.
     pub fn stored_energy(&self, period: R) -> R {
         let mut s = R::ZERO;
         for &x in self.forward.in_flight() {

@@ -260,8 +260,8 @@ fn wtdr_steady_state_matches_eq1() {
         tel.env_force
     );
     let f = tel.env_force;
-    assert!((tel.u - f / (2.0 * b).sqrt()).abs() < 1e-3);
-    assert!((tel.v + f / (2.0 * b).sqrt()).abs() < 1e-3);
+    assert!((tel.forward_wave - f / (2.0 * b).sqrt()).abs() < 1e-3);
+    assert!((tel.backward_wave + f / (2.0 * b).sqrt()).abs() < 1e-3);
     assert!(tel.status.contains(Status::CONTACT));
 }
 

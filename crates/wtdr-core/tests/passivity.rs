@@ -221,8 +221,8 @@ fn probed_state_space_reproduces_the_implemented_step() {
         let mut sys = Linearised::new(Renderer::<f64>::new(Method::Wtdr, &p).unwrap().bilateral());
         let n = ss.n;
         let mut x = vec![0.0; n];
-        for k in 0..300 {
-            let input = ((k * 7919) % 13) as f64 * 1e-4 - 6e-4;
+        for sample in 0..300 {
+            let input = ((sample * 7919) % 13) as f64 * 1e-4 - 6e-4;
             let y_ref = sys.step_linear(input);
             let y: f64 = (0..n).map(|i| ss.c[i] * x[i]).sum::<f64>() + ss.d * input;
             let next: Vec<f64> = (0..n)
@@ -231,7 +231,7 @@ fn probed_state_space_reproduces_the_implemented_step() {
             x = next;
             assert!(
                 (y - y_ref).abs() < 1e-9 * (1.0 + y_ref.abs()),
-                "T_d {delay} k {k}: {y} vs {y_ref}"
+                "T_d {delay} sample {sample}: {y} vs {y_ref}"
             );
         }
     }

@@ -7,19 +7,19 @@ use wtdr_core::wave::{
 };
 
 /// Series expansion of `num(z⁻¹) / (1 + z⁻²)`, computed by long division in the test:
-/// `y(k) = num(k) − y(k−2)`.
+/// `y(n) = num(n) − y(n−2)`.
 fn series_over_one_plus_z2(num: &[f64], len: usize) -> Vec<f64> {
     let mut y = vec![0.0; len];
-    for k in 0..len {
-        let n = num.get(k).copied().unwrap_or(0.0);
-        y[k] = n - if k >= 2 { y[k - 2] } else { 0.0 };
+    for n in 0..len {
+        let num_n = num.get(n).copied().unwrap_or(0.0);
+        y[n] = num_n - if n >= 2 { y[n - 2] } else { 0.0 };
     }
     y
 }
 
 /// Device port (eq. 15) facing admittance port (eq. 16), no delay; the environment force `f_r`
 /// is given as an input, so the pair is the two-port of eq. (22).
-/// Returns `(f_l, ẋ_r)` for inputs `ẋ_l(k)`, `f_r(k)`.
+/// Returns `(f_l, ẋ_r)` for inputs `ẋ_l(n)`, `f_r(n)`.
 fn two_port(b: f64, xl: &[f64], fr: &[f64]) -> (Vec<f64>, Vec<f64>) {
     let z = WaveImpedance::new(b).unwrap();
     let mut dev = ImpedancePort::<f64>::default();
@@ -57,11 +57,11 @@ fn impulse_responses_match_eq22_series() {
         .into_iter()
         .map(|y| -y)
         .collect();
-    for k in 0..len {
-        assert!((fl_x[k] - want_fl_x[k]).abs() < 1e-9, "f_l/ẋ_l at {k}");
-        assert!((fl_f[k] - want_fl_f[k]).abs() < 1e-12, "f_l/f_r at {k}");
-        assert!((xr_x[k] - want_xr_x[k]).abs() < 1e-12, "ẋ_r/ẋ_l at {k}");
-        assert!((xr_f[k] - want_xr_f[k]).abs() < 1e-12, "ẋ_r/f_r at {k}");
+    for n in 0..len {
+        assert!((fl_x[n] - want_fl_x[n]).abs() < 1e-9, "f_l/ẋ_l at {n}");
+        assert!((fl_f[n] - want_fl_f[n]).abs() < 1e-12, "f_l/f_r at {n}");
+        assert!((xr_x[n] - want_xr_x[n]).abs() < 1e-12, "ẋ_r/ẋ_l at {n}");
+        assert!((xr_f[n] - want_xr_f[n]).abs() < 1e-12, "ẋ_r/f_r at {n}");
     }
     // The signature DESIGN.md names: 2/(1+z⁻²) → 2, 0, −2, 0, …
     assert_eq!(&fl_f[..4], &[2.0, 0.0, -2.0, 0.0]);
@@ -110,6 +110,6 @@ proptest! {
 #[test]
 fn delay_line_delays_by_n_samples() {
     let mut line = TransmissionLine::<f64, 8>::new(3).unwrap();
-    let out: Vec<f64> = (1..=6).map(|k| line.forward(k as f64)).collect();
+    let out: Vec<f64> = (1..=6).map(|n| line.forward(n as f64)).collect();
     assert_eq!(out, vec![0.0, 0.0, 0.0, 1.0, 2.0, 3.0]);
 }
