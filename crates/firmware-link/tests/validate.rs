@@ -6,35 +6,12 @@
 use firmware_link::convert::{required_damping_closed_form, validate};
 use firmware_link::device::Controller;
 use firmware_link::wire::{ErrorCode, WireDevice, WireParam, WireParams};
-use wtdr_core::analysis::{implemented_band, required_damping, required_damping_undelayed};
+use wtdr_core::analysis::{implemented_band, required_damping_undelayed};
 use wtdr_core::controller::{Config, Device, Method, OneDofParams, Params};
 use wtdr_core::two_link::TwoLinkParams;
 use wtdr_core::velocity::Estimator;
 use wtdr_core::wall::Integrator;
 use wtdr_core::Param;
-
-#[test]
-fn undelayed_check_equals_the_core_analysis_without_delay() {
-    for estimator in [
-        Estimator::Tustin,
-        Estimator::Backward,
-        Estimator::Filtered { cutoff_hz: 100.0 },
-    ] {
-        for b in [2.0f32, 5.0, 20.0, 35.0, 40.0] {
-            let p = Params {
-                estimator,
-                wave_impedance: b,
-                ..Params::default()
-            };
-            let ours = required_damping_undelayed(&p.renderer_params()).unwrap();
-            let core = required_damping(Method::Wtdr, &p.renderer_params()).unwrap();
-            assert!(
-                (ours - core).abs() <= 1e-12 * core.abs().max(1.0),
-                "{ours} vs {core}"
-            );
-        }
-    }
-}
 
 #[test]
 fn closed_form_equals_eq13_of_the_implemented_controller() {

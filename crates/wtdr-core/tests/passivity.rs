@@ -237,40 +237,270 @@ fn probed_state_space_reproduces_the_implemented_step() {
     }
 }
 
+/// An independent frequency-domain model of the implemented WTDR, written out in this test from
+/// the recurrences of DESIGN.md "The discrete-time WTDR, written out" (bilateral wall at the
+/// origin, no wall damping, trapezoidal environment), and eq. (13) evaluated on it. Nothing
+/// here calls the core's probe, state space or eq. (13) code.
+mod reference {
+    use std::f64::consts::PI;
+
+    /// A complex number as `(re, im)`.
+    #[derive(Clone, Copy, Debug)]
+    pub struct Cx(pub f64, pub f64);
+
+    impl std::ops::Add for Cx {
+        type Output = Cx;
+        fn add(self, o: Cx) -> Cx {
+            Cx(self.0 + o.0, self.1 + o.1)
+        }
+    }
+    impl std::ops::Sub for Cx {
+        type Output = Cx;
+        fn sub(self, o: Cx) -> Cx {
+            Cx(self.0 - o.0, self.1 - o.1)
+        }
+    }
+    impl std::ops::Mul for Cx {
+        type Output = Cx;
+        fn mul(self, o: Cx) -> Cx {
+            Cx(self.0 * o.0 - self.1 * o.1, self.0 * o.1 + self.1 * o.0)
+        }
+    }
+    impl std::ops::Div for Cx {
+        type Output = Cx;
+        fn div(self, o: Cx) -> Cx {
+            let d = o.0 * o.0 + o.1 * o.1;
+            Cx(
+                (self.0 * o.0 + self.1 * o.1) / d,
+                (self.1 * o.0 - self.0 * o.1) / d,
+            )
+        }
+    }
+    fn re(x: f64) -> Cx {
+        Cx(x, 0.0)
+    }
+    /// `z^{-m}` on the unit circle, `z = e^{jθ}`.
+    fn zi(theta: f64, m: f64) -> Cx {
+        Cx((m * theta).cos(), -(m * theta).sin())
+    }
+    /// `1 − z⁻ᵐ = 2 sin²(mθ/2) + j sin mθ`, exact to rounding even where `cos mθ ≈ 1`.
+    fn one_minus(theta: f64, m: f64) -> Cx {
+        let s = (0.5 * m * theta).sin();
+        Cx(2.0 * s * s, (m * theta).sin())
+    }
+    fn one_minus_z1(theta: f64) -> Cx {
+        one_minus(theta, 1.0)
+    }
+    /// `1 + z⁻¹ = 2 cos²(θ/2) − j sin θ`, exact to rounding even where `cos θ ≈ −1`.
+    fn one_plus_z1(theta: f64) -> Cx {
+        let c = (0.5 * theta).cos();
+        Cx(2.0 * c * c, -theta.sin())
+    }
+
+    /// The velocity estimator `E(z) = ẋ_d/x` (the table of `velocity.rs`' module doc).
+    #[derive(Clone, Copy, Debug)]
+    pub enum Est {
+        /// `(1 − z⁻¹)/T`.
+        Backward,
+        /// `2(1 − z⁻¹)/(T(1 + z⁻¹))`.
+        Tustin,
+        /// `(1 − α)(1 − z⁻¹)/(T(1 − α z⁻¹))`, `α = e^{−2π f_c T}`.
+        Filtered(f64),
+    }
+
+    /// `H(e^{jθ})`, position to force, of WTDR with `N` samples of delay each way.
+    ///
+    /// With `s = √(2b)`, `G = f_e/(s·u_r)` of the trapezoidal wall and `u_r = z⁻ᴺu_l`,
+    /// `v_l = z⁻ᴺv_r`: the environment gives `f_e = k·x_e`, `x_e = I(z)·ẋ_e`,
+    /// `ẋ_e = (s·u_r − f_e)/b` with `I = T(1 + z⁻¹)/(2(1 − z⁻¹))`, so `G = kI/(b + kI)`;
+    /// `v_r = z⁻¹u_r − (2/s)f_e = (z⁻¹ − 2G)u_r`; the device port `u_l = s·ẋ_d − z⁻¹v_l`,
+    /// `f_d = b·ẋ_d − s·v_l`. Eliminating the waves (`s² = 2b`):
+    /// `f_d/ẋ_d = b(1 + z⁻⁽²ᴺ⁺²⁾ − 2(1 + G)z⁻⁽²ᴺ⁺¹⁾ + 4G·z⁻²ᴺ) / (1 + z⁻⁽²ᴺ⁺²⁾ − 2G·z⁻⁽²ᴺ⁺¹⁾)`,
+    /// which for `N = 0, G = 0` is eq. (22)'s free-space `b(1 − z⁻¹)²/(1 + z⁻²)`. The
+    /// denominator vanishes at `z = 1` (`G → 1`, the spring holds), where the estimator's zero
+    /// cancels it; to keep that cancellation exact in floating point it is evaluated as
+    /// `(1 − z⁻⁽²ᴺ⁺¹⁾) − z⁻⁽²ᴺ⁺¹⁾(1 − z⁻¹) + 2(1 − G)z⁻⁽²ᴺ⁺¹⁾` with
+    /// `1 − G = b(1 − z⁻¹)/(b(1 − z⁻¹) + kT/2·(1 + z⁻¹))`.
+    pub fn wtdr(b: f64, k: f64, t: f64, delay: usize, est: Est, theta: f64) -> Cx {
+        let z1 = zi(theta, 1.0);
+        let d = one_minus_z1(theta);
+        let one = re(1.0);
+        let e = match est {
+            Est::Backward => d / re(t),
+            Est::Tustin => re(2.0) * d / (re(t) * one_plus_z1(theta)),
+            Est::Filtered(fc) => {
+                let alpha = (-2.0 * PI * fc * t).exp();
+                re(1.0 - alpha) * d / (re(t) * (one - re(alpha) * z1))
+            }
+        };
+        // 1 − G, G = kI/(b + kI), I = T(1 + z⁻¹)/(2(1 − z⁻¹)).
+        let h1 = re(b) * d / (re(b) * d + re(k * t / 2.0) * one_plus_z1(theta));
+        let g = one - h1;
+        let n = 2.0 * delay as f64;
+        let (z2n, z2n1, z2n2) = (zi(theta, n), zi(theta, n + 1.0), zi(theta, n + 2.0));
+        let num = one + z2n2 - re(2.0) * (one + g) * z2n1 + re(4.0) * g * z2n;
+        let den = one_minus(theta, n + 1.0) - z2n1 * d + re(2.0) * h1 * z2n1;
+        e * re(b) * num / den
+    }
+
+    /// Eq. (13)'s right-hand side `T/2·Re{(1 − e^{−jθ})H}/(1 − cos θ)`, with `1 − cos θ`
+    /// written `2 sin²(θ/2)`.
+    pub fn eq13(h: Cx, theta: f64, t: f64) -> f64 {
+        let s = (0.5 * theta).sin();
+        0.5 * t * (one_minus_z1(theta) * h).0 / (2.0 * s * s)
+    }
+
+    /// The largest eq. (13) right-hand side on a uniform grid of `n` interior points of
+    /// `(0, π)` and points `1e-6·π` inside each end, then on a grid of `n` points across the
+    /// two cells around the best one: a lower bound of the supremum.
+    pub fn eq13_max(h: impl Fn(f64) -> Cx, t: f64, n: usize) -> f64 {
+        let f = |th: f64| eq13(h(th), th, t);
+        let step = PI / n as f64;
+        let (mut best, mut at) = (f64::NEG_INFINITY, 0.5 * step);
+        let ends = [1e-6 * PI, PI - 1e-6 * PI];
+        let grid = (0..n).map(|i| step * (i as f64 + 0.5));
+        for th in grid.chain(ends) {
+            let y = f(th);
+            if y > best {
+                (best, at) = (y, th);
+            }
+        }
+        let lo = (at - step).max(0.5 * step);
+        let hi = (at + step).min(PI - 0.5 * step);
+        for i in 0..=n {
+            best = best.max(f(lo + (hi - lo) * i as f64 / n as f64));
+        }
+        best
+    }
+}
+
+#[test]
+fn undelayed_wtdr_eq13_matches_its_transfer_function_written_out() {
+    // `required_damping_undelayed` probes the implemented renderer; the reference writes the
+    // undelayed WTDR's H(z) out by hand for each estimator. Both search a grid and refine it
+    // (the reference on a second grid, the core by golden section); the core solves
+    // (e^{jθ}I − A) near its pole at z = 1 where the maximum sits at θ → 0 (b below the band),
+    // which costs it a relative few 1e-6: they agree to 1e-5.
+    use reference::Est;
+    use wtdr_core::analysis::required_damping_undelayed;
+    let (k, t) = (K, T);
+    for (estimator, est) in [
+        (Estimator::Tustin, Est::Tustin),
+        (Estimator::Backward, Est::Backward),
+        (
+            Estimator::Filtered { cutoff_hz: 100.0 },
+            Est::Filtered(100.0),
+        ),
+    ] {
+        for b in [2.0f32, 5.0, 20.0, 35.0, 40.0] {
+            let p = RendererParams {
+                estimator,
+                wave_impedance: b,
+                ..RendererParams::default()
+            };
+            let core = required_damping_undelayed(&p).unwrap();
+            let b = b as f64;
+            let want = reference::eq13_max(|th| reference::wtdr(b, k, t, 0, est, th), t, 4000);
+            assert!(
+                (core - want).abs() <= 1e-5 * want.abs().max(b),
+                "{estimator:?} b = {b}: core {core} vs written out {want}"
+            );
+        }
+    }
+}
+
 #[test]
 fn delayed_wtdr_is_not_passive_by_eq13() {
     // With T_d > 0 the unit-delayed reflections at the two ports no longer combine into the
     // passive two-port of eq. (22): no b in [0.05, 30]·kT passes eq. (13), although the continuous
     // wave line of eq. (9) is lossless for any delay. (Fig. 9b is stable in simulation with a
-    // 1 kg device; it is not guaranteed by passivity.)
-    for n in [1.0f32, 3.0] {
+    // 1 kg device; it is not guaranteed by passivity.) Checked twice: on the H(z) written out
+    // from the recurrences (a grid maximum, a lower bound of the supremum, so > 0 is proof), and
+    // on the implemented renderer by the core's probe.
+    let kt = K * T;
+    for n in [1usize, 3] {
+        for i in 0..=48 {
+            let b = kt * 0.05 * (30.0f64 / 0.05).powf(i as f64 / 48.0);
+            let h = |th| reference::wtdr(b, K, T, n, reference::Est::Tustin, th);
+            let need = reference::eq13_max(h, T, 4000);
+            assert!(need > 0.0, "T_d = {n} ms, b = {b}: {need}");
+        }
         let p = RendererParams {
-            delay: n * 1e-3,
+            delay: n as f32 * 1e-3,
             ..RendererParams::default()
         };
         assert!(implemented_band(&p).unwrap().is_none(), "T_d = {n} ms");
+        // The written-out H(z) is the implemented one: the same eq. (13) maximum at b = 35.
+        let core = required_damping(Method::Wtdr, &p).unwrap();
+        let want = reference::eq13_max(
+            |th| reference::wtdr(35.0, K, T, n, reference::Est::Tustin, th),
+            T,
+            4000,
+        );
+        assert!(
+            (core - want).abs() <= 1e-5 * want.abs(),
+            "T_d = {n} ms: core {core} vs written out {want}"
+        );
     }
     let p = RendererParams {
         delay: 0.01,
         ..RendererParams::default()
     };
     assert!(required_damping(Method::Wtdr, &p).unwrap() > 0.0);
+    let h = |th| reference::wtdr(35.0, K, T, 10, reference::Est::Tustin, th);
+    assert!(reference::eq13_max(h, T, 4000) > 0.0);
 }
-
 #[test]
 fn passivity_does_not_depend_on_where_the_wall_is() {
-    // Moving the surface is a change of coordinates: the same eq. (13) margin.
-    let at_zero = required_damping(Method::Wtdr, &RendererParams::default()).unwrap();
-    let moved = required_damping(
+    // Moving the surface is a change of coordinates: the renderer with its wall at x_w, driven
+    // by x(n) + x_w, renders the very forces of the renderer with its wall at 0 driven by x(n),
+    // so its position-to-force map, and with it the eq. (13) margin, is the same. Stepped here
+    // (not through `state_space`, which moves the wall to the origin itself), bilateral and
+    // unilateral, for every method, with and without delay, from a clean start.
+    use wtdr_core::renderer::Renderer;
+    let x_w = 0.2;
+    for method in [
+        Method::Conventional,
         Method::Wtdr,
-        &RendererParams {
-            wall_position: 0.2,
-            ..RendererParams::default()
-        },
-    )
-    .unwrap();
-    assert!(
-        (at_zero - moved).abs() < 1e-9 * at_zero.abs(),
-        "{at_zero} vs {moved}"
-    );
+        Method::Tdpa,
+        Method::TdpaVelocity,
+    ] {
+        for (delay, estimator) in [(0.0, Estimator::Tustin), (0.003, Estimator::Backward)] {
+            for bilateral in [false, true] {
+                let p = RendererParams {
+                    delay,
+                    estimator,
+                    ..RendererParams::default()
+                };
+                let moved = RendererParams {
+                    wall_position: x_w as f32,
+                    ..p
+                };
+                let build = |q: &RendererParams| {
+                    let r = Renderer::<f64>::new(method, q).unwrap();
+                    if bilateral {
+                        r.bilateral()
+                    } else {
+                        r
+                    }
+                };
+                let (a, b) = (build(&p), build(&moved));
+                let x_w = moved.wall_position as f64;
+                let (mut sa, mut sb) = (a.new_state(), b.new_state());
+                let mut touched = 0;
+                for n in 0..400 {
+                    // In and out of the wall: a 1.5 mm press with a ripple.
+                    let x = 1.5e-3 * (n as f64 * 0.03).sin() + 2e-5 * (n as f64 * 1.7).cos();
+                    let fa = a.render(&mut sa, x).force;
+                    let fb = b.render(&mut sb, x + x_w).force;
+                    assert!(
+                        (fa - fb).abs() <= 1e-9 * (1.0 + fa.abs()),
+                        "{method:?} T_d {delay} bilateral {bilateral} sample {n}: {fa} vs {fb}"
+                    );
+                    touched += usize::from(fa.abs() > 1.0);
+                }
+                assert!(touched > 50, "the press reaches the wall");
+            }
+        }
+    }
 }
