@@ -322,6 +322,10 @@ wire_params! {
     StartPosition,
     SweepAxisX,
     SweepAxisY,
+    Sweep,
+    SweepPoint,
+    HandTarget,
+    HistoryCapacity,
 }
 
 /// Typed error replies (`wtdr_core::Error` plus the device's own refusals).

@@ -135,6 +135,14 @@ params! {
     SweepAxisX => "sweep x axis",
     /// The y axis of a stability sweep.
     SweepAxisY => "sweep y axis",
+    /// A sweep as a whole (its cells).
+    Sweep => "sweep",
+    /// One point of a sweep.
+    SweepPoint => "sweep point",
+    /// Where the hand is driven to (a live set point), m.
+    HandTarget => "hand target",
+    /// Number of samples a bounded history holds.
+    HistoryCapacity => "history capacity",
 }
 
 /// Why a configuration was refused.
