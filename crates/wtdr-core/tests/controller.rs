@@ -294,3 +294,45 @@ fn force_limit_saturates_with_flag() {
     assert_eq!(c.output[0], 1.0);
     assert!(c.status.contains(Status::SATURATED));
 }
+
+proptest::proptest! {
+    #![proptest_config(proptest::prelude::ProptestConfig::with_cases(64))]
+
+    /// The per-sample contract on the 1-DOF device, for every method, with and without delay,
+    /// over any sequence of samples (counts anywhere in `i32`, hand channels of any bits,
+    /// NaN and infinities included): `step` returns (never panics), every output is finite and
+    /// within the force limit, axis 1 stays zero, a refused sample gives the safe state (zero
+    /// output), and the energy account stays finite.
+    #[test]
+    fn step_is_total_bounded_and_fails_safe(
+        method in proptest::sample::select(vec![
+            Method::Conventional, Method::Wtdr, Method::Tdpa, Method::TdpaVelocity,
+        ]),
+        delay in proptest::sample::select(vec![0.0f32, 0.005]),
+        seq in proptest::collection::vec(
+            (
+                proptest::prop_oneof![-3000i32..3000, proptest::prelude::any::<i32>()],
+                proptest::num::f32::ANY,
+                proptest::num::f32::ANY,
+            ),
+            1..60,
+        ),
+    ) {
+        let p = Params { delay, force_limit: 20.0, ..Params::default() };
+        let cfg = Config::new(method, &p).unwrap();
+        let mut st = cfg.new_state();
+        for (counts, h0, h1) in seq {
+            let c = cfg.step(&mut st, &Sample { counts: [counts, 0], hand: [h0, h1] });
+            proptest::prop_assert!(c.output[0].is_finite());
+            proptest::prop_assert!(c.output[0].abs() <= p.force_limit);
+            proptest::prop_assert_eq!(c.output[1], 0.0);
+            if c.status.is_fault() {
+                proptest::prop_assert_eq!(c.output, [0.0, 0.0]);
+            }
+            if !(h0.is_finite() && h1.is_finite()) {
+                proptest::prop_assert!(c.status.is_fault());
+            }
+            proptest::prop_assert!(st.telemetry().energy.is_finite());
+        }
+    }
+}
