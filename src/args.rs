@@ -5,7 +5,7 @@
 use clap::{Args, ValueEnum};
 use device_sim::wall1d::{Hand, Wall1d, Wall1dMethod, Wall1dParams, DEFAULT_DAMPED_DAMPING};
 use device_sim::wall_follow::WallFollowParams;
-use wtdr_core::controller::{Method, Params};
+use wtdr_core::controller::{Device, Method, OneDofParams, Params};
 use wtdr_core::two_link::Anchor;
 use wtdr_core::velocity::Estimator;
 use wtdr_core::wall::Integrator;
@@ -209,9 +209,11 @@ impl Wall1dArgs {
                 period: to_f32(self.wall.period, "period T")?,
                 estimator: self.velocity.estimator(self.cutoff),
                 integrator: self.integrator.integrator(),
-                counts_per_unit: to_f32(self.counts_per_metre, "counts per metre")?,
                 force_limit: to_f32(self.force_limit, "force limit")?,
-                position_limit: to_f32(self.position_limit, "position limit")?,
+                device: Device::OneDof(OneDofParams {
+                    counts_per_metre: to_f32(self.counts_per_metre, "counts per metre")?,
+                    position_limit: to_f32(self.position_limit, "position limit")?,
+                }),
                 ..base.controller
             },
             mass: self.mass,

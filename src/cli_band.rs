@@ -5,7 +5,7 @@ use crate::args::{to_f32, SampledWall, Velocity, WallIntegrator};
 use clap::Args;
 use serde_json::json;
 use wtdr_core::analysis::{implemented_band, required_damping};
-use wtdr_core::controller::Params;
+use wtdr_core::controller::{Method, Params};
 use wtdr_core::passivity::{band_closed_form, colgate_min_damping, Band};
 use wtdr_core::wall::Wall;
 
@@ -57,7 +57,7 @@ pub fn run(a: &BandArgs) -> Result<(), String> {
         ),
         Some(_) => {
             let p = params(estimator)?;
-            let band = implemented_band(&p).map_err(|e| e.to_string())?;
+            let band = implemented_band(&p.renderer_params()).map_err(|e| e.to_string())?;
             (
                 format!(
                     "eq. (13) on the implemented WTDR ({} velocity, {} wall)",
@@ -75,7 +75,10 @@ pub fn run(a: &BandArgs) -> Result<(), String> {
                 wave_impedance: to_f32(b, "wave impedance b")?,
                 ..params(estimator)?
             };
-            Some((b, required_damping(&p).map_err(|e| e.to_string())?))
+            Some((
+                b,
+                required_damping(Method::Wtdr, &p.renderer_params()).map_err(|e| e.to_string())?,
+            ))
         }
     };
     // The wall's own validation names the parameter.
@@ -86,6 +89,7 @@ pub fn run(a: &BandArgs) -> Result<(), String> {
             Some(Band { lo, hi }) => (Some(lo), hi),
             None => (None, None),
         };
+        let ratio = band.map(|b| b.ratio(a.wall.stiffness, a.wall.period));
         let out = json!({
             "stiffness": a.wall.stiffness,
             "period": a.wall.period,
@@ -93,8 +97,8 @@ pub fn run(a: &BandArgs) -> Result<(), String> {
             "source": source,
             "b_min": lo,
             "b_max": hi,
-            "b_min_ratio": lo.map(|x| x / kt),
-            "b_max_ratio": hi.map(|x| x / kt),
+            "b_min_ratio": ratio.map(|r| r.lo),
+            "b_max_ratio": ratio.and_then(|r| r.hi),
             "b_max_beyond_search": band.is_some() && hi.is_none(),
             "search_ratio_range": [0.05, 30.0],
             "conventional_damping_min": colgate,
@@ -111,11 +115,12 @@ pub fn run(a: &BandArgs) -> Result<(), String> {
     println!("WTDR passive band ({source}):");
     match band {
         None => println!("  none: no b with 0.05 <= b/(kT) <= 30 passes"),
-        Some(Band { lo, hi }) => {
-            println!("  b_min = {lo:.6} N·s/m   (b/(kT) = {:.6})", lo / kt);
-            match hi {
-                Some(hi) => println!("  b_max = {hi:.6} N·s/m   (b/(kT) = {:.6})", hi / kt),
-                None => println!("  b_max: none below b/(kT) = 30 (the search limit)"),
+        Some(b @ Band { lo, hi }) => {
+            let ratio = b.ratio(a.wall.stiffness, a.wall.period);
+            println!("  b_min = {lo:.6} N·s/m   (b/(kT) = {:.6})", ratio.lo);
+            match (hi, ratio.hi) {
+                (Some(hi), Some(r)) => println!("  b_max = {hi:.6} N·s/m   (b/(kT) = {r:.6})"),
+                _ => println!("  b_max: none below b/(kT) = 30 (the search limit)"),
             }
         }
     }

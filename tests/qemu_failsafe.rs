@@ -24,11 +24,8 @@ use std::time::{Duration, Instant};
 use wtdr_core::controller::{Method, Params, Sample};
 
 /// The conventional wall of the paper's fig. 9a scene (k = 10^4 N/m at x = 0, 10^6 counts/m).
-fn wall() -> Params {
-    Params {
-        method: Method::Conventional,
-        ..Params::default()
-    }
+fn wall() -> (Method, Params) {
+    (Method::Conventional, Params::default())
 }
 
 /// 3.5 mm inside the wall, held still.
@@ -40,7 +37,11 @@ const PRESS: Sample = Sample {
 /// Sets up the wall with watchdog `period_ms` and presses into it until the output is the
 /// spring's k x = 10^4 N/m * 3.5 mm = 35 N (no damping, the handle at rest).
 fn pressing(link: &mut Link, period_ms: u16) {
-    link.set_params(&wall()).unwrap();
+    {
+        let (m, p) = wall();
+        link.set_params(m, &p)
+    }
+    .unwrap();
     link.set_watchdog(period_ms).unwrap();
     let mut force = 0.0;
     for _ in 0..5 {

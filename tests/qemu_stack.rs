@@ -48,8 +48,9 @@ fn qemu_stack_high_water_mark_after_pil_runs_of_both_devices() {
         .unwrap_or_else(|e| panic!("firmware on QEMU did not answer: {e}; {}", qemu.output()));
 
     for method in [Wall1dMethod::Wtdr, Wall1dMethod::Tdpa] {
-        let (mut plant, params) = PilWall1d::new(&Wall1dParams::paper(method)).unwrap();
-        link.set_params(&params).unwrap();
+        let (mut plant, controller_method, params) =
+            PilWall1d::new(&Wall1dParams::paper(method)).unwrap();
+        link.set_params(controller_method, &params).unwrap();
         pil::run(&mut plant, &mut link, f64::from(params.period), 500, true).unwrap();
     }
     for method in [Method::Wtdr, Method::Conventional] {
@@ -58,8 +59,8 @@ fn qemu_stack_high_water_mark_after_pil_runs_of_both_devices() {
             duration: 0.5,
             ..WallFollowParams::default()
         };
-        let (mut scene, params) = pil_wall_follow::scene(&p).unwrap();
-        link.set_params(&params).unwrap();
+        let (mut scene, controller_method, params) = pil_wall_follow::scene(&p).unwrap();
+        link.set_params(controller_method, &params).unwrap();
         pil_wall_follow::run(&mut scene, &mut link, p.duration).unwrap();
     }
     // Parameter checks that refuse (the band check of eq. (29), a NaN).
@@ -73,7 +74,10 @@ fn qemu_stack_high_water_mark_after_pil_runs_of_both_devices() {
             ..Params::default()
         },
     ] {
-        assert!(matches!(link.set_params(&bad), Err(LinkError::Device(_))));
+        assert!(matches!(
+            link.set_params(Method::Wtdr, &bad),
+            Err(LinkError::Device(_))
+        ));
     }
     match link.request(Request::GetParams) {
         Ok(Response::Params(_)) => {}

@@ -26,9 +26,10 @@ use crate::plant::Zoh;
 use crate::sweep::{self, CellUpdate, Cells, SweepJob};
 use crate::wall1d::{Wall1d, Wall1dMethod, Wall1dParams};
 use std::sync::atomic::AtomicBool;
+use wtdr_core::analysis::Linearised;
 use wtdr_core::analysis::PROBE_CAPACITY;
-use wtdr_core::controller::{Linearised, Renderer};
 use wtdr_core::passivity::{probe, LinearSampled};
+use wtdr_core::renderer::Renderer;
 use wtdr_core::Error;
 
 /// Growth factor between the second and the last quarter that counts as growth.
@@ -114,7 +115,7 @@ pub fn growth_stats(params: &Wall1dParams, duration: f64) -> Result<GrowthStats,
         max_penetration: maxp,
         finite,
         energy_scale: hand * hand / (2.0 * params.controller.stiffness as f64),
-        amplitude_floor: AMPLITUDE_FLOOR_COUNTS / params.controller.counts_per_unit as f64,
+        amplitude_floor: AMPLITUDE_FLOOR_COUNTS / params.counts_per_metre() as f64,
         left_wall_late: left,
     })
 }
@@ -159,9 +160,9 @@ impl ClosedLoop {
         }
         // Validate the scene as a whole first, for the same error messages.
         Wall1d::new(params)?;
-        let mut c = params.controller;
-        c.method = params.method.controller_method();
-        let mut renderer = Renderer::<f64>::new(&c)?;
+        let c = params.controller;
+        let mut renderer =
+            Renderer::<f64>::new(params.method.controller_method(), &c.renderer_params())?;
         if bilateral {
             renderer = renderer.bilateral();
         }
@@ -390,14 +391,14 @@ impl GridAxis {
         }
     }
 
-    fn validate(&self, which: &'static str) -> Result<(), Error> {
+    fn validate(&self, which: wtdr_core::Param) -> Result<(), Error> {
         if self.n == 0 {
-            return Err(Error::OutOfRange(wtdr_core::Param::Other(which)));
+            return Err(Error::OutOfRange(which));
         }
-        wtdr_core::finite(self.lo, wtdr_core::Param::Other(which))?;
-        wtdr_core::finite(self.hi, wtdr_core::Param::Other(which))?;
+        wtdr_core::finite(self.lo, which)?;
+        wtdr_core::finite(self.hi, which)?;
         if self.log && !(self.lo > 0.0 && self.hi > 0.0) {
-            return Err(Error::NonPositive(wtdr_core::Param::Other(which)));
+            return Err(Error::NonPositive(which));
         }
         Ok(())
     }
@@ -466,9 +467,9 @@ impl Grid {
 
     /// Validates the grid: non-empty axes, the run length, and the scene at every corner.
     pub fn validate(&self) -> Result<(), Error> {
-        self.x.validate("sweep x axis")?;
-        self.y.validate("sweep y axis")?;
-        wtdr_core::positive(self.duration, wtdr_core::Param::Other("duration"))?;
+        self.x.validate(wtdr_core::Param::SweepAxisX)?;
+        self.y.validate(wtdr_core::Param::SweepAxisY)?;
+        wtdr_core::positive(self.duration, wtdr_core::Param::Duration)?;
         for xv in [self.x.lo, self.x.hi] {
             for yv in [self.y.lo, self.y.hi] {
                 Wall1d::new(&self.params_at(xv, yv))?;
@@ -497,7 +498,7 @@ impl Grid {
     pub fn run(&self, progress: &(dyn Fn() + Sync)) -> Result<SweepResult, Error> {
         self.run_with(&|_| progress(), &AtomicBool::new(false))?
             .into_result()
-            .ok_or(Error::OutOfRange(wtdr_core::Param::Other("sweep")))
+            .ok_or(Error::OutOfRange(wtdr_core::Param::Sweep))
     }
 
     /// Validates the grid and runs its cells (see [`sweep::run`]): `on_cell` gets each finished

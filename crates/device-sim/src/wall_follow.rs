@@ -25,10 +25,12 @@
 use glam::{DMat2, DVec2, Vec2};
 use wtdr_core::analysis;
 use wtdr_core::brake::BrakeDrive;
-use wtdr_core::controller::{Command, Config, Method, Params, Sample, State, Telemetry};
+use wtdr_core::controller::{
+    Command, Config, Device, Method, OneDofParams, Params, Sample, State, Telemetry,
+};
 use wtdr_core::kinematics::{CoupledTendon, DCoupledTendon, DTwoLink, TwoLink};
 use wtdr_core::passivity::Band;
-use wtdr_core::two_link::{Anchor, Device, TwoLinkParams, TwoLinkTelemetry};
+use wtdr_core::two_link::{Anchor, TwoLinkParams, TwoLinkTelemetry};
 use wtdr_core::velocity::Estimator;
 use wtdr_core::{non_negative, positive, Error, Param};
 
@@ -287,34 +289,34 @@ pub struct WallFollow {
 impl WallFollow {
     /// Validates `p` and builds the scene at its start.
     pub fn new(p: &WallFollowParams) -> Result<Self, Error> {
-        non_negative(p.link_mass[0], Param::Other("link mass 1"))?;
-        non_negative(p.link_mass[1], Param::Other("link mass 2"))?;
-        non_negative(p.handle_mass, Param::Other("handle mass"))?;
-        positive(p.rotor_inertia, Param::Other("rotor inertia"))?;
-        non_negative(p.joint_damping, Param::Other("joint damping"))?;
-        non_negative(p.wall_damping, Param::Other("wall damping"))?;
-        non_negative(p.brake_lag, Param::Other("brake lag"))?;
-        non_negative(p.residual_torque, Param::Other("residual torque"))?;
-        positive(p.stick_band, Param::Other("stick band"))?;
-        positive(p.counts_per_rev, Param::Other("counts per revolution"))?;
-        non_negative(p.grip_stiffness, Param::Other("grip stiffness"))?;
-        non_negative(p.grip_damping, Param::Other("grip damping"))?;
-        non_negative(p.press_force, Param::Other("press force"))?;
-        non_negative(p.hand_speed, Param::Other("hand speed"))?;
-        non_negative(p.approach_speed, Param::Other("approach speed"))?;
-        positive(p.duration, Param::Other("duration"))?;
+        non_negative(p.link_mass[0], Param::LinkMass1)?;
+        non_negative(p.link_mass[1], Param::LinkMass2)?;
+        non_negative(p.handle_mass, Param::HandleMass)?;
+        positive(p.rotor_inertia, Param::RotorInertia)?;
+        non_negative(p.joint_damping, Param::JointDamping)?;
+        non_negative(p.wall_damping, Param::WallDamping)?;
+        non_negative(p.brake_lag, Param::BrakeLag)?;
+        non_negative(p.residual_torque, Param::ResidualTorque)?;
+        positive(p.stick_band, Param::StickBand)?;
+        positive(p.counts_per_rev, Param::CountsPerRevolution)?;
+        non_negative(p.grip_stiffness, Param::GripStiffness)?;
+        non_negative(p.grip_damping, Param::GripDamping)?;
+        non_negative(p.press_force, Param::PressForce)?;
+        non_negative(p.hand_speed, Param::HandSpeed)?;
+        non_negative(p.approach_speed, Param::ApproachSpeed)?;
+        positive(p.duration, Param::Duration)?;
         if p.release_time.is_nan() {
-            return Err(Error::NonFinite(Param::Other("release time")));
+            return Err(Error::NonFinite(Param::ReleaseTime));
         }
         if p.substeps == 0 {
-            return Err(Error::NonPositive(Param::Other("substeps")));
+            return Err(Error::NonPositive(Param::Substeps));
         }
         let arm = DTwoLink::PAPER;
         let tendon = DCoupledTendon { k1: p.k1, k2: p.k2 };
         let start = DVec2::from_array(p.start);
         let home = arm
             .inverse(start)
-            .ok_or(Error::OutOfRange(Param::Other("start")))?;
+            .ok_or(Error::OutOfRange(Param::StartPosition))?;
         let counts_per_rad = p.counts_per_rev / core::f64::consts::TAU;
         let drive = BrakeDrive {
             max_torque: p.brake_max_torque as f32,
@@ -338,23 +340,22 @@ impl WallFollow {
             },
             anchor: p.anchor,
             shaft_estimator: p.shaft_estimator,
+            counts_per_radian: counts_per_rad as f32,
+            shaft_angle_limit: 2.0 * core::f32::consts::TAU,
             ..TwoLinkParams::default()
         };
         let params = Params {
-            method: p.method,
             wave_impedance: p.wave_impedance as f32,
             stiffness: p.stiffness as f32,
             wall_damping: p.wall_damping as f32,
             wall_position: p.wall_y as f32,
             period: p.period as f32,
             estimator: p.estimator,
-            counts_per_unit: counts_per_rad as f32,
             force_limit: 100.0,
-            position_limit: 2.0 * core::f32::consts::TAU,
             device: Device::TwoLink(two_link),
             ..Params::default()
         };
-        let cfg = Config::new(&params)?;
+        let cfg = Config::new(p.method, &params)?;
         let st = cfg.new_state();
         Ok(Self {
             p: *p,
@@ -423,8 +424,8 @@ impl WallFollow {
     /// scene's scripted hand. A non-finite target is refused.
     pub fn set_hand_target(&mut self, target: Option<DVec2>) -> Result<(), Error> {
         if let Some(t) = target {
-            wtdr_core::finite(t.x, Param::Other("hand target"))?;
-            wtdr_core::finite(t.y, Param::Other("hand target"))?;
+            wtdr_core::finite(t.x, Param::HandTarget)?;
+            wtdr_core::finite(t.y, Param::HandTarget)?;
         }
         self.hand_target = target;
         Ok(())
@@ -574,8 +575,8 @@ impl WallFollow {
             cmd.output[1] as f64,
             self.mean_torque.x,
             self.mean_torque.y,
-            tel.u as f64,
-            tel.v as f64,
+            tel.forward_wave as f64,
+            tel.backward_wave as f64,
             self.energy,
             self.dissipated,
             cmd.status.0 as f64,
@@ -829,19 +830,20 @@ pub fn metrics(c: &Table) -> ContactMetrics {
 /// shows the damping of its delayed reflection minus `k` times the estimator's delay.
 pub fn contact_damping(p: &WallFollowParams) -> Result<f64, Error> {
     let params = Params {
-        method: p.method,
         wave_impedance: p.wave_impedance as f32,
         stiffness: p.stiffness as f32,
         wall_damping: p.wall_damping as f32,
         wall_position: 0.0,
         period: p.period as f32,
         estimator: p.estimator,
-        counts_per_unit: 1e9,
         force_limit: 100.0,
-        position_limit: 1e-2,
+        device: Device::OneDof(OneDofParams {
+            counts_per_metre: 1e9,
+            position_limit: 1e-2,
+        }),
         ..Params::default()
     };
-    let cfg = Config::new(&params)?;
+    let cfg = Config::new(p.method, &params)?;
     let mut st = cfg.new_state();
     let w = core::f64::consts::TAU * 5.0;
     let (amp, x0) = (1e-4, 5e-4);
@@ -883,9 +885,9 @@ pub fn contact_damping(p: &WallFollowParams) -> Result<f64, Error> {
 /// (`None`: no `b` is). The damped estimators give no band (docs/passivity-findings.md).
 pub fn normal_passivity(p: &WallFollowParams) -> Result<(f64, Option<Band>), Error> {
     let scene = WallFollow::new(p)?;
-    let params = scene.config().params();
-    let need = analysis::required_damping(params)?;
-    let band = analysis::implemented_band(params)?;
+    let params = scene.config().params().renderer_params();
+    let need = analysis::required_damping(scene.config().method(), &params)?;
+    let band = analysis::implemented_band(&params)?;
     Ok((need, band))
 }
 
@@ -1139,7 +1141,7 @@ impl WallFollowSweep {
     pub fn run(&self) -> Result<Vec<SweepPoint>, Error> {
         self.run_with(&|_| (), &AtomicBool::new(false))?
             .into_complete()
-            .ok_or(Error::OutOfRange(Param::Other("sweep")))
+            .ok_or(Error::OutOfRange(Param::Sweep))
     }
 
     /// The sweep as a job that runs a bounded number of points per [`SweepJob::step`].
@@ -1157,7 +1159,7 @@ impl Cells for WallFollowSweep {
 
     fn run_cell(&self, index: usize) -> Result<SweepPoint, Error> {
         let Some(&(parameter, value, p)) = self.points.get(index) else {
-            return Err(Error::OutOfRange(Param::Other("sweep point")));
+            return Err(Error::OutOfRange(Param::SweepPoint));
         };
         let conventional = metrics(&run(&WallFollowParams {
             method: Method::Conventional,

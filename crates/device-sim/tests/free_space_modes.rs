@@ -5,7 +5,7 @@
 
 use device_sim::stability::ClosedLoop;
 use device_sim::wall1d::{Hand, Wall1d, Wall1dMethod, Wall1dParams};
-use wtdr_core::controller::{Params, Status};
+use wtdr_core::controller::{Device, OneDofParams, Params, Status};
 use wtdr_core::passivity::{probe, LinearSampled, StateSpace};
 use wtdr_core::velocity::Estimator;
 
@@ -91,7 +91,10 @@ fn tustin_damps_the_quarter_rate_ring_and_keeps_a_marginal_nyquist_mode() {
 fn quantised_filtered_estimate_drives_the_force_to_its_limit() {
     // With a 0.1 µm encoder the filtered estimator's growing fs/4 mode saturates the force within 5 s.
     let mut p = params(FILTERED);
-    p.controller.counts_per_unit = 1e7;
+    p.controller.device = Device::OneDof(OneDofParams {
+        counts_per_metre: 1e7,
+        ..OneDofParams::default()
+    });
     p.hand = Hand::Force(3.0);
     let mut scene = Wall1d::new(&p).unwrap();
     let mut saturated_at = None;

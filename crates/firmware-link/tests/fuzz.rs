@@ -7,8 +7,8 @@
 use firmware_link::device::{board_name, Controller, Device};
 use firmware_link::frame::{self, Decoder, Frame, MAX_FRAME};
 use firmware_link::wire::*;
-use wtdr_core::controller::{Config, Method, Params};
-use wtdr_core::two_link::{Device as TwoLinkDevice, TwoLinkParams};
+use wtdr_core::controller::{Config, Device as ControllerDevice, Method, Params};
+use wtdr_core::two_link::TwoLinkParams;
 use wtdr_core::velocity::Estimator;
 
 /// SplitMix64 (Steele, Lea, Flood 2014): small and reproducible.
@@ -83,7 +83,6 @@ fn params(rng: &mut Rng) -> WireParams {
         Method::TdpaVelocity,
     ][rng.below(4) as usize];
     let base = Params {
-        method,
         estimator: estimator(rng),
         ..Params::default()
     };
@@ -94,17 +93,17 @@ fn params(rng: &mut Rng) -> WireParams {
         t.brake.torque_per_amp = rng.around(d.brake.torque_per_amp);
         t.min_sin_elbow = rng.around(d.min_sin_elbow);
         t.home.x = rng.around(d.home.x);
+        t.counts_per_radian = rng.around(1591.5);
+        t.shaft_angle_limit = rng.around(12.0);
         Params {
             wall_position: 0.151,
-            counts_per_unit: rng.around(1591.5),
-            position_limit: rng.around(12.0),
-            device: TwoLinkDevice::TwoLink(t),
+            device: ControllerDevice::TwoLink(t),
             ..base
         }
     } else {
         base
     };
-    Params {
+    let p = Params {
         wave_impedance: rng.around(p.wave_impedance),
         stiffness: rng.around(p.stiffness),
         wall_damping: if rng.chance(4) { rng.around(5.0) } else { 0.0 },
@@ -112,8 +111,8 @@ fn params(rng: &mut Rng) -> WireParams {
         force_limit: rng.around(p.force_limit),
         delay: if rng.chance(8) { rng.around(2e-3) } else { 0.0 },
         ..p
-    }
-    .into()
+    };
+    (method, p).into()
 }
 
 fn request(rng: &mut Rng) -> Request {
@@ -158,7 +157,7 @@ fn info() -> DeviceInfo {
 /// axis unused), brake currents in [0, max torque / torque per amp].
 fn within_limits(p: &WireParams, out: [f32; AXES]) -> bool {
     match p.device {
-        WireDevice::OneDof => out[0].abs() <= p.force_limit && out[1] == 0.0,
+        WireDevice::OneDof(_) => out[0].abs() <= p.force_limit && out[1] == 0.0,
         WireDevice::TwoLink(t) => {
             let max = t.brake_max_torque / t.brake_torque_per_amp;
             out.iter().all(|&i| (0.0..=max).contains(&i))
@@ -279,7 +278,10 @@ fn reply_of(bytes: &[u8]) -> Frame<Response> {
 fn a_million_random_valid_requests_leave_every_output_finite_within_limits_and_zero_in_a_fault() {
     const CASES: u32 = 1_000_000;
     let mut rng = Rng(0x5EED_0002);
-    let mut dev = Device::new(Config::new(&Params::default()).unwrap(), info());
+    let mut dev = Device::new(
+        Config::new(Method::Wtdr, &Params::default()).unwrap(),
+        info(),
+    );
     let mut out = [0u8; MAX_FRAME];
     let mut dec = Decoder::<MAX_FRAME>::new();
     let (mut now, mut seq) = (0u32, 0u32);

@@ -262,16 +262,17 @@ fn the_tdpa_damper_is_capped_at_kt() {
     // damper that returns it in one period, -W/(T xd²) with the backward velocity
     // xd = -0.5 m/s, is 2kT = 20 N·s/m, above the cap kT (twice Colgate's kT/2, eq. (14)), so
     // the damper force is kT·xd = -5 N.
-    use wtdr_core::controller::{Config, Method, Params, Sample};
+    use wtdr_core::controller::{Config, Device, Method, OneDofParams, Params, Sample};
     use wtdr_core::velocity::Estimator;
     let p = Params {
-        method: Method::Tdpa,
         estimator: Estimator::Backward,
-        counts_per_unit: 1e9,
-        position_limit: 1e-2,
+        device: Device::OneDof(OneDofParams {
+            counts_per_metre: 1e9,
+            position_limit: 1e-2,
+        }),
         ..Params::default()
     };
-    let cfg = Config::new(&p).unwrap();
+    let cfg = Config::new(Method::Tdpa, &p).unwrap();
     let mut st = cfg.new_state();
     let mut last = None;
     for x in [0.0, 1e-3, 1e-3, 1e-3, 0.5e-3] {

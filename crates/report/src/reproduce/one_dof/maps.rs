@@ -212,7 +212,8 @@ pub fn sweep_to_files(
         grid.base.controller.period as f64,
     );
     let band = band_closed_form(k, t).map_err(model_error("band"))?;
-    let ratio_band: RatioBand = (band.lo / (k * t), band.hi.map(|h| h / (k * t)));
+    let ratio = band.ratio(k, t);
+    let ratio_band: RatioBand = (ratio.lo, ratio.hi);
     let csv_path = dir.join(format!("{name}.csv"));
     sweep_table(&r)
         .write_csv_file(&csv_path)

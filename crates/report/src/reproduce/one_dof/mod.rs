@@ -230,7 +230,8 @@ pub fn reproduce(opts: &Options, progress: Progress<'_>) -> Result<(Value, Repor
 
     // Eq. (29): closed form, and eq. (13) on the implemented controller per estimator.
     let band = band_closed_form(k, period).map_err(model_error("band"))?;
-    let ratio_band: RatioBand = (band.lo / kt, band.hi.map(|h| h / kt));
+    let ratio = band.ratio(k, period);
+    let ratio_band: RatioBand = (ratio.lo, ratio.hi);
     let mut implemented = serde_json::Map::new();
     let mut implemented_bands = Vec::new();
     for est in [
@@ -242,7 +243,7 @@ pub fn reproduce(opts: &Options, progress: Progress<'_>) -> Result<(Value, Repor
             estimator: est,
             ..base.controller
         };
-        let b = implemented_band(&p).map_err(model_error("implemented band"))?;
+        let b = implemented_band(&p.renderer_params()).map_err(model_error("implemented band"))?;
         implemented_bands.push((est, b));
         implemented.insert(
             est.name().into(),
@@ -441,7 +442,7 @@ pub fn reproduce(opts: &Options, progress: Progress<'_>) -> Result<(Value, Repor
     let summary = json!({
         "scene": {"mass": 1.0, "hand_force": f_h, "stiffness": k, "period": period, "wave_impedance": b,
                   "estimator": base.controller.estimator.name(), "integrator": base.controller.integrator.name(),
-                  "counts_per_metre": base.controller.counts_per_unit},
+                  "counts_per_metre": base.counts_per_metre()},
         "band": {
             "b_min_ratio": num(band.lo / kt),
             "b_max_ratio": band.hi.map(|h| num(h / kt)),
@@ -565,7 +566,7 @@ fn close(a: f64, b: f64, rel: f64) -> bool {
 
 fn build_report(i: &ReportInputs<'_>) -> Report {
     let c = &i.base.controller;
-    let cpm = c.counts_per_unit as f64;
+    let cpm = i.base.counts_per_metre() as f64;
     let mut r = Report::new(
         "WTDR reproduction report",
         format!(
@@ -582,7 +583,7 @@ fn build_report(i: &ReportInputs<'_>) -> Report {
             c.wall_position,
             chart::short(c.period as f64 * 1e3),
             chart::short(1e9 / cpm),
-            c.position_limit,
+            i.base.position_limit(),
             c.estimator.name(),
             c.integrator.name(),
         ),
