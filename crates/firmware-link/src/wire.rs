@@ -339,6 +339,8 @@ wire_params! {
     SweepPoint,
     HandTarget,
     HistoryCapacity,
+    GripStiffness,
+    GripDamping,
 }
 
 /// Typed error replies (`wtdr_core::Error` plus the device's own refusals).
