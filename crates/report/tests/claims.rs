@@ -374,3 +374,31 @@ fn the_conventional_wall_chatters_with_2kt_of_damping_not_with_k_times_the_brake
     assert!(two_kt >= CHATTER_TRANSITIONS, "2kT: {two_kt} switches");
     assert!(lag < CHATTER_TRANSITIONS, "k x lag: {lag} switches");
 }
+
+#[test]
+fn fig9a_ripple_comes_from_the_encoder_counts() {
+    // Once the position settles, the only input left to the Tustin estimate's marginal pole at
+    // z = -1 is the quantisation of the position: a ten times coarser encoder leaves a ripple
+    // several times larger, and the two-sample mean stays flat.
+    use device_sim::wall1d::{Wall1d, Wall1dParams};
+    let ripple = |counts_per_metre: f32| {
+        let mut p = Wall1dParams::paper(Wall1dMethod::Wtdr);
+        p.controller.counts_per_unit = counts_per_metre;
+        let mut s = Wall1d::new(&p).unwrap();
+        let f: Vec<f64> = (0..2000).map(|_| s.step_sample().f).collect();
+        let tail = &f[1900..];
+        let pp = |v: &[f64]| {
+            v.iter().copied().fold(f64::NEG_INFINITY, f64::max)
+                - v.iter().copied().fold(f64::INFINITY, f64::min)
+        };
+        let mean2: Vec<f64> = tail.windows(2).map(|w| 0.5 * (w[0] + w[1])).collect();
+        (pp(tail), pp(&mean2))
+    };
+    let fine = Wall1dParams::paper(Wall1dMethod::Wtdr)
+        .controller
+        .counts_per_unit;
+    let (r_fine, m_fine) = ripple(fine);
+    let (r_coarse, m_coarse) = ripple(fine / 10.0);
+    assert!(r_coarse > 3.0 * r_fine, "{r_coarse} vs {r_fine}");
+    assert!(m_fine < 0.2 * r_fine && m_coarse < 0.2 * r_coarse);
+}
