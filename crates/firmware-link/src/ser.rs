@@ -71,7 +71,9 @@ impl Writer<'_> {
     }
 
     /// LEB128: seven bits a byte, least significant first, the top bit set on all but the last.
-    fn varint(&mut self, mut v: u64) -> Result<(), SerError> {
+    /// The 32-bit version serves every integer of this protocol without 64-bit arithmetic on a
+    /// 32-bit core; the wider ones below are only linked where a message uses them.
+    fn varint(&mut self, mut v: u32) -> Result<(), SerError> {
         while v >= 0x80 {
             self.push(v as u8 | 0x80)?;
             v >>= 7;
@@ -79,8 +81,14 @@ impl Writer<'_> {
         self.push(v as u8)
     }
 
-    /// As `varint`, for the 128-bit integers (kept apart so that the others need no 128-bit
-    /// arithmetic on a 32-bit core).
+    fn varint64(&mut self, mut v: u64) -> Result<(), SerError> {
+        while v >= 0x80 {
+            self.push(v as u8 | 0x80)?;
+            v >>= 7;
+        }
+        self.push(v as u8)
+    }
+
     fn varint128(&mut self, mut v: u128) -> Result<(), SerError> {
         while v >= 0x80 {
             self.push(v as u8 | 0x80)?;
@@ -90,12 +98,12 @@ impl Writer<'_> {
     }
 
     /// Zigzag: 0, -1, 1, -2, ... map to 0, 1, 2, 3, ...
-    fn signed(&mut self, v: i64) -> Result<(), SerError> {
-        self.varint(((v << 1) ^ (v >> 63)) as u64)
+    fn signed(&mut self, v: i32) -> Result<(), SerError> {
+        self.varint(((v << 1) ^ (v >> 31)) as u32)
     }
 
     fn len_prefix(&mut self, len: Option<usize>) -> Result<(), SerError> {
-        self.varint(len.ok_or(SerError::Unsupported)? as u64)
+        self.varint64(len.ok_or(SerError::Unsupported)? as u64)
     }
 }
 
@@ -120,10 +128,10 @@ impl<'a> ser::Serializer for &mut Writer<'a> {
         self.signed(v.into())
     }
     fn serialize_i32(self, v: i32) -> Result<(), SerError> {
-        self.signed(v.into())
+        self.signed(v)
     }
     fn serialize_i64(self, v: i64) -> Result<(), SerError> {
-        self.signed(v)
+        self.varint64(((v << 1) ^ (v >> 63)) as u64)
     }
     fn serialize_i128(self, v: i128) -> Result<(), SerError> {
         self.varint128(((v << 1) ^ (v >> 127)) as u128)
@@ -135,10 +143,10 @@ impl<'a> ser::Serializer for &mut Writer<'a> {
         self.varint(v.into())
     }
     fn serialize_u32(self, v: u32) -> Result<(), SerError> {
-        self.varint(v.into())
+        self.varint(v)
     }
     fn serialize_u64(self, v: u64) -> Result<(), SerError> {
-        self.varint(v)
+        self.varint64(v)
     }
     fn serialize_u128(self, v: u128) -> Result<(), SerError> {
         self.varint128(v)
@@ -179,7 +187,7 @@ impl<'a> ser::Serializer for &mut Writer<'a> {
         index: u32,
         _variant: &'static str,
     ) -> Result<(), SerError> {
-        self.varint(index.into())
+        self.varint(index)
     }
     fn serialize_newtype_struct<T: Serialize + ?Sized>(
         self,
@@ -195,7 +203,7 @@ impl<'a> ser::Serializer for &mut Writer<'a> {
         _variant: &'static str,
         value: &T,
     ) -> Result<(), SerError> {
-        self.varint(index.into())?;
+        self.varint(index)?;
         value.serialize(self)
     }
     fn serialize_seq(self, len: Option<usize>) -> Result<Self, SerError> {
@@ -215,7 +223,7 @@ impl<'a> ser::Serializer for &mut Writer<'a> {
         _variant: &'static str,
         _len: usize,
     ) -> Result<Self, SerError> {
-        self.varint(index.into())?;
+        self.varint(index)?;
         Ok(self)
     }
     fn serialize_map(self, len: Option<usize>) -> Result<Self, SerError> {
@@ -232,7 +240,7 @@ impl<'a> ser::Serializer for &mut Writer<'a> {
         _variant: &'static str,
         _len: usize,
     ) -> Result<Self, SerError> {
-        self.varint(index.into())?;
+        self.varint(index)?;
         Ok(self)
     }
     fn collect_str<T: fmt::Display + ?Sized>(self, _value: &T) -> Result<(), SerError> {
