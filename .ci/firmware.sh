@@ -41,7 +41,7 @@ echo "== largest symbols (bytes)"
 "$BIN/llvm-nm" --size-sort --radix=d -S -C "$ELF" | awk '$3 ~ /^[tTrRdD]$/' | tail -25 |
   awk '{ n = $4; for (i = 5; i <= NF; i++) n = n " " $i; printf "%7d  %s\n", $2, substr(n, 1, 110) }'
 
-echo "== functions that branch to a panic entry point (must be none)"
+echo "== functions from which a panic can be reached (must be none)"
 PANICS=$("$BIN/llvm-objdump" -d -C --no-show-raw-insn "$ELF" | awk -f panic-callers.awk | sort | uniq -c)
 if [ -n "$PANICS" ]; then
   echo "$PANICS"
@@ -49,6 +49,11 @@ if [ -n "$PANICS" ]; then
   exit 1
 fi
 echo "none"
+if "$BIN/llvm-nm" -C "$ELF" | grep -q rust_begin_unwind; then
+  echo "(the panic handler is linked, but unreachable)"
+else
+  echo "(the panic handler is not even linked: nothing refers to it)"
+fi
 
 if [ "$FLASH" -gt "$FLASH_LIMIT" ]; then
   echo "error: flash $FLASH B exceeds the budget of $FLASH_LIMIT B" >&2
