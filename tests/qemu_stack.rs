@@ -20,7 +20,7 @@ use device_sim::wall_follow::WallFollowParams;
 use firmware_link::host::{LinkError, Qemu};
 use firmware_link::pil;
 use firmware_link::wire::{Request, Response};
-use pil_plant::Wall1dPlant;
+use pil_plant::PilWall1d;
 use std::io::Write;
 use std::time::{Duration, Instant};
 use wtdr_core::controller::{Method, Params};
@@ -48,7 +48,7 @@ fn qemu_stack_high_water_mark_after_pil_runs_of_both_devices() {
         .unwrap_or_else(|e| panic!("firmware on QEMU did not answer: {e}; {}", qemu.output()));
 
     for method in [Wall1dMethod::Wtdr, Wall1dMethod::Tdpa] {
-        let (mut plant, params) = Wall1dPlant::new(&Wall1dParams::paper(method)).unwrap();
+        let (mut plant, params) = PilWall1d::new(&Wall1dParams::paper(method)).unwrap();
         link.set_params(&params).unwrap();
         pil::run(&mut plant, &mut link, f64::from(params.period), 500, true).unwrap();
     }

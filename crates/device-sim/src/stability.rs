@@ -22,10 +22,10 @@
 //! input; `wtdr_core::passivity::probe` yields its state matrix, whose spectral radius `ρ` must be
 //! `< 1` (within 1e-9; the closed loop has no integrator). TDPA is nonlinear: no radius.
 
-use crate::chart::Verdict;
 use crate::plant::Zoh;
-use crate::wall1d::{Hand, Wall1d, Wall1dMethod, Wall1dParams};
-use rayon::prelude::*;
+use crate::sweep::{self, CellUpdate, Cells, SweepJob};
+use crate::wall1d::{Wall1d, Wall1dMethod, Wall1dParams};
+use std::sync::atomic::AtomicBool;
 use wtdr_core::analysis::PROBE_CAPACITY;
 use wtdr_core::controller::{Linearised, Renderer};
 use wtdr_core::passivity::{probe, LinearSampled};
@@ -40,7 +40,7 @@ pub const ENERGY_FLOOR: f64 = 0.05;
 
 /// What a stability run measured.
 #[derive(Clone, Copy, Debug, PartialEq)]
-pub struct RunStats {
+pub struct GrowthStats {
     /// Peak-to-peak `x` over the second quarter, m.
     pub amplitude_2: f64,
     /// Peak-to-peak `x` over the last quarter, m.
@@ -72,8 +72,8 @@ pub fn perturbed_equilibrium(p: &mut Wall1dParams) {
     p.v0 = 0.5 * omega * pen;
 }
 
-/// Runs `wall1d` for `duration` seconds and gathers [`RunStats`] without storing a table.
-pub fn run_stats(params: &Wall1dParams, duration: f64) -> Result<RunStats, Error> {
+/// Runs `wall1d` for `duration` seconds and gathers [`GrowthStats`] without storing a table.
+pub fn growth_stats(params: &Wall1dParams, duration: f64) -> Result<GrowthStats, Error> {
     let mut scene = Wall1d::new(params)?;
     let steps = crate::scene::steps_for(duration, params.controller.period as f64).max(4);
     let q = steps / 4;
@@ -82,29 +82,18 @@ pub fn run_stats(params: &Wall1dParams, duration: f64) -> Result<RunStats, Error
     let mut finite = true;
     let mut left = false;
     let wall = params.controller.wall_position as f64;
-    let (x0, v0) = (params.x0, params.v0);
-    let m = params.mass
-        + match params.hand {
-            Hand::Impedance { mass, .. } => mass,
-            Hand::Force(_) => 0.0,
-        };
+    let (x0, xdot0) = (params.x0, params.v0);
+    let m = params.mass + params.hand.mass();
     for i in 0..steps {
-        let o = scene.advance();
-        if !(o.x.is_finite() && o.v.is_finite() && o.f.is_finite()) || o.status.is_fault() {
+        let o = scene.step_sample();
+        if !(o.x.is_finite() && o.xdot.is_finite() && o.f.is_finite()) || o.status.is_fault() {
             finite = false;
             break;
         }
         emin = emin.min(o.energy);
         maxp = maxp.max(o.x - wall);
-        let w_hand = match params.hand {
-            Hand::Force(f) => f * (o.x - x0),
-            Hand::Impedance {
-                stiffness,
-                setpoint,
-                ..
-            } => 0.5 * stiffness * ((x0 - setpoint).powi(2) - (o.x - setpoint).powi(2)),
-        };
-        eabs_min = eabs_min.min(w_hand - 0.5 * m * (o.v * o.v - v0 * v0));
+        let w_hand = params.hand.work(x0, o.x);
+        eabs_min = eabs_min.min(w_hand - 0.5 * m * (o.xdot * o.xdot - xdot0 * xdot0));
         if (q..2 * q).contains(&i) {
             lo2 = lo2.min(o.x);
             hi2 = hi2.max(o.x);
@@ -115,15 +104,8 @@ pub fn run_stats(params: &Wall1dParams, duration: f64) -> Result<RunStats, Error
             left |= o.x <= wall;
         }
     }
-    let hand = match params.hand {
-        Hand::Force(f) => f,
-        Hand::Impedance {
-            stiffness,
-            setpoint,
-            ..
-        } => stiffness * setpoint,
-    };
-    Ok(RunStats {
+    let hand = params.hand.held_force();
+    Ok(GrowthStats {
         amplitude_2: hi2 - lo2,
         amplitude_4: hi4 - lo4,
         generated_2: g2,
@@ -138,7 +120,7 @@ pub fn run_stats(params: &Wall1dParams, duration: f64) -> Result<RunStats, Error
 }
 
 /// The simulation rule of this module: `true` when stable.
-pub fn judge(s: &RunStats) -> bool {
+pub fn judge(s: &GrowthStats) -> bool {
     s.finite
         && !s.left_wall_late
         && s.amplitude_4 <= GROWTH * s.amplitude_2 + s.amplitude_floor
@@ -158,6 +140,17 @@ impl ClosedLoop {
     /// The closed loop of `params` (constant-force or impedance hand; bilateral wall). `None`
     /// for TDPA, which is not linear.
     pub fn new(params: &Wall1dParams) -> Result<Option<Self>, Error> {
+        Self::with_wall(params, true)
+    }
+
+    /// The closed loop of `params` in free space: the scene's own unilateral wall, which the
+    /// loop never reaches as long as the device stays out of it, so it is linear there (the
+    /// free-space loop of eq. (22)). `None` for TDPA.
+    pub fn free_space(params: &Wall1dParams) -> Result<Option<Self>, Error> {
+        Self::with_wall(params, false)
+    }
+
+    fn with_wall(params: &Wall1dParams, bilateral: bool) -> Result<Option<Self>, Error> {
         if matches!(
             params.method,
             Wall1dMethod::Tdpa | Wall1dMethod::TdpaVelocity
@@ -168,22 +161,13 @@ impl ClosedLoop {
         Wall1d::new(params)?;
         let mut c = params.controller;
         c.method = params.method.controller_method();
-        let renderer = Renderer::<f64>::new(&c)?.bilateral();
-        let t = c.period as f64;
-        let zoh = match params.hand {
-            Hand::Force(_) => Zoh::new(params.mass, params.device_damping, 0.0, t),
-            Hand::Impedance {
-                mass,
-                damping,
-                stiffness,
-                ..
-            } => Zoh::new(
-                params.mass + mass,
-                params.device_damping + damping,
-                stiffness,
-                t,
-            ),
-        };
+        let mut renderer = Renderer::<f64>::new(&c)?;
+        if bilateral {
+            renderer = renderer.bilateral();
+        }
+        let zoh = params
+            .hand
+            .plant(params.mass, params.device_damping, c.period as f64);
         Ok(Some(Self {
             zoh,
             x: 0.0,
@@ -234,6 +218,40 @@ pub fn closed_loop_radius(params: &Wall1dParams) -> Result<Option<f64>, Error> {
 /// Tolerance on `ρ < 1`.
 pub const RADIUS_TOLERANCE: f64 = 1e-9;
 
+/// Category of one cell of a stability map: the two judges (simulation, spectral radius)
+/// together.
+#[derive(Clone, Copy, Debug, PartialEq, Eq)]
+pub enum Category {
+    /// Both judges (simulation and spectral radius) say stable, or simulation only when no radius exists.
+    Stable,
+    /// Both judges say unstable, or simulation only when no radius exists.
+    Unstable,
+    /// Simulation stable, spectral radius >= 1.
+    SimStableRadiusUnstable,
+    /// Simulation unstable, spectral radius < 1.
+    SimUnstableRadiusStable,
+}
+
+impl Category {
+    /// Every category, in legend order.
+    pub const ALL: [Category; 4] = [
+        Category::Stable,
+        Category::Unstable,
+        Category::SimStableRadiusUnstable,
+        Category::SimUnstableRadiusStable,
+    ];
+
+    /// Legend text.
+    pub fn label(self) -> &'static str {
+        match self {
+            Category::Stable => "stable",
+            Category::Unstable => "unstable",
+            Category::SimStableRadiusUnstable => "sim stable, radius >= 1",
+            Category::SimUnstableRadiusStable => "sim unstable, radius < 1",
+        }
+    }
+}
+
 /// One cell of a sweep.
 #[derive(Clone, Copy, Debug, PartialEq)]
 pub struct Cell {
@@ -246,7 +264,7 @@ pub struct Cell {
     /// Spectral radius, if the closed loop is linear.
     pub radius: Option<f64>,
     /// The run's statistics.
-    pub stats: RunStats,
+    pub stats: GrowthStats,
 }
 
 impl Cell {
@@ -256,12 +274,12 @@ impl Cell {
     }
 
     /// Both verdicts as one map category.
-    pub fn verdict(&self) -> Verdict {
+    pub fn category(&self) -> Category {
         match (self.sim_stable, self.radius_stable()) {
-            (true, None | Some(true)) => Verdict::Stable,
-            (false, None | Some(false)) => Verdict::Unstable,
-            (true, Some(false)) => Verdict::SimStableRadiusUnstable,
-            (false, Some(true)) => Verdict::SimUnstableRadiusStable,
+            (true, None | Some(true)) => Category::Stable,
+            (false, None | Some(false)) => Category::Unstable,
+            (true, Some(false)) => Category::SimStableRadiusUnstable,
+            (false, Some(true)) => Category::SimUnstableRadiusStable,
         }
     }
 }
@@ -354,30 +372,30 @@ pub struct GridAxis {
 impl GridAxis {
     /// The axis' values.
     pub fn values(&self) -> Vec<f64> {
+        (0..self.n).map(|i| self.value(i)).collect()
+    }
+
+    /// Value `i` of the axis (`i < n`).
+    pub fn value(&self, i: usize) -> f64 {
         let n = self.n;
-        (0..n)
-            .map(|i| {
-                let s = if n == 1 {
-                    0.0
-                } else {
-                    i as f64 / (n - 1) as f64
-                };
-                if self.log {
-                    self.lo * (self.hi / self.lo).powf(s)
-                } else {
-                    self.lo + (self.hi - self.lo) * s
-                }
-            })
-            .collect()
+        let s = if n == 1 {
+            0.0
+        } else {
+            i as f64 / (n - 1) as f64
+        };
+        if self.log {
+            self.lo * (self.hi / self.lo).powf(s)
+        } else {
+            self.lo + (self.hi - self.lo) * s
+        }
     }
 
     fn validate(&self, which: &'static str) -> Result<(), Error> {
         if self.n == 0 {
             return Err(Error::OutOfRange(wtdr_core::Param::Other(which)));
         }
-        if !(self.lo.is_finite() && self.hi.is_finite()) {
-            return Err(Error::NonFinite(wtdr_core::Param::Other(which)));
-        }
+        wtdr_core::finite(self.lo, wtdr_core::Param::Other(which))?;
+        wtdr_core::finite(self.hi, wtdr_core::Param::Other(which))?;
         if self.log && !(self.lo > 0.0 && self.hi > 0.0) {
             return Err(Error::NonPositive(wtdr_core::Param::Other(which)));
         }
@@ -450,9 +468,7 @@ impl Grid {
     pub fn validate(&self) -> Result<(), Error> {
         self.x.validate("sweep x axis")?;
         self.y.validate("sweep y axis")?;
-        if !(self.duration.is_finite() && self.duration > 0.0) {
-            return Err(Error::NonPositive(wtdr_core::Param::Other("duration")));
-        }
+        wtdr_core::positive(self.duration, wtdr_core::Param::Other("duration"))?;
         for xv in [self.x.lo, self.x.hi] {
             for yv in [self.y.lo, self.y.hi] {
                 Wall1d::new(&self.params_at(xv, yv))?;
@@ -471,30 +487,96 @@ impl Grid {
         self.len() == 0
     }
 
-    /// Runs every cell in parallel; `progress` is called once per finished cell.
+    /// `(i, j)` of cell `index`: `x[i]`, `y[j]`, the cells of one `x` value next to each other.
+    pub fn coordinates(&self, index: usize) -> (usize, usize) {
+        (index / self.y.n, index % self.y.n)
+    }
+
+    /// Runs every cell (in parallel with the feature `parallel`); `progress` is called once per
+    /// finished cell.
     pub fn run(&self, progress: &(dyn Fn() + Sync)) -> Result<SweepResult, Error> {
+        self.run_with(&|_| progress(), &AtomicBool::new(false))?
+            .into_result()
+            .ok_or(Error::OutOfRange(wtdr_core::Param::Other("sweep")))
+    }
+
+    /// Validates the grid and runs its cells (see [`sweep::run`]): `on_cell` gets each finished
+    /// cell with its index ([`Grid::coordinates`]) and the progress; once `cancel` is set no new
+    /// cell starts and the cells done are returned with `complete: false`.
+    pub fn run_with(
+        &self,
+        on_cell: &(dyn Fn(CellUpdate<'_, Cell>) + Sync),
+        cancel: &AtomicBool,
+    ) -> Result<GridSweep, Error> {
         self.validate()?;
-        let xs = self.x.values();
-        let ys = self.y.values();
-        let flat: Result<Vec<Cell>, Error> = (0..self.len())
-            .into_par_iter()
-            .map(|idx| {
-                let (i, j) = (idx / ys.len(), idx % ys.len());
-                let p = self.params_at(xs[i], ys[j]);
-                let stats = run_stats(&p, self.duration)?;
-                let radius = closed_loop_radius(&p)?;
-                progress();
-                Ok(Cell {
-                    x: xs[i],
-                    y: ys[j],
-                    sim_stable: judge(&stats),
-                    radius,
-                    stats,
-                })
-            })
-            .collect();
-        let flat = flat?;
-        let cells = flat.chunks(ys.len()).map(|c| c.to_vec()).collect();
-        Ok(SweepResult { grid: *self, cells })
+        let swept = sweep::run(self, on_cell, cancel)?;
+        Ok(GridSweep {
+            grid: *self,
+            cells: swept.cells,
+            complete: swept.complete,
+        })
+    }
+
+    /// The validated grid as a job that runs a bounded number of cells per
+    /// [`SweepJob::step`] on the caller's thread.
+    pub fn job(&self) -> Result<SweepJob<Grid>, Error> {
+        self.validate()?;
+        Ok(SweepJob::new(*self))
+    }
+}
+
+impl Cells for Grid {
+    type Cell = Cell;
+
+    fn cell_count(&self) -> usize {
+        self.len()
+    }
+
+    fn run_cell(&self, index: usize) -> Result<Cell, Error> {
+        let (i, j) = self.coordinates(index);
+        let (x, y) = (self.x.value(i), self.y.value(j));
+        let p = self.params_at(x, y);
+        let stats = growth_stats(&p, self.duration)?;
+        let radius = closed_loop_radius(&p)?;
+        Ok(Cell {
+            x,
+            y,
+            sim_stable: judge(&stats),
+            radius,
+            stats,
+        })
+    }
+}
+
+/// A sweep of a [`Grid`] as far as it ran: flat cells in index order ([`Grid::coordinates`]),
+/// `None` where a cancelled sweep did not get to a cell.
+#[derive(Clone, Debug)]
+pub struct GridSweep {
+    /// The grid swept.
+    pub grid: Grid,
+    /// Cell `index` at [`Grid::coordinates`]`(index)`.
+    pub cells: Vec<Option<Cell>>,
+    /// Every cell ran.
+    pub complete: bool,
+}
+
+impl GridSweep {
+    /// Cell `(i, j)`, if it ran.
+    pub fn cell(&self, i: usize, j: usize) -> Option<&Cell> {
+        self.cells.get(i * self.grid.y.n + j)?.as_ref()
+    }
+
+    /// The finished sweep as rows of cells, when every cell ran.
+    pub fn into_result(self) -> Option<SweepResult> {
+        if !self.complete {
+            return None;
+        }
+        let ny = self.grid.y.n.max(1);
+        let flat: Option<Vec<Cell>> = self.cells.into_iter().collect();
+        let cells = flat?.chunks(ny).map(|c| c.to_vec()).collect();
+        Some(SweepResult {
+            grid: self.grid,
+            cells,
+        })
     }
 }

@@ -11,9 +11,10 @@
 //! the exact integration includes. Stored energy is the plant-side work of DESIGN.md.
 
 use crate::plant::{PlantEnergy, Zoh};
-use crate::scene::Scene;
+use crate::scene::{Retune, Scene};
+use crate::snapshot::{Snapshot, Wall1dSnapshot};
 use wtdr_core::controller::{Config, Method, Params, Sample, State, Status};
-use wtdr_core::{Error, Param};
+use wtdr_core::{finite, non_negative, positive, Error, Param};
 
 /// The four ways `wall1d` renders the wall.
 #[derive(Clone, Copy, Debug, PartialEq, Eq)]
@@ -84,6 +85,88 @@ pub enum Hand {
         /// Where the hand spring is relaxed, m.
         setpoint: f64,
     },
+}
+
+impl Hand {
+    /// Force the hand applies to the device at position `x` (m) and velocity `xdot` (m/s), N.
+    #[inline]
+    pub fn force(&self, x: f64, xdot: f64) -> f64 {
+        match *self {
+            Hand::Force(f) => f,
+            Hand::Impedance {
+                damping,
+                stiffness,
+                setpoint,
+                ..
+            } => stiffness * (setpoint - x) - damping * xdot,
+        }
+    }
+
+    /// The part of the hand force that does not depend on the state, N: what the plant holds
+    /// over a period besides the hand's spring and damper, which its exact map includes.
+    #[inline]
+    pub fn held_force(&self) -> f64 {
+        match *self {
+            Hand::Force(f) => f,
+            Hand::Impedance {
+                stiffness,
+                setpoint,
+                ..
+            } => stiffness * setpoint,
+        }
+    }
+
+    /// Mass the hand adds to the device, kg.
+    pub fn mass(&self) -> f64 {
+        match *self {
+            Hand::Force(_) => 0.0,
+            Hand::Impedance { mass, .. } => mass,
+        }
+    }
+
+    /// Damping the hand adds to the device, N·s/m.
+    pub fn damping(&self) -> f64 {
+        match *self {
+            Hand::Force(_) => 0.0,
+            Hand::Impedance { damping, .. } => damping,
+        }
+    }
+
+    /// Stiffness of the hand's spring, N/m.
+    pub fn stiffness(&self) -> f64 {
+        match *self {
+            Hand::Force(_) => 0.0,
+            Hand::Impedance { stiffness, .. } => stiffness,
+        }
+    }
+
+    /// Work the hand does on the device from `x0` to `x` (m), J.
+    pub fn work(&self, x0: f64, x: f64) -> f64 {
+        match *self {
+            Hand::Force(f) => f * (x - x0),
+            Hand::Impedance {
+                stiffness,
+                setpoint,
+                ..
+            } => 0.5 * stiffness * ((x0 - setpoint).powi(2) - (x - setpoint).powi(2)),
+        }
+    }
+
+    /// The exact one-period map of the device of mass `mass` (kg) and damping `damping`
+    /// (N·s/m) with this hand on it.
+    pub fn plant(&self, mass: f64, damping: f64, period: f64) -> Zoh {
+        Zoh::new(
+            mass + self.mass(),
+            damping + self.damping(),
+            self.stiffness(),
+            period,
+        )
+    }
+
+    /// Same kind of hand (constant force or impedance).
+    fn same_kind(&self, other: &Hand) -> bool {
+        core::mem::discriminant(self) == core::mem::discriminant(other)
+    }
 }
 
 /// Parameters of `wall1d`. `Default` is the paper's fig. 9a scene (DESIGN.md).
@@ -168,100 +251,67 @@ pub struct StepOut {
     /// Exact position at the sample, m.
     pub x: f64,
     /// Exact velocity at the sample, m/s.
-    pub v: f64,
+    pub xdot: f64,
     /// Force held over the next period, N.
     pub f: f64,
     /// Plant-side stored energy up to the sample, J.
     pub energy: f64,
     /// Controller status of the sample.
     pub status: Status,
+    /// Force of the hand at the sample, N.
+    pub hand: f64,
 }
 
-/// The running scene.
+/// The plant of `wall1d` without its controller: the device mass with the hand on it, its
+/// encoder, and the plant-side energy. [`Wall1dPlant::read`] gives the controller's sample,
+/// [`Wall1dPlant::apply`] holds the controller's force for one period. [`Wall1d`] is this plant
+/// with the scene's own controller in between; a processor-in-the-loop run puts another one
+/// there.
 #[derive(Clone, Debug)]
-pub struct Wall1d {
-    params: Wall1dParams,
-    config: Config,
-    state: State,
+pub struct Wall1dPlant {
+    /// Exact one-period map of the device with the hand's mass, damper and spring.
     zoh: Zoh,
+    /// The hand acting now.
+    hand: Hand,
     counts_per_unit: f64,
     x: f64,
-    v: f64,
+    xdot: f64,
     energy: PlantEnergy,
-    k: u64,
 }
 
-fn check(x: f64, p: Param, positive: bool) -> Result<f64, Error> {
-    if !x.is_finite() {
-        Err(Error::NonFinite(p))
-    } else if positive && x <= 0.0 {
-        Err(Error::NonPositive(p))
-    } else if x < 0.0 {
-        Err(Error::Negative(p))
-    } else {
-        Ok(x)
-    }
+/// What [`Wall1dPlant::read`] shows the controller, with the exact state it came from.
+#[derive(Clone, Copy, Debug, PartialEq)]
+pub struct Wall1dReading {
+    /// The controller's input: encoder counts and the hand channel (`f32`).
+    pub sample: Sample,
+    /// Exact position, m.
+    pub x: f64,
+    /// Exact velocity, m/s.
+    pub xdot: f64,
+    /// Force of the hand, N.
+    pub hand: f64,
 }
 
-impl Wall1d {
-    /// Validates `params` and builds the scene at its initial state.
-    pub fn new(params: &Wall1dParams) -> Result<Self, Error> {
-        let mut p = *params;
-        p.controller.method = p.method.controller_method();
-        check(p.mass, Param::Mass, true)?;
-        check(p.device_damping, Param::Damping, false)?;
-        if !p.x0.is_finite() {
-            return Err(Error::NonFinite(Param::Other("initial position")));
-        }
-        if !p.v0.is_finite() {
-            return Err(Error::NonFinite(Param::Other("initial velocity")));
-        }
-        let config = Config::new(&p.controller)?;
-        let t = p.controller.period as f64;
-        let zoh = match p.hand {
-            Hand::Force(f) => {
-                if !f.is_finite() {
-                    return Err(Error::NonFinite(Param::Other("hand force")));
-                }
-                Zoh::new(p.mass, p.device_damping, 0.0, t)
-            }
-            Hand::Impedance {
-                mass,
-                damping,
-                stiffness,
-                setpoint,
-            } => {
-                check(mass, Param::Other("hand mass"), false)?;
-                check(damping, Param::Other("hand damping"), false)?;
-                check(stiffness, Param::Other("hand stiffness"), false)?;
-                if !setpoint.is_finite() {
-                    return Err(Error::NonFinite(Param::Other("hand set point")));
-                }
-                Zoh::new(p.mass + mass, p.device_damping + damping, stiffness, t)
-            }
-        };
-        let state = config.new_state();
-        Ok(Self {
-            params: p,
-            config,
-            state,
-            zoh,
+impl Wall1dPlant {
+    /// The plant of validated parameters `p` (see [`Wall1d::new`]), at its initial state.
+    fn of(p: &Wall1dParams) -> Self {
+        Self {
+            zoh: p
+                .hand
+                .plant(p.mass, p.device_damping, p.controller.period as f64),
+            hand: p.hand,
             counts_per_unit: p.controller.counts_per_unit as f64,
             x: p.x0,
-            v: p.v0,
+            xdot: p.v0,
             energy: PlantEnergy::default(),
-            k: 0,
-        })
+        }
     }
 
-    /// The validated parameters.
-    pub fn params(&self) -> &Wall1dParams {
-        &self.params
-    }
-
-    /// The controller state (telemetry, passivity observer).
-    pub fn controller_state(&self) -> &State {
-        &self.state
+    /// Validates `p` exactly as [`Wall1d::new`] does and returns the plant at its initial state
+    /// with the controller parameters it is rendered with (`method` set from `p.method`).
+    pub fn new(p: &Wall1dParams) -> Result<(Self, Params), Error> {
+        let scene = Wall1d::new(p)?;
+        Ok((scene.plant, scene.params.controller))
     }
 
     /// Encoder reading of position `x`: rounded to the nearest count; a non-finite position
@@ -278,57 +328,244 @@ impl Wall1d {
         }
     }
 
-    /// Force the hand applies at `(x, v)`, N.
+    /// What the controller is sent now.
     #[inline]
-    fn hand_force(&self, x: f64, v: f64) -> f64 {
-        match self.params.hand {
-            Hand::Force(f) => f,
-            Hand::Impedance {
-                damping,
-                stiffness,
-                setpoint,
-                ..
-            } => stiffness * (setpoint - x) - damping * v,
+    pub fn read(&self) -> Wall1dReading {
+        let (x, xdot) = (self.x, self.xdot);
+        let hand = self.hand.force(x, xdot);
+        Wall1dReading {
+            sample: Sample {
+                counts: [self.counts(x), 0],
+                hand: [hand as f32, 0.0],
+            },
+            x,
+            xdot,
+            hand,
         }
     }
 
-    /// The constant part of the plant's held input force (the rest is inside `Zoh`).
+    /// Holds `force` (N, positive pushes out of the wall) for one period: the exact map of the
+    /// device and the hand, and the work of the force on the exact position.
     #[inline]
-    fn hand_input(&self) -> f64 {
-        match self.params.hand {
-            Hand::Force(f) => f,
+    pub fn apply(&mut self, force: f64) {
+        let (x, xdot) = (self.x, self.xdot);
+        let (x1, xdot1) = self.zoh.advance(x, xdot, self.hand.held_force() - force);
+        self.energy.add(force, x1 - x);
+        self.x = x1;
+        self.xdot = xdot1;
+    }
+
+    /// Exact position, m.
+    pub fn position(&self) -> f64 {
+        self.x
+    }
+
+    /// Exact velocity, m/s.
+    pub fn velocity(&self) -> f64 {
+        self.xdot
+    }
+
+    /// Plant-side stored energy up to now, J (DESIGN.md, "Energy, defined once").
+    pub fn energy(&self) -> f64 {
+        self.energy.value()
+    }
+
+    /// The hand acting now.
+    pub fn hand(&self) -> &Hand {
+        &self.hand
+    }
+}
+
+/// The running scene: [`Wall1dPlant`] driven by the `wtdr-core` controller.
+#[derive(Clone, Debug)]
+pub struct Wall1d {
+    params: Wall1dParams,
+    config: Config,
+    state: State,
+    plant: Wall1dPlant,
+    /// The set point (impedance hand) or force (constant-force hand) set on the scene.
+    hand_input: Option<f64>,
+    /// Samples run so far (the next sample's index).
+    sample: u64,
+    last: Option<StepOut>,
+}
+
+impl Wall1d {
+    /// Validates `params` and builds the scene at its initial state.
+    pub fn new(params: &Wall1dParams) -> Result<Self, Error> {
+        let mut p = *params;
+        p.controller.method = p.method.controller_method();
+        positive(p.mass, Param::Mass)?;
+        non_negative(p.device_damping, Param::Damping)?;
+        finite(p.x0, Param::Other("initial position"))?;
+        finite(p.v0, Param::Other("initial velocity"))?;
+        let config = Config::new(&p.controller)?;
+        match p.hand {
+            Hand::Force(f) => {
+                finite(f, Param::Other("hand force"))?;
+            }
             Hand::Impedance {
+                mass,
+                damping,
                 stiffness,
                 setpoint,
-                ..
-            } => stiffness * setpoint,
+            } => {
+                non_negative(mass, Param::Other("hand mass"))?;
+                non_negative(damping, Param::Other("hand damping"))?;
+                non_negative(stiffness, Param::Other("hand stiffness"))?;
+                finite(setpoint, Param::Other("hand set point"))?;
+            }
         }
+        let state = config.new_state();
+        Ok(Self {
+            params: p,
+            config,
+            state,
+            plant: Wall1dPlant::of(&p),
+            hand_input: None,
+            sample: 0,
+            last: None,
+        })
+    }
+
+    /// Retunes the running scene to `params`. Where the controller's state survives the new
+    /// configuration (the same method, delay, period, estimator, integrator, encoder and device,
+    /// and the same kind of hand: e.g. a new `b`, `k`, wall damping, mass or hand impedance) the
+    /// run goes on from its current state ([`Retune::Live`]; the core itself zeroes the waves on
+    /// a change of `b`). Otherwise the scene restarts from its initial state under the new
+    /// parameters ([`Retune::Reset`]). Refused parameters leave the scene as it was.
+    pub fn set_params(&mut self, params: &Wall1dParams) -> Result<Retune, Error> {
+        let fresh = Wall1d::new(params)?;
+        let (a, b) = (&self.params.controller, &fresh.params.controller);
+        let live = self.params.method == fresh.params.method
+            && a.delay == b.delay
+            && a.period == b.period
+            && a.estimator == b.estimator
+            && a.integrator == b.integrator
+            && a.counts_per_unit == b.counts_per_unit
+            && a.device == b.device
+            && self.params.hand.same_kind(&fresh.params.hand);
+        let input = self.hand_input;
+        if live {
+            self.params = fresh.params;
+            self.config = fresh.config;
+            self.plant.zoh = fresh.plant.zoh;
+        } else {
+            let same_hand = self.params.hand.same_kind(&fresh.params.hand);
+            *self = fresh;
+            if !same_hand {
+                return Ok(Retune::Reset);
+            }
+        }
+        self.hand_input = input;
+        self.plant.hand = with_input(self.params.hand, input);
+        Ok(if live { Retune::Live } else { Retune::Reset })
+    }
+
+    /// Moves the set point of the impedance hand to `target` (m), e.g. from a mouse; `None`
+    /// returns to the set point of the parameters. Refused for a constant-force hand and for a
+    /// non-finite set point.
+    pub fn set_hand_target(&mut self, target: Option<f64>) -> Result<(), Error> {
+        if !matches!(self.params.hand, Hand::Impedance { .. }) {
+            return Err(Error::OutOfRange(Param::Other("hand set point")));
+        }
+        self.set_hand_input(target, "hand set point")
+    }
+
+    /// Sets the constant hand force to `force` (N); `None` returns to the force of the
+    /// parameters. Refused for an impedance hand and for a non-finite force.
+    pub fn set_hand_force(&mut self, force: Option<f64>) -> Result<(), Error> {
+        if !matches!(self.params.hand, Hand::Force(_)) {
+            return Err(Error::OutOfRange(Param::Other("hand force")));
+        }
+        self.set_hand_input(force, "hand force")
+    }
+
+    fn set_hand_input(&mut self, input: Option<f64>, name: &'static str) -> Result<(), Error> {
+        if let Some(x) = input {
+            finite(x, Param::Other(name))?;
+        }
+        self.hand_input = input;
+        self.plant.hand = with_input(self.params.hand, input);
+        Ok(())
+    }
+
+    /// The plant (device, hand, encoder, energy) in its present state.
+    pub fn plant(&self) -> &Wall1dPlant {
+        &self.plant
+    }
+
+    /// The hand acting now (the parameters' hand with any set point or force set on the scene).
+    pub fn hand(&self) -> &Hand {
+        &self.plant.hand
+    }
+
+    /// Exact device position now (the state the next sample reads), m.
+    pub fn position(&self) -> f64 {
+        self.plant.x
+    }
+
+    /// Exact device velocity now, m/s.
+    pub fn velocity(&self) -> f64 {
+        self.plant.xdot
+    }
+
+    /// The validated parameters.
+    pub fn params(&self) -> &Wall1dParams {
+        &self.params
+    }
+
+    /// The controller state (telemetry, passivity observer).
+    pub fn controller_state(&self) -> &State {
+        &self.state
+    }
+
+    /// Encoder reading of position `x` ([`Wall1dPlant::counts`]).
+    #[inline]
+    pub fn counts(&self, x: f64) -> i32 {
+        self.plant.counts(x)
     }
 
     /// One sample: encoder -> controller -> held force -> exact plant over one period.
     /// Returns the state at the sample and the force held after it.
     #[inline]
-    pub fn advance(&mut self) -> StepOut {
-        let (x, v) = (self.x, self.v);
-        let sample = Sample {
-            counts: [self.counts(x), 0],
-            hand: [self.hand_force(x, v) as f32, 0.0],
-        };
-        let cmd = self.config.step(&mut self.state, &sample);
-        let f = cmd.output[0] as f64;
+    pub fn step_sample(&mut self) -> StepOut {
+        let reading = self.plant.read();
+        let cmd = self.config.step(&mut self.state, &reading.sample);
         let out = StepOut {
-            x,
-            v,
-            f,
-            energy: self.energy.value(),
+            x: reading.x,
+            xdot: reading.xdot,
+            f: cmd.output[0] as f64,
+            energy: self.plant.energy(),
             status: cmd.status,
+            hand: reading.hand,
         };
-        let (x1, v1) = self.zoh.advance(x, v, self.hand_input() - f);
-        self.energy.add(f, x1 - x);
-        self.x = x1;
-        self.v = v1;
-        self.k += 1;
+        self.plant.apply(out.f);
+        self.sample += 1;
+        self.last = Some(out);
         out
+    }
+}
+
+/// `hand` with its set point (impedance) or force (constant) replaced by `input` when given.
+fn with_input(hand: Hand, input: Option<f64>) -> Hand {
+    match (hand, input) {
+        (Hand::Force(_), Some(f)) => Hand::Force(f),
+        (
+            Hand::Impedance {
+                mass,
+                damping,
+                stiffness,
+                ..
+            },
+            Some(setpoint),
+        ) => Hand::Impedance {
+            mass,
+            damping,
+            stiffness,
+            setpoint,
+        },
+        (h, None) => h,
     }
 }
 
@@ -395,17 +632,16 @@ impl Scene for Wall1d {
     }
 
     fn time(&self) -> f64 {
-        self.k as f64 * self.period()
+        self.sample as f64 * self.period()
     }
 
     fn step(&mut self, row: &mut [f64]) {
-        let f_hand = self.hand_force(self.x, self.v);
-        let out = self.advance();
+        let out = self.step_sample();
         let tel = self.state.telemetry();
         let tdpa = self.state.tdpa();
         let vals = [
             out.x,
-            out.v,
+            out.xdot,
             out.f,
             tel.u as f64,
             tel.v as f64,
@@ -413,14 +649,50 @@ impl Scene for Wall1d {
             tel.env_position as f64,
             tel.env_force as f64,
             tel.velocity as f64,
-            f_hand,
+            out.hand,
             tel.energy,
             tdpa.energy as f64,
             tdpa.damping as f64,
             out.status.0 as f64,
         ];
-        for (r, v) in row.iter_mut().zip(vals) {
-            *r = v;
+        for (r, value) in row.iter_mut().zip(vals) {
+            *r = value;
         }
+    }
+
+    fn reset(&mut self) {
+        self.state = self.config.new_state();
+        self.plant.x = self.params.x0;
+        self.plant.xdot = self.params.v0;
+        self.plant.energy = PlantEnergy::default();
+        self.sample = 0;
+        self.last = None;
+    }
+
+    fn snapshot(&self) -> Snapshot {
+        let Some(o) = self.last else {
+            let r = self.plant.read();
+            return Snapshot::Wall1d(Wall1dSnapshot {
+                t: 0.0,
+                x: r.x,
+                xdot: r.xdot,
+                f_hand: r.hand,
+                ..Wall1dSnapshot::default()
+            });
+        };
+        let tel = self.state.telemetry();
+        Snapshot::Wall1d(Wall1dSnapshot {
+            t: (self.sample - 1) as f64 * self.period(),
+            x: o.x,
+            x_env: tel.env_position as f64,
+            xdot: o.xdot,
+            xdot_est: tel.velocity as f64,
+            f: o.f,
+            f_hand: o.hand,
+            u: tel.u as f64,
+            v: tel.v as f64,
+            energy: o.energy,
+            status: o.status,
+        })
     }
 }

@@ -11,7 +11,7 @@
 //! - encoders on the brake shafts, quantised by `floor`;
 //! - links as uniform rods, the handle (and fingers) as a point mass at the tip;
 //! - hand: a spring-damper toward a target that moves along +x and approaches the wall until it
-//!   lies `press_force / hand_stiffness` beyond it, so that the hand finally presses with
+//!   lies `press_force / grip_stiffness` beyond it, so that the hand finally presses with
 //!   `press_force`; it may let go at `release_time`; the controller's hand channel reads this
 //!   force;
 //! - integrator: semi-implicit Euler with `substeps` steps per sample period (the Karnopp
@@ -30,11 +30,14 @@ use wtdr_core::kinematics::{CoupledTendon, DCoupledTendon, DTwoLink, TwoLink};
 use wtdr_core::passivity::Band;
 use wtdr_core::two_link::{Anchor, Device, TwoLinkParams, TwoLinkTelemetry};
 use wtdr_core::velocity::Estimator;
-use wtdr_core::{Error, Param};
+use wtdr_core::{non_negative, positive, Error, Param};
 
 use crate::brake_plant::{karnopp, BrakeHardware, BrakeTorque};
-use crate::scene::{record, Scene};
+use crate::scene::{record, Retune, Scene};
+use crate::snapshot::{BrakeState, Snapshot, WallFollowSnapshot};
+use crate::sweep::{self, CellUpdate, Cells, SweepJob, Swept};
 use crate::table::Table;
+use std::sync::atomic::AtomicBool;
 
 /// Every parameter of the scene. The paper gives the wall (y = 0.2 m, 10 kN/m, no damping), the
 /// wave impedance (35 N·s/m), the rate (1 kHz), the link lengths (0.15 m) and `k2 = 0.4`; the rest
@@ -84,12 +87,12 @@ pub struct WallFollowParams {
     /// Encoder counts per brake-shaft revolution (2500 lines, quadrature).
     pub counts_per_rev: f64,
     /// Hand stiffness toward its moving target (N/m): a relaxed grip, 100-500 N/m.
-    pub hand_stiffness: f64,
+    pub grip_stiffness: f64,
     /// Hand damping (N·s/m).
-    pub hand_damping: f64,
+    pub grip_damping: f64,
     /// Force with which the hand finally presses into the wall (N): 2 N, a light touch while
     /// tracing a surface (fig. 5's 1-DOF scene uses 3 N). The hand's target ends
-    /// `press_force / hand_stiffness` beyond the surface.
+    /// `press_force / grip_stiffness` beyond the surface.
     pub press_force: f64,
     /// Speed of the hand's target along +x (m/s).
     pub hand_speed: f64,
@@ -141,8 +144,8 @@ impl Default for WallFollowParams {
             residual_torque: 2e-3,
             stick_band: 1e-3,
             counts_per_rev: 10_000.0,
-            hand_stiffness: 200.0,
-            hand_damping: 2.0,
+            grip_stiffness: 200.0,
+            grip_damping: 2.0,
             press_force: 2.0,
             hand_speed: 0.04,
             approach_speed: 0.02,
@@ -184,24 +187,6 @@ pub const COLUMNS: &[&str] = &[
     "brake_dissipated", // J, >= 0
     "status",           // controller status flags
 ];
-
-fn check(x: f64, p: &'static str) -> Result<f64, Error> {
-    if !x.is_finite() {
-        Err(Error::NonFinite(Param::Other(p)))
-    } else if x < 0.0 {
-        Err(Error::Negative(Param::Other(p)))
-    } else {
-        Ok(x)
-    }
-}
-
-fn check_positive(x: f64, p: &'static str) -> Result<f64, Error> {
-    if check(x, p)? == 0.0 {
-        Err(Error::NonPositive(Param::Other(p)))
-    } else {
-        Ok(x)
-    }
-}
 
 /// Inertia of the arm: link masses as uniform rods, handle as a point at the tip.
 #[derive(Clone, Copy, Debug, PartialEq)]
@@ -286,32 +271,38 @@ pub struct WallFollow {
     q: DVec2,
     qd: DVec2,
     brake: BrakeTorque,
-    k: usize,
+    /// Samples run so far (the next sample's index).
+    sample: usize,
     energy: f64,
     dissipated: f64,
     mean_force: DVec2,
     mean_torque: DVec2,
+    /// Which brakes held over the last integration step.
+    stuck: [bool; 2],
+    /// The hand's set point when driven from outside (a mouse), m.
+    hand_target: Option<DVec2>,
+    last: Option<WallFollowSnapshot>,
 }
 
 impl WallFollow {
     /// Validates `p` and builds the scene at its start.
     pub fn new(p: &WallFollowParams) -> Result<Self, Error> {
-        check(p.link_mass[0], "link mass 1")?;
-        check(p.link_mass[1], "link mass 2")?;
-        check(p.handle_mass, "handle mass")?;
-        check_positive(p.rotor_inertia, "rotor inertia")?;
-        check(p.joint_damping, "joint damping")?;
-        check(p.wall_damping, "wall damping")?;
-        check(p.brake_lag, "brake lag")?;
-        check(p.residual_torque, "residual torque")?;
-        check_positive(p.stick_band, "stick band")?;
-        check_positive(p.counts_per_rev, "counts per revolution")?;
-        check(p.hand_stiffness, "hand stiffness")?;
-        check(p.hand_damping, "hand damping")?;
-        check(p.press_force, "press force")?;
-        check(p.hand_speed, "hand speed")?;
-        check(p.approach_speed, "approach speed")?;
-        check_positive(p.duration, "duration")?;
+        non_negative(p.link_mass[0], Param::Other("link mass 1"))?;
+        non_negative(p.link_mass[1], Param::Other("link mass 2"))?;
+        non_negative(p.handle_mass, Param::Other("handle mass"))?;
+        positive(p.rotor_inertia, Param::Other("rotor inertia"))?;
+        non_negative(p.joint_damping, Param::Other("joint damping"))?;
+        non_negative(p.wall_damping, Param::Other("wall damping"))?;
+        non_negative(p.brake_lag, Param::Other("brake lag"))?;
+        non_negative(p.residual_torque, Param::Other("residual torque"))?;
+        positive(p.stick_band, Param::Other("stick band"))?;
+        positive(p.counts_per_rev, Param::Other("counts per revolution"))?;
+        non_negative(p.grip_stiffness, Param::Other("grip stiffness"))?;
+        non_negative(p.grip_damping, Param::Other("grip damping"))?;
+        non_negative(p.press_force, Param::Other("press force"))?;
+        non_negative(p.hand_speed, Param::Other("hand speed"))?;
+        non_negative(p.approach_speed, Param::Other("approach speed"))?;
+        positive(p.duration, Param::Other("duration"))?;
         if p.release_time.is_nan() {
             return Err(Error::NonFinite(Param::Other("release time")));
         }
@@ -384,12 +375,64 @@ impl WallFollow {
             q: home,
             qd: DVec2::ZERO,
             brake: BrakeTorque::default(),
-            k: 0,
+            sample: 0,
             energy: 0.0,
             dissipated: 0.0,
             mean_force: DVec2::ZERO,
             mean_torque: DVec2::ZERO,
+            stuck: [false; 2],
+            hand_target: None,
+            last: None,
         })
+    }
+
+    /// Retunes the running scene to `p`. Where the state survives (the same method, period,
+    /// estimators, encoder, anchoring, tendon, start and sub-steps: e.g. a new `b`, `k`, wall
+    /// damping, wall position, masses, brake hardware or hand) the run goes on from its current
+    /// state ([`Retune::Live`]; the core zeroes the waves on a change of `b`); otherwise the
+    /// scene restarts from its start under `p` ([`Retune::Reset`]). Refused parameters leave the
+    /// scene as it was.
+    pub fn set_params(&mut self, p: &WallFollowParams) -> Result<Retune, Error> {
+        let fresh = WallFollow::new(p)?;
+        let a = &self.p;
+        let live = a.method == p.method
+            && a.period == p.period
+            && a.estimator == p.estimator
+            && a.shaft_estimator == p.shaft_estimator
+            && a.counts_per_rev == p.counts_per_rev
+            && a.anchor == p.anchor
+            && a.k1 == p.k1
+            && a.k2 == p.k2
+            && a.start == p.start
+            && a.substeps == p.substeps;
+        let target = self.hand_target;
+        if live {
+            self.p = fresh.p;
+            self.cfg = fresh.cfg;
+            self.inertia = fresh.inertia;
+            self.hw = fresh.hw;
+        } else {
+            *self = fresh;
+            self.hand_target = target;
+        }
+        Ok(if live { Retune::Live } else { Retune::Reset })
+    }
+
+    /// Drives the hand from outside: its spring-damper (the scene's `grip_stiffness` and
+    /// `grip_damping`) pulls the handle toward `target` (m), at rest; `None` returns to the
+    /// scene's scripted hand. A non-finite target is refused.
+    pub fn set_hand_target(&mut self, target: Option<DVec2>) -> Result<(), Error> {
+        if let Some(t) = target {
+            wtdr_core::finite(t.x, Param::Other("hand target"))?;
+            wtdr_core::finite(t.y, Param::Other("hand target"))?;
+        }
+        self.hand_target = target;
+        Ok(())
+    }
+
+    /// The parameters the scene runs.
+    pub fn params(&self) -> &WallFollowParams {
+        &self.p
     }
 
     /// The controller configuration the scene runs.
@@ -404,7 +447,7 @@ impl WallFollow {
 
     /// Time (s) of the state the next row describes.
     pub fn time(&self) -> f64 {
-        self.k as f64 * self.p.period
+        self.sample as f64 * self.p.period
     }
 
     /// One paragraph on the model and integrator.
@@ -423,8 +466,8 @@ impl WallFollow {
             self.p.brake_max_torque,
             self.p.brake_lag * 1e3,
             self.p.counts_per_rev,
-            self.p.hand_stiffness,
-            self.p.hand_damping,
+            self.p.grip_stiffness,
+            self.p.grip_damping,
             self.p.hand_speed,
             self.p.press_force,
             self.p.wall_y,
@@ -437,12 +480,15 @@ impl WallFollow {
 
     /// The hand's force on the handle at time `t`: a spring-damper toward a target that moves
     /// along +x at `hand_speed` and toward the wall at `approach_speed` until it is
-    /// `press_force / hand_stiffness` beyond the surface.
+    /// `press_force / grip_stiffness` beyond the surface.
     fn hand_force(&self, t: f64, p: DVec2, pd: DVec2) -> DVec2 {
         let hp = &self.p;
+        if let Some(target) = self.hand_target {
+            return hp.grip_stiffness * (target - p) - hp.grip_damping * pd;
+        }
         let y_end = hp.wall_y
-            + if hp.hand_stiffness > 0.0 {
-                hp.press_force / hp.hand_stiffness
+            + if hp.grip_stiffness > 0.0 {
+                hp.press_force / hp.grip_stiffness
             } else {
                 0.0
             };
@@ -459,7 +505,7 @@ impl WallFollow {
         }
         let target = DVec2::new(hp.start[0] + hp.hand_speed * t, y);
         let target_v = DVec2::new(hp.hand_speed, vy);
-        hp.hand_stiffness * (target - p) + hp.hand_damping * (target_v - pd)
+        hp.grip_stiffness * (target - p) + hp.grip_damping * (target_v - pd)
     }
 
     fn counts(&self) -> [i32; 2] {
@@ -537,10 +583,36 @@ impl WallFollow {
         for (r, v) in row.iter_mut().zip(values) {
             *r = v;
         }
+        let currents = [cmd.output[0] as f64, cmd.output[1] as f64];
+        let brake = |i: usize| {
+            if currents[i] == 0.0 {
+                BrakeState::Released
+            } else if self.stuck[i] {
+                BrakeState::Holding
+            } else {
+                BrakeState::Slipping
+            }
+        };
+        self.last = Some(WallFollowSnapshot {
+            t,
+            joint_angles: self.q,
+            handle: p,
+            handle_velocity: pd,
+            elbow: self.arm.elbow(self.q),
+            desired_force: DVec2::new(detail.desired.x as f64, detail.desired.y as f64),
+            displayed_force: self.mean_force,
+            hand_force: hand,
+            currents,
+            brakes: [brake(0), brake(1)],
+            wall_y: self.p.wall_y,
+            penetration: p.y - self.p.wall_y,
+            energy: self.energy,
+            status: cmd.status,
+        });
         let y0 = p.y;
         self.advance(t, [cmd.output[0] as f64, cmd.output[1] as f64]);
         self.energy += tel.force as f64 * (self.arm.forward(self.q).y - y0);
-        self.k += 1;
+        self.sample += 1;
     }
 
     /// Integrates the plant over one period under constant currents.
@@ -576,6 +648,7 @@ impl WallFollow {
             );
             let omega_new = omega + fr.acceleration * h;
             self.dissipated -= fr.torque.dot(omega_new) * h;
+            self.stuck = fr.stuck;
             torque_sum += fr.torque;
             if let Some(jit) = self.arm.jacobian_inv_t(q, 1e-9) {
                 force_sum += jit.mul_vec2(self.tendon.joint_torque(fr.torque));
@@ -628,6 +701,35 @@ impl Scene for WallFollow {
     fn step(&mut self, row: &mut [f64]) {
         WallFollow::step(self, row)
     }
+
+    fn reset(&mut self) {
+        self.st = self.cfg.new_state();
+        self.q = self.home;
+        self.qd = DVec2::ZERO;
+        self.brake = BrakeTorque::default();
+        self.sample = 0;
+        self.energy = 0.0;
+        self.dissipated = 0.0;
+        self.mean_force = DVec2::ZERO;
+        self.mean_torque = DVec2::ZERO;
+        self.stuck = [false; 2];
+        self.last = None;
+    }
+
+    fn snapshot(&self) -> Snapshot {
+        Snapshot::WallFollow(self.last.unwrap_or_else(|| {
+            let p = self.arm.forward(self.q);
+            WallFollowSnapshot {
+                joint_angles: self.q,
+                handle: p,
+                elbow: self.arm.elbow(self.q),
+                hand_force: self.hand_force(0.0, p, DVec2::ZERO),
+                wall_y: self.p.wall_y,
+                penetration: p.y - self.p.wall_y,
+                ..WallFollowSnapshot::default()
+            }
+        }))
+    }
 }
 
 /// Runs the scene for `p.duration` seconds, every sample kept.
@@ -645,7 +747,7 @@ pub const SETTLE: f64 = 0.25;
 
 /// The scene's figures of merit, computed on the exact handle motion.
 #[derive(Clone, Copy, Debug, PartialEq, Default)]
-pub struct Metrics {
+pub struct ContactMetrics {
     /// Time of the first contact (s); NaN if the handle never reached the wall.
     pub first_contact: f64,
     /// Contact/non-contact switches after the first contact, with [`CONTACT_HYSTERESIS`].
@@ -665,7 +767,7 @@ pub struct Metrics {
 }
 
 /// Metrics of a finished run.
-pub fn metrics(c: &Table) -> Metrics {
+pub fn metrics(c: &Table) -> ContactMetrics {
     let t = c.t();
     let (Some(pen), Some(yd), Some(x), Some(dis)) = (
         c.column("penetration"),
@@ -673,13 +775,13 @@ pub fn metrics(c: &Table) -> Metrics {
         c.column("x"),
         c.column("brake_dissipated"),
     ) else {
-        return Metrics::default();
+        return ContactMetrics::default();
     };
-    let mut m = Metrics {
+    let mut m = ContactMetrics {
         first_contact: f64::NAN,
         penetration_max: pen.iter().copied().fold(f64::NEG_INFINITY, f64::max),
         dissipated_min: dis.iter().copied().fold(f64::INFINITY, f64::min),
-        ..Metrics::default()
+        ..ContactMetrics::default()
     };
     let mut contact = false;
     let mut first = None;
@@ -746,8 +848,8 @@ pub fn contact_damping(p: &WallFollowParams) -> Result<f64, Error> {
     let n = (10.0 / p.period) as usize;
     let (mut sxx, mut sxv, mut svv, mut sfx, mut sfv, mut sf) = (0.0, 0.0, 0.0, 0.0, 0.0, 0.0);
     let mut rows = Vec::with_capacity(n / 2);
-    for k in 0..n {
-        let t = k as f64 * p.period;
+    for sample in 0..n {
+        let t = sample as f64 * p.period;
         let x = x0 + amp * (w * t).sin();
         cfg.step(
             &mut st,
@@ -756,7 +858,7 @@ pub fn contact_damping(p: &WallFollowParams) -> Result<f64, Error> {
                 hand: [0.0; 2],
             },
         );
-        if k >= n / 2 {
+        if sample >= n / 2 {
             let f = st.telemetry().force as f64;
             rows.push((amp * (w * t).sin(), amp * w * (w * t).cos(), f));
             sf += f;
@@ -805,9 +907,9 @@ pub struct SweepPoint {
     /// Its value (in the unit of [`WallFollowParams`]; `mass scale` is a factor on every mass).
     pub value: f64,
     /// Metrics of the conventional interface (fig. 12).
-    pub conventional: Metrics,
-    /// Metrics through WTDR (fig. 14).
-    pub wtdr: Metrics,
+    pub conventional: ContactMetrics,
+    /// ContactMetrics through WTDR (fig. 14).
+    pub wtdr: ContactMetrics,
 }
 
 impl SweepPoint {
@@ -861,7 +963,7 @@ pub fn sweep_grid(base: &WallFollowParams) -> Vec<(&'static str, f64, WallFollow
             "hand stiffness",
             v,
             WallFollowParams {
-                hand_stiffness: v,
+                grip_stiffness: v,
                 ..*base
             },
         ));
@@ -994,34 +1096,101 @@ pub fn chatter_grid(base: &WallFollowParams) -> Vec<(usize, usize, WallFollowPar
     out
 }
 
-/// Runs [`sweep_grid`]: both methods at every point.
-pub fn robustness_sweep(base: &WallFollowParams) -> Result<Vec<SweepPoint>, Error> {
-    sweep_grid(base)
-        .into_iter()
-        .map(|(parameter, value, p)| {
-            let conventional = metrics(&run(&WallFollowParams {
-                method: Method::Conventional,
-                ..p
-            })?);
-            let wtdr = metrics(&run(&WallFollowParams {
-                method: Method::Wtdr,
-                ..p
-            })?);
-            Ok(SweepPoint {
-                parameter,
-                value,
-                conventional,
-                wtdr,
-            })
+/// The wall-following sweeps: points of the scene, each run with both methods into a
+/// [`SweepPoint`]. The robustness sweep ([`sweep_grid`]) and the chatter map ([`chatter_grid`])
+/// are two sets of points of this one loop.
+#[derive(Clone, Debug, PartialEq)]
+pub struct WallFollowSweep {
+    /// Label, value and parameters of each point.
+    pub points: Vec<(&'static str, f64, WallFollowParams)>,
+}
+
+impl WallFollowSweep {
+    /// The robustness sweep around `base` ([`sweep_grid`]).
+    pub fn robustness(base: &WallFollowParams) -> Self {
+        Self {
+            points: sweep_grid(base),
+        }
+    }
+
+    /// The chatter map around `base` ([`chatter_grid`]); point `index` lies at
+    /// [`chatter_coordinates`]`(index)`, its label is `map` and its value 0.
+    pub fn chatter_map(base: &WallFollowParams) -> Self {
+        Self {
+            points: chatter_grid(base)
+                .into_iter()
+                .map(|(_, _, p)| ("map", 0.0, p))
+                .collect(),
+        }
+    }
+
+    /// Runs every point (see [`crate::sweep::run`]): `on_cell` gets each finished point with its
+    /// index and the progress; once `cancel` is set no new point starts and the points done are
+    /// returned with `complete: false`.
+    pub fn run_with(
+        &self,
+        on_cell: &(dyn Fn(CellUpdate<'_, SweepPoint>) + Sync),
+        cancel: &AtomicBool,
+    ) -> Result<Swept<SweepPoint>, Error> {
+        sweep::run(self, on_cell, cancel)
+    }
+
+    /// Every point, in order.
+    pub fn run(&self) -> Result<Vec<SweepPoint>, Error> {
+        self.run_with(&|_| (), &AtomicBool::new(false))?
+            .into_complete()
+            .ok_or(Error::OutOfRange(Param::Other("sweep")))
+    }
+
+    /// The sweep as a job that runs a bounded number of points per [`SweepJob::step`].
+    pub fn job(self) -> SweepJob<Self> {
+        SweepJob::new(self)
+    }
+}
+
+impl Cells for WallFollowSweep {
+    type Cell = SweepPoint;
+
+    fn cell_count(&self) -> usize {
+        self.points.len()
+    }
+
+    fn run_cell(&self, index: usize) -> Result<SweepPoint, Error> {
+        let Some(&(parameter, value, p)) = self.points.get(index) else {
+            return Err(Error::OutOfRange(Param::Other("sweep point")));
+        };
+        let conventional = metrics(&run(&WallFollowParams {
+            method: Method::Conventional,
+            ..p
+        })?);
+        let wtdr = metrics(&run(&WallFollowParams {
+            method: Method::Wtdr,
+            ..p
+        })?);
+        Ok(SweepPoint {
+            parameter,
+            value,
+            conventional,
+            wtdr,
         })
-        .collect()
+    }
+}
+
+/// `(lag index, press index)` of point `index` of the chatter map.
+pub fn chatter_coordinates(index: usize) -> (usize, usize) {
+    (index / MAP_PRESS.len(), index % MAP_PRESS.len())
+}
+
+/// Runs the robustness sweep ([`sweep_grid`]): both methods at every point.
+pub fn robustness_sweep(base: &WallFollowParams) -> Result<Vec<SweepPoint>, Error> {
+    WallFollowSweep::robustness(base).run()
 }
 
 #[cfg(test)]
 mod tests {
     use super::*;
 
-    fn run_ok(p: &WallFollowParams) -> (Table, Metrics) {
+    fn run_ok(p: &WallFollowParams) -> (Table, ContactMetrics) {
         let c = run(p).unwrap();
         let m = metrics(&c);
         (c, m)
@@ -1034,8 +1203,8 @@ mod tests {
     #[test]
     fn free_arm_conserves_energy() {
         let p = WallFollowParams {
-            hand_stiffness: 0.0,
-            hand_damping: 0.0,
+            grip_stiffness: 0.0,
+            grip_damping: 0.0,
             press_force: 0.0,
             hand_speed: 0.0,
             approach_speed: 0.0,
@@ -1207,14 +1376,14 @@ mod tests {
             let pen = c.column("penetration").unwrap();
             let i1 = c.column("current1").unwrap();
             let i2 = c.column("current2").unwrap();
-            for k in (0..t.len()).filter(|&k| t[k] > 2.2) {
-                assert!(pen[k] < -1e-3, "{method:?} t = {}", t[k]);
+            for n in (0..t.len()).filter(|&n| t[n] > 2.2) {
+                assert!(pen[n] < -1e-3, "{method:?} t = {}", t[n]);
                 assert!(
-                    i1[k] == 0.0 && i2[k] == 0.0,
+                    i1[n] == 0.0 && i2[n] == 0.0,
                     "{method:?} t = {}: {} {}",
-                    t[k],
-                    i1[k],
-                    i2[k]
+                    t[n],
+                    i1[n],
+                    i2[n]
                 );
             }
         }
