@@ -217,6 +217,7 @@ const PRESS: WireSample = WireSample {
 };
 
 #[test]
+#[cfg_attr(feature = "bench-no-watchdog", ignore = "a build without the watchdog")]
 fn the_watchdog_is_armed_by_a_parameter_set_and_trips_one_ms_after_its_period() {
     let mut dev = device(10);
     let mut out = [0u8; MAX_FRAME];
@@ -238,6 +239,7 @@ fn the_watchdog_is_armed_by_a_parameter_set_and_trips_one_ms_after_its_period() 
 }
 
 #[test]
+#[cfg_attr(feature = "bench-no-watchdog", ignore = "a build without the watchdog")]
 fn only_fresh_samples_feed_the_watchdog() {
     let mut dev = device(10);
     let mut out = [0u8; MAX_FRAME];
@@ -300,6 +302,7 @@ fn a_duplicate_or_late_sample_gets_the_previous_command_without_a_step() {
 }
 
 #[test]
+#[cfg_attr(feature = "bench-no-watchdog", ignore = "a build without the watchdog")]
 fn set_watchdog_accepts_the_protocol_range_only() {
     let mut dev = device(100);
     for bad in [0, WATCHDOG_MAX_MS + 1, u16::MAX] {
@@ -319,12 +322,18 @@ fn set_watchdog_accepts_the_protocol_range_only() {
         );
         assert_eq!(dev.watchdog_ms(), good);
     }
-    // Without the test build, no fault on request.
-    assert_eq!(
-        req(&mut dev, 2, Request::TestFault(TestFault::Panic), 0),
-        Response::Error(ErrorCode::Unsupported)
-    );
-    assert_eq!(dev.test_fault(), None);
+    // Only the test build brings a fault about on request.
+    let fault = Request::TestFault(TestFault::Panic);
+    if cfg!(feature = "test-faults") {
+        assert_eq!(req(&mut dev, 2, fault, 0), Response::Ack);
+        assert_eq!(dev.test_fault(), Some(TestFault::Panic));
+    } else {
+        assert_eq!(
+            req(&mut dev, 2, fault, 0),
+            Response::Error(ErrorCode::Unsupported)
+        );
+        assert_eq!(dev.test_fault(), None);
+    }
 }
 
 #[test]

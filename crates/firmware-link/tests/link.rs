@@ -230,6 +230,7 @@ fn non_finite_or_invalid_params_are_refused_naming_the_parameter() {
 }
 
 #[test]
+#[cfg_attr(feature = "bench-no-watchdog", ignore = "a build without the watchdog")]
 fn watchdog_trips_and_reports_within_its_period() {
     const PERIOD_MS: u16 = 50;
     let mut r = rig(PERIOD_MS);
