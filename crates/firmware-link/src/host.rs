@@ -673,8 +673,8 @@ fn kill_with_parent(cmd: &mut Process) {
 fn kill_with_parent(_cmd: &mut Process) {}
 
 /// Runs `device` on `port` until `stop` is set: the firmware's main loop, on the host (for
-/// tests over a pty pair and for exercising a host tool without a board). The clock is the
-/// time since the call, in ms.
+/// tests over a pty pair and for exercising a host tool without a board), with the same bounded
+/// [`crate::device::Device::pass`]. The clock is the time since the call, in ms.
 pub fn serve<C: crate::device::Controller>(
     port: &mut dyn SerialPort,
     device: &mut crate::device::Device<C>,
@@ -683,24 +683,57 @@ pub fn serve<C: crate::device::Controller>(
     use std::sync::atomic::Ordering;
     let start = Instant::now();
     let mut out = [0u8; MAX_FRAME];
-    let mut chunk = [0u8; 256];
     port.set_timeout(Duration::from_millis(1))?;
+    let mut bytes = BufferedPort {
+        port,
+        buf: [0; 256],
+        at: 0,
+        len: 0,
+        error: None,
+    };
     while !stop.load(Ordering::Relaxed) {
-        let now = || u32::try_from(start.elapsed().as_millis()).unwrap_or(u32::MAX);
-        match port.read(&mut chunk) {
-            Ok(n) => {
-                for &b in chunk.get(..n).unwrap_or(&[]) {
-                    if let Some(reply) = device.on_byte(b, now(), &mut out) {
-                        port.write_all(reply)?;
-                    }
-                }
-            }
-            Err(e) if e.kind() == std::io::ErrorKind::TimedOut => {}
-            Err(e) => return Err(e),
-        }
-        if let Some(report) = device.poll(now(), &mut out) {
-            port.write_all(report)?;
+        let now = u32::try_from(start.elapsed().as_millis()).unwrap_or(u32::MAX);
+        device.pass(&mut bytes, now, &mut out);
+        if let Some(e) = bytes.error.take() {
+            return Err(e);
         }
     }
     Ok(())
+}
+
+/// A serial port as the device's byte [`crate::device::Port`]: reads in chunks (waiting at most
+/// the port's timeout for one), keeps the first I/O error for the caller.
+struct BufferedPort<'a> {
+    port: &'a mut dyn SerialPort,
+    buf: [u8; 256],
+    at: usize,
+    len: usize,
+    error: Option<std::io::Error>,
+}
+
+impl crate::device::Port for BufferedPort<'_> {
+    fn read(&mut self) -> Option<u8> {
+        if self.at == self.len && self.error.is_none() {
+            self.at = 0;
+            self.len = match self.port.read(&mut self.buf) {
+                Ok(n) => n,
+                Err(e) if e.kind() == std::io::ErrorKind::TimedOut => 0,
+                Err(e) => {
+                    self.error = Some(e);
+                    0
+                }
+            };
+        }
+        let b = *self.buf.get(self.at).filter(|_| self.at < self.len)?;
+        self.at += 1;
+        Some(b)
+    }
+
+    fn write_all(&mut self, bytes: &[u8]) {
+        if self.error.is_none() {
+            if let Err(e) = self.port.write_all(bytes) {
+                self.error = Some(e);
+            }
+        }
+    }
 }
