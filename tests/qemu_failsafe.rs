@@ -89,6 +89,34 @@ fn qemu_watchdog_zeroes_the_output_one_sample_after_its_period_when_the_host_fal
 }
 
 #[test]
+fn qemu_watchdog_trips_on_time_while_a_byte_stream_floods_the_line() {
+    let (_guard, _qemu, mut link, _) = qemu_common::start(&firmware_elf());
+    const PERIOD_MS: u16 = 20;
+    pressing(&mut link, PERIOD_MS);
+    // Line noise without a delimiter, as fast as the pty takes it, for ten periods and more:
+    // the device reads at most 64 bytes a pass, so its watchdog check still runs every tick.
+    let noise = [0x55u8; 1024];
+    let end = Instant::now() + Duration::from_millis(300);
+    let mut sent = 0;
+    while Instant::now() < end {
+        link.send_raw(&noise).unwrap();
+        sent += noise.len();
+    }
+    assert!(sent >= 4096, "{sent} bytes of noise");
+    assert_eq!(
+        link.wait_fault(Duration::from_secs(5)).unwrap(),
+        Fault::Watchdog
+    );
+    // The next request ends the over-long frame the noise left open, and is lost in it: the
+    // device says so at once, with the sequence number it expected next, that of this request.
+    assert_eq!(
+        link.request(Request::GetParams).unwrap(),
+        Response::Error(ErrorCode::Malformed(firmware_link::DecodeError::Overflow))
+    );
+    assert_tripped_on_time(&mut link, PERIOD_MS);
+}
+
+#[test]
 fn qemu_watchdog_is_not_fed_by_requests_other_than_samples() {
     let (_guard, _qemu, mut link, _) = qemu_common::start(&firmware_elf());
     const PERIOD_MS: u16 = 20;

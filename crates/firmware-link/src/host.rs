@@ -311,6 +311,12 @@ impl Link {
         }
     }
 
+    /// Writes `bytes` to the line as they are, outside the protocol (tests of how a device
+    /// copes with line noise).
+    pub fn send_raw(&mut self, bytes: &[u8]) -> Result<(), LinkError> {
+        self.port.write_all(bytes).map_err(LinkError::Io)
+    }
+
     /// Version handshake.
     pub fn hello(&mut self) -> Result<DeviceInfo, LinkError> {
         self.hello_within(self.timeout)
