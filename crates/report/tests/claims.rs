@@ -384,7 +384,11 @@ fn fig9a_ripple_comes_from_the_encoder_counts() {
     use device_sim::wall1d::{Wall1d, Wall1dParams};
     let ripple = |counts_per_metre: f32| {
         let mut p = Wall1dParams::paper(Wall1dMethod::Wtdr);
-        p.controller.counts_per_unit = counts_per_metre;
+        p.controller.device =
+            wtdr_core::controller::Device::OneDof(wtdr_core::controller::OneDofParams {
+                counts_per_metre,
+                position_limit: p.position_limit(),
+            });
         let mut s = Wall1d::new(&p).unwrap();
         let f: Vec<f64> = (0..2000).map(|_| s.step_sample().f).collect();
         let tail = &f[1900..];
@@ -395,9 +399,7 @@ fn fig9a_ripple_comes_from_the_encoder_counts() {
         let mean2: Vec<f64> = tail.windows(2).map(|w| 0.5 * (w[0] + w[1])).collect();
         (pp(tail), pp(&mean2))
     };
-    let fine = Wall1dParams::paper(Wall1dMethod::Wtdr)
-        .controller
-        .counts_per_unit;
+    let fine = Wall1dParams::paper(Wall1dMethod::Wtdr).counts_per_metre();
     let (r_fine, m_fine) = ripple(fine);
     let (r_coarse, m_coarse) = ripple(fine / 10.0);
     assert!(r_coarse > 3.0 * r_fine, "{r_coarse} vs {r_fine}");
