@@ -46,9 +46,9 @@ fn identical_traces(method: Wall1dMethod) {
         .expect("PIL run through QEMU");
     let mut sim = Wall1d::new(&scene).unwrap();
     let mut contact = 0;
-    for (k, f) in fw.rows.iter().enumerate() {
+    for (n, f) in fw.rows.iter().enumerate() {
         let h = sim.step_sample();
-        let t = k as f64 * 1e-3;
+        let t = n as f64 * 1e-3;
         assert_eq!(h.x.to_bits(), f.x.to_bits(), "t = {t}: x");
         assert_eq!(h.xdot.to_bits(), f.xdot.to_bits(), "t = {t}: xdot");
         assert_eq!(
@@ -146,12 +146,11 @@ fn wall_follow_identical(method: Method) {
     assert_eq!(fw.table.names(), host.names());
     for name in host.names() {
         let (h, f) = (host.column(name).unwrap(), fw.table.column(name).unwrap());
-        for (k, (a, b)) in h.iter().zip(f).enumerate() {
+        for (n, (a, b)) in h.iter().zip(f).enumerate() {
             assert_eq!(
                 a.to_bits(),
                 b.to_bits(),
-                "t = {} ms: {name} host {a} vs firmware {b}",
-                k
+                "t = {n} ms: {name} host {a} vs firmware {b}"
             );
         }
     }

@@ -120,7 +120,7 @@ fn mul3(a: &[[f64; 3]; 3], b: &[[f64; 3]; 3]) -> [[f64; 3]; 3] {
     let mut c = [[0.0; 3]; 3];
     for i in 0..3 {
         for j in 0..3 {
-            c[i][j] = (0..3).map(|k| a[i][k] * b[k][j]).sum();
+            c[i][j] = (0..3).map(|m| a[i][m] * b[m][j]).sum();
         }
     }
     c

@@ -53,7 +53,7 @@ fn quarter_rate_amplitude(f: &[f64], start: usize, w: usize) -> f64 {
 fn pushed(estimator: Estimator, samples: usize) -> Vec<f64> {
     let mut l = free_loop(estimator);
     (0..samples)
-        .map(|k| l.step_linear(if k < 10 { 3.0 } else { 0.0 }))
+        .map(|n| l.step_linear(if n < 10 { 3.0 } else { 0.0 }))
         .collect()
 }
 

@@ -4,7 +4,7 @@ use device_sim::{record, Scene, Snapshot, Table, Wall1dSnapshot};
 
 /// A scene whose exact answer is known: x(t) = t^2 sampled at T.
 struct Parabola {
-    k: usize,
+    n: usize,
 }
 
 impl Scene for Parabola {
@@ -21,16 +21,16 @@ impl Scene for Parabola {
         vec!["x", "f"]
     }
     fn time(&self) -> f64 {
-        self.k as f64 * 0.01
+        self.n as f64 * 0.01
     }
     fn step(&mut self, row: &mut [f64]) {
         let t = self.time();
         row[0] = t * t;
         row[1] = -1.0;
-        self.k += 1;
+        self.n += 1;
     }
     fn reset(&mut self) {
-        self.k = 0;
+        self.n = 0;
     }
     fn snapshot(&self) -> Snapshot {
         Snapshot::Wall1d(Wall1dSnapshot::default())
@@ -39,7 +39,7 @@ impl Scene for Parabola {
 
 #[test]
 fn record_keeps_time_first_and_decimates() {
-    let mut s = Parabola { k: 0 };
+    let mut s = Parabola { n: 0 };
     // 1 s at 10 ms is 100 samples; every 10th kept is 10 rows at t = 0, 0.1, ..., 0.9.
     let t = record(&mut s, 1.0, 10);
     assert_eq!(t.names(), ["t", "x", "f"]);
