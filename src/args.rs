@@ -169,7 +169,7 @@ pub struct Wall1dArgs {
     pub x0: f64,
     /// Initial velocity, m/s.
     #[arg(long, default_value_t = 0.0, allow_negative_numbers = true)]
-    pub v0: f64,
+    pub xdot0: f64,
 }
 
 /// `x` as the controller's `f32`, or an error naming the parameter if it does not fit.
@@ -222,7 +222,7 @@ impl Wall1dArgs {
             }),
             hand,
             x0: self.x0,
-            v0: self.v0,
+            xdot0: self.xdot0,
         };
         Wall1d::new(&p).map_err(|e| e.to_string())?;
         Ok(p)

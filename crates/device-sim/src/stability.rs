@@ -3,7 +3,7 @@
 //! matrix probed from the implemented step; plus the parallel parameter sweeps of the maps.
 //!
 //! Simulation rule ([`judge`]): each run starts in contact at the ideal rest position
-//! `x* = f_h/k` with the velocity `v0 = ω x*/2`, `ω = √(k/m_d)` ([`perturbed_equilibrium`]), so an
+//! `x* = f_h/k` with the velocity `xdot0 = ω x*/2`, `ω = √(k/m_d)` ([`perturbed_equilibrium`]), so an
 //! ideal spring would oscillate between `x*/2` and `3x*/2` and never leave the wall. The run of
 //! duration `D` is split in quarters; with `A(q)` the peak-to-peak excursion of `x` over quarter
 //! `q`, and `G(q) = max(0, −min E_abs)` the energy generated so far (the minimum taken up to the
@@ -69,7 +69,7 @@ pub fn perturbed_equilibrium(p: &mut Wall1dParams) {
     let pen = p.ideal_penetration();
     let omega = (p.controller.stiffness as f64 / p.mass).sqrt();
     p.x0 = p.controller.wall_position as f64 + pen;
-    p.v0 = 0.5 * omega * pen;
+    p.xdot0 = 0.5 * omega * pen;
 }
 
 /// Runs `wall1d` for `duration` seconds and gathers [`GrowthStats`] without storing a table.
@@ -82,7 +82,7 @@ pub fn growth_stats(params: &Wall1dParams, duration: f64) -> Result<GrowthStats,
     let mut finite = true;
     let mut left = false;
     let wall = params.controller.wall_position as f64;
-    let (x0, xdot0) = (params.x0, params.v0);
+    let (x0, xdot0) = (params.x0, params.xdot0);
     let m = params.mass + params.hand.mass();
     for i in 0..steps {
         let o = scene.step_sample();

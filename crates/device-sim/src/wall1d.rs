@@ -185,7 +185,7 @@ pub struct Wall1dParams {
     /// Initial position, m.
     pub x0: f64,
     /// Initial velocity, m/s.
-    pub v0: f64,
+    pub xdot0: f64,
 }
 
 /// Finest encoder the controller accepts over the scene's ±[`POSITION_LIMIT`]: its counts must
@@ -212,7 +212,7 @@ impl Default for Wall1dParams {
             device_damping: 0.0,
             hand: Hand::Force(3.0),
             x0: 0.0,
-            v0: 0.0,
+            xdot0: 0.0,
         }
     }
 }
@@ -302,7 +302,7 @@ impl Wall1dPlant {
             hand: p.hand,
             counts_per_unit: p.controller.counts_per_unit as f64,
             x: p.x0,
-            xdot: p.v0,
+            xdot: p.xdot0,
             energy: PlantEnergy::default(),
         }
     }
@@ -398,7 +398,7 @@ impl Wall1d {
         positive(p.mass, Param::Mass)?;
         non_negative(p.device_damping, Param::Damping)?;
         finite(p.x0, Param::Other("initial position"))?;
-        finite(p.v0, Param::Other("initial velocity"))?;
+        finite(p.xdot0, Param::Other("initial velocity"))?;
         let config = Config::new(&p.controller)?;
         match p.hand {
             Hand::Force(f) => {
@@ -663,7 +663,7 @@ impl Scene for Wall1d {
     fn reset(&mut self) {
         self.state = self.config.new_state();
         self.plant.x = self.params.x0;
-        self.plant.xdot = self.params.v0;
+        self.plant.xdot = self.params.xdot0;
         self.plant.energy = PlantEnergy::default();
         self.sample = 0;
         self.last = None;

@@ -54,7 +54,7 @@ fn fig5_grows_at_the_rate_of_eq14s_negative_damping() {
 
     let mut q = p;
     perturbed_equilibrium(&mut q);
-    q.v0 *= 0.1;
+    q.xdot0 *= 0.1;
     let rest = q.x0;
     let mut s = Wall1d::new(&q).unwrap();
     let x: Vec<f64> = (0..1100).map(|_| s.step_sample().x - rest).collect();
@@ -184,7 +184,7 @@ fn free_space(est: Estimator) -> Wall1dParams {
     p.controller.estimator = est;
     p.controller.wall_position = 0.09;
     p.hand = Hand::Force(0.0);
-    p.v0 = 0.01;
+    p.xdot0 = 0.01;
     p
 }
 
