@@ -1,6 +1,8 @@
 //! Scenes for WTDR: the plants that the `wtdr-core` controller drives (a 1-DOF mass at a
 //! virtual wall, the two-link passive brake device), the scenes that step them and record a
-//! table of named columns, the stability judge and its sweeps, and the metrics of a run. Each
+//! table of named columns, the stability judge and its sweeps, and the metrics of a run; for an
+//! app, the paper's scenes as presets, typed per-sample snapshots, live retuning and a bounded
+//! history, and sweeps that report cell by cell and can be cancelled or run in slices. Each
 //! scene states its model and integrator. The crate never draws a chart, writes report text or
 //! JSON, or touches a terminal: it computes, and reports progress through callbacks; charts,
 //! `REPORT.md` and `summary.json` are `wtdr-report`'s, the progress bar is the CLI's.
