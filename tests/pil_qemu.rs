@@ -5,13 +5,14 @@
 //! (watchdog, refused parameters, version mismatch).
 //!
 //! Needs `qemu-system-arm` and the firmware ELF (`cd firmware && cargo build --release`, or
-//! `$WTDR_FIRMWARE_ELF`); without them these tests fail unless `WTDR_SKIP_QEMU=1`. QEMU tests
-//! run one at a time (a process-wide lock) and every wait has a hard timeout.
+//! `$WTDR_FIRMWARE_ELF`); without them these tests fail (`cargo test -- --skip qemu` leaves them
+//! out, counted as filtered out). QEMU tests run one at a time and every wait has a hard timeout.
 
 #[path = "../src/pil_plant.rs"]
 mod pil_plant;
 #[path = "../src/pil_wall_follow.rs"]
 mod pil_wall_follow;
+mod qemu_common;
 
 use device_sim::wall1d::{Wall1d, Wall1dMethod, Wall1dParams};
 use device_sim::wall_follow::{self, WallFollowParams};
@@ -19,31 +20,16 @@ use firmware_link::frame::Counters;
 use firmware_link::host::{firmware_elf, Link, LinkError, Qemu};
 use firmware_link::pil;
 use firmware_link::wire::{ErrorCode, Fault, Request, Response, PROTOCOL_VERSION};
-use pil_plant::Wall1dPlant;
-use std::sync::{Mutex, MutexGuard};
+use pil_plant::PilWall1d;
+use std::sync::MutexGuard;
 use std::time::{Duration, Instant};
 use wtdr_core::controller::{Method, Params, Sample};
 use wtdr_core::passivity::band_closed_form;
 use wtdr_core::velocity::Estimator;
 
-static QEMU_LOCK: Mutex<()> = Mutex::new(());
-
-/// QEMU with the firmware and an open link, or `None` when `WTDR_SKIP_QEMU=1`.
+/// QEMU with the release firmware and an open link.
 fn qemu() -> Option<(MutexGuard<'static, ()>, Qemu, Link)> {
-    let guard = QEMU_LOCK.lock().unwrap_or_else(|e| e.into_inner());
-    if std::env::var("WTDR_SKIP_QEMU").as_deref() == Ok("1") {
-        eprintln!("WTDR_SKIP_QEMU=1: QEMU test skipped");
-        return None;
-    }
-    let elf = firmware_elf();
-    let qemu = match Qemu::spawn(&elf, Duration::from_secs(20)) {
-        Ok(q) => q,
-        Err(e) => panic!("{e} (set WTDR_SKIP_QEMU=1 to skip the QEMU tests)"),
-    };
-    let (link, info) = qemu
-        .link(Duration::from_secs(3), Duration::from_secs(15))
-        .unwrap_or_else(|e| panic!("firmware on QEMU did not answer: {e}; {}", qemu.output()));
-    assert_eq!(info.protocol, PROTOCOL_VERSION);
+    let (guard, qemu, link, _) = qemu_common::start(&firmware_elf());
     Some((guard, qemu, link))
 }
 
@@ -52,7 +38,7 @@ fn identical_traces(method: Wall1dMethod) {
         return;
     };
     let scene = Wall1dParams::paper(method);
-    let (mut plant, controller_method, params) = Wall1dPlant::new(&scene).unwrap();
+    let (mut plant, controller_method, params) = PilWall1d::new(&scene).unwrap();
     link.set_params(controller_method, &params)
         .expect("paper parameters accepted");
     let before = link.counters();
@@ -62,10 +48,10 @@ fn identical_traces(method: Wall1dMethod) {
     let mut sim = Wall1d::new(&scene).unwrap();
     let mut contact = 0;
     for (k, f) in fw.rows.iter().enumerate() {
-        let h = sim.advance();
+        let h = sim.step_sample();
         let t = k as f64 * 1e-3;
         assert_eq!(h.x.to_bits(), f.x.to_bits(), "t = {t}: x");
-        assert_eq!(h.v.to_bits(), f.xdot.to_bits(), "t = {t}: xdot");
+        assert_eq!(h.xdot.to_bits(), f.xdot.to_bits(), "t = {t}: xdot");
         assert_eq!(
             h.f.to_bits(),
             f64::from(f.force).to_bits(),
@@ -222,17 +208,20 @@ fn qemu_watchdog_trips_when_the_host_falls_silent() {
         .expect("fault report");
     let waited = silent.elapsed();
     assert_eq!(fault, Fault::Watchdog);
-    // QEMU's SysTick runs on virtual time that follows the host clock; allow for emulator
-    // scheduling on a loaded machine but require the report to follow the period.
-    assert!(
-        waited >= Duration::from_millis(u64::from(PERIOD_MS) / 2),
-        "{waited:?}"
+    // The host clock sees the report late by the pty's polling and the emulator's scheduling;
+    // the device's own clock sees the trip exactly one 1 ms tick after the period (the main
+    // loop passes once per tick at least; see tests/qemu_failsafe.rs).
+    assert!(waited < Duration::from_secs(3), "{waited:?}");
+    let st = link.status().unwrap();
+    assert_eq!(st.fault, Some(Fault::Watchdog));
+    assert_eq!(st.output, [0.0, 0.0]);
+    assert_eq!(
+        st.fault_ms.wrapping_sub(st.fed_ms),
+        u32::from(PERIOD_MS) + 1,
+        "fed at {} ms, tripped at {} ms",
+        st.fed_ms,
+        st.fault_ms
     );
-    assert!(
-        waited < Duration::from_millis(u64::from(PERIOD_MS) + 1500),
-        "{waited:?}"
-    );
-    assert_eq!(link.status().unwrap().fault, Some(Fault::Watchdog));
     match link.step(&Sample::default()) {
         Err(LinkError::Device(ErrorCode::SafeState(Fault::Watchdog))) => {}
         other => panic!("expected the safe state, got {other:?}"),

@@ -24,7 +24,7 @@
 
 use crate::plant::Zoh;
 use crate::sweep::{self, CellUpdate, Cells, SweepJob};
-use crate::wall1d::{Hand, Wall1d, Wall1dMethod, Wall1dParams};
+use crate::wall1d::{Wall1d, Wall1dMethod, Wall1dParams};
 use std::sync::atomic::AtomicBool;
 use wtdr_core::analysis::Linearised;
 use wtdr_core::analysis::PROBE_CAPACITY;
@@ -41,7 +41,7 @@ pub const ENERGY_FLOOR: f64 = 0.05;
 
 /// What a stability run measured.
 #[derive(Clone, Copy, Debug, PartialEq)]
-pub struct RunStats {
+pub struct GrowthStats {
     /// Peak-to-peak `x` over the second quarter, m.
     pub amplitude_2: f64,
     /// Peak-to-peak `x` over the last quarter, m.
@@ -73,8 +73,8 @@ pub fn perturbed_equilibrium(p: &mut Wall1dParams) {
     p.v0 = 0.5 * omega * pen;
 }
 
-/// Runs `wall1d` for `duration` seconds and gathers [`RunStats`] without storing a table.
-pub fn run_stats(params: &Wall1dParams, duration: f64) -> Result<RunStats, Error> {
+/// Runs `wall1d` for `duration` seconds and gathers [`GrowthStats`] without storing a table.
+pub fn growth_stats(params: &Wall1dParams, duration: f64) -> Result<GrowthStats, Error> {
     let mut scene = Wall1d::new(params)?;
     let steps = crate::scene::steps_for(duration, params.controller.period as f64).max(4);
     let q = steps / 4;
@@ -83,29 +83,18 @@ pub fn run_stats(params: &Wall1dParams, duration: f64) -> Result<RunStats, Error
     let mut finite = true;
     let mut left = false;
     let wall = params.controller.wall_position as f64;
-    let (x0, v0) = (params.x0, params.v0);
-    let m = params.mass
-        + match params.hand {
-            Hand::Impedance { mass, .. } => mass,
-            Hand::Force(_) => 0.0,
-        };
+    let (x0, xdot0) = (params.x0, params.v0);
+    let m = params.mass + params.hand.mass();
     for i in 0..steps {
-        let o = scene.advance();
-        if !(o.x.is_finite() && o.v.is_finite() && o.f.is_finite()) || o.status.is_fault() {
+        let o = scene.step_sample();
+        if !(o.x.is_finite() && o.xdot.is_finite() && o.f.is_finite()) || o.status.is_fault() {
             finite = false;
             break;
         }
         emin = emin.min(o.energy);
         maxp = maxp.max(o.x - wall);
-        let w_hand = match params.hand {
-            Hand::Force(f) => f * (o.x - x0),
-            Hand::Impedance {
-                stiffness,
-                setpoint,
-                ..
-            } => 0.5 * stiffness * ((x0 - setpoint).powi(2) - (o.x - setpoint).powi(2)),
-        };
-        eabs_min = eabs_min.min(w_hand - 0.5 * m * (o.v * o.v - v0 * v0));
+        let w_hand = params.hand.work(x0, o.x);
+        eabs_min = eabs_min.min(w_hand - 0.5 * m * (o.xdot * o.xdot - xdot0 * xdot0));
         if (q..2 * q).contains(&i) {
             lo2 = lo2.min(o.x);
             hi2 = hi2.max(o.x);
@@ -116,15 +105,8 @@ pub fn run_stats(params: &Wall1dParams, duration: f64) -> Result<RunStats, Error
             left |= o.x <= wall;
         }
     }
-    let hand = match params.hand {
-        Hand::Force(f) => f,
-        Hand::Impedance {
-            stiffness,
-            setpoint,
-            ..
-        } => stiffness * setpoint,
-    };
-    Ok(RunStats {
+    let hand = params.hand.held_force();
+    Ok(GrowthStats {
         amplitude_2: hi2 - lo2,
         amplitude_4: hi4 - lo4,
         generated_2: g2,
@@ -139,7 +121,7 @@ pub fn run_stats(params: &Wall1dParams, duration: f64) -> Result<RunStats, Error
 }
 
 /// The simulation rule of this module: `true` when stable.
-pub fn judge(s: &RunStats) -> bool {
+pub fn judge(s: &GrowthStats) -> bool {
     s.finite
         && !s.left_wall_late
         && s.amplitude_4 <= GROWTH * s.amplitude_2 + s.amplitude_floor
@@ -159,6 +141,17 @@ impl ClosedLoop {
     /// The closed loop of `params` (constant-force or impedance hand; bilateral wall). `None`
     /// for TDPA, which is not linear.
     pub fn new(params: &Wall1dParams) -> Result<Option<Self>, Error> {
+        Self::with_wall(params, true)
+    }
+
+    /// The closed loop of `params` in free space: the scene's own unilateral wall, which the
+    /// loop never reaches as long as the device stays out of it, so it is linear there (the
+    /// free-space loop of eq. (22)). `None` for TDPA.
+    pub fn free_space(params: &Wall1dParams) -> Result<Option<Self>, Error> {
+        Self::with_wall(params, false)
+    }
+
+    fn with_wall(params: &Wall1dParams, bilateral: bool) -> Result<Option<Self>, Error> {
         if matches!(
             params.method,
             Wall1dMethod::Tdpa | Wall1dMethod::TdpaVelocity
@@ -168,24 +161,14 @@ impl ClosedLoop {
         // Validate the scene as a whole first, for the same error messages.
         Wall1d::new(params)?;
         let c = params.controller;
-        let renderer =
-            Renderer::<f64>::new(params.method.controller_method(), &c.renderer_params())?
-                .bilateral();
-        let t = c.period as f64;
-        let zoh = match params.hand {
-            Hand::Force(_) => Zoh::new(params.mass, params.device_damping, 0.0, t),
-            Hand::Impedance {
-                mass,
-                damping,
-                stiffness,
-                ..
-            } => Zoh::new(
-                params.mass + mass,
-                params.device_damping + damping,
-                stiffness,
-                t,
-            ),
-        };
+        let mut renderer =
+            Renderer::<f64>::new(params.method.controller_method(), &c.renderer_params())?;
+        if bilateral {
+            renderer = renderer.bilateral();
+        }
+        let zoh = params
+            .hand
+            .plant(params.mass, params.device_damping, c.period as f64);
         Ok(Some(Self {
             zoh,
             x: 0.0,
@@ -239,7 +222,7 @@ pub const RADIUS_TOLERANCE: f64 = 1e-9;
 /// Category of one cell of a stability map: the two judges (simulation, spectral radius)
 /// together.
 #[derive(Clone, Copy, Debug, PartialEq, Eq)]
-pub enum Verdict {
+pub enum Category {
     /// Both judges (simulation and spectral radius) say stable, or simulation only when no radius exists.
     Stable,
     /// Both judges say unstable, or simulation only when no radius exists.
@@ -250,22 +233,22 @@ pub enum Verdict {
     SimUnstableRadiusStable,
 }
 
-impl Verdict {
+impl Category {
     /// Every category, in legend order.
-    pub const ALL: [Verdict; 4] = [
-        Verdict::Stable,
-        Verdict::Unstable,
-        Verdict::SimStableRadiusUnstable,
-        Verdict::SimUnstableRadiusStable,
+    pub const ALL: [Category; 4] = [
+        Category::Stable,
+        Category::Unstable,
+        Category::SimStableRadiusUnstable,
+        Category::SimUnstableRadiusStable,
     ];
 
     /// Legend text.
     pub fn label(self) -> &'static str {
         match self {
-            Verdict::Stable => "stable",
-            Verdict::Unstable => "unstable",
-            Verdict::SimStableRadiusUnstable => "sim stable, radius >= 1",
-            Verdict::SimUnstableRadiusStable => "sim unstable, radius < 1",
+            Category::Stable => "stable",
+            Category::Unstable => "unstable",
+            Category::SimStableRadiusUnstable => "sim stable, radius >= 1",
+            Category::SimUnstableRadiusStable => "sim unstable, radius < 1",
         }
     }
 }
@@ -282,7 +265,7 @@ pub struct Cell {
     /// Spectral radius, if the closed loop is linear.
     pub radius: Option<f64>,
     /// The run's statistics.
-    pub stats: RunStats,
+    pub stats: GrowthStats,
 }
 
 impl Cell {
@@ -292,12 +275,12 @@ impl Cell {
     }
 
     /// Both verdicts as one map category.
-    pub fn verdict(&self) -> Verdict {
+    pub fn category(&self) -> Category {
         match (self.sim_stable, self.radius_stable()) {
-            (true, None | Some(true)) => Verdict::Stable,
-            (false, None | Some(false)) => Verdict::Unstable,
-            (true, Some(false)) => Verdict::SimStableRadiusUnstable,
-            (false, Some(true)) => Verdict::SimUnstableRadiusStable,
+            (true, None | Some(true)) => Category::Stable,
+            (false, None | Some(false)) => Category::Unstable,
+            (true, Some(false)) => Category::SimStableRadiusUnstable,
+            (false, Some(true)) => Category::SimUnstableRadiusStable,
         }
     }
 }
@@ -412,9 +395,8 @@ impl GridAxis {
         if self.n == 0 {
             return Err(Error::OutOfRange(which));
         }
-        if !(self.lo.is_finite() && self.hi.is_finite()) {
-            return Err(Error::NonFinite(which));
-        }
+        wtdr_core::finite(self.lo, which)?;
+        wtdr_core::finite(self.hi, which)?;
         if self.log && !(self.lo > 0.0 && self.hi > 0.0) {
             return Err(Error::NonPositive(which));
         }
@@ -487,9 +469,7 @@ impl Grid {
     pub fn validate(&self) -> Result<(), Error> {
         self.x.validate(wtdr_core::Param::SweepAxisX)?;
         self.y.validate(wtdr_core::Param::SweepAxisY)?;
-        if !(self.duration.is_finite() && self.duration > 0.0) {
-            return Err(Error::NonPositive(wtdr_core::Param::Duration));
-        }
+        wtdr_core::positive(self.duration, wtdr_core::Param::Duration)?;
         for xv in [self.x.lo, self.x.hi] {
             for yv in [self.y.lo, self.y.hi] {
                 Wall1d::new(&self.params_at(xv, yv))?;
@@ -557,7 +537,7 @@ impl Cells for Grid {
         let (i, j) = self.coordinates(index);
         let (x, y) = (self.x.value(i), self.y.value(j));
         let p = self.params_at(x, y);
-        let stats = run_stats(&p, self.duration)?;
+        let stats = growth_stats(&p, self.duration)?;
         let radius = closed_loop_radius(&p)?;
         Ok(Cell {
             x,

@@ -97,6 +97,10 @@ params! {
     HandDamping => "hand damping",
     /// Hand stiffness, N/m.
     HandStiffness => "hand stiffness",
+    /// Stiffness of the hand's grip on the two-link handle, N/m.
+    GripStiffness => "grip stiffness",
+    /// Damping of the hand's grip on the two-link handle, N·s/m.
+    GripDamping => "grip damping",
     /// Where the hand spring is relaxed, m.
     HandSetPoint => "hand set point",
     /// Mass of the first link, kg.
@@ -200,7 +204,7 @@ impl fmt::Display for Error {
 impl core::error::Error for Error {}
 
 /// `x` must be finite and > 0.
-pub(crate) fn positive<R: crate::Real>(x: R, p: Param) -> Result<R, Error> {
+pub fn positive<R: crate::Real>(x: R, p: Param) -> Result<R, Error> {
     if !x.is_finite() {
         Err(Error::NonFinite(p))
     } else if x <= R::ZERO {
@@ -211,7 +215,7 @@ pub(crate) fn positive<R: crate::Real>(x: R, p: Param) -> Result<R, Error> {
 }
 
 /// `x` must be finite and >= 0.
-pub(crate) fn non_negative<R: crate::Real>(x: R, p: Param) -> Result<R, Error> {
+pub fn non_negative<R: crate::Real>(x: R, p: Param) -> Result<R, Error> {
     if !x.is_finite() {
         Err(Error::NonFinite(p))
     } else if x < R::ZERO {
@@ -222,7 +226,7 @@ pub(crate) fn non_negative<R: crate::Real>(x: R, p: Param) -> Result<R, Error> {
 }
 
 /// `x` must be finite.
-pub(crate) fn finite<R: crate::Real>(x: R, p: Param) -> Result<R, Error> {
+pub fn finite<R: crate::Real>(x: R, p: Param) -> Result<R, Error> {
     if x.is_finite() {
         Ok(x)
     } else {
