@@ -174,7 +174,7 @@ impl Hand {
 pub struct Wall1dParams {
     /// Rendering method.
     pub method: Wall1dMethod,
-    /// Controller parameters on the 1-DOF device; the method is [`Wall1dParams::method`].
+    /// Controller parameters (its `method` field is set from [`Wall1dParams::method`]).
     pub controller: Params,
     /// Device mass `m_d`, kg.
     pub mass: f64,
@@ -327,10 +327,10 @@ impl Wall1dPlant {
     }
 
     /// Validates `p` exactly as [`Wall1d::new`] does and returns the plant at its initial state
-    /// with the controller parameters it is rendered with (`method` set from `p.method`).
-    pub fn new(p: &Wall1dParams) -> Result<(Self, Params), Error> {
+    /// with the controller method and parameters it is rendered with.
+    pub fn new(p: &Wall1dParams) -> Result<(Self, Method, Params), Error> {
         let scene = Wall1d::new(p)?;
-        Ok((scene.plant, scene.params.controller))
+        Ok((scene.plant, scene.config.method(), scene.params.controller))
     }
 
     /// Encoder reading of position `x`: rounded to the nearest count; a non-finite position
@@ -640,7 +640,7 @@ impl Scene for Wall1d {
             c.stiffness,
             c.period,
             c.wall_position,
-            self.params.counts_per_metre()
+            p.counts_per_metre()
         )
     }
 

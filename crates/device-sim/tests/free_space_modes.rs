@@ -93,7 +93,7 @@ fn quantised_filtered_estimate_drives_the_force_to_its_limit() {
     let mut p = params(FILTERED);
     p.controller.device = Device::OneDof(OneDofParams {
         counts_per_metre: 1e7,
-        ..OneDofParams::default()
+        position_limit: p.position_limit(),
     });
     p.hand = Hand::Force(3.0);
     let mut scene = Wall1d::new(&p).unwrap();

@@ -97,6 +97,10 @@ params! {
     HandDamping => "hand damping",
     /// Hand stiffness, N/m.
     HandStiffness => "hand stiffness",
+    /// Stiffness of the hand's grip on the two-link handle, N/m.
+    GripStiffness => "grip stiffness",
+    /// Damping of the hand's grip on the two-link handle, N·s/m.
+    GripDamping => "grip damping",
     /// Where the hand spring is relaxed, m.
     HandSetPoint => "hand set point",
     /// Mass of the first link, kg.
@@ -141,10 +145,6 @@ params! {
     SweepPoint => "sweep point",
     /// Where the hand is driven to (a live set point), m.
     HandTarget => "hand target",
-    /// Stiffness of the grip that couples the hand to the handle, N/m.
-    GripStiffness => "grip stiffness",
-    /// Damping of the grip that couples the hand to the handle, N·s/m.
-    GripDamping => "grip damping",
     /// Number of samples a bounded history holds.
     HistoryCapacity => "history capacity",
 }
