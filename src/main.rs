@@ -15,14 +15,17 @@ mod pil_wall_follow;
 
 /// Wave transformation with unit-delayed reflection (WTDR) for stable haptic rendering.
 #[derive(Parser)]
-#[command(name = "wtdr", version, about, arg_required_else_help = true)]
+#[command(name = "wtdr", version, about)]
 struct Cli {
+    /// With no command, the desktop app opens.
     #[command(subcommand)]
-    command: Command,
+    command: Option<Command>,
 }
 
 #[derive(Subcommand)]
 enum Command {
+    /// The desktop app (also what `wtdr` with no command opens).
+    App,
     /// Passive range of the wave impedance b for a wall of stiffness k sampled at period T.
     Band(cli_band::BandArgs),
     /// Reproduce the paper's 1-DOF figures and numbers, stability maps, accuracy vs speed.
@@ -37,9 +40,25 @@ enum Command {
     Link(cli_link::LinkArgs),
 }
 
+/// Opens the app; with no display, an error that names `wtdr reproduce`.
+#[cfg(feature = "gui")]
+fn run_app() -> Result<(), String> {
+    wtdr_gui::native::run().map_err(|e| e.to_string())
+}
+
+#[cfg(not(feature = "gui"))]
+fn run_app() -> Result<(), String> {
+    Err(
+        "this wtdr was built without the app (feature `gui`); `wtdr reproduce` writes the \
+         paper's figures, `wtdr --help` lists the commands"
+            .into(),
+    )
+}
+
 fn main() -> ExitCode {
     let cli = Cli::parse();
-    let result = match cli.command {
+    let result = match cli.command.unwrap_or(Command::App) {
+        Command::App => run_app(),
         Command::Band(args) => cli_band::run(&args),
         Command::Reproduce(args) => cli_reproduce::run(&args),
         Command::Scene(args) => cli_scene::run(&args),

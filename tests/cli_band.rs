@@ -59,10 +59,28 @@ fn bad_parameters_exit_non_zero_and_name_the_parameter() {
 }
 
 #[test]
-fn bare_wtdr_prints_help() {
-    let out = wtdr(&[]);
+fn wtdr_help_lists_the_commands() {
+    let out = wtdr(&["--help"]);
     let text =
         String::from_utf8_lossy(&out.stdout).to_string() + &String::from_utf8_lossy(&out.stderr);
+    assert!(out.status.success());
     assert!(text.contains("Usage"));
     assert!(text.contains("band"));
+    assert!(text.contains("app"));
+}
+
+/// Bare `wtdr` opens the app; with no display it must fail and say what to run instead.
+#[test]
+fn bare_wtdr_without_a_display_names_reproduce() {
+    let out = Command::new(env!("CARGO_BIN_EXE_wtdr"))
+        .env_remove("DISPLAY")
+        .env_remove("WAYLAND_DISPLAY")
+        .output()
+        .expect("run wtdr");
+    let err = String::from_utf8_lossy(&out.stderr);
+    assert!(!out.status.success(), "{err}");
+    assert!(err.contains("wtdr reproduce"), "{err}");
+    if cfg!(all(feature = "gui", target_os = "linux")) {
+        assert!(err.contains("no display"), "{err}");
+    }
 }

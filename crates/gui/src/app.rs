@@ -1,0 +1,208 @@
+//! The app: the panels side by side, the keyboard shortcuts, the export buttons, and (with the
+//! inline driver) the per-frame advance of the session.
+
+use std::path::PathBuf;
+use std::sync::{Arc, Mutex};
+
+use egui::{Key, Ui};
+
+use crate::driver::{advance_within, WORK_BUDGET};
+use crate::export;
+use crate::panels::board::BoardPanel;
+use crate::panels::controls::ControlsPanel;
+use crate::panels::map::MapPanel;
+use crate::panels::plots::PlotsPanel;
+use crate::panels::top_view::TopView;
+use crate::session::SceneKind;
+use crate::shared::Shared;
+
+/// The central view.
+#[derive(Clone, Copy, Debug, PartialEq, Eq)]
+pub enum Tab {
+    /// Plots, and the top view for the two-link scene.
+    Live,
+    /// The stability map.
+    Map,
+    /// The board (processor-in-the-loop).
+    Board,
+}
+
+/// The whole app.
+pub struct App {
+    /// What the panels share.
+    pub shared: Shared,
+    /// Scene, method, commands and parameters.
+    pub controls: ControlsPanel,
+    /// The live plots.
+    pub plots: PlotsPanel,
+    /// The two-link top view.
+    pub top_view: TopView,
+    /// The stability map.
+    pub map: MapPanel,
+    /// The board panel.
+    pub board: BoardPanel,
+    /// The central view shown.
+    pub tab: Tab,
+    /// Where exports go.
+    pub export_dir: PathBuf,
+    screenshot_note: Arc<Mutex<Option<String>>>,
+}
+
+impl App {
+    /// The app over `shared`.
+    pub fn new(shared: Shared) -> Self {
+        Self {
+            shared,
+            controls: ControlsPanel::default(),
+            plots: PlotsPanel::default(),
+            top_view: TopView::default(),
+            map: MapPanel::default(),
+            board: BoardPanel::default(),
+            tab: Tab::Live,
+            export_dir: PathBuf::from("."),
+            screenshot_note: Arc::new(Mutex::new(None)),
+        }
+    }
+
+    /// The app with the inline driver: each frame advances the session by the frame's time
+    /// step, so headless tests are deterministic.
+    pub fn headless() -> Self {
+        Self::new(Shared::inline())
+    }
+
+    fn shortcuts(&mut self, ui: &Ui) {
+        // Keys belong to a text field while one has the focus.
+        if ui.ctx().memory(|m| m.focused().is_some()) {
+            return;
+        }
+        let (space, right, r) = ui.input(|i| {
+            (
+                i.key_pressed(Key::Space),
+                i.key_pressed(Key::ArrowRight),
+                i.key_pressed(Key::R),
+            )
+        });
+        let mut s = self.shared.session();
+        if space {
+            s.toggle_play();
+        }
+        if right {
+            s.step_once();
+        }
+        if r {
+            s.reset();
+        }
+    }
+
+    fn export_csv(&mut self) {
+        let s = self.shared.session();
+        let mut written = Vec::new();
+        let mut failed = None;
+        for (i, run) in s.runs().iter().enumerate() {
+            let ab = if i == 0 { "A" } else { "B" };
+            let path = self.export_dir.join(format!(
+                "wtdr-{}-{ab}-{}.csv",
+                run.kind().name(),
+                run.method().name()
+            ));
+            let r = std::fs::File::create(&path)
+                .and_then(|f| export::write_csv(run, std::io::BufWriter::new(f)));
+            match r {
+                Ok(()) => written.push(path.display().to_string()),
+                Err(e) => failed = Some(format!("{}: {e}", path.display())),
+            }
+        }
+        drop(s);
+        match failed {
+            Some(e) => self.shared.refuse(format!("CSV export failed: {e}")),
+            None => self.shared.notify(format!("wrote {}", written.join(", "))),
+        }
+    }
+
+    fn export_png(&mut self, ui: &Ui) {
+        let path = self.export_dir.join("wtdr-app.png");
+        let note = Arc::clone(&self.screenshot_note);
+        let ctx = ui.ctx().clone();
+        ui.ctx().request_screenshot(move |image| {
+            let bytes: Vec<u8> = image.pixels.iter().flat_map(|c| c.to_array()).collect();
+            let text = match export::write_png(&path, image.size, &bytes) {
+                Ok(()) => format!("wrote {}", path.display()),
+                Err(e) => format!("PNG export failed: {}: {e}", path.display()),
+            };
+            *note.lock().unwrap_or_else(|e| e.into_inner()) = Some(text);
+            ctx.request_repaint();
+        });
+    }
+
+    /// Draws one frame of the app.
+    pub fn show(&mut self, ui: &mut Ui) {
+        self.shortcuts(ui);
+        if let Some(t) = self
+            .screenshot_note
+            .lock()
+            .unwrap_or_else(|e| e.into_inner())
+            .take()
+        {
+            self.shared.notify(t);
+        }
+        let dt = ui.input(|i| i.stable_dt) as f64;
+        let playing = {
+            let mut s = self.shared.session();
+            if self.shared.is_inline() {
+                advance_within(&mut s, dt, WORK_BUDGET);
+            }
+            s.playing()
+        };
+        if playing {
+            ui.ctx().request_repaint();
+        }
+        egui::Panel::left("controls")
+            .default_size(330.0)
+            .show(ui, |ui| {
+                egui::ScrollArea::vertical().show(ui, |ui| self.controls.ui(ui, &mut self.shared));
+            });
+        egui::Panel::top("tabs").show(ui, |ui| {
+            ui.horizontal(|ui| {
+                ui.selectable_value(&mut self.tab, Tab::Live, "Live");
+                ui.selectable_value(&mut self.tab, Tab::Map, "Stability map");
+                ui.selectable_value(&mut self.tab, Tab::Board, "Board");
+                ui.separator();
+                if ui
+                    .button("Save CSV")
+                    .on_hover_text("each run's history, the columns of `wtdr scene`")
+                    .clicked()
+                {
+                    self.export_csv();
+                }
+                if ui
+                    .button("Save PNG")
+                    .on_hover_text("a screenshot of the window")
+                    .clicked()
+                {
+                    self.export_png(ui);
+                }
+            });
+        });
+        egui::CentralPanel::default().show(ui, |ui| match self.tab {
+            Tab::Live => {
+                let two_link = self.shared.session().params().kind == SceneKind::WallFollow;
+                if two_link {
+                    let w = ui.available_width() * 0.42;
+                    egui::Panel::right("top view")
+                        .default_size(w)
+                        .show(ui, |ui| self.top_view.ui(ui, &mut self.shared));
+                }
+                self.plots.ui(ui, &mut self.shared);
+            }
+            Tab::Map => self.map.ui(ui, &mut self.shared),
+            Tab::Board => self.board.ui(ui, &mut self.shared),
+        });
+    }
+}
+
+#[cfg(feature = "native")]
+impl eframe::App for App {
+    fn ui(&mut self, ui: &mut Ui, _frame: &mut eframe::Frame) {
+        self.show(ui);
+    }
+}

@@ -1,0 +1,677 @@
+//! The controls panel: scene and method pickers, play/pause/step/reset and speed, presets, and a
+//! validated field for every scene parameter, with the passive band of `b` next to it.
+
+use std::collections::HashMap;
+
+use device_sim::wall1d::{Hand, Wall1dMethod};
+use device_sim::wall_follow;
+use egui::{Color32, RichText, TextEdit, Ui};
+use wtdr_core::passivity::{self, Band};
+use wtdr_core::velocity::Estimator;
+use wtdr_core::{analysis, Error};
+
+use crate::presets::{Preset, PRESETS};
+use crate::session::{Retune, SceneKind, SceneParams, Speed};
+use crate::shared::Shared;
+
+/// Text of the warning shown when `b` is outside the passive band.
+pub const OUTSIDE_BAND: &str = "outside the passive band";
+
+/// Tooltip texts, with the keyboard shortcut of each command.
+pub mod tips {
+    /// Play / pause.
+    pub const PLAY: &str = "Play or pause the simulation (Space)";
+    /// One sample.
+    pub const STEP: &str = "Advance exactly one sample period T (Right arrow)";
+    /// Reset.
+    pub const RESET: &str = "Back to the scene's start (R)";
+}
+
+/// Labels of the command buttons.
+pub mod buttons {
+    /// Play (shown while paused).
+    pub const PLAY: &str = "Play";
+    /// Pause (shown while playing).
+    pub const PAUSE: &str = "Pause";
+    /// Single step.
+    pub const STEP: &str = "Step";
+    /// Reset.
+    pub const RESET: &str = "Reset";
+}
+
+/// One numeric parameter: where it lives in [`SceneParams`] and how it is shown.
+struct Field {
+    key: &'static str,
+    label: &'static str,
+    unit: &'static str,
+    /// Shown value = stored value × scale (for example s shown as ms).
+    scale: f64,
+    get: fn(&SceneParams) -> f64,
+    set: fn(&mut SceneParams, f64),
+}
+
+macro_rules! field {
+    ($key:literal, $label:literal, $unit:literal, $scale:expr, |$p:ident| $get:expr, |$q:ident, $v:ident| $set:expr) => {
+        Field {
+            key: $key,
+            label: $label,
+            unit: $unit,
+            scale: $scale,
+            get: |$p: &SceneParams| $get,
+            set: |$q: &mut SceneParams, $v: f64| $set,
+        }
+    };
+}
+
+const WALL1D_FIELDS: &[Field] = &[
+    field!(
+        "b",
+        "wave impedance b",
+        "N·s/m",
+        1.0,
+        |p| p.wall1d.controller.wave_impedance as f64,
+        |p, v| p.wall1d.controller.wave_impedance = v as f32
+    ),
+    field!(
+        "k",
+        "wall stiffness k",
+        "N/m",
+        1.0,
+        |p| p.wall1d.controller.stiffness as f64,
+        |p, v| p.wall1d.controller.stiffness = v as f32
+    ),
+    field!(
+        "T",
+        "sample period T",
+        "ms",
+        1e3,
+        |p| p.wall1d.controller.period as f64,
+        |p, v| p.wall1d.controller.period = v as f32
+    ),
+    field!(
+        "m_d",
+        "device mass m_d",
+        "kg",
+        1.0,
+        |p| p.wall1d.mass,
+        |p, v| p.wall1d.mass = v
+    ),
+    field!(
+        "b_d",
+        "device damping b_d",
+        "N·s/m",
+        1.0,
+        |p| p.wall1d.device_damping,
+        |p, v| p.wall1d.device_damping = v
+    ),
+    field!(
+        "T_d",
+        "transmission delay T_d",
+        "ms",
+        1e3,
+        |p| p.wall1d.controller.delay as f64,
+        |p, v| p.wall1d.controller.delay = v as f32
+    ),
+    field!(
+        "enc",
+        "encoder",
+        "counts/m",
+        1.0,
+        |p| p.wall1d.controller.counts_per_unit as f64,
+        |p, v| p.wall1d.controller.counts_per_unit = v as f32
+    ),
+];
+
+const HAND_FORCE: Field = field!(
+    "f_h",
+    "hand force f_h",
+    "N",
+    1.0,
+    |p| match p.wall1d.hand {
+        Hand::Force(f) => f,
+        _ => 0.0,
+    },
+    |p, v| p.wall1d.hand = Hand::Force(v)
+);
+
+fn hand_impedance(p: &SceneParams) -> (f64, f64, f64, f64) {
+    match p.wall1d.hand {
+        Hand::Impedance {
+            mass,
+            damping,
+            stiffness,
+            setpoint,
+        } => (mass, damping, stiffness, setpoint),
+        Hand::Force(_) => (0.0, 0.0, 0.0, 0.0),
+    }
+}
+
+fn set_hand_impedance(p: &mut SceneParams, f: impl FnOnce(&mut (f64, f64, f64, f64))) {
+    let mut h = hand_impedance(p);
+    f(&mut h);
+    p.wall1d.hand = Hand::Impedance {
+        mass: h.0,
+        damping: h.1,
+        stiffness: h.2,
+        setpoint: h.3,
+    };
+}
+
+const HAND_IMPEDANCE_FIELDS: &[Field] = &[
+    field!(
+        "m_h",
+        "hand mass m_h",
+        "kg",
+        1.0,
+        |p| hand_impedance(p).0,
+        |p, v| set_hand_impedance(p, |h| h.0 = v)
+    ),
+    field!(
+        "b_h",
+        "hand damping b_h",
+        "N·s/m",
+        1.0,
+        |p| hand_impedance(p).1,
+        |p, v| set_hand_impedance(p, |h| h.1 = v)
+    ),
+    field!(
+        "k_h",
+        "hand stiffness k_h",
+        "N/m",
+        1.0,
+        |p| hand_impedance(p).2,
+        |p, v| set_hand_impedance(p, |h| h.2 = v)
+    ),
+    field!(
+        "x_h",
+        "hand set point",
+        "mm",
+        1e3,
+        |p| hand_impedance(p).3,
+        |p, v| set_hand_impedance(p, |h| h.3 = v)
+    ),
+];
+
+const WALL_FOLLOW_FIELDS: &[Field] = &[
+    field!(
+        "b",
+        "wave impedance b",
+        "N·s/m",
+        1.0,
+        |p| p.wall_follow.wave_impedance,
+        |p, v| p.wall_follow.wave_impedance = v
+    ),
+    field!(
+        "k",
+        "wall stiffness k",
+        "N/m",
+        1.0,
+        |p| p.wall_follow.stiffness,
+        |p, v| p.wall_follow.stiffness = v
+    ),
+    field!(
+        "T",
+        "sample period T",
+        "ms",
+        1e3,
+        |p| p.wall_follow.period,
+        |p, v| p.wall_follow.period = v
+    ),
+    field!(
+        "B",
+        "wall damping B",
+        "N·s/m",
+        1.0,
+        |p| p.wall_follow.wall_damping,
+        |p, v| p.wall_follow.wall_damping = v
+    ),
+    field!(
+        "lag",
+        "brake torque lag",
+        "ms",
+        1e3,
+        |p| p.wall_follow.brake_lag,
+        |p, v| p.wall_follow.brake_lag = v
+    ),
+    field!(
+        "press",
+        "hand press force",
+        "N",
+        1.0,
+        |p| p.wall_follow.press_force,
+        |p, v| p.wall_follow.press_force = v
+    ),
+    field!(
+        "k_h",
+        "hand stiffness k_h",
+        "N/m",
+        1.0,
+        |p| p.wall_follow.hand_stiffness,
+        |p, v| p.wall_follow.hand_stiffness = v
+    ),
+    field!(
+        "b_h",
+        "hand damping b_h",
+        "N·s/m",
+        1.0,
+        |p| p.wall_follow.hand_damping,
+        |p, v| p.wall_follow.hand_damping = v
+    ),
+    field!(
+        "v_h",
+        "hand speed along x",
+        "m/s",
+        1.0,
+        |p| p.wall_follow.hand_speed,
+        |p, v| p.wall_follow.hand_speed = v
+    ),
+    field!(
+        "enc",
+        "encoder",
+        "counts/rev",
+        1.0,
+        |p| p.wall_follow.counts_per_rev,
+        |p, v| p.wall_follow.counts_per_rev = v
+    ),
+];
+
+/// The passive band of `b` for the current `k`, `T`, estimator and delay.
+#[derive(Clone, Debug, PartialEq)]
+pub struct BandInfo {
+    /// Eq. (29) in closed form (exact velocity, trapezoidal environment).
+    pub paper: Result<Band, Error>,
+    /// Eq. (13) applied to the implemented renderer with the scene's estimator and delay.
+    pub implemented: Result<Option<Band>, Error>,
+}
+
+impl BandInfo {
+    /// The band of the scene's parameters (for wall_follow: along the wall normal).
+    pub fn of(p: &SceneParams) -> Self {
+        let paper = passivity::band_closed_form(p.stiffness(), p.period());
+        let implemented = match p.kind {
+            SceneKind::Wall1d => analysis::implemented_band(&p.wall1d.controller),
+            SceneKind::WallFollow => {
+                wall_follow::normal_passivity(&p.wall_follow_for(Wall1dMethod::Wtdr)).map(|r| r.1)
+            }
+        };
+        Self { paper, implemented }
+    }
+
+    /// Whether `b` lies inside the implemented band (`false` when no `b` is passive).
+    pub fn contains(&self, b: f64) -> bool {
+        match self.implemented {
+            Ok(Some(band)) => band.lo < b && band.hi.is_none_or(|hi| b < hi),
+            _ => false,
+        }
+    }
+}
+
+fn band_text(b: &Band) -> String {
+    match b.hi {
+        Some(hi) => format!("{:.3} < b < {:.3} N·s/m", b.lo, hi),
+        None => format!("b > {:.3} N·s/m", b.lo),
+    }
+}
+
+type BandKey = (SceneKind, u64, u64, String, u64);
+
+fn band_key(p: &SceneParams) -> BandKey {
+    let (est, delay) = match p.kind {
+        SceneKind::Wall1d => (
+            p.wall1d.controller.estimator,
+            p.wall1d.controller.delay as f64,
+        ),
+        SceneKind::WallFollow => (p.wall_follow.estimator, 0.0),
+    };
+    (
+        p.kind,
+        p.stiffness().to_bits(),
+        p.period().to_bits(),
+        format!("{est:?}"),
+        delay.to_bits(),
+    )
+}
+
+/// Scene, method, run commands and parameters.
+#[derive(Default)]
+pub struct ControlsPanel {
+    buffers: HashMap<&'static str, String>,
+    /// The field being typed into.
+    editing: Option<&'static str>,
+    band: Option<(BandKey, BandInfo)>,
+}
+
+/// The text typed into field `key` once its edit ends (focus left it), if it differs from the
+/// value shown; otherwise keeps `buf` showing `shown`, the current value.
+fn commit(
+    editing: &mut Option<&'static str>,
+    key: &'static str,
+    resp: &egui::Response,
+    buf: &mut String,
+    shown: String,
+) -> Option<String> {
+    if resp.has_focus() {
+        *editing = Some(key);
+        return None;
+    }
+    let ended = *editing == Some(key);
+    if ended {
+        *editing = None;
+    }
+    let text = buf.trim().to_owned();
+    *buf = shown.clone();
+    (ended && text != shown).then_some(text)
+}
+
+fn show(v: f64) -> String {
+    // Shortest text that parses back to the same f32 the controller holds.
+    format!("{}", v as f32)
+}
+
+impl ControlsPanel {
+    /// The band shown for `p` (computed once per `k`, `T`, estimator and delay).
+    pub fn band(&mut self, p: &SceneParams) -> &BandInfo {
+        let key = band_key(p);
+        if self.band.as_ref().is_none_or(|(k, _)| *k != key) {
+            self.band = Some((key, BandInfo::of(p)));
+        }
+        &self.band.as_ref().expect("just set").1
+    }
+
+    /// Draws the panel and applies what the user changed.
+    pub fn ui(&mut self, ui: &mut Ui, shared: &mut Shared) {
+        self.commands(ui, shared);
+        ui.separator();
+        self.pickers(ui, shared);
+        ui.separator();
+        self.presets(ui, shared);
+        ui.separator();
+        self.parameters(ui, shared);
+        if let Some(m) = &shared.message {
+            ui.separator();
+            let color = if m.error {
+                ui.visuals().error_fg_color
+            } else {
+                ui.visuals().warn_fg_color
+            };
+            ui.label(RichText::new(&m.text).color(color));
+        }
+    }
+
+    fn commands(&mut self, ui: &mut Ui, shared: &mut Shared) {
+        let mut s = shared.session();
+        ui.horizontal(|ui| {
+            let play = if s.playing() {
+                buttons::PAUSE
+            } else {
+                buttons::PLAY
+            };
+            if ui.button(play).on_hover_text(tips::PLAY).clicked() {
+                s.toggle_play();
+            }
+            if ui.button(buttons::STEP).on_hover_text(tips::STEP).clicked() {
+                s.step_once();
+            }
+            if ui
+                .button(buttons::RESET)
+                .on_hover_text(tips::RESET)
+                .clicked()
+            {
+                s.reset();
+            }
+        });
+        let mut speed = s.speed();
+        egui::ComboBox::from_label("speed")
+            .selected_text(speed.label())
+            .show_ui(ui, |ui| {
+                for c in Speed::CHOICES {
+                    ui.selectable_value(&mut speed, c, c.label());
+                }
+            });
+        if speed != s.speed() {
+            s.set_speed(speed);
+        }
+        let t = s.time();
+        let period = s.period();
+        ui.label(format!(
+            "t = {t:.3} s · {} samples of T = {} ms",
+            s.samples(),
+            period * 1e3
+        ));
+    }
+
+    fn pickers(&mut self, ui: &mut Ui, shared: &mut Shared) {
+        let (mut params, methods, compare) = {
+            let s = shared.session();
+            (*s.params(), s.methods(), s.compare())
+        };
+        let mut kind = params.kind;
+        ui.horizontal(|ui| {
+            ui.label("scene");
+            for k in SceneKind::ALL {
+                ui.selectable_value(&mut kind, k, k.name());
+            }
+        });
+        let (mut a, mut b, mut cmp) = (methods[0], methods[1], compare);
+        let allowed = kind.methods();
+        if !allowed.contains(&a) {
+            a = Wall1dMethod::Conventional;
+        }
+        if !allowed.contains(&b) {
+            b = Wall1dMethod::Wtdr;
+        }
+        method_combo(ui, "method A", &mut a, allowed);
+        ui.horizontal(|ui| {
+            ui.checkbox(&mut cmp, "compare with B");
+        });
+        ui.add_enabled_ui(cmp, |ui| method_combo(ui, "method B", &mut b, allowed));
+        if kind != params.kind {
+            params.kind = kind;
+            let mut s = shared.session();
+            // The methods first: the old ones may not exist in the new scene.
+            let r = s
+                .set_methods([a, b], cmp)
+                .and(s.set_params(params).map(|_| ()));
+            let r = r.or_else(|_| {
+                s.set_params(params)?;
+                s.set_methods([a, b], cmp)
+            });
+            drop(s);
+            if let Err(e) = r {
+                shared.refuse(format!("scene {} refused: {e}", kind.name()));
+            }
+        } else if [a, b] != methods || cmp != compare {
+            let r = shared.session().set_methods([a, b], cmp);
+            if let Err(e) = r {
+                shared.refuse(format!("method refused: {e}"));
+            }
+        }
+    }
+
+    fn presets(&mut self, ui: &mut Ui, shared: &mut Shared) {
+        ui.label("presets");
+        ui.horizontal_wrapped(|ui| {
+            for preset in PRESETS {
+                if ui.button(preset.name).on_hover_text(preset.about).clicked() {
+                    load_preset(shared, preset);
+                }
+            }
+        });
+    }
+
+    fn parameters(&mut self, ui: &mut Ui, shared: &mut Shared) {
+        let params = *shared.session().params();
+        let fields: Vec<&Field> = match params.kind {
+            SceneKind::Wall1d => {
+                let mut f: Vec<&Field> = WALL1D_FIELDS.iter().collect();
+                match params.wall1d.hand {
+                    Hand::Force(_) => f.push(&HAND_FORCE),
+                    Hand::Impedance { .. } => f.extend(HAND_IMPEDANCE_FIELDS.iter()),
+                }
+                f
+            }
+            SceneKind::WallFollow => WALL_FOLLOW_FIELDS.iter().collect(),
+        };
+        let mut changed: Option<(String, SceneParams)> = None;
+        egui::Grid::new("parameters").num_columns(3).show(ui, |ui| {
+            for f in fields {
+                let value = (f.get)(&params) * f.scale;
+                let label = ui.label(f.label);
+                let buf = self.buffers.entry(f.key).or_insert_with(|| show(value));
+                let resp = ui
+                    .add(TextEdit::singleline(buf).desired_width(90.0))
+                    .labelled_by(label.id);
+                ui.label(f.unit);
+                ui.end_row();
+                if let Some(text) = commit(&mut self.editing, f.key, &resp, buf, show(value)) {
+                    match text.parse::<f64>() {
+                        Ok(v) => {
+                            let mut p = params;
+                            (f.set)(&mut p, v / f.scale);
+                            changed = Some((format!("{} = {text} {}", f.key, f.unit), p));
+                        }
+                        Err(_) => {
+                            shared.refuse(format!("{}: '{text}' is not a number", f.label));
+                        }
+                    }
+                }
+                if f.key == "b" {
+                    self.band_row(ui, &params);
+                }
+            }
+        });
+        if params.kind == SceneKind::Wall1d {
+            let mut p = params;
+            let mut impedance = matches!(p.wall1d.hand, Hand::Impedance { .. });
+            if ui
+                .checkbox(
+                    &mut impedance,
+                    "passive hand (spring-damper to a set point)",
+                )
+                .changed()
+            {
+                p.wall1d.hand = if impedance {
+                    Hand::Impedance {
+                        mass: 0.1,
+                        damping: 2.0,
+                        stiffness: 200.0,
+                        setpoint: 0.015,
+                    }
+                } else {
+                    Hand::Force(3.0)
+                };
+                changed = Some(("hand model".to_owned(), p));
+            }
+        }
+        let est = match params.kind {
+            SceneKind::Wall1d => params.wall1d.controller.estimator,
+            SceneKind::WallFollow => params.wall_follow.estimator,
+        };
+        let mut new_est = est;
+        egui::ComboBox::from_label("velocity estimator")
+            .selected_text(est.name())
+            .show_ui(ui, |ui| {
+                let filtered = match est {
+                    Estimator::Filtered { .. } => est,
+                    _ => Estimator::Filtered { cutoff_hz: 300.0 },
+                };
+                for e in [Estimator::Backward, Estimator::Tustin, filtered] {
+                    ui.selectable_value(&mut new_est, e, e.name());
+                }
+            });
+        if let Estimator::Filtered { cutoff_hz } = est {
+            ui.horizontal(|ui| {
+                let label = ui.label("filter cut-off");
+                let buf = self
+                    .buffers
+                    .entry("f_c")
+                    .or_insert_with(|| show(cutoff_hz as f64));
+                let resp = ui
+                    .add(TextEdit::singleline(buf).desired_width(90.0))
+                    .labelled_by(label.id);
+                ui.label("Hz");
+                if let Some(text) =
+                    commit(&mut self.editing, "f_c", &resp, buf, show(cutoff_hz as f64))
+                {
+                    match text.parse::<f32>() {
+                        Ok(v) => new_est = Estimator::Filtered { cutoff_hz: v },
+                        Err(_) => {
+                            shared.refuse(format!("filter cut-off: '{text}' is not a number"))
+                        }
+                    }
+                }
+            });
+        }
+        if new_est != est {
+            let mut p = params;
+            match p.kind {
+                SceneKind::Wall1d => p.wall1d.controller.estimator = new_est,
+                SceneKind::WallFollow => p.wall_follow.estimator = new_est,
+            }
+            changed = Some((format!("estimator {}", new_est.name()), p));
+        }
+        if let Some((what, p)) = changed {
+            apply(shared, &what, p);
+        }
+    }
+
+    fn band_row(&mut self, ui: &mut Ui, params: &SceneParams) {
+        let b = params.wave_impedance();
+        let info = self.band(params).clone();
+        ui.label("");
+        ui.vertical(|ui| {
+            match &info.paper {
+                Ok(band) => ui.label(format!("eq. (29): {}", band_text(band))),
+                Err(e) => ui.label(format!("eq. (29): {e}")),
+            };
+            match &info.implemented {
+                Ok(Some(band)) => ui.label(format!("implemented, eq. (13): {}", band_text(band))),
+                Ok(None) => ui.label("implemented, eq. (13): no b is passive"),
+                Err(e) => ui.label(format!("implemented: {e}")),
+            };
+            if !info.contains(b) {
+                ui.label(
+                    RichText::new(format!("warning: b = {b} N·s/m is {OUTSIDE_BAND}"))
+                        .color(Color32::from_rgb(230, 140, 0)),
+                );
+            }
+        });
+        ui.end_row();
+    }
+}
+
+fn method_combo(ui: &mut Ui, label: &str, m: &mut Wall1dMethod, allowed: &[Wall1dMethod]) {
+    egui::ComboBox::from_label(label)
+        .selected_text(m.name())
+        .show_ui(ui, |ui| {
+            for &c in allowed {
+                ui.selectable_value(m, c, c.name());
+            }
+        });
+}
+
+/// Applies `p` to the session; a refused value leaves everything as it was and says why.
+pub fn apply(shared: &mut Shared, what: &str, p: SceneParams) {
+    let r = shared.session().set_params(p);
+    match r {
+        Ok(Retune::Live) => shared.message = None,
+        Ok(Retune::Reset) => shared.notify(format!("{what}: the scene restarted from its start")),
+        Err(e) => shared.refuse(format!("{what} refused: {e}")),
+    }
+}
+
+/// Loads a preset's scene and methods.
+pub fn load_preset(shared: &mut Shared, preset: &Preset) {
+    let p = (preset.params)();
+    let r = {
+        let mut s = shared.session();
+        let compare = preset.methods.1.is_some();
+        let methods = [preset.methods.0, preset.methods.1.unwrap_or(s.methods()[1])];
+        s.set_params(p)
+            .and_then(|_| s.set_methods(methods, compare))
+    };
+    match r {
+        Ok(()) => shared.notify(format!("preset {}: {}", preset.name, preset.about)),
+        Err(e) => shared.refuse(format!("preset {}: {e}", preset.name)),
+    }
+}

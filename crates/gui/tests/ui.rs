@@ -1,0 +1,236 @@
+//! Headless UI tests (egui_kittest): the app driven by the inline driver, so every frame is
+//! deterministic; each test states a fact of the scene or of the controls.
+
+use egui::{Event, Key, Modifiers, PointerButton, Pos2};
+use egui_kittest::kittest::Queryable;
+use egui_kittest::Harness;
+use wtdr_gui::app::Tab;
+use wtdr_gui::panels::controls::{buttons, OUTSIDE_BAND};
+use wtdr_gui::panels::map::COMPUTE;
+use wtdr_gui::App;
+
+fn harness() -> Harness<'static, App> {
+    Harness::builder()
+        .with_size([1280.0, 900.0])
+        .build_ui_state(|ui, app: &mut App| app.show(ui), App::headless())
+}
+
+/// Replaces the text of the field labelled `label` by `text` and presses Enter.
+fn type_into(h: &mut Harness<'static, App>, label: &str, text: &str) {
+    h.get_by_label(label).click();
+    h.run();
+    h.key_press_modifiers(Modifiers::COMMAND, Key::A);
+    h.get_by_label(label).type_text(text);
+    h.key_press(Key::Enter);
+    h.run();
+}
+
+fn click_at(h: &mut Harness<'static, App>, pos: Pos2) {
+    h.event(Event::PointerMoved(pos));
+    h.run();
+    for pressed in [true, false] {
+        h.event(Event::PointerButton {
+            pos,
+            button: PointerButton::Primary,
+            pressed,
+            modifiers: Modifiers::NONE,
+        });
+        h.run();
+    }
+}
+
+#[test]
+fn one_step_advances_time_by_exactly_one_sample_period() {
+    let mut h = harness();
+    h.run();
+    // The scene's period, as the controller holds it (f32), read from the parameters.
+    let period = h.state().shared.session().params().wall1d.controller.period as f64;
+    assert_eq!(h.state().shared.session().time(), 0.0);
+    h.get_by_label(buttons::STEP).click();
+    h.run();
+    assert_eq!(h.state().shared.session().time(), period);
+    assert_eq!(h.state().shared.session().runs()[0].history().len(), 1);
+    // The right arrow is the same command.
+    h.key_press(Key::ArrowRight);
+    h.run();
+    assert_eq!(h.state().shared.session().time(), 2.0 * period);
+    assert!(!h.state().shared.session().playing());
+}
+
+#[test]
+fn space_plays_and_pauses_and_r_resets() {
+    let mut h = harness();
+    h.run();
+    h.key_press(Key::Space);
+    h.run_steps(3);
+    assert!(h.state().shared.session().playing());
+    h.key_press(Key::Space);
+    h.run();
+    assert!(!h.state().shared.session().playing());
+    assert!(h.state().shared.session().time() > 0.0);
+    h.key_press(Key::R);
+    h.run();
+    assert_eq!(h.state().shared.session().time(), 0.0);
+}
+
+/// The conventional wall is a sampled spring, `f_d = k x` in contact (eq. (4), fig. 4); WTDR's
+/// force is not (eq. (15)): switching method A from one to the other changes what is plotted.
+#[test]
+fn switching_the_method_changes_what_is_plotted() {
+    let mut h = harness();
+    h.run();
+    h.get_by_label("compare with B").click();
+    h.run();
+    let k = h
+        .state()
+        .shared
+        .session()
+        .params()
+        .wall1d
+        .controller
+        .stiffness as f64;
+    let samples = 300;
+    h.state_mut().shared.session().advance(samples);
+    h.run();
+    let force = |h: &Harness<'static, App>, method: &str| -> (Vec<[f64; 2]>, Vec<[f64; 2]>) {
+        let drawn = h.state().plots.drawn();
+        let get = |suffix: &str| {
+            drawn
+                .iter()
+                .find(|l| l.name == format!("A {method}: {suffix}"))
+                .unwrap_or_else(|| {
+                    panic!(
+                        "no line A {method}: {suffix} in {:?}",
+                        drawn.iter().map(|l| &l.name).collect::<Vec<_>>()
+                    )
+                })
+                .points
+                .clone()
+        };
+        (get("device x"), get("f_d"))
+    };
+    let (x, f) = force(&h, "conventional");
+    assert_eq!(f.len(), samples);
+    // Tolerance: one encoder count (6.25 nm) times k.
+    let tol = 1.1 * k / 1.6e8;
+    for (x, f) in x.iter().zip(&f) {
+        assert!(
+            (f[1] - k * x[1].max(0.0)).abs() <= tol,
+            "t = {}: f = {} vs k x = {}",
+            x[0],
+            f[1],
+            k * x[1]
+        );
+    }
+    h.get_by_label("method A").click();
+    h.run();
+    h.get_by_label("wtdr").click();
+    h.run();
+    assert_eq!(h.state().shared.session().methods()[0].name(), "wtdr");
+    h.state_mut().shared.session().advance(samples);
+    h.run();
+    assert!(h
+        .state()
+        .plots
+        .drawn()
+        .iter()
+        .all(|l| !l.name.contains("conventional")));
+    let (x, f) = force(&h, "wtdr");
+    let off = x
+        .iter()
+        .zip(&f)
+        .filter(|(x, f)| (f[1] - k * x[1].max(0.0)).abs() > 100.0 * tol)
+        .count();
+    assert!(off > 0, "WTDR plotted the conventional spring force");
+}
+
+/// Eq. (29): the passive band is 0.3333 kT < b < 3.5796 kT; with the Tustin estimate the
+/// implemented renderer has the same band (DESIGN.md), so b = 35 (inside) shows no warning,
+/// and b = 5 kT and b = 0.2 kT do.
+#[test]
+fn a_b_outside_the_band_shows_the_warning() {
+    let mut h = harness();
+    h.run();
+    let kt = {
+        let s = h.state().shared.session();
+        let c = s.params().wall1d.controller;
+        c.stiffness as f64 * c.period as f64
+    };
+    assert!(h.query_by_label_contains(OUTSIDE_BAND).is_none());
+    for ratio in [5.0, 0.2] {
+        type_into(&mut h, "wave impedance b", &format!("{}", ratio * kt));
+        let b = h
+            .state()
+            .shared
+            .session()
+            .params()
+            .wall1d
+            .controller
+            .wave_impedance as f64;
+        assert!((b - ratio * kt).abs() < 1e-4 * kt, "b = {b}");
+        assert!(
+            h.query_by_label_contains(OUTSIDE_BAND).is_some(),
+            "no warning at b = {ratio} kT"
+        );
+    }
+    type_into(&mut h, "wave impedance b", &format!("{}", 1.0 * kt));
+    assert!(h.query_by_label_contains(OUTSIDE_BAND).is_none());
+}
+
+#[test]
+fn a_typed_value_out_of_range_is_refused_with_a_message() {
+    let mut h = harness();
+    h.run();
+    let before = *h.state().shared.session().params();
+    type_into(&mut h, "device mass m_d", "-1");
+    let m = h.state().shared.message.clone().expect("a message");
+    assert!(
+        m.error && m.text.contains("refused") && m.text.contains("mass"),
+        "{m:?}"
+    );
+    assert!(h.query_by_label_contains("refused").is_some());
+    assert_eq!(*h.state().shared.session().params(), before);
+    type_into(&mut h, "sample period T", "abc");
+    let m = h.state().shared.message.clone().expect("a message");
+    assert!(m.error && m.text.contains("not a number"), "{m:?}");
+    assert_eq!(*h.state().shared.session().params(), before);
+    // The app still runs.
+    h.get_by_label(buttons::STEP).click();
+    h.run();
+    assert!(h.state().shared.session().time() > 0.0);
+}
+
+#[test]
+fn clicking_a_map_cell_loads_its_parameters() {
+    let mut h = harness();
+    h.state_mut().map.size = [3, 2];
+    h.state_mut().map.duration = 0.05;
+    h.state_mut().tab = Tab::Map;
+    h.run();
+    h.get_by_label(COMPUTE).click();
+    for _ in 0..20 {
+        h.step();
+        if h.state().map.job().is_some_and(|j| j.finished()) {
+            break;
+        }
+    }
+    h.run();
+    assert_eq!(h.state().map.job().unwrap().progress(), (6, 6));
+    // The x axis is b/(kT), log-spaced from 0.1 to 10; the y axis the device mass, log-spaced
+    // from 0.002 kg to 5 kg: cell (2, 0) is b = 10 kT and m_d = 0.002 kg.
+    let (i, j) = (2, 0);
+    let (x_want, y_want) = (
+        0.1 * 100f64.powf(i as f64 / 2.0),
+        0.002 * (5.0f64 / 0.002).powf(j as f64),
+    );
+    let rect = h.state().map.cell_rect(i, j).expect("the map is laid out");
+    click_at(&mut h, rect.center());
+    let s = h.state().shared.session();
+    let p = s.params().wall1d;
+    let kt = p.controller.stiffness as f64 * p.controller.period as f64;
+    assert!(
+        (p.controller.wave_impedance as f64 / kt - x_want).abs() < 1e-6 * x_want,
+        "{p:?}"
+    );
+    assert!((p.mass - y_want).abs() < 1e-12, "{p:?}");
+}
