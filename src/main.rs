@@ -3,6 +3,7 @@
 use clap::{Parser, Subcommand};
 use std::process::ExitCode;
 
+mod cli_app;
 mod cli_band;
 mod cli_link;
 mod cli_pil;
@@ -25,7 +26,7 @@ struct Cli {
 #[derive(Subcommand)]
 enum Command {
     /// The desktop app (also what `wtdr` with no command opens).
-    App,
+    App(cli_app::AppArgs),
     /// Passive range of the wave impedance b for a wall of stiffness k sampled at period T.
     Band(cli_band::BandArgs),
     /// Reproduce the paper's 1-DOF figures and numbers, stability maps, accuracy vs speed.
@@ -40,25 +41,13 @@ enum Command {
     Link(cli_link::LinkArgs),
 }
 
-/// Opens the app; with no display, an error that names `wtdr reproduce`.
-#[cfg(feature = "gui")]
-fn run_app() -> Result<(), String> {
-    wtdr_gui::native::run().map_err(|e| e.to_string())
-}
-
-#[cfg(not(feature = "gui"))]
-fn run_app() -> Result<(), String> {
-    Err(
-        "this wtdr was built without the app (feature `gui`); `wtdr reproduce` writes the \
-         paper's figures, `wtdr --help` lists the commands"
-            .into(),
-    )
-}
-
 fn main() -> ExitCode {
     let cli = Cli::parse();
-    let result = match cli.command.unwrap_or(Command::App) {
-        Command::App => run_app(),
+    let command = cli
+        .command
+        .unwrap_or_else(|| Command::App(cli_app::AppArgs::default()));
+    let result = match command {
+        Command::App(args) => cli_app::run(&args),
         Command::Band(args) => cli_band::run(&args),
         Command::Reproduce(args) => cli_reproduce::run(&args),
         Command::Scene(args) => cli_scene::run(&args),

@@ -46,6 +46,16 @@ pub struct App {
     /// Where exports go.
     pub export_dir: PathBuf,
     screenshot_note: Arc<Mutex<Option<String>>>,
+    autoshot: Option<AutoShot>,
+}
+
+/// A screenshot the app takes of itself after a while, then closes (for scripts and tests
+/// under Xvfb).
+struct AutoShot {
+    path: PathBuf,
+    at: std::time::Instant,
+    requested: bool,
+    done: Arc<Mutex<Option<Result<(), String>>>>,
 }
 
 impl App {
@@ -61,7 +71,49 @@ impl App {
             tab: Tab::Live,
             export_dir: PathBuf::from("."),
             screenshot_note: Arc::new(Mutex::new(None)),
+            autoshot: None,
         }
+    }
+
+    /// Makes the app write a screenshot of its window to `path` as PNG `after` the first frame,
+    /// then close; [`App::autoshot_result`] tells how it went.
+    pub fn screenshot_and_close(&mut self, path: PathBuf, after: std::time::Duration) {
+        self.autoshot = Some(AutoShot {
+            path,
+            at: std::time::Instant::now() + after,
+            requested: false,
+            done: Arc::new(Mutex::new(None)),
+        });
+    }
+
+    /// The outcome of [`App::screenshot_and_close`], shared with the caller.
+    pub fn autoshot_result(&self) -> Option<Arc<Mutex<Option<Result<(), String>>>>> {
+        self.autoshot.as_ref().map(|a| Arc::clone(&a.done))
+    }
+
+    fn autoshot(&mut self, ui: &Ui) {
+        let Some(shot) = &mut self.autoshot else {
+            return;
+        };
+        let finished = shot
+            .done
+            .lock()
+            .unwrap_or_else(|e| e.into_inner())
+            .is_some();
+        if finished {
+            ui.ctx().send_viewport_cmd(egui::ViewportCommand::Close);
+        } else if !shot.requested && std::time::Instant::now() >= shot.at {
+            shot.requested = true;
+            let (path, done, ctx) = (shot.path.clone(), Arc::clone(&shot.done), ui.ctx().clone());
+            ui.ctx().request_screenshot(move |image| {
+                let bytes: Vec<u8> = image.pixels.iter().flat_map(|c| c.to_array()).collect();
+                let r = export::write_png(&path, image.size, &bytes)
+                    .map_err(|e| format!("{}: {e}", path.display()));
+                *done.lock().unwrap_or_else(|e| e.into_inner()) = Some(r);
+                ctx.request_repaint();
+            });
+        }
+        ui.ctx().request_repaint();
     }
 
     /// The app with the inline driver: each frame advances the session by the frame's time
@@ -137,6 +189,7 @@ impl App {
     /// Draws one frame of the app.
     pub fn show(&mut self, ui: &mut Ui) {
         self.shortcuts(ui);
+        self.autoshot(ui);
         if let Some(t) = self
             .screenshot_note
             .lock()

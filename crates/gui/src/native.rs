@@ -1,6 +1,12 @@
 //! Opening the app in a window (eframe), or saying why there is none.
 
 use std::fmt;
+use std::path::PathBuf;
+use std::sync::{Arc, Mutex};
+use std::time::Duration;
+
+use crate::panels::controls::load_preset;
+use crate::presets::PRESETS;
 
 use crate::app::App;
 use crate::shared::Shared;
@@ -13,6 +19,10 @@ pub enum NativeError {
     NoDisplay,
     /// eframe could not start (no usable OpenGL, a display that refused the window, ...).
     Eframe(String),
+    /// No preset of that name.
+    UnknownPreset(String),
+    /// The screenshot asked for could not be written.
+    Screenshot(String),
 }
 
 /// What to run instead when there is no window.
@@ -27,6 +37,8 @@ impl fmt::Display for NativeError {
                 "no display: the app needs a desktop (neither WAYLAND_DISPLAY nor DISPLAY is set); {WITHOUT_DISPLAY}"
             ),
             NativeError::Eframe(e) => write!(f, "the app window could not open ({e}); {WITHOUT_DISPLAY}"),
+            NativeError::UnknownPreset(e) => write!(f, "unknown preset {e}"),
+            NativeError::Screenshot(e) => write!(f, "screenshot failed: {e}"),
         }
     }
 }
@@ -49,20 +61,44 @@ pub fn has_display() -> bool {
     }
 }
 
+/// How the app starts.
+#[derive(Clone, Debug, Default)]
+pub struct Options {
+    /// Name of a preset to load (as on its button, e.g. `fig. 12`).
+    pub preset: Option<String>,
+    /// Start playing at once.
+    pub play: bool,
+    /// Write a PNG of the window to this path after `screenshot_after`, then close.
+    pub screenshot: Option<PathBuf>,
+    /// Wait before the screenshot.
+    pub screenshot_after: Duration,
+}
+
 /// Opens the app and runs it until its window closes.
-pub fn run() -> Result<(), NativeError> {
+pub fn run(options: Options) -> Result<(), NativeError> {
+    if let Some(name) = &options.preset {
+        if !PRESETS.iter().any(|p| p.name == name) {
+            let names: Vec<&str> = PRESETS.iter().map(|p| p.name).collect();
+            return Err(NativeError::UnknownPreset(format!(
+                "'{name}' (presets: {})",
+                names.join(", ")
+            )));
+        }
+    }
     if !has_display() {
         return Err(NativeError::NoDisplay);
     }
-    let options = eframe::NativeOptions {
+    let native = eframe::NativeOptions {
         viewport: egui::ViewportBuilder::default()
             .with_title("wtdr: wave transformation with delayed reflection")
             .with_inner_size([1280.0, 800.0]),
         ..Default::default()
     };
+    let shot: Arc<Mutex<Option<Arc<Mutex<Option<Result<(), String>>>>>>> = Arc::default();
+    let shot_slot = Arc::clone(&shot);
     eframe::run_native(
         "wtdr",
-        options,
+        native,
         Box::new(|cc| {
             let ctx = cc.egui_ctx.clone();
             let shared = Shared::with_params(
@@ -70,8 +106,33 @@ pub fn run() -> Result<(), NativeError> {
                 true,
                 Box::new(move || ctx.request_repaint()),
             );
-            Ok(Box::new(App::new(shared)))
+            let mut app = App::new(shared);
+            if let Some(p) = PRESETS
+                .iter()
+                .find(|p| Some(p.name) == options.preset.as_deref())
+            {
+                load_preset(&mut app.shared, p);
+            }
+            if options.play {
+                app.shared.session().play();
+            }
+            if let Some(path) = options.screenshot.clone() {
+                app.screenshot_and_close(path, options.screenshot_after);
+                *shot_slot.lock().unwrap_or_else(|e| e.into_inner()) = app.autoshot_result();
+            }
+            Ok(Box::new(app))
         }),
     )
-    .map_err(|e| NativeError::Eframe(e.to_string()))
+    .map_err(|e| NativeError::Eframe(e.to_string()))?;
+    let shot = shot.lock().unwrap_or_else(|e| e.into_inner()).take();
+    match shot {
+        Some(done) => match done.lock().unwrap_or_else(|e| e.into_inner()).take() {
+            Some(Ok(())) => Ok(()),
+            Some(Err(e)) => Err(NativeError::Screenshot(e)),
+            None => Err(NativeError::Screenshot(
+                "the window closed before the screenshot".into(),
+            )),
+        },
+        None => Ok(()),
+    }
 }

@@ -436,7 +436,7 @@ impl ControlsPanel {
         ui.label(format!(
             "t = {t:.3} s · {} samples of T = {} ms",
             s.samples(),
-            period * 1e3
+            show(period * 1e3)
         ));
     }
 
@@ -519,7 +519,7 @@ impl ControlsPanel {
                 let label = ui.label(f.label);
                 let buf = self.buffers.entry(f.key).or_insert_with(|| show(value));
                 let resp = ui
-                    .add(TextEdit::singleline(buf).desired_width(90.0))
+                    .add_sized([96.0, 20.0], TextEdit::singleline(buf))
                     .labelled_by(label.id);
                 ui.label(f.unit);
                 ui.end_row();
@@ -535,11 +535,9 @@ impl ControlsPanel {
                         }
                     }
                 }
-                if f.key == "b" {
-                    self.band_row(ui, &params);
-                }
             }
         });
+        self.band_info(ui, &params);
         if params.kind == SceneKind::Wall1d {
             let mut p = params;
             let mut impedance = matches!(p.wall1d.hand, Hand::Impedance { .. });
@@ -587,7 +585,7 @@ impl ControlsPanel {
                     .entry("f_c")
                     .or_insert_with(|| show(cutoff_hz as f64));
                 let resp = ui
-                    .add(TextEdit::singleline(buf).desired_width(90.0))
+                    .add_sized([96.0, 20.0], TextEdit::singleline(buf))
                     .labelled_by(label.id);
                 ui.label("Hz");
                 if let Some(text) =
@@ -615,11 +613,14 @@ impl ControlsPanel {
         }
     }
 
-    fn band_row(&mut self, ui: &mut Ui, params: &SceneParams) {
+    fn band_info(&mut self, ui: &mut Ui, params: &SceneParams) {
         let b = params.wave_impedance();
         let info = self.band(params).clone();
-        ui.label("");
-        ui.vertical(|ui| {
+        ui.group(|ui| {
+            ui.label(match params.kind {
+                SceneKind::Wall1d => "passive band of b at this k and T",
+                SceneKind::WallFollow => "passive band of b along the wall normal",
+            });
             match &info.paper {
                 Ok(band) => ui.label(format!("eq. (29): {}", band_text(band))),
                 Err(e) => ui.label(format!("eq. (29): {e}")),
@@ -631,12 +632,11 @@ impl ControlsPanel {
             };
             if !info.contains(b) {
                 ui.label(
-                    RichText::new(format!("warning: b = {b} N·s/m is {OUTSIDE_BAND}"))
+                    RichText::new(format!("warning: b = {} N·s/m is {OUTSIDE_BAND}", show(b)))
                         .color(Color32::from_rgb(230, 140, 0)),
                 );
             }
         });
-        ui.end_row();
     }
 }
 

@@ -53,12 +53,12 @@ const WALL1D_PLOTS: [PlotSpec; 5] = [
 
 const WALL_FOLLOW_PLOTS: [PlotSpec; 5] = [
     PlotSpec {
-        title: "position along the normal",
+        title: "normal position",
         unit: "m",
         lines: &[("handle y", "y"), ("environment", "env_position")],
     },
     PlotSpec {
-        title: "velocity along the normal",
+        title: "normal velocity",
         unit: "m/s",
         lines: &[("handle dy/dt", "ydot")],
     },

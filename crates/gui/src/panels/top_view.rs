@@ -119,7 +119,7 @@ impl TopView {
         painter.text(
             response.rect.left_top() + vec2(6.0, 4.0),
             Align2::LEFT_TOP,
-            "drag: move the hand · arrows: desired (thin) and displayed (thick) force, 1 cm per N",
+            "drag: the hand · force arrows, 1 cm per N:\nthin desired, thick displayed",
             FontId::proportional(12.0),
             fg,
         );
@@ -197,7 +197,7 @@ fn draw_run(painter: &Painter, view: &View, run: &Run, color: Color32, index: us
     );
     // Both brakes sit on the base (coupled tendon drive); one disc per brake, side by side.
     for k in 0..2 {
-        let c = base + vec2((k as f32 - 0.5) * 22.0 + index as f32 * 50.0 - 25.0, 22.0);
+        let c = base + vec2((k as f32 - 0.5) * 44.0 + index as f32 * 100.0 - 50.0, 22.0);
         let current = v(if k == 0 { "current1" } else { "current2" });
         painter.circle_stroke(c, 9.0, Stroke::new(2.0, color));
         painter.text(
