@@ -5,7 +5,7 @@ use clap::Args;
 /// Arguments of `wtdr app`.
 #[derive(Args, Debug, Default)]
 pub struct AppArgs {
-    /// Load a preset at start, by the name on its button (e.g. "fig. 12").
+    /// Load a preset at start, by the name on its button (fig5, fig9a, fig9b, fig12, fig14, light_in_band, heavy_above_band).
     #[arg(long)]
     pub preset: Option<String>,
     /// Start playing at once.

@@ -281,7 +281,11 @@ pub fn ratio_scan(base: &Wall1dParams, n: usize) -> Result<Vec<(f64, bool)>, Rep
         duration: MAP_DURATION,
     };
     let r = grid.run(&|| ()).map_err(ctx("wtdr scene"))?;
-    Ok(r.cells.iter().flatten().map(|c| (c.x, c.sim_stable)).collect())
+    Ok(r.cells
+        .iter()
+        .flatten()
+        .map(|c| (c.x, c.sim_stable))
+        .collect())
 }
 
 /// The stable range of a scan: `(lo, hi, hi_at_grid_edge, contiguous)`.

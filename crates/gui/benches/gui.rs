@@ -9,7 +9,6 @@ use std::time::{Duration, Instant};
 
 use criterion::{criterion_group, Criterion, Throughput};
 use wtdr_gui::driver::lock;
-use wtdr_gui::presets::PRESETS;
 use wtdr_gui::session::{SceneKind, SceneParams, Speed};
 use wtdr_gui::{App, Shared};
 
@@ -121,8 +120,6 @@ fn sustained(kind: SceneKind, secs: f64) {
 criterion_group!(benches, bench_frame, bench_session);
 
 fn main() {
-    // Every preset must load (the frame bench draws the defaults).
-    assert!(!PRESETS.is_empty());
     benches();
     Criterion::default().configure_from_args().final_summary();
     let filter = std::env::args().skip(1).find(|a| !a.starts_with('-'));

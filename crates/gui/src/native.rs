@@ -6,7 +6,7 @@ use std::sync::{Arc, Mutex};
 use std::time::Duration;
 
 use crate::panels::controls::load_preset;
-use crate::presets::PRESETS;
+use crate::presets;
 
 use crate::app::App;
 use crate::shared::Shared;
@@ -64,7 +64,7 @@ pub fn has_display() -> bool {
 /// How the app starts.
 #[derive(Clone, Debug, Default)]
 pub struct Options {
-    /// Name of a preset to load (as on its button, e.g. `fig. 12`).
+    /// Name of a preset to load (as on its button, e.g. `fig12`).
     pub preset: Option<String>,
     /// Start playing at once.
     pub play: bool,
@@ -77,8 +77,8 @@ pub struct Options {
 /// Opens the app and runs it until its window closes.
 pub fn run(options: Options) -> Result<(), NativeError> {
     if let Some(name) = &options.preset {
-        if !PRESETS.iter().any(|p| p.name == name) {
-            let names: Vec<&str> = PRESETS.iter().map(|p| p.name).collect();
+        if !presets::all().iter().any(|p| p.name == name) {
+            let names: Vec<&str> = presets::all().iter().map(|p| p.name).collect();
             return Err(NativeError::UnknownPreset(format!(
                 "'{name}' (presets: {})",
                 names.join(", ")
@@ -107,7 +107,7 @@ pub fn run(options: Options) -> Result<(), NativeError> {
                 Box::new(move || ctx.request_repaint()),
             );
             let mut app = App::new(shared);
-            if let Some(p) = PRESETS
+            if let Some(p) = presets::all()
                 .iter()
                 .find(|p| Some(p.name) == options.preset.as_deref())
             {

@@ -5,6 +5,7 @@
 //! [`crate::driver`], paced to wall time, or the app itself once per frame in tests), so the
 //! same session steps the same way whichever drives it.
 
+use device_sim::snapshot::Snapshot;
 use device_sim::wall1d::{self, Wall1d, Wall1dMethod, Wall1dParams};
 use device_sim::wall_follow::{self, WallFollow, WallFollowParams};
 use device_sim::Scene;
@@ -125,14 +126,7 @@ impl SceneParams {
     }
 }
 
-/// How a parameter change reached the running scene.
-#[derive(Clone, Copy, Debug, PartialEq, Eq)]
-pub enum Retune {
-    /// The running scene took the new value and carries on.
-    Live,
-    /// The scene restarted from its start with the new value.
-    Reset,
-}
+pub use device_sim::scene::Retune;
 
 /// How fast simulated time runs against wall time.
 #[derive(Clone, Copy, Debug, PartialEq)]
@@ -203,6 +197,28 @@ impl Run {
         }
     }
 
+    /// Retunes the running scene (the caller has validated `params` for this run's method).
+    fn retune(&mut self, params: &SceneParams) -> Result<Retune, Error> {
+        match &mut self.plant {
+            Plant::Wall1d(s) => s.set_params(&params.wall1d_for(self.method)),
+            Plant::WallFollow(s) => s.set_params(&params.wall_follow_for(self.method)),
+        }
+    }
+
+    /// Back to the start, bit for bit; the hand target stays.
+    fn restart(&mut self) {
+        self.scene().reset();
+        self.history.clear();
+    }
+
+    /// Sets the two-link hand's target (the wall1d hand has no 2-D target: ignored).
+    fn set_hand_target(&mut self, target: Option<DVec2>) -> Result<(), Error> {
+        match &mut self.plant {
+            Plant::WallFollow(s) => s.set_hand_target(target),
+            Plant::Wall1d(_) => Ok(()),
+        }
+    }
+
     /// Advances one sample period and records the row of the state it left.
     fn step(&mut self) {
         let scene: &mut dyn Scene = match &mut self.plant {
@@ -245,11 +261,11 @@ impl Run {
         self.history.last().map(|r| r[c + 1])
     }
 
-    /// Elbow and handle positions of the two-link device now (m); `None` for wall1d.
-    pub fn pose(&self) -> Option<(DVec2, DVec2)> {
+    /// The sample the last step wrote, typed and with units.
+    pub fn snapshot(&self) -> Snapshot {
         match &self.plant {
-            Plant::WallFollow(s) => Some(s.pose()),
-            Plant::Wall1d(_) => None,
+            Plant::Wall1d(s) => s.snapshot(),
+            Plant::WallFollow(s) => s.snapshot(),
         }
     }
 }
@@ -392,10 +408,10 @@ impl Session {
         self.advance(1);
     }
 
-    /// Every run back to the scene's start, keeping the parameters.
+    /// Every run back to the scene's start, keeping the parameters and the hand target.
     pub fn reset(&mut self) {
-        if let Ok(runs) = self.build(&self.params, self.methods, self.compare) {
-            self.runs = runs;
+        for run in &mut self.runs {
+            run.restart();
         }
         self.carry = 0.0;
         self.generation += 1;
@@ -407,14 +423,32 @@ impl Session {
         self.carry = 0.0;
     }
 
-    /// New parameters: validated by building the scene with them; on an error nothing changes.
+    /// New parameters, validated for every run first (on an error nothing changes). Where the
+    /// scene allows it the runs go on from where they are ([`Retune::Live`]); where one run
+    /// has to restart, both restart, so that A and B keep the same start and hand input.
     pub fn set_params(&mut self, params: SceneParams) -> Result<Retune, Error> {
-        let runs = self.build(&params, self.methods, self.compare)?;
+        let fresh = self.build(&params, self.methods, self.compare)?;
+        let live = params.kind == self.params.kind
+            && self.runs.len() == fresh.len()
+            && self.runs.iter_mut().try_fold(true, |all, r| {
+                Ok::<_, Error>(r.retune(&params)? == Retune::Live && all)
+            })?;
         self.params = params;
-        self.runs = runs;
+        if live {
+            return Ok(Retune::Live);
+        }
+        self.runs = fresh;
+        self.apply_hand_target();
         self.carry = 0.0;
         self.generation += 1;
         Ok(Retune::Reset)
+    }
+
+    fn apply_hand_target(&mut self) {
+        for run in &mut self.runs {
+            // A target from the pointer is always finite: there is nothing to refuse.
+            let _ = run.set_hand_target(self.hand_target);
+        }
     }
 
     /// Methods of run A and B (B only runs when `compare`); both runs restart together, so they
@@ -424,13 +458,20 @@ impl Session {
         self.methods = methods;
         self.compare = compare;
         self.runs = runs;
+        self.apply_hand_target();
         self.generation += 1;
         Ok(())
     }
 
-    /// The hand set point from the mouse (m), `None` when released.
-    pub fn set_hand_target(&mut self, target: Option<DVec2>) {
+    /// The two-link hand's target from the mouse (m): the scene's hand spring-damper pulls the
+    /// handle toward it; `None` gives the hand back to the scene's script. A non-finite target
+    /// is refused.
+    pub fn set_hand_target(&mut self, target: Option<DVec2>) -> Result<(), Error> {
+        for run in &mut self.runs {
+            run.set_hand_target(target)?;
+        }
         self.hand_target = target;
+        Ok(())
     }
 
     /// Advances every run by `n` samples.

@@ -1,6 +1,7 @@
 //! Headless UI tests (egui_kittest): the app driven by the inline driver, so every frame is
 //! deterministic; each test states a fact of the scene or of the controls.
 
+use device_sim::snapshot::Snapshot;
 use egui::{Event, Key, Modifiers, PointerButton, Pos2};
 use egui_kittest::kittest::Queryable;
 use egui_kittest::Harness;
@@ -233,4 +234,70 @@ fn clicking_a_map_cell_loads_its_parameters() {
         "{p:?}"
     );
     assert!((p.mass - y_want).abs() < 1e-12, "{p:?}");
+}
+
+fn handle(h: &Harness<'static, App>) -> glam::DVec2 {
+    match h.state().shared.session().runs()[0].snapshot() {
+        Snapshot::WallFollow(s) => s.handle,
+        other => panic!("not the two-link scene: {other:?}"),
+    }
+}
+
+/// The mouse is the hand: dragging sets the target of the scene's hand spring-damper, which
+/// pulls the handle there. The brakes are passive (they only resist motion), so away from the
+/// wall nothing holds the handle back: it ends near the pointer, far from where the scripted
+/// hand (which presses toward the wall) would have taken it.
+#[test]
+fn a_mouse_drag_in_the_top_view_moves_the_two_link_handle() {
+    let mut h = harness();
+    h.run();
+    h.get_by_label("fig14").click();
+    h.run();
+    let period = h.state().shared.session().period();
+    let start = handle(&h);
+    let target = glam::DVec2::new(0.02, 0.12);
+    let view = h.state().top_view.view().expect("the top view is drawn");
+    let (from, to) = (view.to_screen(start), view.to_screen(target));
+    h.event(Event::PointerMoved(from));
+    h.run();
+    h.event(Event::PointerButton {
+        pos: from,
+        button: PointerButton::Primary,
+        pressed: true,
+        modifiers: Modifiers::NONE,
+    });
+    h.run();
+    for k in 1..=10 {
+        h.event(Event::PointerMoved(from + (to - from) * (k as f32 / 10.0)));
+        h.step();
+    }
+    let set = h
+        .state()
+        .shared
+        .session()
+        .hand_target()
+        .expect("the drag sets the hand target");
+    // The pointer maps back to the plane to within a pixel.
+    assert!(
+        (set - target).length() < 2.0 / 200.0,
+        "target {set} vs {target}"
+    );
+    h.state_mut()
+        .shared
+        .session()
+        .advance((1.0 / period).round() as usize);
+    h.step();
+    let moved = handle(&h);
+    assert!(
+        (moved - set).length() < 0.25 * (start - set).length(),
+        "handle {start} -> {moved}, target {set}"
+    );
+    h.event(Event::PointerButton {
+        pos: to,
+        button: PointerButton::Primary,
+        pressed: false,
+        modifiers: Modifiers::NONE,
+    });
+    h.run();
+    assert_eq!(h.state().shared.session().hand_target(), None);
 }

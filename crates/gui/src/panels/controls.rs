@@ -10,7 +10,7 @@ use wtdr_core::passivity::{self, Band};
 use wtdr_core::velocity::Estimator;
 use wtdr_core::{analysis, Error};
 
-use crate::presets::{Preset, PRESETS};
+use crate::presets::{self, Preset};
 use crate::session::{Retune, SceneKind, SceneParams, Speed};
 use crate::shared::Shared;
 
@@ -491,9 +491,9 @@ impl ControlsPanel {
     fn presets(&mut self, ui: &mut Ui, shared: &mut Shared) {
         ui.label("presets");
         ui.horizontal_wrapped(|ui| {
-            for preset in PRESETS {
+            for preset in presets::all() {
                 if ui.button(preset.name).on_hover_text(preset.about).clicked() {
-                    load_preset(shared, preset);
+                    load_preset(shared, &preset);
                 }
             }
         });
@@ -662,7 +662,7 @@ pub fn apply(shared: &mut Shared, what: &str, p: SceneParams) {
 
 /// Loads a preset's scene and methods.
 pub fn load_preset(shared: &mut Shared, preset: &Preset) {
-    let p = (preset.params)();
+    let p = preset.params;
     let r = {
         let mut s = shared.session();
         let compare = preset.methods.1.is_some();

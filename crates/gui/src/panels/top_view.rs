@@ -5,6 +5,8 @@
 use egui::{pos2, vec2, Align2, Color32, FontId, Painter, Pos2, Rect, Sense, Stroke, Ui};
 use glam::DVec2;
 
+use device_sim::snapshot::{BrakeState, Snapshot};
+
 use crate::panels::plots::RUN_COLORS;
 use crate::session::{Run, SceneKind};
 use crate::shared::Shared;
@@ -90,13 +92,14 @@ impl TopView {
             );
             return;
         }
+        // A pointer position is finite, so the target is never refused.
         if response.dragged() || response.drag_started() {
             if let Some(p) = response.interact_pointer_pos() {
-                s.set_hand_target(Some(view.to_plane(p)));
+                let _ = s.set_hand_target(Some(view.to_plane(p)));
                 self.dragging = true;
             }
         } else if self.dragging {
-            s.set_hand_target(None);
+            let _ = s.set_hand_target(None);
             self.dragging = false;
         }
         let wall_y = s.params().wall_follow.wall_y;
@@ -156,6 +159,15 @@ fn arrow(painter: &Painter, view: &View, from: DVec2, force: DVec2, stroke: Stro
     painter.arrow(a, b - a, stroke);
 }
 
+/// What the brake disc shows.
+pub fn brake_name(state: BrakeState) -> &'static str {
+    match state {
+        BrakeState::Holding => "holding",
+        BrakeState::Slipping => "slipping",
+        BrakeState::Released => "released",
+    }
+}
+
 fn draw_run(painter: &Painter, view: &View, run: &Run, color: Color32, index: usize) {
     let h = run.history();
     if let (Some(cx), Some(cy)) = (run.column("x"), run.column("y")) {
@@ -171,39 +183,55 @@ fn draw_run(painter: &Painter, view: &View, run: &Run, color: Color32, index: us
             Stroke::new(1.0, color.gamma_multiply(0.6)),
         ));
     }
-    let Some((elbow, handle)) = run.pose() else {
+    let Snapshot::WallFollow(snap) = run.snapshot() else {
         return;
     };
     let base = view.to_screen(DVec2::ZERO);
-    let e = view.to_screen(elbow);
-    let p = view.to_screen(handle);
+    let e = view.to_screen(snap.elbow);
+    let p = view.to_screen(snap.handle);
     painter.line_segment([base, e], Stroke::new(5.0, color));
     painter.line_segment([e, p], Stroke::new(4.0, color));
+    painter.circle_filled(e, 3.0, color);
     painter.circle_filled(p, 5.0, color);
-    let v = |c: &str| run.last(c).unwrap_or(0.0);
     arrow(
         painter,
         view,
-        handle,
-        DVec2::new(v("fx_desired"), v("fy_desired")),
+        snap.handle,
+        snap.desired_force,
         Stroke::new(1.0, color),
     );
     arrow(
         painter,
         view,
-        handle,
-        DVec2::new(v("fx_displayed"), v("fy_displayed")),
+        snap.handle,
+        snap.displayed_force,
         Stroke::new(3.0, color),
     );
-    // Both brakes sit on the base (coupled tendon drive); one disc per brake, side by side.
-    for k in 0..2 {
-        let c = base + vec2((k as f32 - 0.5) * 44.0 + index as f32 * 100.0 - 50.0, 22.0);
-        let current = v(if k == 0 { "current1" } else { "current2" });
-        painter.circle_stroke(c, 9.0, Stroke::new(2.0, color));
+    // Both brakes sit at the base (coupled tendon drive): one disc per brake below it.
+    let ab = if index == 0 { "A" } else { "B" };
+    for (k, (state, current)) in snap.brakes.iter().zip(snap.currents).enumerate() {
+        let c = base + vec2((k as f32 - 0.5) * 70.0 + index as f32 * 160.0 - 80.0, 24.0);
+        let r = 9.0;
+        match state {
+            BrakeState::Holding => {
+                painter.circle_filled(c, r, color);
+            }
+            BrakeState::Slipping => {
+                painter.circle_filled(c, r, color.gamma_multiply(0.35));
+                painter.circle_stroke(c, r, Stroke::new(2.0, color));
+            }
+            BrakeState::Released => {
+                painter.circle_stroke(c, r, Stroke::new(1.0, color.gamma_multiply(0.6)));
+            }
+        }
         painter.text(
             c + vec2(0.0, 12.0),
             Align2::CENTER_TOP,
-            format!("{current:.2} A"),
+            format!(
+                "{ab} brake {}\n{}\n{current:.2} A",
+                k + 1,
+                brake_name(*state)
+            ),
             FontId::proportional(11.0),
             color,
         );
