@@ -49,13 +49,16 @@ pub struct App {
     autoshot: Option<AutoShot>,
 }
 
+/// Where the outcome of a self-screenshot lands: `None` until the PNG is written or failed.
+pub type ShotResult = Arc<Mutex<Option<Result<(), String>>>>;
+
 /// A screenshot the app takes of itself after a while, then closes (for scripts and tests
 /// under Xvfb).
 struct AutoShot {
     path: PathBuf,
     at: std::time::Instant,
     requested: bool,
-    done: Arc<Mutex<Option<Result<(), String>>>>,
+    done: ShotResult,
 }
 
 impl App {
@@ -87,7 +90,7 @@ impl App {
     }
 
     /// The outcome of [`App::screenshot_and_close`], shared with the caller.
-    pub fn autoshot_result(&self) -> Option<Arc<Mutex<Option<Result<(), String>>>>> {
+    pub fn autoshot_result(&self) -> Option<ShotResult> {
         self.autoshot.as_ref().map(|a| Arc::clone(&a.done))
     }
 

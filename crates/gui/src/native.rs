@@ -8,7 +8,7 @@ use std::time::Duration;
 use crate::panels::controls::load_preset;
 use crate::presets;
 
-use crate::app::App;
+use crate::app::{App, ShotResult};
 use crate::shared::Shared;
 
 /// Why the window did not open.
@@ -94,7 +94,7 @@ pub fn run(options: Options) -> Result<(), NativeError> {
             .with_inner_size([1280.0, 800.0]),
         ..Default::default()
     };
-    let shot: Arc<Mutex<Option<Arc<Mutex<Option<Result<(), String>>>>>>> = Arc::default();
+    let shot: Arc<Mutex<Option<ShotResult>>> = Arc::default();
     let shot_slot = Arc::clone(&shot);
     eframe::run_native(
         "wtdr",

@@ -150,7 +150,7 @@ impl Speed {
     /// Label of the speed picker.
     pub fn label(self) -> String {
         match self {
-            Speed::Factor(f) if f == 1.0 => "real time".to_owned(),
+            Speed::Factor(1.0) => "real time".to_owned(),
             Speed::Factor(f) if f < 1.0 => format!("{}× slower", (1.0 / f).round()),
             Speed::Factor(f) => format!("{f}× faster"),
             Speed::Fastest => "as fast as it goes".to_owned(),
@@ -159,7 +159,7 @@ impl Speed {
 }
 
 enum Plant {
-    Wall1d(Wall1d),
+    Wall1d(Box<Wall1d>),
     WallFollow(Box<WallFollow>),
 }
 
@@ -175,7 +175,7 @@ pub struct Run {
 impl Run {
     fn new(params: &SceneParams, method: Wall1dMethod, capacity: usize) -> Result<Self, Error> {
         let plant = match params.kind {
-            SceneKind::Wall1d => Plant::Wall1d(Wall1d::new(&params.wall1d_for(method))?),
+            SceneKind::Wall1d => Plant::Wall1d(Box::new(Wall1d::new(&params.wall1d_for(method))?)),
             SceneKind::WallFollow => {
                 Plant::WallFollow(Box::new(WallFollow::new(&params.wall_follow_for(method))?))
             }
@@ -192,7 +192,7 @@ impl Run {
 
     fn scene(&mut self) -> &mut dyn Scene {
         match &mut self.plant {
-            Plant::Wall1d(s) => s,
+            Plant::Wall1d(s) => s.as_mut(),
             Plant::WallFollow(s) => s.as_mut(),
         }
     }
@@ -222,7 +222,7 @@ impl Run {
     /// Advances one sample period and records the row of the state it left.
     fn step(&mut self) {
         let scene: &mut dyn Scene = match &mut self.plant {
-            Plant::Wall1d(s) => s,
+            Plant::Wall1d(s) => s.as_mut(),
             Plant::WallFollow(s) => s.as_mut(),
         };
         let t = scene.time();
@@ -241,8 +241,11 @@ impl Run {
     }
 
     /// Time of the state the next row will describe, s.
-    pub fn time(&mut self) -> f64 {
-        self.scene().time()
+    pub fn time(&self) -> f64 {
+        match &self.plant {
+            Plant::Wall1d(s) => s.as_ref().time(),
+            Plant::WallFollow(s) => s.as_ref().time(),
+        }
     }
 
     /// The run's recent rows.
@@ -368,8 +371,8 @@ impl Session {
     }
 
     /// Time of the state the next sample will describe, s.
-    pub fn time(&mut self) -> f64 {
-        self.runs.first_mut().map_or(0.0, Run::time)
+    pub fn time(&self) -> f64 {
+        self.runs.first().map_or(0.0, Run::time)
     }
 
     /// Counts resets and rebuilds, so that views can drop what they cached.
@@ -486,7 +489,7 @@ impl Session {
     /// Samples owed after `wall_dt` seconds of wall time at the current speed, with the
     /// fraction carried to the next call; 0 when paused; bounded by [`MAX_SAMPLES_PER_CALL`].
     pub fn samples_due(&mut self, wall_dt: f64) -> usize {
-        if !self.playing || !(wall_dt > 0.0) {
+        if !self.playing || wall_dt.is_nan() || wall_dt <= 0.0 {
             return 0;
         }
         match self.speed {

@@ -1,42 +1,26 @@
-//! A stability sweep computed cell by cell, away from the UI: on a job thread (the app) or in
-//! bounded slices per frame (tests), with progress and a cancel flag; cells are handed over as
-//! they finish so the map paints them progressively.
+//! A stability map computed away from the UI with `device-sim`'s sweep engine: on a job thread
+//! (the app; one core, so the frame rate holds) or in bounded slices per frame (tests), with
+//! progress and a cancel flag; cells are handed over as they finish so the map paints them
+//! progressively.
 
 use std::sync::atomic::{AtomicBool, Ordering};
 use std::sync::mpsc::{channel, Receiver};
 use std::sync::Arc;
 use std::thread::JoinHandle;
 
-use device_sim::stability::{closed_loop_radius, judge, run_stats, Cell, Grid};
+use device_sim::stability::{Cell, Grid};
+use device_sim::sweep::{self, Cells};
 use wtdr_core::Error;
 
 /// One finished cell: its indices on the x and y axes and its result.
 pub type Done = (usize, usize, Result<Cell, Error>);
-
-/// Computes cell `idx` (x-major) of `grid`.
-pub fn cell(grid: &Grid, xs: &[f64], ys: &[f64], idx: usize) -> Done {
-    let (i, j) = (idx / ys.len(), idx % ys.len());
-    let p = grid.params_at(xs[i], ys[j]);
-    let r = run_stats(&p, grid.duration).and_then(|stats| {
-        Ok(Cell {
-            x: xs[i],
-            y: ys[j],
-            sim_stable: judge(&stats),
-            radius: closed_loop_radius(&p)?,
-            stats,
-        })
-    });
-    (i, j, r)
-}
 
 enum Mode {
     Thread {
         rx: Receiver<Done>,
         thread: Option<JoinHandle<()>>,
     },
-    Sliced {
-        next: usize,
-    },
+    Sliced(Box<sweep::SweepJob<Grid>>),
 }
 
 /// A running (or finished, or cancelled) sweep.
@@ -47,47 +31,59 @@ pub struct SweepJob {
     cancel: Arc<AtomicBool>,
     mode: Mode,
     done: usize,
+    failed: bool,
 }
 
 impl SweepJob {
-    /// Validates `grid` and starts it on its own thread.
+    /// Validates `grid` and starts it on its own thread, one cell after the other.
     pub fn spawn(grid: Grid) -> Result<Self, Error> {
-        grid.validate()?;
-        let (xs, ys) = (grid.x.values(), grid.y.values());
+        let mut job = grid.job()?;
         let cancel = Arc::new(AtomicBool::new(false));
         let (tx, rx) = channel();
-        let (flag, g, xv, yv) = (Arc::clone(&cancel), grid, xs.clone(), ys.clone());
+        let flag = Arc::clone(&cancel);
         let thread = std::thread::Builder::new()
             .name("wtdr-sweep".into())
             .spawn(move || {
-                for idx in 0..g.len() {
-                    if flag.load(Ordering::Relaxed) || tx.send(cell(&g, &xv, &yv, idx)).is_err() {
+                while !job.is_done() && !flag.load(Ordering::Relaxed) {
+                    let index = job.progress().done;
+                    let mut sent = None;
+                    let r = job.step(1, &mut |u| sent = Some(*u.cell));
+                    let out = match (r, sent) {
+                        (Ok(_), Some(c)) => Ok(c),
+                        (Err(e), _) => Err(e),
+                        (Ok(_), None) => break,
+                    };
+                    let failed = out.is_err();
+                    let (i, j) = grid.coordinates(index);
+                    if tx.send((i, j, out)).is_err() || failed {
                         break;
                     }
                 }
             })
             .ok();
-        Ok(Self {
-            grid,
-            xs,
-            ys,
-            cancel,
-            mode: Mode::Thread { rx, thread },
-            done: 0,
-        })
+        Ok(Self::with_mode(grid, cancel, Mode::Thread { rx, thread }))
     }
 
     /// Validates `grid` for stepping in slices with [`SweepJob::poll`] (no thread).
     pub fn sliced(grid: Grid) -> Result<Self, Error> {
-        grid.validate()?;
-        Ok(Self {
+        let job = grid.job()?;
+        Ok(Self::with_mode(
+            grid,
+            Arc::new(AtomicBool::new(false)),
+            Mode::Sliced(Box::new(job)),
+        ))
+    }
+
+    fn with_mode(grid: Grid, cancel: Arc<AtomicBool>, mode: Mode) -> Self {
+        Self {
             xs: grid.x.values(),
             ys: grid.y.values(),
             grid,
-            cancel: Arc::new(AtomicBool::new(false)),
-            mode: Mode::Sliced { next: 0 },
+            cancel,
+            mode,
             done: 0,
-        })
+            failed: false,
+        }
     }
 
     /// The grid swept.
@@ -102,12 +98,12 @@ impl SweepJob {
 
     /// Cells finished so far, and the number of cells.
     pub fn progress(&self) -> (usize, usize) {
-        (self.done, self.grid.len())
+        (self.done, self.grid.cell_count())
     }
 
-    /// Whether every cell is done or the job was cancelled.
+    /// Whether every cell is done, or the job was cancelled or failed.
     pub fn finished(&self) -> bool {
-        self.done >= self.grid.len() || self.cancelled()
+        self.done >= self.grid.cell_count() || self.cancelled() || self.failed
     }
 
     /// Whether [`SweepJob::cancel`] was called.
@@ -124,19 +120,24 @@ impl SweepJob {
     pub fn poll(&mut self, slice: usize) -> Vec<Done> {
         let out: Vec<Done> = match &mut self.mode {
             Mode::Thread { rx, .. } => rx.try_iter().collect(),
-            Mode::Sliced { next } => {
+            Mode::Sliced(job) => {
                 let mut v = Vec::new();
-                while v.len() < slice
-                    && *next < self.grid.len()
-                    && !self.cancel.load(Ordering::Relaxed)
-                {
-                    v.push(cell(&self.grid, &self.xs, &self.ys, *next));
-                    *next += 1;
+                if !self.cancel.load(Ordering::Relaxed) {
+                    let grid = self.grid;
+                    let r = job.step(slice, &mut |u| {
+                        let (i, j) = grid.coordinates(u.index);
+                        v.push((i, j, Ok(*u.cell)));
+                    });
+                    if let Err(e) = r {
+                        let (i, j) = grid.coordinates(job.progress().done);
+                        v.push((i, j, Err(e)));
+                    }
                 }
                 v
             }
         };
-        self.done += out.len();
+        self.failed |= out.iter().any(|d| d.2.is_err());
+        self.done += out.iter().filter(|d| d.2.is_ok()).count();
         out
     }
 }

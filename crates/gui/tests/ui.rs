@@ -301,3 +301,26 @@ fn a_mouse_drag_in_the_top_view_moves_the_two_link_handle() {
     h.run();
     assert_eq!(h.state().shared.session().hand_target(), None);
 }
+
+/// A new `b` keeps the run going (device-sim retunes it live; the core zeroes the waves); a new
+/// period changes the state's shape, so both runs restart from the start, with a notice.
+#[test]
+fn parameters_change_live_where_the_scene_allows_it_and_otherwise_reset_with_a_notice() {
+    let mut h = harness();
+    h.run();
+    h.state_mut().shared.session().advance(100);
+    h.run();
+    let t = h.state().shared.session().time();
+    assert!(t > 0.0);
+    type_into(&mut h, "wave impedance b", "20");
+    assert_eq!(h.state().shared.session().time(), t, "b changed live");
+    assert!(h.state().shared.message.as_ref().is_none_or(|m| !m.error));
+    type_into(&mut h, "sample period T", "0.5");
+    let s = h.state().shared.session();
+    assert_eq!(s.time(), 0.0);
+    assert!(s.runs().iter().all(|r| r.history().is_empty()));
+    drop(s);
+    let m = h.state().shared.message.clone().expect("a notice");
+    assert!(!m.error && m.text.contains("restarted"), "{m:?}");
+    assert!(h.query_by_label_contains("restarted").is_some());
+}

@@ -654,7 +654,7 @@ fn method_combo(ui: &mut Ui, label: &str, m: &mut Wall1dMethod, allowed: &[Wall1
 pub fn apply(shared: &mut Shared, what: &str, p: SceneParams) {
     let r = shared.session().set_params(p);
     match r {
-        Ok(Retune::Live) => shared.message = None,
+        Ok(Retune::Live) => shared.notify(format!("{what}: applied to the running scene")),
         Ok(Retune::Reset) => shared.notify(format!("{what}: the scene restarted from its start")),
         Err(e) => shared.refuse(format!("{what} refused: {e}")),
     }
