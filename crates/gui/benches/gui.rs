@@ -84,6 +84,10 @@ fn sustained(kind: SceneKind, secs: f64) {
     let handle = shared.session_handle();
     let mut app = App::new(shared);
     let ctx = egui::Context::default();
+    // The first frames build the font atlas: not part of the steady state.
+    for _ in 0..5 {
+        frame(&ctx, &mut app);
+    }
     {
         let mut s = lock(&handle);
         s.set_speed(Speed::Fastest);
@@ -110,7 +114,7 @@ fn sustained(kind: SceneKind, secs: f64) {
     let rate = samples as f64 / wall;
     let fps = frames.load(Ordering::Relaxed) as f64 / wall;
     println!(
-        "sustained {}: {rate:.0} samples/s per run (A/B) = {:.0}x real time, {fps:.1} frames/s, slowest frame {:.2} ms",
+        "sustained {}: {rate:.0} samples/s per run (A/B) = {:.0}x real time, {fps:.1} frames/s, slowest frame {:.2} ms (lock wait included)",
         kind.name(),
         rate * period,
         slowest.as_secs_f64() * 1e3
@@ -122,11 +126,14 @@ criterion_group!(benches, bench_frame, bench_session);
 fn main() {
     benches();
     Criterion::default().configure_from_args().final_summary();
-    let filter = std::env::args().skip(1).find(|a| !a.starts_with('-'));
-    if filter
-        .as_deref()
-        .is_none_or(|f| "sustained".contains(f) || f.contains("sustained"))
-    {
+    // After the criterion groups, unless criterion only lists or smoke-tests, or the filter
+    // names one of the groups.
+    let args: Vec<String> = std::env::args().skip(1).collect();
+    let quick = args.iter().any(|a| a == "--test" || a == "--list");
+    let other = args
+        .iter()
+        .any(|a| a.starts_with("gui_frame") || a.starts_with("session_advance"));
+    if !quick && !other {
         for kind in SceneKind::ALL {
             sustained(kind, 3.0);
         }

@@ -16,6 +16,9 @@ use crate::panels::top_view::TopView;
 use crate::session::SceneKind;
 use crate::shared::Shared;
 
+/// Time between frames while playing.
+pub const FRAME: std::time::Duration = std::time::Duration::from_micros(16_667);
+
 /// The central view.
 #[derive(Clone, Copy, Debug, PartialEq, Eq)]
 pub enum Tab {
@@ -116,7 +119,7 @@ impl App {
                 ctx.request_repaint();
             });
         }
-        ui.ctx().request_repaint();
+        ui.ctx().request_repaint_after(FRAME);
     }
 
     /// The app with the inline driver: each frame advances the session by the frame's time
@@ -210,7 +213,9 @@ impl App {
             s.playing()
         };
         if playing {
-            ui.ctx().request_repaint();
+            // About 60 frames per second while the runs move (no faster, also without vsync:
+            // the worker needs the other core).
+            ui.ctx().request_repaint_after(FRAME);
         }
         egui::Panel::left("controls")
             .default_size(330.0)

@@ -104,7 +104,7 @@ pub fn run(options: Options) -> Result<(), NativeError> {
             let shared = Shared::with_params(
                 Default::default(),
                 true,
-                Box::new(move || ctx.request_repaint()),
+                Box::new(move || ctx.request_repaint_after(crate::app::FRAME)),
             );
             let mut app = App::new(shared);
             if let Some(p) = presets::all()

@@ -324,3 +324,27 @@ fn parameters_change_live_where_the_scene_allows_it_and_otherwise_reset_with_a_n
     assert!(!m.error && m.text.contains("restarted"), "{m:?}");
     assert!(h.query_by_label_contains("restarted").is_some());
 }
+
+/// The CSV of a run has the columns of `wtdr scene` (the scene's table: `t`, then the scene's
+/// columns in order) and one row per sample done.
+#[test]
+fn save_csv_writes_each_run_with_the_scene_columns() {
+    let dir = std::env::temp_dir().join(format!("wtdr-gui-csv-{}", std::process::id()));
+    std::fs::create_dir_all(&dir).unwrap();
+    let mut h = harness();
+    h.state_mut().export_dir = dir.clone();
+    h.run();
+    h.state_mut().shared.session().advance(25);
+    h.get_by_label("Save CSV").click();
+    h.run();
+    let mut want = vec!["t"];
+    want.extend(device_sim::wall1d::COLUMNS);
+    for name in ["wtdr-wall1d-A-conventional.csv", "wtdr-wall1d-B-wtdr.csv"] {
+        let text = std::fs::read_to_string(dir.join(name)).expect("the CSV was written");
+        let mut lines = text.lines();
+        let header: Vec<&str> = lines.next().unwrap().split(',').collect();
+        assert_eq!(header, want, "{name}");
+        assert_eq!(lines.count(), 25, "{name}");
+    }
+    let _ = std::fs::remove_dir_all(&dir);
+}

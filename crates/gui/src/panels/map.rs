@@ -149,7 +149,7 @@ impl MapPanel {
                 }
             }
             if !job.finished() {
-                ui.ctx().request_repaint();
+                ui.ctx().request_repaint_after(crate::app::FRAME);
             }
         }
         ui.horizontal(|ui| {
