@@ -16,7 +16,7 @@ fn read_png(path: &Path) -> (u32, u32, Vec<[u8; 4]>) {
         std::fs::File::open(path).expect("screenshot written"),
     ));
     let mut reader = decoder.read_info().expect("a PNG");
-    let mut buf = vec![0; reader.output_buffer_size().expect("a PNG of a sane size")];
+    let mut buf = vec![0; reader.output_buffer_size()];
     let info = reader.next_frame(&mut buf).expect("a PNG frame");
     assert_eq!(info.color_type, png::ColorType::Rgba, "the app writes RGBA");
     let px = buf[..info.buffer_size()]

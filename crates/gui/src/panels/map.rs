@@ -2,8 +2,7 @@
 //! as the job delivers them, with the passive band of eq. (29) and the current parameters
 //! marked; clicking a cell loads its parameters into the live scene.
 
-use device_sim::chart::Verdict;
-use device_sim::stability::{Cell, Grid, GridAxis, SweepParam};
+use device_sim::stability::{Cell, Grid, GridAxis, SweepParam, Verdict};
 use device_sim::wall1d::Wall1dMethod;
 use egui::{pos2, vec2, Align2, Color32, FontId, Rect, Sense, Stroke, Ui};
 use wtdr_core::passivity;
