@@ -8,6 +8,7 @@
 //! `wtdr-core`: the app holds no formula of its own.
 
 pub mod app;
+pub mod board;
 pub mod driver;
 pub mod export;
 pub mod history;

@@ -1,0 +1,253 @@
+//! Processor-in-the-loop from the app: a thread that owns the serial link (a board's port, the
+//! firmware on QEMU, or any port handed in), runs the two-link scene with every control step on
+//! the device ([`WallFollow::read`], the device's step, [`WallFollow::apply`]: the plant code of
+//! the scene, as `wtdr pil` runs it), and publishes the link's health and the run's rows.
+//! A link that fails mid-run (a port that vanishes) stops the run and says why.
+
+use std::sync::atomic::{AtomicBool, Ordering};
+use std::sync::{Arc, Mutex, MutexGuard};
+use std::thread::JoinHandle;
+use std::time::{Duration, Instant};
+
+use device_sim::wall_follow::{ControlStep, WallFollow, WallFollowParams, COLUMNS};
+use firmware_link::frame::Counters;
+use firmware_link::host::{firmware_elf, Link, Qemu};
+use firmware_link::pil::{quantile, Stepper};
+use serialport::SerialPort;
+
+use crate::history::History;
+
+/// Longest wait for one reply.
+pub const REPLY_TIMEOUT: Duration = Duration::from_secs(2);
+/// Longest wait for the handshake (QEMU reads its pty about once a second).
+pub const CONNECT_TIMEOUT: Duration = Duration::from_secs(5);
+/// Round trips kept for the latency quantiles.
+const LATENCY_WINDOW: usize = 2000;
+
+/// Where the link is, and what it is doing.
+#[derive(Clone, Debug, PartialEq, Eq)]
+pub enum LinkState {
+    /// Opening the port and shaking hands.
+    Connecting,
+    /// Connected to the named board, idle.
+    Connected(String),
+    /// A processor-in-the-loop run is going.
+    Running,
+    /// The link is closed; the text says why (a finished run, a stop, or an error).
+    Closed(String),
+}
+
+/// What the panel shows.
+#[derive(Clone, Debug)]
+pub struct BoardStatus {
+    /// The link's state.
+    pub state: LinkState,
+    /// Host-side frame counters: sent, received, corrupt, lost, out of order.
+    pub counters: Counters,
+    /// Median and 99th-percentile round trip (sample out, command back) of the recent steps.
+    pub round_trip: Option<(Duration, Duration)>,
+    /// Control steps done by the device in the current or last run.
+    pub steps: usize,
+    /// Simulated time of the run, s.
+    pub sim_time: f64,
+    /// The run's recent rows (the columns of `wtdr scene wall_follow`).
+    pub history: History,
+}
+
+enum Order {
+    Run(Box<WallFollowParams>, f64),
+    Close,
+}
+
+/// The link thread and what it publishes.
+pub struct Board {
+    status: Arc<Mutex<BoardStatus>>,
+    orders: std::sync::mpsc::Sender<Order>,
+    stop: Arc<AtomicBool>,
+    thread: Option<JoinHandle<()>>,
+}
+
+fn lock(s: &Mutex<BoardStatus>) -> MutexGuard<'_, BoardStatus> {
+    s.lock().unwrap_or_else(|e| e.into_inner())
+}
+
+/// How the link thread gets its port.
+pub enum Source {
+    /// A serial device path (a board running the firmware).
+    Path(String),
+    /// The built firmware on QEMU (`qemu-system-arm`).
+    Qemu,
+    /// A port already open (tests hand in one end of a pty pair).
+    Port(Box<dyn SerialPort>),
+}
+
+impl Board {
+    /// Starts the link thread on `source`.
+    pub fn connect(source: Source) -> Self {
+        let status = Arc::new(Mutex::new(BoardStatus {
+            state: LinkState::Connecting,
+            counters: Counters::default(),
+            round_trip: None,
+            steps: 0,
+            sim_time: 0.0,
+            history: History::new(COLUMNS.len(), 20_000),
+        }));
+        let (orders, rx) = std::sync::mpsc::channel();
+        let stop = Arc::new(AtomicBool::new(false));
+        let (st, flag) = (Arc::clone(&status), Arc::clone(&stop));
+        let thread = std::thread::Builder::new()
+            .name("wtdr-board".into())
+            .spawn(move || {
+                let why = serve(source, &st, &rx, &flag);
+                lock(&st).state = LinkState::Closed(why);
+            })
+            .ok();
+        Self {
+            status,
+            orders,
+            stop,
+            thread,
+        }
+    }
+
+    /// A copy of what the thread published.
+    pub fn status(&self) -> BoardStatus {
+        lock(&self.status).clone()
+    }
+
+    /// Runs the two-link scene `p` for `duration` seconds with every control step on the device.
+    pub fn run(&self, p: WallFollowParams, duration: f64) {
+        self.stop.store(false, Ordering::Relaxed);
+        let _ = self.orders.send(Order::Run(Box::new(p), duration));
+    }
+
+    /// Stops the run after its current step; the link stays open.
+    pub fn stop(&self) {
+        self.stop.store(true, Ordering::Relaxed);
+    }
+}
+
+impl Drop for Board {
+    fn drop(&mut self) {
+        self.stop.store(true, Ordering::Relaxed);
+        let _ = self.orders.send(Order::Close);
+        if let Some(t) = self.thread.take() {
+            let _ = t.join();
+        }
+    }
+}
+
+/// The link thread: connect, then run what is ordered until closed; returns why it closed.
+fn serve(
+    source: Source,
+    status: &Mutex<BoardStatus>,
+    orders: &std::sync::mpsc::Receiver<Order>,
+    stop: &AtomicBool,
+) -> String {
+    // QEMU lives as long as this thread: dropping it kills the emulator.
+    let mut _qemu = None;
+    let link = match source {
+        Source::Path(p) => Link::open(&p, REPLY_TIMEOUT).map_err(|e| e.to_string()),
+        Source::Port(port) => Ok(Link::new(port, REPLY_TIMEOUT)),
+        Source::Qemu => match Qemu::spawn(&firmware_elf(), CONNECT_TIMEOUT) {
+            Ok(q) => {
+                let l = Link::open(q.pty(), REPLY_TIMEOUT).map_err(|e| e.to_string());
+                _qemu = Some(q);
+                l
+            }
+            Err(e) => Err(e.to_string()),
+        },
+    };
+    let mut link = match link {
+        Ok(l) => l,
+        Err(e) => return format!("could not open the link: {e}"),
+    };
+    match link.connect(CONNECT_TIMEOUT) {
+        Ok(info) => lock(status).state = LinkState::Connected(info.board_name().to_owned()),
+        Err(e) => return format!("no answer to the handshake: {e}"),
+    }
+    let board = match &lock(status).state {
+        LinkState::Connected(b) => b.clone(),
+        _ => String::new(),
+    };
+    loop {
+        match orders.recv() {
+            Ok(Order::Run(p, duration)) => {
+                lock(status).state = LinkState::Running;
+                match pil(&mut link, &p, duration, status, stop) {
+                    Ok(steps) => {
+                        let mut s = lock(status);
+                        s.counters = link.counters();
+                        s.state = LinkState::Connected(board.clone());
+                        let _ = steps;
+                    }
+                    Err(e) => {
+                        lock(status).counters = link.counters();
+                        return e;
+                    }
+                }
+            }
+            Ok(Order::Close) | Err(_) => return "closed".to_owned(),
+        }
+    }
+}
+
+/// One run, published as it goes; an error ends the link (the text says after how many steps).
+fn pil(
+    link: &mut Link,
+    p: &WallFollowParams,
+    duration: f64,
+    status: &Mutex<BoardStatus>,
+    stop: &AtomicBool,
+) -> Result<usize, String> {
+    let mut scene = WallFollow::new(p).map_err(|e| format!("scene refused: {e}"))?;
+    link.set_params(scene.config().params())
+        .map_err(|e| format!("the device refused the parameters: {e}"))?;
+    let steps = device_sim::scene::steps_for(duration, scene.period());
+    {
+        let mut s = lock(status);
+        s.history.clear();
+        s.steps = 0;
+        s.sim_time = 0.0;
+        s.round_trip = None;
+    }
+    let mut row = vec![0.0; COLUMNS.len()];
+    let mut trips: Vec<Duration> = Vec::with_capacity(LATENCY_WINDOW);
+    let mut pending: Vec<(f64, Vec<f64>)> = Vec::new();
+    for k in 0..steps {
+        if stop.load(Ordering::Relaxed) {
+            return Ok(k);
+        }
+        let t = scene.time();
+        let reading = scene.read();
+        let t0 = Instant::now();
+        let lost = |e: firmware_link::host::LinkError| format!("link lost after {k} steps: {e}");
+        let command = link.step(&reading.sample).map_err(lost)?;
+        if trips.len() == LATENCY_WINDOW {
+            trips.remove(0);
+        }
+        trips.push(t0.elapsed());
+        let (telemetry, two_link) = link.two_link_telemetry().map_err(lost)?;
+        scene.apply(
+            &reading,
+            &ControlStep {
+                command,
+                telemetry,
+                two_link,
+            },
+            &mut row,
+        );
+        pending.push((t, row.clone()));
+        if pending.len() >= 20 || k + 1 == steps {
+            let mut s = lock(status);
+            for (t, r) in pending.drain(..) {
+                s.history.push(t, &r);
+            }
+            s.steps = k + 1;
+            s.sim_time = scene.time();
+            s.counters = link.counters();
+            s.round_trip = Some((quantile(&trips, 0.5), quantile(&trips, 0.99)));
+        }
+    }
+    Ok(steps)
+}

@@ -1,0 +1,154 @@
+//! The board panel against the firmware's request handler on the host (`firmware_link::host::
+//! serve` over a pty pair: the very loop the firmware runs): a processor-in-the-loop run of the
+//! two-link scene, and a port that vanishes mid-run.
+
+use std::sync::atomic::{AtomicBool, Ordering};
+use std::sync::Arc;
+use std::time::{Duration, Instant};
+
+use device_sim::wall_follow::{WallFollow, COLUMNS};
+use egui_kittest::kittest::Queryable;
+use egui_kittest::Harness;
+use firmware_link::device::{board_name, Device};
+use firmware_link::host::serve;
+use firmware_link::wire::{DeviceInfo, PROTOCOL_VERSION};
+use serialport::TTYPort;
+use wtdr_core::controller::{Config, Params};
+use wtdr_gui::app::Tab;
+use wtdr_gui::board::{LinkState, Source};
+use wtdr_gui::panels::board::buttons;
+use wtdr_gui::App;
+
+fn harness() -> Harness<'static, App> {
+    Harness::builder()
+        .with_size([1280.0, 900.0])
+        .build_ui_state(|ui, app: &mut App| app.show(ui), App::headless())
+}
+
+/// The firmware's loop on one end of a pty pair; the other end goes to the app.
+fn device() -> (TTYPort, Arc<AtomicBool>, std::thread::JoinHandle<()>) {
+    let (host, mut dev) = TTYPort::pair().expect("pty pair");
+    let stop = Arc::new(AtomicBool::new(false));
+    let s = Arc::clone(&stop);
+    let thread = std::thread::spawn(move || {
+        let info = DeviceInfo {
+            protocol: PROTOCOL_VERSION,
+            firmware: [0, 1, 0],
+            board: board_name("pty"),
+            watchdog_ms: 0,
+            delay_capacity: wtdr_core::controller::MAX_DELAY_SAMPLES as u32,
+        };
+        let mut device = Device::new(Config::new(&Params::default()).unwrap(), info);
+        // The port closes when this thread ends: that is how the port vanishes.
+        let _ = serve(&mut dev, &mut device, &s);
+    });
+    (host, stop, thread)
+}
+
+fn wait(h: &mut Harness<'static, App>, what: &str, done: impl Fn(&App) -> bool) {
+    let deadline = Instant::now() + Duration::from_secs(30);
+    while !done(h.state()) {
+        assert!(
+            Instant::now() < deadline,
+            "timed out waiting until {what}: {:?}",
+            h.state()
+                .board
+                .board()
+                .map(|b| (b.status().state, b.status().steps))
+        );
+        h.step();
+        std::thread::sleep(Duration::from_millis(5));
+    }
+    h.step();
+}
+
+fn state(app: &App) -> LinkState {
+    app.board.board().expect("a link").status().state
+}
+
+/// The device runs the same `wtdr-core` step in `f32` as the scene's own controller, so the
+/// run on the device is the local run bit for bit, over a link that lost nothing.
+#[test]
+fn the_two_link_scene_runs_in_the_loop_bit_identical_over_a_clean_link() {
+    let (port, stop, thread) = device();
+    let mut h = harness();
+    h.state_mut().tab = Tab::Board;
+    h.run();
+    h.get_by_label("wall_follow").click();
+    h.run();
+    h.state_mut().board.connect(Source::Port(Box::new(port)));
+    wait(&mut h, "connected", |a| {
+        matches!(state(a), LinkState::Connected(_))
+    });
+    let period = h.state().shared.session().period();
+    let steps = 40;
+    h.state_mut().board.duration = steps as f64 * period;
+    h.get_by_label(buttons::RUN).click();
+    wait(&mut h, "the run is done", |a| {
+        let s = a.board.board().unwrap().status();
+        s.steps == steps && matches!(s.state, LinkState::Connected(_))
+    });
+    let status = h.state().board.board().unwrap().status();
+    let c = status.counters;
+    assert_eq!((c.corrupt, c.lost, c.out_of_order), (0, 0, 0), "{c:?}");
+    assert_eq!(c.sent, c.received, "every request has its reply: {c:?}");
+    // The local run of the same scene and method.
+    let p = {
+        let s = h.state().shared.session();
+        s.params().wall_follow_for(s.methods()[0])
+    };
+    let mut local = WallFollow::new(&p).unwrap();
+    let mut row = vec![0.0; COLUMNS.len()];
+    assert_eq!(status.history.len(), steps);
+    for k in 0..steps {
+        let t = local.time();
+        local.step(&mut row);
+        let got = status.history.row(k).unwrap();
+        assert_eq!(got[0], t);
+        for (i, (a, b)) in got[1..].iter().zip(&row).enumerate() {
+            assert!(
+                a == b || (a.is_nan() && b.is_nan()),
+                "step {k}, {}: {a} vs {b}",
+                COLUMNS[i]
+            );
+        }
+    }
+    assert!(h.query_by_label_contains("0 lost").is_some());
+    stop.store(true, Ordering::Relaxed);
+    drop(h);
+    thread.join().unwrap();
+}
+
+#[test]
+fn a_port_that_vanishes_mid_run_stops_the_run_cleanly() {
+    let (port, stop, thread) = device();
+    let mut h = harness();
+    h.state_mut().tab = Tab::Board;
+    h.run();
+    h.get_by_label("wall_follow").click();
+    h.run();
+    h.state_mut().board.connect(Source::Port(Box::new(port)));
+    wait(&mut h, "connected", |a| {
+        matches!(state(a), LinkState::Connected(_))
+    });
+    h.state_mut().board.duration = 30.0;
+    h.get_by_label(buttons::RUN).click();
+    wait(&mut h, "some steps ran", |a| {
+        a.board.board().unwrap().status().steps >= 20
+    });
+    stop.store(true, Ordering::Relaxed);
+    thread.join().unwrap();
+    wait(&mut h, "the link closed", |a| {
+        matches!(state(a), LinkState::Closed(_))
+    });
+    let LinkState::Closed(why) = state(h.state()) else {
+        unreachable!()
+    };
+    assert!(why.contains("link lost after"), "{why}");
+    assert!(h.query_by_label_contains("link closed").is_some());
+    // The app goes on.
+    h.get_by_label(wtdr_gui::panels::controls::buttons::STEP)
+        .click();
+    h.run();
+    assert!(h.state().shared.session().time() > 0.0);
+}
