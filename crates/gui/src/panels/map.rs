@@ -74,11 +74,26 @@ fn value_of(param: SweepParam, p: &SceneParams) -> f64 {
     }
 }
 
+/// The cell's colour: its verdict, shaded by the closed loop's spectral radius where there is one
+/// (darker green the faster a stable cell decays, brighter red the faster an unstable one grows).
 fn color(cell: &Cell) -> Color32 {
-    match cell.verdict() {
-        Verdict::Stable => Color32::from_rgb(60, 160, 90),
-        Verdict::Unstable => Color32::from_rgb(200, 60, 50),
-        _ => Color32::from_rgb(230, 170, 40),
+    let base = match cell.verdict() {
+        Verdict::Stable => Color32::from_rgb(60, 170, 90),
+        Verdict::Unstable => Color32::from_rgb(215, 60, 50),
+        _ => return Color32::from_rgb(230, 170, 40),
+    };
+    match cell.radius {
+        // Shade over 0.9 <= rho <= 1.1: beyond, the colour saturates.
+        Some(r) if r.is_finite() => {
+            // 0 at rho = 1, 1 from |rho - 1| = 0.1 on.
+            let depth = ((r - 1.0).abs() / 0.1).min(1.0) as f32;
+            if r < 1.0 {
+                base.lerp_to_gamma(Color32::from_gray(30), 0.6 * depth)
+            } else {
+                base.lerp_to_gamma(Color32::WHITE, 0.35 * depth)
+            }
+        }
+        _ => base,
     }
 }
 
@@ -178,7 +193,7 @@ impl MapPanel {
         if let Some(e) = &self.error {
             ui.colored_label(ui.visuals().error_fg_color, e);
         }
-        ui.label("green: stable · red: unstable · amber: simulation and spectral radius disagree · dashed: passive band of eq. (29) · + the live parameters · click a cell to load it");
+        ui.label("green: stable (darker: faster decay) · red: unstable (brighter: faster growth) · amber: simulation and spectral radius disagree · dashed: passive band of eq. (29) · + the live parameters · click a cell to load it");
         let Some(job) = &self.job else {
             self.layout = None;
             return;
