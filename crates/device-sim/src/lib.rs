@@ -15,6 +15,7 @@ pub mod scene;
 pub mod snapshot;
 pub mod stability;
 pub mod sweep;
+pub mod sweep_value;
 pub mod table;
 pub mod wall1d;
 pub mod wall_follow;

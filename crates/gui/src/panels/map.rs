@@ -61,19 +61,6 @@ fn y_axis(param: SweepParam, n: usize) -> GridAxis {
     }
 }
 
-/// The value of `param` in `p` (the inverse of the sweep's setting of it).
-fn value_of(param: SweepParam, p: &SceneParams) -> f64 {
-    let c = &p.wall1d.controller;
-    let kt = c.stiffness as f64 * c.period as f64;
-    match param {
-        SweepParam::ImpedanceRatio => c.wave_impedance as f64 / kt,
-        SweepParam::DampingRatio => p.wall1d.device_damping / kt,
-        SweepParam::Mass => p.wall1d.mass,
-        SweepParam::Stiffness => c.stiffness as f64,
-        SweepParam::Period => c.period as f64,
-    }
-}
-
 /// The cell's colour: its verdict, shaded by the closed loop's spectral radius where there is one
 /// (darker green the faster a stable cell decays, brighter red the faster an unstable one grows).
 fn color(cell: &Cell) -> Color32 {
@@ -229,9 +216,10 @@ impl MapPanel {
         let sy = |v: f64| area.bottom() - frac(&grid.y, v) * area.height();
         let c = &grid.base.controller;
         if let Ok(band) = passivity::band_closed_form(c.stiffness as f64, c.period as f64) {
-            let kt = c.stiffness as f64 * c.period as f64;
             for b in [Some(band.lo), band.hi].into_iter().flatten() {
-                let x = sx(b / kt);
+                let mut at = grid.base;
+                at.controller.wave_impedance = b as f32;
+                let x = sx(SweepParam::ImpedanceRatio.value_in(&at));
                 if (area.left()..=area.right()).contains(&x) {
                     let stroke = Stroke::new(2.0, Color32::WHITE);
                     painter.add(egui::Shape::dashed_line(
@@ -246,8 +234,8 @@ impl MapPanel {
         let live = *shared.session().params();
         if live.kind == SceneKind::Wall1d {
             let p = pos2(
-                sx(value_of(SweepParam::ImpedanceRatio, &live)),
-                sy(value_of(grid.y.param, &live)),
+                sx(SweepParam::ImpedanceRatio.value_in(&live.wall1d)),
+                sy(grid.y.param.value_in(&live.wall1d)),
             );
             if area.expand(1.0).contains(p) {
                 painter.line_segment(
