@@ -3,6 +3,7 @@
 use clap::{Parser, Subcommand};
 use std::process::ExitCode;
 
+mod args;
 mod cli_app;
 mod cli_band;
 mod cli_link;
@@ -10,7 +11,6 @@ mod cli_pil;
 mod cli_reproduce;
 mod cli_scene;
 mod cli_sweep;
-mod cli_wall_follow;
 mod pil_plant;
 mod pil_wall_follow;
 mod progress;

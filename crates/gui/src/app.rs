@@ -14,10 +14,7 @@ use crate::panels::map::MapPanel;
 use crate::panels::plots::PlotsPanel;
 use crate::panels::top_view::TopView;
 use crate::session::SceneKind;
-use crate::shared::Shared;
-
-/// Time between frames while playing.
-pub const FRAME: std::time::Duration = std::time::Duration::from_micros(16_667);
+use crate::shared::{Shared, FRAME};
 
 /// The central view.
 #[derive(Clone, Copy, Debug, PartialEq, Eq)]

@@ -6,6 +6,10 @@ use std::sync::{Arc, Mutex, MutexGuard};
 use crate::driver::{self, Driver};
 use crate::session::{SceneParams, Session};
 
+/// Time between frames while something moves (about 60 per second; no faster without vsync
+/// either, since the worker needs the other core).
+pub const FRAME: std::time::Duration = std::time::Duration::from_micros(16_667);
+
 /// A message for the user: why a value was refused, or what a change did.
 #[derive(Clone, Debug, PartialEq, Eq)]
 pub struct Message {

@@ -94,7 +94,7 @@ impl BoardPanel {
             return;
         };
         if open {
-            ui.ctx().request_repaint_after(crate::app::FRAME);
+            ui.ctx().request_repaint_after(crate::shared::FRAME);
         }
         let state = match &status.state {
             LinkState::Connecting => "connecting…".to_owned(),

@@ -150,7 +150,7 @@ impl MapPanel {
                 }
             }
             if !job.finished() {
-                ui.ctx().request_repaint_after(crate::app::FRAME);
+                ui.ctx().request_repaint_after(crate::shared::FRAME);
             }
         }
         ui.horizontal(|ui| {
