@@ -50,8 +50,12 @@ pub struct BoardStatus {
     pub steps: usize,
     /// Simulated time of the run, s.
     pub sim_time: f64,
+}
+
+struct Published {
+    status: BoardStatus,
     /// The run's recent rows (the columns of `wtdr scene wall_follow`).
-    pub history: History,
+    history: History,
 }
 
 enum Order {
@@ -61,13 +65,13 @@ enum Order {
 
 /// The link thread and what it publishes.
 pub struct Board {
-    status: Arc<Mutex<BoardStatus>>,
+    status: Arc<Mutex<Published>>,
     orders: std::sync::mpsc::Sender<Order>,
     stop: Arc<AtomicBool>,
     thread: Option<JoinHandle<()>>,
 }
 
-fn lock(s: &Mutex<BoardStatus>) -> MutexGuard<'_, BoardStatus> {
+fn lock(s: &Mutex<Published>) -> MutexGuard<'_, Published> {
     s.lock().unwrap_or_else(|e| e.into_inner())
 }
 
@@ -84,12 +88,14 @@ pub enum Source {
 impl Board {
     /// Starts the link thread on `source`.
     pub fn connect(source: Source) -> Self {
-        let status = Arc::new(Mutex::new(BoardStatus {
-            state: LinkState::Connecting,
-            counters: Counters::default(),
-            round_trip: None,
-            steps: 0,
-            sim_time: 0.0,
+        let status = Arc::new(Mutex::new(Published {
+            status: BoardStatus {
+                state: LinkState::Connecting,
+                counters: Counters::default(),
+                round_trip: None,
+                steps: 0,
+                sim_time: 0.0,
+            },
             history: History::new(COLUMNS.len(), 20_000),
         }));
         let (orders, rx) = std::sync::mpsc::channel();
@@ -99,7 +105,7 @@ impl Board {
             .name("wtdr-board".into())
             .spawn(move || {
                 let why = serve(source, &st, &rx, &flag);
-                lock(&st).state = LinkState::Closed(why);
+                lock(&st).status.state = LinkState::Closed(why);
             })
             .ok();
         Self {
@@ -112,7 +118,12 @@ impl Board {
 
     /// A copy of what the thread published.
     pub fn status(&self) -> BoardStatus {
-        lock(&self.status).clone()
+        lock(&self.status).status.clone()
+    }
+
+    /// Reads the run's recent rows (keep it short: the link thread waits meanwhile).
+    pub fn with_history<R>(&self, f: impl FnOnce(&History) -> R) -> R {
+        f(&lock(&self.status).history)
     }
 
     /// Runs the two-link scene `p` for `duration` seconds with every control step on the device.
@@ -140,7 +151,7 @@ impl Drop for Board {
 /// The link thread: connect, then run what is ordered until closed; returns why it closed.
 fn serve(
     source: Source,
-    status: &Mutex<BoardStatus>,
+    status: &Mutex<Published>,
     orders: &std::sync::mpsc::Receiver<Order>,
     stop: &AtomicBool,
 ) -> String {
@@ -163,26 +174,25 @@ fn serve(
         Err(e) => return format!("could not open the link: {e}"),
     };
     match link.connect(CONNECT_TIMEOUT) {
-        Ok(info) => lock(status).state = LinkState::Connected(info.board_name().to_owned()),
+        Ok(info) => lock(status).status.state = LinkState::Connected(info.board_name().to_owned()),
         Err(e) => return format!("no answer to the handshake: {e}"),
     }
-    let board = match &lock(status).state {
+    let board = match &lock(status).status.state {
         LinkState::Connected(b) => b.clone(),
         _ => String::new(),
     };
     loop {
         match orders.recv() {
             Ok(Order::Run(p, duration)) => {
-                lock(status).state = LinkState::Running;
+                lock(status).status.state = LinkState::Running;
                 match pil(&mut link, &p, duration, status, stop) {
-                    Ok(steps) => {
+                    Ok(()) => {
                         let mut s = lock(status);
-                        s.counters = link.counters();
-                        s.state = LinkState::Connected(board.clone());
-                        let _ = steps;
+                        s.status.counters = link.counters();
+                        s.status.state = LinkState::Connected(board.clone());
                     }
                     Err(e) => {
-                        lock(status).counters = link.counters();
+                        lock(status).status.counters = link.counters();
                         return e;
                     }
                 }
@@ -197,9 +207,9 @@ fn pil(
     link: &mut Link,
     p: &WallFollowParams,
     duration: f64,
-    status: &Mutex<BoardStatus>,
+    status: &Mutex<Published>,
     stop: &AtomicBool,
-) -> Result<usize, String> {
+) -> Result<(), String> {
     let mut scene = WallFollow::new(p).map_err(|e| format!("scene refused: {e}"))?;
     link.set_params(scene.config().params())
         .map_err(|e| format!("the device refused the parameters: {e}"))?;
@@ -207,16 +217,16 @@ fn pil(
     {
         let mut s = lock(status);
         s.history.clear();
-        s.steps = 0;
-        s.sim_time = 0.0;
-        s.round_trip = None;
+        s.status.steps = 0;
+        s.status.sim_time = 0.0;
+        s.status.round_trip = None;
     }
     let mut row = vec![0.0; COLUMNS.len()];
     let mut trips: Vec<Duration> = Vec::with_capacity(LATENCY_WINDOW);
     let mut pending: Vec<(f64, Vec<f64>)> = Vec::new();
     for k in 0..steps {
         if stop.load(Ordering::Relaxed) {
-            return Ok(k);
+            return Ok(());
         }
         let t = scene.time();
         let reading = scene.read();
@@ -243,11 +253,11 @@ fn pil(
             for (t, r) in pending.drain(..) {
                 s.history.push(t, &r);
             }
-            s.steps = k + 1;
-            s.sim_time = scene.time();
-            s.counters = link.counters();
-            s.round_trip = Some((quantile(&trips, 0.5), quantile(&trips, 0.99)));
+            s.status.steps = k + 1;
+            s.status.sim_time = scene.time();
+            s.status.counters = link.counters();
+            s.status.round_trip = Some((quantile(&trips, 0.5), quantile(&trips, 0.99)));
         }
     }
-    Ok(steps)
+    Ok(())
 }

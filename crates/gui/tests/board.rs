@@ -35,7 +35,8 @@ fn device() -> (TTYPort, Arc<AtomicBool>, std::thread::JoinHandle<()>) {
             protocol: PROTOCOL_VERSION,
             firmware: [0, 1, 0],
             board: board_name("pty"),
-            watchdog_ms: 0,
+            // The firmware's period.
+            watchdog_ms: firmware_link::device::DEFAULT_WATCHDOG_MS,
             delay_capacity: wtdr_core::controller::MAX_DELAY_SAMPLES as u32,
         };
         let mut device = Device::new(Config::new(&Params::default()).unwrap(), info);
@@ -99,11 +100,15 @@ fn the_two_link_scene_runs_in_the_loop_bit_identical_over_a_clean_link() {
     };
     let mut local = WallFollow::new(&p).unwrap();
     let mut row = vec![0.0; COLUMNS.len()];
-    assert_eq!(status.history.len(), steps);
-    for k in 0..steps {
+    let rows: Vec<Vec<f64>> = h.state().board.board().unwrap().with_history(|hist| {
+        (0..hist.len())
+            .map(|k| hist.row(k).unwrap().to_vec())
+            .collect()
+    });
+    assert_eq!(rows.len(), steps);
+    for (k, got) in rows.iter().enumerate() {
         let t = local.time();
         local.step(&mut row);
-        let got = status.history.row(k).unwrap();
         assert_eq!(got[0], t);
         for (i, (a, b)) in got[1..].iter().zip(&row).enumerate() {
             assert!(

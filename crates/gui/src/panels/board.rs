@@ -159,25 +159,27 @@ impl BoardPanel {
                 }
             }
         });
-        let h = &status.history;
         let col = |name: &str| {
             device_sim::wall_follow::COLUMNS
                 .iter()
                 .position(|c| *c == name)
         };
-        if let (Some(pen), Some(f)) = (col("penetration"), col("f")) {
+        if let (Some(pen), Some(f), Some(board)) = (col("penetration"), col("f"), &self.board) {
+            let (mm, force) = board.with_history(|h| {
+                let mm: Vec<[f64; 2]> = h
+                    .points(pen, 0, 2000)
+                    .into_iter()
+                    .map(|[t, y]| [t, y * 1e3])
+                    .collect();
+                (mm, h.points(f, 0, 2000))
+            });
             Plot::new("board run")
                 .legend(Legend::default())
                 .x_axis_label("t (s)")
                 .y_axis_label("penetration (mm), force (N)")
                 .show(ui, |plot| {
-                    let mm: Vec<[f64; 2]> = h
-                        .points(pen, 0, 2000)
-                        .into_iter()
-                        .map(|[t, y]| [t, y * 1e3])
-                        .collect();
                     plot.line(Line::new("penetration (mm)", mm));
-                    plot.line(Line::new("f_d (N)", h.points(f, 0, 2000)));
+                    plot.line(Line::new("f_d (N)", force));
                 });
         }
     }

@@ -246,16 +246,16 @@ const WALL_FOLLOW_FIELDS: &[Field] = &[
         "hand stiffness k_h",
         "N/m",
         1.0,
-        |p| p.wall_follow.hand_stiffness,
-        |p, v| p.wall_follow.hand_stiffness = v
+        |p| p.wall_follow.grip_stiffness,
+        |p, v| p.wall_follow.grip_stiffness = v
     ),
     field!(
         "b_h",
         "hand damping b_h",
         "N·s/m",
         1.0,
-        |p| p.wall_follow.hand_damping,
-        |p, v| p.wall_follow.hand_damping = v
+        |p| p.wall_follow.grip_damping,
+        |p, v| p.wall_follow.grip_damping = v
     ),
     field!(
         "v_h",

@@ -2,7 +2,7 @@
 //! as the job delivers them, with the passive band of eq. (29) and the current parameters
 //! marked; clicking a cell loads its parameters into the live scene.
 
-use device_sim::stability::{Cell, Grid, GridAxis, SweepParam, Verdict};
+use device_sim::stability::{Category, Cell, Grid, GridAxis, SweepParam};
 use device_sim::wall1d::Wall1dMethod;
 use egui::{pos2, vec2, Align2, Color32, FontId, Rect, Sense, Stroke, Ui};
 use wtdr_core::passivity;
@@ -64,9 +64,9 @@ fn y_axis(param: SweepParam, n: usize) -> GridAxis {
 /// The cell's colour: its verdict, shaded by the closed loop's spectral radius where there is one
 /// (darker green the faster a stable cell decays, brighter red the faster an unstable one grows).
 fn color(cell: &Cell) -> Color32 {
-    let base = match cell.verdict() {
-        Verdict::Stable => Color32::from_rgb(60, 170, 90),
-        Verdict::Unstable => Color32::from_rgb(215, 60, 50),
+    let base = match cell.category() {
+        Category::Stable => Color32::from_rgb(60, 170, 90),
+        Category::Unstable => Color32::from_rgb(215, 60, 50),
         _ => return Color32::from_rgb(230, 170, 40),
     };
     match cell.radius {
