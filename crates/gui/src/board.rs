@@ -1,7 +1,7 @@
 //! Processor-in-the-loop from the app: a thread that owns the serial link (a board's port, the
-//! firmware on QEMU, or any port handed in), runs the two-link scene with every control step on
-//! the device ([`WallFollow::read`], the device's step, [`WallFollow::apply`]: the plant code of
-//! the scene, as `wtdr pil` runs it), and publishes the link's health and the run's rows.
+//! firmware on QEMU, or any port handed in), runs a scene with every control step on the device
+//! (the scene's own plant code: [`WallFollow::read`] / [`WallFollow::apply`], [`Wall1dPlant`]'s
+//! `read` / `apply`, as `wtdr pil` runs them), and publishes the link's health and the run's rows.
 //! A link that fails mid-run (a port that vanishes) stops the run and says why.
 
 use std::sync::atomic::{AtomicBool, Ordering};
@@ -9,11 +9,13 @@ use std::sync::{Arc, Mutex, MutexGuard};
 use std::thread::JoinHandle;
 use std::time::{Duration, Instant};
 
+use device_sim::wall1d::{Wall1dParams, Wall1dPlant};
 use device_sim::wall_follow::{ControlStep, WallFollow, WallFollowParams, COLUMNS};
 use firmware_link::frame::Counters;
-use firmware_link::host::{firmware_elf, Link, Qemu};
+use firmware_link::host::{firmware_elf, Link, LinkError, Qemu};
 use firmware_link::pil::{quantile, Stepper};
 use serialport::SerialPort;
+use wtdr_core::controller::Params;
 
 use crate::history::History;
 
@@ -54,14 +56,27 @@ pub struct BoardStatus {
 
 struct Published {
     status: BoardStatus,
-    /// The run's recent rows (the columns of `wtdr scene wall_follow`).
+    /// The run's recent rows.
     history: History,
+    /// Their column names: `wtdr scene wall_follow`'s, or [`WALL1D_COLUMNS`].
+    columns: &'static [&'static str],
+}
+
+/// The scene a run is of.
+pub enum RunOf {
+    /// The 1-DOF wall.
+    Wall1d(Box<Wall1dParams>),
+    /// The two-link brake device.
+    WallFollow(Box<WallFollowParams>),
 }
 
 enum Order {
-    Run(Box<WallFollowParams>, f64),
+    Run(RunOf, f64),
     Close,
 }
+
+/// Rows kept of a run.
+const HISTORY_ROWS: usize = 20_000;
 
 /// The link thread and what it publishes.
 pub struct Board {
@@ -96,7 +111,8 @@ impl Board {
                 steps: 0,
                 sim_time: 0.0,
             },
-            history: History::new(COLUMNS.len(), 20_000),
+            history: History::new(COLUMNS.len(), 1),
+            columns: COLUMNS,
         }));
         let (orders, rx) = std::sync::mpsc::channel();
         let stop = Arc::new(AtomicBool::new(false));
@@ -121,15 +137,17 @@ impl Board {
         lock(&self.status).status.clone()
     }
 
-    /// Reads the run's recent rows (keep it short: the link thread waits meanwhile).
-    pub fn with_history<R>(&self, f: impl FnOnce(&History) -> R) -> R {
-        f(&lock(&self.status).history)
+    /// Reads the run's recent rows and their column names (keep it short: the link thread
+    /// waits meanwhile).
+    pub fn with_history<R>(&self, f: impl FnOnce(&History, &[&str]) -> R) -> R {
+        let p = lock(&self.status);
+        f(&p.history, p.columns)
     }
 
-    /// Runs the two-link scene `p` for `duration` seconds with every control step on the device.
-    pub fn run(&self, p: WallFollowParams, duration: f64) {
+    /// Runs `scene` for `duration` seconds with every control step on the device.
+    pub fn run(&self, scene: RunOf, duration: f64) {
         self.stop.store(false, Ordering::Relaxed);
-        let _ = self.orders.send(Order::Run(Box::new(p), duration));
+        let _ = self.orders.send(Order::Run(scene, duration));
     }
 
     /// Stops the run after its current step; the link stays open.
@@ -202,26 +220,127 @@ fn serve(
     }
 }
 
+/// A scene run in the loop: its plant here, each control step on the device.
+trait InLoop {
+    /// Names of the row's columns.
+    fn columns(&self) -> &'static [&'static str];
+    /// Sample period, s.
+    fn period(&self) -> f64;
+    /// Time of the state the next row describes, s.
+    fn time(&self) -> f64;
+    /// One sample: read the plant, the device's step (timed: its round trip is returned), apply.
+    fn step(&mut self, link: &mut Link, row: &mut [f64]) -> Result<Duration, LinkError>;
+}
+
+impl InLoop for WallFollow {
+    fn columns(&self) -> &'static [&'static str] {
+        COLUMNS
+    }
+    fn period(&self) -> f64 {
+        WallFollow::period(self)
+    }
+    fn time(&self) -> f64 {
+        WallFollow::time(self)
+    }
+    fn step(&mut self, link: &mut Link, row: &mut [f64]) -> Result<Duration, LinkError> {
+        let reading = self.read();
+        let t0 = Instant::now();
+        let command = link.step(&reading.sample)?;
+        let trip = t0.elapsed();
+        let (telemetry, two_link) = link.two_link_telemetry()?;
+        let control = ControlStep {
+            command,
+            telemetry,
+            two_link,
+        };
+        self.apply(&reading, &control, row);
+        Ok(trip)
+    }
+}
+
+/// Columns of a `wall1d` run in the loop: the scene's own names for them.
+pub const WALL1D_COLUMNS: &[&str] = &["x", "f", "energy"];
+
+/// `wall1d`'s plant (`device-sim`'s, with its hand and encoder) and its sample count.
+struct Wall1dInLoop {
+    plant: Wall1dPlant,
+    period: f64,
+    k: u64,
+}
+
+impl InLoop for Wall1dInLoop {
+    fn columns(&self) -> &'static [&'static str] {
+        WALL1D_COLUMNS
+    }
+    fn period(&self) -> f64 {
+        self.period
+    }
+    fn time(&self) -> f64 {
+        self.k as f64 * self.period
+    }
+    fn step(&mut self, link: &mut Link, row: &mut [f64]) -> Result<Duration, LinkError> {
+        let reading = self.plant.read();
+        let t0 = Instant::now();
+        let command = link.step(&reading.sample)?;
+        let trip = t0.elapsed();
+        let f = command.output[0] as f64;
+        // As the scene's row: the state at the sample, the force held after it, the energy
+        // up to the sample.
+        for (r, v) in row.iter_mut().zip([reading.x, f, self.plant.energy()]) {
+            *r = v;
+        }
+        self.plant.apply(f);
+        self.k += 1;
+        Ok(trip)
+    }
+}
+
+/// The scene of an order at its start, with the controller parameters to send to the device.
+fn in_loop(run: &RunOf) -> Result<(Box<dyn InLoop>, Params), String> {
+    let refused = |e: wtdr_core::Error| format!("scene refused: {e}");
+    Ok(match run {
+        RunOf::WallFollow(p) => {
+            let scene = WallFollow::new(p).map_err(refused)?;
+            let params = *scene.config().params();
+            (Box::new(scene), params)
+        }
+        RunOf::Wall1d(p) => {
+            let (plant, params) = Wall1dPlant::new(p).map_err(refused)?;
+            let period = params.period as f64;
+            (
+                Box::new(Wall1dInLoop {
+                    plant,
+                    period,
+                    k: 0,
+                }),
+                params,
+            )
+        }
+    })
+}
+
 /// One run, published as it goes; an error ends the link (the text says after how many steps).
 fn pil(
     link: &mut Link,
-    p: &WallFollowParams,
+    run: &RunOf,
     duration: f64,
     status: &Mutex<Published>,
     stop: &AtomicBool,
 ) -> Result<(), String> {
-    let mut scene = WallFollow::new(p).map_err(|e| format!("scene refused: {e}"))?;
-    link.set_params(scene.config().params())
+    let (mut scene, params) = in_loop(run)?;
+    link.set_params(&params)
         .map_err(|e| format!("the device refused the parameters: {e}"))?;
     let steps = device_sim::scene::steps_for(duration, scene.period());
+    let columns = scene.columns();
     {
         let mut s = lock(status);
-        s.history.clear();
+        s.history = History::new(columns.len(), HISTORY_ROWS);
+        s.columns = columns;
         s.status.steps = 0;
         s.status.sim_time = 0.0;
         s.status.round_trip = None;
     }
-    let mut row = vec![0.0; COLUMNS.len()];
+    let mut row = vec![0.0; columns.len()];
     let mut trips: Vec<Duration> = Vec::with_capacity(LATENCY_WINDOW);
     let mut pending: Vec<(f64, Vec<f64>)> = Vec::new();
     for k in 0..steps {
@@ -229,24 +348,13 @@ fn pil(
             return Ok(());
         }
         let t = scene.time();
-        let reading = scene.read();
-        let t0 = Instant::now();
-        let lost = |e: firmware_link::host::LinkError| format!("link lost after {k} steps: {e}");
-        let command = link.step(&reading.sample).map_err(lost)?;
+        let trip = scene
+            .step(link, &mut row)
+            .map_err(|e| format!("link lost after {k} steps: {e}"))?;
         if trips.len() == LATENCY_WINDOW {
             trips.remove(0);
         }
-        trips.push(t0.elapsed());
-        let (telemetry, two_link) = link.two_link_telemetry().map_err(lost)?;
-        scene.apply(
-            &reading,
-            &ControlStep {
-                command,
-                telemetry,
-                two_link,
-            },
-            &mut row,
-        );
+        trips.push(trip);
         pending.push((t, row.clone()));
         if pending.len() >= 20 || k + 1 == steps {
             let mut s = lock(status);

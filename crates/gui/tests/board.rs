@@ -100,7 +100,7 @@ fn the_two_link_scene_runs_in_the_loop_bit_identical_over_a_clean_link() {
     };
     let mut local = WallFollow::new(&p).unwrap();
     let mut row = vec![0.0; COLUMNS.len()];
-    let rows: Vec<Vec<f64>> = h.state().board.board().unwrap().with_history(|hist| {
+    let rows: Vec<Vec<f64>> = h.state().board.board().unwrap().with_history(|hist, _| {
         (0..hist.len())
             .map(|k| hist.row(k).unwrap().to_vec())
             .collect()
@@ -156,4 +156,61 @@ fn a_port_that_vanishes_mid_run_stops_the_run_cleanly() {
         .click();
     h.run();
     assert!(h.state().shared.session().time() > 0.0);
+}
+
+/// `wall1d` in the loop: the device's steps give the local scene's position, force and energy
+/// bit for bit.
+#[test]
+fn the_wall1d_scene_runs_in_the_loop_bit_identical() {
+    let (port, stop, thread) = device();
+    let mut h = harness();
+    h.state_mut().tab = Tab::Board;
+    h.run();
+    h.state_mut().board.connect(Source::Port(Box::new(port)));
+    wait(&mut h, "connected", |a| {
+        matches!(state(a), LinkState::Connected(_))
+    });
+    let period = h.state().shared.session().period();
+    let steps = 300;
+    h.state_mut().board.duration = steps as f64 * period;
+    h.get_by_label(buttons::RUN).click();
+    wait(&mut h, "the run is done", |a| {
+        let s = a.board.board().unwrap().status();
+        s.steps == steps && matches!(s.state, LinkState::Connected(_))
+    });
+    let c = h.state().board.board().unwrap().status().counters;
+    assert_eq!((c.corrupt, c.lost, c.out_of_order), (0, 0, 0), "{c:?}");
+    let p = {
+        let s = h.state().shared.session();
+        s.params().wall1d_for(s.methods()[0])
+    };
+    let (rows, cols): (Vec<Vec<f64>>, Vec<String>) =
+        h.state().board.board().unwrap().with_history(|hist, cols| {
+            (
+                (0..hist.len())
+                    .map(|k| hist.row(k).unwrap().to_vec())
+                    .collect(),
+                cols.iter().map(|c| c.to_string()).collect(),
+            )
+        });
+    assert_eq!(rows.len(), steps);
+    let mut local = device_sim::wall1d::Wall1d::new(&p).unwrap();
+    let mut row = vec![0.0; device_sim::wall1d::COLUMNS.len()];
+    let at = |name: &str| {
+        device_sim::wall1d::COLUMNS
+            .iter()
+            .position(|c| *c == name)
+            .unwrap()
+    };
+    for got in &rows {
+        let t = device_sim::Scene::time(&local);
+        device_sim::Scene::step(&mut local, &mut row);
+        assert_eq!(got[0], t);
+        for (i, name) in cols.iter().enumerate() {
+            assert_eq!(got[i + 1], row[at(name)], "t = {t}: {name}");
+        }
+    }
+    stop.store(true, Ordering::Relaxed);
+    drop(h);
+    thread.join().unwrap();
 }

@@ -4,7 +4,7 @@
 use egui::Ui;
 use egui_plot::{Legend, Line, Plot};
 
-use crate::board::{Board, LinkState, Source};
+use crate::board::{Board, LinkState, RunOf, Source};
 use crate::session::SceneKind;
 use crate::shared::Shared;
 
@@ -137,17 +137,16 @@ impl BoardPanel {
                 .add_enabled(connected, egui::Button::new(buttons::RUN))
                 .clicked()
             {
-                let p = *shared.session().params();
-                if p.kind == SceneKind::WallFollow {
-                    let method = shared.session().methods()[0];
-                    if let Some(b) = &self.board {
-                        b.run(p.wall_follow_for(method), self.duration);
-                    }
-                } else {
-                    shared.refuse(
-                        "the board runs the two-link scene from the app: pick wall_follow \
-                         (for wall1d: `wtdr pil --scene wall1d --qemu`)",
-                    );
+                let (p, method) = {
+                    let s = shared.session();
+                    (*s.params(), s.methods()[0])
+                };
+                let scene = match p.kind {
+                    SceneKind::WallFollow => RunOf::WallFollow(Box::new(p.wall_follow_for(method))),
+                    SceneKind::Wall1d => RunOf::Wall1d(Box::new(p.wall1d_for(method))),
+                };
+                if let Some(b) = &self.board {
+                    b.run(scene, self.duration);
                 }
             }
             if ui
@@ -159,26 +158,29 @@ impl BoardPanel {
                 }
             }
         });
-        let col = |name: &str| {
-            device_sim::wall_follow::COLUMNS
-                .iter()
-                .position(|c| *c == name)
-        };
-        if let (Some(pen), Some(f), Some(board)) = (col("penetration"), col("f"), &self.board) {
-            let (mm, force) = board.with_history(|h| {
-                let mm: Vec<[f64; 2]> = h
-                    .points(pen, 0, 2000)
-                    .into_iter()
-                    .map(|[t, y]| [t, y * 1e3])
-                    .collect();
-                (mm, h.points(f, 0, 2000))
+        if let Some(board) = &self.board {
+            // Penetration (wall_follow) or position (wall1d, wall at x = 0), and the force.
+            let (pos, force) = board.with_history(|h, cols| {
+                let col = |name: &str| cols.iter().position(|c| *c == name);
+                let mm = |c: Option<usize>| -> Vec<[f64; 2]> {
+                    c.map(|c| {
+                        h.points(c, 0, 2000)
+                            .into_iter()
+                            .map(|[t, y]| [t, y * 1e3])
+                            .collect()
+                    })
+                    .unwrap_or_default()
+                };
+                let pos = mm(col("penetration").or(col("x")));
+                let force = col("f").map(|c| h.points(c, 0, 2000)).unwrap_or_default();
+                (pos, force)
             });
             Plot::new("board run")
                 .legend(Legend::default())
                 .x_axis_label("t (s)")
                 .y_axis_label("penetration (mm), force (N)")
                 .show(ui, |plot| {
-                    plot.line(Line::new("penetration (mm)", mm));
+                    plot.line(Line::new("penetration (mm)", pos));
                     plot.line(Line::new("f_d (N)", force));
                 });
         }
