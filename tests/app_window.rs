@@ -2,8 +2,9 @@
 //! screenshot of the window, and check that it is not blank and that it shows the plots (the
 //! colours of run A and run B are there, in the plot area).
 //!
-//! Needs `xvfb-run` and an OpenGL on the CPU (apt: `xvfb xauth libgl1-mesa-dri libegl1`), so it
-//! is ignored by default: `cargo test --test app_window -- --ignored`.
+//! Needs `xvfb-run` and an OpenGL on the CPU (apt: `xvfb xauth libgl1-mesa-dri libegl1`, which
+//! `scripts/test-all` installs); without them the test fails and says what is missing
+//! (`cargo test -- --skip app_window` leaves it out).
 #![cfg(feature = "gui")]
 
 use std::path::Path;
@@ -27,7 +28,6 @@ fn read_png(path: &Path) -> (u32, u32, Vec<[u8; 4]>) {
 }
 
 #[test]
-#[ignore = "needs xvfb-run and Mesa (apt: xvfb xauth libgl1-mesa-dri libegl1); run with --ignored"]
 fn the_app_window_plays_wall_follow_and_shows_the_plots() {
     let dir = std::env::temp_dir().join(format!("wtdr-app-window-{}", std::process::id()));
     std::fs::create_dir_all(&dir).unwrap();

@@ -39,7 +39,10 @@ fn device() -> (TTYPort, Arc<AtomicBool>, std::thread::JoinHandle<()>) {
             watchdog_ms: firmware_link::device::DEFAULT_WATCHDOG_MS,
             delay_capacity: wtdr_core::controller::MAX_DELAY_SAMPLES as u32,
         };
-        let mut device = Device::new(Config::new(&Params::default()).unwrap(), info);
+        let mut device = Device::new(
+            Config::new(wtdr_core::controller::Method::Wtdr, &Params::default()).unwrap(),
+            info,
+        );
         // The port closes when this thread ends: that is how the port vanishes.
         let _ = serve(&mut dev, &mut device, &s);
     });
