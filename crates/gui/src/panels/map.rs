@@ -260,13 +260,27 @@ impl MapPanel {
             FontId::proportional(12.0),
             fg,
         );
-        painter.text(
-            pos2(resp.rect.left() + 2.0, area.center().y),
-            Align2::LEFT_CENTER,
-            format!("{}\n{} …\n{}", grid.y.param.label(), grid.y.lo, grid.y.hi),
-            FontId::proportional(11.0),
-            fg,
-        );
+        let scale = if grid.y.log { " (log)" } else { "" };
+        for (text, y, align) in [
+            (format!("{}", grid.y.hi), area.top(), Align2::LEFT_TOP),
+            (
+                format!("{}{scale}", grid.y.param.label()),
+                area.center().y,
+                Align2::LEFT_CENTER,
+            ),
+            (format!("{}", grid.y.lo), area.bottom(), Align2::LEFT_BOTTOM),
+        ] {
+            let galley = painter.layout(
+                text,
+                FontId::proportional(11.0),
+                fg,
+                area.left() - resp.rect.left() - 4.0,
+            );
+            let pos = align
+                .anchor_size(pos2(resp.rect.left() + 2.0, y), galley.size())
+                .min;
+            painter.galley(pos, galley, fg);
+        }
         let hovered = resp.hover_pos().and_then(|p| self.cell_at(p));
         if let Some((i, j)) = hovered {
             let text = match &self.cells[i][j] {
