@@ -1,33 +1,20 @@
 //! `wtdr band`: the passive range of `b` (eq. 29 in closed form, or eq. 13 applied to the
 //! implemented WTDR with a chosen velocity estimator) and Colgate's bound for the conventional wall.
 
-use crate::args::{to_f32, Velocity, WallIntegrator};
+use crate::args::{to_f32, SampledWall, Velocity, WallIntegrator};
 use clap::Args;
 use serde_json::json;
 use wtdr_core::analysis::{implemented_band, required_damping};
-use wtdr_core::controller::Params;
+use wtdr_core::controller::{Method, Params};
 use wtdr_core::passivity::{band_closed_form, colgate_min_damping, Band};
 use wtdr_core::wall::Wall;
 
 /// Arguments of `wtdr band`.
 #[derive(Args, Debug)]
 pub struct BandArgs {
-    /// Wall stiffness k, N/m.
-    #[arg(
-        long,
-        short = 'k',
-        default_value_t = 10_000.0,
-        allow_negative_numbers = true
-    )]
-    pub stiffness: f64,
-    /// Sample period T, s.
-    #[arg(
-        long,
-        short = 'T',
-        default_value_t = 1e-3,
-        allow_negative_numbers = true
-    )]
-    pub period: f64,
+    /// The wall's stiffness and sample period.
+    #[command(flatten)]
+    pub wall: SampledWall,
     /// Test the implemented WTDR with this velocity estimator (eq. 13, probed from the
     /// controller's step) instead of the closed form of eq. (29).
     #[arg(long, value_enum)]
@@ -52,11 +39,11 @@ pub struct BandArgs {
 
 /// Runs `wtdr band`.
 pub fn run(a: &BandArgs) -> Result<(), String> {
-    let kt = a.stiffness * a.period;
+    let kt = a.wall.stiffness * a.wall.period;
     let params = |estimator| -> Result<Params, String> {
         Ok(Params {
-            stiffness: to_f32(a.stiffness, "stiffness k")?,
-            period: to_f32(a.period, "period T")?,
+            stiffness: to_f32(a.wall.stiffness, "stiffness k")?,
+            period: to_f32(a.wall.period, "period T")?,
             estimator,
             integrator: a.integrator.integrator(),
             ..Params::default()
@@ -66,11 +53,11 @@ pub fn run(a: &BandArgs) -> Result<(), String> {
     let (source, band) = match a.velocity {
         None => (
             "closed form, eqs. (27)-(29)".to_string(),
-            Some(band_closed_form(a.stiffness, a.period).map_err(|e| e.to_string())?),
+            Some(band_closed_form(a.wall.stiffness, a.wall.period).map_err(|e| e.to_string())?),
         ),
         Some(_) => {
             let p = params(estimator)?;
-            let band = implemented_band(&p).map_err(|e| e.to_string())?;
+            let band = implemented_band(&p.renderer_params()).map_err(|e| e.to_string())?;
             (
                 format!(
                     "eq. (13) on the implemented WTDR ({} velocity, {} wall)",
@@ -88,26 +75,30 @@ pub fn run(a: &BandArgs) -> Result<(), String> {
                 wave_impedance: to_f32(b, "wave impedance b")?,
                 ..params(estimator)?
             };
-            Some((b, required_damping(&p).map_err(|e| e.to_string())?))
+            Some((
+                b,
+                required_damping(Method::Wtdr, &p.renderer_params()).map_err(|e| e.to_string())?,
+            ))
         }
     };
     // The wall's own validation names the parameter.
-    Wall::new(a.stiffness, a.wall_damping, 0.0).map_err(|e| e.to_string())?;
-    let colgate = colgate_min_damping(a.stiffness, a.period, a.wall_damping);
+    Wall::new(a.wall.stiffness, a.wall_damping, 0.0).map_err(|e| e.to_string())?;
+    let colgate = colgate_min_damping(a.wall.stiffness, a.wall.period, a.wall_damping);
     if a.json {
         let (lo, hi) = match band {
             Some(Band { lo, hi }) => (Some(lo), hi),
             None => (None, None),
         };
+        let ratio = band.map(|b| b.ratio(a.wall.stiffness, a.wall.period));
         let out = json!({
-            "stiffness": a.stiffness,
-            "period": a.period,
+            "stiffness": a.wall.stiffness,
+            "period": a.wall.period,
             "kt": kt,
             "source": source,
             "b_min": lo,
             "b_max": hi,
-            "b_min_ratio": lo.map(|x| x / kt),
-            "b_max_ratio": hi.map(|x| x / kt),
+            "b_min_ratio": ratio.map(|r| r.lo),
+            "b_max_ratio": ratio.and_then(|r| r.hi),
             "b_max_beyond_search": band.is_some() && hi.is_none(),
             "search_ratio_range": [0.05, 30.0],
             "conventional_damping_min": colgate,
@@ -119,16 +110,17 @@ pub fn run(a: &BandArgs) -> Result<(), String> {
     }
     println!(
         "wall k = {} N/m, T = {} s, kT = {} N·s/m",
-        a.stiffness, a.period, kt
+        a.wall.stiffness, a.wall.period, kt
     );
     println!("WTDR passive band ({source}):");
     match band {
         None => println!("  none: no b with 0.05 <= b/(kT) <= 30 passes"),
-        Some(Band { lo, hi }) => {
-            println!("  b_min = {lo:.6} N·s/m   (b/(kT) = {:.6})", lo / kt);
-            match hi {
-                Some(hi) => println!("  b_max = {hi:.6} N·s/m   (b/(kT) = {:.6})", hi / kt),
-                None => println!("  b_max: none below b/(kT) = 30 (the search limit)"),
+        Some(b @ Band { lo, hi }) => {
+            let ratio = b.ratio(a.wall.stiffness, a.wall.period);
+            println!("  b_min = {lo:.6} N·s/m   (b/(kT) = {:.6})", ratio.lo);
+            match (hi, ratio.hi) {
+                (Some(hi), Some(r)) => println!("  b_max = {hi:.6} N·s/m   (b/(kT) = {r:.6})"),
+                _ => println!("  b_max: none below b/(kT) = 30 (the search limit)"),
             }
         }
     }

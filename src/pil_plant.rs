@@ -4,18 +4,18 @@
 
 use device_sim::wall1d::{Wall1dParams, Wall1dPlant};
 use firmware_link::pil::Plant;
-use wtdr_core::controller::{Params, Sample};
+use wtdr_core::controller::{Method, Params, Sample};
 
 /// `wall1d`'s plant, driven by [`firmware_link::pil::run`].
 #[derive(Clone, Debug)]
 pub struct PilWall1d(Wall1dPlant);
 
 impl PilWall1d {
-    /// The plant of `p` and the controller parameters it is rendered with (method applied),
+    /// The plant of `p` and the controller method and parameters it is rendered with,
     /// validated exactly as the scene validates them.
-    pub fn new(p: &Wall1dParams) -> Result<(Self, Params), String> {
-        let (plant, params) = Wall1dPlant::new(p).map_err(|e| e.to_string())?;
-        Ok((Self(plant), params))
+    pub fn new(p: &Wall1dParams) -> Result<(Self, Method, Params), String> {
+        let (plant, method, params) = Wall1dPlant::new(p).map_err(|e| e.to_string())?;
+        Ok((Self(plant), method, params))
     }
 }
 

@@ -24,11 +24,8 @@ use std::time::{Duration, Instant};
 use wtdr_core::controller::{Method, Params, Sample};
 
 /// The conventional wall of the paper's fig. 9a scene (k = 10^4 N/m at x = 0, 10^6 counts/m).
-fn wall() -> Params {
-    Params {
-        method: Method::Conventional,
-        ..Params::default()
-    }
+fn wall() -> (Method, Params) {
+    (Method::Conventional, Params::default())
 }
 
 /// 3.5 mm inside the wall, held still.
@@ -40,7 +37,8 @@ const PRESS: Sample = Sample {
 /// Sets up the wall with watchdog `period_ms` and presses into it until the output is the
 /// spring's k x = 10^4 N/m * 3.5 mm = 35 N (no damping, the handle at rest).
 fn pressing(link: &mut Link, period_ms: u16) {
-    link.set_params(&wall()).unwrap();
+    let (method, params) = wall();
+    link.set_params(method, &params).unwrap();
     link.set_watchdog(period_ms).unwrap();
     let mut force = 0.0;
     for _ in 0..5 {
@@ -86,6 +84,34 @@ fn qemu_watchdog_zeroes_the_output_one_sample_after_its_period_when_the_host_fal
         assert!(silent.elapsed() < Duration::from_secs(3));
         assert_tripped_on_time(&mut link, period);
     }
+}
+
+#[test]
+fn qemu_watchdog_trips_on_time_while_a_byte_stream_floods_the_line() {
+    let (_guard, _qemu, mut link, _) = qemu_common::start(&firmware_elf());
+    const PERIOD_MS: u16 = 20;
+    pressing(&mut link, PERIOD_MS);
+    // Line noise without a delimiter, as fast as the pty takes it, for ten periods and more:
+    // the device reads at most 64 bytes a pass, so its watchdog check still runs every tick.
+    let noise = [0x55u8; 1024];
+    let end = Instant::now() + Duration::from_millis(300);
+    let mut sent = 0;
+    while Instant::now() < end {
+        link.send_raw(&noise).unwrap();
+        sent += noise.len();
+    }
+    assert!(sent >= 4096, "{sent} bytes of noise");
+    assert_eq!(
+        link.wait_fault(Duration::from_secs(5)).unwrap(),
+        Fault::Watchdog
+    );
+    // The next request ends the over-long frame the noise left open, and is lost in it: the
+    // device says so at once, with the sequence number it expected next, that of this request.
+    assert_eq!(
+        link.request(Request::GetParams).unwrap(),
+        Response::Error(ErrorCode::Malformed(firmware_link::DecodeError::Overflow))
+    );
+    assert_tripped_on_time(&mut link, PERIOD_MS);
 }
 
 #[test]

@@ -21,12 +21,12 @@ impl History {
     /// `capacity` rows. A capacity of zero is refused.
     pub fn new<S: AsRef<str>>(names: &[S], capacity: usize) -> Result<Self, Error> {
         if capacity == 0 {
-            return Err(Error::NonPositive(Param::Other("history capacity")));
+            return Err(Error::NonPositive(Param::HistoryCapacity));
         }
         let width = names.len() + 1;
         let size = width
             .checked_mul(capacity)
-            .ok_or(Error::OutOfRange(Param::Other("history capacity")))?;
+            .ok_or(Error::OutOfRange(Param::HistoryCapacity))?;
         Ok(Self {
             names: names.iter().map(|s| s.as_ref().to_string()).collect(),
             data: vec![0.0; size],

@@ -3,7 +3,7 @@
 //! matrix probed from the implemented step; plus the parallel parameter sweeps of the maps.
 //!
 //! Simulation rule ([`judge`]): each run starts in contact at the ideal rest position
-//! `x* = f_h/k` with the velocity `v0 = ω x*/2`, `ω = √(k/m_d)` ([`perturbed_equilibrium`]), so an
+//! `x* = f_h/k` with the velocity `xdot0 = ω x*/2`, `ω = √(k/m_d)` ([`perturbed_equilibrium`]), so an
 //! ideal spring would oscillate between `x*/2` and `3x*/2` and never leave the wall. The run of
 //! duration `D` is split in quarters; with `A(q)` the peak-to-peak excursion of `x` over quarter
 //! `q`, and `G(q) = max(0, −min E_abs)` the energy generated so far (the minimum taken up to the
@@ -26,9 +26,10 @@ use crate::plant::Zoh;
 use crate::sweep::{self, CellUpdate, Cells, SweepJob};
 use crate::wall1d::{Wall1d, Wall1dMethod, Wall1dParams};
 use std::sync::atomic::AtomicBool;
+use wtdr_core::analysis::Linearised;
 use wtdr_core::analysis::PROBE_CAPACITY;
-use wtdr_core::controller::{Linearised, Renderer};
 use wtdr_core::passivity::{probe, LinearSampled};
+use wtdr_core::renderer::Renderer;
 use wtdr_core::Error;
 
 /// Growth factor between the second and the last quarter that counts as growth.
@@ -69,7 +70,7 @@ pub fn perturbed_equilibrium(p: &mut Wall1dParams) {
     let pen = p.ideal_penetration();
     let omega = (p.controller.stiffness as f64 / p.mass).sqrt();
     p.x0 = p.controller.wall_position as f64 + pen;
-    p.v0 = 0.5 * omega * pen;
+    p.xdot0 = 0.5 * omega * pen;
 }
 
 /// Runs `wall1d` for `duration` seconds and gathers [`GrowthStats`] without storing a table.
@@ -82,7 +83,7 @@ pub fn growth_stats(params: &Wall1dParams, duration: f64) -> Result<GrowthStats,
     let mut finite = true;
     let mut left = false;
     let wall = params.controller.wall_position as f64;
-    let (x0, xdot0) = (params.x0, params.v0);
+    let (x0, xdot0) = (params.x0, params.xdot0);
     let m = params.mass + params.hand.mass();
     for i in 0..steps {
         let o = scene.step_sample();
@@ -114,7 +115,7 @@ pub fn growth_stats(params: &Wall1dParams, duration: f64) -> Result<GrowthStats,
         max_penetration: maxp,
         finite,
         energy_scale: hand * hand / (2.0 * params.controller.stiffness as f64),
-        amplitude_floor: AMPLITUDE_FLOOR_COUNTS / params.controller.counts_per_unit as f64,
+        amplitude_floor: AMPLITUDE_FLOOR_COUNTS / params.counts_per_metre() as f64,
         left_wall_late: left,
     })
 }
@@ -159,9 +160,9 @@ impl ClosedLoop {
         }
         // Validate the scene as a whole first, for the same error messages.
         Wall1d::new(params)?;
-        let mut c = params.controller;
-        c.method = params.method.controller_method();
-        let mut renderer = Renderer::<f64>::new(&c)?;
+        let c = params.controller;
+        let mut renderer =
+            Renderer::<f64>::new(params.method.controller_method(), &c.renderer_params())?;
         if bilateral {
             renderer = renderer.bilateral();
         }
@@ -390,14 +391,14 @@ impl GridAxis {
         }
     }
 
-    fn validate(&self, which: &'static str) -> Result<(), Error> {
+    fn validate(&self, which: wtdr_core::Param) -> Result<(), Error> {
         if self.n == 0 {
-            return Err(Error::OutOfRange(wtdr_core::Param::Other(which)));
+            return Err(Error::OutOfRange(which));
         }
-        wtdr_core::finite(self.lo, wtdr_core::Param::Other(which))?;
-        wtdr_core::finite(self.hi, wtdr_core::Param::Other(which))?;
+        wtdr_core::finite(self.lo, which)?;
+        wtdr_core::finite(self.hi, which)?;
         if self.log && !(self.lo > 0.0 && self.hi > 0.0) {
-            return Err(Error::NonPositive(wtdr_core::Param::Other(which)));
+            return Err(Error::NonPositive(which));
         }
         Ok(())
     }
@@ -466,9 +467,9 @@ impl Grid {
 
     /// Validates the grid: non-empty axes, the run length, and the scene at every corner.
     pub fn validate(&self) -> Result<(), Error> {
-        self.x.validate("sweep x axis")?;
-        self.y.validate("sweep y axis")?;
-        wtdr_core::positive(self.duration, wtdr_core::Param::Other("duration"))?;
+        self.x.validate(wtdr_core::Param::SweepAxisX)?;
+        self.y.validate(wtdr_core::Param::SweepAxisY)?;
+        wtdr_core::positive(self.duration, wtdr_core::Param::Duration)?;
         for xv in [self.x.lo, self.x.hi] {
             for yv in [self.y.lo, self.y.hi] {
                 Wall1d::new(&self.params_at(xv, yv))?;
@@ -497,7 +498,7 @@ impl Grid {
     pub fn run(&self, progress: &(dyn Fn() + Sync)) -> Result<SweepResult, Error> {
         self.run_with(&|_| progress(), &AtomicBool::new(false))?
             .into_result()
-            .ok_or(Error::OutOfRange(wtdr_core::Param::Other("sweep")))
+            .ok_or(Error::OutOfRange(wtdr_core::Param::Sweep))
     }
 
     /// Validates the grid and runs its cells (see [`sweep::run`]): `on_cell` gets each finished
@@ -578,5 +579,93 @@ impl GridSweep {
             grid: self.grid,
             cells,
         })
+    }
+}
+
+/// One value of a one-parameter stability scan and its simulation verdict.
+#[derive(Clone, Copy, Debug, PartialEq)]
+pub struct ScanPoint {
+    /// The scanned parameter's value.
+    pub value: f64,
+    /// Stable by the simulation rule ([`judge`]).
+    pub stable: bool,
+}
+
+/// The stable part of a scan, from its first to its last stable value.
+#[derive(Clone, Copy, Debug, PartialEq)]
+pub struct StableRange {
+    /// First stable value.
+    pub lo: f64,
+    /// Last stable value; `None` when the scan is stable up to its last value (the true upper
+    /// edge lies beyond the scan).
+    pub hi: Option<f64>,
+    /// Every value between the first and the last stable one is stable too.
+    pub contiguous: bool,
+}
+
+impl StableRange {
+    /// The stable range of `scan` (in scan order); `None` when no value is stable.
+    pub fn of(scan: &[ScanPoint]) -> Option<Self> {
+        let first = scan.iter().position(|s| s.stable)?;
+        let last = scan.iter().rposition(|s| s.stable)?;
+        Some(Self {
+            lo: scan[first].value,
+            hi: (last + 1 < scan.len()).then_some(scan[last].value),
+            contiguous: scan[first..=last].iter().all(|s| s.stable),
+        })
+    }
+
+    /// Stable up to the scan's last value.
+    pub fn reaches_scan_end(&self) -> bool {
+        self.hi.is_none()
+    }
+}
+
+/// How the cells of a map over `b/(kT)` fall inside and outside a band of `b/(kT)`, by the
+/// simulation verdict: whether the band is sufficient (every cell inside stable) and necessary
+/// (every cell outside unstable) for stability.
+#[derive(Clone, Copy, Debug, PartialEq, Eq, Default)]
+pub struct BandSplit {
+    /// Cells strictly inside the band.
+    pub inside: usize,
+    /// Of those, stable ones.
+    pub inside_stable: usize,
+    /// Cells outside the band (edges included).
+    pub outside: usize,
+    /// Of those, unstable ones.
+    pub outside_unstable: usize,
+}
+
+impl BandSplit {
+    /// Every cell inside the band is stable.
+    pub fn sufficient(&self) -> bool {
+        self.inside_stable == self.inside
+    }
+
+    /// Every cell outside the band is unstable.
+    pub fn necessary(&self) -> bool {
+        self.outside_unstable == self.outside
+    }
+}
+
+impl SweepResult {
+    /// The cells of a map whose horizontal axis is `b/(kT)`, split by the band
+    /// `lo < b/(kT) < hi` (`hi: None`, no upper edge); `None` for other maps.
+    pub fn band_split(&self, lo: f64, hi: Option<f64>) -> Option<BandSplit> {
+        if self.grid.x.param != SweepParam::ImpedanceRatio {
+            return None;
+        }
+        let hi = hi.unwrap_or(f64::INFINITY);
+        let mut s = BandSplit::default();
+        for c in self.cells.iter().flatten() {
+            if c.x > lo && c.x < hi {
+                s.inside += 1;
+                s.inside_stable += c.sim_stable as usize;
+            } else {
+                s.outside += 1;
+                s.outside_unstable += !c.sim_stable as usize;
+            }
+        }
+        Some(s)
     }
 }

@@ -13,7 +13,7 @@
 use crate::plant::{PlantEnergy, Zoh};
 use crate::scene::{Retune, Scene};
 use crate::snapshot::{Snapshot, Wall1dSnapshot};
-use wtdr_core::controller::{Config, Method, Params, Sample, State, Status};
+use wtdr_core::controller::{Config, Device, Method, OneDofParams, Params, Sample, State, Status};
 use wtdr_core::{finite, non_negative, positive, Error, Param};
 
 /// The four ways `wall1d` renders the wall.
@@ -185,7 +185,7 @@ pub struct Wall1dParams {
     /// Initial position, m.
     pub x0: f64,
     /// Initial velocity, m/s.
-    pub v0: f64,
+    pub xdot0: f64,
 }
 
 /// Finest encoder the controller accepts over the scene's ±[`POSITION_LIMIT`]: its counts must
@@ -204,15 +204,17 @@ impl Default for Wall1dParams {
         Self {
             method: Wall1dMethod::Wtdr,
             controller: Params {
-                counts_per_unit: FINE_COUNTS_PER_METRE,
-                position_limit: POSITION_LIMIT,
+                device: Device::OneDof(OneDofParams {
+                    counts_per_metre: FINE_COUNTS_PER_METRE,
+                    position_limit: POSITION_LIMIT,
+                }),
                 ..Params::default()
             },
             mass: 1.0,
             device_damping: 0.0,
             hand: Hand::Force(3.0),
             x0: 0.0,
-            v0: 0.0,
+            xdot0: 0.0,
         }
     }
 }
@@ -228,6 +230,23 @@ impl Wall1dParams {
             p.device_damping = DEFAULT_DAMPED_DAMPING;
         }
         p
+    }
+
+    /// Encoder counts per metre of the controller's 1-DOF device (NaN for another device, which
+    /// [`Wall1d::new`] refuses).
+    pub fn counts_per_metre(&self) -> f32 {
+        match self.controller.device {
+            Device::OneDof(d) => d.counts_per_metre,
+            Device::TwoLink(_) => f32::NAN,
+        }
+    }
+
+    /// Position limit of the controller's 1-DOF device, m (NaN for another device).
+    pub fn position_limit(&self) -> f32 {
+        match self.controller.device {
+            Device::OneDof(d) => d.position_limit,
+            Device::TwoLink(_) => f32::NAN,
+        }
     }
 
     /// The steady penetration a perfect spring would show, `f_h / k` (m); for the impedance
@@ -300,18 +319,18 @@ impl Wall1dPlant {
                 .hand
                 .plant(p.mass, p.device_damping, p.controller.period as f64),
             hand: p.hand,
-            counts_per_unit: p.controller.counts_per_unit as f64,
+            counts_per_unit: p.counts_per_metre() as f64,
             x: p.x0,
-            xdot: p.v0,
+            xdot: p.xdot0,
             energy: PlantEnergy::default(),
         }
     }
 
     /// Validates `p` exactly as [`Wall1d::new`] does and returns the plant at its initial state
-    /// with the controller parameters it is rendered with (`method` set from `p.method`).
-    pub fn new(p: &Wall1dParams) -> Result<(Self, Params), Error> {
+    /// with the controller method and parameters it is rendered with.
+    pub fn new(p: &Wall1dParams) -> Result<(Self, Method, Params), Error> {
         let scene = Wall1d::new(p)?;
-        Ok((scene.plant, scene.params.controller))
+        Ok((scene.plant, scene.config.method(), scene.params.controller))
     }
 
     /// Encoder reading of position `x`: rounded to the nearest count; a non-finite position
@@ -393,16 +412,19 @@ pub struct Wall1d {
 impl Wall1d {
     /// Validates `params` and builds the scene at its initial state.
     pub fn new(params: &Wall1dParams) -> Result<Self, Error> {
-        let mut p = *params;
-        p.controller.method = p.method.controller_method();
+        let p = *params;
         positive(p.mass, Param::Mass)?;
         non_negative(p.device_damping, Param::Damping)?;
-        finite(p.x0, Param::Other("initial position"))?;
-        finite(p.v0, Param::Other("initial velocity"))?;
-        let config = Config::new(&p.controller)?;
+        finite(p.x0, Param::InitialPosition)?;
+        finite(p.xdot0, Param::InitialVelocity)?;
+        if p.controller.device.is_two_link() {
+            // The scene is the 1-DOF device: its plant is one mass.
+            return Err(Error::OutOfRange(Param::CountsPerMetre));
+        }
+        let config = Config::new(p.method.controller_method(), &p.controller)?;
         match p.hand {
             Hand::Force(f) => {
-                finite(f, Param::Other("hand force"))?;
+                finite(f, Param::HandForce)?;
             }
             Hand::Impedance {
                 mass,
@@ -410,10 +432,10 @@ impl Wall1d {
                 stiffness,
                 setpoint,
             } => {
-                non_negative(mass, Param::Other("hand mass"))?;
-                non_negative(damping, Param::Other("hand damping"))?;
-                non_negative(stiffness, Param::Other("hand stiffness"))?;
-                finite(setpoint, Param::Other("hand set point"))?;
+                non_negative(mass, Param::HandMass)?;
+                non_negative(damping, Param::HandDamping)?;
+                non_negative(stiffness, Param::HandStiffness)?;
+                finite(setpoint, Param::HandSetPoint)?;
             }
         }
         let state = config.new_state();
@@ -442,7 +464,6 @@ impl Wall1d {
             && a.period == b.period
             && a.estimator == b.estimator
             && a.integrator == b.integrator
-            && a.counts_per_unit == b.counts_per_unit
             && a.device == b.device
             && self.params.hand.same_kind(&fresh.params.hand);
         let input = self.hand_input;
@@ -467,23 +488,23 @@ impl Wall1d {
     /// non-finite set point.
     pub fn set_hand_target(&mut self, target: Option<f64>) -> Result<(), Error> {
         if !matches!(self.params.hand, Hand::Impedance { .. }) {
-            return Err(Error::OutOfRange(Param::Other("hand set point")));
+            return Err(Error::OutOfRange(Param::HandSetPoint));
         }
-        self.set_hand_input(target, "hand set point")
+        self.set_hand_input(target, Param::HandSetPoint)
     }
 
     /// Sets the constant hand force to `force` (N); `None` returns to the force of the
     /// parameters. Refused for an impedance hand and for a non-finite force.
     pub fn set_hand_force(&mut self, force: Option<f64>) -> Result<(), Error> {
         if !matches!(self.params.hand, Hand::Force(_)) {
-            return Err(Error::OutOfRange(Param::Other("hand force")));
+            return Err(Error::OutOfRange(Param::HandForce));
         }
-        self.set_hand_input(force, "hand force")
+        self.set_hand_input(force, Param::HandForce)
     }
 
-    fn set_hand_input(&mut self, input: Option<f64>, name: &'static str) -> Result<(), Error> {
+    fn set_hand_input(&mut self, input: Option<f64>, name: Param) -> Result<(), Error> {
         if let Some(x) = input {
-            finite(x, Param::Other(name))?;
+            finite(x, name)?;
         }
         self.hand_input = input;
         self.plant.hand = with_input(self.params.hand, input);
@@ -619,7 +640,7 @@ impl Scene for Wall1d {
             c.stiffness,
             c.period,
             c.wall_position,
-            c.counts_per_unit
+            p.counts_per_metre()
         )
     }
 
@@ -643,8 +664,8 @@ impl Scene for Wall1d {
             out.x,
             out.xdot,
             out.f,
-            tel.u as f64,
-            tel.v as f64,
+            tel.forward_wave as f64,
+            tel.backward_wave as f64,
             out.energy,
             tel.env_position as f64,
             tel.env_force as f64,
@@ -663,7 +684,7 @@ impl Scene for Wall1d {
     fn reset(&mut self) {
         self.state = self.config.new_state();
         self.plant.x = self.params.x0;
-        self.plant.xdot = self.params.v0;
+        self.plant.xdot = self.params.xdot0;
         self.plant.energy = PlantEnergy::default();
         self.sample = 0;
         self.last = None;
@@ -689,8 +710,8 @@ impl Scene for Wall1d {
             xdot_est: tel.velocity as f64,
             f: o.f,
             f_hand: o.hand,
-            u: tel.u as f64,
-            v: tel.v as f64,
+            u: tel.forward_wave as f64,
+            v: tel.backward_wave as f64,
             energy: o.energy,
             status: o.status,
         })

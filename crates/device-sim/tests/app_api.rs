@@ -75,9 +75,7 @@ fn live_retune_of_b_continues_from_the_state() {
     assert_eq!(s.set_params(&q), Ok(Retune::Live));
     assert_eq!((s.position(), s.velocity(), s.time()), (x, v, t));
     // The same sample through the core, by hand.
-    let mut c = q.controller;
-    c.method = Method::Wtdr;
-    let config = Config::new(&c).unwrap();
+    let config = Config::new(Method::Wtdr, &q.controller).unwrap();
     let cmd = config.step(
         &mut state,
         &Sample {

@@ -5,7 +5,7 @@
 
 use device_sim::stability::ClosedLoop;
 use device_sim::wall1d::{Hand, Wall1d, Wall1dMethod, Wall1dParams};
-use wtdr_core::controller::{Params, Status};
+use wtdr_core::controller::{Device, OneDofParams, Params, Status};
 use wtdr_core::passivity::{probe, LinearSampled, StateSpace};
 use wtdr_core::velocity::Estimator;
 
@@ -53,7 +53,7 @@ fn quarter_rate_amplitude(f: &[f64], start: usize, w: usize) -> f64 {
 fn pushed(estimator: Estimator, samples: usize) -> Vec<f64> {
     let mut l = free_loop(estimator);
     (0..samples)
-        .map(|k| l.step_linear(if k < 10 { 3.0 } else { 0.0 }))
+        .map(|n| l.step_linear(if n < 10 { 3.0 } else { 0.0 }))
         .collect()
 }
 
@@ -91,7 +91,10 @@ fn tustin_damps_the_quarter_rate_ring_and_keeps_a_marginal_nyquist_mode() {
 fn quantised_filtered_estimate_drives_the_force_to_its_limit() {
     // With a 0.1 µm encoder the filtered estimator's growing fs/4 mode saturates the force within 5 s.
     let mut p = params(FILTERED);
-    p.controller.counts_per_unit = 1e7;
+    p.controller.device = Device::OneDof(OneDofParams {
+        counts_per_metre: 1e7,
+        position_limit: p.position_limit(),
+    });
     p.hand = Hand::Force(3.0);
     let mut scene = Wall1d::new(&p).unwrap();
     let mut saturated_at = None;

@@ -6,8 +6,8 @@ use firmware_link::device::{board_name, Device, Port, RX_BYTES_PER_PASS};
 use firmware_link::frame::{self, Decoder, Frame, MAX_FRAME};
 use firmware_link::wire::*;
 use proptest::prelude::*;
-use wtdr_core::controller::{Config, Method, Params};
-use wtdr_core::two_link::{Device as TwoLinkDevice, TwoLinkParams};
+use wtdr_core::controller::{Config, Device as ControllerDevice, Method, Params};
+use wtdr_core::two_link::TwoLinkParams;
 
 fn info() -> DeviceInfo {
     DeviceInfo {
@@ -31,24 +31,32 @@ fn request() -> impl Strategy<Value = Request> {
         }),
         1 => (0.5f32..60.0, prop_oneof![Just(1e4f32), Just(f32::NAN), Just(-1.0)]).prop_map(
             |(b, k)| {
-                let p: WireParams = Params { wave_impedance: b, stiffness: k, ..Params::default() }.into();
+                let p: WireParams = (
+                    Method::Wtdr,
+                    Params { wave_impedance: b, stiffness: k, ..Params::default() },
+                ).into();
                 Request::SetParams(p)
             }
         ),
         1 => (0.5f32..60.0, prop_oneof![Just(1e4f32), Just(f32::NAN)], any::<bool>()).prop_map(
             |(b, k, conventional)| {
                 // The two-link brake device (counts per shaft radian, shaft-angle limit in rad).
-                let p: WireParams = Params {
-                    method: if conventional { Method::Conventional } else { Method::Wtdr },
-                    wave_impedance: b,
-                    stiffness: k,
-                    wall_position: 0.151,
-                    counts_per_unit: 1591.5,
-                    position_limit: 12.0,
-                    device: TwoLinkDevice::TwoLink(TwoLinkParams::default()),
-                    ..Params::default()
-                }
-                .into();
+                let method = if conventional { Method::Conventional } else { Method::Wtdr };
+                let p: WireParams = (
+                    method,
+                    Params {
+                        wave_impedance: b,
+                        stiffness: k,
+                        wall_position: 0.151,
+                        device: ControllerDevice::TwoLink(TwoLinkParams {
+                            counts_per_radian: 1591.5,
+                            shaft_angle_limit: 12.0,
+                            ..TwoLinkParams::default()
+                        }),
+                        ..Params::default()
+                    },
+                )
+                    .into();
                 Request::SetParams(p)
             }
         ),
@@ -68,7 +76,7 @@ proptest! {
     fn every_request_is_answered_once_and_the_safe_state_holds_zero(
         steps in proptest::collection::vec((request(), 0u32..30), 1..40),
     ) {
-        let mut dev = Device::new(Config::new(&Params::default()).unwrap(), info());
+        let mut dev = Device::new(Config::new(Method::Wtdr, &Params::default()).unwrap(), info());
         let mut out = [0u8; MAX_FRAME];
         let mut buf = [0u8; MAX_FRAME];
         let mut now = 0u32;
@@ -110,7 +118,7 @@ proptest! {
 
 /// Valid parameter sets of both devices over their ranges: for WTDR on the 1-DOF device b is a
 /// multiple of kT inside the band of eq. (29), 0.333 kT < b < 3.579 kT.
-fn valid_params() -> impl Strategy<Value = Params> {
+fn valid_params() -> impl Strategy<Value = (Method, Params)> {
     let method = prop_oneof![
         Just(Method::Wtdr),
         Just(Method::Conventional),
@@ -128,31 +136,33 @@ fn valid_params() -> impl Strategy<Value = Params> {
         .prop_map(
             |(method, k, b_kt, force_limit, two_link, (max_torque, per_amp))| {
                 let p = Params {
-                    method,
                     stiffness: k,
                     wave_impedance: b_kt * k * 1e-3,
                     force_limit,
                     ..Params::default()
                 };
                 if two_link {
-                    let mut t = TwoLinkParams::default();
+                    let mut t = TwoLinkParams {
+                        counts_per_radian: 1591.5,
+                        shaft_angle_limit: 12.0,
+                        ..TwoLinkParams::default()
+                    };
                     t.brake.max_torque = max_torque;
                     t.brake.torque_per_amp = per_amp;
-                    Params {
-                        method: if method == Method::Wtdr {
-                            Method::Wtdr
-                        } else {
-                            Method::Conventional
-                        },
+                    let method = if method == Method::Wtdr {
+                        Method::Wtdr
+                    } else {
+                        Method::Conventional
+                    };
+                    let p = Params {
                         wall_position: 0.151,
-                        counts_per_unit: 1591.5,
-                        position_limit: 12.0,
                         estimator: wtdr_core::velocity::Estimator::Filtered { cutoff_hz: 300.0 },
-                        device: TwoLinkDevice::TwoLink(t),
+                        device: ControllerDevice::TwoLink(t),
                         ..p
-                    }
+                    };
+                    (method, p)
                 } else {
-                    p
+                    (method, p)
                 }
             },
         )
@@ -170,12 +180,12 @@ proptest! {
     })]
     #[test]
     fn brake_currents_stay_in_zero_to_max_and_the_force_within_its_limit(
-        p in valid_params(),
+        (method, p) in valid_params(),
         samples in proptest::collection::vec(
             ((-30_000i32..30_000, -30_000i32..30_000), (-50f32..50.0, -5f32..5.0)), 1..12),
     ) {
-        let wire: WireParams = p.into();
-        let mut dev = Device::new(Config::new(&Params::default()).unwrap(), info());
+        let wire: WireParams = (method, p).into();
+        let mut dev = Device::new(Config::new(Method::Wtdr, &Params::default()).unwrap(), info());
         let reply = dev.handle(Frame { seq: 0, body: Request::SetParams(wire) }, 0);
         prop_assume!(reply.body == Response::Ack, "refused: {:?}", reply.body);
         for (i, ((c0, c1), (h0, h1))) in samples.into_iter().enumerate() {
@@ -188,10 +198,10 @@ proptest! {
             };
             prop_assert_eq!(c.output, dev.output());
             match p.device {
-                TwoLinkDevice::OneDof => {
+                ControllerDevice::OneDof(_) => {
                     prop_assert!(c.output[0].abs() <= p.force_limit, "{:?}", c.output);
                 }
-                TwoLinkDevice::TwoLink(t) => {
+                ControllerDevice::TwoLink(t) => {
                     let max = t.brake.max_torque / t.brake.torque_per_amp;
                     prop_assert!(c.output.iter().all(|i| (0.0..=max).contains(i)), "{:?} max {}", c.output, max);
                 }
@@ -203,7 +213,7 @@ proptest! {
 fn device(watchdog_ms: u16) -> Device<Config> {
     let mut i = info();
     i.watchdog_ms = watchdog_ms;
-    Device::new(Config::new(&Params::default()).unwrap(), i)
+    Device::new(Config::new(Method::Wtdr, &Params::default()).unwrap(), i)
 }
 
 fn req(dev: &mut Device<Config>, seq: u32, body: Request, now: u32) -> Response {
@@ -217,6 +227,7 @@ const PRESS: WireSample = WireSample {
 };
 
 #[test]
+#[cfg_attr(feature = "bench-no-watchdog", ignore = "a build without the watchdog")]
 fn the_watchdog_is_armed_by_a_parameter_set_and_trips_one_ms_after_its_period() {
     let mut dev = device(10);
     let mut out = [0u8; MAX_FRAME];
@@ -225,7 +236,7 @@ fn the_watchdog_is_armed_by_a_parameter_set_and_trips_one_ms_after_its_period() 
         dev.poll(1_000, &mut out).is_none(),
         "unarmed before any parameters"
     );
-    let p: WireParams = Params::default().into();
+    let p: WireParams = (Method::Wtdr, Params::default()).into();
     assert_eq!(
         req(&mut dev, 1, Request::SetParams(p), 1_000),
         Response::Ack
@@ -238,6 +249,7 @@ fn the_watchdog_is_armed_by_a_parameter_set_and_trips_one_ms_after_its_period() 
 }
 
 #[test]
+#[cfg_attr(feature = "bench-no-watchdog", ignore = "a build without the watchdog")]
 fn only_fresh_samples_feed_the_watchdog() {
     let mut dev = device(10);
     let mut out = [0u8; MAX_FRAME];
@@ -300,6 +312,7 @@ fn a_duplicate_or_late_sample_gets_the_previous_command_without_a_step() {
 }
 
 #[test]
+#[cfg_attr(feature = "bench-no-watchdog", ignore = "a build without the watchdog")]
 fn set_watchdog_accepts_the_protocol_range_only() {
     let mut dev = device(100);
     for bad in [0, WATCHDOG_MAX_MS + 1, u16::MAX] {
@@ -319,12 +332,18 @@ fn set_watchdog_accepts_the_protocol_range_only() {
         );
         assert_eq!(dev.watchdog_ms(), good);
     }
-    // Without the test build, no fault on request.
-    assert_eq!(
-        req(&mut dev, 2, Request::TestFault(TestFault::Panic), 0),
-        Response::Error(ErrorCode::Unsupported)
-    );
-    assert_eq!(dev.test_fault(), None);
+    // Only the test build brings a fault about on request.
+    let fault = Request::TestFault(TestFault::Panic);
+    if cfg!(feature = "test-faults") {
+        assert_eq!(req(&mut dev, 2, fault, 0), Response::Ack);
+        assert_eq!(dev.test_fault(), Some(TestFault::Panic));
+    } else {
+        assert_eq!(
+            req(&mut dev, 2, fault, 0),
+            Response::Error(ErrorCode::Unsupported)
+        );
+        assert_eq!(dev.test_fault(), None);
+    }
 }
 
 #[test]

@@ -3,36 +3,15 @@
 //! Tustin estimator and trapezoidal integrator; other WTDR settings of the 1-DOF device are
 //! refused, the two-link brake device is not band-checked.
 
-use firmware_link::convert::{required_damping_closed_form, required_damping_undelayed, validate};
-use firmware_link::wire::ErrorCode;
-use wtdr_core::analysis::{implemented_band, required_damping};
-use wtdr_core::controller::{Method, Params};
-use wtdr_core::two_link::{Device, TwoLinkParams};
+use firmware_link::convert::{required_damping_closed_form, validate};
+use firmware_link::device::Controller;
+use firmware_link::wire::{ErrorCode, WireDevice, WireParam, WireParams};
+use wtdr_core::analysis::{implemented_band, required_damping_undelayed};
+use wtdr_core::controller::{Config, Device, Method, OneDofParams, Params};
+use wtdr_core::two_link::TwoLinkParams;
 use wtdr_core::velocity::Estimator;
 use wtdr_core::wall::Integrator;
-
-#[test]
-fn undelayed_check_equals_the_core_analysis_without_delay() {
-    for estimator in [
-        Estimator::Tustin,
-        Estimator::Backward,
-        Estimator::Filtered { cutoff_hz: 100.0 },
-    ] {
-        for b in [2.0f32, 5.0, 20.0, 35.0, 40.0] {
-            let p = Params {
-                estimator,
-                wave_impedance: b,
-                ..Params::default()
-            };
-            let ours = required_damping_undelayed(&p).unwrap();
-            let core = required_damping(&p).unwrap();
-            assert!(
-                (ours - core).abs() <= 1e-12 * core.abs().max(1.0),
-                "{ours} vs {core}"
-            );
-        }
-    }
-}
+use wtdr_core::Param;
 
 #[test]
 fn closed_form_equals_eq13_of_the_implemented_controller() {
@@ -42,18 +21,23 @@ fn closed_form_equals_eq13_of_the_implemented_controller() {
     // test leaves out w = 0 and w = pi/T, where the maximum can sit, refines a finite grid and
     // solves (e^{jwT} I - A) near its pole at z = 1 for small w, so it agrees to a relative few
     // 1e-6, well inside 1e-5; the accept/refuse edges are tested below.
-    for i in 0..=40 {
-        let b = 10.0 * 0.1 * 200f64.powf(i as f64 / 40.0);
-        let p = Params {
-            wave_impedance: b as f32,
-            ..Params::default()
-        };
-        let closed = required_damping_closed_form(&p);
-        let numeric = required_damping_undelayed(&p).unwrap();
-        assert!(
-            (closed - numeric).abs() <= 1e-5 * closed.abs().max(f64::from(p.wave_impedance)),
-            "b = {b}: closed form {closed} vs eq. (13) {numeric}"
-        );
+    // The wall surface is a change of coordinates that the closed form does not see: a wall at
+    // 0.2 m gives the same margin.
+    for wall_position in [0.0, 0.2] {
+        for i in 0..=40 {
+            let b = 10.0 * 0.1 * 200f64.powf(i as f64 / 40.0);
+            let p = Params {
+                wave_impedance: b as f32,
+                wall_position,
+                ..Params::default()
+            };
+            let closed = required_damping_closed_form(&p);
+            let numeric = required_damping_undelayed(&p.renderer_params()).unwrap();
+            assert!(
+                (closed - numeric).abs() <= 1e-5 * closed.abs().max(f64::from(p.wave_impedance)),
+                "b = {b}, wall at {wall_position} m: closed form {closed} vs eq. (13) {numeric}"
+            );
+        }
     }
 }
 
@@ -61,7 +45,7 @@ fn closed_form_equals_eq13_of_the_implemented_controller() {
 fn validation_refuses_exactly_outside_the_band() {
     // The band of the implemented controller, found by the core's numeric eq. (13) scan.
     let base = Params::default();
-    let band = implemented_band(&base).unwrap().unwrap();
+    let band = implemented_band(&base.renderer_params()).unwrap().unwrap();
     let hi = band.hi.unwrap();
     for (b, ok) in [
         (0.95 * band.lo, false),
@@ -73,7 +57,7 @@ fn validation_refuses_exactly_outside_the_band() {
             wave_impedance: b as f32,
             ..base
         };
-        match validate(&p) {
+        match validate(Method::Wtdr, &p) {
             Ok(_) => assert!(ok, "b = {b} accepted"),
             Err(ErrorCode::NotPassive { .. }) => assert!(!ok, "b = {b} refused"),
             Err(e) => panic!("{e:?}"),
@@ -105,12 +89,12 @@ fn wtdr_settings_without_a_checked_band_are_refused() {
             ..base
         },
     ] {
-        assert_eq!(validate(&p).err(), Some(ErrorCode::BandNotChecked), "{p:?}");
-        let conventional = Params {
-            method: Method::Conventional,
-            ..p
-        };
-        assert!(validate(&conventional).is_ok(), "{conventional:?}");
+        assert_eq!(
+            validate(Method::Wtdr, &p).err(),
+            Some(ErrorCode::BandNotChecked),
+            "{p:?}"
+        );
+        assert!(validate(Method::Conventional, &p).is_ok(), "{p:?}");
     }
 }
 
@@ -121,17 +105,95 @@ fn two_link_device_is_not_band_checked() {
     let p = Params {
         estimator: Estimator::Filtered { cutoff_hz: 100.0 },
         wall_position: 0.2,
-        counts_per_unit: 1591.5,
         force_limit: 100.0,
-        position_limit: 12.0,
-        device: Device::TwoLink(TwoLinkParams::default()),
+        device: Device::TwoLink(TwoLinkParams {
+            counts_per_radian: 1591.5,
+            shaft_angle_limit: 12.0,
+            ..TwoLinkParams::default()
+        }),
         ..Params::default()
     };
-    assert!(validate(&p).is_ok());
+    assert!(validate(Method::Wtdr, &p).is_ok());
     let one_dof = Params {
-        device: Device::OneDof,
-        position_limit: 0.1,
+        device: Device::OneDof(OneDofParams {
+            position_limit: 0.1,
+            ..OneDofParams::default()
+        }),
         ..p
     };
-    assert_eq!(validate(&one_dof).err(), Some(ErrorCode::BandNotChecked));
+    assert_eq!(
+        validate(Method::Wtdr, &one_dof).err(),
+        Some(ErrorCode::BandNotChecked)
+    );
+}
+
+#[test]
+fn every_core_parameter_has_its_own_wire_name() {
+    // One wire variant per core parameter, with the core's name, and no two on one index.
+    let mut seen = std::collections::HashSet::new();
+    for &p in Param::ALL {
+        let w = WireParam::from(p);
+        assert_ne!(w, WireParam::Unnamed, "{p:?}");
+        assert_eq!(w.param(), Some(p));
+        assert_eq!(w.name(), p.name());
+        let mut buf = [0u8; 8];
+        let bytes = postcard::to_slice(&w, &mut buf).unwrap().to_vec();
+        assert!(seen.insert(bytes), "{p:?} shares a wire index");
+    }
+}
+
+#[test]
+fn a_bad_two_link_parameter_names_itself_over_the_wire() {
+    // The device's configure path: wire parameters in, a wire error out that names the
+    // two-link parameter (protocol 2 sent "a parameter" for every one of them).
+    let wire = |tl: TwoLinkParams| -> WireParams {
+        (
+            Method::Wtdr,
+            Params {
+                wall_position: 0.2,
+                device: Device::TwoLink(tl),
+                ..Params::default()
+            },
+        )
+            .into()
+    };
+    let d = TwoLinkParams::default();
+    for (tl, want) in [
+        (
+            TwoLinkParams {
+                tendon: wtdr_core::kinematics::CoupledTendon { k1: 1.0, k2: 0.0 },
+                ..d
+            },
+            ErrorCode::NonPositive(WireParam::ReductionRatio2),
+        ),
+        (
+            TwoLinkParams {
+                arm: wtdr_core::kinematics::TwoLink {
+                    l1: f32::NAN,
+                    l2: 0.15,
+                },
+                ..d
+            },
+            ErrorCode::NonFinite(WireParam::LinkLength1),
+        ),
+        (
+            TwoLinkParams {
+                wall_normal: glam::Vec2::new(0.6, 0.6),
+                ..d
+            },
+            ErrorCode::OutOfRange(WireParam::WallNormal),
+        ),
+        (
+            TwoLinkParams {
+                counts_per_radian: 0.0,
+                ..d
+            },
+            ErrorCode::NonPositive(WireParam::CountsPerRadian),
+        ),
+    ] {
+        let p = wire(tl);
+        assert!(matches!(p.device, WireDevice::TwoLink(_)));
+        assert_eq!(<Config as Controller>::configure(&p).err(), Some(want));
+    }
+    assert_eq!(WireParam::ReductionRatio2.name(), "reduction ratio k2");
 }

@@ -261,6 +261,18 @@ pub struct Band {
     pub hi: Option<f64>,
 }
 
+impl Band {
+    /// The band as ratios `b/(kT)` for a wall of `stiffness` (N/m) sampled at `period` (s): the
+    /// dimensionless form in which eq. (29) and the stability maps state it.
+    pub fn ratio(&self, stiffness: f64, period: f64) -> Band {
+        let kt = stiffness * period;
+        Band {
+            lo: self.lo / kt,
+            hi: self.hi.map(|h| h / kt),
+        }
+    }
+}
+
 /// Eq. (29): the band of `b` for which the closed-form `max_ω Q < 0`, found by bisection
 /// on the closed form to relative precision 1e-12. For every `k, T > 0` it is
 /// `0.3333·kT < b < 3.5796·kT` (the paper prints `0.333 < b/(kT) < 3.579`).
@@ -316,8 +328,9 @@ fn bisect(passive: &impl Fn(f64) -> bool, mut fail: f64, mut pass: f64) -> f64 {
     pass
 }
 
-/// A sampled linear system probed from its implementation: `x(k+1) = A x(k) + B u(k)`,
-/// `y(k) = C x(k) + D u(k)`, single input and output, dimension `n ≤ M`.
+/// A sampled linear system probed from its implementation: `x(n+1) = A x(n) + B u(n)`,
+/// `y(n) = C x(n) + D u(n)` at sample `n`, single input and output, of state dimension
+/// [`StateSpace::n`] `≤ M`.
 #[derive(Clone, Debug, PartialEq)]
 pub struct StateSpace<const M: usize> {
     /// State dimension.
@@ -333,7 +346,7 @@ pub struct StateSpace<const M: usize> {
 }
 
 /// A system whose step is linear in its state and input, so that probing it with basis vectors
-/// yields its `(A, B, C, D)`. Implemented by the renderers of [`crate::controller`] and by the
+/// yields its `(A, B, C, D)`. Implemented by the renderer ([`crate::analysis::Linearised`]) and by the
 /// closed loops of the simulator.
 pub trait LinearSampled {
     /// State dimension.
@@ -470,13 +483,13 @@ pub fn spectral_radius<const M: usize>(a: &[[f64; M]; M], n: usize) -> f64 {
     for _ in 0..40 {
         let mut q = [[0.0; M]; M];
         for i in 0..n {
-            for k in 0..n {
-                let pik = p[i][k];
-                if pik == 0.0 {
+            for m in 0..n {
+                let pim = p[i][m];
+                if pim == 0.0 {
                     continue;
                 }
                 for j in 0..n {
-                    q[i][j] += pik * p[k][j];
+                    q[i][j] += pim * p[m][j];
                 }
             }
         }
