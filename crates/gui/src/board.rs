@@ -15,7 +15,7 @@ use firmware_link::frame::Counters;
 use firmware_link::host::{firmware_elf, Link, LinkError, Qemu};
 use firmware_link::pil::{quantile, Stepper};
 use serialport::SerialPort;
-use wtdr_core::controller::Params;
+use wtdr_core::controller::{Method, Params};
 
 use crate::history::History;
 
@@ -296,25 +296,23 @@ impl InLoop for Wall1dInLoop {
 }
 
 /// The scene of an order at its start, with the controller parameters to send to the device.
-fn in_loop(run: &RunOf) -> Result<(Box<dyn InLoop>, Params), String> {
+fn in_loop(run: &RunOf) -> Result<(Box<dyn InLoop>, Method, Params), String> {
     let refused = |e: wtdr_core::Error| format!("scene refused: {e}");
     Ok(match run {
         RunOf::WallFollow(p) => {
             let scene = WallFollow::new(p).map_err(refused)?;
-            let params = *scene.config().params();
-            (Box::new(scene), params)
+            let (method, params) = (scene.config().method(), *scene.config().params());
+            (Box::new(scene), method, params)
         }
         RunOf::Wall1d(p) => {
-            let (plant, params) = Wall1dPlant::new(p).map_err(refused)?;
+            let (plant, method, params) = Wall1dPlant::new(p).map_err(refused)?;
             let period = params.period as f64;
-            (
-                Box::new(Wall1dInLoop {
-                    plant,
-                    period,
-                    k: 0,
-                }),
-                params,
-            )
+            let scene = Wall1dInLoop {
+                plant,
+                period,
+                k: 0,
+            };
+            (Box::new(scene), method, params)
         }
     })
 }
@@ -327,8 +325,8 @@ fn pil(
     status: &Mutex<Published>,
     stop: &AtomicBool,
 ) -> Result<(), String> {
-    let (mut scene, params) = in_loop(run)?;
-    link.set_params(&params)
+    let (mut scene, method, params) = in_loop(run)?;
+    link.set_params(method, &params)
         .map_err(|e| format!("the device refused the parameters: {e}"))?;
     let steps = device_sim::scene::steps_for(duration, scene.period());
     let columns = scene.columns();

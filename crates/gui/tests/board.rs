@@ -13,7 +13,7 @@ use firmware_link::device::{board_name, Device};
 use firmware_link::host::serve;
 use firmware_link::wire::{DeviceInfo, PROTOCOL_VERSION};
 use serialport::TTYPort;
-use wtdr_core::controller::{Config, Params};
+use wtdr_core::controller::{Config, Method, Params};
 use wtdr_gui::app::Tab;
 use wtdr_gui::board::{LinkState, Source};
 use wtdr_gui::panels::board::buttons;
@@ -39,7 +39,7 @@ fn device() -> (TTYPort, Arc<AtomicBool>, std::thread::JoinHandle<()>) {
             watchdog_ms: firmware_link::device::DEFAULT_WATCHDOG_MS,
             delay_capacity: wtdr_core::controller::MAX_DELAY_SAMPLES as u32,
         };
-        let mut device = Device::new(Config::new(&Params::default()).unwrap(), info);
+        let mut device = Device::new(Config::new(Method::Wtdr, &Params::default()).unwrap(), info);
         // The port closes when this thread ends: that is how the port vanishes.
         let _ = serve(&mut dev, &mut device, &s);
     });

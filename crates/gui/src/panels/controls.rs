@@ -6,6 +6,7 @@ use std::collections::HashMap;
 use device_sim::wall1d::{Hand, Wall1dMethod};
 use device_sim::wall_follow;
 use egui::{Color32, RichText, TextEdit, Ui};
+use wtdr_core::controller::Device;
 use wtdr_core::passivity::{self, Band};
 use wtdr_core::velocity::Estimator;
 use wtdr_core::{analysis, Error};
@@ -117,10 +118,17 @@ const WALL1D_FIELDS: &[Field] = &[
         "encoder",
         "counts/m",
         1.0,
-        |p| p.wall1d.controller.counts_per_unit as f64,
-        |p, v| p.wall1d.controller.counts_per_unit = v as f32
+        |p| p.wall1d.counts_per_metre() as f64,
+        |p, v| set_counts_per_metre(p, v)
     ),
 ];
+
+/// Sets the encoder of the 1-DOF device (a two-link device in `wall1d` is refused by the scene).
+fn set_counts_per_metre(p: &mut SceneParams, v: f64) {
+    if let Device::OneDof(d) = &mut p.wall1d.controller.device {
+        d.counts_per_metre = v as f32;
+    }
+}
 
 const HAND_FORCE: Field = field!(
     "f_h",
@@ -289,7 +297,7 @@ impl BandInfo {
     pub fn of(p: &SceneParams) -> Self {
         let paper = passivity::band_closed_form(p.stiffness(), p.period());
         let implemented = match p.kind {
-            SceneKind::Wall1d => analysis::implemented_band(&p.wall1d.controller),
+            SceneKind::Wall1d => analysis::implemented_band(&p.wall1d.controller.renderer_params()),
             SceneKind::WallFollow => {
                 wall_follow::normal_passivity(&p.wall_follow_for(Wall1dMethod::Wtdr)).map(|r| r.1)
             }
