@@ -301,21 +301,18 @@ fn in_loop(run: &RunOf) -> Result<(Box<dyn InLoop>, Method, Params), String> {
     Ok(match run {
         RunOf::WallFollow(p) => {
             let scene = WallFollow::new(p).map_err(refused)?;
-            let params = *scene.config().params();
-            (Box::new(scene), p.method, params)
+            let (method, params) = (scene.config().method(), *scene.config().params());
+            (Box::new(scene), method, params)
         }
         RunOf::Wall1d(p) => {
             let (plant, method, params) = Wall1dPlant::new(p).map_err(refused)?;
             let period = params.period as f64;
-            (
-                Box::new(Wall1dInLoop {
-                    plant,
-                    period,
-                    k: 0,
-                }),
-                method,
-                params,
-            )
+            let scene = Wall1dInLoop {
+                plant,
+                period,
+                k: 0,
+            };
+            (Box::new(scene), method, params)
         }
     })
 }

@@ -6,7 +6,7 @@ use std::collections::HashMap;
 use device_sim::wall1d::{Hand, Wall1dMethod};
 use device_sim::wall_follow;
 use egui::{Color32, RichText, TextEdit, Ui};
-use wtdr_core::controller::{Device, OneDofParams};
+use wtdr_core::controller::Device;
 use wtdr_core::passivity::{self, Band};
 use wtdr_core::velocity::Estimator;
 use wtdr_core::{analysis, Error};
@@ -119,14 +119,16 @@ const WALL1D_FIELDS: &[Field] = &[
         "counts/m",
         1.0,
         |p| p.wall1d.counts_per_metre() as f64,
-        |p, v| {
-            p.wall1d.controller.device = Device::OneDof(OneDofParams {
-                counts_per_metre: v as f32,
-                position_limit: p.wall1d.position_limit(),
-            })
-        }
+        |p, v| set_counts_per_metre(p, v)
     ),
 ];
+
+/// Sets the encoder of the 1-DOF device (a two-link device in `wall1d` is refused by the scene).
+fn set_counts_per_metre(p: &mut SceneParams, v: f64) {
+    if let Device::OneDof(d) = &mut p.wall1d.controller.device {
+        d.counts_per_metre = v as f32;
+    }
+}
 
 const HAND_FORCE: Field = field!(
     "f_h",
