@@ -54,6 +54,25 @@ impl Velocity {
     }
 }
 
+/// Rendering method on the device (the firmware renders these two), as the CLI names it.
+#[derive(Clone, Copy, Debug, ValueEnum)]
+pub enum LinkMethod {
+    /// The conventional sampled spring.
+    Conventional,
+    /// Wave transformation with delayed reflection.
+    Wtdr,
+}
+
+impl LinkMethod {
+    /// The controller method.
+    pub fn method(self) -> Method {
+        match self {
+            LinkMethod::Conventional => Method::Conventional,
+            LinkMethod::Wtdr => Method::Wtdr,
+        }
+    }
+}
+
 /// Wall integrator, as the CLI names it.
 #[derive(Clone, Copy, Debug, ValueEnum)]
 pub enum WallIntegrator {

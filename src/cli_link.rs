@@ -1,7 +1,7 @@
 //! `wtdr link`: talk to a board (or a pty) running the firmware by hand: handshake, device
 //! state, parameters, watchdog, reset.
 
-use crate::args::Velocity;
+use crate::args::{LinkMethod, Velocity};
 use clap::{Args, Subcommand};
 use firmware_link::host::{describe, fault_name, Link};
 use std::time::{Duration, Instant};
@@ -34,9 +34,9 @@ pub enum Action {
     Info,
     /// Send parameters (the device validates them; refused ones keep the old set).
     Set {
-        /// Method: conventional or wtdr.
-        #[arg(long)]
-        method: Option<String>,
+        /// Rendering method.
+        #[arg(long, value_enum)]
+        method: Option<LinkMethod>,
         /// Wave impedance b, N·s/m.
         #[arg(long)]
         b: Option<f32>,
@@ -130,11 +130,7 @@ pub fn run(args: &LinkArgs) -> Result<(), String> {
         } => {
             let (mut active, mut p): (Method, Params) = link.params().map_err(|e| e.to_string())?;
             if let Some(m) = method {
-                active = match m.as_str() {
-                    "conventional" => Method::Conventional,
-                    "wtdr" => Method::Wtdr,
-                    other => return Err(format!("unknown method {other:?}: conventional or wtdr")),
-                };
+                active = m.method();
             }
             let set = |dst: &mut f32, v: &Option<f32>| {
                 if let Some(v) = v {

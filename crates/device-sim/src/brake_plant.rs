@@ -6,7 +6,7 @@
 //! plant, not the controller, so it is free of the controller's `f32` and its estimates: it sees
 //! the exact shaft speeds.
 
-use glam::{DMat2, DVec2};
+use wtdr_core::glam::{DMat2, DVec2};
 
 /// Parameters of the brake hardware as the plant sees it.
 #[derive(Clone, Copy, Debug, PartialEq)]

@@ -2,7 +2,7 @@
 //! the named columns of the run table. Every field is a value the scene already computes for
 //! its row; none is derived here.
 
-use glam::DVec2;
+use wtdr_core::glam::DVec2;
 use wtdr_core::controller::Status;
 
 /// The state a scene's last row described.

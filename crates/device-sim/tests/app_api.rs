@@ -7,7 +7,7 @@ use device_sim::sweep::{self, Cells};
 use device_sim::wall1d::{Hand, Wall1d, Wall1dMethod, Wall1dParams};
 use device_sim::wall_follow::{WallFollow, WallFollowParams, WallFollowSweep};
 use device_sim::{record, BrakeState, History, Retune, Scene, Snapshot, Table};
-use glam::DVec2;
+use wtdr_core::glam::DVec2;
 use std::sync::atomic::{AtomicBool, Ordering};
 use wtdr_core::controller::{Config, Method, Sample};
 
