@@ -22,4 +22,4 @@ pub mod wall_follow;
 pub use history::History;
 pub use scene::{record, Retune, Scene};
 pub use snapshot::{BrakeState, Snapshot, Wall1dSnapshot, WallFollowSnapshot};
-pub use table::Table;
+pub use table::{Column, Table, TableError};

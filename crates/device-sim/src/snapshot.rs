@@ -2,8 +2,8 @@
 //! the named columns of the run table. Every field is a value the scene already computes for
 //! its row; none is derived here.
 
-use wtdr_core::glam::DVec2;
 use wtdr_core::controller::Status;
+use wtdr_core::glam::DVec2;
 
 /// The state a scene's last row described.
 #[derive(Clone, Copy, Debug, PartialEq)]

@@ -22,12 +22,12 @@
 //! `E(k) = sum_j f_d(j) (y((j+1)T) - y(jT))` (DESIGN.md); `brake_dissipated` the work the brakes
 //! absorb, `-integral tau_B . omega_B dt`, which a passive device keeps non-negative.
 
-use wtdr_core::glam::{DMat2, DVec2, Vec2};
 use wtdr_core::analysis;
 use wtdr_core::brake::BrakeDrive;
 use wtdr_core::controller::{
     Command, Config, Device, Method, OneDofParams, Params, Sample, State, Telemetry,
 };
+use wtdr_core::glam::{DMat2, DVec2, Vec2};
 use wtdr_core::kinematics::{CoupledTendon, DCoupledTendon, DTwoLink, TwoLink};
 use wtdr_core::passivity::Band;
 use wtdr_core::two_link::{Anchor, TwoLinkParams, TwoLinkTelemetry};

@@ -7,9 +7,9 @@ use device_sim::sweep::{self, Cells};
 use device_sim::wall1d::{Hand, Wall1d, Wall1dMethod, Wall1dParams};
 use device_sim::wall_follow::{WallFollow, WallFollowParams, WallFollowSweep};
 use device_sim::{record, BrakeState, History, Retune, Scene, Snapshot, Table};
-use wtdr_core::glam::DVec2;
 use std::sync::atomic::{AtomicBool, Ordering};
 use wtdr_core::controller::{Config, Method, Sample};
+use wtdr_core::glam::DVec2;
 
 /// Bit-for-bit equality of two tables (NaN equal to NaN).
 fn same_bits(a: &Table, b: &Table) -> bool {

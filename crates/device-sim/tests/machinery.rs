@@ -1,6 +1,6 @@
 //! Tests of the shared scene machinery: the run table and its CSV.
 
-use device_sim::{record, Scene, Snapshot, Table, Wall1dSnapshot};
+use device_sim::{record, Column, Scene, Snapshot, Table, TableError, Wall1dSnapshot};
 
 /// A scene whose exact answer is known: x(t) = t^2 sampled at T.
 struct Parabola {
@@ -75,4 +75,48 @@ fn short_rows_fill_with_nan_not_shift() {
     t.push(0.0, &[1.0]);
     assert_eq!(t.column("a").unwrap(), [1.0]);
     assert!(t.column("b").unwrap()[0].is_nan());
+}
+
+/// A table built column by column writes its text and boolean cells as they are and its
+/// numbers as `f64` Display does: one header line, one line per row, cells in column order
+/// (the plain CSV of RFC 4180 without quoting).
+#[test]
+fn typed_columns_write_one_cell_each() {
+    let t = Table::from_columns([
+        (
+            "parameter",
+            Column::Text(vec!["mass scale".into(), "lag".into()]),
+        ),
+        ("value", Column::Number(vec![0.5, 2.0])),
+        ("holds", Column::Bool(vec![true, false])),
+    ])
+    .unwrap();
+    let mut out = Vec::new();
+    t.write_csv(&mut out).unwrap();
+    assert_eq!(
+        String::from_utf8(out).unwrap(),
+        "parameter,value,holds\nmass scale,0.5,true\nlag,2,false\n"
+    );
+    assert_eq!(t.column("value"), Some(&[0.5, 2.0][..]));
+    assert_eq!(t.column("parameter"), None, "a text column is not numbers");
+}
+
+/// Columns of unequal length, or text that holds the separator, would shift cells into the
+/// wrong column of the CSV: both are refused, naming the column.
+#[test]
+fn typed_columns_that_would_shift_cells_are_refused() {
+    let short = Table::from_columns([
+        ("a", Column::Number(vec![1.0, 2.0])),
+        ("b", Column::Bool(vec![true])),
+    ]);
+    assert_eq!(short, Err(TableError::Length { column: "b".into() }));
+    let comma = Table::from_columns([("label", Column::Text(vec!["a,b".into()]))]);
+    assert_eq!(
+        comma,
+        Err(TableError::Separator {
+            column: "label".into()
+        })
+    );
+    let none: [(&str, Column); 0] = [];
+    assert_eq!(Table::from_columns(none), Err(TableError::NoColumns));
 }

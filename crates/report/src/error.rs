@@ -31,6 +31,13 @@ pub enum Error {
         /// The cause.
         source: io::Error,
     },
+    /// A CSV table's columns do not fit together.
+    Table {
+        /// The CSV file.
+        file: PathBuf,
+        /// The cause.
+        source: device_sim::TableError,
+    },
     /// A chart cannot be drawn or written.
     Chart {
         /// The PNG file.
@@ -65,6 +72,7 @@ impl fmt::Display for Error {
                 )
             }
             Error::Write { file, source } => write!(f, "{}: {source}", file.display()),
+            Error::Table { file, source } => write!(f, "table {}: {source}", file.display()),
             Error::Chart { file, source } => write!(f, "chart {}: {source}", file.display()),
             Error::Model { step, source } => write!(f, "{step}: {source}"),
         }
@@ -77,6 +85,7 @@ impl std::error::Error for Error {
             Error::CreateDir { source, .. }
             | Error::NotWritable { source, .. }
             | Error::Write { source, .. } => Some(source),
+            Error::Table { source, .. } => Some(source),
             Error::Chart { source, .. } => Some(source),
             Error::Model { source, .. } => Some(source),
         }

@@ -16,7 +16,7 @@ use wtdr_core::controller::Method;
 use wtdr_core::two_link::Anchor;
 use wtdr_core::velocity::Estimator;
 
-use device_sim::Table;
+use device_sim::{Column, Table, TableError};
 
 use crate::chart::{self, Axis, HeatMap, Panel, Series};
 use crate::error::{chart_error, model_error, write_error, Error};
@@ -191,30 +191,52 @@ fn anchor_chart(path: &Path, runs: &[(&str, &Table)]) -> Result<(), Error> {
     .map_err(chart_error(path))
 }
 
-fn sweep_table(points: &[SweepPoint]) -> String {
-    let mut s = String::from(
-        "parameter,value,conv_transitions,conv_penetration_std,conv_y_velocity_rms,\
-         wtdr_transitions,wtdr_penetration_std,wtdr_y_velocity_rms,conventional_chatters,\
-         wtdr_follows,wtdr_smoother,paper_holds\n",
-    );
-    for p in points {
-        s.push_str(&format!(
-            "{},{},{},{},{},{},{},{},{},{},{},{}\n",
-            p.parameter,
-            p.value,
-            p.conventional.contact_transitions,
-            p.conventional.penetration_std,
-            p.conventional.y_velocity_rms,
-            p.wtdr.contact_transitions,
-            p.wtdr.penetration_std,
-            p.wtdr.y_velocity_rms,
-            p.conventional_chatters(),
-            p.wtdr_follows(),
-            p.wtdr_smoother(),
-            p.paper_holds()
-        ));
-    }
-    s
+fn sweep_table(points: &[SweepPoint]) -> Result<Table, TableError> {
+    let num = |f: &dyn Fn(&SweepPoint) -> f64| Column::Number(points.iter().map(f).collect());
+    let flag = |f: &dyn Fn(&SweepPoint) -> bool| Column::Bool(points.iter().map(f).collect());
+    Table::from_columns([
+        (
+            "parameter",
+            Column::Text(points.iter().map(|p| p.parameter.to_string()).collect()),
+        ),
+        ("value", num(&|p| p.value)),
+        (
+            "conv_transitions",
+            num(&|p| p.conventional.contact_transitions as f64),
+        ),
+        (
+            "conv_penetration_std",
+            num(&|p| p.conventional.penetration_std),
+        ),
+        (
+            "conv_y_velocity_rms",
+            num(&|p| p.conventional.y_velocity_rms),
+        ),
+        (
+            "wtdr_transitions",
+            num(&|p| p.wtdr.contact_transitions as f64),
+        ),
+        ("wtdr_penetration_std", num(&|p| p.wtdr.penetration_std)),
+        ("wtdr_y_velocity_rms", num(&|p| p.wtdr.y_velocity_rms)),
+        (
+            "conventional_chatters",
+            flag(&|p| p.conventional_chatters()),
+        ),
+        ("wtdr_follows", flag(&|p| p.wtdr_follows())),
+        ("wtdr_smoother", flag(&|p| p.wtdr_smoother())),
+        ("paper_holds", flag(&|p| p.paper_holds())),
+    ])
+}
+
+/// Writes `table` as CSV to `path`, atomically (see [`write_atomic`]).
+fn write_table(path: &Path, table: Result<Table, TableError>) -> Result<(), Error> {
+    let table = table.map_err(|source| Error::Table {
+        file: path.to_path_buf(),
+        source,
+    })?;
+    let mut bytes = Vec::new();
+    table.write_csv(&mut bytes).map_err(write_error(path))?;
+    write_atomic(path, &bytes).map_err(write_error(path))
 }
 
 fn sweep_chart(path: &Path, points: &[SweepPoint]) -> Result<(), Error> {
@@ -271,16 +293,8 @@ pub fn reproduce(out: &Path, report: &mut Report) -> Result<Map<String, Value>, 
     let file = |name: &str| out.join(name);
     let base = WallFollowParams::default();
     let e = model_error("wall_follow scene");
-    let t12 = run(&WallFollowParams {
-        method: Method::Conventional,
-        ..base
-    })
-    .map_err(e)?;
-    let t14 = run(&WallFollowParams {
-        method: Method::Wtdr,
-        ..base
-    })
-    .map_err(e)?;
+    let t12 = device_sim::presets::fig12().record().map_err(e)?;
+    let t14 = device_sim::presets::fig14().record().map_err(e)?;
     let (m12, m14) = (metrics(&t12), metrics(&t14));
     for (t, name) in [(&t12, "fig12.csv"), (&t14, "fig14.csv")] {
         let path = file(name);
@@ -357,7 +371,7 @@ pub fn reproduce(out: &Path, report: &mut Report) -> Result<Map<String, Value>, 
 
     let points: Vec<SweepPoint> = WallFollowSweep::robustness(&base).run().map_err(e)?;
     let sweep_csv = file("wall_follow_sweep.csv");
-    write_atomic(&sweep_csv, sweep_table(&points).as_bytes()).map_err(write_error(&sweep_csv))?;
+    write_table(&sweep_csv, sweep_table(&points))?;
     sweep_chart(&file("wall_follow_sweep.png"), &points)?;
     let count = |f: &dyn Fn(&SweepPoint) -> bool| points.iter().filter(|p| f(p)).count();
     let (n_paper, n_smoother, n_clearly, n_chatter) = (
@@ -387,17 +401,20 @@ pub fn reproduce(out: &Path, report: &mut Report) -> Result<Map<String, Value>, 
     };
     let conv_tr = grid(&|p| p.conventional.contact_transitions as f64);
     let wtdr_tr = grid(&|p| p.wtdr.contact_transitions as f64);
-    let mut map_csv = String::from("brake_lag,press_force,conv_transitions,wtdr_transitions\n");
-    for (i, lag) in MAP_LAGS.iter().enumerate() {
-        for (j, press) in MAP_PRESS.iter().enumerate() {
-            map_csv.push_str(&format!(
-                "{lag},{press},{},{}\n",
-                conv_tr[i][j], wtdr_tr[i][j]
-            ));
-        }
-    }
+    let cell = |f: &dyn Fn(usize, usize) -> f64| {
+        let values = (0..MAP_LAGS.len()).flat_map(|i| (0..MAP_PRESS.len()).map(move |j| (i, j)));
+        Column::Number(values.map(|(i, j)| f(i, j)).collect())
+    };
     let chatter_csv = file("wall_follow_chatter.csv");
-    write_atomic(&chatter_csv, map_csv.as_bytes()).map_err(write_error(&chatter_csv))?;
+    write_table(
+        &chatter_csv,
+        Table::from_columns([
+            ("brake_lag", cell(&|i, _| MAP_LAGS[i])),
+            ("press_force", cell(&|_, j| MAP_PRESS[j])),
+            ("conv_transitions", cell(&|i, j| conv_tr[i][j])),
+            ("wtdr_transitions", cell(&|i, j| wtdr_tr[i][j])),
+        ]),
+    )?;
     let axes = || {
         (
             Axis {

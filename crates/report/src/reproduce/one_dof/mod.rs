@@ -13,7 +13,7 @@ use crate::markdown::{Report, Verdict};
 use crate::summary::num;
 use accuracy::AccuracyPoint;
 use device_sim::metrics::{metrics, FigureMetrics};
-use device_sim::record;
+use device_sim::presets::{self, Preset};
 use device_sim::stability::{self, Grid, GridAxis, ScanPoint, StableRange, SweepParam};
 use device_sim::wall1d::{Wall1d, Wall1dMethod, Wall1dParams};
 use device_sim::Table;
@@ -38,8 +38,6 @@ pub const PAPER_WAVE: f64 = 0.118;
 pub const PAPER_FIG5_DEFORMATION: f64 = 0.01;
 /// The hand force of the paper's 1-DOF scenes, N.
 pub const F_H: f64 = 3.0;
-/// Transmission delay of fig. 9b, s.
-pub const FIG9B_DELAY: f64 = 0.01;
 /// Device mass of the light-device finding, kg.
 pub const LIGHT_MASS: f64 = 0.005;
 /// b/(kT) of the light-device finding.
@@ -48,16 +46,11 @@ pub const LIGHT_RATIO: f64 = 1.0;
 pub const RATIO_SCAN_LO: f64 = 0.05;
 /// See [`RATIO_SCAN_LO`].
 pub const RATIO_SCAN_HI: f64 = 30.0;
-/// Length of the figure runs, s (fig. 5's "first 2 s").
-pub const FIGURE_DURATION: f64 = 2.0;
-/// Length of the fig. 9b run, s: long enough for its slow oscillation to settle.
-pub const FIG9B_DURATION: f64 = 10.0;
-/// Length of each stability run, s.
-pub const MAP_DURATION: f64 = 3.0;
+pub use device_sim::presets::MAP_DURATION;
 
-fn run_figure(p: &Wall1dParams, duration: f64) -> Result<Table, Error> {
-    let mut s = Wall1d::new(p).map_err(model_error("scene"))?;
-    Ok(record(&mut s, duration, 1))
+/// The whole run of a figure preset, every sample kept.
+fn run_figure(preset: &Preset) -> Result<Table, Error> {
+    preset.record().map_err(model_error(preset.name))
 }
 
 fn scaled(t: &Table, name: &str, s: f64) -> Vec<f64> {
@@ -255,10 +248,8 @@ pub fn reproduce(opts: &Options, progress: Progress<'_>) -> Result<(Value, Repor
     }
 
     // Fig. 5: the conventional wall.
-    let t5 = run_figure(
-        &Wall1dParams::paper(Wall1dMethod::Conventional),
-        FIGURE_DURATION,
-    )?;
+    let fig5 = presets::fig5();
+    let t5 = run_figure(&fig5)?;
     csv(&t5, "fig5.csv")?;
     figure_chart(
         &file("fig5.png"),
@@ -325,7 +316,8 @@ pub fn reproduce(opts: &Options, progress: Progress<'_>) -> Result<(Value, Repor
     .map_err(chart_error(&file("fig8.png")))?;
 
     // Figs. 9a and 9b.
-    let t9a = run_figure(&base, FIGURE_DURATION)?;
+    let (fig9a, fig9b) = (presets::fig9a(), presets::fig9b());
+    let t9a = run_figure(&fig9a)?;
     csv(&t9a, "fig9a.csv")?;
     figure_chart(
         &file("fig9a.png"),
@@ -335,9 +327,7 @@ pub fn reproduce(opts: &Options, progress: Progress<'_>) -> Result<(Value, Repor
     )?;
     let m9a = metrics(&t9a, 0.0);
     let mean2_ripple_9a = two_sample_mean_ripple(&t9a);
-    let mut p9b = base;
-    p9b.controller.delay = FIG9B_DELAY as f32;
-    let t9b = run_figure(&p9b, FIG9B_DURATION)?;
+    let t9b = run_figure(&fig9b)?;
     csv(&t9b, "fig9b.csv")?;
     figure_chart(
         &file("fig9b.png"),
@@ -451,13 +441,13 @@ pub fn reproduce(opts: &Options, progress: Progress<'_>) -> Result<(Value, Repor
         },
         "fig5": {"min_energy": num(m5.min_energy), "max_penetration": num(m5.max_penetration),
                  "min_position": num(m5_min_x),
-                 "duration": FIGURE_DURATION},
+                 "duration": fig5.duration},
         "fig9a": {"final_force": num(m9a.final_force), "final_force_ripple": num(m9a.final_force_ripple),
                   "steady_u": num(m9a.steady_u), "steady_v": num(m9a.steady_v),
                   "min_energy": num(m9a.min_energy), "settling_time": num(m9a.settling_time),
                   "max_penetration": num(m9a.max_penetration)},
         "fig9b": {"settling_time": num(m9b.settling_time), "position_error": num(m9b.position_error),
-                  "min_energy": num(m9b.min_energy), "delay": FIG9B_DELAY, "duration": FIG9B_DURATION},
+                  "min_energy": num(m9b.min_energy), "delay": f64::from(presets::FIG9B_DELAY), "duration": fig9b.duration},
         "wave_magnitude": {"paper": PAPER_WAVE, "eq1": num(wave_eq1),
                            "b_for_paper_value": num(b_for_paper), "force_for_paper_value": num(f_for_paper)},
         "damped": {"critical_damping": num(critical), "colgate_bound": num(colgate_min_damping(k, period, 0.0))},
@@ -788,7 +778,7 @@ fn build_report(i: &ReportInputs<'_>) -> Report {
         verdict(i.m9b.settling_time > i.m9a.settling_time),
         format!(
             "the wave round trip adds 2 T_d = {} ms of lag to the loop",
-            chart::short(2.0 * FIG9B_DELAY * 1e3)
+            chart::short(2e3 * f64::from(presets::FIG9B_DELAY))
         ),
     );
     r.row(
