@@ -405,3 +405,37 @@ fn fig9a_ripple_comes_from_the_encoder_counts() {
     assert!(r_coarse > 3.0 * r_fine, "{r_coarse} vs {r_fine}");
     assert!(m_fine < 0.2 * r_fine && m_coarse < 0.2 * r_coarse);
 }
+
+/// Fig. 9a's row: "the Tustin estimate's pole at z = -1 is marginal". The bilinear map
+/// s -> (2/T)(1 - z^-1)/(1 + z^-1) puts the pole of the differentiator at 1 + z^-1 = 0, z = -1,
+/// which is the frequency fs/2. A pole on the unit circle means: after one encoder count step
+/// (then the position holds), the estimate keeps alternating at fs/2 with the same magnitude
+/// 2d/T, never decaying; the backward difference, with no pole, returns to zero.
+#[test]
+fn tustin_estimate_rings_undamped_at_fs2_after_one_count_step() {
+    use wtdr_core::velocity::{Estimator, EstimatorState, VelocityFilter};
+    let d = 1e-7; // one count at 10^7 counts per metre
+    let run = |e: Estimator| -> Vec<f64> {
+        let f = VelocityFilter::new(e, T).unwrap();
+        let mut s = EstimatorState::default();
+        let mut out = Vec::new();
+        f.step(&mut s, 0.0);
+        f.step(&mut s, 0.0);
+        for _ in 0..200 {
+            out.push(f.step(&mut s, d));
+        }
+        out
+    };
+    let tustin = run(Estimator::Tustin);
+    let amplitude = 2.0 * d / T;
+    for (n, v) in tustin.iter().enumerate() {
+        let expected = if n % 2 == 0 { amplitude } else { -amplitude };
+        assert!(
+            (v - expected).abs() < 1e-9 * amplitude,
+            "sample {n}: {v} against {expected}"
+        );
+    }
+    let backward = run(Estimator::Backward);
+    assert!((backward[0] - d / T).abs() < 1e-9 * d / T);
+    assert!(backward[1..].iter().all(|v| *v == 0.0));
+}
