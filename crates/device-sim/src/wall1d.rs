@@ -174,7 +174,7 @@ impl Hand {
 pub struct Wall1dParams {
     /// Rendering method.
     pub method: Wall1dMethod,
-    /// Controller parameters on the 1-DOF device; the method is [`Wall1dParams::method`].
+    /// Controller parameters (its `method` field is set from [`Wall1dParams::method`]).
     pub controller: Params,
     /// Device mass `m_d`, kg.
     pub mass: f64,
@@ -185,7 +185,7 @@ pub struct Wall1dParams {
     /// Initial position, m.
     pub x0: f64,
     /// Initial velocity, m/s.
-    pub v0: f64,
+    pub xdot0: f64,
 }
 
 /// Finest encoder the controller accepts over the scene's ±[`POSITION_LIMIT`]: its counts must
@@ -214,7 +214,7 @@ impl Default for Wall1dParams {
             device_damping: 0.0,
             hand: Hand::Force(3.0),
             x0: 0.0,
-            v0: 0.0,
+            xdot0: 0.0,
         }
     }
 }
@@ -321,16 +321,16 @@ impl Wall1dPlant {
             hand: p.hand,
             counts_per_unit: p.counts_per_metre() as f64,
             x: p.x0,
-            xdot: p.v0,
+            xdot: p.xdot0,
             energy: PlantEnergy::default(),
         }
     }
 
     /// Validates `p` exactly as [`Wall1d::new`] does and returns the plant at its initial state
-    /// with the controller parameters it is rendered with (`method` set from `p.method`).
-    pub fn new(p: &Wall1dParams) -> Result<(Self, Params), Error> {
+    /// with the controller method and parameters it is rendered with.
+    pub fn new(p: &Wall1dParams) -> Result<(Self, Method, Params), Error> {
         let scene = Wall1d::new(p)?;
-        Ok((scene.plant, scene.params.controller))
+        Ok((scene.plant, scene.config.method(), scene.params.controller))
     }
 
     /// Encoder reading of position `x`: rounded to the nearest count; a non-finite position
@@ -416,7 +416,7 @@ impl Wall1d {
         positive(p.mass, Param::Mass)?;
         non_negative(p.device_damping, Param::Damping)?;
         finite(p.x0, Param::InitialPosition)?;
-        finite(p.v0, Param::InitialVelocity)?;
+        finite(p.xdot0, Param::InitialVelocity)?;
         if p.controller.device.is_two_link() {
             // The scene is the 1-DOF device: its plant is one mass.
             return Err(Error::OutOfRange(Param::CountsPerMetre));
@@ -640,7 +640,7 @@ impl Scene for Wall1d {
             c.stiffness,
             c.period,
             c.wall_position,
-            self.params.counts_per_metre()
+            p.counts_per_metre()
         )
     }
 
@@ -684,7 +684,7 @@ impl Scene for Wall1d {
     fn reset(&mut self) {
         self.state = self.config.new_state();
         self.plant.x = self.params.x0;
-        self.plant.xdot = self.params.v0;
+        self.plant.xdot = self.params.xdot0;
         self.plant.energy = PlantEnergy::default();
         self.sample = 0;
         self.last = None;
