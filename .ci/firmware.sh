@@ -1,5 +1,6 @@
 #!/usr/bin/env bash
-# Builds the firmware for thumbv7em-none-eabihf (the release ELF, the test build with
+# Builds the firmware for thumbv7em-none-eabihf (the release ELFs of both boards, mps2-an386
+# and stm32f4, the test build with
 # `TestFault`, the stack-painting build), checks its formatting and lints, and fails when the
 # release ELF has a panic branch left or outgrows its flash budget. Prints flash and RAM per
 # board, the largest symbols, and the stack high-water mark measured on QEMU (paint and scan).
@@ -20,45 +21,53 @@ rustup target add thumbv7em-none-eabihf
 rustup component add llvm-tools rustfmt clippy
 
 fw_cargo build --release
+fw_cargo build-stm32f4
 fw_cargo build --release --features test-faults --target-dir target/test-faults
 fw_cargo build --release --features paint-stack --target-dir target/paint-stack
 fw_cargo fmt --check
 fw_cargo clippy --release -- -D warnings
+fw_cargo clippy --release --no-default-features --features board-stm32f4 --target-dir target/stm32f4 -- -D warnings
 fw_cargo clippy --release --features test-faults --target-dir target/test-faults -- -D warnings
 
-ELF=target/thumbv7em-none-eabihf/release/wtdr-firmware
 SYSROOT=$(rustc --print sysroot)
 HOST=$(rustc -vV | sed -n 's/^host: //p')
 BIN="$SYSROOT/lib/rustlib/$HOST/bin"
 
-section() { "$BIN/llvm-size" -A "$ELF" | awk -v s="$1" '$1 == s { print $2 }'; }
-FLASH=$(( $(section .vector_table) + $(section .text) + $(section .rodata) + $(section .data) ))
-RAM=$(( $(section .data) + $(section .bss) + $(section .uninit) ))
-echo "== board qemu-mps2-an386: flash $FLASH B (limit $FLASH_LIMIT B), static RAM $RAM B (+ stack, below)"
-"$BIN/llvm-size" -A "$ELF" | grep -E '^(\.vector_table|\.text|\.rodata|\.data|\.bss|\.uninit) '
+# Sizes, largest symbols and the panic-branch and flash checks of one board's release ELF.
+check_board() {
+  local name=$1 ELF=$2
+  section() { "$BIN/llvm-size" -A "$ELF" | awk -v s="$1" '$1 == s { print $2 }'; }
+  local FLASH=$(( $(section .vector_table) + $(section .text) + $(section .rodata) + $(section .data) ))
+  local RAM=$(( $(section .data) + $(section .bss) + $(section .uninit) ))
+  echo "== board $name: flash $FLASH B (limit $FLASH_LIMIT B), static RAM $RAM B (+ stack)"
+  "$BIN/llvm-size" -A "$ELF" | grep -E '^(\.vector_table|\.text|\.rodata|\.data|\.bss|\.uninit) '
 
-echo "== largest symbols (bytes)"
-"$BIN/llvm-nm" --size-sort --radix=d -S -C "$ELF" | awk '$3 ~ /^[tTrRdD]$/' | tail -25 |
-  awk '{ n = $4; for (i = 5; i <= NF; i++) n = n " " $i; printf "%7d  %s\n", $2, substr(n, 1, 110) }'
+  echo "== $name: largest symbols (bytes)"
+  "$BIN/llvm-nm" --size-sort --radix=d -S -C "$ELF" | awk '$3 ~ /^[tTrRdD]$/' | tail -25 |
+    awk '{ n = $4; for (i = 5; i <= NF; i++) n = n " " $i; printf "%7d  %s\n", $2, substr(n, 1, 110) }'
 
-echo "== functions from which a panic can be reached (must be none)"
-PANICS=$("$BIN/llvm-objdump" -d -C --no-show-raw-insn "$ELF" | awk -f panic-callers.awk | sort | uniq -c)
-if [ -n "$PANICS" ]; then
-  echo "$PANICS"
-  echo "error: the release ELF has panic branches left" >&2
-  exit 1
-fi
-echo "none"
-if "$BIN/llvm-nm" -C "$ELF" | grep -q rust_begin_unwind; then
-  echo "(the panic handler is linked, but unreachable)"
-else
-  echo "(the panic handler is not even linked: nothing refers to it)"
-fi
+  echo "== $name: functions from which a panic can be reached (must be none)"
+  local PANICS
+  PANICS=$("$BIN/llvm-objdump" -d -C --no-show-raw-insn "$ELF" | awk -f panic-callers.awk | sort | uniq -c)
+  if [ -n "$PANICS" ]; then
+    echo "$PANICS"
+    echo "error: the $name release ELF has panic branches left" >&2
+    exit 1
+  fi
+  echo "none"
+  if "$BIN/llvm-nm" -C "$ELF" | grep -q rust_begin_unwind; then
+    echo "(the panic handler is linked, but unreachable)"
+  else
+    echo "(the panic handler is not even linked: nothing refers to it)"
+  fi
 
-if [ "$FLASH" -gt "$FLASH_LIMIT" ]; then
-  echo "error: flash $FLASH B exceeds the budget of $FLASH_LIMIT B" >&2
-  exit 1
-fi
+  if [ "$FLASH" -gt "$FLASH_LIMIT" ]; then
+    echo "error: $name flash $FLASH B exceeds the budget of $FLASH_LIMIT B" >&2
+    exit 1
+  fi
+}
+check_board qemu-mps2-an386 target/thumbv7em-none-eabihf/release/wtdr-firmware
+check_board stm32f405 target/stm32f4/thumbv7em-none-eabihf/release/wtdr-firmware
 
 echo "== stack high-water mark (paint and scan on QEMU)"
 cd "$ROOT"

@@ -7,7 +7,7 @@ use crate::pil_plant::PilWall1d;
 use clap::{Args, ValueEnum};
 use device_sim::Table;
 use firmware_link::frame::{self, Frame, MAX_FRAME};
-use firmware_link::host::{firmware_elf, Link, LinkError, Qemu, DEFAULT_BAUD};
+use firmware_link::host::{Link, LinkError, Qemu, DEFAULT_BAUD};
 use firmware_link::pil::{self, Local, Run, Stepper};
 use firmware_link::wire::{
     DeviceStatus, Request, Response, WireCommand, WireSample, WireTelemetry, WireTwoLinkTelemetry,
@@ -45,6 +45,9 @@ pub struct PilArgs {
     /// Run the firmware ELF (`$WTDR_FIRMWARE_ELF` or firmware/target/...) on qemu-system-arm.
     #[arg(long, conflicts_with = "local")]
     pub qemu: bool,
+    /// QEMU machine, with its board's firmware build: mps2-an386 or netduinoplus2 (STM32F405).
+    #[arg(long, default_value = "mps2-an386", requires = "qemu", value_parser = crate::cli_mcu_cost::parse_machine)]
+    pub board: firmware_link::host::Machine,
     /// Compute the steps with the host's own controller (no firmware).
     #[arg(long)]
     pub local: bool,
@@ -79,8 +82,9 @@ impl Controller {
             let local = Local::new(method, p).map_err(|e| e.to_string())?;
             Ok((Controller::Local(Box::new(local)), "host controller".into()))
         } else if args.qemu {
-            let elf = firmware_elf();
-            let mut qemu = Qemu::spawn(&elf, Duration::from_secs(10)).map_err(|e| e.to_string())?;
+            let elf = args.board.firmware_elf();
+            let mut qemu = Qemu::spawn_on(args.board, &elf, Duration::from_secs(10))
+                .map_err(|e| e.to_string())?;
             let (mut link, info) = qemu
                 .link(Duration::from_secs(2), Duration::from_secs(10))
                 .map_err(|e| in_qemu(&mut qemu, e))?;

@@ -6,6 +6,7 @@ use std::process::ExitCode;
 mod args;
 mod cli_band;
 mod cli_link;
+mod cli_mcu_cost;
 mod cli_pil;
 mod cli_reproduce;
 mod cli_scene;

@@ -1,11 +1,12 @@
 //! The same core on both sides, proved: `wall1d` and `wall_follow` run for 2 s by the simulator
 //! (`device_sim::wall1d::Wall1d`, `device_sim::wall_follow::WallFollow`, controller on the host)
-//! and with every control step computed by the firmware on QEMU (`mps2-an386`, Cortex-M4F) over
-//! its UART, traces compared bit for bit; and the firmware's fault behaviour on the emulator
-//! (watchdog, refused parameters, version mismatch).
+//! and with every control step computed by the firmware on QEMU over its UART, traces compared
+//! bit for bit, on both boards: `mps2-an386` (Cortex-M4F, CMSDK UART) and `netduinoplus2`
+//! (STM32F405, USART1); and the firmware's fault behaviour on the emulator (watchdog, refused
+//! parameters, version mismatch), on both.
 //!
-//! Needs `qemu-system-arm` and the firmware ELF (`cd firmware && cargo build --release`, or
-//! `$WTDR_FIRMWARE_ELF`); without them these tests fail (`cargo test -- --skip qemu` leaves them
+//! Needs `qemu-system-arm` and both firmware ELFs (`cd firmware && cargo build --release &&
+//! cargo build-stm32f4`, or `$WTDR_FIRMWARE_ELF` / `$WTDR_FIRMWARE_ELF_STM32F4`); without them these tests fail (`cargo test -- --skip qemu` leaves them
 //! out, counted as filtered out). QEMU tests run one at a time and every wait has a hard timeout.
 
 #[path = "../src/pil_plant.rs"]
@@ -17,7 +18,7 @@ mod qemu_common;
 use device_sim::wall1d::{Wall1d, Wall1dMethod, Wall1dParams};
 use device_sim::wall_follow::{self, WallFollowParams};
 use firmware_link::frame::Counters;
-use firmware_link::host::{firmware_elf, Link, LinkError, Qemu};
+use firmware_link::host::{Link, LinkError, Machine, Qemu};
 use firmware_link::pil;
 use firmware_link::wire::{ErrorCode, Fault, Request, Response, PROTOCOL_VERSION};
 use pil_plant::PilWall1d;
@@ -27,14 +28,21 @@ use wtdr_core::controller::{Method, Params, Sample};
 use wtdr_core::passivity::band_closed_form;
 use wtdr_core::velocity::Estimator;
 
-/// QEMU with the release firmware and an open link.
-fn qemu() -> Option<(MutexGuard<'static, ()>, Qemu, Link)> {
-    let (guard, qemu, link, _) = qemu_common::start(&firmware_elf());
+/// QEMU `machine` with its board's release firmware and an open link; the firmware reports
+/// the board of that machine.
+fn qemu(machine: Machine) -> Option<(MutexGuard<'static, ()>, Qemu, Link)> {
+    let (guard, qemu, link, info) =
+        qemu_common::start_on(machine, &qemu_common::release_elf(machine));
+    let board = &info.board[..info.board.iter().position(|&b| b == 0).unwrap_or(16)];
+    assert_eq!(board, machine.board_name().as_bytes(), "board in Hello");
     Some((guard, qemu, link))
 }
 
-fn identical_traces(method: Wall1dMethod) {
-    let Some((_guard, _qemu, mut link)) = qemu() else {
+const MPS2: Machine = Machine::Mps2An386;
+const F405: Machine = Machine::Netduinoplus2;
+
+fn identical_traces(machine: Machine, method: Wall1dMethod) {
+    let Some((_guard, _qemu, mut link)) = qemu(machine) else {
         return;
     };
     let scene = Wall1dParams::paper(method);
@@ -104,23 +112,38 @@ fn assert_clean_run(link: &Link, before: &Counters) {
 
 #[test]
 fn wall1d_wtdr_host_and_qemu_traces_are_bit_identical() {
-    identical_traces(Wall1dMethod::Wtdr);
+    identical_traces(MPS2, Wall1dMethod::Wtdr);
+}
+
+#[test]
+fn wall1d_wtdr_host_and_qemu_traces_are_bit_identical_on_netduinoplus2() {
+    identical_traces(F405, Wall1dMethod::Wtdr);
 }
 
 #[test]
 fn wall1d_conventional_host_and_qemu_traces_are_bit_identical() {
-    identical_traces(Wall1dMethod::Conventional);
+    identical_traces(MPS2, Wall1dMethod::Conventional);
+}
+
+#[test]
+fn wall1d_conventional_host_and_qemu_traces_are_bit_identical_on_netduinoplus2() {
+    identical_traces(F405, Wall1dMethod::Conventional);
 }
 
 #[test]
 fn wall1d_tdpa_host_and_qemu_traces_are_bit_identical() {
-    identical_traces(Wall1dMethod::Tdpa);
+    identical_traces(MPS2, Wall1dMethod::Tdpa);
+}
+
+#[test]
+fn wall1d_tdpa_host_and_qemu_traces_are_bit_identical_on_netduinoplus2() {
+    identical_traces(F405, Wall1dMethod::Tdpa);
 }
 
 /// `wall_follow` for 2 s: the scene with its own controller on the host vs the scene's plant with
 /// every step (and the telemetry its table records) from the two-link controller on QEMU.
-fn wall_follow_identical(method: Method) {
-    let Some((_guard, _qemu, mut link)) = qemu() else {
+fn wall_follow_identical(machine: Machine, method: Method) {
+    let Some((_guard, _qemu, mut link)) = qemu(machine) else {
         return;
     };
     let p = WallFollowParams {
@@ -142,8 +165,9 @@ fn wall_follow_identical(method: Method) {
     assert_eq!(fw.table.len(), 2000);
     assert_eq!(fw.round_trips.len(), 2000, "one timed round trip per step");
     eprintln!(
-        "wall_follow {}: {:.0} steps/s through QEMU, round trip p50 {:?} p99 {:?}",
+        "wall_follow {} on {}: {:.0} steps/s through QEMU, round trip p50 {:?} p99 {:?}",
         method.name(),
+        machine.name(),
         2000.0 / fw.elapsed.as_secs_f64(),
         pil::quantile(&fw.round_trips, 0.5),
         pil::quantile(&fw.round_trips, 0.99)
@@ -183,17 +207,36 @@ fn wall_follow_identical(method: Method) {
 
 #[test]
 fn wall_follow_wtdr_host_and_qemu_traces_are_bit_identical() {
-    wall_follow_identical(Method::Wtdr);
+    wall_follow_identical(MPS2, Method::Wtdr);
+}
+
+#[test]
+fn wall_follow_wtdr_host_and_qemu_traces_are_bit_identical_on_netduinoplus2() {
+    wall_follow_identical(F405, Method::Wtdr);
 }
 
 #[test]
 fn wall_follow_conventional_host_and_qemu_traces_are_bit_identical() {
-    wall_follow_identical(Method::Conventional);
+    wall_follow_identical(MPS2, Method::Conventional);
+}
+
+#[test]
+fn wall_follow_conventional_host_and_qemu_traces_are_bit_identical_on_netduinoplus2() {
+    wall_follow_identical(F405, Method::Conventional);
 }
 
 #[test]
 fn qemu_watchdog_trips_when_the_host_falls_silent() {
-    let Some((_guard, _qemu, mut link)) = qemu() else {
+    watchdog_trips_when_the_host_falls_silent(MPS2);
+}
+
+#[test]
+fn qemu_watchdog_trips_when_the_host_falls_silent_on_netduinoplus2() {
+    watchdog_trips_when_the_host_falls_silent(F405);
+}
+
+fn watchdog_trips_when_the_host_falls_silent(machine: Machine) {
+    let Some((_guard, _qemu, mut link)) = qemu(machine) else {
         return;
     };
     const PERIOD_MS: u16 = 100;
@@ -241,7 +284,16 @@ fn qemu_watchdog_trips_when_the_host_falls_silent() {
 
 #[test]
 fn qemu_refuses_bad_parameters_keeps_old_ones_and_reports_versions() {
-    let Some((_guard, _qemu, mut link)) = qemu() else {
+    refuses_bad_parameters_keeps_old_ones_and_reports_versions(MPS2);
+}
+
+#[test]
+fn qemu_refuses_bad_parameters_keeps_old_ones_and_reports_versions_on_netduinoplus2() {
+    refuses_bad_parameters_keeps_old_ones_and_reports_versions(F405);
+}
+
+fn refuses_bad_parameters_keeps_old_ones_and_reports_versions(machine: Machine) {
+    let Some((_guard, _qemu, mut link)) = qemu(machine) else {
         return;
     };
     let good = Params::default();
@@ -321,7 +373,7 @@ fn wait_gone(pid: u32, timeout: Duration) -> bool {
 
 #[test]
 fn qemu_is_shut_down_on_drop_and_when_the_cli_is_interrupted() {
-    let Some((_guard, qemu, link)) = qemu() else {
+    let Some((_guard, qemu, link)) = qemu(MPS2) else {
         return;
     };
     let pid = qemu.pid();

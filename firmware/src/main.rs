@@ -6,7 +6,7 @@
 
 mod board;
 
-use board::mps2_an386::{self as bsp, Board};
+use board::bsp::{self, Board};
 use board::{Actuators, Clock, HardwareWatchdog, Uart};
 use core::panic::PanicInfo;
 use firmware_link::device::{board_name, Device, DEFAULT_WATCHDOG_MS};

@@ -4,7 +4,7 @@
 //! QEMU test passes without running. To leave them out, filter them by name, which the test
 //! summary counts as "filtered out": `cargo test -- --skip qemu`.
 
-use firmware_link::host::{Link, Qemu};
+use firmware_link::host::{Link, Machine, Qemu};
 use firmware_link::wire::{DeviceInfo, PROTOCOL_VERSION};
 use std::path::Path;
 use std::sync::{Mutex, MutexGuard};
@@ -36,11 +36,33 @@ pub fn missing(e: impl std::fmt::Display) -> ! {
     panic!("{e} (the QEMU tests need it; `cargo test -- --skip qemu` leaves them out)")
 }
 
-/// QEMU running `elf`, with an open link after the handshake.
+/// QEMU `mps2-an386` running `elf`, with an open link after the handshake.
 #[allow(dead_code)]
 pub fn start(elf: &Path) -> (MutexGuard<'static, ()>, Qemu, Link, DeviceInfo) {
+    start_on(Machine::Mps2An386, elf)
+}
+
+/// The release ELF of `machine`'s board; a missing one fails the test with the command that
+/// builds it.
+#[allow(dead_code)]
+pub fn release_elf(machine: Machine) -> std::path::PathBuf {
+    let elf = machine.firmware_elf();
+    assert!(
+        elf.is_file(),
+        "firmware ELF {} for {} not found: `{}` (or `.ci/firmware.sh`), or set {}",
+        elf.display(),
+        machine.name(),
+        machine.build_command(),
+        machine.elf_var()
+    );
+    elf
+}
+
+/// QEMU `machine` running `elf`, with an open link after the handshake.
+#[allow(dead_code)]
+pub fn start_on(machine: Machine, elf: &Path) -> (MutexGuard<'static, ()>, Qemu, Link, DeviceInfo) {
     let guard = lock();
-    let qemu = Qemu::spawn(elf, Duration::from_secs(20)).unwrap_or_else(|e| missing(e));
+    let qemu = Qemu::spawn_on(machine, elf, Duration::from_secs(20)).unwrap_or_else(|e| missing(e));
     let (link, info) = qemu
         .link(Duration::from_secs(3), Duration::from_secs(15))
         .unwrap_or_else(|e| panic!("firmware on QEMU did not answer: {e}; {}", qemu.output()));

@@ -461,6 +461,99 @@ pub fn firmware_elf_in(var: &str, sub: &str) -> PathBuf {
         .clone()
 }
 
+/// The QEMU machines the firmware has a board module for.
+#[derive(Clone, Copy, Debug, PartialEq, Eq)]
+#[non_exhaustive]
+pub enum Machine {
+    /// `mps2-an386` (Cortex-M4F, CMSDK UART0): the default firmware build.
+    Mps2An386,
+    /// `netduinoplus2` (STM32F405, USART1): the `board-stm32f4` build.
+    Netduinoplus2,
+}
+
+/// An unknown machine name.
+#[derive(Clone, Debug, PartialEq, Eq)]
+pub struct UnknownMachine(pub String);
+
+impl fmt::Display for UnknownMachine {
+    fn fmt(&self, f: &mut fmt::Formatter<'_>) -> fmt::Result {
+        write!(
+            f,
+            "unknown QEMU board `{}`: expected one of {}",
+            self.0,
+            Machine::ALL.map(Machine::name).join(", ")
+        )
+    }
+}
+
+impl std::error::Error for UnknownMachine {}
+
+impl Machine {
+    /// Every machine, the default first.
+    pub const ALL: [Machine; 2] = [Machine::Mps2An386, Machine::Netduinoplus2];
+
+    /// QEMU's name of the machine (`-machine NAME`).
+    pub fn name(self) -> &'static str {
+        match self {
+            Machine::Mps2An386 => "mps2-an386",
+            Machine::Netduinoplus2 => "netduinoplus2",
+        }
+    }
+
+    /// The board name the firmware reports in `Hello` on this machine.
+    pub fn board_name(self) -> &'static str {
+        match self {
+            Machine::Mps2An386 => "qemu-mps2-an386",
+            Machine::Netduinoplus2 => "stm32f405",
+        }
+    }
+
+    /// The machine named `name` (QEMU's name).
+    pub fn parse(name: &str) -> Result<Machine, UnknownMachine> {
+        Machine::ALL
+            .into_iter()
+            .find(|m| m.name() == name)
+            .ok_or_else(|| UnknownMachine(name.to_string()))
+    }
+
+    /// The QEMU arguments that select it (`-cpu` only where the machine has a choice).
+    fn args(self) -> &'static [&'static str] {
+        match self {
+            Machine::Mps2An386 => &["-machine", "mps2-an386", "-cpu", "cortex-m4"],
+            Machine::Netduinoplus2 => &["-machine", "netduinoplus2"],
+        }
+    }
+
+    /// Environment variable naming this machine's release ELF.
+    pub fn elf_var(self) -> &'static str {
+        match self {
+            Machine::Mps2An386 => FIRMWARE_ELF_VAR,
+            Machine::Netduinoplus2 => "WTDR_FIRMWARE_ELF_STM32F4",
+        }
+    }
+
+    /// The build directory below `firmware/target` (`cargo build-stm32f4` for the STM32F4).
+    pub fn target_sub(self) -> &'static str {
+        match self {
+            Machine::Mps2An386 => "",
+            Machine::Netduinoplus2 => "stm32f4",
+        }
+    }
+
+    /// The command that builds this machine's release ELF.
+    pub fn build_command(self) -> &'static str {
+        match self {
+            Machine::Mps2An386 => "cd firmware && cargo build --release",
+            Machine::Netduinoplus2 => "cd firmware && cargo build-stm32f4",
+        }
+    }
+
+    /// This machine's release ELF (as [`firmware_elf_in`]).
+    pub fn firmware_elf(self) -> PathBuf {
+        firmware_elf_in(self.elf_var(), self.target_sub())
+    }
+}
+
 /// Why QEMU could not be started.
 #[derive(Debug)]
 #[non_exhaustive]
@@ -505,7 +598,7 @@ impl fmt::Display for QemuError {
 
 impl std::error::Error for QemuError {}
 
-/// A running `qemu-system-arm -machine mps2-an386` with the firmware, its UART0 on a pty.
+/// A running `qemu-system-arm` with the firmware, its first UART on a pty.
 /// Killed on drop; on Linux also when the thread that spawned it ends or the process dies
 /// (parent-death signal), so Ctrl-C or a crash never leaves QEMU behind.
 pub struct Qemu {
@@ -517,7 +610,22 @@ pub struct Qemu {
 impl Qemu {
     /// Starts QEMU on `elf` and waits up to `timeout` for the pty line.
     pub fn spawn(elf: &Path, timeout: Duration) -> Result<Qemu, QemuError> {
-        Self::spawn_inner(elf, timeout, None)
+        Self::spawn_inner(Machine::Mps2An386, elf, timeout, None, &[])
+    }
+
+    /// As [`Qemu::spawn`] on `machine`.
+    pub fn spawn_on(machine: Machine, elf: &Path, timeout: Duration) -> Result<Qemu, QemuError> {
+        Self::spawn_inner(machine, elf, timeout, None, &[])
+    }
+
+    /// As [`Qemu::spawn_on`] with `-icount shift=0`: every instruction advances virtual time
+    /// by 1 ns, so SysTick counts instructions, identically on every run.
+    pub fn spawn_counting(
+        machine: Machine,
+        elf: &Path,
+        timeout: Duration,
+    ) -> Result<Qemu, QemuError> {
+        Self::spawn_inner(machine, elf, timeout, None, &["-icount", "shift=0"])
     }
 
     /// As [`Qemu::spawn`], with the QEMU monitor on the Unix socket `monitor` (QEMU listens;
@@ -527,42 +635,38 @@ impl Qemu {
         timeout: Duration,
         monitor: &Path,
     ) -> Result<Qemu, QemuError> {
-        Self::spawn_inner(elf, timeout, Some(monitor))
+        Self::spawn_inner(Machine::Mps2An386, elf, timeout, Some(monitor), &[])
     }
 
     fn spawn_inner(
+        machine: Machine,
         elf: &Path,
         timeout: Duration,
         monitor: Option<&Path>,
+        extra: &[&str],
     ) -> Result<Qemu, QemuError> {
         if !elf.is_file() {
             return Err(QemuError::MissingElf(elf.to_path_buf()));
         }
         let mut cmd = Process::new("qemu-system-arm");
-        cmd.args([
-            "-machine",
-            "mps2-an386",
-            "-cpu",
-            "cortex-m4",
-            "-display",
-            "none",
-            "-monitor",
-        ])
-        .arg(match monitor {
-            Some(m) => format!("unix:{},server=on,wait=off", m.display()),
-            None => "none".into(),
-        })
-        .args([
-            "-semihosting-config",
-            "enable=on,target=native",
-            "-serial",
-            "pty",
-            "-kernel",
-        ])
-        .arg(elf)
-        .stdin(Stdio::null())
-        .stdout(Stdio::piped())
-        .stderr(Stdio::piped());
+        cmd.args(machine.args())
+            .args(extra)
+            .args(["-display", "none", "-monitor"])
+            .arg(match monitor {
+                Some(m) => format!("unix:{},server=on,wait=off", m.display()),
+                None => "none".into(),
+            })
+            .args([
+                "-semihosting-config",
+                "enable=on,target=native",
+                "-serial",
+                "pty",
+                "-kernel",
+            ])
+            .arg(elf)
+            .stdin(Stdio::null())
+            .stdout(Stdio::piped())
+            .stderr(Stdio::piped());
         kill_with_parent(&mut cmd);
         let mut child = cmd.spawn().map_err(|e| match e.kind() {
             std::io::ErrorKind::NotFound => QemuError::MissingQemu,

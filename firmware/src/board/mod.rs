@@ -2,7 +2,27 @@
 //! outputs, a hardware watchdog, a fatal stop). A new board is a new module implementing these
 //! traits and the module-level functions `safe_outputs`, `outputs` and `fatal`.
 
+//!
+//! The board is chosen by one cargo feature (`board-mps2-an386`, the default, or
+//! `board-stm32f4`); [`bsp`] is that board's module, and the rest of the firmware names only
+//! `bsp`.
+
+#[cfg(all(feature = "board-mps2-an386", feature = "board-stm32f4"))]
+compile_error!(
+    "two boards selected: build with `--no-default-features --features board-stm32f4` \
+     for the STM32F4"
+);
+#[cfg(not(any(feature = "board-mps2-an386", feature = "board-stm32f4")))]
+compile_error!("no board selected: enable `board-mps2-an386` or `board-stm32f4`");
+
+#[cfg(feature = "board-mps2-an386")]
 pub mod mps2_an386;
+#[cfg(feature = "board-mps2-an386")]
+pub use mps2_an386 as bsp;
+#[cfg(all(feature = "board-stm32f4", not(feature = "board-mps2-an386")))]
+pub mod stm32f4;
+#[cfg(all(feature = "board-stm32f4", not(feature = "board-mps2-an386")))]
+pub use stm32f4 as bsp;
 
 pub use firmware_link::device::Port;
 
