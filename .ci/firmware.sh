@@ -22,6 +22,8 @@ rustup component add llvm-tools rustfmt clippy
 
 fw_cargo build --release
 fw_cargo build-stm32f4
+fw_cargo build --release --features mcu-cost --target-dir target/mcu-cost
+fw_cargo build --release --no-default-features --features board-stm32f4,mcu-cost --target-dir target/mcu-cost-stm32f4
 fw_cargo build --release --features test-faults --target-dir target/test-faults
 fw_cargo build --release --features paint-stack --target-dir target/paint-stack
 fw_cargo fmt --check
@@ -68,6 +70,9 @@ check_board() {
 }
 check_board qemu-mps2-an386 target/thumbv7em-none-eabihf/release/wtdr-firmware
 check_board stm32f405 target/stm32f4/thumbv7em-none-eabihf/release/wtdr-firmware
+
+echo "== instructions per control step (QEMU -icount shift=0, both boards)"
+(cd "$ROOT" && cargo run --quiet -- mcu-cost)
 
 echo "== stack high-water mark (paint and scan on QEMU)"
 cd "$ROOT"

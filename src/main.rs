@@ -37,6 +37,8 @@ enum Command {
     Pil(cli_pil::PilArgs),
     /// Talk to a board running the firmware.
     Link(cli_link::LinkArgs),
+    /// Instructions per control step on the MCU (QEMU -icount), every method, both boards.
+    McuCost(cli_mcu_cost::McuCostArgs),
 }
 
 fn main() -> ExitCode {
@@ -48,6 +50,7 @@ fn main() -> ExitCode {
         Command::Sweep(args) => cli_sweep::run(&args),
         Command::Pil(args) => cli_pil::run(&args),
         Command::Link(args) => cli_link::run(&args),
+        Command::McuCost(args) => cli_mcu_cost::run(&args),
     };
     match result {
         Ok(()) => ExitCode::SUCCESS,

@@ -3,19 +3,41 @@
 //! watchdog and the safe state.
 #![no_std]
 #![no_main]
+// The cost build (`mcu-cost`) times the control step alone: the board's link, clock and
+// watchdog are unused there.
+#![cfg_attr(feature = "mcu-cost", allow(dead_code))]
 
 mod board;
+#[cfg(feature = "mcu-cost")]
+mod cost;
 
-use board::bsp::{self, Board};
+use board::bsp;
+#[cfg(not(feature = "mcu-cost"))]
+use board::bsp::Board;
+#[cfg(not(feature = "mcu-cost"))]
 use board::{Actuators, Clock, HardwareWatchdog, Uart};
 use core::panic::PanicInfo;
+#[cfg(not(feature = "mcu-cost"))]
 use firmware_link::device::{board_name, Device, DEFAULT_WATCHDOG_MS};
+#[cfg(not(feature = "mcu-cost"))]
 use firmware_link::frame::MAX_FRAME;
-use firmware_link::wire::{DeviceInfo, Fault, PROTOCOL_VERSION};
+use firmware_link::wire::Fault;
+#[cfg(not(feature = "mcu-cost"))]
+use firmware_link::wire::{DeviceInfo, PROTOCOL_VERSION};
+#[cfg(not(feature = "mcu-cost"))]
 use wtdr_core::controller::{Config, Method, Params, MAX_DELAY_SAMPLES};
 
 #[cortex_m_rt::entry]
 fn main() -> ! {
+    #[cfg(feature = "mcu-cost")]
+    cost::run(bsp::NAME);
+    #[cfg(not(feature = "mcu-cost"))]
+    run()
+}
+
+/// The link loop.
+#[cfg(not(feature = "mcu-cost"))]
+fn run() -> ! {
     let Some(mut board) = Board::take() else {
         bsp::fatal(Fault::HardFault)
     };

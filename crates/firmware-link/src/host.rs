@@ -571,6 +571,13 @@ pub enum QemuError {
         /// QEMU's output.
         output: String,
     },
+    /// The firmware did not exit within the time given (its output so far is attached).
+    NoExit {
+        /// How long the launcher waited.
+        after: Duration,
+        /// QEMU's output.
+        output: String,
+    },
 }
 
 impl fmt::Display for QemuError {
@@ -592,11 +599,76 @@ impl fmt::Display for QemuError {
                 "QEMU did not report a pty within {} ms; output: {output}",
                 after.as_millis()
             ),
+            QemuError::NoExit { after, output } => write!(
+                f,
+                "the firmware did not exit within {} ms; output: {output}",
+                after.as_millis()
+            ),
         }
     }
 }
 
 impl std::error::Error for QemuError {}
+
+/// Runs `elf` on `machine` under `-icount shift=0` (SysTick then counts instructions,
+/// identically on every run) with the UART disconnected, until the firmware exits through
+/// semihosting or `timeout` passes (QEMU is then killed), and returns what it printed.
+pub fn run_counting(machine: Machine, elf: &Path, timeout: Duration) -> Result<String, QemuError> {
+    if !elf.is_file() {
+        return Err(QemuError::MissingElf(elf.to_path_buf()));
+    }
+    let mut cmd = Process::new("qemu-system-arm");
+    cmd.args(machine.args())
+        .args(["-icount", "shift=0", "-display", "none", "-monitor", "none"])
+        .args([
+            "-semihosting-config",
+            "enable=on,target=native",
+            "-serial",
+            "null",
+        ])
+        .arg("-kernel")
+        .arg(elf)
+        .stdin(Stdio::null())
+        .stdout(Stdio::piped())
+        .stderr(Stdio::piped());
+    kill_with_parent(&mut cmd);
+    let mut child = cmd.spawn().map_err(|e| match e.kind() {
+        std::io::ErrorKind::NotFound => QemuError::MissingQemu,
+        _ => QemuError::Io(e),
+    })?;
+    let output = Arc::new(Mutex::new(String::new()));
+    if let Some(out) = child.stdout.take() {
+        spawn_reader(out, output.clone(), None);
+    }
+    if let Some(err) = child.stderr.take() {
+        spawn_reader(err, output.clone(), None);
+    }
+    let end = std::time::Instant::now() + timeout;
+    let status = loop {
+        if let Some(status) = child.try_wait().map_err(QemuError::Io)? {
+            break status;
+        }
+        if std::time::Instant::now() > end {
+            let _ = child.kill();
+            let _ = child.wait();
+            return Err(QemuError::NoExit {
+                after: timeout,
+                output: output.lock().map(|s| s.clone()).unwrap_or_default(),
+            });
+        }
+        std::thread::sleep(Duration::from_millis(20));
+    };
+    // The readers end with QEMU's pipes; give them a moment to hand over the last lines.
+    std::thread::sleep(Duration::from_millis(50));
+    let text = output.lock().map(|s| s.clone()).unwrap_or_default();
+    if status.success() {
+        Ok(text)
+    } else {
+        Err(QemuError::Io(std::io::Error::other(format!(
+            "firmware exited with {status}: {text}"
+        ))))
+    }
+}
 
 /// A running `qemu-system-arm` with the firmware, its first UART on a pty.
 /// Killed on drop; on Linux also when the thread that spawned it ends or the process dies
