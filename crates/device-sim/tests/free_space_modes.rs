@@ -53,7 +53,7 @@ fn quarter_rate_amplitude(f: &[f64], start: usize, w: usize) -> f64 {
 fn pushed(estimator: Estimator, samples: usize) -> Vec<f64> {
     let mut l = free_loop(estimator);
     (0..samples)
-        .map(|k| l.step_linear(if k < 10 { 3.0 } else { 0.0 }))
+        .map(|n| l.step_linear(if n < 10 { 3.0 } else { 0.0 }))
         .collect()
 }
 
@@ -93,7 +93,7 @@ fn quantised_filtered_estimate_drives_the_force_to_its_limit() {
     let mut p = params(FILTERED);
     p.controller.device = Device::OneDof(OneDofParams {
         counts_per_metre: 1e7,
-        ..OneDofParams::default()
+        position_limit: p.position_limit(),
     });
     p.hand = Hand::Force(3.0);
     let mut scene = Wall1d::new(&p).unwrap();

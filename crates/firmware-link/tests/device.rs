@@ -142,27 +142,25 @@ fn valid_params() -> impl Strategy<Value = (Method, Params)> {
                     ..Params::default()
                 };
                 if two_link {
-                    let mut t = TwoLinkParams::default();
+                    let mut t = TwoLinkParams {
+                        counts_per_radian: 1591.5,
+                        shaft_angle_limit: 12.0,
+                        ..TwoLinkParams::default()
+                    };
                     t.brake.max_torque = max_torque;
                     t.brake.torque_per_amp = per_amp;
-                    t.counts_per_radian = 1591.5;
-                    t.shaft_angle_limit = 12.0;
-                    let two_link_method = if method == Method::Wtdr {
+                    let method = if method == Method::Wtdr {
                         Method::Wtdr
                     } else {
                         Method::Conventional
                     };
-                    (
-                        two_link_method,
-                        Params {
-                            wall_position: 0.151,
-                            estimator: wtdr_core::velocity::Estimator::Filtered {
-                                cutoff_hz: 300.0,
-                            },
-                            device: ControllerDevice::TwoLink(t),
-                            ..p
-                        },
-                    )
+                    let p = Params {
+                        wall_position: 0.151,
+                        estimator: wtdr_core::velocity::Estimator::Filtered { cutoff_hz: 300.0 },
+                        device: ControllerDevice::TwoLink(t),
+                        ..p
+                    };
+                    (method, p)
                 } else {
                     (method, p)
                 }
