@@ -6,8 +6,10 @@
 //! `REPORT.md` and `summary.json` are `wtdr-report`'s, the progress bar is the CLI's.
 
 pub mod accuracy;
+pub mod atomic;
 pub mod brake_plant;
 pub mod history;
+pub mod limits;
 pub mod metrics;
 pub mod plant;
 pub mod presets;

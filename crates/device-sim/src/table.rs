@@ -89,10 +89,10 @@ impl Table {
         w.flush()
     }
 
-    /// Writes the table as CSV to `path` (see [`Table::write_csv`]).
+    /// Writes the table as CSV to `path` (see [`Table::write_csv`]), atomically: through a
+    /// temporary file renamed when complete ([`crate::atomic::write_with`]).
     pub fn write_csv_file(&self, path: &std::path::Path) -> io::Result<()> {
-        let f = std::fs::File::create(path)?;
-        self.write_csv(io::BufWriter::new(f))
+        crate::atomic::write_with(path, |w| self.write_csv(w))
     }
 }
 

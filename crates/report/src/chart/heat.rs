@@ -52,7 +52,9 @@ pub fn heat_map(path: &Path, map: &HeatMap) -> Result<(), ChartError> {
         map.z.len(),
         map.z.first().map_or(0, |r| r.len()),
     )?;
-    let root = BitMapBackend::new(path, (1000, 680)).into_drawing_area();
+    // Drawn under a temporary name and renamed once complete, as every output file.
+    let tmp = device_sim::atomic::partial_path(path).map_err(err)?;
+    let root = BitMapBackend::new(&tmp, (1000, 680)).into_drawing_area();
     root.fill(&WHITE).map_err(err)?;
     let (main, bar) = root.split_horizontally(880);
     let (xe, ye) = (map.x.edges(), map.y.edges());
@@ -115,7 +117,8 @@ pub fn heat_map(path: &Path, map: &HeatMap) -> Result<(), ChartError> {
         )
     }))
     .map_err(err)?;
-    root.present().map_err(err)
+    root.present().map_err(err)?;
+    std::fs::rename(&tmp, path).map_err(err)
 }
 
 /// Marching squares over cell centres: line segments (in plot coordinates) where `z = level`.

@@ -49,7 +49,9 @@ pub fn line_panels(
     let columns = columns.clamp(1, panels.len());
     let rows = panels.len().div_ceil(columns);
     let size = (520 * columns as u32, 300 * rows as u32 + 40);
-    let root = BitMapBackend::new(path, size).into_drawing_area();
+    // Drawn under a temporary name and renamed once complete, as every output file.
+    let tmp = device_sim::atomic::partial_path(path).map_err(err)?;
+    let root = BitMapBackend::new(&tmp, size).into_drawing_area();
     root.fill(&WHITE).map_err(err)?;
     let root = root.titled(title, (FONT, 22)).map_err(err)?;
     let areas = root.split_evenly((rows, columns));
@@ -93,5 +95,6 @@ pub fn line_panels(
             panel_legend(&mut chart)?;
         }
     }
-    root.present().map_err(err)
+    root.present().map_err(err)?;
+    std::fs::rename(&tmp, path).map_err(err)
 }

@@ -42,7 +42,9 @@ pub fn stability_map(path: &Path, map: &StabilityMap) -> Result<(), ChartError> 
         map.cells.len(),
         map.cells.first().map_or(0, |r| r.len()),
     )?;
-    let root = BitMapBackend::new(path, (900, 680)).into_drawing_area();
+    // Drawn under a temporary name and renamed once complete, as every output file.
+    let tmp = device_sim::atomic::partial_path(path).map_err(err)?;
+    let root = BitMapBackend::new(&tmp, (900, 680)).into_drawing_area();
     root.fill(&WHITE).map_err(err)?;
     let (xe, ye) = (map.x.edges(), map.y.edges());
     let mut chart = cell_chart(&root, &map.title, 19, &map.x, &map.y)?;
@@ -75,5 +77,6 @@ pub fn stability_map(path: &Path, map: &StabilityMap) -> Result<(), ChartError> 
         .position(SeriesLabelPosition::LowerRight)
         .draw()
         .map_err(err)?;
-    root.present().map_err(err)
+    root.present().map_err(err)?;
+    std::fs::rename(&tmp, path).map_err(err)
 }

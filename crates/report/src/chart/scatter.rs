@@ -52,7 +52,9 @@ pub fn scatter_panels(
     if panels.is_empty() {
         return Err(ChartError::NoPanels);
     }
-    let root = BitMapBackend::new(path, (560 * panels.len() as u32, 560)).into_drawing_area();
+    // Drawn under a temporary name and renamed once complete, as every output file.
+    let tmp = device_sim::atomic::partial_path(path).map_err(err)?;
+    let root = BitMapBackend::new(&tmp, (560 * panels.len() as u32, 560)).into_drawing_area();
     root.fill(&WHITE).map_err(err)?;
     let root = root.titled(title, (FONT, 22)).map_err(err)?;
     let (note_area, body) = root.split_vertically(24);
@@ -127,5 +129,6 @@ pub fn scatter_panels(
         }
         panel_legend(&mut chart)?;
     }
-    root.present().map_err(err)
+    root.present().map_err(err)?;
+    std::fs::rename(&tmp, path).map_err(err)
 }
