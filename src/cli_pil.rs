@@ -5,7 +5,7 @@
 use crate::args::{Wall1dArgs, WallFollowArgs};
 use crate::pil_plant::PilWall1d;
 use clap::{Args, ValueEnum};
-use device_sim::Table;
+use device_sim::{limits, Table};
 use firmware_link::frame::{self, Frame, MAX_FRAME};
 use firmware_link::host::{firmware_elf, Link, LinkError, Qemu, DEFAULT_BAUD};
 use firmware_link::pil::{self, Local, Run, Stepper};
@@ -166,7 +166,14 @@ pub fn run(args: &PilArgs) -> Result<(), String> {
 fn run_wall1d(args: &PilArgs) -> Result<(), String> {
     let (mut plant, method, p) = PilWall1d::new(&args.wall1d.params()?)?;
     let period = f64::from(p.period);
-    let steps = device_sim::scene::steps_for(args.duration, period);
+    let steps = limits::samples(args.duration, period, "--duration / --period")
+        .map_err(|e| e.to_string())?;
+    limits::rows(
+        steps,
+        std::mem::size_of::<pil::Row>() + std::mem::size_of::<Duration>(),
+        "--duration / --period",
+    )
+    .map_err(|e| e.to_string())?;
     let (mut ctl, source) = Controller::open(args, method, &p)?;
     let run = pil::run(&mut plant, &mut ctl, period, steps, args.telemetry)?;
     ctl.report_link();
@@ -186,6 +193,16 @@ fn run_wall1d(args: &PilArgs) -> Result<(), String> {
 
 fn run_wall_follow(args: &PilArgs) -> Result<(), String> {
     let wp = args.wall_follow.params(&args.wall1d, args.duration)?;
+    let steps = limits::samples(args.duration, wp.period, "--duration / --period")
+        .map_err(|e| e.to_string())?;
+    limits::substeps(wp.substeps, steps).map_err(|e| e.to_string())?;
+    limits::rows(
+        steps,
+        limits::table_row_bytes(device_sim::wall_follow::COLUMNS.len())
+            + std::mem::size_of::<Duration>(),
+        "--duration / --period",
+    )
+    .map_err(|e| e.to_string())?;
     let (mut scene, method, p) = crate::pil_wall_follow::scene(&wp)?;
     let (mut ctl, source) = Controller::open(args, method, &p)?;
     let run = crate::pil_wall_follow::run(&mut scene, &mut ctl, args.duration)?;

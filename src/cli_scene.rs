@@ -5,7 +5,7 @@ use crate::args::{Wall1dArgs, WallFollowArgs};
 use clap::Args;
 use device_sim::wall1d::Wall1d;
 use device_sim::wall_follow::WallFollow;
-use device_sim::{record, Scene};
+use device_sim::{limits, record, Scene};
 use std::path::PathBuf;
 use wtdr_report::chart::{self, Panel, Series};
 use wtdr_report::reproduce::two_link::figure_chart;
@@ -38,6 +38,21 @@ pub const SCENES: [&str; 2] = ["wall1d", "wall_follow"];
 
 /// Runs `wtdr scene`.
 pub fn run(a: &SceneArgs) -> Result<(), String> {
+    // Bounds first: nothing is built or allocated for a run the limits refuse.
+    if !(a.duration.is_finite() && a.duration > 0.0 && a.duration <= 3600.0) {
+        return Err(format!(
+            "--duration must be in (0, 3600] s, got {}",
+            a.duration
+        ));
+    }
+    if a.every == 0 {
+        return Err("--every must be >= 1".into());
+    }
+    let samples = limits::samples(a.duration, a.wall1d.wall.period, "--duration / --period")
+        .map_err(|e| e.to_string())?;
+    if a.scene == "wall_follow" {
+        limits::substeps(a.wall_follow.substeps, samples).map_err(|e| e.to_string())?;
+    }
     let mut scene: Box<dyn Scene> = match a.scene.as_str() {
         "wall1d" => Box::new(Wall1d::new(&a.wall1d.params()?).map_err(|e| e.to_string())?),
         "wall_follow" => Box::new(
@@ -51,15 +66,12 @@ pub fn run(a: &SceneArgs) -> Result<(), String> {
             ))
         }
     };
-    if !(a.duration.is_finite() && a.duration > 0.0 && a.duration <= 3600.0) {
-        return Err(format!(
-            "duration must be in (0, 3600] s, got {}",
-            a.duration
-        ));
-    }
-    if a.every == 0 {
-        return Err("--every must be >= 1".into());
-    }
+    limits::rows(
+        samples.div_ceil(a.every),
+        limits::table_row_bytes(scene.columns().len()),
+        "--duration / (--period * --every)",
+    )
+    .map_err(|e| e.to_string())?;
     let table = record(scene.as_mut(), a.duration, a.every);
     match a.csv.as_deref() {
         Some("-") => table

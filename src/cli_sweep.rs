@@ -5,6 +5,7 @@
 use crate::args::Wall1dArgs;
 use crate::progress::CellBar;
 use clap::{Args, ValueEnum};
+use device_sim::limits;
 use device_sim::stability::{Grid, GridAxis, SweepParam};
 use device_sim::wall1d::Wall1dMethod;
 use std::path::PathBuf;
@@ -129,6 +130,7 @@ pub fn run(a: &SweepArgs) -> Result<(), String> {
             a.nx, a.ny
         ));
     }
+    limits::grid_cells(a.nx, a.ny).map_err(|e| e.to_string())?;
     let base = a.base.params()?;
     let x = a.x.unwrap_or(if base.method == Wall1dMethod::Wtdr {
         ParamArg::Ratio
@@ -141,6 +143,16 @@ pub fn run(a: &SweepArgs) -> Result<(), String> {
         y: axis(a.y, a.y_range, a.ny, a.y_scale),
         duration: a.duration,
     };
+    // The finest period of the grid sets the samples of its longest cell.
+    let mut period = f64::from(base.controller.period);
+    for ax in [&grid.x, &grid.y] {
+        if ax.param == SweepParam::Period {
+            period = period.min(ax.lo.min(ax.hi));
+        }
+    }
+    let per_cell =
+        limits::samples(a.duration, period, "--duration / --period").map_err(|e| e.to_string())?;
+    limits::sweep_samples(grid.len(), per_cell).map_err(|e| e.to_string())?;
     let name = a.name.clone().unwrap_or_else(|| {
         format!(
             "map_{}_{}_{}",

@@ -197,7 +197,13 @@ mod tests {
             crate::scene::steps_for(2.0, 1e-3)
         );
         let e = samples(2.0, 1e-30, "--period").unwrap_err();
-        assert!(matches!(e, LimitError::Exceeds { limit: MAX_SAMPLES, .. }));
+        assert!(matches!(
+            e,
+            LimitError::Exceeds {
+                limit: MAX_SAMPLES,
+                ..
+            }
+        ));
         assert!(e.to_string().contains("--period"));
         assert!(e.to_string().contains("100000000"));
         assert_eq!(

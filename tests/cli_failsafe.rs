@@ -1,0 +1,196 @@
+//! The CLI refuses, with a non-zero exit and the name of the parameter, every run whose work or
+//! memory exceeds the bounds of `device_sim::limits` (issue 10), and a write that fails partway
+//! (a file-size limit, as on a full disk) leaves no truncated file under the final name.
+
+use device_sim::limits::{MAX_GRID_CELLS, MAX_SAMPLES, MAX_SUBSTEPS};
+use std::path::{Path, PathBuf};
+use std::process::{Command, Output};
+
+fn wtdr(args: &[&str]) -> Output {
+    Command::new(env!("CARGO_BIN_EXE_wtdr"))
+        .args(args)
+        .output()
+        .expect("run wtdr")
+}
+
+/// A fresh empty folder under the system's temporary one.
+fn scratch(name: &str) -> PathBuf {
+    let d = std::env::temp_dir().join(format!("wtdr-cli-failsafe-{}-{name}", std::process::id()));
+    let _ = std::fs::remove_dir_all(&d);
+    std::fs::create_dir_all(&d).unwrap();
+    d
+}
+
+/// `args` fail with a non-zero exit, no panic (exit 101) or abort (a signal), and every needle in
+/// the error message.
+fn refused(args: &[&str], needles: &[&str]) {
+    let out = wtdr(args);
+    let err = String::from_utf8_lossy(&out.stderr);
+    assert!(
+        matches!(out.status.code(), Some(c) if c != 0 && c != 101),
+        "{args:?}: status {:?}, stderr {err}",
+        out.status
+    );
+    for n in needles {
+        assert!(err.contains(n), "{args:?}: '{n}' not in: {err}");
+    }
+}
+
+/// The cases of issue 10 that grew, hung, panicked or aborted: each is refused before any
+/// allocation, naming the parameter and the bound.
+#[test]
+fn unbounded_work_is_refused_with_the_parameter_and_the_limit() {
+    let samples = MAX_SAMPLES.to_string();
+    let cells = MAX_GRID_CELLS.to_string();
+    let substeps = MAX_SUBSTEPS.to_string();
+    let out = scratch("sweep");
+    let out = out.to_str().unwrap();
+    for (args, needles) in [
+        (
+            vec!["scene", "wall1d", "--period", "1e-30"],
+            vec!["--period", &samples],
+        ),
+        (
+            vec!["scene", "wall1d", "--duration", "3600", "-T", "1e-9"],
+            vec!["--period", &samples],
+        ),
+        (
+            vec![
+                "sweep",
+                "--quiet",
+                "--out",
+                out,
+                "--nx",
+                "18446744073709551615",
+            ],
+            vec!["--nx", &cells],
+        ),
+        (
+            vec!["sweep", "--quiet", "--out", out, "--nx", "1099511627776"],
+            vec!["--nx", &cells],
+        ),
+        (
+            vec!["sweep", "--quiet", "--out", out, "--duration", "1e9"],
+            vec!["--duration", &samples],
+        ),
+        (
+            vec!["pil", "--local", "--duration", "1e9"],
+            vec!["--duration", &samples],
+        ),
+        (
+            vec!["pil", "--local", "--period", "1e-30"],
+            vec!["--period", &samples],
+        ),
+        (
+            vec![
+                "pil",
+                "--local",
+                "--scene",
+                "wall_follow",
+                "--method",
+                "wtdr",
+                "--duration",
+                "1e9",
+            ],
+            vec!["--duration", &samples],
+        ),
+        (
+            vec![
+                "scene",
+                "wall_follow",
+                "--method",
+                "wtdr",
+                "--substeps",
+                "4000000000",
+            ],
+            vec!["--substeps", &substeps],
+        ),
+    ] {
+        refused(&args, &needles);
+    }
+    // A refused sweep writes nothing at all.
+    assert_eq!(std::fs::read_dir(out).unwrap().count(), 0);
+}
+
+/// A duration shorter than half a period is zero steps: an error, not "0 rows; final x = NaN".
+#[test]
+fn zero_steps_are_an_error() {
+    refused(
+        &["scene", "wall1d", "--duration", "1e-9"],
+        &["--duration", "zero samples"],
+    );
+    refused(
+        &["pil", "--local", "--duration", "1e-9"],
+        &["--duration", "zero samples"],
+    );
+    let out = scratch("zero");
+    refused(
+        &[
+            "sweep",
+            "--quiet",
+            "--out",
+            out.to_str().unwrap(),
+            "--duration",
+            "1e-9",
+        ],
+        &["--duration", "zero samples"],
+    );
+}
+
+/// Runs `wtdr args` in `sh` under a file-size limit of `blocks` (the shell's units: 512 or
+/// 1024 B), with SIGXFSZ ignored so that the write fails with EFBIG as on a full disk.
+fn under_file_limit(blocks: u32, args: &[&str]) -> Output {
+    let mut script = format!("trap '' XFSZ; ulimit -f {blocks}; exec \"$0\"");
+    for i in 0..args.len() {
+        script.push_str(&format!(" \"${{{}}}\"", i + 1));
+    }
+    let mut cmd = Command::new("sh");
+    cmd.arg("-c").arg(script).arg(env!("CARGO_BIN_EXE_wtdr"));
+    cmd.args(args).output().expect("run sh")
+}
+
+fn names(dir: &Path) -> Vec<String> {
+    let mut v: Vec<String> = std::fs::read_dir(dir)
+        .unwrap()
+        .map(|e| e.unwrap().file_name().to_string_lossy().into_owned())
+        .collect();
+    v.sort();
+    v
+}
+
+/// 2 s of wall1d is 2000 rows of ~13 numbers, about 400 KB: a 16-block file limit stops the write
+/// partway. The command fails, the old file under the final name is unchanged and no temporary
+/// file is left.
+#[test]
+fn a_write_that_fails_partway_leaves_no_partial_file_under_the_final_name() {
+    let dir = scratch("full");
+    let csv = dir.join("run.csv");
+    std::fs::write(&csv, b"old\n").unwrap();
+    let out = under_file_limit(16, &["scene", "wall1d", "--csv", csv.to_str().unwrap()]);
+    assert!(!out.status.success(), "{:?}", out.status);
+    assert!(String::from_utf8_lossy(&out.stderr).contains("run.csv"));
+    assert_eq!(std::fs::read(&csv).unwrap(), b"old\n");
+    assert_eq!(names(&dir), ["run.csv"]);
+
+    // The same through the sweep's CSV, PNG and JSON: no file under a final name is truncated.
+    let sweep = dir.join("sweep");
+    let out = under_file_limit(
+        16,
+        &[
+            "sweep",
+            "--quiet",
+            "--nx",
+            "200",
+            "--ny",
+            "60",
+            "--duration",
+            "0.05",
+            "--out",
+            sweep.to_str().unwrap(),
+        ],
+    );
+    assert!(!out.status.success(), "{:?}", out.status);
+    for n in names(&sweep) {
+        assert!(!n.starts_with(".partial-"), "left behind: {n}");
+    }
+}
