@@ -129,15 +129,13 @@ pub fn samples(duration: f64, period: f64, parameter: &'static str) -> Result<us
 
 /// Cells of an `nx` by `ny` grid, at most [`MAX_GRID_CELLS`].
 pub fn grid_cells(nx: usize, ny: usize) -> Result<usize, LimitError> {
-    let n = (nx as u64).checked_mul(ny as u64).unwrap_or(u64::MAX);
+    let n = (nx as u64).saturating_mul(ny as u64);
     Ok(check("--nx * --ny", "grid cells", n, MAX_GRID_CELLS)? as usize)
 }
 
 /// Samples of a whole sweep of `cells` cells of `per_cell` samples, at most [`MAX_SWEEP_SAMPLES`].
 pub fn sweep_samples(cells: usize, per_cell: usize) -> Result<u64, LimitError> {
-    let n = (cells as u64)
-        .checked_mul(per_cell as u64)
-        .unwrap_or(u64::MAX);
+    let n = (cells as u64).saturating_mul(per_cell as u64);
     check(
         "--nx * --ny * --duration / --period",
         "samples in the sweep",
@@ -155,9 +153,7 @@ pub fn substeps(substeps: usize, samples: usize) -> Result<(), LimitError> {
         substeps as u64,
         MAX_SUBSTEPS,
     )?;
-    let n = (substeps as u64)
-        .checked_mul(samples as u64)
-        .unwrap_or(u64::MAX);
+    let n = (substeps as u64).saturating_mul(samples as u64);
     check(
         "--substeps * --duration / --period",
         "integration steps",
@@ -171,9 +167,7 @@ pub fn substeps(substeps: usize, samples: usize) -> Result<(), LimitError> {
 /// at most [`MAX_TABLE_BYTES`]); `parameter` names what sets the row count.
 pub fn rows(rows: usize, row_bytes: usize, parameter: &'static str) -> Result<(), LimitError> {
     check(parameter, "rows", rows as u64, MAX_ROWS)?;
-    let bytes = (rows as u64)
-        .checked_mul(row_bytes as u64)
-        .unwrap_or(u64::MAX);
+    let bytes = (rows as u64).saturating_mul(row_bytes as u64);
     check(parameter, "bytes of table", bytes, MAX_TABLE_BYTES)?;
     Ok(())
 }
