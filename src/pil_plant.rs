@@ -11,11 +11,11 @@ use wtdr_core::controller::{Method, Params, Sample};
 pub struct PilWall1d(Wall1dPlant);
 
 impl PilWall1d {
-    /// The plant of `p`, and the controller method and parameters it is rendered with,
+    /// The plant of `p` and the controller method and parameters it is rendered with,
     /// validated exactly as the scene validates them.
     pub fn new(p: &Wall1dParams) -> Result<(Self, Method, Params), String> {
-        let (plant, params) = Wall1dPlant::new(p).map_err(|e| e.to_string())?;
-        Ok((Self(plant), p.method.controller_method(), params))
+        let (plant, method, params) = Wall1dPlant::new(p).map_err(|e| e.to_string())?;
+        Ok((Self(plant), method, params))
     }
 }
 

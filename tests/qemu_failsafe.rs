@@ -37,11 +37,8 @@ const PRESS: Sample = Sample {
 /// Sets up the wall with watchdog `period_ms` and presses into it until the output is the
 /// spring's k x = 10^4 N/m * 3.5 mm = 35 N (no damping, the handle at rest).
 fn pressing(link: &mut Link, period_ms: u16) {
-    {
-        let (m, p) = wall();
-        link.set_params(m, &p)
-    }
-    .unwrap();
+    let (method, params) = wall();
+    link.set_params(method, &params).unwrap();
     link.set_watchdog(period_ms).unwrap();
     let mut force = 0.0;
     for _ in 0..5 {

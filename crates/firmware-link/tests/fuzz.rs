@@ -89,6 +89,8 @@ fn params(rng: &mut Rng) -> WireParams {
     let p = if rng.chance(2) {
         let d = TwoLinkParams::default();
         let mut t = d;
+        t.counts_per_radian = rng.around(1591.5);
+        t.shaft_angle_limit = rng.around(12.0);
         t.brake.max_torque = rng.around(d.brake.max_torque);
         t.brake.torque_per_amp = rng.around(d.brake.torque_per_amp);
         t.min_sin_elbow = rng.around(d.min_sin_elbow);
