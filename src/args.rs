@@ -343,6 +343,137 @@ impl WallFollowArgs {
     }
 }
 
+/// The options given on the command line (clap's ids: the field names), as opposed to those
+/// left at their defaults: an option the run does not use is an error only when it was given.
+#[derive(Clone, Debug, Default)]
+pub struct Given(Vec<String>);
+
+impl Given {
+    /// The options of `m` whose value came from the command line.
+    pub fn from_matches(m: &clap::ArgMatches) -> Self {
+        Self(
+            m.ids()
+                .filter(|id| {
+                    m.value_source(id.as_str()) == Some(clap::parser::ValueSource::CommandLine)
+                })
+                .map(|id| id.as_str().to_string())
+                .collect(),
+        )
+    }
+
+    /// Whether option `id` was given.
+    pub fn has(&self, id: &str) -> bool {
+        self.0.iter().any(|g| g == id)
+    }
+
+    /// An error if any of `ids` was given: it does not apply, for the reason `why`.
+    pub fn refuse(&self, ids: &[&str], why: &str) -> Result<(), String> {
+        match ids.iter().find(|id| self.has(id)) {
+            Some(id) => Err(format!("{} does not apply: {why}", flag(id))),
+            None => Ok(()),
+        }
+    }
+}
+
+/// The command-line spelling of option `id`.
+pub fn flag(id: &str) -> String {
+    match id {
+        "impedance" => "-b/--impedance".into(),
+        "stiffness" => "-k/--stiffness".into(),
+        "period" => "-T/--period".into(),
+        other => format!("--{}", other.replace('_', "-")),
+    }
+}
+
+/// Options of [`WallFollowArgs`] (clap ids).
+pub const WALL_FOLLOW_IDS: [&str; 15] = [
+    "normal_velocity",
+    "normal_cutoff",
+    "shaft_cutoff",
+    "brake_lag",
+    "brake_torque",
+    "press_force",
+    "grip_stiffness",
+    "grip_damping",
+    "hand_speed",
+    "release_time",
+    "counts_per_rev",
+    "mass_scale",
+    "anchor",
+    "substeps",
+    "no_hand_sensor",
+];
+
+/// Options of [`Wall1dArgs`] that `wall_follow` does not read (it has its own arm, hand and
+/// encoder): every one but the method, b, k, T and the wall damping.
+pub const WALL1D_ONLY_IDS: [&str; 16] = [
+    "delay",
+    "mass",
+    "damping",
+    "velocity",
+    "cutoff",
+    "integrator",
+    "counts_per_metre",
+    "position_limit",
+    "force_limit",
+    "hand_force",
+    "hand_stiffness",
+    "hand_damping",
+    "hand_mass",
+    "hand_setpoint",
+    "x0",
+    "v0",
+];
+
+impl Wall1dArgs {
+    /// An error naming the first option given that the `wall1d` run with these arguments does
+    /// not use.
+    pub fn check_applies(&self, given: &Given) -> Result<(), String> {
+        given.refuse(&WALL_FOLLOW_IDS, "it is a wall_follow option")?;
+        if !matches!(self.method, MethodArg::Wtdr) {
+            given.refuse(
+                &["impedance", "delay", "integrator"],
+                "only --method wtdr uses it",
+            )?;
+        }
+        if !matches!(self.velocity, Velocity::Filtered) {
+            given.refuse(&["cutoff"], "only --velocity filtered uses it")?;
+        }
+        if self.hand_stiffness.is_none() {
+            given.refuse(
+                &["hand_damping", "hand_mass", "hand_setpoint"],
+                "only the passive hand (--hand-stiffness) uses it",
+            )?;
+        } else if self.hand_setpoint.is_some() {
+            given.refuse(
+                &["hand_force"],
+                "with --hand-stiffness and --hand-setpoint the hand force follows from them",
+            )?;
+        }
+        Ok(())
+    }
+}
+
+impl WallFollowArgs {
+    /// An error naming the first option given that the `wall_follow` run does not use.
+    pub fn check_applies(&self, shared: &Wall1dArgs, given: &Given) -> Result<(), String> {
+        given.refuse(
+            &WALL1D_ONLY_IDS,
+            "wall_follow does not use it (it is a wall1d option)",
+        )?;
+        if !matches!(shared.method, MethodArg::Wtdr) {
+            given.refuse(&["impedance"], "only --method wtdr uses it")?;
+        }
+        if !matches!(self.normal_velocity, Velocity::Filtered) {
+            given.refuse(
+                &["normal_cutoff"],
+                "only --normal-velocity filtered uses it",
+            )?;
+        }
+        Ok(())
+    }
+}
+
 #[cfg(test)]
 mod tests {
     use super::*;

@@ -2,19 +2,21 @@
 //! host; every control step is computed by the firmware over a serial port (`--port`), by the
 //! firmware on QEMU (`--qemu`), or by the host's own controller (`--local`), in lock step.
 
-use crate::args::{Wall1dArgs, WallFollowArgs};
+use crate::args::{Given, Wall1dArgs, WallFollowArgs};
 use crate::pil_plant::PilWall1d;
 use clap::{Args, ValueEnum};
 use device_sim::{limits, Table};
+use firmware_link::device::Controller as DeviceController;
 use firmware_link::frame::{self, Frame, MAX_FRAME};
-use firmware_link::host::{firmware_elf, Link, LinkError, Qemu, DEFAULT_BAUD};
+use firmware_link::host::{describe, firmware_elf, Link, LinkError, Qemu, DEFAULT_BAUD};
 use firmware_link::pil::{self, Local, Run, Stepper};
 use firmware_link::wire::{
-    DeviceStatus, Request, Response, WireCommand, WireSample, WireTelemetry, WireTwoLinkTelemetry,
+    DeviceStatus, Request, Response, WireCommand, WireParams, WireSample, WireTelemetry,
+    WireTwoLinkTelemetry,
 };
 use std::path::PathBuf;
 use std::time::Duration;
-use wtdr_core::controller::{Command, Method, Params, Sample, Telemetry};
+use wtdr_core::controller::{Command, Config, Device, Method, Params, Sample, Telemetry};
 use wtdr_core::two_link::TwoLinkTelemetry;
 
 /// Scene, as the CLI names it.
@@ -61,14 +63,60 @@ pub struct PilArgs {
     pub csv: Option<PathBuf>,
 }
 
+/// The bounds every command from the controller must keep, checked on the host: a device that
+/// sends a non-finite or out-of-range output stops the run with a fault.
+#[derive(Clone, Copy, Debug)]
+struct OutputBounds {
+    /// 1-DOF: |force| at most this, N; two-link: each current in [0, this], A.
+    limit: f32,
+    two_link: bool,
+}
+
+impl OutputBounds {
+    fn of(p: &Params) -> Self {
+        match &p.device {
+            Device::OneDof(_) => Self {
+                limit: p.force_limit,
+                two_link: false,
+            },
+            Device::TwoLink(tl) => Self {
+                limit: tl.brake.max_current(),
+                two_link: true,
+            },
+        }
+    }
+
+    /// The command, or the fault that names the bad output.
+    fn check(&self, c: &Command) -> Result<(), String> {
+        for (i, &y) in c.output.iter().enumerate() {
+            let ok = if self.two_link {
+                (0.0..=self.limit).contains(&y)
+            } else {
+                y.is_finite() && y.abs() <= self.limit
+            };
+            if !ok {
+                let (what, range) = if self.two_link {
+                    ("brake current", format!("[0, {}] A", self.limit))
+                } else {
+                    ("force", format!("[-{0}, {0}] N", self.limit))
+                };
+                return Err(format!(
+                    "fault: the controller commanded {what} output[{i}] = {y}, outside {range}; run stopped"
+                ));
+            }
+        }
+        Ok(())
+    }
+}
+
 /// Where the control steps are computed, behind one [`Stepper`] whose errors are messages.
 enum Controller {
     /// The host's own controller.
     Local(Box<Local>),
-    /// The firmware on QEMU.
-    Qemu(Link, Qemu),
-    /// The firmware on a board.
-    Port(Link),
+    /// The firmware on QEMU, and the bounds of its commands.
+    Qemu(Link, Qemu, OutputBounds),
+    /// The firmware on a board, and the bounds of its commands.
+    Port(Link, OutputBounds),
 }
 
 impl Controller {
@@ -76,6 +124,12 @@ impl Controller {
     /// its name.
     fn open(args: &PilArgs, method: Method, p: &Params) -> Result<(Self, String), String> {
         if args.local {
+            // The device's own validation (as `--qemu` and `--port` meet it), through the wire
+            // parameters the device would receive, so the host controller runs only what a
+            // board would accept.
+            let wire: WireParams = (method, *p).into();
+            <Config as DeviceController>::configure(&wire)
+                .map_err(|e| format!("the device refuses the parameters: {}", describe(&e)))?;
             let local = Local::new(method, p).map_err(|e| e.to_string())?;
             Ok((Controller::Local(Box::new(local)), "host controller".into()))
         } else if args.qemu {
@@ -87,7 +141,7 @@ impl Controller {
             link.set_params(method, p)
                 .map_err(|e| in_qemu(&mut qemu, e))?;
             let name = format!("{} on QEMU ({})", info.board_name(), elf.display());
-            Ok((Controller::Qemu(link, qemu), name))
+            Ok((Controller::Qemu(link, qemu, OutputBounds::of(p)), name))
         } else if let Some(port) = &args.port {
             let mut link = Link::open(port, Duration::from_secs(1)).map_err(|e| e.to_string())?;
             let info = link
@@ -95,7 +149,7 @@ impl Controller {
                 .map_err(|e| e.to_string())?;
             link.set_params(method, p).map_err(|e| e.to_string())?;
             let name = format!("{} on {port}", info.board_name());
-            Ok((Controller::Port(link), name))
+            Ok((Controller::Port(link, OutputBounds::of(p)), name))
         } else {
             Err("choose where the controller runs: --port PATH, --qemu or --local".into())
         }
@@ -103,13 +157,13 @@ impl Controller {
 
     fn link_error(&mut self, e: LinkError) -> String {
         match self {
-            Controller::Qemu(_, qemu) => in_qemu(qemu, e),
+            Controller::Qemu(_, qemu, _) => in_qemu(qemu, e),
             _ => e.to_string(),
         }
     }
 
     fn report_link(&self) {
-        if let Controller::Qemu(link, _) | Controller::Port(link) = self {
+        if let Controller::Qemu(link, ..) | Controller::Port(link, _) = self {
             report_link(link);
         }
     }
@@ -124,9 +178,13 @@ impl Stepper for Controller {
                 let Ok(c) = l.step(sample);
                 return Ok(c);
             }
-            Controller::Qemu(link, _) | Controller::Port(link) => link.step(sample),
+            Controller::Qemu(link, _, bounds) | Controller::Port(link, bounds) => {
+                link.step(sample).map(|c| (c, *bounds))
+            }
         };
-        r.map_err(|e| self.link_error(e))
+        let (c, bounds) = r.map_err(|e| self.link_error(e))?;
+        bounds.check(&c)?;
+        Ok(c)
     }
 
     fn telemetry(&mut self) -> Result<Telemetry, String> {
@@ -135,7 +193,7 @@ impl Stepper for Controller {
                 let Ok(t) = l.telemetry();
                 return Ok(t);
             }
-            Controller::Qemu(link, _) | Controller::Port(link) => Stepper::telemetry(link),
+            Controller::Qemu(link, ..) | Controller::Port(link, _) => Stepper::telemetry(link),
         };
         r.map_err(|e| self.link_error(e))
     }
@@ -146,14 +204,21 @@ impl Stepper for Controller {
                 let Ok(t) = l.two_link_telemetry();
                 return Ok(t);
             }
-            Controller::Qemu(link, _) | Controller::Port(link) => link.two_link_telemetry(),
+            Controller::Qemu(link, ..) | Controller::Port(link, _) => link.two_link_telemetry(),
         };
         r.map_err(|e| self.link_error(e))
     }
 }
 
 /// Runs `wtdr pil`.
-pub fn run(args: &PilArgs) -> Result<(), String> {
+pub fn run(args: &PilArgs, given: &Given) -> Result<(), String> {
+    match args.scene {
+        Scene::Wall1d => args.wall1d.check_applies(given)?,
+        Scene::WallFollow => {
+            args.wall_follow.check_applies(&args.wall1d, given)?;
+            given.refuse(&["telemetry"], "wall_follow always reads the telemetry")?;
+        }
+    }
     if !(args.duration.is_finite() && args.duration > 0.0) {
         return Err(format!("--duration must be > 0 s, got {}", args.duration));
     }

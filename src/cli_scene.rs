@@ -1,7 +1,7 @@
 //! `wtdr scene`: run one scene (`wall1d`) with every parameter settable, write its table as CSV
 //! (`-` for stdout) and optionally a PNG chart. The scene flags are shared with `wtdr sweep`.
 
-use crate::args::{Wall1dArgs, WallFollowArgs};
+use crate::args::{Given, Wall1dArgs, WallFollowArgs};
 use clap::Args;
 use device_sim::wall1d::Wall1d;
 use device_sim::wall_follow::WallFollow;
@@ -37,7 +37,12 @@ pub struct SceneArgs {
 pub const SCENES: [&str; 2] = ["wall1d", "wall_follow"];
 
 /// Runs `wtdr scene`.
-pub fn run(a: &SceneArgs) -> Result<(), String> {
+pub fn run(a: &SceneArgs, given: &Given) -> Result<(), String> {
+    match a.scene.as_str() {
+        "wall1d" => a.wall1d.check_applies(given)?,
+        "wall_follow" => a.wall_follow.check_applies(&a.wall1d, given)?,
+        _ => {}
+    }
     // Bounds first: nothing is built or allocated for a run the limits refuse.
     if !(a.duration.is_finite() && a.duration > 0.0 && a.duration <= 3600.0) {
         return Err(format!(

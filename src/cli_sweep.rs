@@ -2,7 +2,7 @@
 //! and, where the loop is linear, by the spectral radius; PNG with the eq. (29) band or Colgate's
 //! bound overlaid, the grid as CSV, verdict counts as JSON.
 
-use crate::args::Wall1dArgs;
+use crate::args::{flag, Given, Wall1dArgs};
 use crate::progress::CellBar;
 use clap::{Args, ValueEnum};
 use device_sim::limits;
@@ -34,6 +34,17 @@ impl ParamArg {
             ParamArg::Mass => SweepParam::Mass,
             ParamArg::Stiffness => SweepParam::Stiffness,
             ParamArg::Period => SweepParam::Period,
+        }
+    }
+
+    /// The scene option (clap id) the sweep sets in every cell.
+    fn option_id(self) -> &'static str {
+        match self {
+            ParamArg::Ratio => "impedance",
+            ParamArg::Damping => "damping",
+            ParamArg::Mass => "mass",
+            ParamArg::Stiffness => "stiffness",
+            ParamArg::Period => "period",
         }
     }
 
@@ -102,6 +113,21 @@ pub struct SweepArgs {
     pub quiet: bool,
 }
 
+/// `--name` is the base of file names inside `--out`: one plain path component, no folder.
+fn check_file_name(name: &str) -> Result<(), String> {
+    let p = std::path::Path::new(name);
+    let plain = matches!(
+        p.components().collect::<Vec<_>>().as_slice(),
+        [std::path::Component::Normal(c)] if *c == std::ffi::OsStr::new(name)
+    );
+    if !plain || name.starts_with('.') {
+        return Err(format!(
+            "--name must be a file name without a folder (files go into --out), got '{name}'"
+        ));
+    }
+    Ok(())
+}
+
 fn parse_range(s: &str) -> Result<(f64, f64), String> {
     let (a, b) = s
         .split_once(',')
@@ -123,7 +149,8 @@ fn axis(p: ParamArg, range: Option<(f64, f64)>, n: usize, scale: Option<Scale>) 
 }
 
 /// Runs `wtdr sweep`.
-pub fn run(a: &SweepArgs) -> Result<(), String> {
+pub fn run(a: &SweepArgs, given: &Given) -> Result<(), String> {
+    a.base.check_applies(given)?;
     if a.nx == 0 || a.ny == 0 {
         return Err(format!(
             "the grid has zero cells (--nx {} --ny {})",
@@ -137,6 +164,19 @@ pub fn run(a: &SweepArgs) -> Result<(), String> {
     } else {
         ParamArg::Damping
     });
+    for (axis, p) in [("--x", x), ("--y", a.y)] {
+        let id = p.option_id();
+        if given.has(id) {
+            return Err(format!(
+                "{} does not apply: {axis} {} sweeps it",
+                flag(id),
+                p.param().name()
+            ));
+        }
+    }
+    if let Some(name) = &a.name {
+        check_file_name(name)?;
+    }
     let grid = Grid {
         base,
         x: axis(x, a.x_range, a.nx, a.x_scale),

@@ -1,6 +1,6 @@
 //! `wtdr`: reproduce the WTDR paper, analyse passivity bands, run scenes, talk to firmware.
 
-use clap::{Parser, Subcommand};
+use clap::{CommandFactory, FromArgMatches, Parser, Subcommand};
 use std::process::ExitCode;
 
 mod args;
@@ -39,13 +39,18 @@ enum Command {
 }
 
 fn main() -> ExitCode {
-    let cli = Cli::parse();
+    let matches = Cli::command().get_matches();
+    let cli = Cli::from_arg_matches(&matches).unwrap_or_else(|e| e.exit());
+    let given = matches
+        .subcommand()
+        .map(|(_, m)| args::Given::from_matches(m))
+        .unwrap_or_default();
     let result = match cli.command {
         Command::Band(args) => cli_band::run(&args),
         Command::Reproduce(args) => cli_reproduce::run(&args),
-        Command::Scene(args) => cli_scene::run(&args),
-        Command::Sweep(args) => cli_sweep::run(&args),
-        Command::Pil(args) => cli_pil::run(&args),
+        Command::Scene(args) => cli_scene::run(&args, &given),
+        Command::Sweep(args) => cli_sweep::run(&args, &given),
+        Command::Pil(args) => cli_pil::run(&args, &given),
         Command::Link(args) => cli_link::run(&args),
     };
     match result {
