@@ -199,6 +199,16 @@ impl Wall1dArgs {
                 }),
             },
         };
+        // The controller takes counts exactly in f32 (2^24) over the whole position range; the
+        // product is what is wrong, so the message names both factors.
+        let range_counts = self.counts_per_metre * self.position_limit;
+        if range_counts.is_finite() && range_counts > 16_777_216.0 {
+            return Err(format!(
+                "--counts-per-metre {} over --position-limit {} m is {range_counts:e} counts, \
+                 more than the 2^24 = 16777216 the controller's f32 holds exactly",
+                self.counts_per_metre, self.position_limit
+            ));
+        }
         let p = Wall1dParams {
             method,
             controller: Params {

@@ -78,6 +78,7 @@ pub fn run(a: &SceneArgs, given: &Given) -> Result<(), String> {
     )
     .map_err(|e| e.to_string())?;
     let table = record(scene.as_mut(), a.duration, a.every);
+    check_finite(&table)?;
     match a.csv.as_deref() {
         Some("-") => table
             .write_csv(std::io::stdout().lock())
@@ -136,6 +137,25 @@ pub fn run(a: &SceneArgs, given: &Given) -> Result<(), String> {
             table.last("f"),
             table.last("energy")
         );
+    }
+    Ok(())
+}
+
+/// An error naming the first non-finite value of `table`: a NaN or an infinity in a CSV is not a
+/// result (e.g. `-b 3e38` overflows the controller's f32).
+fn check_finite(table: &device_sim::Table) -> Result<(), String> {
+    for name in table.names() {
+        let Some(col) = table.column(name) else {
+            continue;
+        };
+        if let Some(i) = col.iter().position(|v| !v.is_finite()) {
+            return Err(format!(
+                "the run gives a non-finite {name} = {} at t = {} s (row {i}): no CSV written; \
+                 an input is too large for the controller's f32 or the run diverged",
+                col[i],
+                table.t()[i]
+            ));
+        }
     }
     Ok(())
 }

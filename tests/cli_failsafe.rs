@@ -194,3 +194,105 @@ fn a_write_that_fails_partway_leaves_no_partial_file_under_the_final_name() {
         assert!(!n.starts_with(".partial-"), "left behind: {n}");
     }
 }
+
+/// Options the run does not read, and values that make it meaningless, are errors naming the
+/// option (issue 10, "values silently ignored or accepted"; "errors that name the wrong thing").
+#[test]
+fn every_option_applies_or_is_refused_by_name() {
+    let d = scratch("options");
+    let escape = d.join("out");
+    let escape = escape.to_str().unwrap();
+    for (args, needles) in [
+        (
+            vec![
+                "scene",
+                "wall_follow",
+                "--method",
+                "wtdr",
+                "--delay",
+                "nan",
+                "--force-limit",
+                "-1",
+                "--x0",
+                "5",
+            ],
+            vec!["--delay", "does not apply"],
+        ),
+        (
+            vec!["scene", "wall_follow", "--method", "wtdr", "--x0", "5"],
+            vec!["--x0", "does not apply"],
+        ),
+        (
+            vec!["scene", "wall1d", "--cutoff", "nan"],
+            vec!["--cutoff", "filtered"],
+        ),
+        (
+            vec!["scene", "wall1d", "--hand-damping", "nan"],
+            vec!["--hand-damping", "--hand-stiffness"],
+        ),
+        (
+            vec!["scene", "wall1d", "--substeps", "3"],
+            vec!["--substeps", "wall_follow"],
+        ),
+        (
+            vec!["scene", "wall1d", "--method", "conventional", "-b", "40"],
+            vec!["--impedance", "wtdr"],
+        ),
+        (
+            vec!["sweep", "--quiet", "--out", escape, "-b", "30"],
+            vec!["--impedance", "sweeps it"],
+        ),
+        (
+            vec!["sweep", "--quiet", "--out", escape, "--name", "../escape"],
+            vec!["--name", "file name"],
+        ),
+        (
+            vec!["sweep", "--quiet", "--out", escape, "--name", "/tmp/escape"],
+            vec!["--name", "file name"],
+        ),
+        (
+            vec![
+                "pil",
+                "--local",
+                "--scene",
+                "wall_follow",
+                "--method",
+                "wtdr",
+                "--mass",
+                "2",
+            ],
+            vec!["--mass", "does not apply"],
+        ),
+        // f32 overflow in the wave variables: an error, not NaN in a CSV.
+        (
+            vec!["scene", "wall1d", "-b", "3e38", "--duration", "0.01"],
+            vec!["non-finite"],
+        ),
+        // The product of the two is wrong, so both are named (not "position limit" alone).
+        (
+            vec!["scene", "wall1d", "--counts-per-metre", "1e30"],
+            vec!["--counts-per-metre", "--position-limit", "16777216"],
+        ),
+        // 10 s at 1 ms is 10 000 samples: a whole number, too many for the 64-sample line.
+        (
+            vec!["scene", "wall1d", "--delay", "10"],
+            vec![
+                "10000 samples",
+                &wtdr_core::controller::MAX_DELAY_SAMPLES.to_string(),
+            ],
+        ),
+        // `--local` meets the device's validation, as `--qemu` does: b outside the band of eq. (29)
+        // (0.333 < b/(kT) < 3.58 at kT = 10 N·s/m) and a setting whose band it cannot check.
+        (
+            vec!["pil", "--local", "-b", "100"],
+            vec!["device refuses", "b = 100"],
+        ),
+        (
+            vec!["pil", "--local", "--velocity", "backward"],
+            vec!["device refuses", "Tustin"],
+        ),
+    ] {
+        refused(&args, &needles);
+    }
+    assert!(!d.join("escape.csv").exists() && !Path::new("/tmp/escape.csv").exists());
+}

@@ -232,8 +232,10 @@ pub fn delay_samples(delay: f64, period: f64) -> Result<usize, Error> {
         return Err(Error::Negative(Param::Delay));
     }
     let n = libm::round(delay / period);
-    // Tolerates the rounding of f32 inputs (1e-7 relative), not a fraction of a sample.
-    if libm::fabs(n * period - delay) > 1e-4 * period {
+    // Tolerates the rounding of f32 inputs (2^-24 relative on each of `delay` and `period`, so
+    // about 1.2e-7 of `delay` on `n * period`), not a fraction of a sample: without the term in
+    // `delay`, 10 s at an f32 1 ms period (10 000 samples) reads as "not whole".
+    if libm::fabs(n * period - delay) > 1e-4 * period + 2.5e-7 * delay {
         return Err(Error::DelayNotWholeSamples);
     }
     if n > (usize::MAX / 2) as f64 {
