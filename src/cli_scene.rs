@@ -12,6 +12,7 @@ use wtdr_report::reproduce::two_link::figure_chart;
 
 /// Arguments of `wtdr scene`.
 #[derive(Args, Debug)]
+#[command(after_help = STATUS_HELP)]
 pub struct SceneArgs {
     /// Scene name: wall1d, wall_follow.
     pub scene: String,
@@ -32,6 +33,15 @@ pub struct SceneArgs {
     #[arg(long)]
     pub png: Option<PathBuf>,
 }
+
+/// The `status` column, as `wtdr scene --help` documents it: the controller's flags
+/// ([`wtdr_core::controller::Status`]), their sum as an integer.
+pub const STATUS_HELP: &str = "\
+The `status` column holds the controller's flags of each sample, added as bits:
+  1  fault: the sample was refused (non-finite or out of range); the output is zero
+  2  saturated: the output was clipped to its limit (--force-limit, or the brake current)
+  4  contact: the device is in contact with the wall
+e.g. 6 = in contact and saturated; 0 = free motion, output as computed.";
 
 /// Scenes `wtdr scene` knows.
 pub const SCENES: [&str; 2] = ["wall1d", "wall_follow"];
@@ -80,9 +90,11 @@ pub fn run(a: &SceneArgs, given: &Given) -> Result<(), String> {
     let table = record(scene.as_mut(), a.duration, a.every);
     check_finite(&table)?;
     match a.csv.as_deref() {
-        Some("-") => table
-            .write_csv(std::io::stdout().lock())
-            .map_err(|e| format!("stdout: {e}"))?,
+        // A reader that stops early (`| head`) is not an error: end quietly, as Unix tools do.
+        Some("-") => match table.write_csv(std::io::stdout().lock()) {
+            Err(e) if e.kind() == std::io::ErrorKind::BrokenPipe => return Ok(()),
+            r => r.map_err(|e| format!("stdout: {e}"))?,
+        },
         Some(path) => table
             .write_csv_file(std::path::Path::new(path))
             .map_err(|e| format!("cannot write {path}: {e}"))?,

@@ -296,3 +296,53 @@ fn every_option_applies_or_is_refused_by_name() {
     }
     assert!(!d.join("escape.csv").exists() && !Path::new("/tmp/escape.csv").exists());
 }
+
+/// A reader that leaves early (`| head -1`) ends the run quietly with status 0, as Unix tools do,
+/// both for the CSV on stdout and for printed text.
+#[test]
+fn a_closed_pipe_on_stdout_ends_quietly_with_status_zero() {
+    use std::io::{BufRead, BufReader};
+    use std::process::Stdio;
+    for args in [
+        &["scene", "wall1d", "--duration", "20", "--csv", "-"][..],
+        &["band"][..],
+    ] {
+        let mut child = Command::new(env!("CARGO_BIN_EXE_wtdr"))
+            .args(args)
+            .stdout(Stdio::piped())
+            .stderr(Stdio::piped())
+            .spawn()
+            .unwrap();
+        let mut first = String::new();
+        BufReader::new(child.stdout.take().unwrap())
+            .read_line(&mut first)
+            .unwrap();
+        // The reader is dropped here: the next write meets a closed pipe.
+        let out = child.wait_with_output().unwrap();
+        assert!(!first.is_empty());
+        assert!(out.status.success(), "{args:?}: {:?}", out.status);
+        let err = String::from_utf8_lossy(&out.stderr);
+        assert!(
+            !err.contains("Broken pipe") && !err.contains("panicked"),
+            "{args:?}: {err}"
+        );
+    }
+}
+
+/// `wtdr scene --help` lists every flag bit of the `status` column with the value the controller
+/// uses for it.
+#[test]
+fn scene_help_documents_the_status_bits() {
+    use wtdr_core::controller::Status;
+    let help = String::from_utf8(wtdr(&["scene", "--help"]).stdout).unwrap();
+    for (bit, word) in [
+        (Status::FAULT, "fault"),
+        (Status::SATURATED, "saturated"),
+        (Status::CONTACT, "contact"),
+    ] {
+        assert!(
+            help.contains(&format!("{}  {word}", bit.0)),
+            "{word}: {help}"
+        );
+    }
+}
