@@ -3,7 +3,7 @@
 
 use crate::progress::CellBar;
 use clap::Args;
-use std::path::PathBuf;
+use std::path::{Path, PathBuf};
 use wtdr_report::reproduce::{run as reproduce, Options};
 
 /// Arguments of `wtdr reproduce`.
@@ -22,14 +22,33 @@ pub struct ReproduceArgs {
 
 /// Runs `wtdr reproduce`.
 pub fn run(a: &ReproduceArgs) -> Result<(), String> {
+    // Every file goes into a fresh folder beside --out, which replaces --out only once the whole
+    // run has succeeded: a failed run never leaves old and new files mixed.
+    let staging = sibling(&a.out, "partial")?;
+    if staging.exists() {
+        std::fs::remove_dir_all(&staging)
+            .map_err(|e| format!("cannot clear {}: {e}", staging.display()))?;
+    }
     let opts = if a.quick {
-        Options::quick(&a.out)
+        Options::quick(&staging)
     } else {
-        Options::full(&a.out)
+        Options::full(&staging)
     };
     let start = std::time::Instant::now();
     let bar = CellBar::new(!a.quiet);
-    let s = reproduce(&opts, &|done, total| bar.update(done, total)).map_err(|e| e.to_string())?;
+    let s = match reproduce(&opts, &|done, total| bar.update(done, total)) {
+        Ok(s) => s,
+        Err(e) => {
+            let incomplete = sibling(&a.out, "incomplete")?;
+            let _ = std::fs::remove_dir_all(&incomplete);
+            let kept = match std::fs::rename(&staging, &incomplete) {
+                Ok(()) => format!("the partial output is in {}", incomplete.display()),
+                Err(_) => format!("the partial output is in {}", staging.display()),
+            };
+            return Err(format!("{e}; {} is unchanged, {kept}", a.out.display()));
+        }
+    };
+    replace_dir(&staging, &a.out)?;
     println!(
         "eq. (29) band: {} < b/(kT) < {}",
         s["band"]["b_min_ratio"], s["band"]["b_max_ratio"]
@@ -46,5 +65,44 @@ pub fn run(a: &ReproduceArgs) -> Result<(), String> {
         a.out.display(),
         start.elapsed().as_secs_f64()
     );
+    Ok(())
+}
+
+/// `.NAME.TAG` beside `out` (same parent, so the renames stay on one file system).
+fn sibling(out: &Path, tag: &str) -> Result<PathBuf, String> {
+    let name = out
+        .file_name()
+        .ok_or_else(|| format!("--out {} has no folder name", out.display()))?;
+    let mut s = std::ffi::OsString::from(".");
+    s.push(name);
+    s.push(".");
+    s.push(tag);
+    Ok(out.with_file_name(s))
+}
+
+/// Puts the finished folder `fresh` in the place of `out`: the old `out` (if any) is moved
+/// aside first and removed only after the new one is in place.
+fn replace_dir(fresh: &Path, out: &Path) -> Result<(), String> {
+    let old = sibling(out, "old")?;
+    let _ = std::fs::remove_dir_all(&old);
+    let had_old = out.exists();
+    if had_old {
+        std::fs::rename(out, &old)
+            .map_err(|e| format!("cannot move {} aside: {e}", out.display()))?;
+    }
+    if let Err(e) = std::fs::rename(fresh, out) {
+        if had_old {
+            let _ = std::fs::rename(&old, out);
+        }
+        return Err(format!(
+            "cannot move {} to {}: {e}",
+            fresh.display(),
+            out.display()
+        ));
+    }
+    if had_old {
+        std::fs::remove_dir_all(&old)
+            .map_err(|e| format!("cannot remove {}: {e}", old.display()))?;
+    }
     Ok(())
 }

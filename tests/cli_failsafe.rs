@@ -346,3 +346,33 @@ fn scene_help_documents_the_status_bits() {
         );
     }
 }
+
+/// A reproduce that fails partway (a file-size limit) leaves an existing output folder exactly
+/// as it was, old files and all, and keeps what it wrote in a folder marked incomplete.
+#[test]
+fn a_failed_reproduce_leaves_the_old_folder_untouched() {
+    let dir = scratch("reproduce");
+    let out = dir.join("out");
+    std::fs::create_dir_all(&out).unwrap();
+    std::fs::write(out.join("fig5.csv"), b"good\n").unwrap();
+    std::fs::write(out.join("REPORT.md"), b"old report\n").unwrap();
+    let r = under_file_limit(
+        16,
+        &[
+            "reproduce",
+            "--quick",
+            "--quiet",
+            "--out",
+            out.to_str().unwrap(),
+        ],
+    );
+    assert!(!r.status.success(), "{:?}", r.status);
+    assert_eq!(names(&out), ["REPORT.md", "fig5.csv"]);
+    assert_eq!(std::fs::read(out.join("fig5.csv")).unwrap(), b"good\n");
+    assert_eq!(
+        std::fs::read(out.join("REPORT.md")).unwrap(),
+        b"old report\n"
+    );
+    assert!(dir.join(".out.incomplete").is_dir());
+    assert!(String::from_utf8_lossy(&r.stderr).contains("unchanged"));
+}
