@@ -4,6 +4,7 @@ use clap::{CommandFactory, FromArgMatches, Parser, Subcommand};
 use std::process::ExitCode;
 
 mod args;
+mod cli_app;
 mod cli_band;
 mod cli_link;
 mod cli_pil;
@@ -16,14 +17,17 @@ mod progress;
 
 /// Wave transformation with unit-delayed reflection (WTDR) for stable haptic rendering.
 #[derive(Parser)]
-#[command(name = "wtdr", version, about, arg_required_else_help = true)]
+#[command(name = "wtdr", version, about)]
 struct Cli {
+    /// With no command, the desktop app opens.
     #[command(subcommand)]
-    command: Command,
+    command: Option<Command>,
 }
 
 #[derive(Subcommand)]
 enum Command {
+    /// The desktop app (also what `wtdr` with no command opens).
+    App(cli_app::AppArgs),
     /// Passive range of the wave impedance b for a wall of stiffness k sampled at period T.
     Band(cli_band::BandArgs),
     /// Reproduce the paper's 1-DOF figures and numbers, stability maps, accuracy vs speed.
@@ -65,7 +69,11 @@ fn main() -> ExitCode {
         .subcommand()
         .map(|(_, m)| args::Given::from_matches(m))
         .unwrap_or_default();
-    let result = match cli.command {
+    let command = cli
+        .command
+        .unwrap_or_else(|| Command::App(cli_app::AppArgs::default()));
+    let result = match command {
+        Command::App(args) => cli_app::run(&args),
         Command::Band(args) => cli_band::run(&args),
         Command::Reproduce(args) => cli_reproduce::run(&args),
         Command::Scene(args) => cli_scene::run(&args, &given),
