@@ -1,6 +1,6 @@
 //! `wtdr`: reproduce the WTDR paper, analyse passivity bands, run scenes, talk to firmware.
 
-use clap::{Parser, Subcommand};
+use clap::{CommandFactory, FromArgMatches, Parser, Subcommand};
 use std::process::ExitCode;
 
 mod args;
@@ -45,8 +45,33 @@ enum Command {
     McuCost(cli_mcu_cost::McuCostArgs),
 }
 
+/// `println!` panics when stdout is a closed pipe (Rust ignores SIGPIPE): that is the reader
+/// leaving early (`wtdr band | head -1`), so the process ends quietly with status 0, as Unix tools
+/// do; any other panic keeps the default report.
+fn quiet_on_broken_pipe() {
+    let default = std::panic::take_hook();
+    std::panic::set_hook(Box::new(move |info| {
+        let msg = info
+            .payload()
+            .downcast_ref::<String>()
+            .map(String::as_str)
+            .or_else(|| info.payload().downcast_ref::<&str>().copied())
+            .unwrap_or("");
+        if msg.starts_with("failed printing to stdout") && msg.contains("Broken pipe") {
+            std::process::exit(0);
+        }
+        default(info);
+    }));
+}
+
 fn main() -> ExitCode {
-    let cli = Cli::parse();
+    quiet_on_broken_pipe();
+    let matches = Cli::command().get_matches();
+    let cli = Cli::from_arg_matches(&matches).unwrap_or_else(|e| e.exit());
+    let given = matches
+        .subcommand()
+        .map(|(_, m)| args::Given::from_matches(m))
+        .unwrap_or_default();
     let command = cli
         .command
         .unwrap_or_else(|| Command::App(cli_app::AppArgs::default()));
@@ -54,9 +79,9 @@ fn main() -> ExitCode {
         Command::App(args) => cli_app::run(&args),
         Command::Band(args) => cli_band::run(&args),
         Command::Reproduce(args) => cli_reproduce::run(&args),
-        Command::Scene(args) => cli_scene::run(&args),
-        Command::Sweep(args) => cli_sweep::run(&args),
-        Command::Pil(args) => cli_pil::run(&args),
+        Command::Scene(args) => cli_scene::run(&args, &given),
+        Command::Sweep(args) => cli_sweep::run(&args, &given),
+        Command::Pil(args) => cli_pil::run(&args, &given),
         Command::Link(args) => cli_link::run(&args),
         Command::McuCost(args) => cli_mcu_cost::run(&args),
     };
