@@ -152,6 +152,7 @@ impl App {
         }
     }
 
+    #[cfg_attr(target_arch = "wasm32", allow(dead_code))]
     fn export_csv(&mut self) {
         let s = self.shared.session();
         let mut written = Vec::new();
@@ -177,6 +178,7 @@ impl App {
         }
     }
 
+    #[cfg_attr(target_arch = "wasm32", allow(dead_code))]
     fn export_png(&mut self, ui: &Ui) {
         let path = self.export_dir.join("wtdr-app.png");
         let note = Arc::clone(&self.screenshot_note);
@@ -226,8 +228,13 @@ impl App {
             ui.horizontal(|ui| {
                 ui.selectable_value(&mut self.tab, Tab::Live, "Live");
                 ui.selectable_value(&mut self.tab, Tab::Map, "Stability map");
+                #[cfg(not(target_arch = "wasm32"))]
                 ui.selectable_value(&mut self.tab, Tab::Board, "Board");
+                #[cfg(target_arch = "wasm32")]
+                ui.label("Board (processor-in-the-loop): in the desktop app");
                 ui.separator();
+                // A page has no files to write to.
+                #[cfg(not(target_arch = "wasm32"))]
                 if ui
                     .button("Save CSV")
                     .on_hover_text("each run's history, the columns of `wtdr scene`")
@@ -235,6 +242,7 @@ impl App {
                 {
                     self.export_csv();
                 }
+                #[cfg(not(target_arch = "wasm32"))]
                 if ui
                     .button("Save PNG")
                     .on_hover_text("a screenshot of the window")

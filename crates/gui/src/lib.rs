@@ -11,6 +11,7 @@ pub mod app;
 pub mod driver;
 pub mod export;
 pub mod history;
+pub mod link;
 pub mod panels;
 pub mod presets;
 pub mod session;

@@ -275,6 +275,28 @@ const WALL_FOLLOW_FIELDS: &[Field] = &[
     ),
 ];
 
+/// Getter of one parameter field, in SI units.
+pub(crate) type FieldGet = fn(&SceneParams) -> f64;
+/// Setter of one parameter field, in SI units.
+pub(crate) type FieldSet = fn(&mut SceneParams, f64);
+
+/// The numeric fields the panel shows for `p`'s scene and hand model: key, getter and setter
+/// in SI units (the setup link, [`crate::link`], writes and reads the same keys).
+pub(crate) fn field_accessors(p: &SceneParams) -> Vec<(&'static str, FieldGet, FieldSet)> {
+    let fields: Vec<&Field> = match p.kind {
+        SceneKind::Wall1d => {
+            let mut f: Vec<&Field> = WALL1D_FIELDS.iter().collect();
+            match p.wall1d.hand {
+                Hand::Force(_) => f.push(&HAND_FORCE),
+                Hand::Impedance { .. } => f.extend(HAND_IMPEDANCE_FIELDS.iter()),
+            }
+            f
+        }
+        SceneKind::WallFollow => WALL_FOLLOW_FIELDS.iter().collect(),
+    };
+    fields.into_iter().map(|f| (f.key, f.get, f.set)).collect()
+}
+
 /// The passive band of `b` for the current `k`, `T`, estimator and delay.
 #[derive(Clone, Debug, PartialEq)]
 pub struct BandInfo {
@@ -339,6 +361,8 @@ pub struct ControlsPanel {
     /// The field being typed into.
     editing: Option<&'static str>,
     band: Option<(BandKey, BandInfo)>,
+    /// The setup as a link: copy and paste.
+    link: crate::link::LinkBox,
 }
 
 /// The text typed into field `key` once its edit ends (focus left it), if it differs from the
@@ -387,6 +411,8 @@ impl ControlsPanel {
         self.presets(ui, shared);
         ui.separator();
         self.parameters(ui, shared);
+        ui.separator();
+        self.link.ui(ui, shared);
         if let Some(m) = &shared.message {
             ui.separator();
             let color = if m.error {
