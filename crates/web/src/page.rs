@@ -1,8 +1,10 @@
-//! The page side: start the app on a canvas, keep the URL fragment and the setup in step, and
-//! leave the frame count and the simulated time on the canvas for tests.
+//! The page side: start the app on a canvas, keep the URL fragment and the setup in step,
+//! read the viewer's flags from the query (`?play`, `?speed=fastest`), and leave the frame
+//! count and the simulated time on the canvas for tests.
 
 use wasm_bindgen::prelude::*;
 use wtdr_gui::link::{self, Setup};
+use wtdr_gui::session::Speed;
 use wtdr_gui::{App, Shared};
 
 /// The app with the page around it.
@@ -38,6 +40,21 @@ impl WebApp {
         let fragment = location_fragment();
         if !fragment.is_empty() {
             load(&mut app.shared, &fragment);
+        }
+        // The query is for the viewer, not the setup: `?play` starts playing,
+        // `?speed=fastest` runs as fast as the frame's work budget allows.
+        let query = window()
+            .and_then(|w| w.location().search().ok())
+            .unwrap_or_default();
+        let flags: Vec<&str> = query.trim_start_matches('?').split('&').collect();
+        {
+            let mut s = app.shared.session();
+            if flags.contains(&"speed=fastest") {
+                s.set_speed(Speed::Fastest);
+            }
+            if flags.contains(&"play") {
+                s.play();
+            }
         }
         Self {
             app,
