@@ -102,15 +102,37 @@ fn http(port: u16, method: &str, path: &str, body: Option<&Value>) -> Value {
     let mut s = TcpStream::connect(("127.0.0.1", port)).expect("chromedriver listens");
     s.set_read_timeout(Some(Duration::from_secs(120))).unwrap();
     let req = format!(
-        "{method} {path} HTTP/1.0\r\nHost: 127.0.0.1:{port}\r\nContent-Type: application/json\r\nContent-Length: {}\r\n\r\n{body}",
+        "{method} {path} HTTP/1.1\r\nHost: 127.0.0.1:{port}\r\nContent-Type: application/json\r\nContent-Length: {}\r\nConnection: close\r\n\r\n{body}",
         body.len()
     );
     s.write_all(req.as_bytes()).unwrap();
+    // chromedriver keeps the connection open: read the head, then Content-Length bytes.
     let mut resp = Vec::new();
-    s.read_to_end(&mut resp).expect("a WebDriver reply");
-    let text = String::from_utf8_lossy(&resp);
-    let json = text.split_once("\r\n\r\n").map(|(_, b)| b).unwrap_or("");
-    serde_json::from_str(json).unwrap_or_else(|e| panic!("{method} {path}: {e}: {text}"))
+    let mut chunk = [0u8; 65536];
+    let (head_end, length) = loop {
+        let n = s.read(&mut chunk).expect("a WebDriver reply");
+        assert!(
+            n > 0,
+            "{method} {path}: chromedriver closed without a reply"
+        );
+        resp.extend_from_slice(&chunk[..n]);
+        if let Some(i) = resp.windows(4).position(|w| w == b"\r\n\r\n") {
+            let head = String::from_utf8_lossy(&resp[..i]).to_ascii_lowercase();
+            let length = head
+                .lines()
+                .find_map(|l| l.strip_prefix("content-length:"))
+                .and_then(|v| v.trim().parse::<usize>().ok())
+                .unwrap_or_else(|| panic!("{method} {path}: no Content-Length: {head}"));
+            break (i + 4, length);
+        }
+    };
+    while resp.len() < head_end + length {
+        let n = s.read(&mut chunk).expect("the reply's body");
+        assert!(n > 0, "{method} {path}: reply cut short");
+        resp.extend_from_slice(&chunk[..n]);
+    }
+    let json = String::from_utf8_lossy(&resp[head_end..head_end + length]);
+    serde_json::from_str(&json).unwrap_or_else(|e| panic!("{method} {path}: {e}: {json}"))
 }
 
 fn executable(name: &str) -> Option<PathBuf> {
@@ -141,7 +163,10 @@ impl Driver {
             .expect("chromedriver starts");
         let start = Instant::now();
         while TcpStream::connect(("127.0.0.1", port)).is_err() {
-            assert!(start.elapsed() < Duration::from_secs(20), "chromedriver did not listen");
+            assert!(
+                start.elapsed() < Duration::from_secs(20),
+                "chromedriver did not listen"
+            );
             std::thread::sleep(Duration::from_millis(100));
         }
         let caps = json!({"capabilities": {"alwaysMatch": {
@@ -274,9 +299,10 @@ fn decode_png(bytes: &[u8]) -> (u32, u32, Vec<[u8; 4]>) {
 #[ignore = "needs chromium and chromium-driver (apt) and builds the wasm; run with --ignored"]
 fn the_web_page_draws_plays_and_takes_a_setup_from_its_link() {
     // A missing browser fails here, before the build.
-    drop(executable("chromedriver").expect(
-        "chromedriver is not installed: apt-get install chromium chromium-driver",
-    ));
+    drop(
+        executable("chromedriver")
+            .expect("chromedriver is not installed: apt-get install chromium chromium-driver"),
+    );
     let dir = page_dir();
     let port = serve(dir);
     let driver = Driver::start();
@@ -296,10 +322,14 @@ fn the_web_page_draws_plays_and_takes_a_setup_from_its_link() {
 
     // Space plays: a real key press on the focused canvas.
     driver.script("document.getElementById('wtdr').focus();");
-    let key = |k: &str| json!({"type": "key", "id": "keyboard", "actions": [
-        {"type": "keyDown", "value": k}, {"type": "keyUp", "value": k}]});
+    let key = |k: &str| {
+        json!({"type": "key", "id": "keyboard", "actions": [
+        {"type": "keyDown", "value": k}, {"type": "keyUp", "value": k}]})
+    };
     driver.call("POST", "/actions", Some(json!({"actions": [key(" ")]})));
-    driver.wait_for("playing", Duration::from_secs(10), |d| d.attr("playing") == "1");
+    driver.wait_for("playing", Duration::from_secs(10), |d| {
+        d.attr("playing") == "1"
+    });
     let t0 = driver.number("time");
     std::thread::sleep(Duration::from_secs(3));
     let t1 = driver.number("time");
@@ -346,7 +376,12 @@ fn the_web_page_draws_plays_and_takes_a_setup_from_its_link() {
     assert_eq!(shown.params.kind.name(), "wall1d");
     assert_eq!((shown.methods[0].name(), shown.compare), ("tdpa", false));
     assert_eq!(
-        (c.wave_impedance, c.stiffness, c.period, shown.params.wall1d.mass),
+        (
+            c.wave_impedance,
+            c.stiffness,
+            c.period,
+            shown.params.wall1d.mass
+        ),
         (20.0, 5000.0, 0.0005, 0.5)
     );
     let address = driver.script("return location.hash;");
@@ -368,7 +403,11 @@ fn the_web_page_draws_plays_and_takes_a_setup_from_its_link() {
     driver.wait_for("a fresh page playing", Duration::from_secs(90), |d| {
         d.attr("playing") == "1" && d.number("frame") >= 10.0
     });
-    let (n0, f0, at0) = (driver.number("samples"), driver.number("frame"), Instant::now());
+    let (n0, f0, at0) = (
+        driver.number("samples"),
+        driver.number("frame"),
+        Instant::now(),
+    );
     std::thread::sleep(Duration::from_secs(5));
     let (n1, f1, dt) = (
         driver.number("samples"),
