@@ -276,13 +276,14 @@ const WALL_FOLLOW_FIELDS: &[Field] = &[
 ];
 
 /// Getter of one parameter field, in SI units.
-pub(crate) type FieldGet = fn(&SceneParams) -> f64;
+pub type FieldGet = fn(&SceneParams) -> f64;
 /// Setter of one parameter field, in SI units.
-pub(crate) type FieldSet = fn(&mut SceneParams, f64);
+pub type FieldSet = fn(&mut SceneParams, f64);
 
 /// The numeric fields the panel shows for `p`'s scene and hand model: key, getter and setter
-/// in SI units (the setup link, [`crate::link`], writes and reads the same keys).
-pub(crate) fn field_accessors(p: &SceneParams) -> Vec<(&'static str, FieldGet, FieldSet)> {
+/// in SI units (the setup link, [`crate::link`], writes and reads the same keys:
+/// `tests/link.rs` checks it).
+pub fn field_accessors(p: &SceneParams) -> Vec<(&'static str, FieldGet, FieldSet)> {
     let fields: Vec<&Field> = match p.kind {
         SceneKind::Wall1d => {
             let mut f: Vec<&Field> = WALL1D_FIELDS.iter().collect();
