@@ -15,8 +15,10 @@ fn the_link_keys_are_the_controls_keys() {
         stiffness: 200.0,
         setpoint: 0.015,
     };
-    let mut wf = SceneParams::default();
-    wf.kind = SceneKind::WallFollow;
+    let wf = SceneParams {
+        kind: SceneKind::WallFollow,
+        ..SceneParams::default()
+    };
     for p in [SceneParams::default(), impedance, wf] {
         let panel: Vec<(&str, f64)> = field_accessors(&p)
             .iter()
