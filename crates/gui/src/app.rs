@@ -8,6 +8,7 @@ use egui::{Key, Ui};
 
 use crate::driver::{advance_within, WORK_BUDGET};
 use crate::export;
+#[cfg(not(target_arch = "wasm32"))]
 use crate::panels::board::BoardPanel;
 use crate::panels::controls::ControlsPanel;
 use crate::panels::map::MapPanel;
@@ -40,6 +41,7 @@ pub struct App {
     /// The stability map.
     pub map: MapPanel,
     /// The board panel.
+    #[cfg(not(target_arch = "wasm32"))]
     pub board: BoardPanel,
     /// The central view shown.
     pub tab: Tab,
@@ -70,6 +72,7 @@ impl App {
             plots: PlotsPanel::default(),
             top_view: TopView::default(),
             map: MapPanel::default(),
+            #[cfg(not(target_arch = "wasm32"))]
             board: BoardPanel::default(),
             tab: Tab::Live,
             export_dir: PathBuf::from("."),
@@ -149,6 +152,7 @@ impl App {
         }
     }
 
+    #[cfg_attr(target_arch = "wasm32", allow(dead_code))]
     fn export_csv(&mut self) {
         let s = self.shared.session();
         let mut written = Vec::new();
@@ -174,6 +178,7 @@ impl App {
         }
     }
 
+    #[cfg_attr(target_arch = "wasm32", allow(dead_code))]
     fn export_png(&mut self, ui: &Ui) {
         let path = self.export_dir.join("wtdr-app.png");
         let note = Arc::clone(&self.screenshot_note);
@@ -223,8 +228,13 @@ impl App {
             ui.horizontal(|ui| {
                 ui.selectable_value(&mut self.tab, Tab::Live, "Live");
                 ui.selectable_value(&mut self.tab, Tab::Map, "Stability map");
+                #[cfg(not(target_arch = "wasm32"))]
                 ui.selectable_value(&mut self.tab, Tab::Board, "Board");
+                #[cfg(target_arch = "wasm32")]
+                ui.label("Board (processor-in-the-loop): in the desktop app");
                 ui.separator();
+                // A page has no files to write to.
+                #[cfg(not(target_arch = "wasm32"))]
                 if ui
                     .button("Save CSV")
                     .on_hover_text("each run's history, the columns of `wtdr scene`")
@@ -232,6 +242,7 @@ impl App {
                 {
                     self.export_csv();
                 }
+                #[cfg(not(target_arch = "wasm32"))]
                 if ui
                     .button("Save PNG")
                     .on_hover_text("a screenshot of the window")
@@ -253,7 +264,10 @@ impl App {
                 self.plots.ui(ui, &mut self.shared);
             }
             Tab::Map => self.map.ui(ui, &mut self.shared),
+            #[cfg(not(target_arch = "wasm32"))]
             Tab::Board => self.board.ui(ui, &mut self.shared),
+            #[cfg(target_arch = "wasm32")]
+            Tab::Board => {}
         });
     }
 }

@@ -8,10 +8,12 @@
 //! `wtdr-core`: the app holds no formula of its own.
 
 pub mod app;
+#[cfg(not(target_arch = "wasm32"))]
 pub mod board;
 pub mod driver;
 pub mod export;
 pub mod history;
+pub mod link;
 pub mod panels;
 pub mod presets;
 pub mod session;
