@@ -81,21 +81,60 @@ impl History {
         }
     }
 
-    fn row(&self, i: usize) -> &[f64] {
+    /// Row `i` (0 = oldest) without the bounds check: time first, then the values.
+    fn slot_row(&self, i: usize) -> &[f64] {
         let slot = (self.head + i) % self.capacity;
         &self.data[slot * self.width..(slot + 1) * self.width]
     }
 
+    /// Row `i` (0 = oldest): time first, then the values; `None` past the newest row.
+    pub fn row(&self, i: usize) -> Option<&[f64]> {
+        (i < self.len).then(|| self.slot_row(i))
+    }
+
     /// The newest row: its time and values.
     pub fn latest(&self) -> Option<(f64, &[f64])> {
-        let r = self.row(self.len.checked_sub(1)?);
+        let r = self.slot_row(self.len.checked_sub(1)?);
         Some((r[0], &r[1..]))
+    }
+
+    /// Index of the first row with time `>= t` (the rows are in time order).
+    pub fn first_at_or_after(&self, t: f64) -> usize {
+        let (mut lo, mut hi) = (0, self.len);
+        while lo < hi {
+            let mid = (lo + hi) / 2;
+            if self.slot_row(mid)[0] < t {
+                lo = mid + 1;
+            } else {
+                hi = mid;
+            }
+        }
+        lo
+    }
+
+    /// Points `[t, value of column index col]` from row `from` on, at most about `max_points`
+    /// of them (every n-th row, always including the newest): what a live plot draws.
+    pub fn points(&self, col: usize, from: usize, max_points: usize) -> Vec<[f64; 2]> {
+        let n = self.len.saturating_sub(from);
+        if n == 0 || col + 1 >= self.width {
+            return Vec::new();
+        }
+        let stride = n.div_ceil(max_points.max(1)).max(1);
+        let point = |i: usize| {
+            let r = self.slot_row(i);
+            [r[0], r[col + 1]]
+        };
+        let mut out: Vec<[f64; 2]> = (from..self.len).step_by(stride).map(point).collect();
+        if (n - 1) % stride != 0 {
+            out.push(point(self.len - 1));
+        }
+        out
     }
 
     /// Every row held, oldest first: time and values.
     pub fn rows(&self) -> impl ExactSizeIterator<Item = (f64, &[f64])> + '_ {
         (0..self.len).map(|i| {
-            let r = self.row(i);
+            let r = self.slot_row(i);
             (r[0], &r[1..])
         })
     }
@@ -104,7 +143,7 @@ impl History {
     pub fn column(&self, name: &str) -> Option<impl ExactSizeIterator<Item = (f64, f64)> + '_> {
         let c = self.names.iter().position(|n| n == name)? + 1;
         Some((0..self.len).map(move |i| {
-            let r = self.row(i);
+            let r = self.slot_row(i);
             (r[0], r[c])
         }))
     }

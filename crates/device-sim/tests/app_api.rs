@@ -438,3 +438,29 @@ fn presets_are_the_figure_scenes() {
         assert!(p.build().is_ok(), "{}", p.name);
     }
 }
+
+#[test]
+fn full_history_keeps_the_newest_rows_in_order_and_finds_a_time() {
+    let mut h = History::new(&["v"], 3).unwrap();
+    for k in 0..5 {
+        h.push(k as f64, &[10.0 * k as f64]);
+    }
+    assert_eq!(h.len(), 3);
+    let times: Vec<f64> = (0..3).map(|i| h.row(i).unwrap()[0]).collect();
+    assert_eq!(times, [2.0, 3.0, 4.0]);
+    assert!(h.row(3).is_none());
+    assert_eq!(h.latest(), Some((4.0, &[40.0][..])));
+    assert_eq!(h.first_at_or_after(3.0), 1);
+}
+
+#[test]
+fn decimated_history_points_end_at_the_newest_row() {
+    let mut h = History::new(&["v"], 100).unwrap();
+    for k in 0..100 {
+        h.push(k as f64, &[k as f64]);
+    }
+    let p = h.points(0, 0, 7);
+    assert!(p.len() <= 9);
+    assert_eq!(*p.last().unwrap(), [99.0, 99.0]);
+    assert_eq!(p[0], [0.0, 0.0]);
+}

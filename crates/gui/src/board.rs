@@ -17,7 +17,7 @@ use firmware_link::pil::{quantile, Stepper};
 use serialport::SerialPort;
 use wtdr_core::controller::{Method, Params};
 
-use crate::history::History;
+use device_sim::History;
 
 /// Longest wait for one reply.
 pub const REPLY_TIMEOUT: Duration = Duration::from_secs(2);
@@ -111,7 +111,7 @@ impl Board {
                 steps: 0,
                 sim_time: 0.0,
             },
-            history: History::new(COLUMNS.len(), 1),
+            history: History::new(COLUMNS, 1).expect("a history of one row is valid"),
             columns: COLUMNS,
         }));
         let (orders, rx) = std::sync::mpsc::channel();
@@ -332,7 +332,7 @@ fn pil(
     let columns = scene.columns();
     {
         let mut s = lock(status);
-        s.history = History::new(columns.len(), HISTORY_ROWS);
+        s.history = History::new(columns, HISTORY_ROWS).map_err(|e| e.to_string())?;
         s.columns = columns;
         s.status.steps = 0;
         s.status.sim_time = 0.0;

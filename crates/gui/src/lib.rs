@@ -12,7 +12,6 @@ pub mod app;
 pub mod board;
 pub mod driver;
 pub mod export;
-pub mod history;
 pub mod link;
 pub mod panels;
 pub mod presets;

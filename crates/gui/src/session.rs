@@ -12,7 +12,7 @@ use device_sim::Scene;
 use glam::DVec2;
 use wtdr_core::Error;
 
-use crate::history::History;
+use device_sim::History;
 
 /// Which scene runs.
 #[derive(Clone, Copy, Debug, PartialEq, Eq)]
@@ -186,7 +186,7 @@ impl Run {
             kind: params.kind,
             plant,
             row: vec![0.0; n],
-            history: History::new(n, capacity),
+            history: History::new(params.kind.columns(), capacity.max(1))?,
         })
     }
 
@@ -261,7 +261,7 @@ impl Run {
     /// Value of column `name` in the newest row.
     pub fn last(&self, name: &str) -> Option<f64> {
         let c = self.column(name)?;
-        self.history.last().map(|r| r[c + 1])
+        self.history.latest().map(|(_, r)| r[c])
     }
 
     /// The sample the last step wrote, typed and with units.
@@ -365,8 +365,8 @@ impl Session {
     pub fn samples(&self) -> u64 {
         self.runs.first().map_or(0, |r| {
             r.history
-                .last()
-                .map_or(0, |row| (row[0] / self.period()).round() as u64 + 1)
+                .latest()
+                .map_or(0, |(t, _)| (t / self.period()).round() as u64 + 1)
         })
     }
 

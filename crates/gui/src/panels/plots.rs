@@ -143,7 +143,7 @@ impl PlotsPanel {
             return;
         };
         let kind = first.kind();
-        let t_end = first.history().last().map_or(0.0, |r| r[0]);
+        let t_end = first.history().latest().map_or(0.0, |(t, _)| t);
         let t_start = t_end - self.window;
         for (ri, run) in s.runs().iter().enumerate() {
             let h = run.history();
