@@ -1,5 +1,6 @@
-//! `wtdr reproduce --out DIR`: the paper's 1-DOF figures (5, 8, 9a, 9b) as PNG + CSV, the
-//! stability maps, accuracy against speed, `summary.json` and `REPORT.md`.
+//! `wtdr reproduce --out DIR`: the paper's 1-DOF figures (5, 8, 9a, 9b, eq. (29)), the
+//! stability maps and accuracy against speed, the two-link figures (12, 14) with the anchoring
+//! and robustness sweeps, as PNG + CSV, with `summary.json` and `REPORT.md`.
 
 use crate::progress::CellBar;
 use clap::Args;

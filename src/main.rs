@@ -31,7 +31,8 @@ enum Command {
     App(cli_app::AppArgs),
     /// Passive range of the wave impedance b for a wall of stiffness k sampled at period T.
     Band(cli_band::BandArgs),
-    /// Reproduce the paper's 1-DOF figures and numbers, stability maps, accuracy vs speed.
+    /// Reproduce the paper: the 1-DOF wall (figs. 5, 8, 9a, 9b, eq. (29), stability maps,
+    /// accuracy vs speed) and the two-link device (figs. 12, 14), with REPORT.md.
     Reproduce(cli_reproduce::ReproduceArgs),
     /// Run one scene and write its table as CSV.
     Scene(cli_scene::SceneArgs),

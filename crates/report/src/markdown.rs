@@ -18,7 +18,11 @@ pub enum Verdict {
 }
 
 impl Verdict {
-    fn text(self) -> &'static str {
+    /// Every verdict, in the order the tally lists them.
+    pub const ALL: [Verdict; 3] = [Verdict::Matches, Verdict::Differs, Verdict::New];
+
+    /// The word the report uses.
+    pub fn text(self) -> &'static str {
         match self {
             Verdict::Matches => "matches",
             Verdict::Differs => "differs",
@@ -89,11 +93,44 @@ impl Report {
         &self.rows
     }
 
-    /// Renders the report as Markdown.
+    /// How many rows carry `verdict`.
+    pub fn count(&self, verdict: Verdict) -> usize {
+        self.rows.iter().filter(|r| r.verdict == verdict).count()
+    }
+
+    /// Renders the report as Markdown: the title, the provenance line, the introduction, the
+    /// tally of verdicts with the rows that differ, the table, then the sections.
     pub fn to_markdown(&self) -> String {
         let mut s = String::new();
-        let _ = writeln!(s, "# {}\n\n{}\n", self.title, self.intro);
+        let _ = writeln!(s, "# {}\n\n{}\n\n{}\n", self.title, provenance_line(), self.intro);
         if !self.rows.is_empty() {
+            let _ = writeln!(
+                s,
+                "**At a glance:** of {} rows, {} {} the paper, {} {} from it, and {} {} not in \
+                 the paper. A row *matches* when the reproduced number agrees with the printed \
+                 one within the tolerance its line states, *differs* when it does not, and is \
+                 *not in the paper* when the paper gives no number to compare with.\n",
+                self.rows.len(),
+                self.count(Verdict::Matches),
+                if self.count(Verdict::Matches) == 1 { "matches" } else { "match" },
+                self.count(Verdict::Differs),
+                if self.count(Verdict::Differs) == 1 { "differs" } else { "differ" },
+                self.count(Verdict::New),
+                if self.count(Verdict::New) == 1 { "is" } else { "are" },
+            );
+            let differing: Vec<&Row> =
+                self.rows.iter().filter(|r| r.verdict == Verdict::Differs).collect();
+            if !differing.is_empty() {
+                s.push_str("Where the reproduction differs from the paper:\n\n");
+                for r in differing {
+                    let _ = writeln!(
+                        s,
+                        "- **{}**: paper {}, reproduced {}. {}",
+                        r.quantity, r.paper, r.reproduced, r.why
+                    );
+                }
+                s.push('\n');
+            }
             s.push_str("## The paper's numbers beside the reproduced ones\n\n");
             s.push_str(
                 "| quantity | paper | reproduced | verdict | why |\n|---|---|---|---|---|\n",
@@ -121,6 +158,17 @@ impl Report {
     pub fn write(&self, path: &Path) -> io::Result<()> {
         write_atomic(path, self.to_markdown().as_bytes())
     }
+}
+
+/// The version and commit this report was built from (the commit by `git describe` at build
+/// time, `-modified` when the checkout had uncommitted changes).
+pub fn provenance() -> (&'static str, &'static str) {
+    (env!("CARGO_PKG_VERSION"), env!("WTDR_COMMIT"))
+}
+
+fn provenance_line() -> String {
+    let (version, commit) = provenance();
+    format!("*Produced by `wtdr reproduce`, wtdr {version}, commit {commit}.*")
 }
 
 fn cell(s: &str) -> String {

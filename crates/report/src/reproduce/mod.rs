@@ -86,6 +86,11 @@ pub fn run(opts: &Options, progress: Progress<'_>) -> Result<Value, Error> {
     let two_link = two_link::reproduce(out, &mut report)?;
     if let Some(map) = summary.as_object_mut() {
         map.extend(two_link);
+        let (version, commit) = crate::markdown::provenance();
+        map.insert(
+            "provenance".into(),
+            serde_json::json!({ "tool": "wtdr reproduce", "version": version, "commit": commit }),
+        );
     }
     let (json, md) = (out.join("summary.json"), out.join("REPORT.md"));
     write_summary(&json, &summary).map_err(write_error(&json))?;

@@ -558,11 +558,13 @@ fn build_report(i: &ReportInputs<'_>) -> Report {
     let c = &i.base.controller;
     let cpm = i.base.counts_per_metre() as f64;
     let mut r = Report::new(
-        "WTDR reproduction report",
+        "WTDR reproduction report: the 1-DOF virtual wall and the two-link brake device",
         format!(
             "Lee, Cho, Kim, Song (2006), *Haptic interface through wave transformation using \
-             delayed reflection*, 1-DOF part. Produced by `wtdr reproduce`; every number below is \
-             in `summary.json` (SI units) and every figure has its CSV beside it. Scene: m_d = {} \
+             delayed reflection*: the 1-DOF wall (figs. 5, 8, 9a, 9b, eq. (29), stability maps, \
+             accuracy against speed) and the two-link passive brake device following a wall \
+             (figs. 12 and 14, the anchoring, robustness). Every number below is in \
+             `summary.json` (SI units) and every figure has its CSV beside it. 1-DOF scene: m_d = {} \
              kg, f_h = {F_H} N constant, wall k = {} kN/m at x = {} (fig. 5's caption; the text's \
              5 kN/m at 10 kHz disagrees with it), T = {} ms, device at rest on the surface at \
              t = 0, exact zero-order-hold integration, encoder {cpm:.1e} counts/m ({} nm) over \
