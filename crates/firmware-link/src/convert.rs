@@ -11,7 +11,7 @@ use crate::device::Controller;
 use crate::wire::*;
 use wtdr_core::brake::{BrakeDrive, Mode, StickSlip};
 use wtdr_core::controller::{
-    Command, Config, Device, Method, OneDofParams, Params, Sample, State, Status, Telemetry,
+    Command, Config, Device, Method, OneDofParams, Params, Sample, State, Telemetry,
 };
 use wtdr_core::kinematics::{CoupledTendon, TwoLink};
 use wtdr_core::passivity::q_max_closed_form;
@@ -20,124 +20,89 @@ use wtdr_core::velocity::Estimator;
 use wtdr_core::wall::Integrator;
 use wtdr_core::Error;
 
-/// `From` both ways between a core enum and its wire mirror with the same unit variants: the
-/// exhaustive matches make a variant added on one side a compile error until it is mirrored.
+/// `From` both ways between a core enum and its wire mirror with the same variants: unit
+/// variants, variants with one value (`Variant(binding)`) and variants with named fields
+/// (`Variant { field }`), each value converting with `Into`. The exhaustive matches make a
+/// variant added on one side a compile error until it is mirrored.
 macro_rules! mirror_enum {
-    ($core:ident <=> $wire:ident { $($v:ident),+ $(,)? }) => {
-        impl From<$core> for $wire {
-            fn from(x: $core) -> Self {
+    ($core:ident <=> $wire:ident {
+        $($v:ident $(($t:ident))? $({ $($s:ident),+ })?),+ $(,)?
+    }) => {
+        mirror_enum!(@one $core => $wire { $($v $(($t))? $({ $($s),+ })?),+ });
+        mirror_enum!(@one $wire => $core { $($v $(($t))? $({ $($s),+ })?),+ });
+    };
+    (@one $from:ident => $to:ident { $($v:ident $(($t:ident))? $({ $($s:ident),+ })?),+ }) => {
+        impl From<$from> for $to {
+            fn from(x: $from) -> Self {
                 match x {
-                    $($core::$v => $wire::$v,)+
-                }
-            }
-        }
-
-        impl From<$wire> for $core {
-            fn from(x: $wire) -> Self {
-                match x {
-                    $($wire::$v => $core::$v,)+
+                    $($from::$v $(($t))? $({ $($s),+ })? =>
+                        $to::$v $(($t.into()))? $({ $($s: $s.into()),+ })?,)+
                 }
             }
         }
     };
 }
 
+/// `From` both ways between a core struct and its wire mirror with the same field names, each
+/// field converting with `Into` (the identity where both sides have the same type) or, marked
+/// `via f`, with `f`. The struct literals name every field, so a field added on one side is a
+/// compile error until it is mirrored. `(extra: E, Core) <=> Wire` pairs the core struct with a
+/// value that the wire carries as a field of its own.
+macro_rules! mirror_struct {
+    ($core:ident <=> $wire:ident { $($f:ident $(via $via:path)?),+ $(,)? }) => {
+        mirror_struct!(@one $core => $wire { $($f $(via $via)?),+ });
+        mirror_struct!(@one $wire => $core { $($f $(via $via)?),+ });
+    };
+    (($extra:ident: $et:ident, $core:ident) <=> $wire:ident { $($f:ident),+ $(,)? }) => {
+        impl From<($et, $core)> for $wire {
+            fn from(($extra, x): ($et, $core)) -> Self {
+                Self { $extra: $extra.into(), $($f: x.$f.into(),)+ }
+            }
+        }
+
+        impl From<$wire> for ($et, $core) {
+            fn from(x: $wire) -> Self {
+                (x.$extra.into(), $core { $($f: x.$f.into(),)+ })
+            }
+        }
+    };
+    (@one $from:ident => $to:ident { $($f:ident $(via $via:path)?),+ }) => {
+        impl From<$from> for $to {
+            fn from(x: $from) -> Self {
+                Self { $($f: mirror_struct!(@field x.$f $(, $via)?),)+ }
+            }
+        }
+    };
+    (@field $e:expr) => { $e.into() };
+    (@field $e:expr, $via:path) => { $via($e) };
+}
+
+/// An array converted element by element.
+fn each<T: Into<U>, U, const N: usize>(a: [T; N]) -> [U; N] {
+    a.map(Into::into)
+}
+
 mirror_enum!(Method <=> WireMethod { Conventional, Wtdr, Tdpa, TdpaVelocity });
 mirror_enum!(Integrator <=> WireIntegrator { Trapezoidal, BackwardEuler });
 mirror_enum!(Anchor <=> WireAnchor { None, FreeSpace, Released });
 mirror_enum!(Mode <=> WireMode { Slip, Stick });
+mirror_enum!(Estimator <=> WireEstimator { Backward, Tustin, Filtered { cutoff_hz } });
+mirror_enum!(Device <=> WireDevice { OneDof(p), TwoLink(p) });
 
-impl From<Estimator> for WireEstimator {
-    fn from(e: Estimator) -> Self {
-        match e {
-            Estimator::Backward => WireEstimator::Backward,
-            Estimator::Tustin => WireEstimator::Tustin,
-            Estimator::Filtered { cutoff_hz } => WireEstimator::Filtered { cutoff_hz },
-        }
-    }
-}
-
-impl From<WireEstimator> for Estimator {
-    fn from(e: WireEstimator) -> Self {
-        match e {
-            WireEstimator::Backward => Estimator::Backward,
-            WireEstimator::Tustin => Estimator::Tustin,
-            WireEstimator::Filtered { cutoff_hz } => Estimator::Filtered { cutoff_hz },
-        }
-    }
-}
-
-impl From<(Method, Params)> for WireParams {
-    fn from((method, p): (Method, Params)) -> Self {
-        Self {
-            method: method.into(),
-            wave_impedance: p.wave_impedance,
-            delay: p.delay,
-            stiffness: p.stiffness,
-            wall_damping: p.wall_damping,
-            wall_position: p.wall_position,
-            period: p.period,
-            estimator: p.estimator.into(),
-            integrator: p.integrator.into(),
-            force_limit: p.force_limit,
-            device: p.device.into(),
-        }
-    }
-}
-
-impl From<WireParams> for (Method, Params) {
-    fn from(p: WireParams) -> Self {
-        let params = Params {
-            wave_impedance: p.wave_impedance,
-            delay: p.delay,
-            stiffness: p.stiffness,
-            wall_damping: p.wall_damping,
-            wall_position: p.wall_position,
-            period: p.period,
-            estimator: p.estimator.into(),
-            integrator: p.integrator.into(),
-            force_limit: p.force_limit,
-            device: p.device.into(),
-        };
-        (p.method.into(), params)
-    }
-}
-
-impl From<Device> for WireDevice {
-    fn from(d: Device) -> Self {
-        match d {
-            Device::OneDof(o) => WireDevice::OneDof(o.into()),
-            Device::TwoLink(t) => WireDevice::TwoLink(t.into()),
-        }
-    }
-}
-
-impl From<WireDevice> for Device {
-    fn from(d: WireDevice) -> Self {
-        match d {
-            WireDevice::OneDof(o) => Device::OneDof(o.into()),
-            WireDevice::TwoLink(t) => Device::TwoLink(t.into()),
-        }
-    }
-}
-
-impl From<OneDofParams> for WireOneDofParams {
-    fn from(p: OneDofParams) -> Self {
-        Self {
-            counts_per_metre: p.counts_per_metre,
-            position_limit: p.position_limit,
-        }
-    }
-}
-
-impl From<WireOneDofParams> for OneDofParams {
-    fn from(p: WireOneDofParams) -> Self {
-        Self {
-            counts_per_metre: p.counts_per_metre,
-            position_limit: p.position_limit,
-        }
-    }
-}
+mirror_struct!((method: Method, Params) <=> WireParams {
+    wave_impedance, delay, stiffness, wall_damping, wall_position, period, estimator,
+    integrator, force_limit, device,
+});
+mirror_struct!(OneDofParams <=> WireOneDofParams { counts_per_metre, position_limit });
+mirror_struct!(TwoLinkTelemetry <=> WireTwoLinkTelemetry {
+    joints, handle, brake_speed, desired, approximated, brake_torque, mode via each, currents,
+});
+mirror_struct!(Sample <=> WireSample { counts, hand });
+mirror_struct!(Command <=> WireCommand { output, status });
+mirror_struct!(Telemetry <=> WireTelemetry {
+    position, velocity, force, forward_wave, backward_wave, env_position, env_force, energy,
+    status,
+});
 
 impl From<TwoLinkParams> for WireTwoLinkParams {
     fn from(p: TwoLinkParams) -> Self {
@@ -181,104 +146,6 @@ impl From<WireTwoLinkParams> for TwoLinkParams {
             shaft_estimator: p.shaft_estimator.into(),
             min_sin_elbow: p.min_sin_elbow,
             anchor: p.anchor.into(),
-        }
-    }
-}
-
-impl From<TwoLinkTelemetry> for WireTwoLinkTelemetry {
-    fn from(t: TwoLinkTelemetry) -> Self {
-        Self {
-            joints: t.joints.to_array(),
-            handle: t.handle.to_array(),
-            brake_speed: t.brake_speed.to_array(),
-            desired: t.desired.to_array(),
-            approximated: t.approximated.to_array(),
-            brake_torque: t.brake_torque.to_array(),
-            mode: t.mode.map(WireMode::from),
-            currents: t.currents,
-        }
-    }
-}
-
-impl From<WireTwoLinkTelemetry> for TwoLinkTelemetry {
-    fn from(t: WireTwoLinkTelemetry) -> Self {
-        Self {
-            joints: t.joints.into(),
-            handle: t.handle.into(),
-            brake_speed: t.brake_speed.into(),
-            desired: t.desired.into(),
-            approximated: t.approximated.into(),
-            brake_torque: t.brake_torque.into(),
-            mode: t.mode.map(Mode::from),
-            currents: t.currents,
-        }
-    }
-}
-
-impl From<Sample> for WireSample {
-    fn from(s: Sample) -> Self {
-        Self {
-            counts: s.counts,
-            hand: s.hand,
-        }
-    }
-}
-
-impl From<WireSample> for Sample {
-    fn from(s: WireSample) -> Self {
-        Self {
-            counts: s.counts,
-            hand: s.hand,
-        }
-    }
-}
-
-impl From<Command> for WireCommand {
-    fn from(c: Command) -> Self {
-        Self {
-            output: c.output,
-            status: c.status.0,
-        }
-    }
-}
-
-impl From<WireCommand> for Command {
-    fn from(c: WireCommand) -> Self {
-        Self {
-            output: c.output,
-            status: Status(c.status),
-        }
-    }
-}
-
-impl From<Telemetry> for WireTelemetry {
-    fn from(t: Telemetry) -> Self {
-        Self {
-            position: t.position,
-            velocity: t.velocity,
-            force: t.force,
-            forward_wave: t.forward_wave,
-            backward_wave: t.backward_wave,
-            env_position: t.env_position,
-            env_force: t.env_force,
-            energy: t.energy,
-            status: t.status.0,
-        }
-    }
-}
-
-impl From<WireTelemetry> for Telemetry {
-    fn from(t: WireTelemetry) -> Self {
-        Self {
-            position: t.position,
-            velocity: t.velocity,
-            force: t.force,
-            forward_wave: t.forward_wave,
-            backward_wave: t.backward_wave,
-            env_position: t.env_position,
-            env_force: t.env_force,
-            energy: t.energy,
-            status: Status(t.status),
         }
     }
 }

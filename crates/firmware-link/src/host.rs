@@ -614,35 +614,8 @@ impl std::error::Error for QemuError {}
 /// identically on every run) with the UART disconnected, until the firmware exits through
 /// semihosting or `timeout` passes (QEMU is then killed), and returns what it printed.
 pub fn run_counting(machine: Machine, elf: &Path, timeout: Duration) -> Result<String, QemuError> {
-    if !elf.is_file() {
-        return Err(QemuError::MissingElf(elf.to_path_buf()));
-    }
-    let mut cmd = Process::new("qemu-system-arm");
-    cmd.args(machine.args())
-        .args(["-icount", "shift=0", "-display", "none", "-monitor", "none"])
-        .args([
-            "-semihosting-config",
-            "enable=on,target=native",
-            "-serial",
-            "null",
-        ])
-        .arg("-kernel")
-        .arg(elf)
-        .stdin(Stdio::null())
-        .stdout(Stdio::piped())
-        .stderr(Stdio::piped());
-    kill_with_parent(&mut cmd);
-    let mut child = cmd.spawn().map_err(|e| match e.kind() {
-        std::io::ErrorKind::NotFound => QemuError::MissingQemu,
-        _ => QemuError::Io(e),
-    })?;
-    let output = Arc::new(Mutex::new(String::new()));
-    if let Some(out) = child.stdout.take() {
-        spawn_reader(out, output.clone(), None);
-    }
-    if let Some(err) = child.stderr.take() {
-        spawn_reader(err, output.clone(), None);
-    }
+    let (mut child, output) =
+        start_qemu(machine, elf, &["-icount", "shift=0"], "none", "null", None)?;
     let end = std::time::Instant::now() + timeout;
     let status = loop {
         if let Some(status) = child.try_wait().map_err(QemuError::Io)? {
@@ -717,41 +690,12 @@ impl Qemu {
         monitor: Option<&Path>,
         extra: &[&str],
     ) -> Result<Qemu, QemuError> {
-        if !elf.is_file() {
-            return Err(QemuError::MissingElf(elf.to_path_buf()));
-        }
-        let mut cmd = Process::new("qemu-system-arm");
-        cmd.args(machine.args())
-            .args(extra)
-            .args(["-display", "none", "-monitor"])
-            .arg(match monitor {
-                Some(m) => format!("unix:{},server=on,wait=off", m.display()),
-                None => "none".into(),
-            })
-            .args([
-                "-semihosting-config",
-                "enable=on,target=native",
-                "-serial",
-                "pty",
-                "-kernel",
-            ])
-            .arg(elf)
-            .stdin(Stdio::null())
-            .stdout(Stdio::piped())
-            .stderr(Stdio::piped());
-        kill_with_parent(&mut cmd);
-        let mut child = cmd.spawn().map_err(|e| match e.kind() {
-            std::io::ErrorKind::NotFound => QemuError::MissingQemu,
-            _ => QemuError::Io(e),
-        })?;
-        let output = Arc::new(Mutex::new(String::new()));
+        let monitor = match monitor {
+            Some(m) => format!("unix:{},server=on,wait=off", m.display()),
+            None => "none".into(),
+        };
         let (tx, rx) = mpsc::channel();
-        if let Some(out) = child.stdout.take() {
-            spawn_reader(out, output.clone(), Some(tx));
-        }
-        if let Some(err) = child.stderr.take() {
-            spawn_reader(err, output.clone(), None);
-        }
+        let (child, output) = start_qemu(machine, elf, extra, &monitor, "pty", Some(tx))?;
         let mut qemu = Qemu {
             child,
             pty: String::new(),
@@ -807,6 +751,46 @@ impl Drop for Qemu {
         let _ = self.child.kill();
         let _ = self.child.wait();
     }
+}
+
+/// Starts `qemu-system-arm` on `machine` with the firmware `elf`, the `extra` options, the
+/// monitor on `monitor` and UART0 on `serial` (QEMU's `-monitor` and `-serial` values), no
+/// display and semihosting on. QEMU's output lines collect in the returned log; the pty line
+/// goes to `pty`.
+fn start_qemu(
+    machine: Machine,
+    elf: &Path,
+    extra: &[&str],
+    monitor: &str,
+    serial: &str,
+    pty: Option<mpsc::Sender<String>>,
+) -> Result<(Child, Arc<Mutex<String>>), QemuError> {
+    if !elf.is_file() {
+        return Err(QemuError::MissingElf(elf.to_path_buf()));
+    }
+    let mut cmd = Process::new("qemu-system-arm");
+    cmd.args(machine.args())
+        .args(extra)
+        .args(["-display", "none", "-monitor", monitor])
+        .args(["-semihosting-config", "enable=on,target=native"])
+        .args(["-serial", serial, "-kernel"])
+        .arg(elf)
+        .stdin(Stdio::null())
+        .stdout(Stdio::piped())
+        .stderr(Stdio::piped());
+    kill_with_parent(&mut cmd);
+    let mut child = cmd.spawn().map_err(|e| match e.kind() {
+        std::io::ErrorKind::NotFound => QemuError::MissingQemu,
+        _ => QemuError::Io(e),
+    })?;
+    let output = Arc::new(Mutex::new(String::new()));
+    if let Some(out) = child.stdout.take() {
+        spawn_reader(out, output.clone(), pty);
+    }
+    if let Some(err) = child.stderr.take() {
+        spawn_reader(err, output.clone(), None);
+    }
+    Ok((child, output))
 }
 
 /// Reads lines into `log`; the first `char device redirected to /dev/pts/N` goes to `pty`.

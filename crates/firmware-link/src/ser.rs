@@ -107,6 +107,23 @@ impl Writer<'_> {
     }
 }
 
+/// The openers of a tuple variant and a struct variant: the variant's index; the fields follow
+/// in order, as in a tuple.
+macro_rules! variant_opener {
+    ($($method:ident),*) => {$(
+        fn $method(
+            self,
+            _name: &'static str,
+            index: u32,
+            _variant: &'static str,
+            _len: usize,
+        ) -> Result<Self, SerError> {
+            self.varint(index)?;
+            Ok(self)
+        }
+    )*};
+}
+
 impl<'a> ser::Serializer for &mut Writer<'a> {
     type Ok = ();
     type Error = SerError;
@@ -216,16 +233,6 @@ impl<'a> ser::Serializer for &mut Writer<'a> {
     fn serialize_tuple_struct(self, _name: &'static str, _len: usize) -> Result<Self, SerError> {
         Ok(self)
     }
-    fn serialize_tuple_variant(
-        self,
-        _name: &'static str,
-        index: u32,
-        _variant: &'static str,
-        _len: usize,
-    ) -> Result<Self, SerError> {
-        self.varint(index)?;
-        Ok(self)
-    }
     fn serialize_map(self, len: Option<usize>) -> Result<Self, SerError> {
         self.len_prefix(len)?;
         Ok(self)
@@ -233,29 +240,25 @@ impl<'a> ser::Serializer for &mut Writer<'a> {
     fn serialize_struct(self, _name: &'static str, _len: usize) -> Result<Self, SerError> {
         Ok(self)
     }
-    fn serialize_struct_variant(
-        self,
-        _name: &'static str,
-        index: u32,
-        _variant: &'static str,
-        _len: usize,
-    ) -> Result<Self, SerError> {
-        self.varint(index)?;
-        Ok(self)
-    }
+    variant_opener!(serialize_tuple_variant, serialize_struct_variant);
     fn collect_str<T: fmt::Display + ?Sized>(self, _value: &T) -> Result<(), SerError> {
         // Would need an allocation or a second pass to know the length first.
         Err(SerError::Unsupported)
     }
 }
 
-/// Every compound is its elements in order (the prefixes are written when it opens).
+/// Every compound is its elements in order (the prefixes are written when it opens); a struct's
+/// and a struct variant's field names are not written.
 macro_rules! compound {
-    ($($trait:ident, $method:ident;)*) => {$(
+    ($($trait:ident, $method:ident $(, $key:ident: $key_ty:ty)?;)*) => {$(
         impl<'a> ser::$trait for &mut Writer<'a> {
             type Ok = ();
             type Error = SerError;
-            fn $method<T: Serialize + ?Sized>(&mut self, value: &T) -> Result<(), SerError> {
+            fn $method<T: Serialize + ?Sized>(
+                &mut self,
+                $($key: $key_ty,)?
+                value: &T,
+            ) -> Result<(), SerError> {
                 value.serialize(&mut **self)
             }
             fn end(self) -> Result<(), SerError> {
@@ -270,6 +273,8 @@ compound! {
     SerializeTuple, serialize_element;
     SerializeTupleStruct, serialize_field;
     SerializeTupleVariant, serialize_field;
+    SerializeStruct, serialize_field, _key: &'static str;
+    SerializeStructVariant, serialize_field, _key: &'static str;
 }
 
 impl<'a> ser::SerializeMap for &mut Writer<'a> {
@@ -279,36 +284,6 @@ impl<'a> ser::SerializeMap for &mut Writer<'a> {
         key.serialize(&mut **self)
     }
     fn serialize_value<T: Serialize + ?Sized>(&mut self, value: &T) -> Result<(), SerError> {
-        value.serialize(&mut **self)
-    }
-    fn end(self) -> Result<(), SerError> {
-        Ok(())
-    }
-}
-
-impl<'a> ser::SerializeStruct for &mut Writer<'a> {
-    type Ok = ();
-    type Error = SerError;
-    fn serialize_field<T: Serialize + ?Sized>(
-        &mut self,
-        _key: &'static str,
-        value: &T,
-    ) -> Result<(), SerError> {
-        value.serialize(&mut **self)
-    }
-    fn end(self) -> Result<(), SerError> {
-        Ok(())
-    }
-}
-
-impl<'a> ser::SerializeStructVariant for &mut Writer<'a> {
-    type Ok = ();
-    type Error = SerError;
-    fn serialize_field<T: Serialize + ?Sized>(
-        &mut self,
-        _key: &'static str,
-        value: &T,
-    ) -> Result<(), SerError> {
         value.serialize(&mut **self)
     }
     fn end(self) -> Result<(), SerError> {

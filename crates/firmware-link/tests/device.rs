@@ -2,22 +2,14 @@
 //! frame exactly once with the request's sequence number, holds zero outputs whenever it is in
 //! its safe state, and never panics, with the 1-DOF and the two-link device.
 
-use firmware_link::device::{board_name, Device, Port, RX_BYTES_PER_PASS};
-use firmware_link::frame::{self, Decoder, Frame, MAX_FRAME};
+mod common;
+
+use common::framed;
+use firmware_link::device::{Device, Port, RX_BYTES_PER_PASS};
+use firmware_link::frame::{Decoder, Frame, MAX_FRAME};
 use firmware_link::wire::*;
 use proptest::prelude::*;
 use wtdr_core::controller::{Config, Device as ControllerDevice, Method, Params};
-use wtdr_core::two_link::TwoLinkParams;
-
-fn info() -> DeviceInfo {
-    DeviceInfo {
-        protocol: PROTOCOL_VERSION,
-        firmware: [0, 1, 0],
-        board: board_name("prop"),
-        watchdog_ms: 20,
-        delay_capacity: 64,
-    }
-}
 
 fn request() -> impl Strategy<Value = Request> {
     let real = prop_oneof![
@@ -48,11 +40,7 @@ fn request() -> impl Strategy<Value = Request> {
                         wave_impedance: b,
                         stiffness: k,
                         wall_position: 0.151,
-                        device: ControllerDevice::TwoLink(TwoLinkParams {
-                            counts_per_radian: 1591.5,
-                            shaft_angle_limit: 12.0,
-                            ..TwoLinkParams::default()
-                        }),
+                        device: ControllerDevice::TwoLink(common::two_link()),
                         ..Params::default()
                     },
                 )
@@ -76,9 +64,8 @@ proptest! {
     fn every_request_is_answered_once_and_the_safe_state_holds_zero(
         steps in proptest::collection::vec((request(), 0u32..30), 1..40),
     ) {
-        let mut dev = Device::new(Config::new(Method::Wtdr, &Params::default()).unwrap(), info());
+        let mut dev = Device::new(Config::new(Method::Wtdr, &Params::default()).unwrap(), common::info("prop", 20));
         let mut out = [0u8; MAX_FRAME];
-        let mut buf = [0u8; MAX_FRAME];
         let mut now = 0u32;
         for (seq, (req, dt)) in steps.into_iter().enumerate() {
             now += dt;
@@ -90,7 +77,7 @@ proptest! {
                 }
                 prop_assert_eq!(got.unwrap().unwrap().body, Response::Fault(Fault::Watchdog));
             }
-            let bytes = frame::encode(&Frame { seq: seq as u32, body: req }, &mut buf).unwrap().to_vec();
+            let bytes = framed(seq as u32, req);
             let mut replies = Vec::new();
             for &b in &bytes {
                 if let Some(r) = dev.on_byte(b, now, &mut out) {
@@ -142,11 +129,7 @@ fn valid_params() -> impl Strategy<Value = (Method, Params)> {
                     ..Params::default()
                 };
                 if two_link {
-                    let mut t = TwoLinkParams {
-                        counts_per_radian: 1591.5,
-                        shaft_angle_limit: 12.0,
-                        ..TwoLinkParams::default()
-                    };
+                    let mut t = common::two_link();
                     t.brake.max_torque = max_torque;
                     t.brake.torque_per_amp = per_amp;
                     let method = if method == Method::Wtdr {
@@ -185,7 +168,7 @@ proptest! {
             ((-30_000i32..30_000, -30_000i32..30_000), (-50f32..50.0, -5f32..5.0)), 1..12),
     ) {
         let wire: WireParams = (method, p).into();
-        let mut dev = Device::new(Config::new(Method::Wtdr, &Params::default()).unwrap(), info());
+        let mut dev = Device::new(Config::new(Method::Wtdr, &Params::default()).unwrap(), common::info("prop", 20));
         let reply = dev.handle(Frame { seq: 0, body: Request::SetParams(wire) }, 0);
         prop_assume!(reply.body == Response::Ack, "refused: {:?}", reply.body);
         for (i, ((c0, c1), (h0, h1))) in samples.into_iter().enumerate() {
@@ -211,7 +194,7 @@ proptest! {
 }
 
 fn device(watchdog_ms: u16) -> Device<Config> {
-    let mut i = info();
+    let mut i = common::info("prop", 20);
     i.watchdog_ms = watchdog_ms;
     Device::new(Config::new(Method::Wtdr, &Params::default()).unwrap(), i)
 }
@@ -351,16 +334,7 @@ fn malformed_requests_get_an_error_reply_naming_the_reason() {
     let mut dev = device(100);
     let mut out = [0u8; MAX_FRAME];
     req(&mut dev, 6, Request::GetParams, 0);
-    let mut good = [0u8; MAX_FRAME];
-    let good = frame::encode(
-        &Frame {
-            seq: 7,
-            body: Request::Reset,
-        },
-        &mut good,
-    )
-    .unwrap()
-    .to_vec();
+    let good = framed(7, Request::Reset);
     let mut flipped = good.clone();
     flipped[3] ^= 0x04;
     for (bytes, why) in [
@@ -412,16 +386,8 @@ impl Port for Flood {
 
 #[test]
 fn a_pass_reads_a_bounded_number_of_bytes_and_sends_at_most_one_reply_and_the_report() {
-    let mut buf = [0u8; MAX_FRAME];
-    let sample = frame::encode(
-        &Frame {
-            seq: 1,
-            body: Request::GetTelemetry,
-        },
-        &mut buf,
-    )
-    .unwrap();
-    for bytes in [vec![0x55u8], vec![0u8], vec![0x11, 0x00], sample.to_vec()] {
+    let sample = framed(1, Request::GetTelemetry);
+    for bytes in [vec![0x55u8], vec![0u8], vec![0x11, 0x00], sample] {
         let mut dev = device(10);
         let mut out = [0u8; MAX_FRAME];
         let mut port = Flood {

@@ -2,6 +2,9 @@
 //! (postcard wire format spec + bitwise CRC-32C + textbook COBS written out here), random
 //! chunking, 1 % byte corruption and garbage over a long stream, and a decoder property test.
 
+mod common;
+
+use common::{encode, Rng};
 use firmware_link::wire::*;
 use firmware_link::{frame, Counters, DecodeError, Decoder, Frame, SeqCheck, SeqTracker};
 use proptest::prelude::*;
@@ -56,11 +59,6 @@ fn frame_ref(payload: &[u8]) -> Vec<u8> {
     let mut p = payload.to_vec();
     p.extend_from_slice(&crc32c_ref(payload).to_le_bytes());
     cobs_ref(&p)
-}
-
-fn enc<T: serde::Serialize>(v: &T) -> Vec<u8> {
-    let mut buf = [0u8; frame::MAX_FRAME];
-    frame::encode(v, &mut buf).expect("fits").to_vec()
 }
 
 fn f(x: f32) -> [u8; 4] {
@@ -147,7 +145,7 @@ fn cobs_known_vectors() {
 fn golden_hello_literal() {
     // seq 1 (varint 01), variant 0 (00), protocol 1 (01); CRC-32C = 0x374EB207 little endian;
     // COBS: zero at offset 1 -> code 02, then a 6-byte block.
-    let bytes = enc(&Frame {
+    let bytes = encode(&Frame {
         seq: 1,
         body: Request::Hello { protocol: 1 },
     });
@@ -170,7 +168,7 @@ fn golden_requests() {
     let mut p = vec![0xAC, 0x02, 0x03, 0x05, 0x90, 0x03];
     p.extend(f(3.0));
     p.extend(f(0.0));
-    assert_eq!(enc(&sample), frame_ref(&p));
+    assert_eq!(encode(&sample), frame_ref(&p));
 
     let set = Frame {
         seq: 2,
@@ -190,7 +188,7 @@ fn golden_requests() {
     for x in [1e5, 0.1] {
         p.extend(f(x));
     }
-    assert_eq!(enc(&set), frame_ref(&p));
+    assert_eq!(encode(&set), frame_ref(&p));
 
     // The same set for the two-link device: variant 1, then the fields in declaration order
     // (arrays as their elements, no length prefix), the shaft estimator Filtered (variant 2,
@@ -213,7 +211,7 @@ fn golden_requests() {
     p.extend(f(100.0));
     p.extend(f(0.05));
     p.push(0x02);
-    assert_eq!(enc(&set2), frame_ref(&p));
+    assert_eq!(encode(&set2), frame_ref(&p));
 
     for (body, payload) in [
         (Request::GetParams, vec![0x05, 0x02]),
@@ -224,7 +222,7 @@ fn golden_requests() {
         ),
         (Request::Reset, vec![0x05, 0x06]),
     ] {
-        assert_eq!(enc(&Frame { seq: 5, body }), frame_ref(&payload));
+        assert_eq!(encode(&Frame { seq: 5, body }), frame_ref(&payload));
     }
 }
 
@@ -241,7 +239,7 @@ fn golden_responses() {
     p.extend(f(-1.5));
     p.extend(f(0.0));
     p.push(4);
-    assert_eq!(enc(&cmd), frame_ref(&p));
+    assert_eq!(encode(&cmd), frame_ref(&p));
 
     let err = Frame {
         seq: 2,
@@ -254,7 +252,7 @@ fn golden_responses() {
     for x in [50.0, 5.0] {
         p.extend(f(x));
     }
-    assert_eq!(enc(&err), frame_ref(&p));
+    assert_eq!(encode(&err), frame_ref(&p));
 
     let mut board = [0u8; 16];
     board[..3].copy_from_slice(b"abc");
@@ -271,7 +269,7 @@ fn golden_responses() {
     let mut p = vec![0x01, 0x00, 0x01, 0, 1, 2];
     p.extend(board);
     p.extend([0xAC, 0x02, 64]);
-    assert_eq!(enc(&hello), frame_ref(&p));
+    assert_eq!(encode(&hello), frame_ref(&p));
 
     let status = Frame {
         seq: 9,
@@ -316,7 +314,7 @@ fn golden_responses() {
     tail.extend(f(-0.25));
     tail.extend([6u8, 0xAC, 0x02, 7, 8]);
     p.extend(&tail);
-    assert_eq!(enc(&status), frame_ref(&p));
+    assert_eq!(encode(&status), frame_ref(&p));
 
     // With the two-link detail: Some (01), six f32 pairs, mode [Slip (00), Stick (01)], currents.
     let detail = WireTwoLinkTelemetry {
@@ -350,7 +348,7 @@ fn golden_responses() {
     p.extend(f(1.5));
     p.extend(f(0.5));
     p.extend(&tail);
-    assert_eq!(enc(&status2), frame_ref(&p));
+    assert_eq!(encode(&status2), frame_ref(&p));
 
     for (body, payload) in [
         (Response::Ack, vec![0x03, 0x01]),
@@ -369,7 +367,7 @@ fn golden_responses() {
             vec![0x03, 0x05, 0x00, 0x02],
         ),
     ] {
-        assert_eq!(enc(&Frame { seq: 3, body }), frame_ref(&payload));
+        assert_eq!(encode(&Frame { seq: 3, body }), frame_ref(&payload));
     }
 }
 
@@ -393,10 +391,10 @@ fn sample_and_command_frame_sizes_follow_from_the_format() {
         }),
     };
     assert_eq!(
-        enc(&sample(u32::MAX, i32::MIN)).len(),
+        encode(&sample(u32::MAX, i32::MIN)).len(),
         5 + 1 + 10 + 8 + 4 + 2
     );
-    assert_eq!(enc(&command(u32::MAX)).len(), 5 + 1 + 8 + 1 + 4 + 2);
+    assert_eq!(encode(&command(u32::MAX)).len(), 5 + 1 + 8 + 1 + 4 + 2);
     // Typical PIL values: seq 1000 (2 bytes), counts 1500 and 0 (2 + 1 bytes).
     let typical = Frame {
         seq: 1000,
@@ -405,8 +403,8 @@ fn sample_and_command_frame_sizes_follow_from_the_format() {
             hand: [3.0, 0.0],
         }),
     };
-    assert_eq!(enc(&typical).len(), 2 + 1 + 3 + 8 + 4 + 2);
-    assert_eq!(enc(&command(1000)).len(), 2 + 1 + 8 + 1 + 4 + 2);
+    assert_eq!(encode(&typical).len(), 2 + 1 + 3 + 8 + 4 + 2);
+    assert_eq!(encode(&command(1000)).len(), 2 + 1 + 8 + 1 + 4 + 2);
 }
 
 #[test]
@@ -414,13 +412,13 @@ fn largest_messages_fit_max_frame() {
     // Worst case: all varints at their maximum length and f32 bytes that are never zero.
     let mut p = params();
     p.estimator = WireEstimator::Filtered { cutoff_hz: 1.0 };
-    let n = enc(&Frame {
+    let n = encode(&Frame {
         seq: u32::MAX,
         body: Request::SetParams(p),
     })
     .len();
     assert!(n <= frame::MAX_FRAME / 2, "SetParams frame is {n} bytes");
-    let n2 = enc(&Frame {
+    let n2 = encode(&Frame {
         seq: u32::MAX,
         body: Request::SetParams(WireParams {
             device: WireDevice::TwoLink(two_link()),
@@ -432,7 +430,7 @@ fn largest_messages_fit_max_frame() {
         n2 <= frame::MAX_FRAME,
         "two-link SetParams frame is {n2} bytes"
     );
-    let s = enc(&Frame {
+    let s = encode(&Frame {
         seq: u32::MAX,
         body: Response::Status(DeviceStatus {
             telemetry: WireTelemetry::default(),
@@ -465,21 +463,10 @@ fn largest_messages_fit_max_frame() {
     assert!(s <= frame::MAX_FRAME, "Status frame is {s} bytes");
 }
 
-/// SplitMix64 (Steele, Lea, Flood 2014): a small, reproducible generator for the stream tests.
-struct Rng(u64);
+/// A float in [-10, 10) for the stream tests.
 impl Rng {
-    fn next(&mut self) -> u64 {
-        self.0 = self.0.wrapping_add(0x9E37_79B9_7F4A_7C15);
-        let mut z = self.0;
-        z = (z ^ (z >> 30)).wrapping_mul(0xBF58_476D_1CE4_E5B9);
-        z = (z ^ (z >> 27)).wrapping_mul(0x94D0_49BB_1331_11EB);
-        z ^ (z >> 31)
-    }
-    fn below(&mut self, n: u64) -> u64 {
-        self.next() % n
-    }
     fn f32(&mut self) -> f32 {
-        (self.next() >> 40) as f32 / (1u64 << 24) as f32 * 20.0 - 10.0
+        self.unit() * 20.0 - 10.0
     }
 }
 
@@ -514,7 +501,7 @@ fn stream(rng: &mut Rng, n: u32) -> Stream {
     for seq in 0..n {
         let fr = random_request(rng, seq);
         let start = bytes.len();
-        bytes.extend(enc(&fr));
+        bytes.extend(encode(&fr));
         spans.push((start, bytes.len()));
         frames.push(fr);
     }
@@ -619,7 +606,7 @@ fn garbage_then_resync() {
     }
     let good = random_request(&mut rng, 77);
     let mut out = None;
-    for b in std::iter::once(0).chain(enc(&good)) {
+    for b in std::iter::once(0).chain(encode(&good)) {
         if let Some(r) = dec.push::<Frame<Request>>(b) {
             out = Some(r);
         }
@@ -643,7 +630,7 @@ fn over_long_frame_is_overflow_then_next_frame_decodes() {
         body: Request::Reset,
     };
     let mut out = None;
-    for b in enc(&good) {
+    for b in encode(&good) {
         out = dec.push::<Frame<Request>>(b).or(out);
     }
     assert_eq!(out, Some(Ok(good)));
@@ -653,7 +640,7 @@ fn over_long_frame_is_overflow_then_next_frame_decodes() {
 fn flipped_bit_in_a_frame_fails_the_crc_or_the_encoding() {
     // Every single-bit error inside a frame must be rejected (CRC-32C detects all of them).
     let fr = random_request(&mut Rng(4), 12345);
-    let clean = enc(&fr);
+    let clean = encode(&fr);
     for i in 0..clean.len() - 1 {
         for bit in 0..8 {
             let mut b = clean.clone();
@@ -733,7 +720,7 @@ proptest! {
             let _ = dec.push::<Frame<Request>>(b);
         }
         let mut out = None;
-        for b in std::iter::once(0).chain(enc(&good)) {
+        for b in std::iter::once(0).chain(encode(&good)) {
             out = dec.push::<Frame<Request>>(b).or(out);
         }
         let got = out.expect("a result").expect("valid frame");

@@ -4,33 +4,18 @@
 //! whose payload differs from what was sent, every output is finite and inside its limits, and
 //! it is zero whenever a fault is latched.
 
-use firmware_link::device::{board_name, Controller, Device};
+mod common;
+
+use common::{encode, info, Rng};
+use firmware_link::device::{Controller, Device};
 use firmware_link::frame::{self, Decoder, Frame, MAX_FRAME};
 use firmware_link::wire::*;
 use wtdr_core::controller::{Config, Device as ControllerDevice, Method, Params};
 use wtdr_core::two_link::TwoLinkParams;
 use wtdr_core::velocity::Estimator;
 
-/// SplitMix64 (Steele, Lea, Flood 2014): small and reproducible.
-struct Rng(u64);
-
+/// The fuzzers' draws on top of the shared generator.
 impl Rng {
-    fn next(&mut self) -> u64 {
-        self.0 = self.0.wrapping_add(0x9E37_79B9_7F4A_7C15);
-        let mut z = self.0;
-        z = (z ^ (z >> 30)).wrapping_mul(0xBF58_476D_1CE4_E5B9);
-        z = (z ^ (z >> 27)).wrapping_mul(0x94D0_49BB_1331_11EB);
-        z ^ (z >> 31)
-    }
-    fn below(&mut self, n: u64) -> u64 {
-        self.next() % n
-    }
-    fn chance(&mut self, one_in: u64) -> bool {
-        self.below(one_in) == 0
-    }
-    fn unit(&mut self) -> f32 {
-        (self.next() >> 40) as f32 / (1u64 << 24) as f32
-    }
     /// A float from the values that break arithmetic as often as from ordinary ones.
     fn real(&mut self, typical: f32) -> f32 {
         match self.below(12) {
@@ -145,16 +130,6 @@ fn request(rng: &mut Rng) -> Request {
     }
 }
 
-fn info() -> DeviceInfo {
-    DeviceInfo {
-        protocol: PROTOCOL_VERSION,
-        firmware: [0, 2, 0],
-        board: board_name("fuzz"),
-        watchdog_ms: 20,
-        delay_capacity: wtdr_core::controller::MAX_DELAY_SAMPLES as u32,
-    }
-}
-
 /// The outputs' limits of the active parameters: the force limit on the 1-DOF axis (the second
 /// axis unused), brake currents in [0, max torque / torque per amp].
 fn within_limits(p: &WireParams, out: [f32; AXES]) -> bool {
@@ -165,11 +140,6 @@ fn within_limits(p: &WireParams, out: [f32; AXES]) -> bool {
             out.iter().all(|&i| (0.0..=max).contains(&i))
         }
     }
-}
-
-fn encode<T: serde::Serialize>(f: &T) -> Vec<u8> {
-    let mut buf = [0u8; MAX_FRAME];
-    frame::encode(f, &mut buf).unwrap().to_vec()
 }
 
 /// The frame as postcard's own serializer writes it (the crate's serializer is its own, with
@@ -282,7 +252,7 @@ fn a_million_random_valid_requests_leave_every_output_finite_within_limits_and_z
     let mut rng = Rng(0x5EED_0002);
     let mut dev = Device::new(
         Config::new(Method::Wtdr, &Params::default()).unwrap(),
-        info(),
+        info("fuzz", 20),
     );
     let mut out = [0u8; MAX_FRAME];
     let mut dec = Decoder::<MAX_FRAME>::new();

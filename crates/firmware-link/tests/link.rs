@@ -2,7 +2,10 @@
 //! firmware runs, driven through real serial I/O. Fault behaviour: refused parameters keep the
 //! old ones, watchdog, non-finite input, version mismatch, corrupt bytes, stale replies.
 
-use firmware_link::device::{board_name, Device};
+mod common;
+
+use common::{framed, two_link};
+use firmware_link::device::Device;
 use firmware_link::frame::{self, Frame, MAX_FRAME};
 use firmware_link::host::{serve, Link, LinkError};
 use firmware_link::wire::*;
@@ -33,13 +36,7 @@ impl Drop for Rig {
 }
 
 fn info(watchdog_ms: u16) -> DeviceInfo {
-    DeviceInfo {
-        protocol: PROTOCOL_VERSION,
-        firmware: [0, 1, 0],
-        board: board_name("pty"),
-        watchdog_ms,
-        delay_capacity: wtdr_core::controller::MAX_DELAY_SAMPLES as u32,
-    }
+    common::info("pty", watchdog_ms)
 }
 
 fn rig(watchdog_ms: u16) -> Rig {
@@ -111,11 +108,7 @@ fn two_link_device_over_the_link_matches_the_host_controller_bit_for_bit() {
         wall_position: 0.151,
         estimator: wtdr_core::velocity::Estimator::Filtered { cutoff_hz: 100.0 },
         force_limit: 100.0,
-        device: wtdr_core::controller::Device::TwoLink(wtdr_core::two_link::TwoLinkParams {
-            counts_per_radian: 1591.5,
-            shaft_angle_limit: 12.0,
-            ..Default::default()
-        }),
+        device: wtdr_core::controller::Device::TwoLink(two_link()),
         ..Params::default()
     };
     r.link
@@ -206,34 +199,25 @@ fn b_outside_the_eq29_band_is_refused_and_old_params_kept() {
 fn non_finite_or_invalid_params_are_refused_naming_the_parameter() {
     let mut r = rig(WATCHDOG_MAX_MS);
     let p = Params::default();
-    let cases = [
+    type Change = fn(&mut Params);
+    let cases: [(Change, ErrorCode); 4] = [
         (
-            Params {
-                stiffness: f32::NAN,
-                ..p
-            },
+            |p| p.stiffness = f32::NAN,
             ErrorCode::NonFinite(WireParam::Stiffness),
         ),
         (
-            Params {
-                period: f32::INFINITY,
-                ..p
-            },
+            |p| p.period = f32::INFINITY,
             ErrorCode::NonFinite(WireParam::Period),
         ),
         (
-            Params {
-                force_limit: -1.0,
-                ..p
-            },
+            |p| p.force_limit = -1.0,
             ErrorCode::NonPositive(WireParam::ForceLimit),
         ),
-        (
-            Params { delay: 1.5e-3, ..p },
-            ErrorCode::DelayNotWholeSamples,
-        ),
+        (|p| p.delay = 1.5e-3, ErrorCode::DelayNotWholeSamples),
     ];
-    for (bad, code) in cases {
+    for (set, code) in cases {
+        let mut bad = p;
+        set(&mut bad);
         match r.link.set_params(Method::Wtdr, &bad) {
             Err(LinkError::Device(got)) => assert_eq!(got, code),
             other => panic!("expected {code:?}, got {other:?}"),
@@ -290,19 +274,15 @@ fn non_finite_sample_enters_the_safe_state() {
 
 #[test]
 fn version_mismatch_is_an_error_naming_both_versions() {
+    // A host speaking a newer or an older protocol is told the device's version.
     let mut r = rig(WATCHDOG_MAX_MS);
-    let reply = r
-        .link
-        .request(Request::Hello {
-            protocol: PROTOCOL_VERSION + 1,
-        })
-        .unwrap();
-    assert_eq!(
-        reply,
-        Response::Error(ErrorCode::VersionMismatch {
-            device: PROTOCOL_VERSION
-        })
-    );
+    let mismatch = Response::Error(ErrorCode::VersionMismatch {
+        device: PROTOCOL_VERSION,
+    });
+    for protocol in [PROTOCOL_VERSION + 1, PROTOCOL_VERSION - 1, 0, u16::MAX] {
+        let reply = r.link.request(Request::Hello { protocol }).unwrap();
+        assert_eq!(reply, mismatch, "host protocol {protocol}");
+    }
     // A device reporting another version in its Hello is refused by the host.
     let (host, mut dev) = TTYPort::pair().unwrap();
     let t = std::thread::spawn(move || {
@@ -315,16 +295,7 @@ fn version_mismatch_is_an_error_naming_both_versions() {
                 if let Some(Ok(f)) = dec.push::<Frame<Request>>(b) {
                     let mut i = info(0);
                     i.protocol = PROTOCOL_VERSION + 7;
-                    let mut out = [0u8; MAX_FRAME];
-                    let bytes = frame::encode(
-                        &Frame {
-                            seq: f.seq,
-                            body: Response::Hello(i),
-                        },
-                        &mut out,
-                    )
-                    .unwrap();
-                    dev.write_all(bytes).unwrap();
+                    dev.write_all(&framed(f.seq, Response::Hello(i))).unwrap();
                     // Hand the port back: closing it now would hang up the host's end.
                     return dev;
                 }
@@ -356,16 +327,7 @@ fn garbage_on_the_line_is_counted_and_the_next_request_answered() {
     });
     // Three junk segments: bytes ending in a delimiter, a valid frame with one byte flipped,
     // and an over-long run.
-    let mut out = [0u8; MAX_FRAME];
-    let good = frame::encode(
-        &Frame {
-            seq: 9,
-            body: Request::Reset,
-        },
-        &mut out,
-    )
-    .unwrap()
-    .to_vec();
+    let good = framed(9, Request::Reset);
     let mut flipped = good.clone();
     flipped[2] ^= 0x10;
     host.write_all(&[0x13, 0x37, 0x00]).unwrap();

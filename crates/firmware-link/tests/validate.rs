@@ -3,6 +3,8 @@
 //! Tustin estimator and trapezoidal integrator; other WTDR settings of the 1-DOF device are
 //! refused, the two-link brake device is not band-checked.
 
+mod common;
+
 use firmware_link::convert::{required_damping_closed_form, validate};
 use firmware_link::device::Controller;
 use firmware_link::wire::{ErrorCode, WireDevice, WireParam, WireParams};
@@ -106,11 +108,7 @@ fn two_link_device_is_not_band_checked() {
         estimator: Estimator::Filtered { cutoff_hz: 100.0 },
         wall_position: 0.2,
         force_limit: 100.0,
-        device: Device::TwoLink(TwoLinkParams {
-            counts_per_radian: 1591.5,
-            shaft_angle_limit: 12.0,
-            ..TwoLinkParams::default()
-        }),
+        device: Device::TwoLink(common::two_link()),
         ..Params::default()
     };
     assert!(validate(Method::Wtdr, &p).is_ok());
@@ -157,40 +155,28 @@ fn a_bad_two_link_parameter_names_itself_over_the_wire() {
         )
             .into()
     };
-    let d = TwoLinkParams::default();
-    for (tl, want) in [
+    type Change = fn(&mut TwoLinkParams);
+    let cases: [(Change, ErrorCode); 4] = [
         (
-            TwoLinkParams {
-                tendon: wtdr_core::kinematics::CoupledTendon { k1: 1.0, k2: 0.0 },
-                ..d
-            },
+            |t| t.tendon.k2 = 0.0,
             ErrorCode::NonPositive(WireParam::ReductionRatio2),
         ),
         (
-            TwoLinkParams {
-                arm: wtdr_core::kinematics::TwoLink {
-                    l1: f32::NAN,
-                    l2: 0.15,
-                },
-                ..d
-            },
+            |t| t.arm.l1 = f32::NAN,
             ErrorCode::NonFinite(WireParam::LinkLength1),
         ),
         (
-            TwoLinkParams {
-                wall_normal: glam::Vec2::new(0.6, 0.6),
-                ..d
-            },
+            |t| t.wall_normal = glam::Vec2::new(0.6, 0.6),
             ErrorCode::OutOfRange(WireParam::WallNormal),
         ),
         (
-            TwoLinkParams {
-                counts_per_radian: 0.0,
-                ..d
-            },
+            |t| t.counts_per_radian = 0.0,
             ErrorCode::NonPositive(WireParam::CountsPerRadian),
         ),
-    ] {
+    ];
+    for (set, want) in cases {
+        let mut tl = TwoLinkParams::default();
+        set(&mut tl);
         let p = wire(tl);
         assert!(matches!(p.device, WireDevice::TwoLink(_)));
         assert_eq!(<Config as Controller>::configure(&p).err(), Some(want));

@@ -127,6 +127,21 @@ pub struct Rendered<R> {
     pub env_force: R,
 }
 
+impl<R: Real> Rendered<R> {
+    /// A method that renders the wall at the measured position `x` itself, with no waves.
+    #[inline]
+    fn without_waves(x: R, velocity: R, force: R, env_force: R) -> Self {
+        Self {
+            velocity,
+            force,
+            forward_wave: R::ZERO,
+            backward_wave: R::ZERO,
+            env_position: x,
+            env_force,
+        }
+    }
+}
+
 impl<R: Real> Renderer<R> {
     /// Validates `p` for `method` and scalar `R`.
     pub fn new(method: Method, p: &RendererParams) -> Result<Self, Error> {
@@ -220,26 +235,12 @@ impl<R: Real> Renderer<R> {
         match self.method {
             Method::Conventional => {
                 let force = self.wall.force(x, velocity);
-                Rendered {
-                    velocity,
-                    force,
-                    forward_wave: R::ZERO,
-                    backward_wave: R::ZERO,
-                    env_position: x,
-                    env_force: force,
-                }
+                Rendered::without_waves(x, velocity, force, force)
             }
             Method::Tdpa | Method::TdpaVelocity => {
                 let env_force = self.wall.force(x, velocity);
                 let force = self.tdpa.step(&mut st.tdpa, env_force, velocity, x);
-                Rendered {
-                    velocity,
-                    force,
-                    forward_wave: R::ZERO,
-                    backward_wave: R::ZERO,
-                    env_position: x,
-                    env_force,
-                }
+                Rendered::without_waves(x, velocity, force, env_force)
             }
             Method::Wtdr => {
                 if fresh {

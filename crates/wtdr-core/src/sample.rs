@@ -42,6 +42,18 @@ impl Status {
     }
 }
 
+impl From<u8> for Status {
+    fn from(bits: u8) -> Self {
+        Status(bits)
+    }
+}
+
+impl From<Status> for u8 {
+    fn from(s: Status) -> Self {
+        s.0
+    }
+}
+
 /// The actuator command of one sample.
 #[derive(Clone, Copy, Debug, PartialEq, Default)]
 pub struct Command {

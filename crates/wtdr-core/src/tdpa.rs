@@ -194,13 +194,24 @@ mod tests {
         assert!((alpha * 0.5 * 0.5 * t + w).abs() < 1e-15);
     }
 
-    #[test]
-    fn the_damper_is_clipped_and_the_observer_counts_the_clipped_force() {
-        let pc = PassivityController::new(1e-3f64, 10.0, 1e12).unwrap();
+    /// A controller with `force_limit` and damper cap `max_damping` after the environment
+    /// pushed with 5 N along 1 mm of motion (W = −5 mJ), then one sample at ẋ = 1 mm/s, where
+    /// α = 5e-3/(1e-3 · 1e-6) = 5e6 N·s/m would ask for 5000 N. Returns the controller, its
+    /// state and that sample's force.
+    fn after_a_deficit_moving_slowly(
+        force_limit: f64,
+        max_damping: f64,
+    ) -> (PassivityController<f64>, TdpaState<f64>, f64) {
+        let pc = PassivityController::new(1e-3, force_limit, max_damping).unwrap();
         let mut st = TdpaState::default();
         pc.step(&mut st, -5.0, 1.0, 0.0);
-        // W = −5 mJ after 1 mm: α = 5e-3/(1e-3 · 1e-6) = 5e6 N·s/m would ask for 5000 N.
         let f = pc.step(&mut st, 0.0, 1e-3, 1e-3);
+        (pc, st, f)
+    }
+
+    #[test]
+    fn the_damper_is_clipped_and_the_observer_counts_the_clipped_force() {
+        let (pc, mut st, f) = after_a_deficit_moving_slowly(10.0, 1e12);
         assert_eq!(f, 10.0);
         pc.step(&mut st, 0.0, 1e-3, 2e-3);
         assert!((st.energy - (-5e-3 + 10.0 * 1e-3)).abs() < 1e-15);
@@ -208,11 +219,8 @@ mod tests {
 
     #[test]
     fn the_damper_is_capped() {
-        // W = −5 mJ at ẋ = 1 mm/s would ask for α = 5e6 N·s/m; the cap holds it at 10.
-        let pc = PassivityController::new(1e-3f64, 1e3, 10.0).unwrap();
-        let mut st = TdpaState::default();
-        pc.step(&mut st, -5.0, 1.0, 0.0);
-        let f = pc.step(&mut st, 0.0, 1e-3, 1e-3);
+        // The cap holds α at 10 N·s/m.
+        let (_, st, f) = after_a_deficit_moving_slowly(1e3, 10.0);
         assert_eq!(st.damping, 10.0);
         assert!((f - 10.0 * 1e-3).abs() < 1e-15);
     }

@@ -456,27 +456,20 @@ mod tests {
         for _ in 0..5 {
             cfg.step(&mut st, &good);
         }
+        let hand = |hand| Sample {
+            counts: good.counts,
+            hand,
+        };
+        let counts = |counts| Sample {
+            counts,
+            hand: good.hand,
+        };
         for bad in [
-            Sample {
-                hand: [f32::NAN, 0.0],
-                ..good
-            },
-            Sample {
-                hand: [0.0, f32::INFINITY],
-                ..good
-            },
-            Sample {
-                counts: [i32::MAX, 0],
-                ..good
-            },
-            Sample {
-                counts: [0, i32::MIN],
-                ..good
-            },
-            Sample {
-                counts: counts_at_joints(DVec2::new(0.5, 0.01)),
-                ..good
-            },
+            hand([f32::NAN, 0.0]),
+            hand([0.0, f32::INFINITY]),
+            counts([i32::MAX, 0]),
+            counts([0, i32::MIN]),
+            counts(counts_at_joints(DVec2::new(0.5, 0.01))),
         ] {
             let c = cfg.step(&mut st, &bad);
             assert_eq!(c.output, [0.0, 0.0], "{bad:?}");

@@ -12,127 +12,75 @@ fn sample(counts: i32) -> Sample {
     }
 }
 
+/// The 1-DOF device's parameters of `p` (the default device).
+fn one_dof(p: &mut Params) -> &mut OneDofParams {
+    match &mut p.device {
+        Device::OneDof(o) => o,
+        Device::TwoLink(_) => panic!("not the 1-DOF device"),
+    }
+}
+
+/// Sets one parameter of a [`Params`].
+type Set = fn(&mut Params, f32);
+
+/// A configuration of `method` with the default parameters changed by `change`.
+fn config(method: Method, change: impl FnOnce(&mut Params)) -> Config {
+    let mut p = Params::default();
+    change(&mut p);
+    Config::new(method, &p).unwrap()
+}
+
 #[test]
 fn bad_parameters_are_named() {
     let d = Params::default();
-    let cases: Vec<(Params, Error)> = vec![
+    let with = |set: Set, v: f32| {
+        let mut p = d;
+        set(&mut p, v);
+        p
+    };
+    // Every parameter that must be finite and > 0, and every one that must be finite and >= 0.
+    let positive: [(Param, Set); 6] = [
+        (Param::WaveImpedance, |p, v| p.wave_impedance = v),
+        (Param::Period, |p, v| p.period = v),
+        (Param::Stiffness, |p, v| p.stiffness = v),
+        (Param::ForceLimit, |p, v| p.force_limit = v),
+        (Param::CountsPerMetre, |p, v| {
+            one_dof(p).counts_per_metre = v
+        }),
+        (Param::PositionLimit, |p, v| one_dof(p).position_limit = v),
+    ];
+    let non_negative: [(Param, Set); 2] = [
+        (Param::WallDamping, |p, v| p.wall_damping = v),
+        (Param::Delay, |p, v| p.delay = v),
+    ];
+    let mut cases = Vec::new();
+    for (param, set) in positive {
+        for v in [0.0, -3.0] {
+            cases.push((with(set, v), Error::NonPositive(param)));
+        }
+        for v in [f32::NAN, f32::INFINITY] {
+            cases.push((with(set, v), Error::NonFinite(param)));
+        }
+    }
+    for (param, set) in non_negative {
+        cases.push((with(set, -1e-3), Error::Negative(param)));
+        cases.push((with(set, f32::NAN), Error::NonFinite(param)));
+    }
+    let delay: Set = |p, v| p.delay = v;
+    let position_limit: Set = |p, v| one_dof(p).position_limit = v;
+    cases.extend([
+        (with(delay, 1.5e-3), Error::DelayNotWholeSamples),
         (
-            Params {
-                wave_impedance: 0.0,
-                ..d
-            },
-            Error::NonPositive(Param::WaveImpedance),
-        ),
-        (
-            Params {
-                wave_impedance: -3.0,
-                ..d
-            },
-            Error::NonPositive(Param::WaveImpedance),
-        ),
-        (
-            Params {
-                wave_impedance: f32::NAN,
-                ..d
-            },
-            Error::NonFinite(Param::WaveImpedance),
-        ),
-        (
-            Params { period: 0.0, ..d },
-            Error::NonPositive(Param::Period),
-        ),
-        (
-            Params { period: -1e-3, ..d },
-            Error::NonPositive(Param::Period),
-        ),
-        (
-            Params {
-                period: f32::INFINITY,
-                ..d
-            },
-            Error::NonFinite(Param::Period),
-        ),
-        (
-            Params {
-                stiffness: 0.0,
-                ..d
-            },
-            Error::NonPositive(Param::Stiffness),
-        ),
-        (
-            Params {
-                stiffness: -1.0,
-                ..d
-            },
-            Error::NonPositive(Param::Stiffness),
-        ),
-        (
-            Params {
-                stiffness: f32::NAN,
-                ..d
-            },
-            Error::NonFinite(Param::Stiffness),
-        ),
-        (
-            Params {
-                wall_damping: -1.0,
-                ..d
-            },
-            Error::Negative(Param::WallDamping),
-        ),
-        (Params { delay: 1.5e-3, ..d }, Error::DelayNotWholeSamples),
-        (Params { delay: -1e-3, ..d }, Error::Negative(Param::Delay)),
-        (
-            Params {
-                delay: f32::NAN,
-                ..d
-            },
-            Error::NonFinite(Param::Delay),
-        ),
-        (
-            Params { delay: 0.1, ..d },
+            with(delay, 0.1),
             Error::DelayTooLong {
                 needed: 100,
                 capacity: wtdr_core::controller::MAX_DELAY_SAMPLES,
             },
         ),
+        // 2^24 counts at 1e6 counts/m is 16.8 m: beyond it an f32 drops counts.
         (
-            Params {
-                device: Device::OneDof(OneDofParams {
-                    counts_per_metre: 0.0,
-                    ..OneDofParams::default()
-                }),
-                ..d
-            },
-            Error::NonPositive(Param::CountsPerMetre),
-        ),
-        (
-            Params {
-                device: Device::OneDof(OneDofParams {
-                    position_limit: -1.0,
-                    ..OneDofParams::default()
-                }),
-                ..d
-            },
-            Error::NonPositive(Param::PositionLimit),
-        ),
-        (
-            // 2^24 counts at 1e6 counts/m is 16.8 m: beyond it an f32 drops counts.
-            Params {
-                device: Device::OneDof(OneDofParams {
-                    position_limit: 17.0,
-                    ..OneDofParams::default()
-                }),
-                ..d
-            },
+            with(position_limit, 17.0),
             Error::OutOfRange(Param::PositionLimit),
-        ),
-        (
-            Params {
-                force_limit: f32::NAN,
-                ..d
-            },
-            Error::NonFinite(Param::ForceLimit),
         ),
         (
             Params {
@@ -141,7 +89,7 @@ fn bad_parameters_are_named() {
             },
             Error::OutOfRange(Param::FilterCutoff),
         ),
-    ];
+    ]);
     for (p, want) in cases {
         assert_eq!(Config::new(Method::Wtdr, &p).err(), Some(want), "{p:?}");
         // The message names the parameter.
@@ -171,17 +119,7 @@ fn press(cfg: &Config, st: &mut wtdr_core::controller::State, from: i32, n: i32)
 #[test]
 fn bad_samples_fail_safe_and_restart_clean() {
     for method in [Method::Conventional, Method::Wtdr] {
-        let cfg = Config::new(
-            method,
-            &Params {
-                device: Device::OneDof(OneDofParams {
-                    position_limit: 0.5,
-                    ..OneDofParams::default()
-                }),
-                ..Params::default()
-            },
-        )
-        .unwrap();
+        let cfg = config(method, |p| one_dof(p).position_limit = 0.5);
         let mut st = cfg.new_state();
         press(&cfg, &mut st, 0, 50);
         // Out of range: 0.6 m > 0.5 m.
@@ -211,14 +149,7 @@ fn change_of_impedance_resets_waves() {
     // Waves scale with √b: carrying them over a change of b would inject energy, so the step
     // that first sees a new b starts from zero waves (estimator and environment kept).
     let a = Config::new(Method::Wtdr, &Params::default()).unwrap();
-    let b = Config::new(
-        Method::Wtdr,
-        &Params {
-            wave_impedance: 20.0,
-            ..Params::default()
-        },
-    )
-    .unwrap();
+    let b = config(Method::Wtdr, |p| p.wave_impedance = 20.0);
     let mut st = a.new_state();
     press(&a, &mut st, 0, 40);
     let mut zeroed = st;
@@ -282,14 +213,7 @@ fn conventional_wall_force_is_k_times_penetration() {
 
 #[test]
 fn force_limit_saturates_with_flag() {
-    let cfg = Config::new(
-        Method::Conventional,
-        &Params {
-            force_limit: 1.0,
-            ..Params::default()
-        },
-    )
-    .unwrap();
+    let cfg = config(Method::Conventional, |p| p.force_limit = 1.0);
     let mut st = cfg.new_state();
     cfg.step(&mut st, &sample(1000));
     let c = cfg.step(&mut st, &sample(1000));
