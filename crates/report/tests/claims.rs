@@ -1,8 +1,10 @@
 //! The report's 1-DOF claims against an independent model: the WTDR recurrences of DESIGN.md
-//! (eqs. (15)-(18) with the Tustin velocity and a trapezoidal wall, no delay), written out here
-//! in f64 with exact measurements and a bilateral wall, and the exact zero-order hold of a free
-//! mass. Its spectral radius is found by power iteration of the sampled loop, its impedance by
-//! a discrete Fourier sum, so neither uses the simulator's probes.
+//! (eqs. (15)-(18) with the Tustin velocity, a trapezoidal wall and an optional transmission
+//! delay), written out here in f64 with exact measurements, and the exact zero-order hold of a
+//! free mass. Its spectral radius is found by power iteration of the sampled loop, its
+//! impedance by a discrete Fourier sum, so neither uses the simulator's probes.
+
+use std::collections::VecDeque;
 
 use device_sim::accuracy::{impedance_error, params_at, BAND_HZ};
 use device_sim::wall1d::Wall1dMethod;
@@ -12,53 +14,92 @@ use wtdr_report::reproduce::one_dof::light_device_mode;
 const K: f64 = 1e4;
 const T: f64 = 1e-3;
 
-/// WTDR's environment as seen from the device: sampled position in, force f_d out.
+/// WTDR's environment as seen from the device: sampled position in, force f_d out. The wall's
+/// surface is at x = 0, contact for x > 0; bilateral unless `unilateral`.
 #[derive(Clone)]
 struct Wtdr {
     b: f64,
     k: f64,
     t: f64,
+    unilateral: bool,
     x_prev: f64,
     xd_prev: f64,
     v_l_prev: f64,
     u_r_prev: f64,
     xe_prev: f64,
     xe_dot_prev: f64,
+    /// The line's forward and backward waves in flight, oldest first (N = T_d / T of each).
+    forward: VecDeque<f64>,
+    backward: VecDeque<f64>,
+    /// Last environment force f_e.
+    f_e: f64,
 }
 
 impl Wtdr {
     fn new(b: f64, k: f64, t: f64, x0: f64) -> Self {
+        Self::delayed(b, k, t, x0, 0)
+    }
+
+    /// As [`Wtdr::new`] with a transmission delay of `n` samples.
+    fn delayed(b: f64, k: f64, t: f64, x0: f64, n: usize) -> Self {
         Self {
             b,
             k,
             t,
+            unilateral: false,
             x_prev: x0,
             xd_prev: 0.0,
             v_l_prev: 0.0,
             u_r_prev: 0.0,
             xe_prev: x0,
             xe_dot_prev: 0.0,
+            forward: VecDeque::from(vec![0.0; n]),
+            backward: VecDeque::from(vec![0.0; n]),
+            f_e: 0.0,
         }
     }
 
-    fn state(&self) -> [f64; 6] {
-        [
+    fn state(&self) -> Vec<f64> {
+        let mut s = vec![
             self.x_prev,
             self.xd_prev,
             self.v_l_prev,
             self.u_r_prev,
             self.xe_prev,
             self.xe_dot_prev,
-        ]
+        ];
+        s.extend(self.forward.iter().chain(&self.backward));
+        s
     }
 
     fn scale(&mut self, s: f64) {
-        self.x_prev *= s;
-        self.xd_prev *= s;
-        self.v_l_prev *= s;
-        self.u_r_prev *= s;
-        self.xe_prev *= s;
-        self.xe_dot_prev *= s;
+        for q in [
+            &mut self.x_prev,
+            &mut self.xd_prev,
+            &mut self.v_l_prev,
+            &mut self.u_r_prev,
+            &mut self.xe_prev,
+            &mut self.xe_dot_prev,
+        ]
+        .into_iter()
+        .chain(self.forward.iter_mut())
+        .chain(self.backward.iter_mut())
+        {
+            *q *= s;
+        }
+    }
+
+    /// The anchor as the report describes it: the environment at position `x` moving at `v`,
+    /// every wave at its value in steady free motion, eq. (1) with f = 0: u = v = b v/√(2b).
+    fn anchor(&mut self, x: f64, v: f64) {
+        let w = (self.b / 2.0).sqrt() * v;
+        self.xe_prev = x;
+        self.xe_dot_prev = v;
+        self.v_l_prev = w;
+        self.u_r_prev = w;
+        for q in self.forward.iter_mut().chain(self.backward.iter_mut()) {
+            *q = w;
+        }
     }
 
     fn step(&mut self, x: f64) -> f64 {
@@ -66,21 +107,30 @@ impl Wtdr {
         let s2b = (2.0 * b).sqrt();
         // Tustin: xd(n) = 2/T (x(n) - x(n-1)) - xd(n-1).
         let xd = 2.0 / t * (x - self.x_prev) - self.xd_prev;
-        // Eq. (15), device side: the delayed reflection.
-        let u_r = s2b * xd - self.v_l_prev;
+        // Eq. (15), device side: the delayed reflection; the line delays it by N samples.
+        self.forward.push_back(s2b * xd - self.v_l_prev);
+        let u_r = self.forward.pop_front().unwrap();
         // Eq. (16), environment side, with the spring f_e = k x_e integrated trapezoidally:
         // x_e(n) = x_e(n-1) + T/2 (xe_dot(n) + xe_dot(n-1)), xe_dot = (s2b u_r - f_e)/b.
         let a = self.xe_prev + 0.5 * t * self.xe_dot_prev;
-        let f_e = k * (a + t / (2.0 * b) * s2b * u_r) / (1.0 + k * t / (2.0 * b));
+        let free = a + t / (2.0 * b) * s2b * u_r;
+        let f_e = if self.unilateral && free <= 0.0 {
+            0.0
+        } else {
+            k * free / (1.0 + k * t / (2.0 * b))
+        };
         let xe_dot = (s2b * u_r - f_e) / b;
-        let v_l = self.u_r_prev - (2.0 / b).sqrt() * f_e;
+        self.backward
+            .push_back(self.u_r_prev - (2.0 / b).sqrt() * f_e);
+        let v_l = self.backward.pop_front().unwrap();
         let f_d = b * xd - s2b * v_l;
         self.x_prev = x;
         self.xd_prev = xd;
         self.v_l_prev = v_l;
         self.u_r_prev = u_r;
-        self.xe_prev = f_e / k;
+        self.xe_prev = a + 0.5 * t * xe_dot;
         self.xe_dot_prev = xe_dot;
+        self.f_e = f_e;
         f_d
     }
 }
@@ -126,6 +176,33 @@ fn closed_loop(m: f64, b: f64, n: usize) -> (f64, f64) {
     )
 }
 
+/// Force over position, H(e^{jωT}) as (re, im), of `env` driven by x = x0 + amp sin(ω n) with
+/// ω = 2π/`per` per sample, by a Fourier sum over the samples from `skip` to `total` periods.
+fn frequency_response(
+    env: &mut Wtdr,
+    x0: f64,
+    amp: f64,
+    per: usize,
+    skip: usize,
+    total: usize,
+) -> (f64, f64) {
+    let w = std::f64::consts::TAU / per as f64;
+    let (mut fr, mut fi, mut xr, mut xi) = (0.0, 0.0, 0.0, 0.0);
+    for n in 0..total * per {
+        let x = x0 + amp * (w * n as f64).sin();
+        let f = env.step(x);
+        if n >= skip * per {
+            let (sn, cs) = (w * n as f64).sin_cos();
+            fr += f * cs;
+            fi -= f * sn;
+            xr += (x - x0) * cs;
+            xi -= (x - x0) * sn;
+        }
+    }
+    let d = xr * xr + xi * xi;
+    ((fr * xr + fi * xi) / d, (fi * xr - fr * xi) / d)
+}
+
 /// Displayed impedance of the independent WTDR, as `device_sim::accuracy` defines it: RMS over
 /// `n_freq` log-spaced frequencies of |H · ZOH − k| / k, with H the force over the position by
 /// a Fourier sum over four whole periods after two.
@@ -138,21 +215,7 @@ fn independent_impedance_error(b: f64, k: f64, t: f64, n_freq: usize) -> f64 {
         let f_req = BAND_HZ.0 * (BAND_HZ.1 / BAND_HZ.0).powf(s);
         let per = (fs / f_req).round().max(4.0) as usize;
         let w = std::f64::consts::TAU / per as f64;
-        let mut env = Wtdr::new(b, k, t, offset);
-        let (mut fr, mut fi, mut xr, mut xi) = (0.0, 0.0, 0.0, 0.0);
-        for n in 0..6 * per {
-            let x = offset + amp * (w * n as f64).sin();
-            let f = env.step(x);
-            if n >= 2 * per {
-                let (sn, cs) = (w * n as f64).sin_cos();
-                fr += f * cs;
-                fi -= f * sn;
-                xr += (x - offset) * cs;
-                xi -= (x - offset) * sn;
-            }
-        }
-        let d = xr * xr + xi * xi;
-        let (hr, hi) = ((fr * xr + fi * xi) / d, (fi * xr - fr * xi) / d);
+        let (hr, hi) = frequency_response(&mut Wtdr::new(b, k, t, offset), offset, amp, per, 2, 6);
         let (zr, zi) = (w.sin() / w, (w.cos() - 1.0) / w);
         let (gr, gi) = (hr * zr - hi * zi - k, hr * zi + hi * zr);
         sum += (gr * gr + gi * gi) / (k * k);
@@ -223,21 +286,7 @@ fn wtdr_contact_damping_with_tustin_fits_its_closed_form() {
         let per = 200;
         let w = std::f64::consts::TAU / per as f64;
         let (x0, amp) = (5e-4, 1e-4);
-        let mut env = Wtdr::new(b, K, T, x0);
-        let (mut fr, mut fi, mut xr, mut xi) = (0.0, 0.0, 0.0, 0.0);
-        for n in 0..20 * per {
-            let x = x0 + amp * (w * n as f64).sin();
-            let f = env.step(x);
-            if n >= 10 * per {
-                let (sn, cs) = (w * n as f64).sin_cos();
-                fr += f * cs;
-                fi -= f * sn;
-                xr += (x - x0) * cs;
-                xi -= (x - x0) * sn;
-            }
-        }
-        let d = xr * xr + xi * xi;
-        let h_im = (fi * xr - fr * xi) / d;
+        let (_, h_im) = frequency_response(&mut Wtdr::new(b, K, T, x0), x0, amp, per, 10, 20);
         let damping = h_im / (w / T);
         let fit = 2.0 * kt - kt * kt / (2.0 * b);
         assert!(
@@ -438,4 +487,153 @@ fn tustin_estimate_rings_undamped_at_fs2_after_one_count_step() {
     let backward = run(Estimator::Backward);
     assert!((backward[0] - d / T).abs() < 1e-9 * d / T);
     assert!(backward[1..].iter().all(|v| *v == 0.0));
+}
+
+/// A free mass `m` pushed by a constant hand force `f_h` toward the wall through `env`,
+/// starting at rest on the surface; `n` samples, exact zero-order hold of
+/// m xddot = f_h - f_d. Returns the mean over the last two samples of x - x_e (the Tustin
+/// estimate's mode at fs/2 cancels in that mean).
+fn pushed_offset(env: &mut Wtdr, m: f64, f_h: f64, n: usize) -> f64 {
+    let (mut x, mut v) = (0.0, 0.0);
+    let mut last = [0.0; 2];
+    for i in 0..n {
+        let f = f_h - env.step(x);
+        last[i % 2] = x - env.xe_prev;
+        x += v * T + f * T * T / (2.0 * m);
+        v += f * T / m;
+    }
+    0.5 * (last[0] + last[1])
+}
+
+/// Fig. 9b's row: "wave variables transmit velocity, not position: the delay integrates into a
+/// constant offset". Summed over a run from rest, with X = Σ xd and X_e = Σ xe_dot, the device
+/// side of eq. (15) gives b X = F_d + b X_e - F_e + (N - 1) f once everything has settled at the
+/// force f, and the environment side of eq. (16) gives b X_e = b X + F_d - F_e - (N + 1) f (F_d,
+/// F_e the summed forces; each wave is N samples late at the other end). Subtracting,
+/// X - X_e = N f / b; the Tustin estimate and the trapezoidal environment both turn such a sum
+/// into a position (x = T X at rest), so x - x_e = N T f / b = T_d f / b: zero without delay, and
+/// the same for any environment and device, since neither entered the sums. A channel that sent
+/// positions would end with x_e = x.
+#[test]
+fn the_delay_leaves_a_position_offset_of_td_f_over_b() {
+    let b = 35.0;
+    for n in [0usize, 5, 10, 20] {
+        for f_h in [3.0, 1.5] {
+            let mut env = Wtdr::delayed(b, K, T, 0.0, n);
+            let offset = pushed_offset(&mut env, 1.0, f_h, 40_000);
+            let expected = n as f64 * T * f_h / b;
+            assert!(
+                (offset - expected).abs() < 1e-3 * expected.max(1e-6),
+                "N = {n}, f_h = {f_h}: x - x_e = {offset} m, T_d f/b = {expected} m"
+            );
+            // The offset is constant: the environment holds the hand force as in the case
+            // without delay, f_e = f_h.
+            assert!((env.f_e - f_h).abs() < 1e-4 * f_h, "f_e = {}", env.f_e);
+        }
+    }
+    // The report's fig. 9b run (quantised encoder, unilateral wall, its own delay line) ends
+    // with the same offset; fig. 9a, without delay, with none.
+    use device_sim::presets::{fig9a, fig9b, FIG9B_DELAY};
+    use wtdr_report::reproduce::one_dof::F_H;
+    let end = |t: &device_sim::Table| t.last("x") - t.last("x_env");
+    let nine_b = end(&fig9b().record().unwrap());
+    let n = (f64::from(FIG9B_DELAY) / T).round() as usize;
+    let model = pushed_offset(&mut Wtdr::delayed(b, K, T, 0.0, n), 1.0, F_H, 20_000);
+    assert!(
+        (nine_b / model - 1.0).abs() < 0.01,
+        "fig. 9b: {nine_b} m, independent model {model} m"
+    );
+    let nine_a = end(&fig9a().record().unwrap());
+    assert!(nine_a.abs() < 1e-3 * model, "fig. 9a: {nine_a} m");
+}
+
+/// The two-link section's anchor: "environment put at the measured position, waves at their
+/// free-motion values, force zero outside the wall". That state is a fixed point of the
+/// recurrences in free motion: at constant speed v, xd = v, u_l = √(2b) v - b v/√(2b) = b v/√(2b),
+/// the environment moves at √(2b) u_r / b = v, v_r = u_r and f_d = b v - √(2b) v_l = 0. Started
+/// from rest instead (waves zero), the same motion rings through the lossless loop 1 + z⁻² of
+/// eq. (22) at fs/4 (no delay) without decaying, a force a brake device cannot push back against.
+#[test]
+fn the_anchor_is_wtdrs_steady_free_motion() {
+    // 10 mm/s from 5 mm outside the wall: 4 mm in 400 samples, never in contact.
+    let (b, v) = (35.0, 0.01);
+    let x0 = -5e-3;
+    let run = |anchored: bool, delay: usize| {
+        let mut env = Wtdr::delayed(b, K, T, x0 - v * T, delay);
+        env.unilateral = true;
+        // The estimate has seen the motion already: xd(n-1) = v.
+        env.xd_prev = v;
+        if anchored {
+            env.anchor(x0 - v * T, v);
+        }
+        let mut out = Vec::new();
+        for n in 0..400 {
+            let x = x0 + v * T * n as f64;
+            let f = env.step(x);
+            out.push((f, x - env.xe_prev));
+        }
+        out
+    };
+    for (n, (f, gap)) in run(true, 0).into_iter().chain(run(true, 3)).enumerate() {
+        assert!(
+            f.abs() < 1e-9 && gap.abs() < 1e-12,
+            "sample {n}: f_d = {f}, x - x_e = {gap}"
+        );
+    }
+    let pure: Vec<f64> = run(false, 0).into_iter().map(|(f, _)| f).collect();
+    let rms = |w: &[f64]| (w.iter().map(|f| f * f).sum::<f64>() / w.len() as f64).sqrt();
+    let (early, late) = (rms(&pure[100..200]), rms(&pure[300..400]));
+    assert!(
+        late > 0.3 * b * v && late > 0.9 * early,
+        "{early} then {late}"
+    );
+    let period4 = pure[300..396]
+        .iter()
+        .zip(&pure[304..400])
+        .all(|(a, c)| (a - c).abs() < 1e-6 * late);
+    assert!(period4, "not periodic in 4 samples");
+}
+
+/// The controller's anchor (`Renderer::anchor`, as `Anchor::FreeSpace` applies it after every
+/// sample outside the wall) against the independent model anchored the same way, through a
+/// free approach, a contact and a withdrawal: the same force and environment position at every
+/// sample, so the renderer's anchored state is the free-motion state of the test above.
+#[test]
+fn the_renderers_anchor_matches_the_independent_anchor() {
+    use wtdr_core::controller::Method;
+    use wtdr_core::renderer::{Renderer, RendererParams};
+    let p = RendererParams::default();
+    let r = Renderer::<f64>::new(Method::Wtdr, &p).unwrap();
+    let mut st = r.new_state();
+    let t = f64::from(p.period);
+    let mut env = Wtdr::new(
+        f64::from(p.wave_impedance),
+        f64::from(p.stiffness),
+        t,
+        -2e-3,
+    );
+    env.unilateral = true;
+    let path = |n: usize| {
+        let s = n as f64 * t;
+        // In at 10 mm/s to 0.5 mm, held, out at 10 mm/s.
+        (-2e-3 + 1e-2 * s).min(5e-4).min(5e-4 + 1e-2 * (0.5 - s))
+    };
+    let mut contact = 0;
+    for n in 0..800 {
+        let x = path(n);
+        let mine = env.step(x);
+        let theirs = r.render(&mut st, x);
+        assert!(
+            (theirs.force - mine).abs() < 1e-6 && (theirs.env_position - env.xe_prev).abs() < 1e-10,
+            "sample {n}: renderer {theirs:?}, model f_d = {mine}, x_e = {}",
+            env.xe_prev
+        );
+        if x <= 0.0 {
+            r.anchor(&mut st, x, theirs.velocity);
+            env.anchor(x, env.xd_prev);
+        } else {
+            contact += 1;
+        }
+    }
+    assert!(contact > 100, "{contact} samples in contact");
 }
