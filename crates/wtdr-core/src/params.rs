@@ -3,10 +3,8 @@
 //! (counts per metre and a limit in metres for the 1-DOF axis; counts per radian and a limit in
 //! radians for the two-link brake shafts). [`crate::controller::Config::new`] validates them.
 
-use crate::renderer::RendererParams;
+use crate::renderer::{renderer_params, RendererParams};
 use crate::two_link::TwoLinkParams;
-use crate::velocity::Estimator;
-use crate::wall::Integrator;
 
 /// Parameters of the 1-DOF device: one axis with a force actuator.
 #[derive(Clone, Copy, Debug, PartialEq)]
@@ -48,30 +46,14 @@ impl Device {
     }
 }
 
-/// Plain parameters; [`crate::controller::Config::new`] validates them. `Default` is the
-/// paper's fig. 9a scene on the 1-DOF device.
-#[derive(Clone, Copy, Debug, PartialEq)]
-pub struct Params {
-    /// Wave impedance `b`, N·s/m (WTDR).
-    pub wave_impedance: f32,
-    /// Transmission delay `T_d`, s; a whole number of periods (WTDR).
-    pub delay: f32,
-    /// Wall stiffness `k`, N/m.
-    pub stiffness: f32,
-    /// Virtual wall damping `B`, N·s/m.
-    pub wall_damping: f32,
-    /// Wall surface position, m (the two-link device: the wall's offset along its normal).
-    pub wall_position: f32,
-    /// Sample period `T`, s.
-    pub period: f32,
-    /// Velocity estimator.
-    pub estimator: Estimator,
-    /// How the WTDR environment integrates its velocity.
-    pub integrator: Integrator,
-    /// Largest force magnitude commanded, N (the two-link device: the desired handle force).
-    pub force_limit: f32,
-    /// The device and its own parameters.
-    pub device: Device,
+renderer_params! {
+    /// Plain parameters: the renderer's ([`RendererParams`]) and the device;
+    /// [`crate::controller::Config::new`] validates them. `Default` is the paper's fig. 9a scene
+    /// on the 1-DOF device.
+    pub struct Params {
+        /// The device and its own parameters.
+        pub device: Device,
+    }
 }
 
 impl Default for Params {

@@ -44,28 +44,43 @@ impl Method {
     }
 }
 
-/// What the renderer needs, in the coordinate the wall is rendered in (metres along the wall
-/// normal, for every device). [`crate::params::Params`] carries these fields and the device.
-#[derive(Clone, Copy, Debug, PartialEq)]
-pub struct RendererParams {
-    /// Wave impedance `b`, N·s/m (WTDR).
-    pub wave_impedance: f32,
-    /// Transmission delay `T_d`, s; a whole number of periods (WTDR).
-    pub delay: f32,
-    /// Wall stiffness `k`, N/m.
-    pub stiffness: f32,
-    /// Virtual wall damping `B`, N·s/m.
-    pub wall_damping: f32,
-    /// Wall surface position, m.
-    pub wall_position: f32,
-    /// Sample period `T`, s.
-    pub period: f32,
-    /// Velocity estimator.
-    pub estimator: Estimator,
-    /// How the WTDR environment integrates its velocity.
-    pub integrator: Integrator,
-    /// Largest force magnitude rendered, N.
-    pub force_limit: f32,
+/// Declares a parameter struct with the renderer's fields, then the fields given: the one list
+/// of them for [`RendererParams`] and [`crate::params::Params`], which adds the device.
+macro_rules! renderer_params {
+    ($(#[$attr:meta])* pub struct $name:ident { $($more:tt)* }) => {
+        $(#[$attr])*
+        #[derive(Clone, Copy, Debug, PartialEq)]
+        pub struct $name {
+            /// Wave impedance `b`, N·s/m (WTDR).
+            pub wave_impedance: f32,
+            /// Transmission delay `T_d`, s; a whole number of periods (WTDR).
+            pub delay: f32,
+            /// Wall stiffness `k`, N/m.
+            pub stiffness: f32,
+            /// Virtual wall damping `B`, N·s/m.
+            pub wall_damping: f32,
+            /// Wall surface position, m (the two-link device: the wall's offset along its
+            /// normal).
+            pub wall_position: f32,
+            /// Sample period `T`, s.
+            pub period: f32,
+            /// Velocity estimator.
+            pub estimator: $crate::velocity::Estimator,
+            /// How the WTDR environment integrates its velocity.
+            pub integrator: $crate::wall::Integrator,
+            /// Largest force magnitude rendered, N (the two-link device: the desired handle
+            /// force).
+            pub force_limit: f32,
+            $($more)*
+        }
+    };
+}
+pub(crate) use renderer_params;
+
+renderer_params! {
+    /// What the renderer needs, in the coordinate the wall is rendered in (metres along the wall
+    /// normal, for every device). [`crate::params::Params`] carries these fields and the device.
+    pub struct RendererParams {}
 }
 
 impl Default for RendererParams {
