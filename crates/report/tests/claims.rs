@@ -637,3 +637,54 @@ fn the_renderers_anchor_matches_the_independent_anchor() {
     }
     assert!(contact > 100, "{contact} samples in contact");
 }
+
+/// The two-link section: "WTDR's environment integrates the estimated velocity", which is why
+/// it drifts from the measured position unless anchored. Summing eqs. (15)-(16) without delay
+/// over a run from rest as in the fig. 9b test, but keeping every term, gives at every sample
+/// X - X_e = (f_d - f_e)/(2b) - (xd + xe_dot)/2 for X = Σ xd, X_e = Σ xe_dot; with the
+/// trapezoidal environment, x_e = x̂ - T (f_d - f_e)/(2b) + T xd, where x̂ is the trapezoidal
+/// integral of the velocity estimate xd from the first measured position. So the environment
+/// stays within T |f_d - f_e|/(2b) + T |xd| of x̂, whatever the device does, and its distance
+/// from the measured position is the estimate's: none with the Tustin estimate (whose
+/// trapezoidal integral is the measured position itself), the filter's lag with a filtered one.
+#[test]
+fn the_unanchored_environment_is_the_integral_of_the_velocity_estimate() {
+    use wtdr_core::controller::Method;
+    use wtdr_core::renderer::{Renderer, RendererParams};
+    use wtdr_core::velocity::Estimator;
+    for estimator in [Estimator::Tustin, Estimator::Filtered { cutoff_hz: 300.0 }] {
+        let p = RendererParams {
+            estimator,
+            ..RendererParams::default()
+        };
+        let r = Renderer::<f64>::new(Method::Wtdr, &p).unwrap();
+        let mut st = r.new_state();
+        let (t, b) = (f64::from(p.period), f64::from(p.wave_impedance));
+        // In and out of the wall, 0.8 mm deep, twice a second, with a slower drift inward.
+        let path = |n: usize| {
+            let s = n as f64 * t;
+            -2e-4 + 1e-3 * (std::f64::consts::TAU * 2.0 * s).sin() + 1e-4 * s
+        };
+        let (mut integral, mut v_prev) = (path(0), 0.0);
+        let (mut worst_gap, mut worst_drift, mut contact) = (0.0f64, 0.0f64, 0);
+        for n in 0..3000 {
+            let x = path(n);
+            let o = r.render(&mut st, x);
+            integral += 0.5 * t * (o.velocity + v_prev);
+            v_prev = o.velocity;
+            let predicted = integral - t * (o.force - o.env_force) / (2.0 * b) + t * o.velocity;
+            worst_gap = worst_gap.max((o.env_position - predicted).abs());
+            worst_drift = worst_drift.max((x - integral).abs());
+            contact += usize::from(o.env_force > 0.0);
+        }
+        assert!(contact > 500, "{estimator:?}: {contact} samples in contact");
+        assert!(
+            worst_gap < 1e-12,
+            "{estimator:?}: x_e off the integral by {worst_gap} m"
+        );
+        match estimator {
+            Estimator::Tustin => assert!(worst_drift < 1e-12, "Tustin: {worst_drift} m"),
+            _ => assert!(worst_drift > 1e-6, "filtered: {worst_drift} m"),
+        }
+    }
+}
