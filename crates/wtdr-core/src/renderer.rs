@@ -44,28 +44,43 @@ impl Method {
     }
 }
 
-/// What the renderer needs, in the coordinate the wall is rendered in (metres along the wall
-/// normal, for every device). [`crate::params::Params`] carries these fields and the device.
-#[derive(Clone, Copy, Debug, PartialEq)]
-pub struct RendererParams {
-    /// Wave impedance `b`, N·s/m (WTDR).
-    pub wave_impedance: f32,
-    /// Transmission delay `T_d`, s; a whole number of periods (WTDR).
-    pub delay: f32,
-    /// Wall stiffness `k`, N/m.
-    pub stiffness: f32,
-    /// Virtual wall damping `B`, N·s/m.
-    pub wall_damping: f32,
-    /// Wall surface position, m.
-    pub wall_position: f32,
-    /// Sample period `T`, s.
-    pub period: f32,
-    /// Velocity estimator.
-    pub estimator: Estimator,
-    /// How the WTDR environment integrates its velocity.
-    pub integrator: Integrator,
-    /// Largest force magnitude rendered, N.
-    pub force_limit: f32,
+/// Declares a parameter struct with the renderer's fields, then the fields given: the one list
+/// of them for [`RendererParams`] and [`crate::params::Params`], which adds the device.
+macro_rules! renderer_params {
+    ($(#[$attr:meta])* pub struct $name:ident { $($more:tt)* }) => {
+        $(#[$attr])*
+        #[derive(Clone, Copy, Debug, PartialEq)]
+        pub struct $name {
+            /// Wave impedance `b`, N·s/m (WTDR).
+            pub wave_impedance: f32,
+            /// Transmission delay `T_d`, s; a whole number of periods (WTDR).
+            pub delay: f32,
+            /// Wall stiffness `k`, N/m.
+            pub stiffness: f32,
+            /// Virtual wall damping `B`, N·s/m.
+            pub wall_damping: f32,
+            /// Wall surface position, m (the two-link device: the wall's offset along its
+            /// normal).
+            pub wall_position: f32,
+            /// Sample period `T`, s.
+            pub period: f32,
+            /// Velocity estimator.
+            pub estimator: $crate::velocity::Estimator,
+            /// How the WTDR environment integrates its velocity.
+            pub integrator: $crate::wall::Integrator,
+            /// Largest force magnitude rendered, N (the two-link device: the desired handle
+            /// force).
+            pub force_limit: f32,
+            $($more)*
+        }
+    };
+}
+pub(crate) use renderer_params;
+
+renderer_params! {
+    /// What the renderer needs, in the coordinate the wall is rendered in (metres along the wall
+    /// normal, for every device). [`crate::params::Params`] carries these fields and the device.
+    pub struct RendererParams {}
 }
 
 impl Default for RendererParams {
@@ -125,6 +140,21 @@ pub struct Rendered<R> {
     pub env_position: R,
     /// Environment force, N.
     pub env_force: R,
+}
+
+impl<R: Real> Rendered<R> {
+    /// A method that renders the wall at the measured position `x` itself, with no waves.
+    #[inline]
+    fn without_waves(x: R, velocity: R, force: R, env_force: R) -> Self {
+        Self {
+            velocity,
+            force,
+            forward_wave: R::ZERO,
+            backward_wave: R::ZERO,
+            env_position: x,
+            env_force,
+        }
+    }
 }
 
 impl<R: Real> Renderer<R> {
@@ -220,26 +250,12 @@ impl<R: Real> Renderer<R> {
         match self.method {
             Method::Conventional => {
                 let force = self.wall.force(x, velocity);
-                Rendered {
-                    velocity,
-                    force,
-                    forward_wave: R::ZERO,
-                    backward_wave: R::ZERO,
-                    env_position: x,
-                    env_force: force,
-                }
+                Rendered::without_waves(x, velocity, force, force)
             }
             Method::Tdpa | Method::TdpaVelocity => {
                 let env_force = self.wall.force(x, velocity);
                 let force = self.tdpa.step(&mut st.tdpa, env_force, velocity, x);
-                Rendered {
-                    velocity,
-                    force,
-                    forward_wave: R::ZERO,
-                    backward_wave: R::ZERO,
-                    env_position: x,
-                    env_force,
-                }
+                Rendered::without_waves(x, velocity, force, env_force)
             }
             Method::Wtdr => {
                 if fresh {
