@@ -55,6 +55,12 @@ fn reproduce_quick_writes_every_figure_and_the_papers_facts() {
     assert!(fig5.starts_with("t,x,xdot,f,u,v,energy,"));
     let s: serde_json::Value =
         serde_json::from_str(&std::fs::read_to_string(d.join("summary.json")).unwrap()).unwrap();
+    // Both files name the build they came from (the stamp itself is tested in wtdr-report).
+    let (version, commit) = wtdr_report::markdown::provenance();
+    assert_eq!(s["provenance"]["version"], version);
+    assert_eq!(s["provenance"]["commit"], commit);
+    let md = std::fs::read_to_string(d.join("REPORT.md")).unwrap();
+    assert!(md.contains(&format!("commit {commit}")));
     let f = |path: &str| -> f64 {
         path.split('.')
             .fold(&s, |v, k| &v[k])

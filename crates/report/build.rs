@@ -20,7 +20,13 @@ fn main() {
     let dir = Path::new(env!("CARGO_MANIFEST_DIR"));
     let commit = git(
         dir,
-        &["describe", "--always", "--abbrev=12", "--dirty=-modified", "--exclude=*"],
+        &[
+            "describe",
+            "--always",
+            "--abbrev=12",
+            "--dirty=-modified",
+            "--exclude=*",
+        ],
     )
     .unwrap_or_else(|| "unknown".to_owned());
     println!("cargo:rustc-env=WTDR_COMMIT={commit}");

@@ -102,9 +102,16 @@ impl Report {
     /// tally of verdicts with the rows that differ, the table, then the sections.
     pub fn to_markdown(&self) -> String {
         let mut s = String::new();
-        let _ = writeln!(s, "# {}\n\n{}\n\n{}\n", self.title, provenance_line(), self.intro);
+        let _ = writeln!(
+            s,
+            "# {}\n\n{}\n\n{}\n",
+            self.title,
+            provenance_line(),
+            self.intro
+        );
         if !self.rows.is_empty() {
-            let _ = writeln!(
+            let _ =
+                writeln!(
                 s,
                 "**At a glance:** of {} rows, {} {} the paper, {} {} from it, and {} {} not in \
                  the paper. A row *matches* when the reproduced number agrees with the printed \
@@ -118,8 +125,11 @@ impl Report {
                 self.count(Verdict::New),
                 if self.count(Verdict::New) == 1 { "is" } else { "are" },
             );
-            let differing: Vec<&Row> =
-                self.rows.iter().filter(|r| r.verdict == Verdict::Differs).collect();
+            let differing: Vec<&Row> = self
+                .rows
+                .iter()
+                .filter(|r| r.verdict == Verdict::Differs)
+                .collect();
             if !differing.is_empty() {
                 s.push_str("Where the reproduction differs from the paper:\n\n");
                 for r in differing {

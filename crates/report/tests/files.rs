@@ -109,3 +109,65 @@ fn output_errors_name_the_folder_and_keep_their_cause() {
     assert!(e.to_string().contains("cannot create output directory"));
     std::fs::remove_dir_all(&d).unwrap();
 }
+
+/// The tally at the top counts the table's verdicts, and each row that differs is repeated in
+/// one line under it with its reason: counted here from the rows the test adds.
+#[test]
+fn report_opens_with_the_tally_and_the_rows_that_differ() {
+    use wtdr_report::markdown::{Report, Verdict};
+    let mut r = Report::new("R", "intro");
+    let rows = [
+        ("a", Verdict::Matches),
+        ("b", Verdict::Differs),
+        ("c", Verdict::Matches),
+        ("d", Verdict::New),
+        ("e", Verdict::Matches),
+    ];
+    for (q, v) in rows {
+        r.row(q, "1", "2", v, format!("reason {q}"));
+    }
+    let md = r.to_markdown();
+    let tally = md.find("**At a glance:** of 5 rows, 3 match the paper, 1 differs from it, and 1 is not in the paper.");
+    let table = md.find("| quantity |");
+    assert!(
+        tally.is_some_and(|t| table.is_some_and(|tb| t < tb)),
+        "{md}"
+    );
+    let listed = md
+        .find("- **b**: paper 1, reproduced 2. reason b")
+        .expect("the differing row");
+    assert!(listed < table.unwrap());
+    assert!(
+        !md.contains("- **a**:"),
+        "a matching row is not listed: {md}"
+    );
+}
+
+/// REPORT.md and summary.json name the version and the commit they were built from: the version
+/// of the package and an abbreviation of the checkout's HEAD, as git itself reports it.
+#[test]
+fn report_is_stamped_with_version_and_commit() {
+    let (version, commit) = wtdr_report::markdown::provenance();
+    assert_eq!(version, env!("CARGO_PKG_VERSION"));
+    let head = std::process::Command::new("git")
+        .args(["-C", env!("CARGO_MANIFEST_DIR"), "rev-parse", "HEAD"])
+        .output()
+        .ok()
+        .filter(|o| o.status.success())
+        .map(|o| String::from_utf8_lossy(&o.stdout).trim().to_owned());
+    match head {
+        Some(head) => {
+            let hash = commit.strip_suffix("-modified").unwrap_or(commit);
+            assert!(
+                hash.len() >= 7 && head.starts_with(hash),
+                "{commit} is not HEAD {head}"
+            );
+        }
+        None => assert_eq!(commit, "unknown"),
+    }
+    let md = wtdr_report::markdown::Report::new("R", "intro").to_markdown();
+    assert!(
+        md.contains(&format!("wtdr {version}, commit {commit}")),
+        "{md}"
+    );
+}
