@@ -50,16 +50,22 @@ pub fn run(a: &ReproduceArgs) -> Result<(), String> {
         }
     };
     replace_dir(&staging, &a.out)?;
+    // Four significant digits: what the report itself prints (summary.json keeps them all).
+    let num = |v: &serde_json::Value| {
+        v.as_f64()
+            .map_or_else(|| "none".to_string(), |x| format!("{x:.4}"))
+    };
     println!(
         "eq. (29) band: {} < b/(kT) < {}",
-        s["band"]["b_min_ratio"], s["band"]["b_max_ratio"]
+        num(&s["band"]["b_min_ratio"]),
+        num(&s["band"]["b_max_ratio"])
     );
     println!(
         "fig. 5: min energy {} J; fig. 9a: min energy {} J, settling {} s; fig. 9b: settling {} s",
-        s["fig5"]["min_energy"],
-        s["fig9a"]["min_energy"],
-        s["fig9a"]["settling_time"],
-        s["fig9b"]["settling_time"]
+        num(&s["fig5"]["min_energy"]),
+        num(&s["fig9a"]["min_energy"]),
+        num(&s["fig9a"]["settling_time"]),
+        num(&s["fig9b"]["settling_time"])
     );
     println!(
         "wrote {}/REPORT.md, summary.json, PNG and CSV files in {:.1} s",

@@ -71,6 +71,43 @@ pub fn rates_text() -> String {
     format!("{}-{} kHz", chart::short(lo / 1e3), chart::short(hi / 1e3))
 }
 
+/// The sentence the accuracy table supports, chosen from its numbers: WTDR against the
+/// conventional wall at 1 kHz (the paper's rate), and the methods that inject no energy at any
+/// rate.
+pub fn conclusion(pts: &[AccuracyPoint]) -> String {
+    let at = |m: Wall1dMethod| pts.iter().find(|p| p.method == m && p.rate_hz == 1e3);
+    let mut s = String::new();
+    if let (Some(w), Some(c)) = (at(Wall1dMethod::Wtdr), at(Wall1dMethod::Conventional)) {
+        let relation = |a: f64, b: f64| if a < b { "below" } else { "above" };
+        s.push_str(&format!(
+            "At 1 kHz, the paper's rate, WTDR injects {:.3e} J against the conventional wall's \
+             {:.3e} J, with a penetration error of {:.3e} against {:.3e}; its impedance error, \
+             {:.3e}, lies {} the conventional wall's {:.3e}.",
+            w.energy_injected,
+            c.energy_injected,
+            w.penetration_error,
+            c.penetration_error,
+            w.impedance_error,
+            relation(w.impedance_error, c.impedance_error),
+            c.impedance_error,
+        ));
+    }
+    let energy = |m: Wall1dMethod| {
+        pts.iter()
+            .filter(move |p| p.method == m)
+            .map(|p| p.energy_injected)
+    };
+    let wtdr_max = energy(Wall1dMethod::Wtdr).fold(f64::NAN, f64::max);
+    let conv_min = energy(Wall1dMethod::Conventional).fold(f64::NAN, f64::min);
+    if wtdr_max.is_finite() && conv_min.is_finite() {
+        s.push_str(&format!(
+            " Over every rate WTDR injects at most {wtdr_max:.1e} J, the conventional wall at \
+             least {conv_min:.1e} J."
+        ));
+    }
+    s
+}
+
 fn accuracy_chart(path: &Path, pts: &[AccuracyPoint]) -> Result<(), Error> {
     const FLOOR: f64 = 1e-9;
     let label = |r: f64| {

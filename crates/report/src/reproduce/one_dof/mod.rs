@@ -966,7 +966,8 @@ fn build_report(i: &ReportInputs<'_>) -> Report {
              and dampers (hand work minus kinetic energy, when negative) grew by more than {growth} %. Where the closed loop \
              is linear (all but TDPA) the spectral radius of its state matrix, probed from the \
              implemented step with a bilateral wall, is compared: radius < 1 + {:.0e} counts as \
-             stable (the Tustin pole at z = -1 is marginal).\n\n{}\n\
+             stable (the Tustin pole at z = -1 is marginal). A cell *disagrees* when the two \
+             verdicts, by simulation and by spectral radius, differ.\n\n{}\n\
              ![](map_wtdr_mass.png)\n\n![](map_wtdr_stiffness.png)\n\n![](map_damped_mass.png)\n\n![](map_tdpa_mass.png)\n\n![](map_tdpa_velocity_mass.png)",
             stability::RADIUS_TOLERANCE,
             i.map_notes,
@@ -975,12 +976,18 @@ fn build_report(i: &ReportInputs<'_>) -> Report {
     );
     let mut acc = format!(
         "Each method at {} with b/(kT) = {} (WTDR) and b_d/(kT) = {} (damped) kept. \
-         Cost is the wall-clock time of one controller step measured during this run, times the \
-         rate (criterion's numbers: `cargo bench --bench sim`).\n\n\
+         The impedance error is the RMS over {}-{} Hz of |H(jω) − k|/k, the displayed \
+         impedance's distance from the ideal spring; the penetration error is the RMS of \
+         x − f_h/k over the last second of a 3 s run, relative to f_h/k; the energy injected \
+         is max(0, −min E) of the plant-side energy over that run. Cost is the wall-clock time of one controller step \
+         measured during this run, times the rate (criterion's numbers: `cargo bench --bench \
+         sim`).\n\n\
          | method | rate (Hz) | impedance error | penetration error | energy injected (J) | ns/step |\n|---|---|---|---|---|---|\n",
         accuracy::rates_text(),
         device_sim::accuracy::WTDR_RATIO,
         device_sim::accuracy::DAMPED_RATIO,
+        chart::short(device_sim::accuracy::BAND_HZ.0),
+        chart::short(device_sim::accuracy::BAND_HZ.1),
     );
     for p in i.pts {
         acc.push_str(&format!(
@@ -993,7 +1000,8 @@ fn build_report(i: &ReportInputs<'_>) -> Report {
             p.step_ns
         ));
     }
-    acc.push_str("\n![](accuracy_speed.png)");
+    acc.push_str(&accuracy::conclusion(i.pts));
+    acc.push_str("\n\n![](accuracy_speed.png)");
     r.section("Accuracy against speed", acc);
     r
 }
