@@ -12,6 +12,7 @@ pub mod app;
 pub mod board;
 pub mod driver;
 pub mod export;
+pub mod fields;
 pub mod link;
 pub mod panels;
 pub mod presets;

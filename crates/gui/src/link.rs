@@ -12,7 +12,8 @@
 //! - `est`: velocity estimator `backward`, `tustin`, or `filtered:F` with the cut-off `F` in Hz.
 //! - `hand` (wall1d): `force` (a constant push `f_h`) or `impedance` (a spring-damper to a set
 //!   point: then `m_h`, `b_h`, `k_h` and `x_h` are all required).
-//! - Every numeric field of the controls panel under its key there, in SI units (s, not ms):
+//! - Every numeric field of the scene ([`crate::fields`], the controls panel's fields) under its
+//!   key, in SI units (s, not ms):
 //!   wall1d `b k T m_d b_d T_d enc f_h` (or the four hand keys), wall_follow
 //!   `b k T B lag press k_h b_h v_h enc`.
 //!
@@ -25,6 +26,7 @@ use std::fmt;
 use device_sim::wall1d::{Hand, Wall1dMethod};
 use wtdr_core::velocity::Estimator;
 
+use crate::fields;
 use crate::session::{SceneKind, SceneParams, Session};
 use crate::shared::Shared;
 
@@ -128,167 +130,6 @@ impl fmt::Display for LinkError {
 
 impl std::error::Error for LinkError {}
 
-/// Getter of one numeric field, in SI units.
-type Get = fn(&SceneParams) -> f64;
-/// Setter of one numeric field, in SI units.
-type Set = fn(&mut SceneParams, f64);
-
-fn impedance_hand(p: &SceneParams) -> [f64; 4] {
-    match p.wall1d.hand {
-        Hand::Impedance {
-            mass,
-            damping,
-            stiffness,
-            setpoint,
-        } => [mass, damping, stiffness, setpoint],
-        Hand::Force(_) => [0.0; 4],
-    }
-}
-
-fn set_impedance_hand(p: &mut SceneParams, i: usize, v: f64) {
-    let mut h = impedance_hand(p);
-    h[i] = v;
-    p.wall1d.hand = Hand::Impedance {
-        mass: h[0],
-        damping: h[1],
-        stiffness: h[2],
-        setpoint: h[3],
-    };
-}
-
-/// The numeric keys of `p`'s scene and hand model, with the keys of the controls panel's
-/// fields (`tests/link.rs` checks that they are the same).
-pub fn field_keys(p: &SceneParams) -> Vec<(&'static str, Get, Set)> {
-    let mut f: Vec<(&'static str, Get, Set)> = match p.kind {
-        SceneKind::Wall1d => vec![
-            (
-                "b",
-                |p| p.wall1d.controller.wave_impedance as f64,
-                |p, v| p.wall1d.controller.wave_impedance = v as f32,
-            ),
-            (
-                "k",
-                |p| p.wall1d.controller.stiffness as f64,
-                |p, v| p.wall1d.controller.stiffness = v as f32,
-            ),
-            (
-                "T",
-                |p| p.wall1d.controller.period as f64,
-                |p, v| p.wall1d.controller.period = v as f32,
-            ),
-            ("m_d", |p| p.wall1d.mass, |p, v| p.wall1d.mass = v),
-            (
-                "b_d",
-                |p| p.wall1d.device_damping,
-                |p, v| p.wall1d.device_damping = v,
-            ),
-            (
-                "T_d",
-                |p| p.wall1d.controller.delay as f64,
-                |p, v| p.wall1d.controller.delay = v as f32,
-            ),
-            (
-                "enc",
-                |p| p.wall1d.counts_per_metre() as f64,
-                |p, v| {
-                    p.wall1d.controller.device =
-                        wtdr_core::controller::Device::OneDof(wtdr_core::controller::OneDofParams {
-                            counts_per_metre: v as f32,
-                            position_limit: p.wall1d.position_limit(),
-                        })
-                },
-            ),
-        ],
-        SceneKind::WallFollow => vec![
-            (
-                "b",
-                |p| p.wall_follow.wave_impedance,
-                |p, v| p.wall_follow.wave_impedance = v,
-            ),
-            (
-                "k",
-                |p| p.wall_follow.stiffness,
-                |p, v| p.wall_follow.stiffness = v,
-            ),
-            (
-                "T",
-                |p| p.wall_follow.period,
-                |p, v| p.wall_follow.period = v,
-            ),
-            (
-                "B",
-                |p| p.wall_follow.wall_damping,
-                |p, v| p.wall_follow.wall_damping = v,
-            ),
-            (
-                "lag",
-                |p| p.wall_follow.brake_lag,
-                |p, v| p.wall_follow.brake_lag = v,
-            ),
-            (
-                "press",
-                |p| p.wall_follow.press_force,
-                |p, v| p.wall_follow.press_force = v,
-            ),
-            (
-                "k_h",
-                |p| p.wall_follow.grip_stiffness,
-                |p, v| p.wall_follow.grip_stiffness = v,
-            ),
-            (
-                "b_h",
-                |p| p.wall_follow.grip_damping,
-                |p, v| p.wall_follow.grip_damping = v,
-            ),
-            (
-                "v_h",
-                |p| p.wall_follow.hand_speed,
-                |p, v| p.wall_follow.hand_speed = v,
-            ),
-            (
-                "enc",
-                |p| p.wall_follow.counts_per_rev,
-                |p, v| p.wall_follow.counts_per_rev = v,
-            ),
-        ],
-    };
-    if p.kind == SceneKind::Wall1d {
-        match p.wall1d.hand {
-            Hand::Force(_) => f.push((
-                "f_h",
-                |p| match p.wall1d.hand {
-                    Hand::Force(v) => v,
-                    Hand::Impedance { .. } => 0.0,
-                },
-                |p, v| p.wall1d.hand = Hand::Force(v),
-            )),
-            Hand::Impedance { .. } => f.extend([
-                (
-                    "m_h",
-                    (|p| impedance_hand(p)[0]) as Get,
-                    (|p, v| set_impedance_hand(p, 0, v)) as Set,
-                ),
-                (
-                    "b_h",
-                    |p| impedance_hand(p)[1],
-                    |p, v| set_impedance_hand(p, 1, v),
-                ),
-                (
-                    "k_h",
-                    |p| impedance_hand(p)[2],
-                    |p, v| set_impedance_hand(p, 2, v),
-                ),
-                (
-                    "x_h",
-                    |p| impedance_hand(p)[3],
-                    |p, v| set_impedance_hand(p, 3, v),
-                ),
-            ]),
-        }
-    }
-    f
-}
-
 /// Shortest text that reads back to exactly `v` (the f32 fields stay short).
 fn number(v: f64) -> String {
     if (v as f32) as f64 == v {
@@ -326,8 +167,8 @@ pub fn to_fragment(setup: &Setup) -> String {
             Hand::Impedance { .. } => "&hand=impedance",
         };
     }
-    for (key, get, _) in field_keys(p) {
-        out += &format!("&{key}={}", number(get(p)));
+    for f in fields::of(p) {
+        out += &format!("&{}={}", f.key, number((f.get)(p)));
     }
     out
 }
@@ -421,12 +262,12 @@ pub fn from_fragment(link: &str) -> Result<Setup, LinkError> {
             Some(h) => return Err(LinkError::UnknownHand(h.to_owned())),
         }
     }
-    let fields = field_keys(p);
+    let fields = fields::of(p);
     for (key, text) in &pairs {
         if known.contains(key) {
             continue;
         }
-        let Some((_, _, set)) = fields.iter().find(|(k, _, _)| k == key) else {
+        let Some(field) = fields.iter().find(|f| f.key == *key) else {
             return Err(LinkError::UnknownKey {
                 key: (*key).to_owned(),
                 scene: p.kind.name(),
@@ -440,7 +281,7 @@ pub fn from_fragment(link: &str) -> Result<Setup, LinkError> {
                 key: (*key).to_owned(),
                 text: (*text).to_owned(),
             })?;
-        set(p, v);
+        (field.set)(p, v);
     }
     // The scenes are the judges of their parameters: build both runs as the session would.
     let n = if setup.compare { 2 } else { 1 };

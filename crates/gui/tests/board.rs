@@ -67,32 +67,65 @@ fn state(app: &App) -> LinkState {
     app.board.board().expect("a link").status().state
 }
 
-/// The device runs the same `wtdr-core` step in `f32` as the scene's own controller, so the
-/// run on the device is the local run bit for bit, over a link that lost nothing.
-#[test]
-fn the_two_link_scene_runs_in_the_loop_bit_identical_over_a_clean_link() {
+type DeviceLoop = (Arc<AtomicBool>, std::thread::JoinHandle<()>);
+
+/// The app on the board tab, after picking `scene` (if any), connected to the firmware's loop.
+fn connected(scene: Option<&str>) -> (Harness<'static, App>, DeviceLoop) {
     let (port, stop, thread) = device();
     let mut h = harness();
     h.state_mut().tab = Tab::Board;
     h.run();
-    h.get_by_label("wall_follow").click();
-    h.run();
+    if let Some(scene) = scene {
+        h.get_by_label(scene).click();
+        h.run();
+    }
     h.state_mut().board.connect(Source::Port(Box::new(port)));
     wait(&mut h, "connected", |a| {
         matches!(state(a), LinkState::Connected(_))
     });
+    (h, (stop, thread))
+}
+
+/// Runs `steps` samples in the loop over a link that must lose nothing; the rows the app
+/// recorded and the names of their columns after `t`.
+fn run_in_the_loop(h: &mut Harness<'static, App>, steps: usize) -> (Vec<Vec<f64>>, Vec<String>) {
     let period = h.state().shared.session().period();
-    let steps = 40;
     h.state_mut().board.duration = steps as f64 * period;
     h.get_by_label(buttons::RUN).click();
-    wait(&mut h, "the run is done", |a| {
+    wait(h, "the run is done", |a| {
         let s = a.board.board().unwrap().status();
         s.steps == steps && matches!(s.state, LinkState::Connected(_))
     });
-    let status = h.state().board.board().unwrap().status();
-    let c = status.counters;
+    let c = h.state().board.board().unwrap().status().counters;
     assert_eq!((c.corrupt, c.lost, c.out_of_order), (0, 0, 0), "{c:?}");
     assert_eq!(c.sent, c.received, "every request has its reply: {c:?}");
+    let (rows, cols): (Vec<Vec<f64>>, Vec<String>) =
+        h.state().board.board().unwrap().with_history(|hist, cols| {
+            (
+                (0..hist.len())
+                    .map(|k| hist.row(k).unwrap().to_vec())
+                    .collect(),
+                cols.iter().map(|c| c.to_string()).collect(),
+            )
+        });
+    assert_eq!(rows.len(), steps);
+    (rows, cols)
+}
+
+/// Stops the device's loop once the app is gone.
+fn disconnect(h: Harness<'static, App>, (stop, thread): DeviceLoop) {
+    stop.store(true, Ordering::Relaxed);
+    drop(h);
+    thread.join().unwrap();
+}
+
+/// The device runs the same `wtdr-core` step in `f32` as the scene's own controller, so the
+/// run on the device is the local run bit for bit, over a link that lost nothing.
+#[test]
+fn the_two_link_scene_runs_in_the_loop_bit_identical_over_a_clean_link() {
+    let (mut h, device) = connected(Some("wall_follow"));
+    let steps = 40;
+    let (rows, _) = run_in_the_loop(&mut h, steps);
     // The local run of the same scene and method.
     let p = {
         let s = h.state().shared.session();
@@ -100,12 +133,6 @@ fn the_two_link_scene_runs_in_the_loop_bit_identical_over_a_clean_link() {
     };
     let mut local = WallFollow::new(&p).unwrap();
     let mut row = vec![0.0; COLUMNS.len()];
-    let rows: Vec<Vec<f64>> = h.state().board.board().unwrap().with_history(|hist, _| {
-        (0..hist.len())
-            .map(|k| hist.row(k).unwrap().to_vec())
-            .collect()
-    });
-    assert_eq!(rows.len(), steps);
     for (k, got) in rows.iter().enumerate() {
         let t = local.time();
         local.step(&mut row);
@@ -119,23 +146,12 @@ fn the_two_link_scene_runs_in_the_loop_bit_identical_over_a_clean_link() {
         }
     }
     assert!(h.query_by_label_contains("0 lost").is_some());
-    stop.store(true, Ordering::Relaxed);
-    drop(h);
-    thread.join().unwrap();
+    disconnect(h, device);
 }
 
 #[test]
 fn a_port_that_vanishes_mid_run_stops_the_run_cleanly() {
-    let (port, stop, thread) = device();
-    let mut h = harness();
-    h.state_mut().tab = Tab::Board;
-    h.run();
-    h.get_by_label("wall_follow").click();
-    h.run();
-    h.state_mut().board.connect(Source::Port(Box::new(port)));
-    wait(&mut h, "connected", |a| {
-        matches!(state(a), LinkState::Connected(_))
-    });
+    let (mut h, (stop, thread)) = connected(Some("wall_follow"));
     h.state_mut().board.duration = 30.0;
     h.get_by_label(buttons::RUN).click();
     wait(&mut h, "some steps ran", |a| {
@@ -162,38 +178,12 @@ fn a_port_that_vanishes_mid_run_stops_the_run_cleanly() {
 /// bit for bit.
 #[test]
 fn the_wall1d_scene_runs_in_the_loop_bit_identical() {
-    let (port, stop, thread) = device();
-    let mut h = harness();
-    h.state_mut().tab = Tab::Board;
-    h.run();
-    h.state_mut().board.connect(Source::Port(Box::new(port)));
-    wait(&mut h, "connected", |a| {
-        matches!(state(a), LinkState::Connected(_))
-    });
-    let period = h.state().shared.session().period();
-    let steps = 300;
-    h.state_mut().board.duration = steps as f64 * period;
-    h.get_by_label(buttons::RUN).click();
-    wait(&mut h, "the run is done", |a| {
-        let s = a.board.board().unwrap().status();
-        s.steps == steps && matches!(s.state, LinkState::Connected(_))
-    });
-    let c = h.state().board.board().unwrap().status().counters;
-    assert_eq!((c.corrupt, c.lost, c.out_of_order), (0, 0, 0), "{c:?}");
+    let (mut h, device) = connected(None);
+    let (rows, cols) = run_in_the_loop(&mut h, 300);
     let p = {
         let s = h.state().shared.session();
         s.params().wall1d_for(s.methods()[0])
     };
-    let (rows, cols): (Vec<Vec<f64>>, Vec<String>) =
-        h.state().board.board().unwrap().with_history(|hist, cols| {
-            (
-                (0..hist.len())
-                    .map(|k| hist.row(k).unwrap().to_vec())
-                    .collect(),
-                cols.iter().map(|c| c.to_string()).collect(),
-            )
-        });
-    assert_eq!(rows.len(), steps);
     let mut local = device_sim::wall1d::Wall1d::new(&p).unwrap();
     let mut row = vec![0.0; device_sim::wall1d::COLUMNS.len()];
     let at = |name: &str| {
@@ -210,7 +200,5 @@ fn the_wall1d_scene_runs_in_the_loop_bit_identical() {
             assert_eq!(got[i + 1], row[at(name)], "t = {t}: {name}");
         }
     }
-    stop.store(true, Ordering::Relaxed);
-    drop(h);
-    thread.join().unwrap();
+    disconnect(h, device);
 }

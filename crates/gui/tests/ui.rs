@@ -16,10 +16,38 @@ fn harness() -> Harness<'static, App> {
         .build_ui_state(|ui, app: &mut App| app.show(ui), App::headless())
 }
 
-/// Replaces the text of the field labelled `label` by `text` and presses Enter.
-fn type_into(h: &mut Harness<'static, App>, label: &str, text: &str) {
+/// The app after its first frame.
+fn started() -> Harness<'static, App> {
+    let mut h = harness();
+    h.run();
+    h
+}
+
+/// Clicks the widget labelled `label`, then runs the frames that follow.
+fn click(h: &mut Harness<'static, App>, label: &str) {
     h.get_by_label(label).click();
     h.run();
+}
+
+/// The controller parameters of `wall1d` the session runs.
+fn controller(h: &Harness<'static, App>) -> wtdr_core::controller::Params {
+    h.state().shared.session().params().wall1d.controller
+}
+
+/// Presses (or releases) the primary button at `pos`, then runs the frames that follow.
+fn press(h: &mut Harness<'static, App>, pos: Pos2, pressed: bool) {
+    h.event(Event::PointerButton {
+        pos,
+        button: PointerButton::Primary,
+        pressed,
+        modifiers: Modifiers::NONE,
+    });
+    h.run();
+}
+
+/// Replaces the text of the field labelled `label` by `text` and presses Enter.
+fn type_into(h: &mut Harness<'static, App>, label: &str, text: &str) {
+    click(h, label);
     h.key_press_modifiers(Modifiers::COMMAND, Key::A);
     h.get_by_label(label).type_text(text);
     h.key_press(Key::Enter);
@@ -30,25 +58,17 @@ fn click_at(h: &mut Harness<'static, App>, pos: Pos2) {
     h.event(Event::PointerMoved(pos));
     h.run();
     for pressed in [true, false] {
-        h.event(Event::PointerButton {
-            pos,
-            button: PointerButton::Primary,
-            pressed,
-            modifiers: Modifiers::NONE,
-        });
-        h.run();
+        press(h, pos, pressed);
     }
 }
 
 #[test]
 fn one_step_advances_time_by_exactly_one_sample_period() {
-    let mut h = harness();
-    h.run();
+    let mut h = started();
     // The scene's period, as the controller holds it (f32), read from the parameters.
-    let period = h.state().shared.session().params().wall1d.controller.period as f64;
+    let period = controller(&h).period as f64;
     assert_eq!(h.state().shared.session().time(), 0.0);
-    h.get_by_label(buttons::STEP).click();
-    h.run();
+    click(&mut h, buttons::STEP);
     assert_eq!(h.state().shared.session().time(), period);
     assert_eq!(h.state().shared.session().runs()[0].history().len(), 1);
     // The right arrow is the same command.
@@ -60,8 +80,7 @@ fn one_step_advances_time_by_exactly_one_sample_period() {
 
 #[test]
 fn space_plays_and_pauses_and_r_resets() {
-    let mut h = harness();
-    h.run();
+    let mut h = started();
     h.key_press(Key::Space);
     h.run_steps(3);
     assert!(h.state().shared.session().playing());
@@ -78,18 +97,9 @@ fn space_plays_and_pauses_and_r_resets() {
 /// force is not (eq. (15)): switching method A from one to the other changes what is plotted.
 #[test]
 fn switching_the_method_changes_what_is_plotted() {
-    let mut h = harness();
-    h.run();
-    h.get_by_label("compare with B").click();
-    h.run();
-    let k = h
-        .state()
-        .shared
-        .session()
-        .params()
-        .wall1d
-        .controller
-        .stiffness as f64;
+    let mut h = started();
+    click(&mut h, "compare with B");
+    let k = controller(&h).stiffness as f64;
     let samples = 300;
     h.state_mut().shared.session().advance(samples);
     h.run();
@@ -123,10 +133,8 @@ fn switching_the_method_changes_what_is_plotted() {
             k * x[1]
         );
     }
-    h.get_by_label("method A").click();
-    h.run();
-    h.get_by_label("wtdr").click();
-    h.run();
+    click(&mut h, "method A");
+    click(&mut h, "wtdr");
     assert_eq!(h.state().shared.session().methods()[0].name(), "wtdr");
     h.state_mut().shared.session().advance(samples);
     h.run();
@@ -150,24 +158,15 @@ fn switching_the_method_changes_what_is_plotted() {
 /// and b = 5 kT and b = 0.2 kT do.
 #[test]
 fn a_b_outside_the_band_shows_the_warning() {
-    let mut h = harness();
-    h.run();
+    let mut h = started();
     let kt = {
-        let s = h.state().shared.session();
-        let c = s.params().wall1d.controller;
+        let c = controller(&h);
         c.stiffness as f64 * c.period as f64
     };
     assert!(h.query_by_label_contains(OUTSIDE_BAND).is_none());
     for ratio in [5.0, 0.2] {
         type_into(&mut h, "wave impedance b", &format!("{}", ratio * kt));
-        let b = h
-            .state()
-            .shared
-            .session()
-            .params()
-            .wall1d
-            .controller
-            .wave_impedance as f64;
+        let b = controller(&h).wave_impedance as f64;
         assert!((b - ratio * kt).abs() < 1e-4 * kt, "b = {b}");
         assert!(
             h.query_by_label_contains(OUTSIDE_BAND).is_some(),
@@ -180,8 +179,7 @@ fn a_b_outside_the_band_shows_the_warning() {
 
 #[test]
 fn a_typed_value_out_of_range_is_refused_with_a_message() {
-    let mut h = harness();
-    h.run();
+    let mut h = started();
     let before = *h.state().shared.session().params();
     type_into(&mut h, "device mass m_d", "-1");
     let m = h.state().shared.message.clone().expect("a message");
@@ -196,8 +194,7 @@ fn a_typed_value_out_of_range_is_refused_with_a_message() {
     assert!(m.error && m.text.contains("not a number"), "{m:?}");
     assert_eq!(*h.state().shared.session().params(), before);
     // The app still runs.
-    h.get_by_label(buttons::STEP).click();
-    h.run();
+    click(&mut h, buttons::STEP);
     assert!(h.state().shared.session().time() > 0.0);
 }
 
@@ -249,10 +246,8 @@ fn handle(h: &Harness<'static, App>) -> glam::DVec2 {
 /// hand (which presses toward the wall) would have taken it.
 #[test]
 fn a_mouse_drag_in_the_top_view_moves_the_two_link_handle() {
-    let mut h = harness();
-    h.run();
-    h.get_by_label("fig14").click();
-    h.run();
+    let mut h = started();
+    click(&mut h, "fig14");
     let period = h.state().shared.session().period();
     let start = handle(&h);
     let target = glam::DVec2::new(0.02, 0.12);
@@ -260,13 +255,7 @@ fn a_mouse_drag_in_the_top_view_moves_the_two_link_handle() {
     let (from, to) = (view.to_screen(start), view.to_screen(target));
     h.event(Event::PointerMoved(from));
     h.run();
-    h.event(Event::PointerButton {
-        pos: from,
-        button: PointerButton::Primary,
-        pressed: true,
-        modifiers: Modifiers::NONE,
-    });
-    h.run();
+    press(&mut h, from, true);
     for k in 1..=10 {
         h.event(Event::PointerMoved(from + (to - from) * (k as f32 / 10.0)));
         h.step();
@@ -292,13 +281,7 @@ fn a_mouse_drag_in_the_top_view_moves_the_two_link_handle() {
         (moved - set).length() < 0.25 * (start - set).length(),
         "handle {start} -> {moved}, target {set}"
     );
-    h.event(Event::PointerButton {
-        pos: to,
-        button: PointerButton::Primary,
-        pressed: false,
-        modifiers: Modifiers::NONE,
-    });
-    h.run();
+    press(&mut h, to, false);
     assert_eq!(h.state().shared.session().hand_target(), None);
 }
 
@@ -306,8 +289,7 @@ fn a_mouse_drag_in_the_top_view_moves_the_two_link_handle() {
 /// period changes the state's shape, so both runs restart from the start, with a notice.
 #[test]
 fn parameters_change_live_where_the_scene_allows_it_and_otherwise_reset_with_a_notice() {
-    let mut h = harness();
-    h.run();
+    let mut h = started();
     h.state_mut().shared.session().advance(100);
     h.run();
     let t = h.state().shared.session().time();
@@ -335,8 +317,7 @@ fn save_csv_writes_each_run_with_the_scene_columns() {
     h.state_mut().export_dir = dir.clone();
     h.run();
     h.state_mut().shared.session().advance(25);
-    h.get_by_label("Save CSV").click();
-    h.run();
+    click(&mut h, "Save CSV");
     let mut want = vec!["t"];
     want.extend(device_sim::wall1d::COLUMNS);
     for name in ["wtdr-wall1d-A-conventional.csv", "wtdr-wall1d-B-wtdr.csv"] {

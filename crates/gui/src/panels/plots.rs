@@ -23,60 +23,44 @@ pub struct PlotSpec {
     pub lines: &'static [(&'static str, &'static str)],
 }
 
+const fn plot(
+    title: &'static str,
+    unit: &'static str,
+    lines: &'static [(&'static str, &'static str)],
+) -> PlotSpec {
+    PlotSpec { title, unit, lines }
+}
+
+/// The plots both scenes share: the wave variables and the stored energy.
+const WAVES: PlotSpec = plot("wave variables", "√W", &[("u", "u"), ("v", "v")]);
+const ENERGY: PlotSpec = plot("stored energy", "J", &[("E", "energy")]);
+
 const WALL1D_PLOTS: [PlotSpec; 5] = [
-    PlotSpec {
-        title: "position",
-        unit: "m",
-        lines: &[("device x", "x"), ("environment x_e", "x_env")],
-    },
-    PlotSpec {
-        title: "velocity",
-        unit: "m/s",
-        lines: &[("device dx/dt", "xdot")],
-    },
-    PlotSpec {
-        title: "force",
-        unit: "N",
-        lines: &[("f_d", "f")],
-    },
-    PlotSpec {
-        title: "wave variables",
-        unit: "√W",
-        lines: &[("u", "u"), ("v", "v")],
-    },
-    PlotSpec {
-        title: "stored energy",
-        unit: "J",
-        lines: &[("E", "energy")],
-    },
+    plot(
+        "position",
+        "m",
+        &[("device x", "x"), ("environment x_e", "x_env")],
+    ),
+    plot("velocity", "m/s", &[("device dx/dt", "xdot")]),
+    plot("force", "N", &[("f_d", "f")]),
+    WAVES,
+    ENERGY,
 ];
 
 const WALL_FOLLOW_PLOTS: [PlotSpec; 5] = [
-    PlotSpec {
-        title: "normal position",
-        unit: "m",
-        lines: &[("handle y", "y"), ("environment", "env_position")],
-    },
-    PlotSpec {
-        title: "normal velocity",
-        unit: "m/s",
-        lines: &[("handle dy/dt", "ydot")],
-    },
-    PlotSpec {
-        title: "normal force",
-        unit: "N",
-        lines: &[("f_d", "f"), ("displayed F_y", "fy_displayed")],
-    },
-    PlotSpec {
-        title: "wave variables",
-        unit: "√W",
-        lines: &[("u", "u"), ("v", "v")],
-    },
-    PlotSpec {
-        title: "stored energy",
-        unit: "J",
-        lines: &[("E", "energy")],
-    },
+    plot(
+        "normal position",
+        "m",
+        &[("handle y", "y"), ("environment", "env_position")],
+    ),
+    plot("normal velocity", "m/s", &[("handle dy/dt", "ydot")]),
+    plot(
+        "normal force",
+        "N",
+        &[("f_d", "f"), ("displayed F_y", "fy_displayed")],
+    ),
+    WAVES,
+    ENERGY,
 ];
 
 /// The plots of a scene.
