@@ -2,7 +2,8 @@
 //! chatter maps of the two-link device.
 
 use super::{
-    cell_chart, check_grid, draw_overlays, err, init_fonts, short, Axis, ChartError, Overlay, FONT,
+    cell_chart, cell_legend, check_grid, draw_overlays, err, png, short, Axis, ChartError, Overlay,
+    FONT,
 };
 use plotters::prelude::*;
 use std::path::Path;
@@ -45,80 +46,66 @@ fn diverging(z: f64, clip: f64) -> RGBColor {
 
 /// Draws a [`HeatMap`] into a PNG, with a colour bar and the zero (or `contour`) line.
 pub fn heat_map(path: &Path, map: &HeatMap) -> Result<(), ChartError> {
-    init_fonts();
-    check_grid(
-        &map.x,
-        &map.y,
-        map.z.len(),
-        map.z.first().map_or(0, |r| r.len()),
-    )?;
-    // Drawn under a temporary name and renamed once complete, as every output file.
-    let tmp = device_sim::atomic::partial_path(path).map_err(err)?;
-    let root = BitMapBackend::new(&tmp, (1000, 680)).into_drawing_area();
-    root.fill(&WHITE).map_err(err)?;
-    let (main, bar) = root.split_horizontally(880);
-    let (xe, ye) = (map.x.edges(), map.y.edges());
-    let mut chart = cell_chart(&main, &map.title, 20, &map.x, &map.y)?;
-    let clip = map.clip;
-    chart
-        .draw_series((0..map.x.values.len()).flat_map(|i| {
-            let (xe, ye) = (&xe, &ye);
-            (0..map.y.values.len()).map(move |j| {
-                Rectangle::new(
-                    [(xe[i], ye[j]), (xe[i + 1], ye[j + 1])],
-                    diverging(map.z[i][j], clip).filled(),
+    check_grid(&map.x, &map.y, &map.z)?;
+    png(path, (1000, 680), |root| {
+        let (main, bar) = root.split_horizontally(880);
+        let (xe, ye) = (map.x.edges(), map.y.edges());
+        let mut chart = cell_chart(&main, &map.title, 20, &map.x, &map.y)?;
+        let clip = map.clip;
+        chart
+            .draw_series((0..map.x.values.len()).flat_map(|i| {
+                let (xe, ye) = (&xe, &ye);
+                (0..map.y.values.len()).map(move |j| {
+                    Rectangle::new(
+                        [(xe[i], ye[j]), (xe[i + 1], ye[j + 1])],
+                        diverging(map.z[i][j], clip).filled(),
+                    )
+                })
+            }))
+            .map_err(err)?;
+        let segs = contour_segments(&map.x, &map.y, &map.z, map.contour);
+        if !segs.is_empty() {
+            chart
+                .draw_series(
+                    segs.into_iter()
+                        .map(|(a, b)| PathElement::new(vec![a, b], BLACK.stroke_width(3))),
                 )
-            })
+                .map_err(err)?
+                .label(format!("{} = {}", map.z_label, short(map.contour)))
+                .legend(|(x, y)| {
+                    PathElement::new(vec![(x, y), (x + 18, y)], BLACK.stroke_width(3))
+                });
+        }
+        draw_overlays(&mut chart, &map.x, &map.y, &map.overlays)?;
+        cell_legend(&mut chart, SeriesLabelPosition::UpperRight)?;
+        // Colour bar.
+        let mut cb = ChartBuilder::on(&bar)
+            .margin_top(50)
+            .margin_bottom(57)
+            .margin_right(10)
+            .y_label_area_size(55)
+            .caption(&map.z_label, (FONT, 15))
+            .build_cartesian_2d(0.0..1.0, -clip..clip)
+            .map_err(err)?;
+        cb.configure_mesh()
+            .disable_mesh()
+            .disable_x_axis()
+            .label_style((FONT, 13))
+            .y_label_formatter(&|v| short(*v))
+            .draw()
+            .map_err(err)?;
+        let steps = 100;
+        cb.draw_series((0..steps).map(|k| {
+            let a = -clip + 2.0 * clip * k as f64 / steps as f64;
+            let b = -clip + 2.0 * clip * (k + 1) as f64 / steps as f64;
+            Rectangle::new(
+                [(0.0, a), (1.0, b)],
+                diverging((a + b) / 2.0, clip).filled(),
+            )
         }))
         .map_err(err)?;
-    let segs = contour_segments(&map.x, &map.y, &map.z, map.contour);
-    if !segs.is_empty() {
-        chart
-            .draw_series(
-                segs.into_iter()
-                    .map(|(a, b)| PathElement::new(vec![a, b], BLACK.stroke_width(3))),
-            )
-            .map_err(err)?
-            .label(format!("{} = {}", map.z_label, short(map.contour)))
-            .legend(|(x, y)| PathElement::new(vec![(x, y), (x + 18, y)], BLACK.stroke_width(3)));
-    }
-    draw_overlays(&mut chart, &map.x, &map.y, &map.overlays)?;
-    chart
-        .configure_series_labels()
-        .label_font((FONT, 14))
-        .background_style(WHITE.mix(0.9))
-        .border_style(BLACK)
-        .position(SeriesLabelPosition::UpperRight)
-        .draw()
-        .map_err(err)?;
-    // Colour bar.
-    let mut cb = ChartBuilder::on(&bar)
-        .margin_top(50)
-        .margin_bottom(57)
-        .margin_right(10)
-        .y_label_area_size(55)
-        .caption(&map.z_label, (FONT, 15))
-        .build_cartesian_2d(0.0..1.0, -clip..clip)
-        .map_err(err)?;
-    cb.configure_mesh()
-        .disable_mesh()
-        .disable_x_axis()
-        .label_style((FONT, 13))
-        .y_label_formatter(&|v| short(*v))
-        .draw()
-        .map_err(err)?;
-    let steps = 100;
-    cb.draw_series((0..steps).map(|k| {
-        let a = -clip + 2.0 * clip * k as f64 / steps as f64;
-        let b = -clip + 2.0 * clip * (k + 1) as f64 / steps as f64;
-        Rectangle::new(
-            [(0.0, a), (1.0, b)],
-            diverging((a + b) / 2.0, clip).filled(),
-        )
-    }))
-    .map_err(err)?;
-    root.present().map_err(err)?;
-    std::fs::rename(&tmp, path).map_err(err)
+        Ok(())
+    })
 }
 
 /// Marching squares over cell centres: line segments (in plot coordinates) where `z = level`.

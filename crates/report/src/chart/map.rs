@@ -2,7 +2,7 @@
 //! drawn over them.
 
 use super::{
-    cell_chart, check_grid, draw_overlays, err, init_fonts, Axis, ChartError, Overlay, FONT,
+    cell_chart, cell_legend, check_grid, draw_overlays, err, png, Axis, ChartError, Overlay,
 };
 use device_sim::stability::Category;
 use plotters::prelude::*;
@@ -35,48 +35,33 @@ pub struct StabilityMap {
 
 /// Draws a [`StabilityMap`] into a PNG.
 pub fn stability_map(path: &Path, map: &StabilityMap) -> Result<(), ChartError> {
-    init_fonts();
-    check_grid(
-        &map.x,
-        &map.y,
-        map.cells.len(),
-        map.cells.first().map_or(0, |r| r.len()),
-    )?;
-    // Drawn under a temporary name and renamed once complete, as every output file.
-    let tmp = device_sim::atomic::partial_path(path).map_err(err)?;
-    let root = BitMapBackend::new(&tmp, (900, 680)).into_drawing_area();
-    root.fill(&WHITE).map_err(err)?;
-    let (xe, ye) = (map.x.edges(), map.y.edges());
-    let mut chart = cell_chart(&root, &map.title, 19, &map.x, &map.y)?;
-    for verdict in Category::ALL {
-        let present = map.cells.iter().flatten().any(|&c| c == verdict);
-        if !present {
-            continue;
+    check_grid(&map.x, &map.y, &map.cells)?;
+    png(path, (900, 680), |root| {
+        let (xe, ye) = (map.x.edges(), map.y.edges());
+        let mut chart = cell_chart(root, &map.title, 19, &map.x, &map.y)?;
+        for verdict in Category::ALL {
+            let present = map.cells.iter().flatten().any(|&c| c == verdict);
+            if !present {
+                continue;
+            }
+            let (xe, ye) = (&xe, &ye);
+            let cells = &map.cells;
+            let color = color(verdict);
+            chart
+                .draw_series((0..map.x.values.len()).flat_map(move |i| {
+                    (0..cells[i].len())
+                        .filter(move |&j| cells[i][j] == verdict)
+                        .map(move |j| {
+                            Rectangle::new([(xe[i], ye[j]), (xe[i + 1], ye[j + 1])], color.filled())
+                        })
+                }))
+                .map_err(err)?
+                .label(verdict.label())
+                .legend(move |(x, y)| {
+                    Rectangle::new([(x, y - 6), (x + 14, y + 6)], color.filled())
+                });
         }
-        let (xe, ye) = (&xe, &ye);
-        let cells = &map.cells;
-        let color = color(verdict);
-        chart
-            .draw_series((0..map.x.values.len()).flat_map(move |i| {
-                (0..cells[i].len())
-                    .filter(move |&j| cells[i][j] == verdict)
-                    .map(move |j| {
-                        Rectangle::new([(xe[i], ye[j]), (xe[i + 1], ye[j + 1])], color.filled())
-                    })
-            }))
-            .map_err(err)?
-            .label(verdict.label())
-            .legend(move |(x, y)| Rectangle::new([(x, y - 6), (x + 14, y + 6)], color.filled()));
-    }
-    draw_overlays(&mut chart, &map.x, &map.y, &map.overlays)?;
-    chart
-        .configure_series_labels()
-        .label_font((FONT, 14))
-        .background_style(WHITE.mix(0.9))
-        .border_style(BLACK)
-        .position(SeriesLabelPosition::LowerRight)
-        .draw()
-        .map_err(err)?;
-    root.present().map_err(err)?;
-    std::fs::rename(&tmp, path).map_err(err)
+        draw_overlays(&mut chart, &map.x, &map.y, &map.overlays)?;
+        cell_legend(&mut chart, SeriesLabelPosition::LowerRight)
+    })
 }

@@ -8,8 +8,11 @@
 //! registered at first use, so no system font library is needed. Log axes are drawn in
 //! `log10` coordinates with tick labels written back in linear units.
 
+use plotters::coord::types::RangedCoordf64;
+use plotters::coord::Shift;
 use plotters::prelude::*;
 use plotters::style::FontStyle;
+use std::path::Path;
 use std::sync::Once;
 
 pub mod heat;
@@ -61,31 +64,89 @@ impl std::fmt::Display for ChartError {
 
 impl std::error::Error for ChartError {}
 
+/// The drawing area of a whole PNG.
+type Root<'a> = DrawingArea<BitMapBackend<'a>, Shift>;
+
+/// A chart on `f64` axes.
+type Chart<'a, DB> = ChartContext<'a, DB, Cartesian2d<RangedCoordf64, RangedCoordf64>>;
+
+/// Draws a PNG of `size` pixels on white with `draw`: under a temporary name, renamed once
+/// complete, as every output file.
+fn png(
+    path: &Path,
+    size: (u32, u32),
+    draw: impl FnOnce(&Root<'_>) -> Result<(), ChartError>,
+) -> Result<(), ChartError> {
+    init_fonts();
+    let tmp = device_sim::atomic::partial_path(path).map_err(err)?;
+    let root = BitMapBackend::new(&tmp, size).into_drawing_area();
+    root.fill(&WHITE).map_err(err)?;
+    draw(&root)?;
+    root.present().map_err(err)?;
+    std::fs::rename(&tmp, path).map_err(err)
+}
+
+/// The frame of a chart on `area`: caption of `caption_size`, `margin`, the label areas
+/// (`x_area` high, 70 wide) and the ranges `x` and `y`.
+fn frame<'a, DB: DrawingBackend>(
+    area: &DrawingArea<DB, Shift>,
+    title: &str,
+    caption_size: u32,
+    margin: u32,
+    x_area: u32,
+    x: (f64, f64),
+    y: (f64, f64),
+) -> Result<Chart<'a, DB>, ChartError> {
+    ChartBuilder::on(area)
+        .caption(title, (FONT, caption_size))
+        .margin(margin)
+        .x_label_area_size(x_area)
+        .y_label_area_size(70)
+        .build_cartesian_2d(x.0..x.1, y.0..y.1)
+        .map_err(err)
+}
+
+/// The mesh of a line or scatter panel: axis descriptions, light grid lines, tick labels by
+/// `fx` and `fy`.
+fn panel_mesh<DB: DrawingBackend>(
+    chart: &mut Chart<'_, DB>,
+    (x_desc, y_desc): (&str, &str),
+    fx: &dyn Fn(&f64) -> String,
+    fy: &dyn Fn(&f64) -> String,
+) -> Result<(), ChartError> {
+    chart
+        .configure_mesh()
+        .x_desc(x_desc)
+        .y_desc(y_desc)
+        .label_style((FONT, 13))
+        .axis_desc_style((FONT, 14))
+        .light_line_style(RGBColor(235, 235, 235))
+        .x_label_formatter(&fx)
+        .y_label_formatter(&fy)
+        .draw()
+        .map_err(err)
+}
+
 /// The axes of a map of cells (heat map, stability map): cell edges as the ranges, the axes'
 /// own tick labels, no mesh.
 fn cell_chart<'a, DB: DrawingBackend>(
-    area: &DrawingArea<DB, plotters::coord::Shift>,
+    area: &DrawingArea<DB, Shift>,
     title: &str,
     caption_size: u32,
     x: &Axis,
     y: &Axis,
-) -> Result<
-    ChartContext<
-        'a,
-        DB,
-        Cartesian2d<plotters::coord::types::RangedCoordf64, plotters::coord::types::RangedCoordf64>,
-    >,
-    ChartError,
-> {
+) -> Result<Chart<'a, DB>, ChartError> {
     let xe = x.edges();
     let ye = y.edges();
-    let mut chart = ChartBuilder::on(area)
-        .caption(title, (FONT, caption_size))
-        .margin(12)
-        .x_label_area_size(45)
-        .y_label_area_size(70)
-        .build_cartesian_2d(xe[0]..xe[xe.len() - 1], ye[0]..ye[ye.len() - 1])
-        .map_err(err)?;
+    let mut chart = frame(
+        area,
+        title,
+        caption_size,
+        12,
+        45,
+        (xe[0], xe[xe.len() - 1]),
+        (ye[0], ye[ye.len() - 1]),
+    )?;
     let fx = |v: &f64| x.format(*v);
     let fy = |v: &f64| y.format(*v);
     chart
@@ -100,6 +161,18 @@ fn cell_chart<'a, DB: DrawingBackend>(
         .draw()
         .map_err(err)?;
     Ok(chart)
+}
+
+/// The legend of a map of cells, at `position` on an almost opaque box.
+fn cell_legend(chart: &mut GridChart<'_>, position: SeriesLabelPosition) -> Result<(), ChartError> {
+    chart
+        .configure_series_labels()
+        .label_font((FONT, 14))
+        .background_style(WHITE.mix(0.9))
+        .border_style(BLACK)
+        .position(position)
+        .draw()
+        .map_err(err)
 }
 
 /// The legend of a line or scatter panel: upper right, on a translucent box.
@@ -271,7 +344,9 @@ pub enum Overlay {
     Path(Vec<(f64, f64)>, String),
 }
 
-fn check_grid(x: &Axis, y: &Axis, nx: usize, ny: usize) -> Result<(), ChartError> {
+/// Checks that `cells[i][j]` has a cell for every `(x.values[i], y.values[j])`.
+fn check_grid<T>(x: &Axis, y: &Axis, cells: &[Vec<T>]) -> Result<(), ChartError> {
+    let (nx, ny) = (cells.len(), cells.first().map_or(0, |r| r.len()));
     if x.values.is_empty() || y.values.is_empty() {
         return Err(ChartError::EmptyGrid);
     }
@@ -284,11 +359,7 @@ fn check_grid(x: &Axis, y: &Axis, nx: usize, ny: usize) -> Result<(), ChartError
     Ok(())
 }
 
-type GridChart<'a> = ChartContext<
-    'a,
-    BitMapBackend<'a>,
-    Cartesian2d<plotters::coord::types::RangedCoordf64, plotters::coord::types::RangedCoordf64>,
->;
+type GridChart<'a> = Chart<'a, BitMapBackend<'a>>;
 
 fn draw_overlays(
     chart: &mut GridChart<'_>,

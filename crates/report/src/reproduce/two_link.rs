@@ -13,6 +13,7 @@ use std::path::Path;
 
 use serde_json::{json, Map, Value};
 use wtdr_core::controller::Method;
+use wtdr_core::passivity::Band;
 use wtdr_core::two_link::Anchor;
 use wtdr_core::velocity::Estimator;
 
@@ -44,6 +45,15 @@ fn scaled(t: &Table, name: &str, s: f64) -> Vec<f64> {
     col(t, name).iter().map(|v| v * s).collect()
 }
 
+/// `band` in a sentence: `text` of its lower and upper edges (N·s/m, two decimals; `any` for no
+/// upper edge), or `none` for no band.
+fn band_text(band: Option<Band>, text: impl Fn(String, String) -> String, none: &str) -> String {
+    band.map_or(none.to_string(), |b| {
+        let hi = b.hi.map_or("any".to_string(), |h| format!("{h:.2}"));
+        text(format!("{:.2}", b.lo), hi)
+    })
+}
+
 fn metrics_json(m: &ContactMetrics) -> Value {
     json!({
         "contact_transitions": m.contact_transitions,
@@ -57,6 +67,48 @@ fn metrics_json(m: &ContactMetrics) -> Value {
     })
 }
 
+/// The panels of figs. 12 and 14: title, y-axis label, and the legend, column and scale of each
+/// line (the first panel also draws the wall).
+const FIGURE_PANELS: [(&str, &str, &[(&str, &str, f64)]); 6] = [
+    (
+        "Handle y (exact, measured) and the WTDR environment",
+        "y (mm)",
+        &[
+            ("y", "y", 1e3),
+            ("y measured", "y_measured", 1e3),
+            ("environment", "env_position", 1e3),
+        ],
+    ),
+    ("y velocity", "ydot (m/s)", &[("ydot", "ydot", 1.0)]),
+    (
+        "Normal force: desired, displayed by the brakes, hand",
+        "force along -y (N)",
+        &[
+            ("desired f_d", "f", 1.0),
+            ("displayed", "fy_displayed", -1.0),
+            ("hand", "hand_fy", 1.0),
+        ],
+    ),
+    (
+        "Brake currents",
+        "i (A)",
+        &[("brake 1", "current1", 1.0), ("brake 2", "current2", 1.0)],
+    ),
+    (
+        "Energy of the desired force; work absorbed by the brakes",
+        "E (J)",
+        &[
+            ("stored energy", "energy", 1.0),
+            ("brakes absorbed", "brake_dissipated", 1.0),
+        ],
+    ),
+    (
+        "Wave variables (WTDR)",
+        "sqrt(W)",
+        &[("u", "u", 1.0), ("v", "v", 1.0)],
+    ),
+];
+
 /// The panels of figs. 12 and 14 for one run of the scene, as a PNG.
 pub fn figure_chart(
     path: &Path,
@@ -65,57 +117,18 @@ pub fn figure_chart(
     p: &WallFollowParams,
 ) -> Result<(), Error> {
     let time = t.t();
+    let mut panels: Vec<Panel> = FIGURE_PANELS
+        .iter()
+        .map(|&(title, y_label, lines)| {
+            let series = lines
+                .iter()
+                .map(|&(name, column, s)| Series::new(name, time, &scaled(t, column, s)))
+                .collect();
+            Panel::new(title, y_label, series)
+        })
+        .collect();
     let wall: Vec<f64> = time.iter().map(|_| p.wall_y * 1e3).collect();
-    let panels = vec![
-        Panel {
-            title: "Handle y (exact, measured) and the WTDR environment".into(),
-            y_label: "y (mm)".into(),
-            series: vec![
-                Series::new("y", time, &scaled(t, "y", 1e3)),
-                Series::new("y measured", time, &scaled(t, "y_measured", 1e3)),
-                Series::new("environment", time, &scaled(t, "env_position", 1e3)),
-                Series::new("wall", time, &wall),
-            ],
-        },
-        Panel {
-            title: "y velocity".into(),
-            y_label: "ydot (m/s)".into(),
-            series: vec![Series::new("ydot", time, col(t, "ydot"))],
-        },
-        Panel {
-            title: "Normal force: desired, displayed by the brakes, hand".into(),
-            y_label: "force along -y (N)".into(),
-            series: vec![
-                Series::new("desired f_d", time, col(t, "f")),
-                Series::new("displayed", time, &scaled(t, "fy_displayed", -1.0)),
-                Series::new("hand", time, col(t, "hand_fy")),
-            ],
-        },
-        Panel {
-            title: "Brake currents".into(),
-            y_label: "i (A)".into(),
-            series: vec![
-                Series::new("brake 1", time, col(t, "current1")),
-                Series::new("brake 2", time, col(t, "current2")),
-            ],
-        },
-        Panel {
-            title: "Energy of the desired force; work absorbed by the brakes".into(),
-            y_label: "E (J)".into(),
-            series: vec![
-                Series::new("stored energy", time, col(t, "energy")),
-                Series::new("brakes absorbed", time, col(t, "brake_dissipated")),
-            ],
-        },
-        Panel {
-            title: "Wave variables (WTDR)".into(),
-            y_label: "sqrt(W)".into(),
-            series: vec![
-                Series::new("u", time, col(t, "u")),
-                Series::new("v", time, col(t, "v")),
-            ],
-        },
-    ];
+    panels[0].series.push(Series::new("wall", time, &wall));
     chart::line_panels(path, title, "t (s)", &panels, 2).map_err(chart_error(path))
 }
 
@@ -136,11 +149,11 @@ fn path_chart(path: &Path, runs: &[(&str, &Table)], p: &WallFollowParams) -> Res
         &[lo * 1e3, hi * 1e3],
         &[p.wall_y * 1e3, p.wall_y * 1e3],
     ));
-    let panels = [Panel {
-        title: "Handle path (figs. 12 and 14, top left)".into(),
-        y_label: "y (mm)".into(),
+    let panels = [Panel::new(
+        "Handle path (figs. 12 and 14, top left)",
+        "y (mm)",
         series,
-    }];
+    )];
     chart::line_panels(path, "End-effector path", "x (mm)", &panels, 1).map_err(chart_error(path))
 }
 
@@ -159,13 +172,12 @@ fn anchor_chart(path: &Path, runs: &[(&str, &Table)]) -> Result<(), Error> {
             .map(|(a, b)| a + b)
             .collect()
     };
-    let panel = |title: &str, y: &str, f: &dyn Fn(&Table) -> Vec<f64>| Panel {
-        title: title.into(),
-        y_label: y.into(),
-        series: runs
+    let panel = |title: &str, y: &str, f: &dyn Fn(&Table) -> Vec<f64>| {
+        let series = runs
             .iter()
             .map(|(n, t)| Series::new(*n, t.t(), &f(t)))
-            .collect(),
+            .collect();
+        Panel::new(title, y, series)
     };
     let panels = vec![
         panel(
@@ -775,22 +787,16 @@ pub fn reproduce(out: &Path, report: &mut Report) -> Result<Map<String, Value>, 
             lag_sw = m_lag.contact_transitions,
             lag_std = m_lag.penetration_std * 1e3,
             kt_sw = m_2kt.contact_transitions,
-            band = match band {
-                Some(b) => format!(
-                    "passive b from {:.2} to {} N·s/m",
-                    b.lo,
-                    b.hi.map_or("any".to_string(), |h| format!("{h:.2}"))
-                ),
-                None => "no passive b".to_string(),
-            },
-            tustin_band = match tustin_band {
-                Some(b) => format!(
-                    "{:.2} - {} N·s/m: WTDR is passive in contact",
-                    b.lo,
-                    b.hi.map_or("any".to_string(), |h| format!("{h:.2}"))
-                ),
-                None => "empty".to_string(),
-            },
+            band = band_text(
+                band,
+                |lo, hi| format!("passive b from {lo} to {hi} N·s/m"),
+                "no passive b"
+            ),
+            tustin_band = band_text(
+                tustin_band,
+                |lo, hi| format!("{lo} - {hi} N·s/m: WTDR is passive in contact"),
+                "empty"
+            ),
             same_verdict = if m_same.contact_transitions.abs_diff(m14.contact_transitions) <= 2
                 && close(m_same.penetration_std, m14.penetration_std, 0.25)
             {

@@ -85,36 +85,28 @@ fn figure_chart(path: &Path, title: &str, t: &Table, waves: bool) -> Result<(), 
         force.push(Series::new("f_d, two-sample mean", time, &mean2));
     }
     let mut panels = vec![
-        Panel {
-            title: "Position".into(),
-            y_label: "x (mm)".into(),
-            series: pos,
-        },
-        Panel {
-            title: "Velocity".into(),
-            y_label: "xdot (m/s)".into(),
-            series: vec![Series::new("", time, t.column("xdot").unwrap_or(&[]))],
-        },
-        Panel {
-            title: "Force".into(),
-            y_label: "f_d (N)".into(),
-            series: force,
-        },
-        Panel {
-            title: "Stored energy (plant side)".into(),
-            y_label: "E (mJ)".into(),
-            series: vec![Series::new("", time, &scaled(t, "energy", 1e3))],
-        },
+        Panel::new("Position", "x (mm)", pos),
+        Panel::new(
+            "Velocity",
+            "xdot (m/s)",
+            vec![Series::new("", time, t.column("xdot").unwrap_or(&[]))],
+        ),
+        Panel::new("Force", "f_d (N)", force),
+        Panel::new(
+            "Stored energy (plant side)",
+            "E (mJ)",
+            vec![Series::new("", time, &scaled(t, "energy", 1e3))],
+        ),
     ];
     if waves {
-        panels.push(Panel {
-            title: "Wave variables".into(),
-            y_label: "sqrt(W)".into(),
-            series: vec![
+        panels.push(Panel::new(
+            "Wave variables",
+            "sqrt(W)",
+            vec![
                 Series::new("u_l", time, t.column("u").unwrap_or(&[])),
                 Series::new("v_l", time, t.column("v").unwrap_or(&[])),
             ],
-        });
+        ));
     }
     chart::line_panels(path, title, "t (s)", &panels, 2).map_err(chart_error(path))
 }
@@ -212,6 +204,13 @@ pub fn reproduce(opts: &Options, progress: Progress<'_>) -> Result<(Value, Repor
         let path = file(name);
         t.write_csv_file(&path).map_err(write_error(&path))
     };
+    // A figure of the paper: the run of `preset`, as `NAME.csv` and its panels as `NAME.png`.
+    let figure = |preset: &Preset, name: &str, title: &str, waves: bool| {
+        let t = run_figure(preset)?;
+        csv(&t, &format!("{name}.csv"))?;
+        figure_chart(&file(&format!("{name}.png")), title, &t, waves)?;
+        Ok::<_, Error>(t)
+    };
 
     let base = Wall1dParams::paper(Wall1dMethod::Wtdr);
     let (k, period) = (
@@ -249,12 +248,10 @@ pub fn reproduce(opts: &Options, progress: Progress<'_>) -> Result<(Value, Repor
 
     // Fig. 5: the conventional wall.
     let fig5 = presets::fig5();
-    let t5 = run_figure(&fig5)?;
-    csv(&t5, "fig5.csv")?;
-    figure_chart(
-        &file("fig5.png"),
+    let t5 = figure(
+        &fig5,
+        "fig5",
         "Fig. 5: conventional wall (k = 10 kN/m, T = 1 ms, m_d = 1 kg, f_h = 3 N)",
-        &t5,
         false,
     )?;
     let m5 = metrics(&t5, 0.0);
@@ -317,22 +314,18 @@ pub fn reproduce(opts: &Options, progress: Progress<'_>) -> Result<(Value, Repor
 
     // Figs. 9a and 9b.
     let (fig9a, fig9b) = (presets::fig9a(), presets::fig9b());
-    let t9a = run_figure(&fig9a)?;
-    csv(&t9a, "fig9a.csv")?;
-    figure_chart(
-        &file("fig9a.png"),
+    let t9a = figure(
+        &fig9a,
+        "fig9a",
         "Fig. 9a: WTDR, b = 35 N·s/m, no delay (k = 10 kN/m, T = 1 ms, m_d = 1 kg, f_h = 3 N)",
-        &t9a,
         true,
     )?;
     let m9a = metrics(&t9a, 0.0);
     let mean2_ripple_9a = two_sample_mean_ripple(&t9a);
-    let t9b = run_figure(&fig9b)?;
-    csv(&t9b, "fig9b.csv")?;
-    figure_chart(
-        &file("fig9b.png"),
+    let t9b = figure(
+        &fig9b,
+        "fig9b",
         "Fig. 9b: WTDR, b = 35 N·s/m, transmission delay T_d = 10 ms",
-        &t9b,
         true,
     )?;
     let m9b = metrics(&t9b, 0.0);
