@@ -28,9 +28,10 @@ pub struct BrakeHardware {
 pub struct BrakeTorque(pub [f64; 2]);
 
 impl BrakeHardware {
-    /// Advances the built torque by `h` seconds under constant `currents` (A): the exact solution
-    /// of `tau' = (tau_cmd - tau) / lag` for a constant command.
-    pub fn advance(&self, state: &mut BrakeTorque, currents: [f64; 2], h: f64) {
+    /// Builds the torque over `h` seconds (one integration substep, not a sample period) under
+    /// constant `currents` (A): the exact solution of `tau' = (tau_cmd - tau) / lag` for a
+    /// constant command.
+    pub fn build_torque(&self, state: &mut BrakeTorque, currents: [f64; 2], h: f64) {
         let decay = if self.lag > 0.0 {
             (-h / self.lag).exp()
         } else {
@@ -247,12 +248,12 @@ mod tests {
         };
         let mut s = BrakeTorque::default();
         for _ in 0..100 {
-            hw.advance(&mut s, [2.0, 10.0], 1e-4);
+            hw.build_torque(&mut s, [2.0, 10.0], 1e-4);
         }
         assert!((s.0[0] - 1.0 * (1.0 - (-1.0f64).exp())).abs() < 1e-12);
         assert!((s.0[1] - 2.0 * (1.0 - (-1.0f64).exp())).abs() < 1e-12);
         let hw0 = BrakeHardware { lag: 0.0, ..hw };
-        hw0.advance(&mut s, [1.0, f64::NAN], 1e-4);
+        hw0.build_torque(&mut s, [1.0, f64::NAN], 1e-4);
         assert_eq!(s.0, [0.5, 0.0]);
     }
 }

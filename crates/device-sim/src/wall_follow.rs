@@ -628,7 +628,7 @@ impl WallFollow {
         let mut torque_sum = DVec2::ZERO;
         for i in 0..n {
             let t = t0 + i as f64 * h;
-            self.hw.advance(&mut self.brake, currents, h);
+            self.hw.build_torque(&mut self.brake, currents, h);
             let q = self.q;
             let j = self.arm.jacobian(q);
             let p = self.arm.forward(q);

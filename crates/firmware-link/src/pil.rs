@@ -12,7 +12,7 @@ use wtdr_core::two_link::TwoLinkTelemetry;
 pub trait Plant {
     /// The sensor sample of the present state (encoder counts, hand channel).
     fn sample(&self) -> Sample;
-    /// Applies the held `output` for `period` seconds.
+    /// Steps the plant by one sample: the held `output` for `period` seconds.
     fn advance(&mut self, output: &[f32; 2], period: f64);
     /// Exact position, m (or rad).
     fn position(&self) -> f64;
