@@ -413,28 +413,22 @@ fn report(round_trips: &[Duration], elapsed: Duration, source: &str, period: f64
 /// The columns of `wtdr scene wall1d` that a PIL run knows without telemetry.
 pub const COLUMNS: [&str; 5] = ["x", "xdot", "f", "energy", "status"];
 
-/// With telemetry: every column of `wtdr scene wall1d` but the passivity observer's, which
-/// stays on the device.
-pub const TELEMETRY_COLUMNS: [&str; 12] = [
-    "x",
-    "xdot",
-    "f",
-    "u",
-    "v",
-    "energy",
-    "x_env",
-    "f_env",
-    "xdot_est",
-    "f_hand",
-    "controller_energy",
-    "status",
-];
+/// The columns of `wtdr scene wall1d` of the passivity observer, which stays on the device.
+pub const OBSERVER_COLUMNS: [&str; 2] = ["tdpa_energy", "tdpa_damping"];
+
+/// With telemetry: every column of `wtdr scene wall1d` but the passivity observer's.
+pub fn telemetry_columns() -> Vec<&'static str> {
+    device_sim::wall1d::COLUMNS
+        .into_iter()
+        .filter(|c| !OBSERVER_COLUMNS.contains(c))
+        .collect()
+}
 
 /// Writes the run as `wtdr scene` writes its table (same writer, a subset of its columns).
 pub fn write_csv(path: &std::path::Path, run: &Run) -> std::io::Result<()> {
     let with_telemetry = run.rows.iter().all(|r| r.telemetry.is_some());
     let mut table = if with_telemetry {
-        Table::new(&TELEMETRY_COLUMNS)
+        Table::new(&telemetry_columns())
     } else {
         Table::new(&COLUMNS)
     };
@@ -467,13 +461,13 @@ pub fn write_csv(path: &std::path::Path, run: &Run) -> std::io::Result<()> {
 
 #[cfg(test)]
 mod tests {
-    use super::{COLUMNS, TELEMETRY_COLUMNS};
+    use super::{telemetry_columns, COLUMNS};
 
     /// The PIL CSV is a subset of `wtdr scene wall1d`'s, in the same order, so the two load into
     /// the same pandas columns.
     #[test]
     fn pil_columns_are_scene_columns_in_order() {
-        for cols in [&COLUMNS[..], &TELEMETRY_COLUMNS[..]] {
+        for cols in [&COLUMNS[..], &telemetry_columns()[..]] {
             let mut at = 0;
             for c in cols {
                 let i = device_sim::wall1d::COLUMNS[at..]

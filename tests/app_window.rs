@@ -7,6 +7,9 @@
 //! (`cargo test -- --skip app_window` leaves it out).
 #![cfg(feature = "gui")]
 
+mod common;
+
+use common::assert_shows_the_plots;
 use std::path::Path;
 use std::process::Command;
 
@@ -62,29 +65,14 @@ fn the_app_window_plays_wall_follow_and_shows_the_plots() {
         String::from_utf8_lossy(&out.stderr)
     );
     let (w, h, px) = read_png(&shot);
-    assert!(w >= 800 && h >= 500, "{w} x {h}");
-    let mut colours: Vec<[u8; 4]> = px.clone();
-    colours.sort_unstable();
-    colours.dedup();
-    assert!(
-        colours.len() > 100,
-        "a blank window has few colours: {}",
-        colours.len()
-    );
     // The plots fill the middle of the window (controls on the left); both runs' lines are
     // drawn there in their colours.
-    let near = |p: &[u8; 4], c: egui::Color32| {
-        (0..3).all(|k| (p[k] as i32 - c.to_array()[k] as i32).abs() <= 12)
-    };
-    for (run, colour) in RUN_COLORS.iter().enumerate() {
-        let count = (0..h as usize)
-            .flat_map(|y| (w as usize / 4..w as usize * 3 / 4).map(move |x| (x, y)))
-            .filter(|&(x, y)| near(&px[y * w as usize + x], *colour))
-            .count();
-        assert!(
-            count > 300,
-            "run {run}: {count} pixels of its colour in the plot area"
-        );
-    }
+    let plots = w as usize / 4..w as usize * 3 / 4;
+    assert_shows_the_plots(
+        "window",
+        (w, h, &px),
+        plots,
+        &RUN_COLORS.map(|c| c.to_array()),
+    );
     let _ = std::fs::remove_dir_all(&dir);
 }

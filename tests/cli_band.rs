@@ -1,13 +1,9 @@
 //! `wtdr band` end to end: eq. (29) in its JSON, and clear errors with a non-zero exit.
 
-use std::process::Command;
+mod common;
 
-fn wtdr(args: &[&str]) -> std::process::Output {
-    Command::new(env!("CARGO_BIN_EXE_wtdr"))
-        .args(args)
-        .output()
-        .expect("run wtdr")
-}
+use common::wtdr;
+use std::process::Command;
 
 #[test]
 fn band_json_has_eq29_and_colgate() {

@@ -2,21 +2,16 @@
 //! memory exceeds the bounds of `device_sim::limits` (issue 10), and a write that fails partway
 //! (a file-size limit, as on a full disk) leaves no truncated file under the final name.
 
+mod common;
+
+use common::{words, words_then, wtdr};
 use device_sim::limits::{MAX_GRID_CELLS, MAX_SAMPLES, MAX_SUBSTEPS};
 use std::path::{Path, PathBuf};
 use std::process::{Command, Output};
 
-fn wtdr(args: &[&str]) -> Output {
-    Command::new(env!("CARGO_BIN_EXE_wtdr"))
-        .args(args)
-        .output()
-        .expect("run wtdr")
-}
-
 /// A fresh empty folder under the system's temporary one.
 fn scratch(name: &str) -> PathBuf {
-    let d = std::env::temp_dir().join(format!("wtdr-cli-failsafe-{}-{name}", std::process::id()));
-    let _ = std::fs::remove_dir_all(&d);
+    let d = common::tmp("cli-failsafe", name);
     std::fs::create_dir_all(&d).unwrap();
     d
 }
@@ -176,18 +171,10 @@ fn a_write_that_fails_partway_leaves_no_partial_file_under_the_final_name() {
     let sweep = dir.join("sweep");
     let out = under_file_limit(
         16,
-        &[
-            "sweep",
-            "--quiet",
-            "--nx",
-            "200",
-            "--ny",
-            "60",
-            "--duration",
-            "0.05",
-            "--out",
-            sweep.to_str().unwrap(),
-        ],
+        &words_then(
+            "sweep --quiet --nx 200 --ny 60 --duration 0.05 --out",
+            &sweep,
+        ),
     );
     assert!(!out.status.success(), "{:?}", out.status);
     for n in names(&sweep) {
@@ -204,18 +191,7 @@ fn every_option_applies_or_is_refused_by_name() {
     let escape = escape.to_str().unwrap();
     for (args, needles) in [
         (
-            vec![
-                "scene",
-                "wall_follow",
-                "--method",
-                "wtdr",
-                "--delay",
-                "nan",
-                "--force-limit",
-                "-1",
-                "--x0",
-                "5",
-            ],
+            words("scene wall_follow --method wtdr --delay nan --force-limit -1 --x0 5"),
             vec!["--delay", "does not apply"],
         ),
         (
@@ -251,16 +227,7 @@ fn every_option_applies_or_is_refused_by_name() {
             vec!["--name", "file name"],
         ),
         (
-            vec![
-                "pil",
-                "--local",
-                "--scene",
-                "wall_follow",
-                "--method",
-                "wtdr",
-                "--mass",
-                "2",
-            ],
+            words("pil --local --scene wall_follow --method wtdr --mass 2"),
             vec!["--mass", "does not apply"],
         ),
         // f32 overflow in the wave variables: an error, not NaN in a CSV.
@@ -356,16 +323,7 @@ fn a_failed_reproduce_leaves_the_old_folder_untouched() {
     std::fs::create_dir_all(&out).unwrap();
     std::fs::write(out.join("fig5.csv"), b"good\n").unwrap();
     std::fs::write(out.join("REPORT.md"), b"old report\n").unwrap();
-    let r = under_file_limit(
-        16,
-        &[
-            "reproduce",
-            "--quick",
-            "--quiet",
-            "--out",
-            out.to_str().unwrap(),
-        ],
-    );
+    let r = under_file_limit(16, &words_then("reproduce --quick --quiet --out", &out));
     assert!(!r.status.success(), "{:?}", r.status);
     assert_eq!(names(&out), ["REPORT.md", "fig5.csv"]);
     assert_eq!(std::fs::read(out.join("fig5.csv")).unwrap(), b"good\n");

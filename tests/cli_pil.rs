@@ -1,24 +1,10 @@
 //! `wtdr pil` and `wtdr link` from the command line: PIL with the host controller reproduces
 //! `wtdr scene` exactly, and every missing piece ends with a clear message and a non-zero exit.
 
+mod common;
+
+use common::{wtdr, wtdr_ok};
 use std::process::Command;
-
-fn wtdr(args: &[&str]) -> std::process::Output {
-    Command::new(env!("CARGO_BIN_EXE_wtdr"))
-        .args(args)
-        .output()
-        .expect("run wtdr")
-}
-
-/// Runs `wtdr` with `args` and fails the test with its stderr if it does not succeed.
-fn wtdr_ok(args: &[&str]) {
-    let out = wtdr(args);
-    assert!(
-        out.status.success(),
-        "{}",
-        String::from_utf8_lossy(&out.stderr)
-    );
-}
 
 fn csv(path: &std::path::Path) -> (Vec<String>, Vec<Vec<String>>) {
     let text = std::fs::read_to_string(path).unwrap();

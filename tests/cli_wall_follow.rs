@@ -1,52 +1,18 @@
 //! `wtdr scene wall_follow` and the two-link part of `wtdr reproduce` end to end.
 
-use std::process::Command;
+mod common;
 
-fn wtdr(args: &[&str]) -> std::process::Output {
-    Command::new(env!("CARGO_BIN_EXE_wtdr"))
-        .args(args)
-        .output()
-        .expect("run wtdr")
-}
+use common::{csv_on_stdout, read_json, reproduce_quick, stderr, words, wtdr};
 
 /// One row per 1 ms sample (0.5 s -> 500 rows), the columns the figures need, and a handle that
 /// starts 5 mm below the wall y = 0.2 m (the scene's start).
 #[test]
 fn scene_writes_the_table() {
-    let out = wtdr(&[
-        "scene",
-        "wall_follow",
-        "--method",
-        "conventional",
-        "--duration",
-        "0.5",
-        "--csv",
-        "-",
-    ]);
-    assert!(
-        out.status.success(),
-        "{}",
-        String::from_utf8_lossy(&out.stderr)
-    );
-    let text = String::from_utf8(out.stdout).unwrap();
-    let mut lines = text.lines();
-    let header: Vec<&str> = lines.next().unwrap().split(',').collect();
-    for c in [
-        "t",
-        "x",
-        "y",
-        "ydot",
-        "f",
-        "fy_desired",
-        "fy_displayed",
-        "hand_fy",
-        "u",
-        "v",
-        "energy",
-    ] {
-        assert!(header.contains(&c), "missing {c}");
+    let (header, rows) =
+        csv_on_stdout("scene wall_follow --method conventional --duration 0.5 --csv -");
+    for c in words("t x y ydot f fy_desired fy_displayed hand_fy u v energy") {
+        assert!(header.iter().any(|h| h == c), "missing {c}");
     }
-    let rows: Vec<&str> = lines.collect();
     assert_eq!(rows.len(), 500);
     let y0: f64 = rows[0].split(',').nth(2).unwrap().parse().unwrap();
     assert!((y0 - 0.195).abs() < 1e-12);
@@ -66,7 +32,7 @@ fn bad_parameters_are_refused() {
         a.extend(args.iter());
         let out = wtdr(&a);
         assert!(!out.status.success(), "{args:?}");
-        let err = String::from_utf8_lossy(&out.stderr);
+        let err = stderr(&out);
         assert!(err.contains(word), "{args:?}: {err}");
     }
 }
@@ -74,21 +40,10 @@ fn bad_parameters_are_refused() {
 /// `reproduce` writes figs. 12 and 14 and the summary keys of the issue.
 #[test]
 fn reproduce_has_figs_12_and_14() {
-    let dir = std::env::temp_dir().join(format!("wtdr-wf-{}", std::process::id()));
-    let out = wtdr(&[
-        "reproduce",
-        "--quick",
-        "--quiet",
-        "--out",
-        dir.to_str().unwrap(),
-    ]);
-    assert!(
-        out.status.success(),
-        "{}",
-        String::from_utf8_lossy(&out.stderr)
-    );
-    let s: serde_json::Value =
-        serde_json::from_str(&std::fs::read_to_string(dir.join("summary.json")).unwrap()).unwrap();
+    let dir = common::tmp("cli-wall-follow", "reproduce");
+    let out = reproduce_quick(&dir);
+    assert!(out.status.success(), "{}", stderr(&out));
+    let s = read_json(&dir.join("summary.json"));
     for fig in ["fig12", "fig14"] {
         assert!(s[fig]["contact_transitions"].as_u64().is_some(), "{fig}");
         assert!(s[fig]["penetration_std"].as_f64().unwrap() > 0.0, "{fig}");

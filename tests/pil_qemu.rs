@@ -110,36 +110,6 @@ fn assert_clean_run(link: &Link, before: &Counters) {
     );
 }
 
-#[test]
-fn wall1d_wtdr_host_and_qemu_traces_are_bit_identical() {
-    identical_traces(MPS2, Wall1dMethod::Wtdr);
-}
-
-#[test]
-fn wall1d_wtdr_host_and_qemu_traces_are_bit_identical_on_netduinoplus2() {
-    identical_traces(F405, Wall1dMethod::Wtdr);
-}
-
-#[test]
-fn wall1d_conventional_host_and_qemu_traces_are_bit_identical() {
-    identical_traces(MPS2, Wall1dMethod::Conventional);
-}
-
-#[test]
-fn wall1d_conventional_host_and_qemu_traces_are_bit_identical_on_netduinoplus2() {
-    identical_traces(F405, Wall1dMethod::Conventional);
-}
-
-#[test]
-fn wall1d_tdpa_host_and_qemu_traces_are_bit_identical() {
-    identical_traces(MPS2, Wall1dMethod::Tdpa);
-}
-
-#[test]
-fn wall1d_tdpa_host_and_qemu_traces_are_bit_identical_on_netduinoplus2() {
-    identical_traces(F405, Wall1dMethod::Tdpa);
-}
-
 /// `wall_follow` for 2 s: the scene with its own controller on the host vs the scene's plant with
 /// every step (and the telemetry its table records) from the two-link controller on QEMU.
 fn wall_follow_identical(machine: Machine, method: Method) {
@@ -185,53 +155,19 @@ fn wall_follow_identical(machine: Machine, method: Method) {
     }
     // The run must press on the wall, not only move in free space: the brakes act (non-zero
     // currents) and the handle is inside the wall for a good part of the 2 s.
-    let inside = host
-        .column("penetration")
-        .unwrap()
-        .iter()
-        .filter(|&&d| d > 0.0)
-        .count();
-    let braking = host
-        .column("current2")
-        .unwrap()
-        .iter()
-        .filter(|&&i| i > 0.0)
-        .count();
+    let positive = |name: &str| {
+        host.column(name)
+            .unwrap()
+            .iter()
+            .filter(|&&v| v > 0.0)
+            .count()
+    };
+    let (inside, braking) = (positive("penetration"), positive("current2"));
     assert!(
         inside > 200 && braking > 200,
         "{inside} samples inside, {braking} braking"
     );
     assert_clean_run(&link, &before);
-}
-
-#[test]
-fn wall_follow_wtdr_host_and_qemu_traces_are_bit_identical() {
-    wall_follow_identical(MPS2, Method::Wtdr);
-}
-
-#[test]
-fn wall_follow_wtdr_host_and_qemu_traces_are_bit_identical_on_netduinoplus2() {
-    wall_follow_identical(F405, Method::Wtdr);
-}
-
-#[test]
-fn wall_follow_conventional_host_and_qemu_traces_are_bit_identical() {
-    wall_follow_identical(MPS2, Method::Conventional);
-}
-
-#[test]
-fn wall_follow_conventional_host_and_qemu_traces_are_bit_identical_on_netduinoplus2() {
-    wall_follow_identical(F405, Method::Conventional);
-}
-
-#[test]
-fn qemu_watchdog_trips_when_the_host_falls_silent() {
-    watchdog_trips_when_the_host_falls_silent(MPS2);
-}
-
-#[test]
-fn qemu_watchdog_trips_when_the_host_falls_silent_on_netduinoplus2() {
-    watchdog_trips_when_the_host_falls_silent(F405);
 }
 
 fn watchdog_trips_when_the_host_falls_silent(machine: Machine) {
@@ -279,16 +215,6 @@ fn watchdog_trips_when_the_host_falls_silent(machine: Machine) {
         Err(LinkError::Device(ErrorCode::SafeState(Fault::NonFinite))) => {}
         other => panic!("expected the safe state, got {other:?}"),
     }
-}
-
-#[test]
-fn qemu_refuses_bad_parameters_keeps_old_ones_and_reports_versions() {
-    refuses_bad_parameters_keeps_old_ones_and_reports_versions(MPS2);
-}
-
-#[test]
-fn qemu_refuses_bad_parameters_keeps_old_ones_and_reports_versions_on_netduinoplus2() {
-    refuses_bad_parameters_keeps_old_ones_and_reports_versions(F405);
 }
 
 fn refuses_bad_parameters_keeps_old_ones_and_reports_versions(machine: Machine) {
@@ -418,3 +344,33 @@ fn qemu_is_shut_down_on_drop_and_when_the_cli_is_interrupted() {
         "QEMU {qemu_pid} survived the interrupted CLI"
     );
 }
+
+/// The checks above as tests on one QEMU machine, in a module named after it
+/// (`mps2_an386::…`, `netduinoplus2::…`): one row per test, `name: check(arguments)`.
+macro_rules! tests_on {
+    ($module:ident, $machine:expr) => {
+        mod $module {
+            use super::*;
+            tests_on!(@each $machine;
+                wall1d_wtdr_host_and_qemu_traces_are_bit_identical: identical_traces(Wall1dMethod::Wtdr);
+                wall1d_conventional_host_and_qemu_traces_are_bit_identical: identical_traces(Wall1dMethod::Conventional);
+                wall1d_tdpa_host_and_qemu_traces_are_bit_identical: identical_traces(Wall1dMethod::Tdpa);
+                wall_follow_wtdr_host_and_qemu_traces_are_bit_identical: wall_follow_identical(Method::Wtdr);
+                wall_follow_conventional_host_and_qemu_traces_are_bit_identical: wall_follow_identical(Method::Conventional);
+                qemu_watchdog_trips_when_the_host_falls_silent: watchdog_trips_when_the_host_falls_silent();
+                qemu_refuses_bad_parameters_keeps_old_ones_and_reports_versions: refuses_bad_parameters_keeps_old_ones_and_reports_versions();
+            );
+        }
+    };
+    (@each $machine:expr; $($name:ident: $check:ident($($arg:expr),*);)+) => {
+        $(
+            #[test]
+            fn $name() {
+                $check($machine $(, $arg)*);
+            }
+        )+
+    };
+}
+
+tests_on!(mps2_an386, MPS2);
+tests_on!(netduinoplus2, F405);

@@ -18,8 +18,9 @@
 
 mod qemu_common;
 
-use firmware_link::host::{firmware_elf, Link, LinkError};
+use firmware_link::host::{firmware_elf, Link, LinkError, Qemu};
 use firmware_link::wire::{ErrorCode, Fault, Request, Response, TestFault, WATCHDOG_MAX_MS};
+use std::sync::MutexGuard;
 use std::time::{Duration, Instant};
 use wtdr_core::controller::{Method, Params, Sample};
 
@@ -50,6 +51,21 @@ fn pressing(link: &mut Link, period_ms: u16) {
     assert_eq!(st.output[0], force, "the device holds the last command");
 }
 
+/// The release firmware on QEMU, set up and pressing as [`pressing`] does.
+fn release_pressing(period_ms: u16) -> (MutexGuard<'static, ()>, Qemu, Link) {
+    let (guard, qemu, mut link, _) = qemu_common::start(&firmware_elf());
+    pressing(&mut link, period_ms);
+    (guard, qemu, link)
+}
+
+/// Waits (5 s at most) for the fault the device reports, which must be the watchdog's.
+fn assert_watchdog_trips(link: &mut Link) {
+    assert_eq!(
+        link.wait_fault(Duration::from_secs(5)).unwrap(),
+        Fault::Watchdog
+    );
+}
+
 /// After a trip: the fault is the watchdog, the output zero, and the trip came one tick after
 /// the period on the device's clock.
 fn assert_tripped_on_time(link: &mut Link, period_ms: u16) {
@@ -76,10 +92,7 @@ fn qemu_watchdog_zeroes_the_output_one_sample_after_its_period_when_the_host_fal
     for period in [5u16, 50] {
         pressing(&mut link, period);
         let silent = Instant::now();
-        assert_eq!(
-            link.wait_fault(Duration::from_secs(5)).unwrap(),
-            Fault::Watchdog
-        );
+        assert_watchdog_trips(&mut link);
         // Loose on the host clock (pty polling), exact on the device's.
         assert!(silent.elapsed() < Duration::from_secs(3));
         assert_tripped_on_time(&mut link, period);
@@ -88,9 +101,8 @@ fn qemu_watchdog_zeroes_the_output_one_sample_after_its_period_when_the_host_fal
 
 #[test]
 fn qemu_watchdog_trips_on_time_while_a_byte_stream_floods_the_line() {
-    let (_guard, _qemu, mut link, _) = qemu_common::start(&firmware_elf());
     const PERIOD_MS: u16 = 20;
-    pressing(&mut link, PERIOD_MS);
+    let (_guard, _qemu, mut link) = release_pressing(PERIOD_MS);
     // Line noise without a delimiter, as fast as the pty takes it, for ten periods and more:
     // the device reads at most 64 bytes a pass, so its watchdog check still runs every tick.
     let noise = [0x55u8; 1024];
@@ -101,10 +113,7 @@ fn qemu_watchdog_trips_on_time_while_a_byte_stream_floods_the_line() {
         sent += noise.len();
     }
     assert!(sent >= 4096, "{sent} bytes of noise");
-    assert_eq!(
-        link.wait_fault(Duration::from_secs(5)).unwrap(),
-        Fault::Watchdog
-    );
+    assert_watchdog_trips(&mut link);
     // The next request ends the over-long frame the noise left open, and is lost in it: the
     // device says so at once, with the sequence number it expected next, that of this request.
     assert_eq!(
@@ -116,9 +125,8 @@ fn qemu_watchdog_trips_on_time_while_a_byte_stream_floods_the_line() {
 
 #[test]
 fn qemu_watchdog_is_not_fed_by_requests_other_than_samples() {
-    let (_guard, _qemu, mut link, _) = qemu_common::start(&firmware_elf());
     const PERIOD_MS: u16 = 20;
-    pressing(&mut link, PERIOD_MS);
+    let (_guard, _qemu, mut link) = release_pressing(PERIOD_MS);
     // Telemetry and parameter reads, as fast as the link goes,
     // until the device reports its safe state.
     let mut last = link.status().unwrap();

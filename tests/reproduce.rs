@@ -1,40 +1,23 @@
 //! `wtdr reproduce`, `wtdr scene` and `wtdr sweep` end to end: the files, the paper's facts in
 //! `summary.json`, and clear errors with a non-zero exit for bad input.
 
-use std::path::{Path, PathBuf};
-use std::process::Command;
+mod common;
 
-fn wtdr(args: &[&str]) -> std::process::Output {
-    Command::new(env!("CARGO_BIN_EXE_wtdr"))
-        .args(args)
-        .output()
-        .expect("run wtdr")
-}
+use common::{csv_on_stdout, read_json, reproduce_quick, stderr, words_then, wtdr, wtdr_ok};
+use std::path::Path;
 
-fn tmp(name: &str) -> PathBuf {
-    let d = std::env::temp_dir().join(format!("wtdr-test-{}-{name}", std::process::id()));
-    let _ = std::fs::remove_dir_all(&d);
-    d
+fn tmp(name: &str) -> std::path::PathBuf {
+    common::tmp("reproduce", name)
 }
 
 fn is_png(p: &Path) -> bool {
     std::fs::read(p).is_ok_and(|b| b.len() > 5000 && b.starts_with(b"\x89PNG\r\n\x1a\n"))
 }
 
-fn stderr(o: &std::process::Output) -> String {
-    String::from_utf8_lossy(&o.stderr).into_owned()
-}
-
 #[test]
 fn reproduce_quick_writes_every_figure_and_the_papers_facts() {
     let d = tmp("repro");
-    let out = wtdr(&[
-        "reproduce",
-        "--quick",
-        "--quiet",
-        "--out",
-        d.to_str().unwrap(),
-    ]);
+    let out = reproduce_quick(&d);
     assert!(out.status.success(), "{}", stderr(&out));
     for name in [
         "fig5",
@@ -53,8 +36,7 @@ fn reproduce_quick_writes_every_figure_and_the_papers_facts() {
     }
     let fig5 = std::fs::read_to_string(d.join("fig5.csv")).unwrap();
     assert!(fig5.starts_with("t,x,xdot,f,u,v,energy,"));
-    let s: serde_json::Value =
-        serde_json::from_str(&std::fs::read_to_string(d.join("summary.json")).unwrap()).unwrap();
+    let s = read_json(&d.join("summary.json"));
     // Both files name the build they came from (the stamp itself is tested in wtdr-report).
     let (version, commit) = wtdr_report::markdown::provenance();
     assert_eq!(s["provenance"]["version"], version);
@@ -205,14 +187,7 @@ fn counts_match_their_csv(d: &Path, s: &serde_json::Value) {
 fn reproduce_refuses_an_unwritable_directory() {
     let d = tmp("file");
     std::fs::write(&d, b"not a directory").unwrap();
-    let target = d.join("out");
-    let out = wtdr(&[
-        "reproduce",
-        "--quick",
-        "--quiet",
-        "--out",
-        target.to_str().unwrap(),
-    ]);
+    let out = reproduce_quick(&d.join("out"));
     assert!(!out.status.success());
     assert!(
         stderr(&out).contains("cannot create output directory"),
@@ -224,22 +199,11 @@ fn reproduce_refuses_an_unwritable_directory() {
 
 #[test]
 fn scene_writes_csv_to_stdout() {
-    let out = wtdr(&[
-        "scene",
-        "wall1d",
-        "--method",
-        "conventional",
-        "--duration",
-        "0.01",
-        "--csv",
-        "-",
-    ]);
-    assert!(out.status.success(), "{}", stderr(&out));
-    let text = String::from_utf8(out.stdout).unwrap();
-    let mut lines = text.lines();
-    assert!(lines.next().unwrap().starts_with("t,x,xdot,f,u,v,energy"));
+    let (header, rows) =
+        csv_on_stdout("scene wall1d --method conventional --duration 0.01 --csv -");
+    assert!(header.join(",").starts_with("t,x,xdot,f,u,v,energy"));
     // 0.01 s at 1 ms: 10 rows.
-    assert_eq!(lines.count(), 10);
+    assert_eq!(rows.len(), 10);
 }
 
 #[test]
@@ -260,24 +224,12 @@ fn scene_errors_name_what_is_wrong() {
 #[test]
 fn sweep_writes_a_map_and_refuses_an_empty_grid() {
     let d = tmp("sweep");
-    let out = wtdr(&[
-        "sweep",
-        "--quiet",
-        "--nx",
-        "3",
-        "--ny",
-        "2",
-        "--duration",
-        "1",
-        "--out",
-        d.to_str().unwrap(),
-        "--name",
-        "m",
-    ]);
-    assert!(out.status.success(), "{}", stderr(&out));
+    wtdr_ok(&words_then(
+        "sweep --quiet --nx 3 --ny 2 --duration 1 --name m --out",
+        &d,
+    ));
     assert!(is_png(&d.join("m.png")));
-    let j: serde_json::Value =
-        serde_json::from_str(&std::fs::read_to_string(d.join("m.json")).unwrap()).unwrap();
+    let j = read_json(&d.join("m.json"));
     assert_eq!(j["cells"], 6);
     let out = wtdr(&["sweep", "--nx", "0", "--out", d.to_str().unwrap()]);
     assert!(!out.status.success());

@@ -16,6 +16,9 @@ use std::path::{Path, PathBuf};
 use std::process::{Child, Command, Stdio};
 use std::time::{Duration, Instant};
 
+mod common;
+
+use common::assert_shows_the_plots;
 use serde_json::{json, Value};
 use wtdr_gui::link;
 use wtdr_gui::panels::plots::RUN_COLORS;
@@ -340,28 +343,13 @@ fn the_web_page_draws_plays_and_takes_a_setup_from_its_link() {
     // The screenshot shows the plots: many colours, and both runs' lines in the plot area
     // (right of the controls panel).
     let (w, h, px) = driver.screenshot();
-    assert!(w >= 800 && h >= 500, "{w} x {h}");
-    let mut colours = px.clone();
-    colours.sort_unstable();
-    colours.dedup();
-    assert!(
-        colours.len() > 100,
-        "a blank page has few colours: {}",
-        colours.len()
+    let plots = w as usize / 3..w as usize;
+    assert_shows_the_plots(
+        "page",
+        (w, h, &px),
+        plots,
+        &RUN_COLORS.map(|c| c.to_array()),
     );
-    let near = |p: &[u8; 4], c: egui::Color32| {
-        (0..3).all(|k| (p[k] as i32 - c.to_array()[k] as i32).abs() <= 12)
-    };
-    for (run, colour) in RUN_COLORS.iter().enumerate() {
-        let count = (0..h as usize)
-            .flat_map(|y| (w as usize / 3..w as usize).map(move |x| (x, y)))
-            .filter(|&(x, y)| near(&px[y * w as usize + x], *colour))
-            .count();
-        assert!(
-            count > 300,
-            "run {run}: {count} pixels of its colour in the plot area"
-        );
-    }
 
     // A setup link in the address: the session runs what it names (the controls show the
     // session's parameters).
