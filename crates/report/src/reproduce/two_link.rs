@@ -67,9 +67,12 @@ fn metrics_json(m: &ContactMetrics) -> Value {
     })
 }
 
+/// A line of a panel: legend, column of the scene's table, scale.
+type Line = (&'static str, &'static str, f64);
+
 /// The panels of figs. 12 and 14: title, y-axis label, and the legend, column and scale of each
 /// line (the first panel also draws the wall).
-const FIGURE_PANELS: [(&str, &str, &[(&str, &str, f64)]); 6] = [
+const FIGURE_PANELS: [(&str, &str, &[Line]); 6] = [
     (
         "Handle y (exact, measured) and the WTDR environment",
         "y (mm)",
