@@ -18,9 +18,10 @@ pub struct HeatMap {
     pub y: Axis,
     /// `z[i][j]` at `(x.values[i], y.values[j])`.
     pub z: Vec<Vec<f64>>,
-    /// Colour scale is clipped to `[-clip, clip]` and diverges at 0 (blue below, red above).
+    /// Colour scale is clipped to `[-clip, clip]` and diverges at 0 (blue below, red above);
+    /// the colour bar says so.
     pub clip: f64,
-    /// Label of the colour bar.
+    /// Label of the colour bar (the quantity).
     pub z_label: String,
     /// Level of the contour line drawn in black.
     pub contour: f64,
@@ -96,13 +97,20 @@ pub fn heat_map(path: &Path, map: &HeatMap) -> Result<(), ChartError> {
         .margin_top(50)
         .margin_bottom(57)
         .margin_right(10)
-        .y_label_area_size(55)
+        .y_label_area_size(65)
         .caption(&map.z_label, (FONT, 15))
         .build_cartesian_2d(0.0..1.0, -clip..clip)
         .map_err(err)?;
+    let clipped = format!(
+        "{}: colours clipped to [-{c}, {c}]",
+        map.z_label,
+        c = short(clip)
+    );
     cb.configure_mesh()
         .disable_mesh()
         .disable_x_axis()
+        .y_desc(clipped)
+        .axis_desc_style((FONT, 14))
         .label_style((FONT, 13))
         .y_label_formatter(&|v| short(*v))
         .draw()

@@ -18,7 +18,9 @@ pub mod map;
 pub mod scatter;
 
 pub use heat::{heat_map, HeatMap};
-pub use line::{line_panels, Panel, Series};
+pub use line::{
+    line_layout, line_panels, LineLayout, Panel, PanelLayout, PixelRect, Series, Stroke,
+};
 pub use map::{stability_map, StabilityMap};
 pub use scatter::{scatter_panels, LabeledPoint, PointSeries, ScatterPanel};
 
@@ -61,6 +63,36 @@ impl std::fmt::Display for ChartError {
 
 impl std::error::Error for ChartError {}
 
+/// A linear `f64` axis (plot coordinates) with the tick positions it is given.
+struct Ticked {
+    inner: plotters::coord::types::RangedCoordf64,
+    ticks: Vec<f64>,
+}
+
+impl Ranged for Ticked {
+    type FormatOption = plotters::coord::ranged1d::DefaultFormatting;
+    type ValueType = f64;
+
+    fn map(&self, value: &f64, limit: (i32, i32)) -> i32 {
+        self.inner.map(value, limit)
+    }
+
+    fn key_points<H: plotters::coord::ranged1d::KeyPointHint>(&self, hint: H) -> Vec<f64> {
+        if hint.weight().allow_light_points() {
+            Vec::new()
+        } else {
+            self.ticks.clone()
+        }
+    }
+
+    fn range(&self) -> std::ops::Range<f64> {
+        self.inner.range()
+    }
+}
+
+/// A grid chart's coordinates: plot coordinates with the ticks of [`Axis::ticks`].
+type CellCoord = Cartesian2d<Ticked, Ticked>;
+
 /// The axes of a map of cells (heat map, stability map): cell edges as the ranges, the axes'
 /// own tick labels, no mesh.
 fn cell_chart<'a, DB: DrawingBackend>(
@@ -69,22 +101,26 @@ fn cell_chart<'a, DB: DrawingBackend>(
     caption_size: u32,
     x: &Axis,
     y: &Axis,
-) -> Result<
-    ChartContext<
-        'a,
-        DB,
-        Cartesian2d<plotters::coord::types::RangedCoordf64, plotters::coord::types::RangedCoordf64>,
-    >,
-    ChartError,
-> {
+) -> Result<ChartContext<'a, DB, CellCoord>, ChartError> {
     let xe = x.edges();
     let ye = y.edges();
+    let (xr, yr) = (xe[0]..xe[xe.len() - 1], ye[0]..ye[ye.len() - 1]);
+    let (xt, yt) = (x.ticks(&xr), y.ticks(&yr));
     let mut chart = ChartBuilder::on(area)
         .caption(title, (FONT, caption_size))
         .margin(12)
         .x_label_area_size(45)
         .y_label_area_size(70)
-        .build_cartesian_2d(xe[0]..xe[xe.len() - 1], ye[0]..ye[ye.len() - 1])
+        .build_cartesian_2d(
+            Ticked {
+                inner: xr.into(),
+                ticks: xt,
+            },
+            Ticked {
+                inner: yr.into(),
+                ticks: yt,
+            },
+        )
         .map_err(err)?;
     let fx = |v: &f64| x.format(*v);
     let fy = |v: &f64| y.format(*v);
@@ -251,6 +287,29 @@ impl Axis {
         e
     }
 
+    /// Tick positions (plot coordinates) in `range`: 1, 2 and 5 times the powers of ten on a log
+    /// axis (every integer multiple when the range holds fewer than three of those), plotters'
+    /// own choice on a linear one.
+    fn ticks(&self, range: &std::ops::Range<f64>) -> Vec<f64> {
+        if !self.log {
+            let linear: plotters::coord::types::RangedCoordf64 = range.clone().into();
+            return linear.key_points(10usize);
+        }
+        let within = |m: &[f64]| -> Vec<f64> {
+            let (lo, hi) = (range.start.floor() as i32, range.end.ceil() as i32);
+            (lo..=hi)
+                .flat_map(|k| m.iter().map(move |m| (m * 10f64.powi(k)).log10()))
+                .filter(|p| range.contains(p))
+                .collect()
+        };
+        let ticks = within(&[1.0, 2.0, 5.0]);
+        if ticks.len() >= 3 {
+            ticks
+        } else {
+            within(&[1.0, 2.0, 3.0, 4.0, 5.0, 6.0, 7.0, 8.0, 9.0])
+        }
+    }
+
     fn format(&self, v: f64) -> String {
         if self.log {
             short(10f64.powf(v))
@@ -284,11 +343,7 @@ fn check_grid(x: &Axis, y: &Axis, nx: usize, ny: usize) -> Result<(), ChartError
     Ok(())
 }
 
-type GridChart<'a> = ChartContext<
-    'a,
-    BitMapBackend<'a>,
-    Cartesian2d<plotters::coord::types::RangedCoordf64, plotters::coord::types::RangedCoordf64>,
->;
+type GridChart<'a> = ChartContext<'a, BitMapBackend<'a>, CellCoord>;
 
 fn draw_overlays(
     chart: &mut GridChart<'_>,
@@ -297,16 +352,33 @@ fn draw_overlays(
     overlays: &[Overlay],
 ) -> Result<(), ChartError> {
     let (xr, yr) = (chart.x_range(), chart.y_range());
+    // Pixel rows (horizontal lines) and columns (vertical ones) of the value tags drawn so far.
+    let (mut rows, mut cols): (Vec<i32>, Vec<i32>) = (Vec::new(), Vec::new());
+    let mut tags = Vec::new();
     for (k, o) in overlays.iter().enumerate() {
         let color = [BLACK, RGBColor(90, 90, 90), PALETTE[4], PALETTE[5]][k % 4];
         let style = color.stroke_width(2);
         let (pts, label) = match o {
             Overlay::Vertical(v, l) => {
                 let p = x.to_plot(*v);
+                if p.is_finite() {
+                    let at = chart.backend_coord(&(p, yr.end)).0;
+                    // A tag right of the line, or left of it when another tag is that close.
+                    let right = !cols.iter().any(|c| (0..60).contains(&(c - at)));
+                    cols.push(at);
+                    tags.push(((p, yr.end), short(*v), right, false, color));
+                }
                 (vec![(p, yr.start), (p, yr.end)], l)
             }
             Overlay::Horizontal(v, l) => {
                 let p = y.to_plot(*v);
+                if p.is_finite() {
+                    let at = chart.backend_coord(&(xr.end, p)).1;
+                    // A tag above the line, or below it when another tag is that close.
+                    let above = !rows.iter().any(|r| (0..20).contains(&(at - r)));
+                    rows.push(at);
+                    tags.push(((xr.end, p), short(*v), above, true, color));
+                }
                 (vec![(xr.start, p), (xr.end, p)], l)
             }
             Overlay::Path(p, l) => (
@@ -323,7 +395,9 @@ fn draw_overlays(
         if pts.len() < 2 {
             continue;
         }
-        let dashed = plotters::element::DashedPathElement::new(pts, 8, 5, style);
+        // A dash pattern of its own, so that lines a pixel or two apart stay told apart.
+        let (dash, gap) = [(8, 5), (16, 6), (4, 4), (12, 3)][k % 4];
+        let dashed = plotters::element::DashedPathElement::new(pts, dash, gap, style);
         let drawn = chart.draw_series(std::iter::once(dashed)).map_err(err)?;
         if !label.is_empty() {
             drawn
@@ -331,5 +405,34 @@ fn draw_overlays(
                 .legend(move |(x, y)| PathElement::new(vec![(x, y), (x + 18, y)], style));
         }
     }
+    // Tags over every line.
+    for (at, text, first, horizontal, color) in tags {
+        value_tag(chart, at, text, first, horizontal, color)?;
+    }
+    Ok(())
+}
+
+/// The value of a straight overlay written on the plot at `at` (its end, in plot
+/// coordinates), on a white box: for a horizontal line at the right end above (`first`) or
+/// below it, for a vertical one at the top right (`first`) or left of it.
+fn value_tag(
+    chart: &mut GridChart<'_>,
+    at: (f64, f64),
+    text: String,
+    first: bool,
+    horizontal: bool,
+    color: RGBColor,
+) -> Result<(), ChartError> {
+    let (w, h) = (7 * text.chars().count() as i32 + 8, 17);
+    let (dx, dy) = match (horizontal, first) {
+        (true, true) => (-w - 4, -h - 2),
+        (true, false) => (-w - 4, 3),
+        (false, true) => (4, 4),
+        (false, false) => (-w - 4, 4),
+    };
+    let tag = EmptyElement::at(at)
+        + Rectangle::new([(dx, dy), (dx + w, dy + h)], WHITE.mix(0.85).filled())
+        + Text::new(text, (dx + 4, dy + 1), (FONT, 14).into_font().color(&color));
+    chart.draw_series(std::iter::once(tag)).map_err(err)?;
     Ok(())
 }

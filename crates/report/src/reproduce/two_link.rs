@@ -1,11 +1,13 @@
 //! `wtdr reproduce`, two-link part: figs. 12 and 14 (the wall-following task with the passive
-//! brake device, conventional and through WTDR), the anchoring of the WTDR environment
-//! (DESIGN.md pitfall 1), and the robustness sweep over the parameters the paper does not give.
+//! brake device, conventional and through WTDR), the anchoring of the WTDR environment (without
+//! an anchor it drifts from the measured position once the hand lets go), and the robustness
+//! sweep over the parameters the paper does not give.
 //!
 //! Files: `fig12.csv`, `fig14.csv` (every column of [`device_sim::wall_follow::COLUMNS`]),
 //! `fig12.png`, `fig14.png`, `fig12_14_path.png` (the handle's path in the x-y plane with the
 //! wall), `fig14_anchor.png` and `fig14_anchor.csv` (environment against measured position with
-//! and without the anchor, hand letting go at 2 s), `wall_follow_sweep.csv` and
+//! and without the anchor, hand letting go at 2 s; the CSV holds the three runs one after the
+//! other, its text column `run` naming each), `wall_follow_sweep.csv` and
 //! `wall_follow_sweep.png`, and the chatter map over brake lag and press force
 //! (`wall_follow_chatter.csv`, `wall_follow_chatter_conv.png`, `wall_follow_chatter_diff.png`).
 
@@ -144,7 +146,32 @@ fn path_chart(path: &Path, runs: &[(&str, &Table)], p: &WallFollowParams) -> Res
     chart::line_panels(path, "End-effector path", "x (mm)", &panels, 1).map_err(chart_error(path))
 }
 
-fn anchor_chart(path: &Path, runs: &[(&str, &Table)]) -> Result<(), Error> {
+/// When the hand lets go in the runs of `fig14_anchor` (s).
+pub const RELEASE_TIME: f64 = 2.0;
+
+/// The title of `fig14_anchor.png`.
+pub const ANCHOR_TITLE: &str =
+    "WTDR environment after the hand lets go at 2 s: drift without an anchor";
+
+/// The three runs of `fig14_anchor`: WTDR with the hand letting go at 2 s, without an anchor,
+/// anchored once released, anchored in free space; each with its name.
+pub fn anchor_runs(base: &WallFollowParams) -> Result<[(&'static str, Table); 3], Error> {
+    let e = model_error("wall_follow scene");
+    let release = WallFollowParams {
+        method: Method::Wtdr,
+        release_time: RELEASE_TIME,
+        ..*base
+    };
+    let with = |anchor| run(&WallFollowParams { anchor, ..release }).map_err(e);
+    Ok([
+        ("no anchor", with(Anchor::None)?),
+        ("anchored once released", with(Anchor::Released)?),
+        ("anchored in free space", with(Anchor::FreeSpace)?),
+    ])
+}
+
+/// The panels of `fig14_anchor.png` for `runs` (as from [`anchor_runs`]).
+pub fn anchor_panels(runs: &[(&str, &Table)]) -> Vec<Panel> {
     let drift = |t: &Table| -> Vec<f64> {
         col(t, "env_position")
             .iter()
@@ -167,7 +194,7 @@ fn anchor_chart(path: &Path, runs: &[(&str, &Table)]) -> Result<(), Error> {
             .map(|(n, t)| Series::new(*n, t.t(), &f(t)))
             .collect(),
     };
-    let panels = vec![
+    vec![
         panel(
             "Environment minus measured position",
             "x_e - y (mm)",
@@ -180,15 +207,28 @@ fn anchor_chart(path: &Path, runs: &[(&str, &Table)]) -> Result<(), Error> {
         ),
         panel("Desired normal force", "f_d (N)", &|t| col(t, "f").to_vec()),
         panel("Brake currents (sum)", "i (A)", &current),
-    ];
-    chart::line_panels(
-        path,
-        "WTDR environment anchoring (DESIGN.md pitfall 1)",
-        "t (s)",
-        &panels,
-        2,
-    )
-    .map_err(chart_error(path))
+    ]
+}
+
+fn anchor_chart(path: &Path, runs: &[(&str, &Table)]) -> Result<(), Error> {
+    chart::line_panels(path, ANCHOR_TITLE, "t (s)", &anchor_panels(runs), 2)
+        .map_err(chart_error(path))
+}
+
+/// The runs one after the other in one table: a text column `run` with each run's name, then
+/// the runs' own columns (every run has the columns of the first).
+fn runs_table(runs: &[(&str, &Table)]) -> Result<Table, TableError> {
+    let names = runs.first().map_or(&[][..], |(_, t)| t.names());
+    let run = Column::Text(
+        runs.iter()
+            .flat_map(|(n, t)| std::iter::repeat_n(n.to_string(), t.len()))
+            .collect(),
+    );
+    let columns = names.iter().map(|name| {
+        let values = runs.iter().flat_map(|(_, t)| col(t, name).iter().copied());
+        (name.clone(), Column::Number(values.collect()))
+    });
+    Table::from_columns(std::iter::once(("run".to_string(), run)).chain(columns))
 }
 
 fn sweep_table(points: &[SweepPoint]) -> Result<Table, TableError> {
@@ -318,37 +358,15 @@ pub fn reproduce(out: &Path, report: &mut Report) -> Result<Map<String, Value>, 
         &base,
     )?;
 
-    let release = WallFollowParams {
-        method: Method::Wtdr,
-        release_time: 2.0,
-        ..base
-    };
-    let none = run(&WallFollowParams {
-        anchor: Anchor::None,
-        ..release
-    })
-    .map_err(e)?;
-    let released = run(&WallFollowParams {
-        anchor: Anchor::Released,
-        ..release
-    })
-    .map_err(e)?;
-    let anchored = run(&WallFollowParams {
-        anchor: Anchor::FreeSpace,
-        ..release
-    })
-    .map_err(e)?;
-    let anchor_csv = file("fig14_anchor.csv");
-    none.write_csv_file(&anchor_csv)
-        .map_err(write_error(&anchor_csv))?;
-    anchor_chart(
-        &file("fig14_anchor.png"),
-        &[
-            ("no anchor", &none),
-            ("anchored once released", &released),
-            ("anchored in free space", &anchored),
-        ],
-    )?;
+    let [none, released, anchored] = anchor_runs(&base)?;
+    let anchor_runs = [
+        (none.0, &none.1),
+        (released.0, &released.1),
+        (anchored.0, &anchored.1),
+    ];
+    write_table(&file("fig14_anchor.csv"), runs_table(&anchor_runs))?;
+    anchor_chart(&file("fig14_anchor.png"), &anchor_runs)?;
+    let (none, released, anchored) = (none.1, released.1, anchored.1);
     let drift = |t: &Table| {
         col(t, "env_position")
             .iter()
@@ -808,7 +826,7 @@ pub fn reproduce(out: &Path, report: &mut Report) -> Result<Map<String, Value>, 
             } else {
                 "does not chatter"
             },
-            release = release.release_time,
+            release = RELEASE_TIME,
             anchor_use = if base.anchor == Anchor::FreeSpace { "uses" } else { "does not use" },
             d_none = drift(&none) * 1e3,
             d_anch = drift(&anchored) * 1e3,

@@ -7,7 +7,7 @@
 //! and trapezoidal environment that reproduce eq. (29) (`docs/passivity-findings.md`).
 
 use super::{Counter, Options, Progress};
-use crate::chart::{self, Axis, HeatMap, Overlay, Panel, Series};
+use crate::chart::{self, Axis, HeatMap, Overlay, Panel, Series, Stroke};
 use crate::error::{chart_error, model_error, write_error, Error};
 use crate::markdown::{Report, Verdict};
 use crate::summary::num;
@@ -64,14 +64,15 @@ fn scaled(t: &Table, name: &str, s: f64) -> Vec<f64> {
 fn figure_chart(path: &Path, title: &str, t: &Table, waves: bool) -> Result<(), Error> {
     let time = t.t();
     let f = t.column("f").unwrap_or(&[]);
-    let mut pos = vec![Series::new("device x", time, &scaled(t, "x", 1e3))];
-    let mut force = vec![Series::new("f_d", time, f)];
+    // x_e follows x closely, and the two-sample mean f_d: the first wide underneath, the
+    // second dashed on top, so both stay visible.
+    let x_stroke = if waves { Stroke::Wide } else { Stroke::Solid };
+    let mut pos = vec![Series::new("device x", time, &scaled(t, "x", 1e3)).stroked(x_stroke)];
+    let mut force = vec![Series::new("f_d", time, f).stroked(x_stroke)];
     if waves {
-        pos.push(Series::new(
-            "environment x_e",
-            time,
-            &scaled(t, "x_env", 1e3),
-        ));
+        pos.push(
+            Series::new("environment x_e", time, &scaled(t, "x_env", 1e3)).stroked(Stroke::Dashed),
+        );
         // The Tustin estimator keeps a marginal fs/2 mode: show the two-sample mean beside f_d.
         let mean2: Vec<f64> = (0..f.len())
             .map(|i| {
@@ -82,7 +83,7 @@ fn figure_chart(path: &Path, title: &str, t: &Table, waves: bool) -> Result<(), 
                 }
             })
             .collect();
-        force.push(Series::new("f_d, two-sample mean", time, &mean2));
+        force.push(Series::new("f_d, two-sample mean", time, &mean2).stroked(Stroke::Dashed));
     }
     let mut panels = vec![
         Panel {
