@@ -73,7 +73,8 @@ pub fn heat_map(path: &Path, map: &HeatMap) -> Result<(), ChartError> {
         }))
         .map_err(err)?;
     let segs = contour_segments(&map.x, &map.y, &map.z, map.contour);
-    if !segs.is_empty() {
+    let segs_empty = segs.is_empty();
+    if !segs_empty {
         chart
             .draw_series(
                 segs.into_iter()
@@ -84,21 +85,28 @@ pub fn heat_map(path: &Path, map: &HeatMap) -> Result<(), ChartError> {
             .legend(|(x, y)| PathElement::new(vec![(x, y), (x + 18, y)], BLACK.stroke_width(3)));
     }
     draw_overlays(&mut chart, &map.x, &map.y, &map.overlays)?;
-    chart
-        .configure_series_labels()
-        .label_font((FONT, 14))
-        .background_style(WHITE.mix(0.9))
-        .border_style(BLACK)
-        .position(SeriesLabelPosition::UpperRight)
-        .draw()
-        .map_err(err)?;
+    let labelled = !segs_empty
+        || map.overlays.iter().any(|o| match o {
+            Overlay::Vertical(_, l) | Overlay::Horizontal(_, l) | Overlay::Path(_, l) => {
+                !l.is_empty()
+            }
+        });
+    if labelled {
+        chart
+            .configure_series_labels()
+            .label_font((FONT, 14))
+            .background_style(WHITE.mix(0.9))
+            .border_style(BLACK)
+            .position(SeriesLabelPosition::UpperRight)
+            .draw()
+            .map_err(err)?;
+    }
     // Colour bar.
     let mut cb = ChartBuilder::on(&bar)
         .margin_top(50)
         .margin_bottom(57)
         .margin_right(10)
         .y_label_area_size(65)
-        .caption(&map.z_label, (FONT, 15))
         .build_cartesian_2d(0.0..1.0, -clip..clip)
         .map_err(err)?;
     let clipped = format!(

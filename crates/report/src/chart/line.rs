@@ -3,7 +3,7 @@
 //! Each line is clipped to its panel's ranges and thinned to the pixel columns it covers,
 //! keeping in every column the first, lowest, highest and last point ([`decimate`]), so the
 //! drawn envelope of a long trace is the trace's own. Legends go in the corner or edge of the
-//! plotting area that the drawn lines cross least.
+//! plotting area that the drawn lines cover least.
 
 use super::{bounds, err, finite_runs, init_fonts, short, ChartError, FONT, PALETTE};
 use plotters::coord::Shift;
@@ -275,7 +275,7 @@ fn draw_panels<DB: DrawingBackend>(
     Ok(layouts)
 }
 
-/// Draws the legend box of a panel where the drawn lines cross it least (upper right first
+/// Draws the legend box of a panel where the drawn lines cover it least (upper right first
 /// among equals), and returns its rectangle in image pixels.
 fn draw_legend<DB: DrawingBackend, CT: plotters::coord::CoordTranslate>(
     chart: &ChartContext<'_, DB, CT>,
@@ -314,13 +314,16 @@ fn draw_legend<DB: DrawingBackend, CT: plotters::coord::CoordTranslate>(
             x1: plot.x0 + x + w,
             y1: plot.y0 + y + h,
         };
-        drawn.iter().map(|line| crossings(line, r)).sum::<usize>()
+        drawn.iter().map(|line| covered(line, r)).sum::<f64>()
     };
+    // The first of the least covered spots.
     let (x, y) = spots
         .iter()
-        .copied()
-        .enumerate()
-        .min_by_key(|(k, s)| (cost(s), *k))
+        .map(|s| (cost(s), *s))
+        .fold(None, |best: Option<(f64, (i32, i32))>, c| match best {
+            Some(b) if b.0 <= c.0 => Some(b),
+            _ => Some(c),
+        })
         .map_or((right, top), |(_, s)| s);
     area.draw(&Rectangle::new(
         [(x, y), (x + w, y + h)],
@@ -357,21 +360,22 @@ fn draw_legend<DB: DrawingBackend, CT: plotters::coord::CoordTranslate>(
     })
 }
 
-/// How many segments of the polyline `line` (image pixels) touch the rectangle `r`, counting
-/// a vertex inside as touching.
-fn crossings(line: &[(i32, i32)], r: PixelRect) -> usize {
+/// How much of the polyline `line` (image pixels) lies in the rectangle `r`: the length of
+/// its segments there, in pixels (a lone vertex inside counts 1).
+fn covered(line: &[(i32, i32)], r: PixelRect) -> f64 {
     let f = |p: (i32, i32)| (f64::from(p.0), f64::from(p.1));
     let (xr, yr) = (
         (f64::from(r.x0), f64::from(r.x1)),
         (f64::from(r.y0), f64::from(r.y1)),
     );
     match line {
-        [] => 0,
-        [p] => usize::from(r.contains(*p)),
+        [] => 0.0,
+        [p] => f64::from(u8::from(r.contains(*p))),
         _ => line
             .windows(2)
-            .filter(|s| clip_segment(f(s[0]), f(s[1]), xr, yr).is_some())
-            .count(),
+            .filter_map(|s| clip_segment(f(s[0]), f(s[1]), xr, yr))
+            .map(|(a, b)| (b.0 - a.0).hypot(b.1 - a.1).max(1.0))
+            .sum(),
     }
 }
 

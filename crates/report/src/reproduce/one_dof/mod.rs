@@ -305,10 +305,10 @@ pub fn reproduce(opts: &Options, progress: Progress<'_>) -> Result<(Value, Repor
             z_label: "Q".into(),
             contour: 0.0,
             overlays: vec![
-                Overlay::Horizontal(band.lo, format!("b = {:.3} kT", band.lo / kt)),
+                Overlay::Horizontal(band.lo, format!("band edge b = {:.3} kT", band.lo / kt)),
                 Overlay::Horizontal(
                     band.hi.unwrap_or(f64::NAN),
-                    format!("b = {:.3} kT", band.hi.unwrap_or(f64::NAN) / kt),
+                    format!("band edge b = {:.3} kT", band.hi.unwrap_or(f64::NAN) / kt),
                 ),
                 Overlay::Horizontal(35.0, "fig. 9: b = 35".into()),
             ],
