@@ -5,7 +5,7 @@
 use device_sim::wall_follow::WallFollowParams;
 use wtdr_report::chart::line::decimate;
 use wtdr_report::chart::{line_layout, LineLayout, Panel, PixelRect, Series, PALETTE};
-use wtdr_report::reproduce::two_link::{anchor_panels, anchor_runs, ANCHOR_TITLE};
+use wtdr_report::reproduce::two_link::{anchor_panels, anchor_runs, figure_panels, ANCHOR_TITLE};
 
 /// An axis label names its unit in brackets after the quantity: "t (s)", "x_e - y (mm)".
 fn has_unit(label: &str) -> bool {
@@ -87,6 +87,17 @@ fn anchor_figure_stays_inside_its_panels() {
     assert!(panels.iter().all(|p| p.series.len() == 3));
     let chart = line_layout(ANCHOR_TITLE, "t (s)", &panels, 2).unwrap();
     check(&chart, &panels);
+}
+
+/// Figs. 12 and 14 as `wtdr reproduce` draws them.
+#[test]
+fn wall_following_figures_stay_inside_their_panels() {
+    for preset in [device_sim::presets::fig12(), device_sim::presets::fig14()] {
+        let t = preset.record().unwrap();
+        let panels = figure_panels(&t, &WallFollowParams::default());
+        let chart = line_layout(preset.name, "t (s)", &panels, 2).unwrap();
+        check(&chart, &panels);
+    }
 }
 
 /// Lines far outside one another's scale, a break (NaN) and a single point: still inside.

@@ -66,9 +66,14 @@ pub fn figure_chart(
     t: &Table,
     p: &WallFollowParams,
 ) -> Result<(), Error> {
+    chart::line_panels(path, title, "t (s)", &figure_panels(t, p), 2).map_err(chart_error(path))
+}
+
+/// The panels of figs. 12 and 14 for one run `t` of the scene with parameters `p`.
+pub fn figure_panels(t: &Table, p: &WallFollowParams) -> Vec<Panel> {
     let time = t.t();
     let wall: Vec<f64> = time.iter().map(|_| p.wall_y * 1e3).collect();
-    let panels = vec![
+    vec![
         Panel {
             title: "Handle y (exact, measured) and the WTDR environment".into(),
             y_label: "y (mm)".into(),
@@ -117,8 +122,7 @@ pub fn figure_chart(
                 Series::new("v", time, col(t, "v")),
             ],
         },
-    ];
-    chart::line_panels(path, title, "t (s)", &panels, 2).map_err(chart_error(path))
+    ]
 }
 
 fn path_chart(path: &Path, runs: &[(&str, &Table)], p: &WallFollowParams) -> Result<(), Error> {
