@@ -20,7 +20,7 @@ use wtdr_core::velocity::Estimator;
 
 use device_sim::{Column, Table, TableError};
 
-use crate::chart::{self, Axis, HeatMap, Panel, Series};
+use crate::chart::{self, Axis, HeatMap, Panel, Series, Stroke};
 use crate::error::{chart_error, model_error, write_error, Error};
 use crate::markdown::{Report, Verdict};
 use crate::summary::{num, write_atomic};
@@ -78,9 +78,11 @@ pub fn figure_panels(t: &Table, p: &WallFollowParams) -> Vec<Panel> {
             title: "Handle y (exact, measured) and the WTDR environment".into(),
             y_label: "y (mm)".into(),
             series: vec![
-                Series::new("y", time, &scaled(t, "y", 1e3)),
+                // Three lines within an encoder count of one another: wide, plain, dashed.
+                Series::new("y", time, &scaled(t, "y", 1e3)).stroked(Stroke::Wide),
                 Series::new("y measured", time, &scaled(t, "y_measured", 1e3)),
-                Series::new("environment", time, &scaled(t, "env_position", 1e3)),
+                Series::new("environment", time, &scaled(t, "env_position", 1e3))
+                    .stroked(Stroke::Dashed),
                 Series::new("wall", time, &wall),
             ],
         },
