@@ -8,11 +8,8 @@
 //! registered at first use, so no system font library is needed. Log axes are drawn in
 //! `log10` coordinates with tick labels written back in linear units.
 
-use plotters::coord::types::RangedCoordf64;
-use plotters::coord::Shift;
 use plotters::prelude::*;
 use plotters::style::FontStyle;
-use std::path::Path;
 use std::sync::Once;
 
 pub mod heat;
@@ -21,7 +18,9 @@ pub mod map;
 pub mod scatter;
 
 pub use heat::{heat_map, HeatMap};
-pub use line::{line_panels, Panel, Series};
+pub use line::{
+    line_layout, line_panels, LineLayout, Panel, PanelLayout, PixelRect, Series, Stroke,
+};
 pub use map::{stability_map, StabilityMap};
 pub use scatter::{scatter_panels, LabeledPoint, PointSeries, ScatterPanel};
 
@@ -64,89 +63,65 @@ impl std::fmt::Display for ChartError {
 
 impl std::error::Error for ChartError {}
 
-/// The drawing area of a whole PNG.
-type Root<'a> = DrawingArea<BitMapBackend<'a>, Shift>;
-
-/// A chart on `f64` axes.
-type Chart<'a, DB> = ChartContext<'a, DB, Cartesian2d<RangedCoordf64, RangedCoordf64>>;
-
-/// Draws a PNG of `size` pixels on white with `draw`: under a temporary name, renamed once
-/// complete, as every output file.
-fn png(
-    path: &Path,
-    size: (u32, u32),
-    draw: impl FnOnce(&Root<'_>) -> Result<(), ChartError>,
-) -> Result<(), ChartError> {
-    init_fonts();
-    let tmp = device_sim::atomic::partial_path(path).map_err(err)?;
-    let root = BitMapBackend::new(&tmp, size).into_drawing_area();
-    root.fill(&WHITE).map_err(err)?;
-    draw(&root)?;
-    root.present().map_err(err)?;
-    std::fs::rename(&tmp, path).map_err(err)
+/// A linear `f64` axis (plot coordinates) with the tick positions it is given.
+struct Ticked {
+    inner: plotters::coord::types::RangedCoordf64,
+    ticks: Vec<f64>,
 }
 
-/// The frame of a chart on `area`: caption of `caption_size`, `margin`, the label areas
-/// (`x_area` high, 70 wide) and the ranges `x` and `y`.
-fn frame<'a, DB: DrawingBackend>(
-    area: &DrawingArea<DB, Shift>,
-    title: &str,
-    caption_size: u32,
-    margin: u32,
-    x_area: u32,
-    x: (f64, f64),
-    y: (f64, f64),
-) -> Result<Chart<'a, DB>, ChartError> {
-    ChartBuilder::on(area)
-        .caption(title, (FONT, caption_size))
-        .margin(margin)
-        .x_label_area_size(x_area)
-        .y_label_area_size(70)
-        .build_cartesian_2d(x.0..x.1, y.0..y.1)
-        .map_err(err)
+impl Ranged for Ticked {
+    type FormatOption = plotters::coord::ranged1d::DefaultFormatting;
+    type ValueType = f64;
+
+    fn map(&self, value: &f64, limit: (i32, i32)) -> i32 {
+        self.inner.map(value, limit)
+    }
+
+    fn key_points<H: plotters::coord::ranged1d::KeyPointHint>(&self, hint: H) -> Vec<f64> {
+        if hint.weight().allow_light_points() {
+            Vec::new()
+        } else {
+            self.ticks.clone()
+        }
+    }
+
+    fn range(&self) -> std::ops::Range<f64> {
+        self.inner.range()
+    }
 }
 
-/// The mesh of a line or scatter panel: axis descriptions, light grid lines, tick labels by
-/// `fx` and `fy`.
-fn panel_mesh<DB: DrawingBackend>(
-    chart: &mut Chart<'_, DB>,
-    (x_desc, y_desc): (&str, &str),
-    fx: &dyn Fn(&f64) -> String,
-    fy: &dyn Fn(&f64) -> String,
-) -> Result<(), ChartError> {
-    chart
-        .configure_mesh()
-        .x_desc(x_desc)
-        .y_desc(y_desc)
-        .label_style((FONT, 13))
-        .axis_desc_style((FONT, 14))
-        .light_line_style(RGBColor(235, 235, 235))
-        .x_label_formatter(&fx)
-        .y_label_formatter(&fy)
-        .draw()
-        .map_err(err)
-}
+/// A grid chart's coordinates: plot coordinates with the ticks of [`Axis::ticks`].
+type CellCoord = Cartesian2d<Ticked, Ticked>;
 
 /// The axes of a map of cells (heat map, stability map): cell edges as the ranges, the axes'
 /// own tick labels, no mesh.
 fn cell_chart<'a, DB: DrawingBackend>(
-    area: &DrawingArea<DB, Shift>,
+    area: &DrawingArea<DB, plotters::coord::Shift>,
     title: &str,
     caption_size: u32,
     x: &Axis,
     y: &Axis,
-) -> Result<Chart<'a, DB>, ChartError> {
+) -> Result<ChartContext<'a, DB, CellCoord>, ChartError> {
     let xe = x.edges();
     let ye = y.edges();
-    let mut chart = frame(
-        area,
-        title,
-        caption_size,
-        12,
-        45,
-        (xe[0], xe[xe.len() - 1]),
-        (ye[0], ye[ye.len() - 1]),
-    )?;
+    let (xr, yr) = (xe[0]..xe[xe.len() - 1], ye[0]..ye[ye.len() - 1]);
+    let (xt, yt) = (x.ticks(&xr), y.ticks(&yr));
+    let mut chart = ChartBuilder::on(area)
+        .caption(title, (FONT, caption_size))
+        .margin(12)
+        .x_label_area_size(45)
+        .y_label_area_size(70)
+        .build_cartesian_2d(
+            Ticked {
+                inner: xr.into(),
+                ticks: xt,
+            },
+            Ticked {
+                inner: yr.into(),
+                ticks: yt,
+            },
+        )
+        .map_err(err)?;
     let fx = |v: &f64| x.format(*v);
     let fy = |v: &f64| y.format(*v);
     chart
@@ -161,18 +136,6 @@ fn cell_chart<'a, DB: DrawingBackend>(
         .draw()
         .map_err(err)?;
     Ok(chart)
-}
-
-/// The legend of a map of cells, at `position` on an almost opaque box.
-fn cell_legend(chart: &mut GridChart<'_>, position: SeriesLabelPosition) -> Result<(), ChartError> {
-    chart
-        .configure_series_labels()
-        .label_font((FONT, 14))
-        .background_style(WHITE.mix(0.9))
-        .border_style(BLACK)
-        .position(position)
-        .draw()
-        .map_err(err)
 }
 
 /// The legend of a line or scatter panel: upper right, on a translucent box.
@@ -324,6 +287,29 @@ impl Axis {
         e
     }
 
+    /// Tick positions (plot coordinates) in `range`: 1, 2 and 5 times the powers of ten on a log
+    /// axis (every integer multiple when the range holds fewer than three of those), plotters'
+    /// own choice on a linear one.
+    fn ticks(&self, range: &std::ops::Range<f64>) -> Vec<f64> {
+        if !self.log {
+            let linear: plotters::coord::types::RangedCoordf64 = range.clone().into();
+            return linear.key_points(10usize);
+        }
+        let within = |m: &[f64]| -> Vec<f64> {
+            let (lo, hi) = (range.start.floor() as i32, range.end.ceil() as i32);
+            (lo..=hi)
+                .flat_map(|k| m.iter().map(move |m| (m * 10f64.powi(k)).log10()))
+                .filter(|p| range.contains(p))
+                .collect()
+        };
+        let ticks = within(&[1.0, 2.0, 5.0]);
+        if ticks.len() >= 3 {
+            ticks
+        } else {
+            within(&[1.0, 2.0, 3.0, 4.0, 5.0, 6.0, 7.0, 8.0, 9.0])
+        }
+    }
+
     fn format(&self, v: f64) -> String {
         if self.log {
             short(10f64.powf(v))
@@ -344,9 +330,7 @@ pub enum Overlay {
     Path(Vec<(f64, f64)>, String),
 }
 
-/// Checks that `cells[i][j]` has a cell for every `(x.values[i], y.values[j])`.
-fn check_grid<T>(x: &Axis, y: &Axis, cells: &[Vec<T>]) -> Result<(), ChartError> {
-    let (nx, ny) = (cells.len(), cells.first().map_or(0, |r| r.len()));
+fn check_grid(x: &Axis, y: &Axis, nx: usize, ny: usize) -> Result<(), ChartError> {
     if x.values.is_empty() || y.values.is_empty() {
         return Err(ChartError::EmptyGrid);
     }
@@ -359,7 +343,7 @@ fn check_grid<T>(x: &Axis, y: &Axis, cells: &[Vec<T>]) -> Result<(), ChartError>
     Ok(())
 }
 
-type GridChart<'a> = Chart<'a, BitMapBackend<'a>>;
+type GridChart<'a> = ChartContext<'a, BitMapBackend<'a>, CellCoord>;
 
 fn draw_overlays(
     chart: &mut GridChart<'_>,
@@ -368,16 +352,33 @@ fn draw_overlays(
     overlays: &[Overlay],
 ) -> Result<(), ChartError> {
     let (xr, yr) = (chart.x_range(), chart.y_range());
+    // Pixel rows (horizontal lines) and columns (vertical ones) of the value tags drawn so far.
+    let (mut rows, mut cols): (Vec<i32>, Vec<i32>) = (Vec::new(), Vec::new());
+    let mut tags = Vec::new();
     for (k, o) in overlays.iter().enumerate() {
         let color = [BLACK, RGBColor(90, 90, 90), PALETTE[4], PALETTE[5]][k % 4];
         let style = color.stroke_width(2);
         let (pts, label) = match o {
             Overlay::Vertical(v, l) => {
                 let p = x.to_plot(*v);
+                if p.is_finite() {
+                    let at = chart.backend_coord(&(p, yr.end)).0;
+                    // A tag right of the line, or left of it when another tag is that close.
+                    let right = !cols.iter().any(|c| (0..60).contains(&(c - at)));
+                    cols.push(at);
+                    tags.push(((p, yr.end), short(*v), right, false, color));
+                }
                 (vec![(p, yr.start), (p, yr.end)], l)
             }
             Overlay::Horizontal(v, l) => {
                 let p = y.to_plot(*v);
+                if p.is_finite() {
+                    let at = chart.backend_coord(&(xr.end, p)).1;
+                    // A tag above the line, or below it when another tag is that close.
+                    let above = !rows.iter().any(|r| (0..20).contains(&(at - r)));
+                    rows.push(at);
+                    tags.push(((xr.end, p), short(*v), above, true, color));
+                }
                 (vec![(xr.start, p), (xr.end, p)], l)
             }
             Overlay::Path(p, l) => (
@@ -394,7 +395,9 @@ fn draw_overlays(
         if pts.len() < 2 {
             continue;
         }
-        let dashed = plotters::element::DashedPathElement::new(pts, 8, 5, style);
+        // A dash pattern of its own, so that lines a pixel or two apart stay told apart.
+        let (dash, gap) = [(8, 5), (16, 6), (4, 4), (12, 3)][k % 4];
+        let dashed = plotters::element::DashedPathElement::new(pts, dash, gap, style);
         let drawn = chart.draw_series(std::iter::once(dashed)).map_err(err)?;
         if !label.is_empty() {
             drawn
@@ -402,5 +405,34 @@ fn draw_overlays(
                 .legend(move |(x, y)| PathElement::new(vec![(x, y), (x + 18, y)], style));
         }
     }
+    // Tags over every line.
+    for (at, text, first, horizontal, color) in tags {
+        value_tag(chart, at, text, first, horizontal, color)?;
+    }
+    Ok(())
+}
+
+/// The value of a straight overlay written on the plot at `at` (its end, in plot
+/// coordinates), on a white box: for a horizontal line at the right end above (`first`) or
+/// below it, for a vertical one at the top right (`first`) or left of it.
+fn value_tag(
+    chart: &mut GridChart<'_>,
+    at: (f64, f64),
+    text: String,
+    first: bool,
+    horizontal: bool,
+    color: RGBColor,
+) -> Result<(), ChartError> {
+    let (w, h) = (7 * text.chars().count() as i32 + 8, 17);
+    let (dx, dy) = match (horizontal, first) {
+        (true, true) => (-w - 4, -h - 2),
+        (true, false) => (-w - 4, 3),
+        (false, true) => (4, 4),
+        (false, false) => (-w - 4, 4),
+    };
+    let tag = EmptyElement::at(at)
+        + Rectangle::new([(dx, dy), (dx + w, dy + h)], WHITE.mix(0.85).filled())
+        + Text::new(text, (dx + 4, dy + 1), (FONT, 14).into_font().color(&color));
+    chart.draw_series(std::iter::once(tag)).map_err(err)?;
     Ok(())
 }
