@@ -1,13 +1,13 @@
-//! `wtdr band`: the passive range of `b` (eq. 29 in closed form, or eq. 13 applied to the
-//! implemented WTDR with a chosen velocity estimator) and Colgate's bound for the conventional wall.
+//! `wtdr band`: the passive range of `b` (eq. 29 in closed form where it holds, otherwise eq. 13
+//! applied to the implemented WTDR with its velocity estimator, integrator and wall damping) and
+//! Colgate's bound for the conventional wall.
 
 use crate::args::{to_f32, SampledWall, Velocity, WallIntegrator};
 use clap::Args;
 use serde_json::json;
-use wtdr_core::analysis::{implemented_band, required_damping};
+use wtdr_core::analysis::{required_damping, wtdr_band, BandSource};
 use wtdr_core::controller::{Method, Params};
-use wtdr_core::passivity::{band_closed_form, colgate_min_damping, Band};
-use wtdr_core::wall::Wall;
+use wtdr_core::passivity::{colgate_min_damping, Band};
 
 /// Arguments of `wtdr band`.
 #[derive(Args, Debug)]
@@ -25,7 +25,8 @@ pub struct BandArgs {
     /// Wall integrator of the implemented WTDR.
     #[arg(long, value_enum, default_value = "trapezoidal")]
     pub integrator: WallIntegrator,
-    /// Virtual wall damping B of the conventional wall, N·s/m.
+    /// Virtual wall damping B, N·s/m: of the WTDR environment (its band then comes from eq. 13 on
+    /// the implemented WTDR; eq. 29 holds for B = 0 only) and of the conventional wall.
     #[arg(long, default_value_t = 0.0, allow_negative_numbers = true)]
     pub wall_damping: f64,
     /// Also report, for this wave impedance b (N·s/m), the device damping that eq. (13) asks of
@@ -44,56 +45,59 @@ pub fn run(a: &BandArgs) -> Result<(), String> {
         Ok(Params {
             stiffness: to_f32(a.wall.stiffness, "stiffness k")?,
             period: to_f32(a.wall.period, "period T")?,
+            wall_damping: to_f32(a.wall_damping, "wall damping")?,
             estimator,
             integrator: a.integrator.integrator(),
             ..Params::default()
         })
     };
     let estimator = a.velocity.unwrap_or(Velocity::Tustin).estimator(a.cutoff);
-    let (source, band) = match a.velocity {
-        None => (
-            "closed form, eqs. (27)-(29)".to_string(),
-            Some(band_closed_form(a.wall.stiffness, a.wall.period).map_err(|e| e.to_string())?),
+    let p = params(estimator)?;
+    let (method, band) =
+        wtdr_band(&p.renderer_params(), a.velocity.is_some()).map_err(|e| e.to_string())?;
+    let source = match method {
+        BandSource::ClosedForm => "closed form, eqs. (27)-(29)".to_string(),
+        BandSource::Eq13 => format!(
+            "eq. (13) on the implemented WTDR ({} velocity, {} wall, wall damping B = {} N·s/m){}",
+            estimator.name(),
+            p.integrator.name(),
+            p.wall_damping,
+            if a.wall_damping != 0.0 {
+                "; the closed form of eq. (29) holds for B = 0 only"
+            } else {
+                ""
+            }
         ),
-        Some(_) => {
-            let p = params(estimator)?;
-            let band = implemented_band(&p.renderer_params()).map_err(|e| e.to_string())?;
-            (
-                format!(
-                    "eq. (13) on the implemented WTDR ({} velocity, {} wall)",
-                    estimator.name(),
-                    p.integrator.name()
-                ),
-                band,
-            )
-        }
     };
     let at_impedance = match a.impedance {
         None => None,
         Some(b) => {
-            let p = Params {
+            let q = Params {
                 wave_impedance: to_f32(b, "wave impedance b")?,
-                ..params(estimator)?
+                ..p
             };
             Some((
                 b,
-                required_damping(Method::Wtdr, &p.renderer_params()).map_err(|e| e.to_string())?,
+                required_damping(Method::Wtdr, &q.renderer_params()).map_err(|e| e.to_string())?,
             ))
         }
     };
-    // The wall's own validation names the parameter.
-    Wall::new(a.wall.stiffness, a.wall_damping, 0.0).map_err(|e| e.to_string())?;
     let colgate = colgate_min_damping(a.wall.stiffness, a.wall.period, a.wall_damping);
     if a.json {
         let (lo, hi) = match band {
             Some(Band { lo, hi }) => (Some(lo), hi),
             None => (None, None),
         };
-        let ratio = band.map(|b| b.ratio(a.wall.stiffness, a.wall.period));
+        let ratio = band.map(|b| b.ratio(p.stiffness as f64, p.period as f64));
         let out = json!({
             "stiffness": a.wall.stiffness,
             "period": a.wall.period,
             "kt": kt,
+            "wall_damping": a.wall_damping,
+            "band_method": match method {
+                BandSource::ClosedForm => "closed-form",
+                BandSource::Eq13 => "eq13",
+            },
             "source": source,
             "b_min": lo,
             "b_max": hi,
@@ -116,7 +120,7 @@ pub fn run(a: &BandArgs) -> Result<(), String> {
     match band {
         None => println!("  none: no b with 0.05 <= b/(kT) <= 30 passes"),
         Some(b @ Band { lo, hi }) => {
-            let ratio = b.ratio(a.wall.stiffness, a.wall.period);
+            let ratio = b.ratio(p.stiffness as f64, p.period as f64);
             println!("  b_min = {lo:.6} N·s/m   (b/(kT) = {:.6})", ratio.lo);
             match (hi, ratio.hi) {
                 (Some(hi), Some(r)) => println!("  b_max = {hi:.6} N·s/m   (b/(kT) = {r:.6})"),

@@ -42,6 +42,8 @@ fn bad_parameters_exit_non_zero_and_name_the_parameter() {
         ),
         (vec!["band", "-T", "0"], "period T"),
         (vec!["band", "-T", "nan"], "period T"),
+        (vec!["band", "--wall-damping", "-1"], "wall damping"),
+        (vec!["band", "--wall-damping", "nan"], "wall damping"),
         (
             vec!["band", "-b", "-2", "--velocity", "tustin"],
             "wave impedance b",
@@ -83,4 +85,181 @@ fn bare_wtdr_without_a_display_names_reproduce() {
     if cfg!(all(feature = "gui", target_os = "linux")) {
         assert!(err.contains("no display"), "{err}");
     }
+}
+
+/// A complex number for the test's own transfer function (nothing of the code under test).
+#[derive(Clone, Copy)]
+struct Cx(f64, f64);
+
+impl Cx {
+    fn add(self, o: Cx) -> Cx {
+        Cx(self.0 + o.0, self.1 + o.1)
+    }
+    fn sub(self, o: Cx) -> Cx {
+        Cx(self.0 - o.0, self.1 - o.1)
+    }
+    fn mul(self, o: Cx) -> Cx {
+        Cx(self.0 * o.0 - self.1 * o.1, self.0 * o.1 + self.1 * o.0)
+    }
+    fn div(self, o: Cx) -> Cx {
+        let d = o.0 * o.0 + o.1 * o.1;
+        Cx(
+            (self.0 * o.0 + self.1 * o.1) / d,
+            (self.1 * o.0 - self.0 * o.1) / d,
+        )
+    }
+    fn re(x: f64) -> Cx {
+        Cx(x, 0.0)
+    }
+}
+
+/// `H(e^{jθ})` (sampled position to device force) of WTDR without delay on a spring-damper
+/// environment, solved by hand from the recurrences of DESIGN.md (eqs. 15, 16, the Tustin
+/// estimate and the trapezoidal environment), with `w = z⁻¹ = e^{−jθ}`:
+///
+/// - Tustin: `V_d = G·X`, `G = 2(1 − w)/(T(1 + w))`;
+/// - environment `f_e = k·x_e + B·ẋ_e`, `x_e` integrated by the trapezoid: `F_e = Z·Ẋ_e` with
+///   `Z = kT(1 + w)/(2(1 − w)) + B`;
+/// - eq. (16): `Ẋ_e = (√(2b)·U − F_e)/b`, so `F_e = √(2b)·Z·U/(b + Z)`, and
+///   `V = w·U − √(2/b)·F_e = R·U` with `R = w − 2Z/(b + Z)`;
+/// - eq. (15): `U = √(2b)·V_d − w·V`, so `U = √(2b)·V_d/(1 + w·R)`, and
+///   `F_d = b·V_d − √(2b)·V = b·V_d·(1 + w·R − 2R)/(1 + w·R)`.
+fn wtdr_spring_damper(b: f64, k: f64, damping: f64, t: f64, theta: f64) -> Cx {
+    let w = Cx(theta.cos(), -theta.sin());
+    let one = Cx::re(1.0);
+    let g = Cx::re(2.0 / t).mul(one.sub(w)).div(one.add(w));
+    let z = Cx::re(0.5 * k * t)
+        .mul(one.add(w))
+        .div(one.sub(w))
+        .add(Cx::re(damping));
+    let r = w.sub(Cx::re(2.0).mul(z).div(Cx::re(b).add(z)));
+    let wr = w.mul(r);
+    Cx::re(b)
+        .mul(g)
+        .mul(one.add(wr).sub(Cx::re(2.0).mul(r)))
+        .div(one.add(wr))
+}
+
+/// Eq. (13)'s right-hand side, `T/2 · Re{(1 − e^{−jθ})H}/(1 − cos θ)`, at its largest over a
+/// dense grid of `θ ∈ (0, π)`: negative iff the interface is passive with no device damping.
+fn eq13_sup(b: f64, k: f64, damping: f64, t: f64) -> f64 {
+    const N: usize = 20_000;
+    (1..N)
+        .map(|i| {
+            let th = std::f64::consts::PI * i as f64 / N as f64;
+            let h = wtdr_spring_damper(b, k, damping, t, th);
+            let one_minus_w = Cx(1.0 - th.cos(), th.sin());
+            0.5 * t * one_minus_w.mul(h).0 / (1.0 - th.cos())
+        })
+        .fold(f64::NEG_INFINITY, f64::max)
+}
+
+/// The band of `b` passing [`eq13_sup`]: a log scan of `b/(kT) ∈ [0.05, 30]`, then bisection of
+/// both edges. `None` when no scanned `b` passes; an upper edge of `None` when it is beyond 30 kT.
+fn band_by_hand(k: f64, damping: f64, t: f64) -> Option<(f64, Option<f64>)> {
+    let kt = k * t;
+    let passive = |b: f64| eq13_sup(b, k, damping, t) < 0.0;
+    let at = |i: usize| kt * 0.05 * (600f64).powf(i as f64 / 300.0);
+    let first = (0..=300).find(|&i| passive(at(i)))?;
+    let last = (first..=300)
+        .take_while(|&i| passive(at(i)))
+        .last()
+        .unwrap();
+    let edge = |mut fail: f64, mut pass: f64| {
+        for _ in 0..60 {
+            let mid = 0.5 * (fail + pass);
+            if passive(mid) {
+                pass = mid;
+            } else {
+                fail = mid;
+            }
+        }
+        pass
+    };
+    let lo = if first == 0 {
+        at(0)
+    } else {
+        edge(at(first - 1), at(first))
+    };
+    let hi = (last < 300).then(|| edge(at(last + 1), at(last)));
+    Some((lo, hi))
+}
+
+fn band_json(args: &[&str]) -> serde_json::Value {
+    let out = wtdr(args);
+    assert!(
+        out.status.success(),
+        "{args:?}: {}",
+        String::from_utf8_lossy(&out.stderr)
+    );
+    serde_json::from_slice(&out.stdout).unwrap()
+}
+
+/// `--wall-damping B` gives the band of the damped wall: eq. (13) on the implemented WTDR agrees
+/// with the test's own eq. (13) of a spring-damper environment (its H(z) solved from the
+/// recurrences above), and differs from the undamped band; the output says which formula it used.
+#[test]
+fn wall_damping_band_is_eq13_of_the_spring_damper_environment() {
+    let (k, t) = (10_000.0, 1e-3);
+    let undamped = band_json(&["band", "--json"]);
+    for damping in [0.0, 2.0, 10.0, 30.0] {
+        let b = damping.to_string();
+        let v = band_json(&[
+            "band",
+            "--json",
+            "--velocity",
+            "tustin",
+            "--wall-damping",
+            &b,
+        ]);
+        assert_eq!(v["band_method"], "eq13", "B = {b}");
+        let expected = band_by_hand(k, damping, t);
+        match expected {
+            None => assert!(v["b_min"].is_null(), "B = {b}: {v}"),
+            Some((lo, hi)) => {
+                let got_lo = v["b_min"].as_f64().unwrap();
+                assert!(
+                    (got_lo / lo - 1.0).abs() < 1e-4,
+                    "B = {b}: {got_lo} vs {lo}"
+                );
+                match hi {
+                    Some(hi) => {
+                        let got = v["b_max"].as_f64().unwrap();
+                        assert!((got / hi - 1.0).abs() < 1e-4, "B = {b}: {got} vs {hi}");
+                    }
+                    None => assert!(v["b_max"].is_null(), "B = {b}: {v}"),
+                }
+            }
+        }
+        // Without --velocity the damped wall is not given eq. (29)'s closed form.
+        let auto = band_json(&["band", "--json", "--wall-damping", &b]);
+        if damping == 0.0 {
+            assert_eq!(auto["band_method"], "closed-form");
+            // B = 0: eq. (13) on the implementation reproduces the closed form of eq. (29),
+            // 0.333 < b/(kT) < 3.579, and so does the test's own eq. (13).
+            let (lo, hi) = expected.unwrap();
+            assert!((lo / (k * t) - 1.0 / 3.0).abs() < 1e-4, "{lo}");
+            assert!((hi.unwrap() / (k * t) - 3.579).abs() < 1e-3, "{hi:?}");
+            for key in ["b_min", "b_max"] {
+                let (e13, closed) = (v[key].as_f64().unwrap(), auto[key].as_f64().unwrap());
+                assert!(
+                    (e13 / closed - 1.0).abs() < 1e-5,
+                    "{key}: {e13} vs {closed}"
+                );
+            }
+        } else {
+            assert_eq!(auto["band_method"], "eq13");
+            assert_eq!(auto["b_min"], v["b_min"]);
+            assert_eq!(auto["b_max"], v["b_max"]);
+            assert!(auto["source"].as_str().unwrap().contains("B = 0 only"));
+            assert_ne!(auto["b_min"], undamped["b_min"], "B = {b}");
+        }
+    }
+    let text = String::from_utf8(wtdr(&["band", "--wall-damping", "10"]).stdout).unwrap();
+    assert!(
+        text.contains("eq. (13)") && text.contains("B = 10"),
+        "{text}"
+    );
+    let text = String::from_utf8(wtdr(&["band"]).stdout).unwrap();
+    assert!(text.contains("closed form"), "{text}");
 }

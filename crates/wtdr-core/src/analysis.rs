@@ -2,8 +2,12 @@
 //! [`Renderer::render`] in `f64` through [`Linearised`], then the sampled-data passivity test
 //! and the band of `b` that passes it.
 
-use crate::passivity::{band_by, eq13_max, probe, Band, LinearSampled, StateSpace};
+use crate::passivity::{
+    band_by, band_closed_form, eq13_max, probe, Band, LinearSampled, StateSpace,
+};
 use crate::renderer::{Method, Renderer, RendererParams, RendererState};
+use crate::velocity::Estimator;
+use crate::wall::Integrator;
 use crate::Error;
 
 /// Largest state dimension the analysis probes (6 + 2·N for WTDR with N samples of delay).
@@ -154,4 +158,39 @@ pub fn implemented_band(p: &RendererParams) -> Result<Option<Band>, Error> {
         0.05,
         30.0,
     ))
+}
+
+/// Which computation gave a WTDR band ([`wtdr_band`]).
+#[derive(Clone, Copy, Debug, PartialEq, Eq)]
+pub enum BandSource {
+    /// Eqs. (27)-(29) in closed form ([`band_closed_form`]): the spring of eq. (23) alone.
+    ClosedForm,
+    /// Eq. (13) on the implemented WTDR ([`implemented_band`]): its estimator, integrator,
+    /// wall damping and delay.
+    Eq13,
+}
+
+/// True when eq. (29)'s closed form is the band of the implemented WTDR with `p`: no wall
+/// damping (eq. 26 is derived for the spring of eq. 23 alone), no delay, the Tustin estimate and
+/// the trapezoidal environment (the pair for which eq. (13) on the implementation reproduces
+/// eq. 29).
+pub fn closed_form_applies(p: &RendererParams) -> bool {
+    p.wall_damping == 0.0
+        && p.delay == 0.0
+        && p.estimator == Estimator::Tustin
+        && p.integrator == Integrator::Trapezoidal
+}
+
+/// The passive band of `b` for the wall of `p` (its `b` is validated, not used): eq. (29)'s closed form
+/// where it applies ([`closed_form_applies`]) and `eq13` is false, otherwise eq. (13) on the
+/// implemented WTDR ([`implemented_band`]), which holds for any wall damping `B`. Both are in the
+/// controller's `f32` parameters. `Ok((_, None))`: no `b` passes.
+pub fn wtdr_band(p: &RendererParams, eq13: bool) -> Result<(BandSource, Option<Band>), Error> {
+    if eq13 || !closed_form_applies(p) {
+        return Ok((BandSource::Eq13, implemented_band(p)?));
+    }
+    // Everything the closed form does not read is validated as the renderer would.
+    Renderer::<f64>::new(Method::Wtdr, p)?;
+    let band = band_closed_form(p.stiffness as f64, p.period as f64)?;
+    Ok((BandSource::ClosedForm, Some(band)))
 }

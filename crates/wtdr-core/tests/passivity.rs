@@ -1,7 +1,7 @@
 //! The passivity analysis against the paper and against independent computations.
 
 use proptest::prelude::*;
-use wtdr_core::analysis::{implemented_band, required_damping, state_space};
+use wtdr_core::analysis::{implemented_band, required_damping, state_space, wtdr_band, BandSource};
 use wtdr_core::passivity::{
     band_closed_form, colgate_min_damping, critical_points, eq13_max, eq13_rhs, q,
     q_max_closed_form, q_max_numeric, spectral_radius, TransferFunction,
@@ -122,6 +122,31 @@ fn implemented_band_reproduces_eq29_only_with_tustin_and_trapezoid() {
     // Backward-Euler wall: a band exists but it is not eq. (29).
     let be = with(Estimator::Tustin, Integrator::BackwardEuler).unwrap();
     assert!((be.lo / closed.lo - 1.0).abs() > 0.05);
+}
+
+/// The closed form of eq. (29) is given only where it is the implemented WTDR's band (no wall
+/// damping, Tustin, trapezoid, no delay); a damped wall gets eq. (13) on the implementation.
+#[test]
+fn wtdr_band_gives_the_closed_form_only_where_it_holds() {
+    let p = RendererParams::default();
+    let (source, band) = wtdr_band(&p, false).unwrap();
+    assert_eq!(source, BandSource::ClosedForm);
+    let (k, t) = (p.stiffness as f64, p.period as f64);
+    assert_eq!(band, Some(band_closed_form(k, t).unwrap()));
+    assert_eq!(wtdr_band(&p, true).unwrap().0, BandSource::Eq13);
+    let damped = RendererParams {
+        wall_damping: 10.0,
+        ..p
+    };
+    let (source, band) = wtdr_band(&damped, false).unwrap();
+    assert_eq!(source, BandSource::Eq13);
+    assert_eq!(band, implemented_band(&damped).unwrap());
+    assert_ne!(band, implemented_band(&p).unwrap());
+    let bad = RendererParams {
+        wall_damping: -1.0,
+        ..p
+    };
+    assert!(wtdr_band(&bad, false).is_err());
 }
 
 #[test]
