@@ -4,11 +4,12 @@
 
 use clap::{Args, ValueEnum};
 use device_sim::wall1d::{Hand, Wall1d, Wall1dMethod, Wall1dParams, DEFAULT_DAMPED_DAMPING};
-use device_sim::wall_follow::WallFollowParams;
+use device_sim::wall_follow::{WallFollow, WallFollowParams};
 use wtdr_core::controller::{Device, Method, OneDofParams, Params};
 use wtdr_core::two_link::Anchor;
 use wtdr_core::velocity::Estimator;
 use wtdr_core::wall::Integrator;
+use wtdr_core::Param;
 
 /// A virtual wall of stiffness k sampled at period T: the options `wtdr band` and the scenes
 /// share.
@@ -200,6 +201,47 @@ pub(crate) fn to_f32(x: f64, name: &str) -> Result<f32, String> {
     Ok(y)
 }
 
+/// A filtered estimate's cut-off `cutoff` (Hz, given by `cutoff_flag`) must be finite and > 0,
+/// and, sampled at `period` (s), below the Nyquist frequency: `f_c·T < 1/2`. Checked here as the
+/// core checks it (in the controller's `f32`), because the core's error names "filter cut-off"
+/// alone: not which of the cut-offs, nor the period when the period is what is wrong (`-T 1e30`).
+pub(crate) fn check_cutoff(cutoff: f32, cutoff_flag: &str, period: f64) -> Result<(), String> {
+    let (fc, t) = (cutoff as f64, period as f32 as f64);
+    if !(fc.is_finite() && fc > 0.0) {
+        return Err(format!(
+            "{cutoff_flag} must be a finite frequency > 0 Hz, got {cutoff}"
+        ));
+    }
+    if t.is_finite() && t > 0.0 && fc * t >= 0.5 {
+        return Err(format!(
+            "-T/--period = {} s puts the Nyquist frequency 1/(2T) = {} Hz at or below \
+             {cutoff_flag} = {cutoff} Hz: a filtered velocity estimate needs its cut-off below it \
+             (shorten the period or lower the cut-off)",
+            readable(period),
+            readable(0.5 / period)
+        ));
+    }
+    Ok(())
+}
+
+/// `x` as `{}` writes it, or in scientific notation when that would be a long row of digits.
+fn readable(x: f64) -> String {
+    if x != 0.0 && !(1e-4..1e6).contains(&x.abs()) {
+        format!("{x:e}")
+    } else {
+        x.to_string()
+    }
+}
+
+/// The parameter a configuration error names.
+fn param_of(e: &wtdr_core::Error) -> Option<Param> {
+    use wtdr_core::Error as E;
+    match *e {
+        E::NonFinite(p) | E::NonPositive(p) | E::Negative(p) | E::OutOfRange(p) => Some(p),
+        _ => None,
+    }
+}
+
 impl Wall1dArgs {
     /// The scene parameters; the scene validates them (see [`Wall1d::new`]).
     pub fn params(&self) -> Result<Wall1dParams, String> {
@@ -227,6 +269,9 @@ impl Wall1dArgs {
                  more than the 2^24 = 16777216 the controller's f32 holds exactly",
                 self.counts_per_metre, self.position_limit
             ));
+        }
+        if matches!(self.velocity, Velocity::Filtered) {
+            check_cutoff(self.cutoff, "--cutoff", self.wall.period)?;
         }
         let p = Wall1dParams {
             method,
@@ -336,9 +381,13 @@ impl WallFollowArgs {
         if !(self.mass_scale.is_finite() && self.mass_scale > 0.0) {
             return Err(format!("--mass-scale must be > 0, got {}", self.mass_scale));
         }
+        if matches!(self.normal_velocity, Velocity::Filtered) {
+            check_cutoff(self.normal_cutoff, "--normal-cutoff", shared.wall.period)?;
+        }
+        check_cutoff(self.shaft_cutoff, "--shaft-cutoff", shared.wall.period)?;
         let d = WallFollowParams::default();
         let s = self.mass_scale;
-        Ok(WallFollowParams {
+        let p = WallFollowParams {
             method,
             wave_impedance: shared.impedance,
             stiffness: shared.wall.stiffness,
@@ -368,7 +417,45 @@ impl WallFollowArgs {
             },
             substeps: self.substeps,
             ..d
-        })
+        };
+        WallFollow::new(&p).map_err(|e| self.name_error(&e))?;
+        Ok(p)
+    }
+
+    /// `e`, an error of `WallFollow::new`, with the option that sets the parameter it names: the
+    /// scene validates values derived from the options (counts per radian from
+    /// --counts-per-rev, link masses from --mass-scale) under their own names.
+    fn name_error(&self, e: &wtdr_core::Error) -> String {
+        let flag = match param_of(e) {
+            Some(Param::ShaftAngleLimit) => {
+                // The shaft range of ±2 turns in counts: 2·counts per revolution.
+                return format!(
+                    "--counts-per-rev {} gives {:e} counts over the brake shafts' range of \
+                     ±2 turns, more than the 2^24 = 16777216 the controller's f32 holds exactly",
+                    self.counts_per_rev,
+                    2.0 * self.counts_per_rev
+                );
+            }
+            Some(Param::CountsPerRadian | Param::CountsPerRevolution) => "--counts-per-rev",
+            Some(Param::BrakeTorqueLimit) => "--brake-torque",
+            Some(Param::LinkMass1 | Param::LinkMass2 | Param::HandleMass | Param::RotorInertia) => {
+                "--mass-scale"
+            }
+            Some(Param::WaveImpedance) => "-b/--impedance",
+            Some(Param::Stiffness) => "-k/--stiffness",
+            Some(Param::Period) => "-T/--period",
+            Some(Param::WallDamping) => "--wall-damping",
+            Some(Param::BrakeLag) => "--brake-lag",
+            Some(Param::GripStiffness) => "--grip-stiffness",
+            Some(Param::GripDamping) => "--grip-damping",
+            Some(Param::PressForce) => "--press-force",
+            Some(Param::HandSpeed) => "--hand-speed",
+            Some(Param::ReleaseTime) => "--release-time",
+            Some(Param::Substeps) => "--substeps",
+            Some(Param::Duration) => "--duration",
+            _ => return e.to_string(),
+        };
+        format!("{flag}: {e}")
     }
 }
 
@@ -451,7 +538,7 @@ pub const WALL1D_ONLY_IDS: [&str; 16] = [
     "hand_mass",
     "hand_setpoint",
     "x0",
-    "v0",
+    "xdot0",
 ];
 
 impl Wall1dArgs {

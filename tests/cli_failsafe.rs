@@ -376,3 +376,93 @@ fn a_failed_reproduce_leaves_the_old_folder_untouched() {
     assert!(dir.join(".out.incomplete").is_dir());
     assert!(String::from_utf8_lossy(&r.stderr).contains("unchanged"));
 }
+
+/// A period that leaves a filtered estimate's cut-off at or above the Nyquist frequency
+/// (f_c·T >= 1/2) is an error naming the period and the cut-off, not "filter cut-off is out of
+/// range" alone (the period is what was wrong with `-T 1e30`).
+#[test]
+fn a_period_above_a_filters_nyquist_names_the_period_and_the_cutoff() {
+    for (args, needles) in [
+        (
+            vec![
+                "pil",
+                "--local",
+                "--scene",
+                "wall_follow",
+                "--method",
+                "wtdr",
+                "-T",
+                "1e30",
+                "--duration",
+                "1e31",
+            ],
+            vec!["-T/--period = 1e30 s", "--normal-cutoff"],
+        ),
+        // 100 Hz (the shaft filter) at 10 ms: f_c·T = 1.
+        (
+            vec![
+                "scene",
+                "wall_follow",
+                "--method",
+                "wtdr",
+                "--normal-velocity",
+                "tustin",
+                "-T",
+                "0.01",
+            ],
+            vec!["-T/--period", "--shaft-cutoff"],
+        ),
+        // 600 Hz at 1 ms: f_c·T = 0.6.
+        (
+            vec![
+                "scene",
+                "wall_follow",
+                "--method",
+                "wtdr",
+                "--normal-cutoff",
+                "600",
+            ],
+            vec!["-T/--period", "--normal-cutoff"],
+        ),
+        (
+            vec![
+                "scene",
+                "wall1d",
+                "--velocity",
+                "filtered",
+                "--cutoff",
+                "100",
+                "-T",
+                "0.01",
+            ],
+            vec!["-T/--period", "--cutoff"],
+        ),
+    ] {
+        refused(&args, &needles);
+    }
+}
+
+/// `wall_follow` validates values derived from its options under their own names (counts per
+/// radian, the shaft angle range, the brake torque limit, "filter cut-off" for either filter):
+/// the error names the option that was given.
+#[test]
+fn wall_follow_errors_name_the_option_given() {
+    let wf = ["scene", "wall_follow", "--method", "wtdr"];
+    for (extra, needles) in [
+        // 2·10^7 counts over the shafts' ±2 turns: more than 2^24.
+        (
+            &["--counts-per-rev", "1e7"][..],
+            &["--counts-per-rev", "16777216"][..],
+        ),
+        (&["--counts-per-rev", "1e40"], &["--counts-per-rev"]),
+        (&["--brake-torque", "0"], &["--brake-torque"]),
+        (&["--normal-cutoff", "-5"], &["--normal-cutoff", "> 0"]),
+        (&["--shaft-cutoff", "nan"], &["--shaft-cutoff", "> 0"]),
+        (&["--brake-lag", "-1"], &["--brake-lag"]),
+        (&["--grip-damping", "-1"], &["--grip-damping"]),
+        // A wall1d option is refused by its own name, as every other one is.
+        (&["--xdot0", "1"], &["--xdot0", "does not apply"]),
+    ] {
+        refused(&[&wf[..], extra].concat(), needles);
+    }
+}
