@@ -87,30 +87,16 @@ fn bare_wtdr_without_a_display_names_reproduce() {
     }
 }
 
-/// A complex number for the test's own transfer function (nothing of the code under test).
-#[derive(Clone, Copy)]
-struct Cx(f64, f64);
+/// Complex numbers for the test's own transfer function, as `glam` vectors `(re, im)`:
+/// `rotate` is the complex product.
+type Cx = glam::DVec2;
 
-impl Cx {
-    fn add(self, o: Cx) -> Cx {
-        Cx(self.0 + o.0, self.1 + o.1)
-    }
-    fn sub(self, o: Cx) -> Cx {
-        Cx(self.0 - o.0, self.1 - o.1)
-    }
-    fn mul(self, o: Cx) -> Cx {
-        Cx(self.0 * o.0 - self.1 * o.1, self.0 * o.1 + self.1 * o.0)
-    }
-    fn div(self, o: Cx) -> Cx {
-        let d = o.0 * o.0 + o.1 * o.1;
-        Cx(
-            (self.0 * o.0 + self.1 * o.1) / d,
-            (self.1 * o.0 - self.0 * o.1) / d,
-        )
-    }
-    fn re(x: f64) -> Cx {
-        Cx(x, 0.0)
-    }
+fn cx(re: f64) -> Cx {
+    Cx::new(re, 0.0)
+}
+
+fn div(a: Cx, b: Cx) -> Cx {
+    a.rotate(Cx::new(b.x, -b.y)) / b.length_squared()
 }
 
 /// `H(e^{jθ})` (sampled position to device force) of WTDR without delay on a spring-damper
@@ -125,19 +111,13 @@ impl Cx {
 /// - eq. (15): `U = √(2b)·V_d − w·V`, so `U = √(2b)·V_d/(1 + w·R)`, and
 ///   `F_d = b·V_d − √(2b)·V = b·V_d·(1 + w·R − 2R)/(1 + w·R)`.
 fn wtdr_spring_damper(b: f64, k: f64, damping: f64, t: f64, theta: f64) -> Cx {
-    let w = Cx(theta.cos(), -theta.sin());
-    let one = Cx::re(1.0);
-    let g = Cx::re(2.0 / t).mul(one.sub(w)).div(one.add(w));
-    let z = Cx::re(0.5 * k * t)
-        .mul(one.add(w))
-        .div(one.sub(w))
-        .add(Cx::re(damping));
-    let r = w.sub(Cx::re(2.0).mul(z).div(Cx::re(b).add(z)));
-    let wr = w.mul(r);
-    Cx::re(b)
-        .mul(g)
-        .mul(one.add(wr).sub(Cx::re(2.0).mul(r)))
-        .div(one.add(wr))
+    let w = Cx::new(theta.cos(), -theta.sin());
+    let one = cx(1.0);
+    let g = div(cx(2.0 / t).rotate(one - w), one + w);
+    let z = div(cx(0.5 * k * t).rotate(one + w), one - w) + cx(damping);
+    let r = w - div(2.0 * z, cx(b) + z);
+    let wr = w.rotate(r);
+    div(b * g.rotate(one + wr - 2.0 * r), one + wr)
 }
 
 /// Eq. (13)'s right-hand side, `T/2 · Re{(1 − e^{−jθ})H}/(1 − cos θ)`, at its largest over a
@@ -148,8 +128,8 @@ fn eq13_sup(b: f64, k: f64, damping: f64, t: f64) -> f64 {
         .map(|i| {
             let th = std::f64::consts::PI * i as f64 / N as f64;
             let h = wtdr_spring_damper(b, k, damping, t, th);
-            let one_minus_w = Cx(1.0 - th.cos(), th.sin());
-            0.5 * t * one_minus_w.mul(h).0 / (1.0 - th.cos())
+            let one_minus_w = Cx::new(1.0 - th.cos(), th.sin());
+            0.5 * t * one_minus_w.rotate(h).x / (1.0 - th.cos())
         })
         .fold(f64::NEG_INFINITY, f64::max)
 }
