@@ -234,7 +234,8 @@ pub fn run(args: &PilArgs, given: &Given) -> Result<(), String> {
 
 fn run_wall1d(args: &PilArgs) -> Result<(), String> {
     let (mut plant, method, p) = PilWall1d::new(&args.wall1d.params()?)?;
-    let period = f64::from(p.period);
+    // The time column is n·T with T as given, as `wtdr scene wall1d` writes it.
+    let period = device_sim::table::f32_decimal(p.period);
     let steps = limits::samples(args.duration, period, "--duration / --period")
         .map_err(|e| e.to_string())?;
     limits::rows(
@@ -437,7 +438,10 @@ pub fn write_csv(path: &std::path::Path, run: &Run) -> std::io::Result<()> {
         Table::new(&TELEMETRY_COLUMNS)
     } else {
         Table::new(&COLUMNS)
-    };
+    }
+    .with_f32_columns(&device_sim::wall1d::F32_COLUMNS)
+    // The hand channel, as the sample sent it.
+    .with_f32_columns(&["f_hand"]);
     for r in &run.rows {
         let f = f64::from(r.force);
         let status = f64::from(r.status);

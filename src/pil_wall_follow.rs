@@ -4,7 +4,7 @@
 //! lock step. The table has the columns of `wtdr scene wall_follow`.
 
 use device_sim::scene::steps_for;
-use device_sim::wall_follow::{ControlStep, WallFollow, WallFollowParams, COLUMNS};
+use device_sim::wall_follow::{ControlStep, WallFollow, WallFollowParams, COLUMNS, F32_COLUMNS};
 use device_sim::Table;
 use firmware_link::pil::Stepper;
 use std::time::{Duration, Instant};
@@ -36,7 +36,7 @@ pub fn run<S: Stepper>(
     duration: f64,
 ) -> Result<WallFollowRun, S::Error> {
     let steps = steps_for(duration, scene.period());
-    let mut table = Table::new(COLUMNS);
+    let mut table = Table::new(COLUMNS).with_f32_columns(&F32_COLUMNS);
     let mut row = vec![0.0; COLUMNS.len()];
     let mut round_trips = Vec::with_capacity(steps);
     let start = Instant::now();

@@ -466,3 +466,42 @@ fn wall_follow_errors_name_the_option_given() {
         refused(&[&wf[..], extra].concat(), needles);
     }
 }
+
+/// The CSV's numbers: the controller's `f32` columns are the shortest decimal that reads back as
+/// the same `f32` (Rust's `{}` of `f32`), the plant's `f64` columns the shortest that reads back
+/// as the same `f64`, and the time column is `n·T` with `T = 0.001` as given.
+#[test]
+fn csv_numbers_are_shortest_at_their_own_precision_and_time_is_n_t() {
+    let out = wtdr(&["scene", "wall1d", "--duration", "0.2", "--csv", "-"]);
+    assert!(out.status.success());
+    let text = String::from_utf8(out.stdout).unwrap();
+    let mut lines = text.lines();
+    let names: Vec<&str> = lines.next().unwrap().split(',').collect();
+    let col = |n: &str| names.iter().position(|c| *c == n).unwrap();
+    let mut rows = 0;
+    for (n, line) in lines.enumerate() {
+        let cells: Vec<&str> = line.split(',').collect();
+        assert_eq!(
+            cells[col("t")].parse::<f64>().unwrap(),
+            n as f64 * 0.001,
+            "{line}"
+        );
+        for name in ["f", "u", "v", "x_env", "xdot_est"] {
+            let cell = cells[col(name)];
+            let x: f32 = cell.parse().unwrap();
+            assert_eq!(cell, x.to_string(), "{name} in row {n}");
+        }
+        for name in ["x", "xdot", "energy"] {
+            let cell = cells[col(name)];
+            let x: f64 = cell.parse().unwrap();
+            assert_eq!(cell, x.to_string(), "{name} in row {n}");
+        }
+        rows += 1;
+    }
+    assert_eq!(rows, 200);
+    let row1 = text.lines().nth(2).unwrap();
+    assert!(
+        row1.starts_with("0.001,"),
+        "the time of row 1 reads 0.001: {row1}"
+    );
+}

@@ -127,9 +127,10 @@ fn pil_wall1d_with_a_passive_hand_matches_wtdr_scene() {
             let (ia, ib) = (col(&ha, name), col(&hb, name));
             for (k, (x, y)) in ra.iter().zip(&rb).enumerate() {
                 if name == "f_hand" {
-                    let sent: f64 = x[ia].parse().unwrap();
+                    // Written at the channel's own precision: it reads back as that f32.
+                    let sent: f32 = x[ia].parse().unwrap();
                     let exact: f64 = y[ib].parse().unwrap();
-                    assert_eq!(sent, exact as f32 as f64, "{method}: f_hand at row {k}");
+                    assert_eq!(sent, exact as f32, "{method}: f_hand at row {k}");
                 } else {
                     assert_eq!(x[ia], y[ib], "{method}: column {name} at row {k}");
                 }

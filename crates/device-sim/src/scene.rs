@@ -26,6 +26,12 @@ pub trait Scene: Send {
     /// The force column (the controller's output) is named `f` and the stored energy `energy`.
     fn columns(&self) -> Vec<&'static str>;
 
+    /// The columns (of [`Scene::columns`]) that hold the controller's `f32` values: the CSV
+    /// writes them at `f32` precision ([`crate::table::Column::Single`]).
+    fn f32_columns(&self) -> &'static [&'static str] {
+        &[]
+    }
+
     /// Time in seconds of the state the next row would describe.
     fn time(&self) -> f64;
 
@@ -48,7 +54,7 @@ pub trait Scene: Send {
 /// Runs `scene` for `duration` seconds and keeps every `every`-th row (1 keeps all).
 pub fn record<S: Scene + ?Sized>(scene: &mut S, duration: f64, every: usize) -> Table {
     let cols = scene.columns();
-    let mut table = Table::new(&cols);
+    let mut table = Table::new(&cols).with_f32_columns(scene.f32_columns());
     let mut row = vec![0.0; cols.len()];
     let steps = steps_for(duration, scene.period());
     let every = every.max(1);

@@ -2,6 +2,12 @@
 //! the project (a plain header line that pandas, numpy and spreadsheets read as is). Besides the
 //! `f64` columns of a run, a table built column by column ([`Table::from_columns`]) can hold
 //! text and boolean columns, so that a sweep's labels and verdicts go through the same writer.
+//!
+//! Numbers are written as the shortest decimal that reads back as the same value at the value's
+//! own precision: an `f64` column with Rust's shortest round-trip `{}`, a column of the
+//! controller's `f32` values ([`Column::Single`]) as the shortest decimal that reads back as the
+//! same `f32` (an `f32` period of 1 ms is `0.001`, not its `f64` expansion
+//! `0.0010000000474974513`).
 
 use std::io::{self, Write};
 
@@ -10,6 +16,9 @@ use std::io::{self, Write};
 pub enum Column {
     /// Numbers, written with Rust's shortest round-trip formatting.
     Number(Vec<f64>),
+    /// The controller's `f32` values, held as (exact) `f64`s: written as the shortest decimal
+    /// that reads back as the same `f32`. A value that is not an `f32` is written as `f64`.
+    Single(Vec<f64>),
     /// Text, written as is (it must not hold a comma or a line break).
     Text(Vec<String>),
     /// Booleans, written `true` / `false`.
@@ -19,7 +28,7 @@ pub enum Column {
 impl Column {
     fn len(&self) -> usize {
         match self {
-            Column::Number(v) => v.len(),
+            Column::Number(v) | Column::Single(v) => v.len(),
             Column::Text(v) => v.len(),
             Column::Bool(v) => v.len(),
         }
@@ -97,11 +106,24 @@ impl Table {
         };
         for (i, col) in self.columns.iter_mut().enumerate() {
             match col {
-                Column::Number(v) => v.push(value(i)),
+                Column::Number(v) | Column::Single(v) => v.push(value(i)),
                 Column::Text(v) => v.push(String::new()),
                 Column::Bool(v) => v.push(false),
             }
         }
+    }
+
+    /// The same table with the number columns called `names` holding the controller's `f32`
+    /// values ([`Column::Single`]); names it does not have are ignored.
+    pub fn with_f32_columns(mut self, names: &[&str]) -> Self {
+        for (name, col) in self.names.iter().zip(self.columns.iter_mut()) {
+            if let Column::Number(v) = col {
+                if names.contains(&name.as_str()) {
+                    *col = Column::Single(std::mem::take(v));
+                }
+            }
+        }
+        self
     }
 
     /// A table of the given named columns, in order (the first need not be time).
@@ -147,7 +169,7 @@ impl Table {
     pub fn column(&self, name: &str) -> Option<&[f64]> {
         let i = self.names.iter().position(|n| n == name)?;
         match &self.columns[i] {
-            Column::Number(v) => Some(v.as_slice()),
+            Column::Number(v) | Column::Single(v) => Some(v.as_slice()),
             _ => None,
         }
     }
@@ -155,7 +177,7 @@ impl Table {
     /// The first column: time in a scene's table (empty when the first column is not numbers).
     pub fn t(&self) -> &[f64] {
         match self.columns.first() {
-            Some(Column::Number(v)) => v,
+            Some(Column::Number(v) | Column::Single(v)) => v,
             _ => &[],
         }
     }
@@ -169,8 +191,9 @@ impl Table {
 
     /// Writes the table as CSV: one header line of column names, then one line per row.
     ///
-    /// Values use Rust's shortest round-trip formatting, so reading the file back gives the
-    /// very same `f64`s; non-finite values are written as `nan`, `inf`, `-inf`.
+    /// Values use the shortest round-trip formatting at their own precision (see the module
+    /// doc), so reading the file back gives the very same `f64`s (and, for the controller's
+    /// columns, the very same `f32`s); non-finite values are written as `nan`, `inf`, `-inf`.
     pub fn write_csv<W: Write>(&self, mut w: W) -> io::Result<()> {
         writeln!(w, "{}", self.names.join(","))?;
         let mut line = String::new();
@@ -182,6 +205,7 @@ impl Table {
                 }
                 match col {
                     Column::Number(v) => push_number(&mut line, v[r]),
+                    Column::Single(v) => push_single(&mut line, v[r]),
                     Column::Text(v) => line.push_str(&v[r]),
                     Column::Bool(v) => line.push_str(if v[r] { "true" } else { "false" }),
                 }
@@ -199,6 +223,7 @@ impl Table {
     }
 }
 
+/// `x` (an `f64`) as the shortest decimal that reads back as `x`; `nan`, `inf`, `-inf`.
 fn push_number(s: &mut String, x: f64) {
     use std::fmt::Write as _;
     if x.is_nan() {
@@ -207,5 +232,87 @@ fn push_number(s: &mut String, x: f64) {
         s.push_str(if x > 0.0 { "inf" } else { "-inf" });
     } else {
         let _ = write!(s, "{x}");
+    }
+}
+
+/// `x`, an `f32` held as an `f64`, as the shortest decimal that reads back as the same `f32`
+/// (Rust's `{}` of `f32`); a value that is not an `f32` as [`push_number`] writes it.
+fn push_single(s: &mut String, x: f64) {
+    use std::fmt::Write as _;
+    let y = x as f32;
+    if x.is_finite() && f64::from(y) == x {
+        let _ = write!(s, "{y}");
+    } else {
+        push_number(s, x);
+    }
+}
+
+/// The `f64` of the shortest decimal that reads back as `x` at `f32` precision: the value an
+/// `f32` parameter stands for (an `f32` period of 1 ms gives 0.001, not
+/// 0.0010000000474974513). Times of a run are `n·T` with this `T`, so that they read as the
+/// period was given.
+pub fn f32_decimal(x: f32) -> f64 {
+    // The shortest decimal of an f32 always parses; the fallback is the f32 itself.
+    x.to_string().parse().unwrap_or(f64::from(x))
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+
+    fn csv(t: &Table) -> String {
+        let mut out = Vec::new();
+        t.write_csv(&mut out).unwrap();
+        String::from_utf8(out).unwrap()
+    }
+
+    /// An `f32` column writes the shortest decimal that reads back as the same `f32` (Rust's
+    /// `{}` of `f32`), an `f64` column the shortest that reads back as the same `f64`: the f32
+    /// of 1 ms is `0.001` in the first and `0.0010000000474974513` (its exact value, also to
+    /// f64 precision) in the second.
+    #[test]
+    fn numbers_are_shortest_at_their_own_precision() {
+        let ms = f64::from(1e-3f32);
+        let mut t = Table::new(&["single", "double"]).with_f32_columns(&["single"]);
+        t.push(0.0, &[ms, ms]);
+        // A value that is not an f32 in an f32 column is written as the f64 it is.
+        t.push(1.0, &[0.1, 0.1]);
+        t.push(2.0, &[f64::NAN, f64::NEG_INFINITY]);
+        assert_eq!(
+            csv(&t),
+            "t,single,double\n0,0.001,0.0010000000474974513\n1,0.1,0.1\n2,nan,-inf\n"
+        );
+        assert_eq!(
+            t.column("single").map(|c| c[..2].to_vec()),
+            Some(vec![ms, 0.1])
+        );
+        // Every f32 cell reads back as its f32, bit for bit, over a spread of bit patterns.
+        let mut t = Table::new(&["x"]).with_f32_columns(&["x"]);
+        let xs: Vec<f32> = (0..2000u32)
+            .map(|i| f32::from_bits(i.wrapping_mul(2_654_435_761)))
+            .filter(|x| x.is_finite())
+            .collect();
+        for &x in &xs {
+            t.push(0.0, &[f64::from(x)]);
+        }
+        let text = csv(&t);
+        for (line, &x) in text.lines().skip(1).zip(&xs) {
+            let cell = line.split(',').nth(1).unwrap();
+            assert_eq!(
+                cell.parse::<f32>().unwrap().to_bits(),
+                x.to_bits(),
+                "{cell}"
+            );
+            assert_eq!(cell, x.to_string());
+        }
+    }
+
+    /// `f32_decimal` gives the decimal an `f32` stands for: 1 ms, not its binary expansion.
+    #[test]
+    fn f32_decimal_is_the_decimal_given() {
+        assert_eq!(f32_decimal(1e-3), 1e-3);
+        assert_eq!(f32_decimal(2.5e-4), 2.5e-4);
+        assert_ne!(f64::from(1e-3f32), 1e-3);
+        assert_eq!(f32_decimal(3.0) * 7.0, 21.0);
     }
 }

@@ -406,6 +406,8 @@ pub struct Wall1d {
     hand_input: Option<f64>,
     /// Samples run so far (the next sample's index).
     sample: u64,
+    /// `T` of the time column `n·T` ([`crate::table::f32_decimal`] of the period).
+    time_step: f64,
     last: Option<StepOut>,
 }
 
@@ -446,6 +448,7 @@ impl Wall1d {
             plant: Wall1dPlant::of(&p),
             hand_input: None,
             sample: 0,
+            time_step: crate::table::f32_decimal(p.controller.period),
             last: None,
         })
     }
@@ -608,6 +611,19 @@ pub const COLUMNS: [&str; 14] = [
     "status",
 ];
 
+/// The columns of [`COLUMNS`] that hold the controller's `f32` values (its force, waves,
+/// environment, estimate and passivity observer), written at `f32` precision.
+pub const F32_COLUMNS: [&str; 8] = [
+    "f",
+    "u",
+    "v",
+    "x_env",
+    "f_env",
+    "xdot_est",
+    "tdpa_energy",
+    "tdpa_damping",
+];
+
 impl Scene for Wall1d {
     fn name(&self) -> &'static str {
         "wall1d"
@@ -652,8 +668,14 @@ impl Scene for Wall1d {
         COLUMNS.to_vec()
     }
 
+    fn f32_columns(&self) -> &'static [&'static str] {
+        &F32_COLUMNS
+    }
+
+    /// `n·T`, with `T` the decimal the `f32` period stands for ([`crate::table::f32_decimal`]):
+    /// the times read as the period was given (0.001, 0.002, ...).
     fn time(&self) -> f64 {
-        self.sample as f64 * self.period()
+        self.sample as f64 * self.time_step
     }
 
     fn step(&mut self, row: &mut [f64]) {
@@ -703,7 +725,7 @@ impl Scene for Wall1d {
         };
         let tel = self.state.telemetry();
         Snapshot::Wall1d(Wall1dSnapshot {
-            t: (self.sample - 1) as f64 * self.period(),
+            t: (self.sample - 1) as f64 * self.time_step,
             x: o.x,
             x_env: tel.env_position as f64,
             xdot: o.xdot,

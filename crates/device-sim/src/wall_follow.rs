@@ -190,6 +190,20 @@ pub const COLUMNS: &[&str] = &[
     "status",           // controller status flags
 ];
 
+/// The columns of [`COLUMNS`] that hold the controller's `f32` values (its measured position,
+/// environment, forces, currents and waves), written at `f32` precision.
+pub const F32_COLUMNS: [&str; 9] = [
+    "y_measured",
+    "env_position",
+    "f",
+    "fx_desired",
+    "fy_desired",
+    "current1",
+    "current2",
+    "u",
+    "v",
+];
+
 /// Inertia of the arm: link masses as uniform rods, handle as a point at the tip.
 #[derive(Clone, Copy, Debug, PartialEq)]
 struct Inertia {
@@ -693,6 +707,10 @@ impl Scene for WallFollow {
 
     fn columns(&self) -> Vec<&'static str> {
         COLUMNS.to_vec()
+    }
+
+    fn f32_columns(&self) -> &'static [&'static str] {
+        &F32_COLUMNS
     }
 
     fn time(&self) -> f64 {
