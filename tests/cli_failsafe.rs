@@ -384,18 +384,9 @@ fn a_failed_reproduce_leaves_the_old_folder_untouched() {
 fn a_period_above_a_filters_nyquist_names_the_period_and_the_cutoff() {
     for (args, needles) in [
         (
-            vec![
-                "pil",
-                "--local",
-                "--scene",
-                "wall_follow",
-                "--method",
-                "wtdr",
-                "-T",
-                "1e30",
-                "--duration",
-                "1e31",
-            ],
+            "pil --local --scene wall_follow --method wtdr -T 1e30 --duration 1e31"
+                .split(' ')
+                .collect(),
             vec!["-T/--period = 1e30 s", "--normal-cutoff"],
         ),
         // 100 Hz (the shaft filter) at 10 ms: f_c·T = 1.
@@ -465,6 +456,79 @@ fn wall_follow_errors_name_the_option_given() {
     ] {
         refused(&[&wf[..], extra].concat(), needles);
     }
+}
+
+/// The number of data rows of a CSV file (its lines after the header).
+fn csv_rows(path: &Path) -> usize {
+    std::fs::read_to_string(path).unwrap().lines().count() - 1
+}
+
+/// A run with more rows than may be kept streams them to its CSV: every sample is written
+/// (0.5 s at 1 ms is 500 samples; every 3rd of them is 167), byte for byte what the kept table
+/// would write, atomically; keeping them (--png) is what the row bound refuses.
+#[test]
+fn a_csv_run_longer_than_the_kept_rows_streams_every_sample() {
+    let d = scratch("stream");
+    let path = |name: &str| d.join(name).to_str().unwrap().to_string();
+    let run = |extra: &[&str]| {
+        let args = [&["scene", "wall1d", "--duration", "0.5"][..], extra].concat();
+        let out = wtdr(&args);
+        let err = String::from_utf8_lossy(&out.stderr).into_owned();
+        assert!(out.status.success(), "{args:?}: {err}");
+        err
+    };
+    let (streamed, every, kept) = (path("streamed.csv"), path("every.csv"), path("kept.csv"));
+    let err = run(&["--max-rows", "100", "--csv", &streamed]);
+    assert_eq!(csv_rows(Path::new(&streamed)), 500);
+    assert!(err.contains("500 rows"), "{err}");
+    run(&["--max-rows", "100", "--every", "3", "--csv", &every]);
+    assert_eq!(csv_rows(Path::new(&every)), 500usize.div_ceil(3));
+    // The kept table (for --png) writes the same bytes.
+    run(&["--csv", &kept, "--png", &path("run.png")]);
+    assert_eq!(
+        std::fs::read(&kept).unwrap(),
+        std::fs::read(&streamed).unwrap()
+    );
+
+    // Keeping 500 rows under a bound of 100 is refused, naming what keeps them and the bound.
+    let png = path("refused.png");
+    refused(
+        &[
+            "scene",
+            "wall1d",
+            "--duration",
+            "0.5",
+            "--max-rows",
+            "100",
+            "--png",
+            &png,
+        ],
+        &["--png", "500 rows", "100"],
+    );
+    refused(
+        &["scene", "wall1d", "--max-rows", "20000001"],
+        &["--max-rows", "20000000"],
+    );
+    // A streamed run that turns non-finite leaves no file, partial or final.
+    let bad = path("bad.csv");
+    refused(
+        &[
+            "scene",
+            "wall1d",
+            "-b",
+            "3e38",
+            "--duration",
+            "0.01",
+            "--csv",
+            &bad,
+        ],
+        &["non-finite"],
+    );
+    assert!(
+        !names(&d).iter().any(|n| n.contains("bad.csv")),
+        "{:?}",
+        names(&d)
+    );
 }
 
 /// The CSV's numbers: the controller's `f32` columns are the shortest decimal that reads back as

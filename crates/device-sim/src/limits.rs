@@ -166,7 +166,18 @@ pub fn substeps(substeps: usize, samples: usize) -> Result<(), LimitError> {
 /// Rows kept in memory (at most [`MAX_ROWS`]), each of `row_bytes` bytes (the memory estimate,
 /// at most [`MAX_TABLE_BYTES`]); `parameter` names what sets the row count.
 pub fn rows(rows: usize, row_bytes: usize, parameter: &'static str) -> Result<(), LimitError> {
-    check(parameter, "rows", rows as u64, MAX_ROWS)?;
+    rows_within(rows, row_bytes, MAX_ROWS, parameter)
+}
+
+/// [`rows`] with at most `max_rows` rows (a lower bound than [`MAX_ROWS`] that a caller chose;
+/// a higher one is still [`MAX_ROWS`]).
+pub fn rows_within(
+    rows: usize,
+    row_bytes: usize,
+    max_rows: u64,
+    parameter: &'static str,
+) -> Result<(), LimitError> {
+    check(parameter, "rows", rows as u64, max_rows.min(MAX_ROWS))?;
     let bytes = (rows as u64).saturating_mul(row_bytes as u64);
     check(parameter, "bytes of table", bytes, MAX_TABLE_BYTES)?;
     Ok(())

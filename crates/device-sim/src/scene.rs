@@ -53,19 +53,40 @@ pub trait Scene: Send {
 
 /// Runs `scene` for `duration` seconds and keeps every `every`-th row (1 keeps all).
 pub fn record<S: Scene + ?Sized>(scene: &mut S, duration: f64, every: usize) -> Table {
-    let cols = scene.columns();
-    let mut table = Table::new(&cols).with_f32_columns(scene.f32_columns());
-    let mut row = vec![0.0; cols.len()];
+    let mut table = schema(scene);
+    let Ok(()) = record_with(scene, duration, every, |t, row| {
+        table.push(t, row);
+        Ok::<(), std::convert::Infallible>(())
+    });
+    table
+}
+
+/// An empty table with `scene`'s columns, its `f32` columns marked: the shape of its run's table
+/// (and the header of a CSV streamed with [`crate::table::CsvRows`]).
+pub fn schema<S: Scene + ?Sized>(scene: &S) -> Table {
+    Table::new(&scene.columns()).with_f32_columns(scene.f32_columns())
+}
+
+/// Runs `scene` for `duration` seconds and hands every `every`-th row (time, then one value per
+/// column) to `sink` as it is produced, keeping none: [`record`] keeps them in a table, a long
+/// run streams them to a file. Stops at the first error of `sink`.
+pub fn record_with<S: Scene + ?Sized, E>(
+    scene: &mut S,
+    duration: f64,
+    every: usize,
+    mut sink: impl FnMut(f64, &[f64]) -> Result<(), E>,
+) -> Result<(), E> {
+    let mut row = vec![0.0; scene.columns().len()];
     let steps = steps_for(duration, scene.period());
     let every = every.max(1);
     for i in 0..steps {
         let t = scene.time();
         scene.step(&mut row);
         if i % every == 0 {
-            table.push(t, &row);
+            sink(t, &row)?;
         }
     }
-    table
+    Ok(())
 }
 
 /// Number of whole sample periods in `duration` (rounded to the nearest, so 2 s at 1 ms is 2000).

@@ -7,7 +7,7 @@
 //! own precision: an `f64` column with Rust's shortest round-trip `{}`, a column of the
 //! controller's `f32` values ([`Column::Single`]) as the shortest decimal that reads back as the
 //! same `f32` (an `f32` period of 1 ms is `0.001`, not its `f64` expansion
-//! `0.0010000000474974513`).
+//! `0.0010000000474974513`). [`CsvRows`] writes rows as they are produced, with no table kept.
 
 use std::io::{self, Write};
 
@@ -223,6 +223,84 @@ impl Table {
     }
 }
 
+/// A CSV written row by row as it is produced, with no rows kept, exactly as [`Table::write_csv`]
+/// would write the table of the same rows: the header and the columns' kinds come from a table
+/// (usually empty) that gives the shape.
+pub struct CsvRows<W: Write> {
+    w: W,
+    columns: Vec<Kind>,
+    line: String,
+    rows: usize,
+}
+
+/// How [`CsvRows`] writes one column.
+#[derive(Clone, Copy)]
+enum Kind {
+    Number,
+    Single,
+    Text,
+    Bool,
+}
+
+impl<W: Write> CsvRows<W> {
+    /// Writes the header of `shape` (its names) to `w`; its rows, if any, are not written.
+    pub fn new(mut w: W, shape: &Table) -> io::Result<Self> {
+        writeln!(w, "{}", shape.names.join(","))?;
+        let columns = shape
+            .columns
+            .iter()
+            .map(|c| match c {
+                Column::Number(_) => Kind::Number,
+                Column::Single(_) => Kind::Single,
+                Column::Text(_) => Kind::Text,
+                Column::Bool(_) => Kind::Bool,
+            })
+            .collect();
+        Ok(Self {
+            w,
+            columns,
+            line: String::new(),
+            rows: 0,
+        })
+    }
+
+    /// Writes one row as [`Table::push`] would store it: time `t`, then `values` (missing ones
+    /// NaN, surplus ones ignored; text cells empty, boolean ones `false`).
+    pub fn push(&mut self, t: f64, values: &[f64]) -> io::Result<()> {
+        self.line.clear();
+        for (i, kind) in self.columns.iter().enumerate() {
+            if i > 0 {
+                self.line.push(',');
+            }
+            let x = if i == 0 {
+                t
+            } else {
+                values.get(i - 1).copied().unwrap_or(f64::NAN)
+            };
+            match kind {
+                Kind::Number => push_number(&mut self.line, x),
+                Kind::Single => push_single(&mut self.line, x),
+                Kind::Text => {}
+                Kind::Bool => self.line.push_str("false"),
+            }
+        }
+        self.line.push('\n');
+        self.rows += 1;
+        self.w.write_all(self.line.as_bytes())
+    }
+
+    /// Rows written so far.
+    pub fn rows(&self) -> usize {
+        self.rows
+    }
+
+    /// Flushes and returns the writer.
+    pub fn finish(mut self) -> io::Result<W> {
+        self.w.flush()?;
+        Ok(self.w)
+    }
+}
+
 /// `x` (an `f64`) as the shortest decimal that reads back as `x`; `nan`, `inf`, `-inf`.
 fn push_number(s: &mut String, x: f64) {
     use std::fmt::Write as _;
@@ -305,6 +383,26 @@ mod tests {
             );
             assert_eq!(cell, x.to_string());
         }
+    }
+
+    /// Rows streamed through [`CsvRows`] are the bytes [`Table::write_csv`] writes for the same
+    /// rows, short and missing values included.
+    #[test]
+    fn streamed_rows_are_the_tables_bytes() {
+        let shape = Table::new(&["a", "b", "c"]).with_f32_columns(&["b"]);
+        let mut kept = shape.clone();
+        let mut streamed = CsvRows::new(Vec::new(), &shape).unwrap();
+        for (t, row) in [
+            (0.0, &[1.0, f64::from(0.3f32), 2.5][..]),
+            (0.001, &[f64::INFINITY, 0.3, -0.0]),
+            (0.002, &[7.0]),
+        ] {
+            kept.push(t, row);
+            streamed.push(t, row).unwrap();
+        }
+        assert_eq!(streamed.rows(), 3);
+        let bytes = streamed.finish().unwrap();
+        assert_eq!(String::from_utf8(bytes).unwrap(), csv(&kept));
     }
 
     /// `f32_decimal` gives the decimal an `f32` stands for: 1 ms, not its binary expansion.
