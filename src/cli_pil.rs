@@ -4,6 +4,7 @@
 
 use crate::args::{Given, Wall1dArgs, WallFollowArgs};
 use crate::pil_plant::PilWall1d;
+use crate::session_log::{with_log, Header};
 use clap::{Args, ValueEnum};
 use device_sim::{limits, Table};
 use firmware_link::device::Controller as DeviceController;
@@ -64,6 +65,10 @@ pub struct PilArgs {
     /// Write the trace as CSV.
     #[arg(long)]
     pub csv: Option<PathBuf>,
+    /// Log the session: the parameters sent, then every sample sent and command received, for
+    /// `wtdr replay`.
+    #[arg(long)]
+    pub log: Option<PathBuf>,
 }
 
 /// The bounds every command from the controller must keep, checked on the host: a device that
@@ -245,9 +250,15 @@ fn run_wall1d(args: &PilArgs) -> Result<(), String> {
     )
     .map_err(|e| e.to_string())?;
     let (mut ctl, source) = Controller::open(args, method, &p)?;
-    let run = pil::run(&mut plant, &mut ctl, period, steps, args.telemetry)?;
+    let header = log_header("wall1d", &source, method, &p);
+    let run = with_log(args.log.as_deref(), &header, &mut ctl, |s| {
+        pil::run(&mut plant, s, period, steps, args.telemetry)
+    })?;
     ctl.report_link();
     report(&run.round_trips, run.elapsed, &source, period);
+    if let Some(path) = &args.log {
+        println!("session log: {}", path.display());
+    }
     if let Some(last) = run.rows.last() {
         println!(
             "final: x {:.6} m, force {:.4} N, energy {:.6} J",
@@ -275,9 +286,15 @@ fn run_wall_follow(args: &PilArgs) -> Result<(), String> {
     .map_err(|e| e.to_string())?;
     let (mut scene, method, p) = crate::pil_wall_follow::scene(&wp)?;
     let (mut ctl, source) = Controller::open(args, method, &p)?;
-    let run = crate::pil_wall_follow::run(&mut scene, &mut ctl, args.duration)?;
+    let header = log_header("wall_follow", &source, method, &p);
+    let run = with_log(args.log.as_deref(), &header, &mut ctl, |s| {
+        crate::pil_wall_follow::run(&mut scene, s, args.duration)
+    })?;
     ctl.report_link();
     report(&run.round_trips, run.elapsed, &source, wp.period);
+    if let Some(path) = &args.log {
+        println!("session log: {}", path.display());
+    }
     let (nr, ns) = telemetry_frame_sizes();
     println!(
         "telemetry after every step: request {nr} B, two-link status {ns} B (typical); with it, \
@@ -299,6 +316,16 @@ fn run_wall_follow(args: &PilArgs) -> Result<(), String> {
         println!("wrote {}", path.display());
     }
     Ok(())
+}
+
+/// The header of a session log of `scene` run by `controller` with `method` and `p`.
+fn log_header(scene: &str, controller: &str, method: Method, p: &Params) -> Header {
+    Header {
+        scene: scene.into(),
+        controller: controller.into(),
+        method,
+        params: *p,
+    }
 }
 
 /// A link error, with QEMU's exit status and output when the emulator has ended.

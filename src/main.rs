@@ -9,12 +9,14 @@ mod cli_band;
 mod cli_link;
 mod cli_mcu_cost;
 mod cli_pil;
+mod cli_replay;
 mod cli_reproduce;
 mod cli_scene;
 mod cli_sweep;
 mod pil_plant;
 mod pil_wall_follow;
 mod progress;
+mod session_log;
 
 /// Wave transformation with unit-delayed reflection (WTDR) for stable haptic rendering.
 #[derive(Parser)]
@@ -41,6 +43,9 @@ enum Command {
     Pil(cli_pil::PilArgs),
     /// Talk to a board running the firmware.
     Link(cli_link::LinkArgs),
+    /// Re-run the host's controller over a `pil --log` session log and compare every command
+    /// bit for bit (exit 1 at the first that differs).
+    Replay(cli_replay::ReplayArgs),
     /// Instructions per control step on the MCU (QEMU -icount), every method, both boards.
     McuCost(cli_mcu_cost::McuCostArgs),
 }
@@ -84,6 +89,12 @@ fn main() -> ExitCode {
         Command::Pil(args) => cli_pil::run(&args, &given),
         Command::Link(args) => cli_link::run(&args),
         Command::McuCost(args) => cli_mcu_cost::run(&args),
+        Command::Replay(args) => match cli_replay::run(&args) {
+            // A command that differs is the answer, not a failure to give one: status 1, as
+            // `cmp` and `diff` say "different".
+            Ok(false) => return ExitCode::from(1),
+            r => r.map(drop),
+        },
     };
     match result {
         Ok(()) => ExitCode::SUCCESS,

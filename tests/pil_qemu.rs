@@ -418,3 +418,30 @@ fn qemu_is_shut_down_on_drop_and_when_the_cli_is_interrupted() {
         "QEMU {qemu_pid} survived the interrupted CLI"
     );
 }
+
+/// `wtdr pil --qemu --log` then `wtdr replay`: the host's controller over the samples the
+/// firmware was sent gives every command the firmware answered, bit for bit.
+#[test]
+fn a_qemu_session_log_replays_on_the_host_with_every_command_matching() {
+    let _guard = qemu_common::lock();
+    let log = std::env::temp_dir().join(format!("wtdr-qemu-replay-{}.log", std::process::id()));
+    let run = |args: &[&str]| {
+        std::process::Command::new(env!("CARGO_BIN_EXE_wtdr"))
+            .args(args)
+            .output()
+            .unwrap()
+    };
+    let l = log.to_str().unwrap();
+    let out = run(&["pil", "--qemu", "--duration", "0.3", "--log", l]);
+    let err = String::from_utf8_lossy(&out.stderr);
+    assert!(out.status.success(), "{err}");
+    let out = run(&["replay", l]);
+    let text = String::from_utf8_lossy(&out.stdout);
+    assert_eq!(out.status.code(), Some(0), "{text}");
+    assert!(
+        text.contains("300 samples") && text.contains("every command matches"),
+        "{text}"
+    );
+    assert!(text.contains("on QEMU"), "{text}");
+    let _ = std::fs::remove_file(&log);
+}
