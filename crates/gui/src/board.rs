@@ -306,7 +306,8 @@ fn in_loop(run: &RunOf) -> Result<(Box<dyn InLoop>, Method, Params), String> {
         }
         RunOf::Wall1d(p) => {
             let (plant, method, params) = Wall1dPlant::new(p).map_err(refused)?;
-            let period = params.period as f64;
+            // Times n·T with T as given, as the scene's own time column.
+            let period = device_sim::table::f32_decimal(params.period);
             let scene = Wall1dInLoop {
                 plant,
                 period,
