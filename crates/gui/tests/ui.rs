@@ -44,8 +44,10 @@ fn click_at(h: &mut Harness<'static, App>, pos: Pos2) {
 fn one_step_advances_time_by_exactly_one_sample_period() {
     let mut h = harness();
     h.run();
-    // The scene's period, as the controller holds it (f32), read from the parameters.
-    let period = h.state().shared.session().params().wall1d.controller.period as f64;
+    // The scene's period as given (the decimal the controller's f32 stands for): times are n·T.
+    let period = device_sim::table::f32_decimal(
+        h.state().shared.session().params().wall1d.controller.period,
+    );
     assert_eq!(h.state().shared.session().time(), 0.0);
     h.get_by_label(buttons::STEP).click();
     h.run();
