@@ -334,3 +334,196 @@ fn a_failed_reproduce_leaves_the_old_folder_untouched() {
     assert!(dir.join(".out.incomplete").is_dir());
     assert!(String::from_utf8_lossy(&r.stderr).contains("unchanged"));
 }
+
+/// A period that leaves a filtered estimate's cut-off at or above the Nyquist frequency
+/// (f_c·T >= 1/2) is an error naming the period and the cut-off, not "filter cut-off is out of
+/// range" alone (the period is what was wrong with `-T 1e30`).
+#[test]
+fn a_period_above_a_filters_nyquist_names_the_period_and_the_cutoff() {
+    for (args, needles) in [
+        (
+            "pil --local --scene wall_follow --method wtdr -T 1e30 --duration 1e31"
+                .split(' ')
+                .collect(),
+            vec!["-T/--period = 1e30 s", "--normal-cutoff"],
+        ),
+        // 100 Hz (the shaft filter) at 10 ms: f_c·T = 1.
+        (
+            vec![
+                "scene",
+                "wall_follow",
+                "--method",
+                "wtdr",
+                "--normal-velocity",
+                "tustin",
+                "-T",
+                "0.01",
+            ],
+            vec!["-T/--period", "--shaft-cutoff"],
+        ),
+        // 600 Hz at 1 ms: f_c·T = 0.6.
+        (
+            vec![
+                "scene",
+                "wall_follow",
+                "--method",
+                "wtdr",
+                "--normal-cutoff",
+                "600",
+            ],
+            vec!["-T/--period", "--normal-cutoff"],
+        ),
+        (
+            vec![
+                "scene",
+                "wall1d",
+                "--velocity",
+                "filtered",
+                "--cutoff",
+                "100",
+                "-T",
+                "0.01",
+            ],
+            vec!["-T/--period", "--cutoff"],
+        ),
+    ] {
+        refused(&args, &needles);
+    }
+}
+
+/// `wall_follow` validates values derived from its options under their own names (counts per
+/// radian, the shaft angle range, the brake torque limit, "filter cut-off" for either filter):
+/// the error names the option that was given.
+#[test]
+fn wall_follow_errors_name_the_option_given() {
+    let wf = ["scene", "wall_follow", "--method", "wtdr"];
+    for (extra, needles) in [
+        // 2·10^7 counts over the shafts' ±2 turns: more than 2^24.
+        (
+            &["--counts-per-rev", "1e7"][..],
+            &["--counts-per-rev", "16777216"][..],
+        ),
+        (&["--counts-per-rev", "1e40"], &["--counts-per-rev"]),
+        (&["--brake-torque", "0"], &["--brake-torque"]),
+        (&["--normal-cutoff", "-5"], &["--normal-cutoff", "> 0"]),
+        (&["--shaft-cutoff", "nan"], &["--shaft-cutoff", "> 0"]),
+        (&["--brake-lag", "-1"], &["--brake-lag"]),
+        (&["--grip-damping", "-1"], &["--grip-damping"]),
+        // A wall1d option is refused by its own name, as every other one is.
+        (&["--xdot0", "1"], &["--xdot0", "does not apply"]),
+    ] {
+        refused(&[&wf[..], extra].concat(), needles);
+    }
+}
+
+/// The number of data rows of a CSV file (its lines after the header).
+fn csv_rows(path: &Path) -> usize {
+    std::fs::read_to_string(path).unwrap().lines().count() - 1
+}
+
+/// A run with more rows than may be kept streams them to its CSV: every sample is written
+/// (0.5 s at 1 ms is 500 samples; every 3rd of them is 167), byte for byte what the kept table
+/// would write, atomically; keeping them (--png) is what the row bound refuses.
+#[test]
+fn a_csv_run_longer_than_the_kept_rows_streams_every_sample() {
+    let d = scratch("stream");
+    let path = |name: &str| d.join(name).to_str().unwrap().to_string();
+    let run = |extra: &[&str]| {
+        let args = [&["scene", "wall1d", "--duration", "0.5"][..], extra].concat();
+        let out = wtdr(&args);
+        let err = String::from_utf8_lossy(&out.stderr).into_owned();
+        assert!(out.status.success(), "{args:?}: {err}");
+        err
+    };
+    let (streamed, every, kept) = (path("streamed.csv"), path("every.csv"), path("kept.csv"));
+    let err = run(&["--max-rows", "100", "--csv", &streamed]);
+    assert_eq!(csv_rows(Path::new(&streamed)), 500);
+    assert!(err.contains("500 rows"), "{err}");
+    run(&["--max-rows", "100", "--every", "3", "--csv", &every]);
+    assert_eq!(csv_rows(Path::new(&every)), 500usize.div_ceil(3));
+    // The kept table (for --png) writes the same bytes.
+    run(&["--csv", &kept, "--png", &path("run.png")]);
+    assert_eq!(
+        std::fs::read(&kept).unwrap(),
+        std::fs::read(&streamed).unwrap()
+    );
+
+    // Keeping 500 rows under a bound of 100 is refused, naming what keeps them and the bound.
+    let png = path("refused.png");
+    refused(
+        &[
+            "scene",
+            "wall1d",
+            "--duration",
+            "0.5",
+            "--max-rows",
+            "100",
+            "--png",
+            &png,
+        ],
+        &["--png", "500 rows", "100"],
+    );
+    refused(
+        &["scene", "wall1d", "--max-rows", "20000001"],
+        &["--max-rows", "20000000"],
+    );
+    // A streamed run that turns non-finite leaves no file, partial or final.
+    let bad = path("bad.csv");
+    refused(
+        &[
+            "scene",
+            "wall1d",
+            "-b",
+            "3e38",
+            "--duration",
+            "0.01",
+            "--csv",
+            &bad,
+        ],
+        &["non-finite"],
+    );
+    assert!(
+        !names(&d).iter().any(|n| n.contains("bad.csv")),
+        "{:?}",
+        names(&d)
+    );
+}
+
+/// The CSV's numbers: the controller's `f32` columns are the shortest decimal that reads back as
+/// the same `f32` (Rust's `{}` of `f32`), the plant's `f64` columns the shortest that reads back
+/// as the same `f64`, and the time column is `n·T` with `T = 0.001` as given.
+#[test]
+fn csv_numbers_are_shortest_at_their_own_precision_and_time_is_n_t() {
+    let out = wtdr(&["scene", "wall1d", "--duration", "0.2", "--csv", "-"]);
+    assert!(out.status.success());
+    let text = String::from_utf8(out.stdout).unwrap();
+    let mut lines = text.lines();
+    let names: Vec<&str> = lines.next().unwrap().split(',').collect();
+    let col = |n: &str| names.iter().position(|c| *c == n).unwrap();
+    let mut rows = 0;
+    for (n, line) in lines.enumerate() {
+        let cells: Vec<&str> = line.split(',').collect();
+        assert_eq!(
+            cells[col("t")].parse::<f64>().unwrap(),
+            n as f64 * 0.001,
+            "{line}"
+        );
+        for name in ["f", "u", "v", "x_env", "xdot_est"] {
+            let cell = cells[col(name)];
+            let x: f32 = cell.parse().unwrap();
+            assert_eq!(cell, x.to_string(), "{name} in row {n}");
+        }
+        for name in ["x", "xdot", "energy"] {
+            let cell = cells[col(name)];
+            let x: f64 = cell.parse().unwrap();
+            assert_eq!(cell, x.to_string(), "{name} in row {n}");
+        }
+        rows += 1;
+    }
+    assert_eq!(rows, 200);
+    let row1 = text.lines().nth(2).unwrap();
+    assert!(
+        row1.starts_with("0.001,"),
+        "the time of row 1 reads 0.001: {row1}"
+    );
+}

@@ -65,8 +65,8 @@ fn click_at(h: &mut Harness<'static, App>, pos: Pos2) {
 #[test]
 fn one_step_advances_time_by_exactly_one_sample_period() {
     let mut h = started();
-    // The scene's period, as the controller holds it (f32), read from the parameters.
-    let period = controller(&h).period as f64;
+    // The scene's period as given (the decimal the controller's f32 stands for): times are n·T.
+    let period = device_sim::table::f32_decimal(controller(&h).period);
     assert_eq!(h.state().shared.session().time(), 0.0);
     click(&mut h, buttons::STEP);
     assert_eq!(h.state().shared.session().time(), period);
