@@ -37,18 +37,39 @@ const PRESS: Sample = Sample {
 
 /// Sets up the wall with watchdog `period_ms` and presses into it until the output is the
 /// spring's k x = 10^4 N/m * 3.5 mm = 35 N (no damping, the handle at rest).
+/// A gap longer than the period between two of the host's samples (the host descheduled by a
+/// loaded machine) trips the watchdog during the set-up itself; that is the behaviour under test
+/// arriving early, not a failure of the set-up, so the set-up (which re-arms) is tried again.
 fn pressing(link: &mut Link, period_ms: u16) {
     let (method, params) = wall();
-    link.set_params(method, &params).unwrap();
-    link.set_watchdog(period_ms).unwrap();
     let mut force = 0.0;
-    for _ in 0..5 {
-        force = link.step(&PRESS).unwrap().output[0];
+    let mut attempts = 0;
+    'setup: loop {
+        attempts += 1;
+        assert!(
+            attempts <= 20,
+            "the host never sent 5 samples within {period_ms} ms of each other"
+        );
+        link.set_params(method, &params).unwrap();
+        link.set_watchdog(period_ms).unwrap();
+        for _ in 0..5 {
+            match link.step(&PRESS) {
+                Ok(c) => force = c.output[0],
+                Err(LinkError::Device(ErrorCode::SafeState(Fault::Watchdog))) => continue 'setup,
+                Err(e) => panic!("{e}"),
+            }
+        }
+        assert!((force.abs() - 35.0).abs() < 1e-3, "force {force} N");
+        let st = link.status().unwrap();
+        if st.fault == Some(Fault::Watchdog)
+            && st.fault_ms.wrapping_sub(st.fed_ms) == u32::from(period_ms) + 1
+        {
+            continue 'setup; // the period ran out before the status request arrived
+        }
+        assert_eq!(st.fault, None);
+        assert_eq!(st.output[0], force, "the device holds the last command");
+        break;
     }
-    assert!((force.abs() - 35.0).abs() < 1e-3, "force {force} N");
-    let st = link.status().unwrap();
-    assert_eq!(st.fault, None);
-    assert_eq!(st.output[0], force, "the device holds the last command");
 }
 
 /// The release firmware on QEMU, set up and pressing as [`pressing`] does.
