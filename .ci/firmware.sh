@@ -26,10 +26,14 @@ fw_cargo build --release --features mcu-cost --target-dir target/mcu-cost
 fw_cargo build --release --no-default-features --features board-stm32f4,mcu-cost --target-dir target/mcu-cost-stm32f4
 fw_cargo build --release --features test-faults --target-dir target/test-faults
 fw_cargo build --release --features paint-stack --target-dir target/paint-stack
+# defmt logging over RTT, for a board under a debug probe (off in every other build).
+fw_cargo build --release --no-default-features --features board-stm32f4,defmt --target-dir target/defmt-stm32f4
 fw_cargo fmt --check
 fw_cargo clippy --release -- -D warnings
 fw_cargo clippy --release --no-default-features --features board-stm32f4 --target-dir target/stm32f4 -- -D warnings
 fw_cargo clippy --release --features test-faults --target-dir target/test-faults -- -D warnings
+fw_cargo clippy --release --features mcu-cost --target-dir target/mcu-cost -- -D warnings
+fw_cargo clippy --release --no-default-features --features board-stm32f4,defmt --target-dir target/defmt-stm32f4 -- -D warnings
 
 SYSROOT=$(rustc --print sysroot)
 HOST=$(rustc -vV | sed -n 's/^host: //p')

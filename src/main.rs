@@ -12,6 +12,7 @@ mod cli_pil;
 mod cli_reproduce;
 mod cli_scene;
 mod cli_sweep;
+mod mcu_profile;
 mod pil_plant;
 mod pil_wall_follow;
 mod progress;

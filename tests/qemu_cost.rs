@@ -5,6 +5,9 @@
 #[path = "../src/cli_mcu_cost.rs"]
 #[allow(dead_code)]
 mod cli_mcu_cost;
+#[path = "../src/mcu_profile.rs"]
+#[allow(dead_code)]
+mod mcu_profile;
 mod qemu_common;
 
 use firmware_link::host::Machine;

@@ -1,19 +1,24 @@
 //! The MCU cost of the control step (build feature `mcu-cost`): instead of the link loop, runs
-//! [`STEPS`] control steps of every method on both devices over a fixed sample sequence, timing
-//! each run with SysTick (free-running, core clock), and prints one line per run through
-//! semihosting, then exits. Under `qemu-system-arm -icount shift=0` every instruction advances
-//! virtual time by 1 ns, so SysTick ticks are instructions times f_core / 1 GHz; the line
-//! `calibration` times a straight run of [`CALIBRATION_NOPS`] `nop`s, from which the host
-//! converts ticks to instructions (`wtdr mcu-cost`). On a real board the same build reads
-//! cycles: see the README (DWT CYCCNT).
+//! every method on both devices over recorded samples ([`cost_samples`]: a stretch of the host
+//! simulation of `wall1d` and of `wall_follow` around the first contact, with each scene's own
+//! parameters), timing each run with SysTick (free-running, core clock), and prints one line per
+//! run through semihosting, then exits. Under `qemu-system-arm -icount shift=0` every
+//! instruction advances virtual time by 1 ns, so SysTick ticks are instructions times
+//! f_core / 1 GHz; the line `calibration` times a straight run of [`CALIBRATION_NOPS`] `nop`s,
+//! from which the host converts ticks to instructions (`wtdr mcu-cost`). On a real board the
+//! same build reads cycles: see the README (DWT CYCCNT).
+//!
+//! Every timed stretch is bracketed by calls of [`cost_mark`], so that an execution trace of
+//! this build (`wtdr mcu-cost --profile`) can cut the trace into the same stretches: per run,
+//! mark, the control steps, mark, the baseline, mark.
 
+use crate::cost_samples;
 use cortex_m::peripheral::{syst::SystClkSource, SYST};
 use cortex_m_semihosting::{debug, hprintln};
-use wtdr_core::controller::{Config, Device, Method, Params, Sample};
-use wtdr_core::two_link::TwoLinkParams;
+use firmware_link::frame::{self, Frame, MAX_FRAME};
+use firmware_link::wire::Request;
+use wtdr_core::controller::{Config, Method, Params, Sample};
 
-/// Control steps per timed run.
-pub const STEPS: u32 = 1000;
 /// Length of the calibration loop, instructions: 50 passes of 1000 `nop`s, `subs` and `bne`,
 /// after one `movs` (long enough that one SysTick tick is under 0.1 % of it on both boards).
 pub const CALIBRATION_NOPS: u32 = 1 + 50 * 1002;
@@ -40,6 +45,16 @@ fn nops() {
     };
 }
 
+/// The boundary between two timed stretches, for an execution trace: a function of its own
+/// (two instructions, `nop` and return) whose address the profiler finds by its name.
+#[allow(unsafe_code)]
+#[no_mangle]
+#[inline(never)]
+pub extern "C" fn cost_mark() {
+    // SAFETY: a `nop`: no registers, memory or flags.
+    unsafe { core::arch::asm!("nop", options(nomem, nostack, preserves_flags)) };
+}
+
 /// SysTick ticks `f` took (down-counter, 24 bits: the runs stay far below a wrap).
 fn ticks(syst: &mut SYST, f: impl FnOnce()) -> u32 {
     syst.clear_current();
@@ -49,18 +64,15 @@ fn ticks(syst: &mut SYST, f: impl FnOnce()) -> u32 {
     start.wrapping_sub(end) & SYST_MAX
 }
 
-/// Sample `k` of the sequence: encoder counts on a triangle from free space (-400 counts) into
-/// the wall (+400) and back, the hand channel a slow ramp, so contact and release both occur.
-fn sample(k: u32) -> Sample {
-    let phase = (k % 400) as i32;
-    let c = if phase < 200 {
-        phase * 4 - 400
-    } else {
-        1200 - phase * 4
-    };
-    Sample {
-        counts: [c, -c / 2],
-        hand: [(k % 100) as f32 * 0.01, 0.0],
+/// A scene's parameters, decoded from the `SetParams` frame the host sends for it (without
+/// its delimiter), as the link loop decodes it.
+fn params(request: &[u8]) -> Option<Params> {
+    let mut buf = [0u8; MAX_FRAME];
+    let data = buf.get_mut(..request.len())?;
+    data.copy_from_slice(request);
+    match frame::decode_in_place::<Frame<Request>>(data).ok()?.body {
+        Request::SetParams(wire) => Some(<(Method, Params)>::from(wire).1),
+        _ => None,
     }
 }
 
@@ -86,21 +98,29 @@ pub fn run(board: &str) -> ! {
         calib,
         empty
     );
-    let devices = [
-        ("one-dof", Device::default()),
-        ("two-link", Device::TwoLink(TwoLinkParams::default())),
+    let devices: [(&str, &[u8], &[Sample]); 2] = [
+        (
+            "one-dof",
+            cost_samples::WALL1D_REQUEST,
+            &cost_samples::WALL1D,
+        ),
+        (
+            "two-link",
+            cost_samples::WALL_FOLLOW_REQUEST,
+            &cost_samples::WALL_FOLLOW,
+        ),
     ];
-    for (device_name, device) in devices {
+    for (device_name, bytes, samples) in devices {
+        let Some(p) = params(bytes) else {
+            hprintln!("cost board={} device={} undecodable", board, device_name);
+            continue;
+        };
         for method in [
             Method::Conventional,
             Method::Wtdr,
             Method::Tdpa,
             Method::TdpaVelocity,
         ] {
-            let p = Params {
-                device,
-                ..Params::default()
-            };
             let Ok(config) = Config::new(method, &p) else {
                 hprintln!(
                     "cost board={} device={} method={} refused",
@@ -112,23 +132,26 @@ pub fn run(board: &str) -> ! {
             };
             let mut st = config.new_state();
             let mut sink = 0.0f32;
+            cost_mark();
             let t = ticks(&mut syst, || {
-                for k in 0..STEPS {
-                    let c = config.step(&mut st, &sample(k));
+                for s in samples {
+                    let c = config.step(&mut st, s);
                     sink += c.output[0];
                 }
             });
+            cost_mark();
             let baseline = ticks(&mut syst, || {
-                for k in 0..STEPS {
-                    sink += core::hint::black_box(sample(k)).hand[0];
+                for s in samples {
+                    sink += core::hint::black_box(s).hand[0];
                 }
             });
+            cost_mark();
             hprintln!(
                 "cost board={} device={} method={} steps={} ticks={} baseline={} check={}",
                 board,
                 device_name,
                 method.name(),
-                STEPS,
+                samples.len(),
                 t,
                 baseline,
                 sink.to_bits()

@@ -7,9 +7,29 @@
 // watchdog are unused there.
 #![cfg_attr(feature = "mcu-cost", allow(dead_code))]
 
+/// `defmt::info!` with the `defmt` feature; nothing (not even the arguments) without it.
+#[allow(unused_macros)] // unused in the cost build
+macro_rules! log_info {
+    ($($arg:tt)*) => {
+        #[cfg(feature = "defmt")]
+        defmt::info!($($arg)*);
+    };
+}
+
+/// `defmt::error!` with the `defmt` feature; nothing without it.
+macro_rules! log_error {
+    ($($arg:tt)*) => {
+        #[cfg(feature = "defmt")]
+        defmt::error!($($arg)*);
+    };
+}
+
 mod board;
 #[cfg(feature = "mcu-cost")]
 mod cost;
+#[cfg(feature = "mcu-cost")]
+#[rustfmt::skip]
+mod cost_samples;
 
 use board::bsp;
 #[cfg(not(feature = "mcu-cost"))]
@@ -17,6 +37,9 @@ use board::bsp::Board;
 #[cfg(not(feature = "mcu-cost"))]
 use board::{Actuators, Clock, HardwareWatchdog, Uart};
 use core::panic::PanicInfo;
+// The RTT transport of the defmt log (a debug probe reads it).
+#[cfg(feature = "defmt")]
+use defmt_rtt as _;
 #[cfg(not(feature = "mcu-cost"))]
 use firmware_link::device::{board_name, Device, DEFAULT_WATCHDOG_MS};
 #[cfg(not(feature = "mcu-cost"))]
@@ -55,6 +78,12 @@ fn run() -> ! {
     let mut device = Device::new(config, info);
     let mut out = [0u8; MAX_FRAME];
     board.watchdog.start();
+    log_info!(
+        "wtdr firmware on {=str}: protocol {=u16}, hardware watchdog {=u32} ms",
+        bsp::NAME,
+        PROTOCOL_VERSION,
+        period_ms(&board.watchdog)
+    );
     loop {
         // Bounded work per pass (at most RX_BYTES_PER_PASS bytes and one reply), so the
         // watchdog check in `pass` and the actuator update below run at least once per tick.
@@ -66,6 +95,12 @@ fn run() -> ! {
         board.watchdog.feed();
         board.wait();
     }
+}
+
+/// The period of a hardware watchdog, ms.
+#[cfg(all(feature = "defmt", not(feature = "mcu-cost")))]
+fn period_ms<W: HardwareWatchdog>(_: &W) -> u32 {
+    W::PERIOD_MS
 }
 
 /// Brings about the failure a `TestFault` request asked for (test builds only).

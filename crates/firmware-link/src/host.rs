@@ -517,7 +517,7 @@ impl Machine {
     }
 
     /// The QEMU arguments that select it (`-cpu` only where the machine has a choice).
-    fn args(self) -> &'static [&'static str] {
+    pub fn args(self) -> &'static [&'static str] {
         match self {
             Machine::Mps2An386 => &["-machine", "mps2-an386", "-cpu", "cortex-m4"],
             Machine::Netduinoplus2 => &["-machine", "netduinoplus2"],

@@ -1,6 +1,7 @@
 //! Board layer: what the firmware needs from a board (a byte UART, a millisecond clock, actuator
 //! outputs, a hardware watchdog, a fatal stop). A new board is a new module implementing these
-//! traits and the module-level functions `safe_outputs`, `outputs` and `fatal`.
+//! traits and the module-level function `fatal` (on top of [`shared::fatal`]); what boards do
+//! alike (the millisecond clock, outputs in RAM, the fault report) is in [`shared`].
 
 //!
 //! The board is chosen by one cargo feature (`board-mps2-an386`, the default, or
@@ -23,6 +24,8 @@ pub use mps2_an386 as bsp;
 pub mod stm32f4;
 #[cfg(all(feature = "board-stm32f4", not(feature = "board-mps2-an386")))]
 pub use stm32f4 as bsp;
+
+pub mod shared;
 
 pub use firmware_link::device::Port;
 

@@ -14,13 +14,12 @@
 //! when it reaches zero again with the interrupt still set. QEMU 7.2 models both.
 #![allow(unsafe_code)]
 
+use super::shared::{self, RamActuators, SysTickClock};
 use core::ptr::{read_volatile, write_volatile};
-use core::sync::atomic::{AtomicBool, AtomicU32, Ordering};
 use cortex_m::interrupt::InterruptNumber;
-use cortex_m::peripheral::{syst::SystClkSource, DCB, NVIC};
+use cortex_m::peripheral::{syst::SystClkSource, NVIC};
 use cortex_m_rt::exception;
-use firmware_link::frame::{self, Frame, MAX_FRAME};
-use firmware_link::wire::{Fault, Response};
+use firmware_link::wire::Fault;
 
 /// Board name reported in `Hello`.
 pub const NAME: &str = "qemu-mps2-an386";
@@ -31,12 +30,48 @@ const CORE_HZ: u32 = 25_000_000;
 /// about 1 Mbaud (see the README).
 const BAUD: u32 = 115_200;
 
-const UART0: usize = 0x4000_4000;
-const DATA: usize = 0x00;
-const STATE: usize = 0x04;
-const CTRL: usize = 0x08;
-const INTCLEAR: usize = 0x0C;
-const BAUDDIV: usize = 0x10;
+/// A register of CMSDK UART0 (at 0x4000_4000), by its offset.
+#[derive(Clone, Copy)]
+#[repr(usize)]
+enum Uart0 {
+    Data = 0x00,
+    State = 0x04,
+    Ctrl = 0x08,
+    IntClear = 0x0C,
+    BaudDiv = 0x10,
+}
+
+/// A register of the CMSDK watchdog (at 0x4000_8000), by its offset.
+#[derive(Clone, Copy)]
+#[repr(usize)]
+enum Wdog {
+    Load = 0x00,
+    Control = 0x08,
+    IntClr = 0x0C,
+    Lock = 0xC00,
+}
+
+impl Uart0 {
+    const BASE: usize = 0x4000_4000;
+
+    fn read(self) -> u32 {
+        read_reg(Self::BASE + self as usize)
+    }
+
+    fn write(self, value: u32) {
+        write_reg(Self::BASE + self as usize, value)
+    }
+}
+
+impl Wdog {
+    const BASE: usize = 0x4000_8000;
+
+    fn write(self, value: u32) {
+        write_reg(Self::BASE + self as usize, value)
+    }
+}
+
+// UART STATE and CTRL bits, INTCLEAR's receive bit.
 const STATE_TX_FULL: u32 = 1 << 0;
 const STATE_RX_FULL: u32 = 1 << 1;
 const STATE_RX_OVERRUN: u32 = 1 << 3;
@@ -45,12 +80,7 @@ const CTRL_TX_EN: u32 = 1 << 0;
 const CTRL_RX_EN: u32 = 1 << 1;
 const CTRL_RX_INT_EN: u32 = 1 << 3;
 const INT_RX: u32 = 1 << 1;
-
-const WDOG: usize = 0x4000_8000;
-const WDOG_LOAD: usize = 0x00;
-const WDOG_CONTROL: usize = 0x08;
-const WDOG_INTCLR: usize = 0x0C;
-const WDOG_LOCK: usize = 0xC00;
+// Watchdog unlock key and CONTROL bits.
 const WDOG_UNLOCK_KEY: u32 = 0x1ACC_E551;
 const WDOG_INTEN: u32 = 1 << 0;
 const WDOG_RESEN: u32 = 1 << 1;
@@ -58,11 +88,6 @@ const WDOG_RESEN: u32 = 1 << 1;
 /// Polls of a full transmitter before the fatal path gives up on its report (a stuck UART must
 /// not keep the core from halting): far more than one byte time at any rate.
 const FATAL_TX_SPINS: u32 = 100_000;
-
-static TAKEN: AtomicBool = AtomicBool::new(false);
-static MILLIS: AtomicU32 = AtomicU32::new(0);
-/// The actuator outputs as f32 bits: the emulated board's output registers.
-static OUTPUTS: [AtomicU32; 2] = [AtomicU32::new(0), AtomicU32::new(0)];
 
 #[derive(Clone, Copy)]
 struct Irq(u16);
@@ -74,15 +99,15 @@ unsafe impl InterruptNumber for Irq {
 }
 const UART0_RX_IRQ: Irq = Irq(0);
 
-fn read_reg(base: usize, offset: usize) -> u32 {
-    // SAFETY: callers pass UART0 or WDOG, whose registers exist at these addresses on
-    // mps2-an386; 32-bit aligned MMIO.
-    unsafe { read_volatile((base + offset) as *const u32) }
+fn read_reg(addr: usize) -> u32 {
+    // SAFETY: callers pass a register of UART0 or the watchdog ([`Uart0`], [`Wdog`]), which
+    // exist at these addresses on mps2-an386; 32-bit aligned MMIO.
+    unsafe { read_volatile(addr as *const u32) }
 }
 
-fn write_reg(base: usize, offset: usize, value: u32) {
+fn write_reg(addr: usize, value: u32) {
     // SAFETY: as in `read_reg`.
-    unsafe { write_volatile((base + offset) as *mut u32, value) }
+    unsafe { write_volatile(addr as *mut u32, value) }
 }
 
 /// CMSDK UART0.
@@ -92,15 +117,15 @@ pub struct CmsdkUart {
 
 impl super::Port for CmsdkUart {
     fn read(&mut self) -> Option<u8> {
-        let state = read_reg(UART0, STATE);
+        let state = Uart0::State.read();
         if state & STATE_OVERRUNS != 0 {
             if state & STATE_RX_OVERRUN != 0 {
                 self.overruns = self.overruns.wrapping_add(1);
             }
-            write_reg(UART0, STATE, STATE_OVERRUNS);
+            Uart0::State.write(STATE_OVERRUNS);
         }
         if state & STATE_RX_FULL != 0 {
-            Some(read_reg(UART0, DATA) as u8)
+            Some(Uart0::Data.read() as u8)
         } else {
             None
         }
@@ -108,8 +133,8 @@ impl super::Port for CmsdkUart {
 
     fn write_all(&mut self, bytes: &[u8]) {
         for &b in bytes {
-            while read_reg(UART0, STATE) & STATE_TX_FULL != 0 {}
-            write_reg(UART0, DATA, u32::from(b));
+            while Uart0::State.read() & STATE_TX_FULL != 0 {}
+            Uart0::Data.write(u32::from(b));
         }
     }
 }
@@ -120,45 +145,6 @@ impl super::Uart for CmsdkUart {
     }
 }
 
-/// SysTick-driven millisecond counter.
-pub struct SysTickClock {
-    _private: (),
-}
-
-impl super::Clock for SysTickClock {
-    fn now_ms(&self) -> u32 {
-        MILLIS.load(Ordering::Relaxed)
-    }
-}
-
-/// The outputs, held in [`OUTPUTS`].
-pub struct RamActuators {
-    _private: (),
-}
-
-impl super::Actuators for RamActuators {
-    fn apply(&mut self, output: [f32; 2]) {
-        for (reg, o) in OUTPUTS.iter().zip(output) {
-            reg.store(o.to_bits(), Ordering::Relaxed);
-        }
-    }
-}
-
-/// Drives every output to its safe state (zero); callable from any handler.
-pub fn safe_outputs() {
-    for reg in &OUTPUTS {
-        reg.store(0, Ordering::Relaxed);
-    }
-}
-
-/// The outputs the actuators hold.
-pub fn outputs() -> [f32; 2] {
-    [
-        f32::from_bits(OUTPUTS[0].load(Ordering::Relaxed)),
-        f32::from_bits(OUTPUTS[1].load(Ordering::Relaxed)),
-    ]
-}
-
 /// The CMSDK watchdog.
 pub struct CmsdkWatchdog {
     _private: (),
@@ -166,9 +152,9 @@ pub struct CmsdkWatchdog {
 
 impl CmsdkWatchdog {
     fn unlocked(f: impl FnOnce()) {
-        write_reg(WDOG, WDOG_LOCK, WDOG_UNLOCK_KEY);
+        Wdog::Lock.write(WDOG_UNLOCK_KEY);
         f();
-        write_reg(WDOG, WDOG_LOCK, 0);
+        Wdog::Lock.write(0);
     }
 }
 
@@ -180,13 +166,13 @@ impl super::HardwareWatchdog for CmsdkWatchdog {
 
     fn start(&mut self) {
         Self::unlocked(|| {
-            write_reg(WDOG, WDOG_LOAD, CORE_HZ / 1000 * Self::PERIOD_MS);
-            write_reg(WDOG, WDOG_CONTROL, WDOG_INTEN | WDOG_RESEN);
+            Wdog::Load.write(CORE_HZ / 1000 * Self::PERIOD_MS);
+            Wdog::Control.write(WDOG_INTEN | WDOG_RESEN);
         });
     }
 
     fn feed(&mut self) {
-        Self::unlocked(|| write_reg(WDOG, WDOG_INTCLR, 1));
+        Self::unlocked(|| Wdog::IntClr.write(1));
     }
 }
 
@@ -206,14 +192,14 @@ impl Board {
     /// Initialises UART0 (RX interrupt on, to wake `wait`) and a 1 kHz SysTick, outputs zero.
     /// Returns `None` when called twice.
     pub fn take() -> Option<Board> {
-        if TAKEN.swap(true, Ordering::AcqRel) {
+        if !shared::first_take() {
             return None;
         }
-        safe_outputs();
+        shared::safe_outputs();
         let mut cp = cortex_m::Peripherals::take()?;
-        write_reg(UART0, CTRL, 0);
-        write_reg(UART0, BAUDDIV, CORE_HZ / BAUD);
-        write_reg(UART0, CTRL, CTRL_TX_EN | CTRL_RX_EN | CTRL_RX_INT_EN);
+        Uart0::Ctrl.write(0);
+        Uart0::BaudDiv.write(CORE_HZ / BAUD);
+        Uart0::Ctrl.write(CTRL_TX_EN | CTRL_RX_EN | CTRL_RX_INT_EN);
         cp.SYST.set_clock_source(SystClkSource::Core);
         cp.SYST.set_reload(CORE_HZ / 1000 - 1);
         cp.SYST.clear_current();
@@ -223,8 +209,8 @@ impl Board {
         unsafe { NVIC::unmask(UART0_RX_IRQ) };
         Some(Board {
             uart: CmsdkUart { overruns: 0 },
-            clock: SysTickClock { _private: () },
-            actuators: RamActuators { _private: () },
+            clock: SysTickClock::new(),
+            actuators: RamActuators::new(),
             watchdog: CmsdkWatchdog { _private: () },
         })
     }
@@ -233,7 +219,7 @@ impl Board {
     /// masked between the check and `wfi`, so a byte arriving in between still wakes it.
     pub fn wait(&self) {
         cortex_m::interrupt::disable();
-        if read_reg(UART0, STATE) & STATE_RX_FULL == 0 {
+        if Uart0::State.read() & STATE_RX_FULL == 0 {
             cortex_m::asm::wfi();
         }
         // SAFETY: re-enables what `disable` masked; no critical section is open here.
@@ -241,37 +227,15 @@ impl Board {
     }
 }
 
-/// The end of every fault path: outputs to their safe state first, then a [`Response::Halted`]
-/// report with the outputs read back, then a halt. With a debugger attached (C_DEBUGEN in
-/// DHCSR) it ends the session through semihosting; without one a semihosting call would itself
-/// fault, so it waits with interrupts masked until the hardware watchdog, no longer fed,
-/// resets the chip (outputs zero from reset on).
+/// The end of every fault path ([`shared::fatal`]), the report through UART0.
 pub fn fatal(why: Fault) -> ! {
-    cortex_m::interrupt::disable();
-    safe_outputs();
-    let report = Frame {
-        seq: 0,
-        body: Response::Halted {
-            why,
-            outputs: outputs(),
-        },
-    };
-    let mut buf = [0u8; MAX_FRAME];
-    if let Ok(bytes) = frame::encode(&report, &mut buf) {
-        for &b in bytes {
-            let mut spins = 0;
-            while read_reg(UART0, STATE) & STATE_TX_FULL != 0 && spins < FATAL_TX_SPINS {
-                spins += 1;
-            }
-            write_reg(UART0, DATA, u32::from(b));
+    shared::fatal(why, |b| {
+        let mut spins = 0;
+        while Uart0::State.read() & STATE_TX_FULL != 0 && spins < FATAL_TX_SPINS {
+            spins += 1;
         }
-    }
-    if DCB::is_debugger_attached() {
-        cortex_m_semihosting::debug::exit(cortex_m_semihosting::debug::EXIT_FAILURE);
-    }
-    loop {
-        cortex_m::asm::wfi();
-    }
+        Uart0::Data.write(u32::from(b));
+    })
 }
 
 /// Number of external interrupts of the machine (QEMU's `mps2-an386`: 32).
@@ -289,12 +253,12 @@ static __INTERRUPTS: [unsafe extern "C" fn(); IRQS] = [DefaultHandler; IRQS];
 
 #[exception]
 fn SysTick() {
-    MILLIS.fetch_add(1, Ordering::Relaxed);
+    shared::tick();
 }
 
 #[exception]
 unsafe fn DefaultHandler(_irqn: i16) {
-    write_reg(UART0, INTCLEAR, INT_RX);
+    Uart0::IntClear.write(INT_RX);
 }
 
 /// The hardware watchdog's first expiry: the main loop has stopped.

@@ -10,11 +10,10 @@
 //! STM32F4), and every wait on the real chip is bounded, falling back to the HSI.
 #![allow(unsafe_code)]
 
-use core::sync::atomic::{AtomicBool, AtomicU32, Ordering};
-use cortex_m::peripheral::{syst::SystClkSource, DCB, NVIC};
+use super::shared::{self, RamActuators, SysTickClock};
+use cortex_m::peripheral::{syst::SystClkSource, NVIC};
 use cortex_m_rt::exception;
-use firmware_link::frame::{self, Frame, MAX_FRAME};
-use firmware_link::wire::{Fault, Response};
+use firmware_link::wire::Fault;
 use stm32f4::stm32f405 as pac;
 use stm32f4::stm32f405::interrupt;
 
@@ -36,11 +35,6 @@ const READY_SPINS: u32 = 100_000;
 const FATAL_TX_SPINS: u32 = 100_000;
 /// IWDG: LSI (about 32 kHz, RM0090 5.2.5) divided by 32 gives about 1 kHz counts.
 const IWDG_COUNTS_PER_MS: u32 = 1;
-
-static TAKEN: AtomicBool = AtomicBool::new(false);
-static MILLIS: AtomicU32 = AtomicU32::new(0);
-/// The actuator outputs as f32 bits.
-static OUTPUTS: [AtomicU32; 2] = [AtomicU32::new(0), AtomicU32::new(0)];
 
 fn usart1() -> &'static pac::usart1::RegisterBlock {
     // SAFETY: a fixed MMIO block; every register access is a volatile read or write, and the
@@ -87,45 +81,6 @@ impl super::Uart for Usart1 {
     fn take_overruns(&mut self) -> u32 {
         core::mem::replace(&mut self.overruns, 0)
     }
-}
-
-/// SysTick-driven millisecond counter.
-pub struct SysTickClock {
-    _private: (),
-}
-
-impl super::Clock for SysTickClock {
-    fn now_ms(&self) -> u32 {
-        MILLIS.load(Ordering::Relaxed)
-    }
-}
-
-/// The outputs, held in [`OUTPUTS`].
-pub struct RamActuators {
-    _private: (),
-}
-
-impl super::Actuators for RamActuators {
-    fn apply(&mut self, output: [f32; 2]) {
-        for (reg, o) in OUTPUTS.iter().zip(output) {
-            reg.store(o.to_bits(), Ordering::Relaxed);
-        }
-    }
-}
-
-/// Drives every output to its safe state (zero); callable from any handler.
-pub fn safe_outputs() {
-    for reg in &OUTPUTS {
-        reg.store(0, Ordering::Relaxed);
-    }
-}
-
-/// The outputs the actuators hold.
-pub fn outputs() -> [f32; 2] {
-    [
-        f32::from_bits(OUTPUTS[0].load(Ordering::Relaxed)),
-        f32::from_bits(OUTPUTS[1].load(Ordering::Relaxed)),
-    ]
 }
 
 /// The independent watchdog: clocked by the LSI, it resets the chip on expiry. It has no early
@@ -221,10 +176,10 @@ impl Board {
     /// Sets the clocks (real chip only), USART1 on PA9/PA10 at [`BAUD`], a 1 kHz SysTick,
     /// outputs zero. Returns `None` when called twice.
     pub fn take() -> Option<Board> {
-        if TAKEN.swap(true, Ordering::AcqRel) {
+        if !shared::first_take() {
             return None;
         }
-        safe_outputs();
+        shared::safe_outputs();
         let mut cp = cortex_m::Peripherals::take()?;
         let dp = pac::Peripherals::take()?;
         let core_hz = clocks(&dp.RCC, &dp.FLASH);
@@ -255,8 +210,8 @@ impl Board {
         cp.SYST.enable_counter();
         Some(Board {
             uart: Usart1 { overruns: 0 },
-            clock: SysTickClock { _private: () },
-            actuators: RamActuators { _private: () },
+            clock: SysTickClock::new(),
+            actuators: RamActuators::new(),
             watchdog: Iwdg { _private: () },
         })
     }
@@ -284,42 +239,22 @@ impl Board {
     }
 }
 
-/// The end of every fault path: outputs to their safe state first, then a [`Response::Halted`]
-/// report with the outputs read back, then a halt. With a debugger attached it ends the
-/// session through semihosting; without one it waits with interrupts masked until the IWDG,
-/// no longer fed, resets the chip.
+/// The end of every fault path ([`shared::fatal`]), the report through USART1; the halt
+/// lasts until the IWDG, no longer fed, resets the chip.
 pub fn fatal(why: Fault) -> ! {
-    cortex_m::interrupt::disable();
-    safe_outputs();
-    let report = Frame {
-        seq: 0,
-        body: Response::Halted {
-            why,
-            outputs: outputs(),
-        },
-    };
-    let mut buf = [0u8; MAX_FRAME];
     let u = usart1();
-    if let Ok(bytes) = frame::encode(&report, &mut buf) {
-        for &b in bytes {
-            let mut spins = 0;
-            while u.sr.read().txe().bit_is_clear() && spins < FATAL_TX_SPINS {
-                spins += 1;
-            }
-            u.dr.write(|w| w.dr().bits(u16::from(b)));
+    shared::fatal(why, |b| {
+        let mut spins = 0;
+        while u.sr.read().txe().bit_is_clear() && spins < FATAL_TX_SPINS {
+            spins += 1;
         }
-    }
-    if DCB::is_debugger_attached() {
-        cortex_m_semihosting::debug::exit(cortex_m_semihosting::debug::EXIT_FAILURE);
-    }
-    loop {
-        cortex_m::asm::wfi();
-    }
+        u.dr.write(|w| w.dr().bits(u16::from(b)));
+    })
 }
 
 #[exception]
 fn SysTick() {
-    MILLIS.fetch_add(1, Ordering::Relaxed);
+    shared::tick();
 }
 
 #[interrupt]
