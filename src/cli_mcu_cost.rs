@@ -360,7 +360,7 @@ struct Recording {
 }
 
 impl Recording {
-    /// The [`RECORDED_STEPS`] samples around the first contact (half before, half from it on).
+    /// The [`RECORDED_STEPS`] samples around the first contact (up to half of them before it).
     fn window(&self) -> Result<&[Sample], String> {
         let k0 = self
             .contact

@@ -107,14 +107,27 @@ pub fn parse_disassembly(text: &str) -> Disassembly {
     d
 }
 
-/// A demangled name without its trailing `::h<hash>`.
+/// A demangled name without its trailing `::h<hash>`, and with the escapes of the legacy
+/// mangling that `llvm-objdump -C` leaves in generic paths (`$LT$`, `$GT$`, ...) undone.
 fn short_name(name: &str) -> String {
-    match name.rsplit_once("::h") {
+    let name = match name.rsplit_once("::h") {
         Some((head, hash)) if hash.len() == 16 && hash.bytes().all(|b| b.is_ascii_hexdigit()) => {
-            head.to_string()
+            head
         }
-        _ => name.to_string(),
-    }
+        _ => name,
+    };
+    [
+        ("$LT$", "<"),
+        ("$GT$", ">"),
+        ("$C$", ","),
+        ("$u20$", " "),
+        ("$u7b$", "{"),
+        ("$u7d$", "}"),
+        ("$RF$", "&"),
+        ("..", "::"),
+    ]
+    .iter()
+    .fold(name.to_string(), |n, (from, to)| n.replace(from, to))
 }
 
 /// Disassembles `elf`.
@@ -430,7 +443,7 @@ mod tests {
      400: b580         \tpush\t{r7, lr}
      402: f000 f803    \tbl\t0x40c <g>
      406: bd80         \tpop\t{r7, pc}
-0000040c <_ZN4core3fmt1g17h0123456789abcdefE>:
+0000040c <core::fmt::Renderer$LT$R$GT$::g::h0123456789abcdef>:
      40c: ee80 0a01    \tvdiv.f32\ts0, s0, s2
      410: 4770         \tbx\tlr
 ";
@@ -438,7 +451,7 @@ mod tests {
     #[test]
     fn the_listing_gives_lengths_and_functions() {
         let d = parse_disassembly(LISTING);
-        assert_eq!(d.functions, ["f", "core::fmt::g"]);
+        assert_eq!(d.functions, ["f", "core::fmt::Renderer<R>::g"]);
         assert_eq!(d.insns[&0x402].size, 4);
         assert_eq!(d.insns[&0x400].size, 2);
         assert_eq!(d.insns[&0x40c].mnemonic, "vdiv.f32");

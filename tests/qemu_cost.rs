@@ -43,6 +43,35 @@ fn qemu_cost_calibration_loop_counts_within_one_percent() {
     }
 }
 
+/// Two independent counts of the same instructions agree within 1 %: QEMU's instruction
+/// counter read through SysTick and the calibration loop, and the execution trace (one log
+/// line per instruction executed, cut at the cost build's marks). The trace's cycle bound is
+/// at least one cycle per instruction plus 13 more per VDIV.F32 and VSQRT.F32 (14 cycles
+/// each, Cortex-M4 TRM table 7-1).
+#[test]
+fn qemu_cost_trace_counts_what_the_instruction_counter_counts() {
+    let _guard = qemu_common::lock();
+    for machine in Machine::ALL {
+        let r = cli_mcu_cost::measure_traced(machine).unwrap_or_else(|e| qemu_common::missing(e));
+        assert_eq!(r.runs.len(), 8, "{:?}", r.runs);
+        for run in &r.runs {
+            let t = run.traced.as_ref().expect("every run traced");
+            let err = (t.instructions - run.instructions).abs() / run.instructions;
+            assert!(
+                err < 0.01,
+                "{} {} {}: trace {} vs counter {} instructions per step",
+                machine.name(),
+                run.device,
+                run.method,
+                t.instructions,
+                run.instructions
+            );
+            let floor = t.instructions + 13.0 * (t.divides + t.square_roots);
+            assert!(t.cycles >= floor, "{run:?}");
+        }
+    }
+}
+
 /// Instruction counts do not depend on the host's load: two runs print the same table.
 #[test]
 fn qemu_cost_table_is_identical_on_two_runs() {
@@ -50,7 +79,7 @@ fn qemu_cost_table_is_identical_on_two_runs() {
     let once = || {
         let reports: Vec<_> = Machine::ALL
             .into_iter()
-            .map(|m| cli_mcu_cost::measure(m).unwrap_or_else(|e| qemu_common::missing(e)))
+            .map(|m| cli_mcu_cost::measure_traced(m).unwrap_or_else(|e| qemu_common::missing(e)))
             .collect();
         cli_mcu_cost::table(&reports)
     };

@@ -34,6 +34,7 @@ pub mod passivity;
 pub mod renderer;
 pub mod sample;
 pub mod tdpa;
+pub mod trig;
 pub mod two_link;
 pub mod velocity;
 pub mod wall;
