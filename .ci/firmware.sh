@@ -13,9 +13,11 @@ cd "$ROOT/firmware"
 # for it in firmware/target. A CARGO_TARGET_DIR set for the workspace must not move it.
 fw_cargo() { env -u CARGO_TARGET_DIR cargo "$@"; }
 
-# Flash budget of the release image, bytes (.vector_table + .text + .rodata + .data). The goal
-# of issue 10 is 16 KiB; the image does not meet it yet (see firmware/README.md, "Size").
-FLASH_LIMIT=28672
+# Flash budget of each board's release image, bytes (.vector_table + .text + .rodata + .data),
+# less than 1 KiB above what it takes. The goal is 16 KiB, which the image does not meet yet
+# (firmware/README.md, "Size", says where each KiB goes).
+FLASH_LIMIT_MPS2=25600
+FLASH_LIMIT_STM32F4=26112
 
 rustup target add thumbv7em-none-eabihf
 rustup component add llvm-tools rustfmt clippy
@@ -41,7 +43,7 @@ BIN="$SYSROOT/lib/rustlib/$HOST/bin"
 
 # Sizes, largest symbols and the panic-branch and flash checks of one board's release ELF.
 check_board() {
-  local name=$1 ELF=$2
+  local name=$1 ELF=$2 FLASH_LIMIT=$3
   section() { "$BIN/llvm-size" -A "$ELF" | awk -v s="$1" '$1 == s { print $2 }'; }
   local FLASH=$(( $(section .vector_table) + $(section .text) + $(section .rodata) + $(section .data) ))
   local RAM=$(( $(section .data) + $(section .bss) + $(section .uninit) ))
@@ -72,11 +74,13 @@ check_board() {
     exit 1
   fi
 }
-check_board qemu-mps2-an386 target/thumbv7em-none-eabihf/release/wtdr-firmware
-check_board stm32f405 target/stm32f4/thumbv7em-none-eabihf/release/wtdr-firmware
+check_board qemu-mps2-an386 target/thumbv7em-none-eabihf/release/wtdr-firmware "$FLASH_LIMIT_MPS2"
+check_board stm32f405 target/stm32f4/thumbv7em-none-eabihf/release/wtdr-firmware "$FLASH_LIMIT_STM32F4"
 
-echo "== instructions per control step (QEMU -icount shift=0, both boards)"
+echo "== cycles per control step (QEMU -icount shift=0 and an execution trace, both boards)"
 (cd "$ROOT" && cargo run --quiet -- mcu-cost)
+echo "== where the instructions of the WTDR step go (execution trace)"
+(cd "$ROOT" && cargo run --quiet -- mcu-cost --profile --top 6)
 
 echo "== stack high-water mark (paint and scan on QEMU)"
 cd "$ROOT"

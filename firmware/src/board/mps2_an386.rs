@@ -30,44 +30,32 @@ const CORE_HZ: u32 = 25_000_000;
 /// about 1 Mbaud (see the README).
 const BAUD: u32 = 115_200;
 
-/// A register of CMSDK UART0 (at 0x4000_4000), by its offset.
+/// The registers used, by address: CMSDK UART0 at 0x4000_4000, the CMSDK watchdog at
+/// 0x4000_8000 (offsets as in the module documentation).
 #[derive(Clone, Copy)]
 #[repr(usize)]
-enum Uart0 {
-    Data = 0x00,
-    State = 0x04,
-    Ctrl = 0x08,
-    IntClear = 0x0C,
-    BaudDiv = 0x10,
+enum Reg {
+    UartData = 0x4000_4000,
+    UartState = 0x4000_4004,
+    UartCtrl = 0x4000_4008,
+    UartIntClear = 0x4000_400C,
+    UartBaudDiv = 0x4000_4010,
+    WdogLoad = 0x4000_8000,
+    WdogControl = 0x4000_8008,
+    WdogIntClr = 0x4000_800C,
+    WdogLock = 0x4000_8C00,
 }
 
-/// A register of the CMSDK watchdog (at 0x4000_8000), by its offset.
-#[derive(Clone, Copy)]
-#[repr(usize)]
-enum Wdog {
-    Load = 0x00,
-    Control = 0x08,
-    IntClr = 0x0C,
-    Lock = 0xC00,
-}
-
-impl Uart0 {
-    const BASE: usize = 0x4000_4000;
-
+impl Reg {
     fn read(self) -> u32 {
-        read_reg(Self::BASE + self as usize)
+        // SAFETY: every `Reg` is a register of UART0 or the watchdog, which exist at these
+        // addresses on mps2-an386; 32-bit aligned MMIO.
+        unsafe { read_volatile(self as usize as *const u32) }
     }
 
     fn write(self, value: u32) {
-        write_reg(Self::BASE + self as usize, value)
-    }
-}
-
-impl Wdog {
-    const BASE: usize = 0x4000_8000;
-
-    fn write(self, value: u32) {
-        write_reg(Self::BASE + self as usize, value)
+        // SAFETY: as in `read`.
+        unsafe { write_volatile(self as usize as *mut u32, value) }
     }
 }
 
@@ -99,17 +87,6 @@ unsafe impl InterruptNumber for Irq {
 }
 const UART0_RX_IRQ: Irq = Irq(0);
 
-fn read_reg(addr: usize) -> u32 {
-    // SAFETY: callers pass a register of UART0 or the watchdog ([`Uart0`], [`Wdog`]), which
-    // exist at these addresses on mps2-an386; 32-bit aligned MMIO.
-    unsafe { read_volatile(addr as *const u32) }
-}
-
-fn write_reg(addr: usize, value: u32) {
-    // SAFETY: as in `read_reg`.
-    unsafe { write_volatile(addr as *mut u32, value) }
-}
-
 /// CMSDK UART0.
 pub struct CmsdkUart {
     overruns: u32,
@@ -117,15 +94,15 @@ pub struct CmsdkUart {
 
 impl super::Port for CmsdkUart {
     fn read(&mut self) -> Option<u8> {
-        let state = Uart0::State.read();
+        let state = Reg::UartState.read();
         if state & STATE_OVERRUNS != 0 {
             if state & STATE_RX_OVERRUN != 0 {
                 self.overruns = self.overruns.wrapping_add(1);
             }
-            Uart0::State.write(STATE_OVERRUNS);
+            Reg::UartState.write(STATE_OVERRUNS);
         }
         if state & STATE_RX_FULL != 0 {
-            Some(Uart0::Data.read() as u8)
+            Some(Reg::UartData.read() as u8)
         } else {
             None
         }
@@ -133,8 +110,8 @@ impl super::Port for CmsdkUart {
 
     fn write_all(&mut self, bytes: &[u8]) {
         for &b in bytes {
-            while Uart0::State.read() & STATE_TX_FULL != 0 {}
-            Uart0::Data.write(u32::from(b));
+            while Reg::UartState.read() & STATE_TX_FULL != 0 {}
+            Reg::UartData.write(u32::from(b));
         }
     }
 }
@@ -152,9 +129,9 @@ pub struct CmsdkWatchdog {
 
 impl CmsdkWatchdog {
     fn unlocked(f: impl FnOnce()) {
-        Wdog::Lock.write(WDOG_UNLOCK_KEY);
+        Reg::WdogLock.write(WDOG_UNLOCK_KEY);
         f();
-        Wdog::Lock.write(0);
+        Reg::WdogLock.write(0);
     }
 }
 
@@ -166,13 +143,13 @@ impl super::HardwareWatchdog for CmsdkWatchdog {
 
     fn start(&mut self) {
         Self::unlocked(|| {
-            Wdog::Load.write(CORE_HZ / 1000 * Self::PERIOD_MS);
-            Wdog::Control.write(WDOG_INTEN | WDOG_RESEN);
+            Reg::WdogLoad.write(CORE_HZ / 1000 * Self::PERIOD_MS);
+            Reg::WdogControl.write(WDOG_INTEN | WDOG_RESEN);
         });
     }
 
     fn feed(&mut self) {
-        Self::unlocked(|| Wdog::IntClr.write(1));
+        Self::unlocked(|| Reg::WdogIntClr.write(1));
     }
 }
 
@@ -197,9 +174,9 @@ impl Board {
         }
         shared::safe_outputs();
         let mut cp = cortex_m::Peripherals::take()?;
-        Uart0::Ctrl.write(0);
-        Uart0::BaudDiv.write(CORE_HZ / BAUD);
-        Uart0::Ctrl.write(CTRL_TX_EN | CTRL_RX_EN | CTRL_RX_INT_EN);
+        Reg::UartCtrl.write(0);
+        Reg::UartBaudDiv.write(CORE_HZ / BAUD);
+        Reg::UartCtrl.write(CTRL_TX_EN | CTRL_RX_EN | CTRL_RX_INT_EN);
         cp.SYST.set_clock_source(SystClkSource::Core);
         cp.SYST.set_reload(CORE_HZ / 1000 - 1);
         cp.SYST.clear_current();
@@ -219,7 +196,7 @@ impl Board {
     /// masked between the check and `wfi`, so a byte arriving in between still wakes it.
     pub fn wait(&self) {
         cortex_m::interrupt::disable();
-        if Uart0::State.read() & STATE_RX_FULL == 0 {
+        if Reg::UartState.read() & STATE_RX_FULL == 0 {
             cortex_m::asm::wfi();
         }
         // SAFETY: re-enables what `disable` masked; no critical section is open here.
@@ -231,10 +208,10 @@ impl Board {
 pub fn fatal(why: Fault) -> ! {
     shared::fatal(why, |b| {
         let mut spins = 0;
-        while Uart0::State.read() & STATE_TX_FULL != 0 && spins < FATAL_TX_SPINS {
+        while Reg::UartState.read() & STATE_TX_FULL != 0 && spins < FATAL_TX_SPINS {
             spins += 1;
         }
-        Uart0::Data.write(u32::from(b));
+        Reg::UartData.write(u32::from(b));
     })
 }
 
@@ -258,7 +235,7 @@ fn SysTick() {
 
 #[exception]
 unsafe fn DefaultHandler(_irqn: i16) {
-    Uart0::IntClear.write(INT_RX);
+    Reg::UartIntClear.write(INT_RX);
 }
 
 /// The hardware watchdog's first expiry: the main loop has stopped.
