@@ -168,7 +168,7 @@ pub fn cycles(insn: &Insn, taken: bool) -> u32 {
         "vdiv" | "vsqrt" => 14,
         "vmla" | "vmls" | "vnmla" | "vnmls" | "vfma" | "vfms" | "vfnma" | "vfnms" => 3,
         "vldr" | "vstr" => 2,
-        "vmov" if ops.matches(|c| c == 'r').count() >= 2 && ops.contains(',') => {
+        "vmov" => {
             // `vmov r0, r1, d0` / `vmov s0, s1, r0, r1`: two core registers.
             let core = ops
                 .split(',')

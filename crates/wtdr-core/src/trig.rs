@@ -7,6 +7,10 @@
 //! return NaN there, which the controller answers with its safe state like any non-finite
 //! value. The arithmetic is `f64`, as in libm (software floating point on a Cortex-M4F).
 
+// The coefficients are written as in libm's source (more digits than an f64 holds; each rounds
+// to the same f64 as libm's).
+#![allow(clippy::excessive_precision)]
+
 use core::f64::consts::FRAC_PI_2;
 
 const S1_PIO2: f64 = FRAC_PI_2;
@@ -43,7 +47,8 @@ fn k_cosf(x: f64) -> f32 {
 /// `None` beyond.
 fn rem_pio2f(x: f32) -> Option<(i32, f64)> {
     const TOINT: f64 = 1.5 / f64::EPSILON;
-    const INV_PIO2: f64 = 6.36619772367581382433e-01;
+    // 53 bits of 2/π (libm's 0x3FE45F30_6DC9C883).
+    const INV_PIO2: f64 = core::f64::consts::FRAC_2_PI;
     const PIO2_1: f64 = 1.57079631090164184570e+00;
     const PIO2_1T: f64 = 1.58932547735281966916e-08;
     let x64 = x as f64;
@@ -91,7 +96,7 @@ pub fn sinf(x: f32) -> f32 {
         return k_sinf(if sign { x64 + S4_PIO2 } else { x64 - S4_PIO2 });
     }
     if ix >= 0x7f80_0000 {
-        return x - x;
+        return f32::NAN;
     }
     match rem_pio2f(x) {
         Some((n, y)) => match n & 3 {
@@ -135,7 +140,7 @@ pub fn cosf(x: f32) -> f32 {
         }
     }
     if ix >= 0x7f80_0000 {
-        return x - x;
+        return f32::NAN;
     }
     match rem_pio2f(x) {
         Some((n, y)) => match n & 3 {
@@ -159,7 +164,15 @@ mod tests {
         let limit = 0x4dc9_0fdbu32;
         (0..limit)
             .step_by(3001)
-            .chain([0, 0x3980_0000, 0x3f49_0fda, 0x4016_cbe3, 0x407b_53d1, 0x40e2_31d5, limit - 1])
+            .chain([
+                0,
+                0x3980_0000,
+                0x3f49_0fda,
+                0x4016_cbe3,
+                0x407b_53d1,
+                0x40e2_31d5,
+                limit - 1,
+            ])
             .flat_map(|b| [f32::from_bits(b), -f32::from_bits(b)])
             .chain([f32::INFINITY, f32::NEG_INFINITY, f32::NAN])
     }
