@@ -20,7 +20,7 @@ use device_sim::wall_follow::{self, WallFollowParams};
 use firmware_link::frame::Counters;
 use firmware_link::host::{Link, LinkError, Machine, Qemu};
 use firmware_link::pil;
-use firmware_link::wire::{ErrorCode, Fault, Request, Response, PROTOCOL_VERSION};
+use firmware_link::wire::{ErrorCode, Fault, Request, Response, PROTOCOL_VERSION, WATCHDOG_MAX_MS};
 use pil_plant::PilWall1d;
 use std::sync::MutexGuard;
 use std::time::{Duration, Instant};
@@ -49,6 +49,7 @@ fn identical_traces(machine: Machine, method: Wall1dMethod) {
     let (mut plant, controller_method, params) = PilWall1d::new(&scene).unwrap();
     link.set_params(controller_method, &params)
         .expect("paper parameters accepted");
+    link.set_watchdog(WATCHDOG_MAX_MS).unwrap(); // as in `wall_follow_identical`
     let before = link.counters();
     let steps = 2000; // 2 s at T = 1 ms
     let fw = pil::run(&mut plant, &mut link, f64::from(params.period), steps, true)
@@ -124,6 +125,9 @@ fn wall_follow_identical(machine: Machine, method: Method) {
     let (mut scene, controller_method, params) = pil_wall_follow::scene(&p).unwrap();
     link.set_params(controller_method, &params)
         .expect("the two-link device accepts the scene's parameters");
+    // These tests compare traces; the longest watchdog period keeps a host descheduled by a
+    // loaded machine from tripping it (its timing has tests of its own).
+    link.set_watchdog(WATCHDOG_MAX_MS).unwrap();
     let before = link.counters();
     assert_eq!(
         link.params().unwrap(),
