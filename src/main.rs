@@ -48,6 +48,12 @@ enum Command {
     /// Re-run the host's controller over a `pil --log` session log and compare every command
     /// bit for bit (exit 1 at the first that differs).
     Replay(cli_replay::ReplayArgs),
+    /// Shell completions: `wtdr completions bash > ~/.local/share/bash-completion/completions/wtdr`
+    /// (zsh: a file `_wtdr` on `$fpath`; fish: `~/.config/fish/completions/wtdr.fish`).
+    Completions {
+        /// The shell to write completions for.
+        shell: clap_complete::Shell,
+    },
     /// Instructions per control step on the MCU (QEMU -icount), every method, both boards.
     McuCost(cli_mcu_cost::McuCostArgs),
 }
@@ -91,6 +97,10 @@ fn main() -> ExitCode {
         Command::Pil(args) => cli_pil::run(&args, &given),
         Command::Link(args) => cli_link::run(&args),
         Command::McuCost(args) => cli_mcu_cost::run(&args),
+        Command::Completions { shell } => {
+            clap_complete::generate(shell, &mut Cli::command(), "wtdr", &mut std::io::stdout());
+            Ok(())
+        }
         Command::Replay(args) => match cli_replay::run(&args) {
             // A command that differs is the answer, not a failure to give one: status 1, as
             // `cmp` and `diff` say "different".
