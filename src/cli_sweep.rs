@@ -12,7 +12,7 @@ use std::path::PathBuf;
 use wtdr_report::reproduce::one_dof::maps::sweep_to_files;
 
 /// A swept parameter, as the CLI names it.
-#[derive(Clone, Copy, Debug, ValueEnum)]
+#[derive(Clone, Copy, Debug, PartialEq, Eq, ValueEnum)]
 pub enum ParamArg {
     /// b/(kT).
     Ratio,
@@ -164,6 +164,35 @@ pub fn run(a: &SweepArgs, given: &Given) -> Result<(), String> {
     } else {
         ParamArg::Damping
     });
+    if x == a.y {
+        return Err(format!(
+            "--x and --y both sweep {}: choose two different parameters",
+            x.param().name()
+        ));
+    }
+    for (axis, p) in [("--x", x), ("--y", a.y)] {
+        // b/(kT) is WTDR's wave impedance: no other method reads it, so every cell would be alike.
+        if p == ParamArg::Ratio && base.method != Wall1dMethod::Wtdr {
+            return Err(format!(
+                "{axis} ratio (b/(kT), WTDR's wave impedance) does nothing for --method {}: \
+                 sweep damping, mass, stiffness or period",
+                base.method.name()
+            ));
+        }
+    }
+    for (axis, p, range, scale) in [
+        ("--x", x, a.x_range, a.x_scale),
+        ("--y", a.y, a.y_range, a.y_scale),
+    ] {
+        let ax = self::axis(p, range, 1, scale);
+        if ax.log && !(ax.lo > 0.0 && ax.hi > 0.0) {
+            return Err(format!(
+                "{axis}-range {},{} is not positive at both ends, which a log-spaced axis needs: \
+                 add {axis}-scale lin",
+                ax.lo, ax.hi
+            ));
+        }
+    }
     for (axis, p) in [("--x", x), ("--y", a.y)] {
         let id = p.option_id();
         if given.has(id) {

@@ -19,7 +19,7 @@ use device_sim::wall1d::{Wall1dMethod, Wall1dParams};
 use device_sim::wall_follow::WallFollowParams;
 use firmware_link::host::{LinkError, Qemu};
 use firmware_link::pil;
-use firmware_link::wire::{Request, Response};
+use firmware_link::wire::{Request, Response, WATCHDOG_MAX_MS};
 use pil_plant::PilWall1d;
 use std::io::Write;
 use std::time::{Duration, Instant};
@@ -51,6 +51,8 @@ fn qemu_stack_high_water_mark_after_pil_runs_of_both_devices() {
         let (mut plant, controller_method, params) =
             PilWall1d::new(&Wall1dParams::paper(method)).unwrap();
         link.set_params(controller_method, &params).unwrap();
+        // The longest period: a host descheduled by a loaded machine must not end the run.
+        link.set_watchdog(WATCHDOG_MAX_MS).unwrap();
         pil::run(&mut plant, &mut link, f64::from(params.period), 500, true).unwrap();
     }
     for method in [Method::Wtdr, Method::Conventional] {
@@ -61,6 +63,8 @@ fn qemu_stack_high_water_mark_after_pil_runs_of_both_devices() {
         };
         let (mut scene, controller_method, params) = pil_wall_follow::scene(&p).unwrap();
         link.set_params(controller_method, &params).unwrap();
+        // The longest period: a host descheduled by a loaded machine must not end the run.
+        link.set_watchdog(WATCHDOG_MAX_MS).unwrap();
         pil_wall_follow::run(&mut scene, &mut link, p.duration).unwrap();
     }
     // Parameter checks that refuse (the band check of eq. (29), a NaN).
