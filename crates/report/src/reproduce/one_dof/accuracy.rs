@@ -5,6 +5,7 @@
 use crate::chart::{self, LabeledPoint, PointSeries, ScatterPanel};
 use crate::error::{chart_error, model_error, write_error, Error};
 use device_sim::accuracy::{impedance_error, params_at, steady_errors, step_costs_ns};
+use device_sim::table::Column;
 use device_sim::wall1d::{Wall1dMethod, Wall1dParams};
 use device_sim::Table;
 use std::path::Path;
@@ -170,6 +171,26 @@ fn accuracy_chart(path: &Path, pts: &[AccuracyPoint]) -> Result<(), Error> {
     .map_err(chart_error(path))
 }
 
+/// The points as a table, one row per method and rate: the method by name, then its
+/// measurements.
+pub fn accuracy_table(pts: &[AccuracyPoint]) -> Table {
+    let num = |f: &dyn Fn(&AccuracyPoint) -> f64| Column::Number(pts.iter().map(f).collect());
+    // No method name holds a comma and every column has one value per point: always valid.
+    Table::from_columns([
+        (
+            "method",
+            Column::Text(pts.iter().map(|p| p.method.name().to_string()).collect()),
+        ),
+        ("rate_hz", num(&|p| p.rate_hz)),
+        ("impedance_error", num(&|p| p.impedance_error)),
+        ("penetration_error", num(&|p| p.penetration_error)),
+        ("energy_injected", num(&|p| p.energy_injected)),
+        ("step_ns", num(&|p| p.step_ns)),
+        ("cost_us_per_s", num(&|p| p.cost_us_per_s())),
+    ])
+    .unwrap_or_default()
+}
+
 /// Measures every point, writes `accuracy_speed.csv` and `accuracy_speed.png` into `out`, and
 /// returns the points.
 pub fn reproduce(
@@ -179,33 +200,7 @@ pub fn reproduce(
 ) -> Result<Vec<AccuracyPoint>, Error> {
     let pts = chart_points(&RATES_HZ, impedance_freqs, timing_samples)
         .map_err(model_error("accuracy"))?;
-    let mut ta = Table::new(&[
-        "method_index",
-        "rate_hz",
-        "impedance_error",
-        "penetration_error",
-        "energy_injected",
-        "step_ns",
-        "cost_us_per_s",
-    ]);
-    for (i, p) in pts.iter().enumerate() {
-        let mi = Wall1dMethod::ALL
-            .iter()
-            .position(|&m| m == p.method)
-            .unwrap_or(0);
-        ta.push(
-            i as f64,
-            &[
-                mi as f64,
-                p.rate_hz,
-                p.impedance_error,
-                p.penetration_error,
-                p.energy_injected,
-                p.step_ns,
-                p.cost_us_per_s(),
-            ],
-        );
-    }
+    let ta = accuracy_table(&pts);
     let csv = out.join("accuracy_speed.csv");
     ta.write_csv_file(&csv).map_err(write_error(&csv))?;
     accuracy_chart(&out.join("accuracy_speed.png"), &pts)?;

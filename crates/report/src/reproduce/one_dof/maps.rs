@@ -7,6 +7,7 @@ use crate::error::{chart_error, model_error, write_error, Error};
 use crate::reproduce::{create_out_dir, Counter, Progress};
 use crate::summary::{num, write_summary};
 use device_sim::stability::{Grid, GridAxis, SweepParam, SweepResult};
+use device_sim::table::Column;
 use device_sim::wall1d::{Wall1dMethod, Wall1dParams};
 use device_sim::Table;
 use serde_json::json;
@@ -80,40 +81,29 @@ pub fn default_maps(cells: (usize, usize)) -> Vec<(&'static str, String, Grid)> 
     ]
 }
 
-/// Writes a sweep's grid as CSV (one row per cell).
+/// A sweep's grid as a table, one row per cell: its index `cell` (x outer, y inner), the two
+/// axis values, the verdicts and the growth statistics.
 pub fn sweep_table(r: &SweepResult) -> Table {
-    let mut t = Table::new(&[
-        r.grid.x.param.name(),
-        r.grid.y.param.name(),
-        "sim_stable",
-        "spectral_radius",
-        "amplitude_2",
-        "amplitude_4",
-        "generated_2",
-        "generated_4",
-        "min_energy",
-        "max_penetration",
-    ]);
-    let mut k = 0.0;
-    for c in r.cells.iter().flatten() {
-        t.push(
-            k,
-            &[
-                c.x,
-                c.y,
-                c.sim_stable as u8 as f64,
-                c.radius.unwrap_or(f64::NAN),
-                c.stats.amplitude_2,
-                c.stats.amplitude_4,
-                c.stats.generated_2,
-                c.stats.generated_4,
-                c.stats.min_energy,
-                c.stats.max_penetration,
-            ],
-        );
-        k += 1.0;
-    }
-    t
+    let cells: Vec<&device_sim::stability::Cell> = r.cells.iter().flatten().collect();
+    let num = |f: &dyn Fn(&device_sim::stability::Cell) -> f64| {
+        Column::Number(cells.iter().map(|c| f(c)).collect())
+    };
+    let index = Column::Number((0..cells.len()).map(|i| i as f64).collect());
+    let columns = [
+        ("cell", index),
+        (r.grid.x.param.name(), num(&|c| c.x)),
+        (r.grid.y.param.name(), num(&|c| c.y)),
+        ("sim_stable", num(&|c| c.sim_stable as u8 as f64)),
+        ("spectral_radius", num(&|c| c.radius.unwrap_or(f64::NAN))),
+        ("amplitude_2", num(&|c| c.stats.amplitude_2)),
+        ("amplitude_4", num(&|c| c.stats.amplitude_4)),
+        ("generated_2", num(&|c| c.stats.generated_2)),
+        ("generated_4", num(&|c| c.stats.generated_4)),
+        ("min_energy", num(&|c| c.stats.min_energy)),
+        ("max_penetration", num(&|c| c.stats.max_penetration)),
+    ];
+    // Every column is as long as `cells` and none holds text: the table is always valid.
+    Table::from_columns(columns).unwrap_or_default()
 }
 
 /// The passive band as `b/(kT)`: lower edge and upper edge (`None`: beyond the search).

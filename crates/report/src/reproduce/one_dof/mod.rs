@@ -275,12 +275,18 @@ pub fn reproduce(opts: &Options, progress: Progress<'_>) -> Result<(Value, Repor
         .iter()
         .map(|&w| bs.iter().map(|&b| q(b, k, period, w)).collect())
         .collect();
-    let mut t8 = Table::new(&["omega", "b", "q"]);
-    for (i, &w) in omegas.iter().enumerate() {
-        for (j, &b) in bs.iter().enumerate() {
-            t8.push((i * nb + j) as f64, &[w, b, z[i][j]]);
-        }
-    }
+    // One row per (omega, b) point, omega outer; its index is the column `point`.
+    let points = || (0..nw).flat_map(|i| (0..nb).map(move |j| (i, j)));
+    let column = |f: &dyn Fn(usize, usize) -> f64| {
+        device_sim::table::Column::Number(points().map(|(i, j)| f(i, j)).collect())
+    };
+    let t8 = Table::from_columns([
+        ("point", column(&|i, j| (i * nb + j) as f64)),
+        ("omega", column(&|i, _| omegas[i])),
+        ("b", column(&|_, j| bs[j])),
+        ("q", column(&|i, j| z[i][j])),
+    ])
+    .unwrap_or_default();
     csv(&t8, "fig8.csv")?;
     chart::heat_map(
         &file("fig8.png"),
