@@ -10,6 +10,8 @@
 pub mod accuracy;
 pub mod atomic;
 pub mod brake_plant;
+pub mod columns;
+pub mod grid_fixed;
 pub mod history;
 pub mod limits;
 pub mod metrics;

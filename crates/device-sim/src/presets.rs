@@ -42,7 +42,7 @@ pub enum PresetScene {
 pub struct Preset {
     /// Short name (`fig5`, ...), as the CLI and the app list it.
     pub name: &'static str,
-    /// One line on what the preset shows.
+    /// One line on what the preset shows: the title of its chart.
     pub title: &'static str,
     /// The scene's parameters.
     pub scene: PresetScene,
@@ -86,7 +86,7 @@ impl Preset {
 pub fn fig5() -> Preset {
     Preset {
         name: "fig5",
-        title: "Fig. 5: conventional wall",
+        title: "Fig. 5: conventional wall (k = 10 kN/m, T = 1 ms, m_d = 1 kg, f_h = 3 N)",
         scene: PresetScene::Wall1d(Wall1dParams::paper(Wall1dMethod::Conventional)),
         duration: FIGURE_DURATION,
     }
@@ -96,7 +96,8 @@ pub fn fig5() -> Preset {
 pub fn fig9a() -> Preset {
     Preset {
         name: "fig9a",
-        title: "Fig. 9a: WTDR, b = 35 N·s/m, no delay",
+        title:
+            "Fig. 9a: WTDR, b = 35 N·s/m, no delay (k = 10 kN/m, T = 1 ms, m_d = 1 kg, f_h = 3 N)",
         scene: PresetScene::Wall1d(Wall1dParams::paper(Wall1dMethod::Wtdr)),
         duration: FIGURE_DURATION,
     }
