@@ -7,6 +7,9 @@
 use crate::error::{write_error, Error};
 use crate::markdown::Report;
 use crate::summary::write_summary;
+use device_sim::presets::{Preset, PresetScene};
+use device_sim::wall1d::Wall1dMethod;
+use device_sim::Table;
 use serde_json::Value;
 use std::path::{Path, PathBuf};
 use std::sync::atomic::{AtomicUsize, Ordering};
@@ -97,6 +100,33 @@ pub fn run(opts: &Options, progress: Progress<'_>) -> Result<Value, Error> {
     report.write(&md).map_err(write_error(&md))?;
     Ok(summary)
 }
+
+/// Draws the run `table` of `preset` as the chart of its figure, titled with the preset's title:
+/// `wtdr reproduce` draws figs. 5, 9a, 9b, 12 and 14 with it, `wtdr scene --preset` every preset.
+pub fn preset_chart(path: &Path, preset: &Preset, table: &Table) -> Result<(), Error> {
+    match &preset.scene {
+        PresetScene::Wall1d(p) => {
+            one_dof::figure_chart(path, preset.title, table, p.method == Wall1dMethod::Wtdr)
+        }
+        PresetScene::WallFollow(p) => two_link::figure_chart(path, preset.title, table, p),
+    }
+}
+
+/// The line under a figure of REPORT.md that gives the command regenerating it.
+pub fn regenerate(command: &str) -> String {
+    format!("*Regenerate:* `{command}`")
+}
+
+/// [`regenerate`] for the figure of the preset called `name` (`wtdr scene --preset`).
+pub fn regenerate_preset(name: &str) -> String {
+    regenerate(&format!(
+        "wtdr scene --preset {name} --csv {name}.csv --png {name}.png"
+    ))
+}
+
+/// The line under a figure that only the whole reproduction makes.
+pub const REPRODUCE_ONLY: &str =
+    "*Regenerate:* `wtdr reproduce --out DIR` (this figure has no command of its own)";
 
 /// Creates `dir` if missing and checks that a file can be written in it.
 pub(crate) fn create_out_dir(dir: &Path) -> Result<(), Error> {

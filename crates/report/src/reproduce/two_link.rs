@@ -366,25 +366,16 @@ pub fn reproduce(out: &Path, report: &mut Report) -> Result<Map<String, Value>, 
     let file = |name: &str| out.join(name);
     let base = WallFollowParams::default();
     let e = model_error("wall_follow scene");
-    let t12 = device_sim::presets::fig12().record().map_err(e)?;
-    let t14 = device_sim::presets::fig14().record().map_err(e)?;
+    let (fig12, fig14) = (device_sim::presets::fig12(), device_sim::presets::fig14());
+    let t12 = fig12.record().map_err(e)?;
+    let t14 = fig14.record().map_err(e)?;
     let (m12, m14) = (metrics(&t12), metrics(&t14));
     for (t, name) in [(&t12, "fig12.csv"), (&t14, "fig14.csv")] {
         let path = file(name);
         t.write_csv_file(&path).map_err(write_error(&path))?;
     }
-    figure_chart(
-        &file("fig12.png"),
-        "Fig. 12: conventional interface, passive brake device",
-        &t12,
-        &base,
-    )?;
-    figure_chart(
-        &file("fig14.png"),
-        "Fig. 14: through WTDR, passive brake device",
-        &t14,
-        &base,
-    )?;
+    super::preset_chart(&file("fig12.png"), &fig12, &t12)?;
+    super::preset_chart(&file("fig14.png"), &fig14, &t14)?;
     path_chart(
         &file("fig12_14_path.png"),
         &[("conventional (fig. 12)", &t12), ("WTDR (fig. 14)", &t14)],
@@ -803,10 +794,16 @@ pub fn reproduce(out: &Path, report: &mut Report) -> Result<Map<String, Value>, 
              position, waves at their free-motion values, force zero outside the wall) the \
              environment stays within {d_anch:.2} mm of the measured position in contact and \
              the out-of-wall force is {f_anchored:.1} N; the default scene {anchor_use} this anchor.\n\n\
-             ![path](fig12_14_path.png)\n\n![fig. 12](fig12.png)\n\n![fig. 14](fig14.png)\n\n\
+             ![path](fig12_14_path.png)\n\n{reproduce_only}\n\n\
+             ![fig. 12](fig12.png)\n\n{regen12}\n\n![fig. 14](fig14.png)\n\n{regen14}\n\n\
              ![anchor](fig14_anchor.png)\n\n![sweep](wall_follow_sweep.png)\n\n\
              ![chatter, conventional](wall_follow_chatter_conv.png)\n\n\
-             ![chatter, WTDR minus conventional](wall_follow_chatter_diff.png)",
+             ![chatter, WTDR minus conventional](wall_follow_chatter_diff.png)\n\n\
+             *Regenerate:* `wtdr reproduce --out DIR` (the anchoring, the sweep and the chatter \
+             maps have no command of their own)",
+            reproduce_only = super::REPRODUCE_ONLY,
+            regen12 = super::regenerate_preset("fig12"),
+            regen14 = super::regenerate_preset("fig14"),
             hyst = CONTACT_HYSTERESIS * 1e3,
             k2 = base.k2,
             wall_y = base.wall_y,

@@ -6,6 +6,7 @@ use crate::chart::{self, Axis, Overlay, StabilityMap};
 use crate::error::{chart_error, model_error, write_error, Error};
 use crate::reproduce::{create_out_dir, Counter, Progress};
 use crate::summary::{num, write_summary};
+use device_sim::grid_fixed::FixedValue;
 use device_sim::stability::{Grid, GridAxis, SweepParam, SweepResult};
 use device_sim::table::Column;
 use device_sim::wall1d::{Wall1dMethod, Wall1dParams};
@@ -54,28 +55,27 @@ pub fn default_maps(cells: (usize, usize)) -> Vec<(&'static str, String, Grid)> 
     vec![
         (
             "map_wtdr_mass",
-            "WTDR: b/(kT) against device mass (k = 10 kN/m, T = 1 ms)".into(),
+            "WTDR: b/(kT) against device mass".into(),
             grid(Wall1dMethod::Wtdr, ratio, mass),
         ),
         (
             "map_wtdr_stiffness",
-            "WTDR: b/(kT) against wall stiffness (m_d = 1 kg, T = 1 ms)".into(),
+            "WTDR: b/(kT) against wall stiffness".into(),
             grid(Wall1dMethod::Wtdr, ratio, stiffness),
         ),
         (
             "map_damped_mass",
-            "Conventional wall + device damping: b_d/(kT) against mass".into(),
+            "Conventional + device damping: b_d/(kT) against mass".into(),
             grid(Wall1dMethod::Damped, damping, mass),
         ),
         (
             "map_tdpa_mass",
-            "TDPA (+ device damping): b_d/(kT) against mass (simulation only)".into(),
+            "TDPA (simulation only): b_d/(kT) against mass".into(),
             grid(Wall1dMethod::Tdpa, damping, mass),
         ),
         (
             "map_tdpa_velocity_mass",
-            "TDPA, Hannaford & Ryu's velocity observer (+ device damping): b_d/(kT) against mass (simulation only)"
-                .into(),
+            "TDPA, velocity observer: b_d/(kT) against mass".into(),
             grid(Wall1dMethod::TdpaVelocity, damping, mass),
         ),
     ]
@@ -136,7 +136,78 @@ pub fn map_overlays(r: &SweepResult, band: &RatioBand) -> Vec<Overlay> {
     o
 }
 
-/// Draws a sweep as a stability map PNG.
+/// The `wtdr sweep` command line that runs `grid` (a grid of [`default_maps`], whose base is the
+/// CLI's default scene for its method) and writes `NAME.csv` and `NAME.png` into `maps/`.
+pub fn sweep_command(name: &str, grid: &Grid) -> String {
+    let axis = |flag: &str, a: &GridAxis| {
+        format!(
+            "--{flag} {} --{flag}-range {},{} --{flag}-scale {} --n{flag} {}",
+            a.param.name(),
+            a.lo,
+            a.hi,
+            if a.log { "log" } else { "lin" },
+            a.n
+        )
+    };
+    format!(
+        "wtdr sweep --method {} {} {} --duration {} --name {name} --out maps",
+        grid.base.method.name(),
+        axis("x", &grid.x),
+        axis("y", &grid.y),
+        grid.duration
+    )
+}
+
+/// The fixed parameters of `grid` (all but its axes) as a JSON object, key to value.
+pub fn fixed_json(grid: &Grid) -> serde_json::Value {
+    let map = grid
+        .fixed()
+        .into_iter()
+        .map(|f| {
+            let v = match f.value {
+                FixedValue::Number(x) => num(x),
+                FixedValue::Text(t) => json!(t),
+            };
+            (f.key.to_string(), v)
+        })
+        .collect();
+    serde_json::Value::Object(map)
+}
+
+/// The fixed parameters of `grid` that a map's title shows, e.g.
+/// `m_d = 1 kg, k = 10 kN/m, T = 1 ms, b = 35 N·s/m, tustin velocity, f_h = 3 N, 3 s runs`.
+pub fn fixed_title(grid: &Grid) -> String {
+    let parts: Vec<String> = grid
+        .fixed()
+        .into_iter()
+        .filter(|f| f.in_title)
+        .map(|f| match (f.key, f.value) {
+            ("duration", FixedValue::Number(x)) => format!("{} s runs", chart::short(x)),
+            ("estimator", FixedValue::Text(t)) => format!("{t} velocity"),
+            (_, FixedValue::Text(t)) => t.to_string(),
+            (_, FixedValue::Number(x)) => format!("{} = {}", f.symbol, with_unit(x, f.unit)),
+        })
+        .collect();
+    parts.join(", ")
+}
+
+/// `x` in `unit`, in kN/m or ms where that reads shorter.
+fn with_unit(x: f64, unit: &str) -> String {
+    let (x, unit) = match unit {
+        "N/m" if x.abs() >= 1e3 => (x / 1e3, "kN/m"),
+        "s" if x != 0.0 && x.abs() < 1.0 => (x * 1e3, "ms"),
+        u => (x, u),
+    };
+    // Six significant digits: what a title needs, and no f64 expansion of a scaled decimal.
+    let v: f64 = format!("{x:.6e}").parse().unwrap_or(x);
+    if unit.is_empty() {
+        format!("{v}")
+    } else {
+        format!("{v} {unit}")
+    }
+}
+
+/// Draws a sweep as a stability map PNG, titled `title` and the grid's fixed parameters.
 pub fn draw_map(path: &Path, title: &str, r: &SweepResult, band: &RatioBand) -> Result<(), Error> {
     let axis = |a: &GridAxis| Axis {
         label: a.param.label().into(),
@@ -144,7 +215,7 @@ pub fn draw_map(path: &Path, title: &str, r: &SweepResult, band: &RatioBand) -> 
         log: a.log,
     };
     let map = StabilityMap {
-        title: title.into(),
+        title: format!("{title} ({})", fixed_title(&r.grid)),
         x: axis(&r.grid.x),
         y: axis(&r.grid.y),
         cells: r
@@ -215,6 +286,7 @@ pub fn sweep_to_files(
         "x": {"param": grid.x.param.name(), "lo": grid.x.lo, "hi": grid.x.hi, "n": grid.x.n, "log": grid.x.log},
         "y": {"param": grid.y.param.name(), "lo": grid.y.lo, "hi": grid.y.hi, "n": grid.y.n, "log": grid.y.log},
         "duration": grid.duration,
+        "fixed": fixed_json(grid),
         "cells": grid.len(),
         "sim_stable": r.sim_stable(),
         "with_spectral_radius": r.with_radius(),

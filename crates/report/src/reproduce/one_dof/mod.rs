@@ -61,7 +61,9 @@ fn scaled(t: &Table, name: &str, s: f64) -> Vec<f64> {
         .collect()
 }
 
-fn figure_chart(path: &Path, title: &str, t: &Table, waves: bool) -> Result<(), Error> {
+/// The panels of a `wall1d` figure (figs. 5, 9a, 9b) for the run `t`, as a PNG; `waves` adds
+/// the wave variables and the two-sample mean of the force (WTDR).
+pub fn figure_chart(path: &Path, title: &str, t: &Table, waves: bool) -> Result<(), Error> {
     let time = t.t();
     let f = t.column("f").unwrap_or(&[]);
     // x_e follows x closely, and the two-sample mean f_d: the first wide underneath, the
@@ -206,10 +208,10 @@ pub fn reproduce(opts: &Options, progress: Progress<'_>) -> Result<(Value, Repor
         t.write_csv_file(&path).map_err(write_error(&path))
     };
     // A figure of the paper: the run of `preset`, as `NAME.csv` and its panels as `NAME.png`.
-    let figure = |preset: &Preset, name: &str, title: &str, waves: bool| {
+    let figure = |preset: &Preset| {
         let t = run_figure(preset)?;
-        csv(&t, &format!("{name}.csv"))?;
-        figure_chart(&file(&format!("{name}.png")), title, &t, waves)?;
+        csv(&t, &format!("{}.csv", preset.name))?;
+        super::preset_chart(&file(&format!("{}.png", preset.name)), preset, &t)?;
         Ok::<_, Error>(t)
     };
 
@@ -249,12 +251,7 @@ pub fn reproduce(opts: &Options, progress: Progress<'_>) -> Result<(Value, Repor
 
     // Fig. 5: the conventional wall.
     let fig5 = presets::fig5();
-    let t5 = figure(
-        &fig5,
-        "fig5",
-        "Fig. 5: conventional wall (k = 10 kN/m, T = 1 ms, m_d = 1 kg, f_h = 3 N)",
-        false,
-    )?;
+    let t5 = figure(&fig5)?;
     let m5 = metrics(&t5, 0.0);
     let m5_min_x = t5
         .column("x")
@@ -321,20 +318,10 @@ pub fn reproduce(opts: &Options, progress: Progress<'_>) -> Result<(Value, Repor
 
     // Figs. 9a and 9b.
     let (fig9a, fig9b) = (presets::fig9a(), presets::fig9b());
-    let t9a = figure(
-        &fig9a,
-        "fig9a",
-        "Fig. 9a: WTDR, b = 35 N·s/m, no delay (k = 10 kN/m, T = 1 ms, m_d = 1 kg, f_h = 3 N)",
-        true,
-    )?;
+    let t9a = figure(&fig9a)?;
     let m9a = metrics(&t9a, 0.0);
     let mean2_ripple_9a = two_sample_mean_ripple(&t9a);
-    let t9b = figure(
-        &fig9b,
-        "fig9b",
-        "Fig. 9b: WTDR, b = 35 N·s/m, transmission delay T_d = 10 ms",
-        true,
-    )?;
+    let t9b = figure(&fig9b)?;
     let m9b = metrics(&t9b, 0.0);
 
     // Steady wave magnitude, eq. (1) with xdot = 0: |u| = |v| = f_h / sqrt(2b).
@@ -358,6 +345,7 @@ pub fn reproduce(opts: &Options, progress: Progress<'_>) -> Result<(Value, Repor
     let counter = Counter::new(total, progress);
     let mut map_summary = serde_json::Map::new();
     let mut map_notes = String::new();
+    let mut map_figures = String::new();
     let mut tdpa_mass = f64::NAN;
     let mut tdpa_velocity_mass = f64::NAN;
     let mut tdpa_velocity_any_stable = false;
@@ -377,6 +365,10 @@ pub fn reproduce(opts: &Options, progress: Progress<'_>) -> Result<(Value, Repor
                 .is_some_and(|c| c.iter().any(|c| c.sim_stable));
         }
         csv(&sweep_table(&r), &format!("{name}.csv"))?;
+        map_figures.push_str(&format!(
+            "![]({name}.png)\n\n{}\n\n",
+            super::regenerate(&maps::sweep_command(name, grid))
+        ));
         draw_map(&file(&format!("{name}.png")), title, &r, &ratio_band)?;
         let bvs = r.band_split(ratio_band.0, ratio_band.1);
         let light = lightest_stable_mass_in_band(&r, &ratio_band);
@@ -388,6 +380,7 @@ pub fn reproduce(opts: &Options, progress: Progress<'_>) -> Result<(Value, Repor
             json!({
                 "method": grid.base.method.name(),
                 "x": grid.x.param.name(), "y": grid.y.param.name(),
+                "fixed": maps::fixed_json(grid),
                 "cells": grid.len(),
                 "sim_stable": r.sim_stable(),
                 "with_spectral_radius": r.with_radius(),
@@ -483,6 +476,7 @@ pub fn reproduce(opts: &Options, progress: Progress<'_>) -> Result<(Value, Repor
         band_sufficient_1kg,
         light_band_sufficient,
         map_notes,
+        map_figures,
         light_rho,
         light_flips,
         tdpa_mass,
@@ -512,6 +506,8 @@ struct ReportInputs<'a> {
     band_sufficient_1kg: bool,
     light_band_sufficient: Option<bool>,
     map_notes: String,
+    /// Each map's image with the command that regenerates it.
+    map_figures: String,
     light_rho: f64,
     light_flips: f64,
     tdpa_mass: f64,
@@ -951,9 +947,16 @@ fn build_report(i: &ReportInputs<'_>) -> Report {
     );
     r.section(
         "Figures",
-        "![fig 5](fig5.png)\n\n![fig 8](fig8.png)\n\n![fig 9a](fig9a.png)\n\n![fig 9b](fig9b.png)\n\n\
-         Fig. 8 is drawn as a heat map of Q over frequency and impedance with its zero contour \
-         (black): between the horizontal lines Q < 0 at every frequency.",
+        format!(
+            "![fig 5](fig5.png)\n\n{}\n\n![fig 8](fig8.png)\n\n{}\n\n\
+             ![fig 9a](fig9a.png)\n\n{}\n\n![fig 9b](fig9b.png)\n\n{}\n\n\
+             Fig. 8 is drawn as a heat map of Q over frequency and impedance with its zero contour \
+             (black): between the horizontal lines Q < 0 at every frequency.",
+            super::regenerate_preset("fig5"),
+            super::REPRODUCE_ONLY,
+            super::regenerate_preset("fig9a"),
+            super::regenerate_preset("fig9b"),
+        ),
     );
     r.section(
         "Stability maps: where each method fails",
@@ -967,10 +970,10 @@ fn build_report(i: &ReportInputs<'_>) -> Report {
              is linear (all but TDPA) the spectral radius of its state matrix, probed from the \
              implemented step with a bilateral wall, is compared: radius < 1 + {:.0e} counts as \
              stable (the Tustin pole at z = -1 is marginal). A cell *disagrees* when the two \
-             verdicts, by simulation and by spectral radius, differ.\n\n{}\n\
-             ![](map_wtdr_mass.png)\n\n![](map_wtdr_stiffness.png)\n\n![](map_damped_mass.png)\n\n![](map_tdpa_mass.png)\n\n![](map_tdpa_velocity_mass.png)",
+             verdicts, by simulation and by spectral radius, differ.\n\n{}\n{}",
             stability::RADIUS_TOLERANCE,
             i.map_notes,
+            i.map_figures.trim_end(),
             growth = chart::short((stability::GROWTH - 1.0) * 100.0),
         ),
     );
@@ -1001,7 +1004,8 @@ fn build_report(i: &ReportInputs<'_>) -> Report {
         ));
     }
     acc.push_str(&accuracy::conclusion(i.pts));
-    acc.push_str("\n\n![](accuracy_speed.png)");
+    acc.push_str("\n\n![](accuracy_speed.png)\n\n");
+    acc.push_str(super::REPRODUCE_ONLY);
     r.section("Accuracy against speed", acc);
     r
 }
