@@ -12,7 +12,7 @@ use wtdr_core::wall::Integrator;
 use wtdr_core::Param;
 
 /// A virtual wall of stiffness k sampled at period T: the options `wtdr band` and the scenes
-/// share.
+/// share. The period is given as `-T/--period` or as a rate, `--rate` (one or the other).
 #[derive(Args, Debug, Clone, Copy)]
 pub struct SampledWall {
     /// Wall stiffness k, N/m.
@@ -23,14 +23,36 @@ pub struct SampledWall {
         allow_negative_numbers = true
     )]
     pub stiffness: f64,
-    /// Sample period T, s.
+    /// Sample period T, s (or --rate).
     #[arg(
         long,
         short = 'T',
         default_value_t = 1e-3,
-        allow_negative_numbers = true
+        allow_negative_numbers = true,
+        conflicts_with = "rate"
     )]
-    pub period: f64,
+    period: f64,
+    /// Sample rate 1/T, Hz: the period given as a rate (instead of -T/--period).
+    #[arg(long, value_name = "HZ", value_parser = parse_rate, allow_negative_numbers = true)]
+    rate: Option<f64>,
+}
+
+impl SampledWall {
+    /// The sample period T, s: `-T/--period`, or `1/--rate`.
+    pub fn period(&self) -> f64 {
+        self.rate.map_or(self.period, |r| 1.0 / r)
+    }
+}
+
+/// `--rate HZ`: a finite frequency > 0 whose period 1/HZ is finite too.
+fn parse_rate(s: &str) -> Result<f64, String> {
+    let r: f64 = s.trim().parse().map_err(|e| format!("'{s}': {e}"))?;
+    if !(r.is_finite() && r > 0.0 && (1.0 / r).is_finite()) {
+        return Err(format!(
+            "a sample rate must be finite and > 0 Hz, with a finite period 1/rate; got {s}"
+        ));
+    }
+    Ok(r)
 }
 
 /// Velocity estimator, as the CLI names it.
@@ -93,6 +115,33 @@ impl WallIntegrator {
     }
 }
 
+/// Help heading of the options every scene reads (method, b, k, T, the wall's damping).
+pub const SHARED_HEADING: &str = "Scene options (wall1d and wall_follow)";
+/// Help heading of the options only `wall1d` reads.
+pub const WALL1D_HEADING: &str = "wall1d options";
+/// Help heading of the options only `wall_follow` reads.
+pub const WALL_FOLLOW_HEADING: &str = "wall_follow options";
+
+/// A scene, as `wtdr scene` and `wtdr pil` name it (their first argument).
+#[derive(Clone, Copy, Debug, PartialEq, Eq, ValueEnum)]
+pub enum SceneName {
+    /// 1-DOF mass pushed into a virtual wall (figs. 5, 9).
+    Wall1d,
+    /// Two-link brake device following a wall (figs. 12, 14).
+    #[value(name = "wall_follow")]
+    WallFollow,
+}
+
+impl SceneName {
+    /// The name as the CLI spells it.
+    pub fn name(self) -> &'static str {
+        match self {
+            SceneName::Wall1d => "wall1d",
+            SceneName::WallFollow => "wall_follow",
+        }
+    }
+}
+
 /// Rendering method of `wall1d`, as the CLI names it.
 #[derive(Clone, Copy, Debug, ValueEnum)]
 pub enum MethodArg {
@@ -136,13 +185,13 @@ pub struct Wall1dArgs {
     )]
     pub impedance: f64,
     /// Transmission delay T_d, s, a whole number of periods (wtdr).
-    #[arg(long, default_value_t = 0.0, allow_negative_numbers = true)]
+    #[arg(help_heading = WALL1D_HEADING, long, default_value_t = 0.0, allow_negative_numbers = true)]
     pub delay: f64,
     /// Device mass m_d, kg.
-    #[arg(long, default_value_t = 1.0, allow_negative_numbers = true)]
+    #[arg(help_heading = WALL1D_HEADING, long, default_value_t = 1.0, allow_negative_numbers = true)]
     pub mass: f64,
     /// Physical device damping b_d, N·s/m (default: 0, or 6 for --method damped).
-    #[arg(long, allow_negative_numbers = true)]
+    #[arg(help_heading = WALL1D_HEADING, long, allow_negative_numbers = true)]
     pub damping: Option<f64>,
     /// The wall's stiffness and sample period.
     #[command(flatten)]
@@ -151,44 +200,44 @@ pub struct Wall1dArgs {
     #[arg(long, default_value_t = 0.0, allow_negative_numbers = true)]
     pub wall_damping: f64,
     /// Velocity estimator.
-    #[arg(long, value_enum, default_value = "tustin")]
+    #[arg(help_heading = WALL1D_HEADING, long, value_enum, default_value = "tustin")]
     pub velocity: Velocity,
     /// Cut-off of the filtered estimator, Hz.
-    #[arg(long, default_value_t = 100.0, allow_negative_numbers = true)]
+    #[arg(help_heading = WALL1D_HEADING, long, default_value_t = 100.0, allow_negative_numbers = true)]
     pub cutoff: f32,
     /// Environment integrator (wtdr).
-    #[arg(long, value_enum, default_value = "trapezoidal")]
+    #[arg(help_heading = WALL1D_HEADING, long, value_enum, default_value = "trapezoidal")]
     pub integrator: WallIntegrator,
     /// Encoder resolution, counts per metre (the finest the controller takes over the
     /// ±--position-limit range is 2^24 / limit).
-    #[arg(long, default_value_t = 1.6e8, allow_negative_numbers = true)]
+    #[arg(help_heading = WALL1D_HEADING, long, default_value_t = 1.6e8, allow_negative_numbers = true)]
     pub counts_per_metre: f64,
     /// Position range, m: beyond it the controller faults.
-    #[arg(long, default_value_t = 0.1, allow_negative_numbers = true)]
+    #[arg(help_heading = WALL1D_HEADING, long, default_value_t = 0.1, allow_negative_numbers = true)]
     pub position_limit: f64,
     /// Force limit of the controller, N.
-    #[arg(long, default_value_t = 100.0, allow_negative_numbers = true)]
+    #[arg(help_heading = WALL1D_HEADING, long, default_value_t = 100.0, allow_negative_numbers = true)]
     pub force_limit: f64,
     /// Constant hand force, N (positive pushes into the wall).
-    #[arg(long, default_value_t = 3.0, allow_negative_numbers = true)]
+    #[arg(help_heading = WALL1D_HEADING, long, default_value_t = 3.0, allow_negative_numbers = true)]
     pub hand_force: f64,
     /// Passive hand instead of a constant force: hand spring stiffness, N/m.
-    #[arg(long, allow_negative_numbers = true)]
+    #[arg(help_heading = WALL1D_HEADING, long, allow_negative_numbers = true)]
     pub hand_stiffness: Option<f64>,
     /// Passive hand: damping, N·s/m.
-    #[arg(long, default_value_t = 0.0, allow_negative_numbers = true)]
+    #[arg(help_heading = WALL1D_HEADING, long, default_value_t = 0.0, allow_negative_numbers = true)]
     pub hand_damping: f64,
     /// Passive hand: mass moving with the device, kg.
-    #[arg(long, default_value_t = 0.0, allow_negative_numbers = true)]
+    #[arg(help_heading = WALL1D_HEADING, long, default_value_t = 0.0, allow_negative_numbers = true)]
     pub hand_mass: f64,
     /// Passive hand: set point of the hand spring, m (default: where it pushes with --hand-force at x = 0).
-    #[arg(long, allow_negative_numbers = true)]
+    #[arg(help_heading = WALL1D_HEADING, long, allow_negative_numbers = true)]
     pub hand_setpoint: Option<f64>,
     /// Initial position, m (the wall surface is at 0).
-    #[arg(long, default_value_t = 0.0, allow_negative_numbers = true)]
+    #[arg(help_heading = WALL1D_HEADING, long, default_value_t = 0.0, allow_negative_numbers = true)]
     pub x0: f64,
     /// Initial velocity, m/s.
-    #[arg(long, default_value_t = 0.0, allow_negative_numbers = true)]
+    #[arg(help_heading = WALL1D_HEADING, long, default_value_t = 0.0, allow_negative_numbers = true)]
     pub xdot0: f64,
 }
 
@@ -271,7 +320,7 @@ impl Wall1dArgs {
             ));
         }
         if matches!(self.velocity, Velocity::Filtered) {
-            check_cutoff(self.cutoff, "--cutoff", self.wall.period)?;
+            check_cutoff(self.cutoff, "--cutoff", self.wall.period())?;
         }
         let p = Wall1dParams {
             method,
@@ -280,7 +329,7 @@ impl Wall1dArgs {
                 delay: to_f32(self.delay, "delay")?,
                 stiffness: to_f32(self.wall.stiffness, "stiffness k")?,
                 wall_damping: to_f32(self.wall_damping, "wall damping")?,
-                period: to_f32(self.wall.period, "period T")?,
+                period: to_f32(self.wall.period(), "period T")?,
                 estimator: self.velocity.estimator(self.cutoff),
                 integrator: self.integrator.integrator(),
                 force_limit: to_f32(self.force_limit, "force limit")?,
@@ -318,50 +367,51 @@ pub enum AnchorArg {
 
 /// Options of `wall_follow` (defaults: `WallFollowParams::default()`).
 #[derive(Args, Debug, Clone)]
+#[command(next_help_heading = WALL_FOLLOW_HEADING)]
 pub struct WallFollowArgs {
-    /// wall_follow: velocity estimate along the wall normal (the wall and WTDR see it).
+    /// Velocity estimate along the wall normal (the wall and WTDR see it).
     #[arg(long, value_enum, default_value = "filtered")]
     pub normal_velocity: Velocity,
-    /// wall_follow: cut-off of the filtered normal-velocity estimate, Hz.
+    /// Cut-off of the filtered normal-velocity estimate, Hz.
     #[arg(long, default_value_t = 300.0, allow_negative_numbers = true)]
     pub normal_cutoff: f32,
-    /// wall_follow: cut-off of the filtered brake-shaft speed estimate (stick-slip), Hz.
+    /// Cut-off of the filtered brake-shaft speed estimate (stick-slip), Hz.
     #[arg(long, default_value_t = 100.0, allow_negative_numbers = true)]
     pub shaft_cutoff: f32,
-    /// wall_follow: time constant of the brake torque, s.
+    /// Time constant of the brake torque, s.
     #[arg(long, default_value_t = 10e-3, allow_negative_numbers = true)]
     pub brake_lag: f64,
-    /// wall_follow: largest brake torque, N·m.
+    /// Largest brake torque, N·m.
     #[arg(long, default_value_t = 1.0, allow_negative_numbers = true)]
     pub brake_torque: f64,
-    /// wall_follow: force with which the hand presses into the wall, N.
+    /// Force with which the hand presses into the wall, N.
     #[arg(long, default_value_t = 2.0, allow_negative_numbers = true)]
     pub press_force: f64,
-    /// wall_follow: stiffness of the hand toward its moving target, N/m.
+    /// Stiffness of the hand toward its moving target, N/m.
     #[arg(long, default_value_t = 200.0, allow_negative_numbers = true)]
     pub grip_stiffness: f64,
-    /// wall_follow: damping of the hand, N·s/m.
+    /// Damping of the hand, N·s/m.
     #[arg(long, default_value_t = 2.0, allow_negative_numbers = true)]
     pub grip_damping: f64,
-    /// wall_follow: speed of the hand along +x, m/s.
+    /// Speed of the hand along +x, m/s.
     #[arg(long, default_value_t = 0.04, allow_negative_numbers = true)]
     pub hand_speed: f64,
-    /// wall_follow: time at which the hand lets go of the wall, s (default: never).
+    /// Time at which the hand lets go of the wall, s (default: never).
     #[arg(long, allow_negative_numbers = true)]
     pub release_time: Option<f64>,
-    /// wall_follow: encoder counts per brake-shaft revolution.
+    /// Encoder counts per brake-shaft revolution.
     #[arg(long, default_value_t = 10_000.0, allow_negative_numbers = true)]
     pub counts_per_rev: f64,
-    /// wall_follow: factor on every mass and inertia of the arm.
+    /// Factor on every mass and inertia of the arm.
     #[arg(long, default_value_t = 1.0, allow_negative_numbers = true)]
     pub mass_scale: f64,
-    /// wall_follow: anchoring of the WTDR environment.
+    /// Anchoring of the WTDR environment.
     #[arg(long, value_enum, default_value = "free-space")]
     pub anchor: AnchorArg,
-    /// wall_follow: integration steps per sample period.
+    /// Integration steps per sample period.
     #[arg(long, default_value_t = 20)]
     pub substeps: usize,
-    /// wall_follow: the controller does not read the hand force.
+    /// The controller does not read the hand force.
     #[arg(long)]
     pub no_hand_sensor: bool,
 }
@@ -374,7 +424,8 @@ impl WallFollowArgs {
             MethodArg::Wtdr => Method::Wtdr,
             other => {
                 return Err(format!(
-                    "wall_follow renders with --method conventional or wtdr, not {other:?}"
+                    "wall_follow renders with --method conventional or wtdr, not {}",
+                    other.method().name()
                 ))
             }
         };
@@ -382,9 +433,9 @@ impl WallFollowArgs {
             return Err(format!("--mass-scale must be > 0, got {}", self.mass_scale));
         }
         if matches!(self.normal_velocity, Velocity::Filtered) {
-            check_cutoff(self.normal_cutoff, "--normal-cutoff", shared.wall.period)?;
+            check_cutoff(self.normal_cutoff, "--normal-cutoff", shared.wall.period())?;
         }
-        check_cutoff(self.shaft_cutoff, "--shaft-cutoff", shared.wall.period)?;
+        check_cutoff(self.shaft_cutoff, "--shaft-cutoff", shared.wall.period())?;
         let d = WallFollowParams::default();
         let s = self.mass_scale;
         let p = WallFollowParams {
@@ -392,7 +443,7 @@ impl WallFollowArgs {
             wave_impedance: shared.impedance,
             stiffness: shared.wall.stiffness,
             wall_damping: shared.wall_damping,
-            period: shared.wall.period,
+            period: shared.wall.period(),
             duration,
             link_mass: [d.link_mass[0] * s, d.link_mass[1] * s],
             handle_mass: d.handle_mass * s,
@@ -497,6 +548,7 @@ pub fn flag(id: &str) -> String {
         "impedance" => "-b/--impedance".into(),
         "stiffness" => "-k/--stiffness".into(),
         "period" => "-T/--period".into(),
+        "rate" => "--rate".into(),
         other => format!("--{}", other.replace('_', "-")),
     }
 }
@@ -545,7 +597,10 @@ impl Wall1dArgs {
     /// An error naming the first option given that the `wall1d` run with these arguments does
     /// not use.
     pub fn check_applies(&self, given: &Given) -> Result<(), String> {
-        given.refuse(&WALL_FOLLOW_IDS, "it is a wall_follow option")?;
+        given.refuse(
+            &WALL_FOLLOW_IDS,
+            "it is an option of scene wall_follow, and the scene is wall1d",
+        )?;
         if !matches!(self.method, MethodArg::Wtdr) {
             given.refuse(
                 &["impedance", "delay", "integrator"],
@@ -575,7 +630,7 @@ impl WallFollowArgs {
     pub fn check_applies(&self, shared: &Wall1dArgs, given: &Given) -> Result<(), String> {
         given.refuse(
             &WALL1D_ONLY_IDS,
-            "wall_follow does not use it (it is a wall1d option)",
+            "it is an option of scene wall1d, and the scene is wall_follow",
         )?;
         if !matches!(shared.method, MethodArg::Wtdr) {
             given.refuse(&["impedance"], "only --method wtdr uses it")?;

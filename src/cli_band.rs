@@ -40,11 +40,11 @@ pub struct BandArgs {
 
 /// Runs `wtdr band`.
 pub fn run(a: &BandArgs) -> Result<(), String> {
-    let kt = a.wall.stiffness * a.wall.period;
+    let kt = a.wall.stiffness * a.wall.period();
     let params = |estimator| -> Result<Params, String> {
         Ok(Params {
             stiffness: to_f32(a.wall.stiffness, "stiffness k")?,
-            period: to_f32(a.wall.period, "period T")?,
+            period: to_f32(a.wall.period(), "period T")?,
             wall_damping: to_f32(a.wall_damping, "wall damping")?,
             estimator,
             integrator: a.integrator.integrator(),
@@ -82,7 +82,7 @@ pub fn run(a: &BandArgs) -> Result<(), String> {
             ))
         }
     };
-    let colgate = colgate_min_damping(a.wall.stiffness, a.wall.period, a.wall_damping);
+    let colgate = colgate_min_damping(a.wall.stiffness, a.wall.period(), a.wall_damping);
     if a.json {
         let (lo, hi) = match band {
             Some(Band { lo, hi }) => (Some(lo), hi),
@@ -91,7 +91,7 @@ pub fn run(a: &BandArgs) -> Result<(), String> {
         let ratio = band.map(|b| b.ratio(p.stiffness as f64, p.period as f64));
         let out = json!({
             "stiffness": a.wall.stiffness,
-            "period": a.wall.period,
+            "period": a.wall.period(),
             "kt": kt,
             "wall_damping": a.wall_damping,
             "band_method": match method {
@@ -114,7 +114,9 @@ pub fn run(a: &BandArgs) -> Result<(), String> {
     }
     println!(
         "wall k = {} N/m, T = {} s, kT = {} N·s/m",
-        a.wall.stiffness, a.wall.period, kt
+        a.wall.stiffness,
+        a.wall.period(),
+        kt
     );
     println!("WTDR passive band ({source}):");
     match band {

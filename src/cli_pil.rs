@@ -2,10 +2,10 @@
 //! host; every control step is computed by the firmware over a serial port (`--port`), by the
 //! firmware on QEMU (`--qemu`), or by the host's own controller (`--local`), in lock step.
 
-use crate::args::{Given, Wall1dArgs, WallFollowArgs};
+use crate::args::{Given, SceneName, Wall1dArgs, WallFollowArgs, SHARED_HEADING};
 use crate::pil_plant::PilWall1d;
 use crate::session_log::{with_log, Header};
-use clap::{Args, ValueEnum};
+use clap::Args;
 use device_sim::{limits, Table};
 use firmware_link::device::Controller as DeviceController;
 use firmware_link::frame::{self, Frame, MAX_FRAME};
@@ -20,28 +20,12 @@ use std::time::Duration;
 use wtdr_core::controller::{Command, Config, Device, Method, Params, Sample, Telemetry};
 use wtdr_core::two_link::TwoLinkTelemetry;
 
-/// Scene, as the CLI names it.
-#[derive(Clone, Copy, Debug, ValueEnum)]
-pub enum Scene {
-    /// 1-DOF mass pushed into a virtual wall (figs. 5, 9).
-    Wall1d,
-    /// Two-link brake device following a wall (figs. 12, 14).
-    #[value(name = "wall_follow")]
-    WallFollow,
-}
-
 /// Arguments of `wtdr pil`.
 #[derive(Args, Debug)]
 pub struct PilArgs {
-    /// Scene.
-    #[arg(long, value_enum, default_value = "wall1d")]
-    pub scene: Scene,
-    /// The scene's options, as `wtdr scene wall1d` takes them.
-    #[command(flatten)]
-    pub wall1d: Wall1dArgs,
-    /// The options of `wtdr scene wall_follow`.
-    #[command(flatten)]
-    pub wall_follow: WallFollowArgs,
+    /// Scene, as `wtdr scene` takes it.
+    #[arg(value_enum, default_value = "wall1d")]
+    pub scene: SceneName,
     /// Serial port of a board running the firmware.
     #[arg(long, conflicts_with_all = ["qemu", "local"])]
     pub port: Option<String>,
@@ -69,6 +53,12 @@ pub struct PilArgs {
     /// `wtdr replay`.
     #[arg(long)]
     pub log: Option<PathBuf>,
+    /// The scene's options, as `wtdr scene` takes them (last: their headings follow).
+    #[command(flatten, next_help_heading = SHARED_HEADING)]
+    pub wall1d: Wall1dArgs,
+    /// The options of `wtdr scene wall_follow`.
+    #[command(flatten)]
+    pub wall_follow: WallFollowArgs,
 }
 
 /// The bounds every command from the controller must keep, checked on the host: a device that
@@ -222,8 +212,8 @@ impl Stepper for Controller {
 /// Runs `wtdr pil`.
 pub fn run(args: &PilArgs, given: &Given) -> Result<(), String> {
     match args.scene {
-        Scene::Wall1d => args.wall1d.check_applies(given)?,
-        Scene::WallFollow => {
+        SceneName::Wall1d => args.wall1d.check_applies(given)?,
+        SceneName::WallFollow => {
             args.wall_follow.check_applies(&args.wall1d, given)?;
             given.refuse(&["telemetry"], "wall_follow always reads the telemetry")?;
         }
@@ -232,8 +222,8 @@ pub fn run(args: &PilArgs, given: &Given) -> Result<(), String> {
         return Err(format!("--duration must be > 0 s, got {}", args.duration));
     }
     match args.scene {
-        Scene::Wall1d => run_wall1d(args),
-        Scene::WallFollow => run_wall_follow(args),
+        SceneName::Wall1d => run_wall1d(args),
+        SceneName::WallFollow => run_wall_follow(args),
     }
 }
 

@@ -1,9 +1,14 @@
-//! `wtdr scene`: run one scene (`wall1d`) with every parameter settable, write its table as CSV
-//! (`-` for stdout) and optionally a PNG chart. The scene flags are shared with `wtdr sweep`.
+//! `wtdr scene`: run one scene (`wall1d`, `wall_follow`) with every parameter settable, or a
+//! named preset (`--preset fig9b`) exactly as `wtdr reproduce` runs it; write its table as CSV
+//! (`-` for stdout) and optionally a PNG chart. The scene flags are shared with `wtdr pil` and
+//! (those of `wall1d`) `wtdr sweep`.
 
-use crate::args::{Given, Wall1dArgs, WallFollowArgs};
+use crate::args::{
+    Given, SceneName, Wall1dArgs, WallFollowArgs, SHARED_HEADING, WALL1D_ONLY_IDS, WALL_FOLLOW_IDS,
+};
 use clap::Args;
 use device_sim::atomic::write_with;
+use device_sim::presets::{self, Preset};
 use device_sim::scene::record_with;
 use device_sim::table::CsvRows;
 use device_sim::wall1d::Wall1d;
@@ -11,34 +16,50 @@ use device_sim::wall_follow::WallFollow;
 use device_sim::{limits, record, Scene};
 use std::path::PathBuf;
 use wtdr_report::chart::{self, Panel, Series};
+use wtdr_report::reproduce::preset_chart;
 use wtdr_report::reproduce::two_link::figure_chart;
+
+/// Help heading of the run length and the output options.
+const OUTPUT_HEADING: &str = "Run and output";
 
 /// Arguments of `wtdr scene`.
 #[derive(Args, Debug)]
-#[command(after_help = STATUS_HELP)]
+#[command(after_help = after_help(), after_long_help = columns_help())]
 pub struct SceneArgs {
-    /// Scene name: wall1d, wall_follow.
-    pub scene: String,
-    #[command(flatten)]
+    /// Scene: wall1d or wall_follow (or --preset instead).
+    #[arg(value_enum, required_unless_present = "preset")]
+    pub scene: Option<SceneName>,
+    /// A preset instead of a scene: a paper figure or a map corner, run as `wtdr reproduce` runs
+    /// it, duration included (its CSV is reproduce's byte for byte, --png draws reproduce's
+    /// chart). Of the options only --every, --csv, --png and --max-rows go with it.
+    #[arg(
+        long,
+        conflicts_with = "scene",
+        value_parser = clap::builder::PossibleValuesParser::new(presets::all().iter().map(|p| p.name)),
+        help_heading = OUTPUT_HEADING
+    )]
+    pub preset: Option<String>,
+    #[command(flatten, next_help_heading = SHARED_HEADING)]
     pub wall1d: Wall1dArgs,
     #[command(flatten)]
     pub wall_follow: WallFollowArgs,
     /// Simulated time, s.
-    #[arg(long, default_value_t = 2.0, allow_negative_numbers = true)]
+    #[arg(long, default_value_t = 2.0, allow_negative_numbers = true, help_heading = OUTPUT_HEADING)]
     pub duration: f64,
     /// Keep every N-th sample in the table.
-    #[arg(long, default_value_t = 1)]
+    #[arg(long, default_value_t = 1, help_heading = OUTPUT_HEADING)]
     pub every: usize,
     /// Write the table as CSV to this file (`-` for stdout).
-    #[arg(long)]
+    #[arg(long, help_heading = OUTPUT_HEADING)]
     pub csv: Option<String>,
-    /// Also draw the run as a PNG chart (its rows are then kept in memory, see --max-rows).
-    #[arg(long)]
+    /// Also draw the run as a PNG chart to this file (not stdout; its rows are then kept in
+    /// memory, see --max-rows).
+    #[arg(long, help_heading = OUTPUT_HEADING)]
     pub png: Option<PathBuf>,
     /// Most rows kept in memory, for --png (at most and by default the bound of
     /// device_sim::limits::MAX_ROWS); without --png no row is kept: the CSV is written as the
     /// rows are produced, whatever the duration.
-    #[arg(long, default_value_t = limits::MAX_ROWS)]
+    #[arg(long, default_value_t = limits::MAX_ROWS, help_heading = OUTPUT_HEADING)]
     pub max_rows: u64,
 }
 
@@ -51,44 +72,67 @@ The `status` column holds the controller's flags of each sample, added as bits:
   4  contact: the device is in contact with the wall
 e.g. 6 = in contact and saturated; 0 = free motion, output as computed.";
 
-/// Scenes `wtdr scene` knows.
-pub const SCENES: [&str; 2] = ["wall1d", "wall_follow"];
+/// The short help's closing part: the status bits, and where the columns are listed.
+fn after_help() -> String {
+    format!(
+        "{STATUS_HELP}\n`wtdr scene --help` lists every column with its unit (so does \
+         docs/csv-columns.md)."
+    )
+}
 
-/// Runs `wtdr scene`.
-pub fn run(a: &SceneArgs, given: &Given) -> Result<(), String> {
-    match a.scene.as_str() {
-        "wall1d" => a.wall1d.check_applies(given)?,
-        "wall_follow" => a.wall_follow.check_applies(&a.wall1d, given)?,
-        _ => {}
+/// The long help's closing part: [`STATUS_HELP`]'s bits, then every column of the two scenes'
+/// tables with its unit, from the one dictionary ([`device_sim::columns`]).
+pub fn columns_help() -> String {
+    let mut s = String::new();
+    for scene in [SceneName::Wall1d, SceneName::WallFollow] {
+        if let Some(doc) = device_sim::columns::for_scene(scene.name()) {
+            s.push_str(&format!(
+                "Columns of the CSV of {} (docs/csv-columns.md):\n{}\n",
+                scene.name(),
+                doc.text()
+            ));
+        }
     }
-    // Bounds first: nothing is built or allocated for a run the limits refuse.
-    if !(a.duration.is_finite() && a.duration > 0.0 && a.duration <= 3600.0) {
-        return Err(format!(
-            "--duration must be in (0, 3600] s, got {}",
-            a.duration
-        ));
-    }
+    s.push_str(STATUS_HELP);
+    s
+}
+
+/// The options that set a scene's parameters (clap ids): with `--preset` none of them applies.
+fn scene_parameter_ids() -> impl Iterator<Item = &'static str> {
+    [
+        "method",
+        "impedance",
+        "stiffness",
+        "period",
+        "rate",
+        "wall_damping",
+        "duration",
+    ]
+    .into_iter()
+    .chain(WALL1D_ONLY_IDS)
+    .chain(WALL_FOLLOW_IDS)
+}
+
+/// What one `wtdr scene` run simulates: the scene, its run length, and the preset it is (if
+/// any).
+struct Run {
+    scene: Box<dyn Scene>,
+    duration: f64,
+    preset: Option<Preset>,
+}
+
+/// The run the arguments ask for, after the checks that need no scene: the options that apply,
+/// the run length and the row bounds. Nothing is built or allocated for a run the limits refuse.
+fn plan(a: &SceneArgs, given: &Given) -> Result<Run, String> {
     if a.every == 0 {
         return Err("--every must be >= 1".into());
     }
-    let samples = limits::samples(a.duration, a.wall1d.wall.period, "--duration / --period")
-        .map_err(|e| e.to_string())?;
-    if a.scene == "wall_follow" {
-        limits::substeps(a.wall_follow.substeps, samples).map_err(|e| e.to_string())?;
+    if a.png.as_deref() == Some(std::path::Path::new("-")) {
+        return Err(
+            "--png -: a PNG chart cannot go to stdout; give a file name (the CSV can: --csv -)"
+                .into(),
+        );
     }
-    let mut scene: Box<dyn Scene> = match a.scene.as_str() {
-        "wall1d" => Box::new(Wall1d::new(&a.wall1d.params()?).map_err(|e| e.to_string())?),
-        "wall_follow" => Box::new(
-            WallFollow::new(&a.wall_follow.params(&a.wall1d, a.duration)?)
-                .map_err(|e| e.to_string())?,
-        ),
-        other => {
-            return Err(format!(
-                "unknown scene '{other}' (known: {})",
-                SCENES.join(", ")
-            ))
-        }
-    };
     if a.max_rows > limits::MAX_ROWS {
         return Err(format!(
             "--max-rows {} is above the bound of {} rows a table may keep",
@@ -96,11 +140,84 @@ pub fn run(a: &SceneArgs, given: &Given) -> Result<(), String> {
             limits::MAX_ROWS
         ));
     }
+    if let Some(name) = &a.preset {
+        let preset = presets::by_name(name).ok_or_else(|| format!("unknown preset '{name}'"))?;
+        let ids: Vec<&str> = scene_parameter_ids().collect();
+        given.refuse(
+            &ids,
+            &format!(
+                "--preset {name} runs the preset's own parameters and duration, as `wtdr \
+                 reproduce` does (to vary them, run `wtdr scene {}` with the options)",
+                if preset.wall1d().is_some() {
+                    SceneName::Wall1d
+                } else {
+                    SceneName::WallFollow
+                }
+                .name()
+            ),
+        )?;
+        let scene = preset.build().map_err(|e| e.to_string())?;
+        let substeps = preset.wall_follow().map(|p| p.substeps);
+        check_run(preset.duration, scene.period(), substeps)?;
+        return Ok(Run {
+            scene,
+            duration: preset.duration,
+            preset: Some(preset),
+        });
+    }
+    let Some(name) = a.scene else {
+        return Err("name a scene (wall1d, wall_follow) or a --preset".into());
+    };
+    match name {
+        SceneName::Wall1d => a.wall1d.check_applies(given)?,
+        SceneName::WallFollow => a.wall_follow.check_applies(&a.wall1d, given)?,
+    }
+    if !(a.duration.is_finite() && a.duration > 0.0 && a.duration <= 3600.0) {
+        return Err(format!(
+            "--duration must be in (0, 3600] s, got {}",
+            a.duration
+        ));
+    }
+    let substeps = (name == SceneName::WallFollow).then_some(a.wall_follow.substeps);
+    check_run(a.duration, a.wall1d.wall.period(), substeps)?;
+    let scene: Box<dyn Scene> = match name {
+        SceneName::Wall1d => Box::new(Wall1d::new(&a.wall1d.params()?).map_err(|e| e.to_string())?),
+        SceneName::WallFollow => Box::new(
+            WallFollow::new(&a.wall_follow.params(&a.wall1d, a.duration)?)
+                .map_err(|e| e.to_string())?,
+        ),
+    };
+    Ok(Run {
+        scene,
+        duration: a.duration,
+        preset: None,
+    })
+}
+
+/// The bounds of a run of `duration` s at `period` s (with `substeps` integration steps per
+/// sample for `wall_follow`).
+fn check_run(duration: f64, period: f64, substeps: Option<usize>) -> Result<(), String> {
+    let samples =
+        limits::samples(duration, period, "--duration / --period").map_err(|e| e.to_string())?;
+    if let Some(n) = substeps {
+        limits::substeps(n, samples).map_err(|e| e.to_string())?;
+    }
+    Ok(())
+}
+
+/// Runs `wtdr scene`.
+pub fn run(a: &SceneArgs, given: &Given) -> Result<(), String> {
+    let Run {
+        mut scene,
+        duration,
+        preset,
+    } = plan(a, given)?;
     let Some(png) = &a.png else {
         // Nothing to keep: the rows go to the CSV (if any) as they are produced.
-        return stream(a, scene.as_mut());
+        return stream(a, scene.as_mut(), duration);
     };
     // The chart needs the whole run: only then are its rows kept, within the bound.
+    let samples = device_sim::scene::steps_for(duration, scene.period());
     limits::rows_within(
         samples.div_ceil(a.every),
         limits::table_row_bytes(scene.columns().len()),
@@ -108,7 +225,7 @@ pub fn run(a: &SceneArgs, given: &Given) -> Result<(), String> {
         "--png keeps --duration / (--period * --every)",
     )
     .map_err(|e| e.to_string())?;
-    let table = record(scene.as_mut(), a.duration, a.every);
+    let table = record(scene.as_mut(), duration, a.every);
     check_finite(&table)?;
     match a.csv.as_deref() {
         // A reader that stops early (`| head`) is not an error: end quietly, as Unix tools do.
@@ -121,11 +238,13 @@ pub fn run(a: &SceneArgs, given: &Given) -> Result<(), String> {
             .map_err(|e| format!("cannot write {path}: {e}"))?,
         None => {}
     }
-    if a.scene == "wall_follow" {
-        let p = a.wall_follow.params(&a.wall1d, a.duration)?;
+    let cannot = |e: &dyn std::fmt::Display| format!("cannot write {}: {e}", png.display());
+    if let Some(preset) = &preset {
+        preset_chart(png, preset, &table).map_err(|e| cannot(&e))?;
+    } else if a.scene == Some(SceneName::WallFollow) {
+        let p = a.wall_follow.params(&a.wall1d, duration)?;
         let title = format!("wall_follow, {}", p.method.name());
-        figure_chart(png, &title, &table, &p)
-            .map_err(|e| format!("cannot write {}: {e}", png.display()))?;
+        figure_chart(png, &title, &table, &p).map_err(|e| cannot(&e))?;
     } else {
         let t = table.t();
         let col = |n: &str| table.column(n).unwrap_or(&[]);
@@ -158,8 +277,7 @@ pub fn run(a: &SceneArgs, given: &Given) -> Result<(), String> {
         // The model's first clause fits a chart title; the whole model goes to stderr.
         let model = scene.model();
         let title = model.split(';').next().unwrap_or(scene.name());
-        chart::line_panels(png, title, "t (s)", &panels, 2)
-            .map_err(|e| format!("cannot write {}: {e}", png.display()))?;
+        chart::line_panels(png, title, "t (s)", &panels, 2).map_err(|e| cannot(&e))?;
     }
     if a.csv.as_deref() != Some("-") {
         summary(scene.as_ref(), table.len(), &|name: &str| table.last(name));
@@ -190,7 +308,7 @@ enum StreamError {
 /// Runs `scene` with no rows kept: each row is checked and written to the CSV (if any) as it
 /// is produced, so memory stays bounded whatever the duration. A file is still written
 /// atomically: a run that fails leaves no file under the final name.
-fn stream(a: &SceneArgs, scene: &mut dyn Scene) -> Result<(), String> {
+fn stream(a: &SceneArgs, scene: &mut dyn Scene, duration: f64) -> Result<(), String> {
     let names = device_sim::scene::schema(&*scene).names().to_vec();
     let mut last = vec![f64::NAN; names.len()];
     let mut rows = 0usize;
@@ -203,7 +321,7 @@ fn stream(a: &SceneArgs, scene: &mut dyn Scene) -> Result<(), String> {
         rows += 1;
         Ok(())
     };
-    let (duration, every) = (a.duration, a.every);
+    let every = a.every;
     let result = match a.csv.as_deref() {
         None => record_with(scene, duration, every, &mut check),
         Some("-") => {

@@ -194,8 +194,9 @@ pub fn run(a: &SweepArgs, given: &Given) -> Result<(), String> {
         }
     }
     for (axis, p) in [("--x", x), ("--y", a.y)] {
-        let id = p.option_id();
-        if given.has(id) {
+        // The period may be given as a rate, which the axis overrides just the same.
+        let rate = (p == ParamArg::Period && given.has("rate")).then_some("rate");
+        if let Some(id) = rate.or(Some(p.option_id()).filter(|id| given.has(id))) {
             return Err(format!(
                 "{} does not apply: {axis} {} sweeps it",
                 flag(id),

@@ -80,7 +80,6 @@ fn unbounded_work_is_refused_with_the_parameter_and_the_limit() {
             vec![
                 "pil",
                 "--local",
-                "--scene",
                 "wall_follow",
                 "--method",
                 "wtdr",
@@ -227,7 +226,7 @@ fn every_option_applies_or_is_refused_by_name() {
             vec!["--name", "file name"],
         ),
         (
-            words("pil --local --scene wall_follow --method wtdr --mass 2"),
+            words("pil --local wall_follow --method wtdr --mass 2"),
             vec!["--mass", "does not apply"],
         ),
         // f32 overflow in the wave variables: an error, not NaN in a CSV.
@@ -342,7 +341,7 @@ fn a_failed_reproduce_leaves_the_old_folder_untouched() {
 fn a_period_above_a_filters_nyquist_names_the_period_and_the_cutoff() {
     for (args, needles) in [
         (
-            "pil --local --scene wall_follow --method wtdr -T 1e30 --duration 1e31"
+            "pil --local wall_follow --method wtdr -T 1e30 --duration 1e31"
                 .split(' ')
                 .collect(),
             vec!["-T/--period = 1e30 s", "--normal-cutoff"],

@@ -128,7 +128,7 @@ fn pil_wall1d_with_a_passive_hand_matches_wtdr_scene() {
 
 #[test]
 fn missing_controller_choice_missing_elf_and_missing_port_fail_clearly() {
-    let out = wtdr(&["pil", "--scene", "wall1d"]);
+    let out = wtdr(&["pil", "wall1d"]);
     assert!(!out.status.success());
     assert!(String::from_utf8_lossy(&out.stderr).contains("--port PATH, --qemu or --local"));
 
@@ -150,14 +150,7 @@ fn missing_controller_choice_missing_elf_and_missing_port_fail_clearly() {
         String::from_utf8_lossy(&out.stderr).contains("cannot open serial port /nonexistent/tty")
     );
 
-    let out = wtdr(&[
-        "pil",
-        "--scene",
-        "wall_follow",
-        "--method",
-        "tdpa",
-        "--local",
-    ]);
+    let out = wtdr(&["pil", "wall_follow", "--method", "tdpa", "--local"]);
     assert!(!out.status.success());
     assert!(String::from_utf8_lossy(&out.stderr).contains("conventional or wtdr"));
 }
@@ -171,12 +164,9 @@ fn wall_follow_pil_with_the_host_controller_writes_the_scene_csv() {
     let (a, b) = (dir.join("pil.csv"), dir.join("scene.csv"));
     for method in ["wtdr", "conventional"] {
         for (cmd, path) in [(&["pil", "--local"][..], &a), (&["scene"][..], &b)] {
+            // Both take the scene the same way: its name, first.
             let mut args = cmd.to_vec();
-            if cmd[0] == "pil" {
-                args.extend(["--scene", "wall_follow"]);
-            } else {
-                args.push("wall_follow");
-            }
+            args.push("wall_follow");
             args.extend([
                 "--method",
                 method,

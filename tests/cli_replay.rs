@@ -92,10 +92,7 @@ fn a_local_session_replays_with_every_command_matching() {
     for (name, extra) in [
         ("wall1d.log", &[][..]),
         ("telemetry.log", &["--telemetry", "--hand-force", "5"][..]),
-        (
-            "wall_follow.log",
-            &["--scene", "wall_follow", "--method", "wtdr"][..],
-        ),
+        ("wall_follow.log", &["wall_follow", "--method", "wtdr"][..]),
     ] {
         let log = logged(d, name, extra);
         // 0.2 s at 1 ms: 200 samples sent, 200 commands received.

@@ -50,3 +50,30 @@ fn an_option_an_axis_overrides_is_refused() {
     let err = refused("sweep --method wtdr --y mass --mass 0.2 --nx 2 --ny 2 --quiet");
     assert!(err.contains("--mass") && err.contains("--y"), "{err}");
 }
+
+/// The map's JSON records what every cell shares, as given on the command line: here the mass
+/// and the period (given as a rate, 1/2000 s), and not the two swept parameters; its CSV names
+/// the cell index `cell` and the axes by their parameters.
+#[test]
+fn the_maps_json_records_its_fixed_parameters() {
+    let d = common::tmp("sweep", "fixed");
+    let out = wtdr(&common::words_then(
+        "sweep --quiet --method wtdr --x ratio --y stiffness --mass 0.5 --rate 2000 --nx 2 --ny 2 \
+         --duration 0.5 --name m --out",
+        &d,
+    ));
+    assert!(out.status.success(), "{}", stderr(&out));
+    let j = common::read_json(&d.join("m.json"));
+    let fixed = &j["fixed"];
+    assert_eq!(fixed["method"], "wtdr");
+    assert_eq!(fixed["mass"], 0.5);
+    assert_eq!(fixed["period"], 1.0 / 2000.0);
+    assert_eq!(fixed["duration"], 0.5);
+    assert_eq!(fixed["hand_force"], 3.0);
+    for swept in ["stiffness", "wave_impedance"] {
+        assert!(fixed.get(swept).is_none(), "{swept} is swept: {fixed}");
+    }
+    let csv = std::fs::read_to_string(d.join("m.csv")).unwrap();
+    assert!(csv.starts_with("cell,ratio,stiffness,sim_stable,"), "{csv}");
+    std::fs::remove_dir_all(&d).unwrap();
+}

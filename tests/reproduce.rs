@@ -101,7 +101,30 @@ fn reproduce_quick_writes_every_figure_and_the_papers_facts() {
     assert!(row.contains("**differs**"), "{row}");
     assert!(report.contains("![fig 5](fig5.png)"));
     counts_match_their_csv(&d, &s);
+    every_csv_has_its_columns_in_the_dictionary(&d);
     std::fs::remove_dir_all(&d).unwrap();
+}
+
+/// Every CSV file of the run has a section in the column dictionary, docs/csv-columns.md (as
+/// `device_sim::columns` reads it), and its header is that section's columns: the page lists
+/// each column written, in order, and nothing more.
+fn every_csv_has_its_columns_in_the_dictionary(d: &Path) {
+    let mut files = 0;
+    for entry in std::fs::read_dir(d).unwrap() {
+        let path = entry.unwrap().path();
+        let name = path.file_name().unwrap().to_str().unwrap().to_string();
+        if !name.ends_with(".csv") {
+            continue;
+        }
+        let doc = device_sim::columns::for_file(&name)
+            .unwrap_or_else(|| panic!("{name} has no section in docs/csv-columns.md"));
+        let text = std::fs::read_to_string(&path).unwrap();
+        let header: Vec<&str> = text.lines().next().unwrap().split(',').collect();
+        assert!(doc.matches(&header), "{name}: {header:?}");
+        files += 1;
+    }
+    // Figs. 5, 8, 9a, 9b, 12, 14, the anchoring runs, five maps, accuracy, the two sweeps.
+    assert_eq!(files, 15);
 }
 
 /// Fig. 9a's last 0.1 s: f_d keeps a ripple while the position has settled, and the two-sample
@@ -210,7 +233,11 @@ fn scene_writes_csv_to_stdout() {
 fn scene_errors_name_what_is_wrong() {
     let out = wtdr(&["scene", "wall2d"]);
     assert!(!out.status.success());
-    assert!(stderr(&out).contains("unknown scene 'wall2d'"));
+    let e = stderr(&out);
+    assert!(
+        e.contains("'wall2d'") && e.contains("wall1d, wall_follow"),
+        "{e}"
+    );
     let out = wtdr(&["scene", "wall1d", "--mass", "-1"]);
     assert!(!out.status.success());
     assert!(stderr(&out).contains("mass"), "{}", stderr(&out));
