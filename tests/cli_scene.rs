@@ -108,8 +108,17 @@ fn every_regenerate_line_of_the_report_regenerates_its_csv(repro: &Path, d: &Pat
         );
         checked += 1;
     }
-    // Figs. 5, 9a, 9b, 12, 14 and the five stability maps.
-    assert_eq!(checked, 10);
+    // Figs. 5, 9a, 9b, 12, 14 and every stability map of the run.
+    let maps = std::fs::read_dir(repro)
+        .unwrap()
+        .filter(|e| {
+            let name = e.as_ref().unwrap().file_name();
+            let name = name.to_str().unwrap();
+            name.starts_with("map_") && name.ends_with(".csv")
+        })
+        .count();
+    assert!(maps >= 5, "{maps} maps");
+    assert_eq!(checked, 5 + maps);
 }
 
 /// Fig. 9b's preset runs the paper's fig. 9b: WTDR with T_d = 10 ms for the 10 s its slow

@@ -123,8 +123,9 @@ fn every_csv_has_its_columns_in_the_dictionary(d: &Path) {
         assert!(doc.matches(&header), "{name}: {header:?}");
         files += 1;
     }
-    // Figs. 5, 8, 9a, 9b, 12, 14, the anchoring runs, five maps, accuracy, the two sweeps.
-    assert_eq!(files, 15);
+    // At least figs. 5, 8, 9a, 9b, 12, 14, the anchoring runs, five maps, accuracy and the two
+    // wall_follow sweeps.
+    assert!(files >= 15, "{files} CSV files");
 }
 
 /// Fig. 9a's last 0.1 s: f_d keeps a ripple while the position has settled, and the two-sample
