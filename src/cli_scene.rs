@@ -143,17 +143,15 @@ fn plan(a: &SceneArgs, given: &Given) -> Result<Run, String> {
     if let Some(name) = &a.preset {
         let preset = presets::by_name(name).ok_or_else(|| format!("unknown preset '{name}'"))?;
         let ids: Vec<&str> = scene_parameter_ids().collect();
+        let vary = match crate::preset_args::command_line(&preset) {
+            Some(line) => format!("to vary them, start from `{line}`"),
+            None => "to vary them, run `wtdr scene wall1d|wall_follow` with the options".into(),
+        };
         given.refuse(
             &ids,
             &format!(
                 "--preset {name} runs the preset's own parameters and duration, as `wtdr \
-                 reproduce` does (to vary them, run `wtdr scene {}` with the options)",
-                if preset.wall1d().is_some() {
-                    SceneName::Wall1d
-                } else {
-                    SceneName::WallFollow
-                }
-                .name()
+                 reproduce` does; {vary}"
             ),
         )?;
         let scene = preset.build().map_err(|e| e.to_string())?;

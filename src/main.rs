@@ -16,6 +16,7 @@ mod cli_sweep;
 mod mcu_profile;
 mod pil_plant;
 mod pil_wall_follow;
+mod preset_args;
 mod progress;
 mod session_log;
 

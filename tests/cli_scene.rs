@@ -184,6 +184,31 @@ fn scene_options_with_a_preset_are_refused() {
     refused("scene", &["SCENE"]);
 }
 
+/// A refused option names the command line that runs the preset from the CLI's defaults, to
+/// vary it from there: that line writes the preset's CSV, byte for byte.
+#[test]
+fn a_refusal_names_the_command_line_of_the_preset() {
+    let d = tmp("scene", "preset-line");
+    std::fs::create_dir_all(&d).unwrap();
+    for p in device_sim::presets::all() {
+        let out = wtdr(&words(&format!("scene --preset {} --mass 2", p.name)));
+        let e = stderr(&out);
+        let line = e
+            .split("start from `")
+            .nth(1)
+            .and_then(|r| r.split('`').next())
+            .unwrap_or_else(|| panic!("{}: no command line in {e}", p.name));
+        let (a, b) = (d.join("preset.csv"), d.join("line.csv"));
+        wtdr_ok(&words_then(&format!("scene --preset {} --csv", p.name), &a));
+        let mut args = words(line.strip_prefix("wtdr ").unwrap());
+        args.push("--csv");
+        args.push(b.to_str().unwrap());
+        wtdr_ok(&args);
+        assert!(read(&a) == read(&b), "{}: {line}", p.name);
+    }
+    std::fs::remove_dir_all(&d).unwrap();
+}
+
 /// An option of the other scene names the option and both scenes; `wtdr pil` refuses it alike.
 #[test]
 fn an_option_of_the_other_scene_is_refused() {
