@@ -31,7 +31,8 @@ pub struct SceneArgs {
     pub scene: Option<SceneName>,
     /// A preset instead of a scene: a paper figure or a map corner, run as `wtdr reproduce` runs
     /// it, duration included (its CSV is reproduce's byte for byte, --png draws reproduce's
-    /// chart). Of the options only --every, --csv, --png and --max-rows go with it.
+    /// chart). Of the options only --every, --csv, --png and --max-rows go with it (another is
+    /// refused, naming the equivalent `wtdr scene` line to vary it from).
     #[arg(
         long,
         conflicts_with = "scene",
