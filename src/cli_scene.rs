@@ -81,8 +81,8 @@ fn after_help() -> String {
     )
 }
 
-/// The long help's closing part: [`STATUS_HELP`]'s bits, then every column of the two scenes'
-/// tables with its unit, from the one dictionary ([`device_sim::columns`]).
+/// The long help's closing part: every column of the two scenes' tables with its unit, from the
+/// one dictionary ([`device_sim::columns`]), then [`STATUS_HELP`]'s bits.
 pub fn columns_help() -> String {
     let mut s = String::new();
     for scene in [SceneName::Wall1d, SceneName::WallFollow] {
@@ -409,4 +409,32 @@ fn check_finite(table: &device_sim::Table) -> Result<(), String> {
         }
     }
     Ok(())
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+    use clap::Parser;
+
+    #[derive(Parser)]
+    struct Wrap {
+        #[command(flatten)]
+        scene: SceneArgs,
+    }
+
+    /// With `--preset` every option but the output ones is refused: each option of `wtdr scene`
+    /// is either an output option or in [`scene_parameter_ids`], so that an option added to a
+    /// scene is refused with a preset too.
+    #[test]
+    fn every_scene_option_is_refused_with_a_preset() {
+        let output = ["scene", "preset", "every", "csv", "png", "max_rows", "help"];
+        let refused: Vec<&str> = scene_parameter_ids().collect();
+        for arg in <Wrap as clap::CommandFactory>::command().get_arguments() {
+            let id = arg.get_id().as_str();
+            assert!(
+                output.contains(&id) || refused.contains(&id),
+                "{id} is neither an output option nor refused with --preset"
+            );
+        }
+    }
 }
