@@ -15,7 +15,7 @@ use device_sim::wall1d::Wall1d;
 use device_sim::wall_follow::WallFollow;
 use device_sim::{limits, record, Scene};
 use std::path::PathBuf;
-use wtdr_report::chart::{self, Panel, Series};
+use wtdr_report::chart::{self, Panel, Series, Stroke};
 use wtdr_report::reproduce::preset_chart;
 use wtdr_report::reproduce::two_link::figure_chart;
 
@@ -247,32 +247,31 @@ pub fn run(a: &SceneArgs, given: &Given) -> Result<(), String> {
     } else {
         let t = table.t();
         let col = |n: &str| table.column(n).unwrap_or(&[]);
+        // Each panel's second line follows the first closely (the environment, the estimate):
+        // the first wide underneath, the second dashed on top, so both stay visible.
         let panels = [
-            (
-                "Position",
-                "x (m)",
-                vec![("x", "x"), ("x_env", "environment")],
-            ),
+            ("Position", "x (m)", [("x", "x"), ("x_env", "environment")]),
             (
                 "Velocity",
                 "xdot (m/s)",
-                vec![("xdot", "exact"), ("xdot_est", "estimated")],
+                [("xdot", "exact"), ("xdot_est", "estimated")],
             ),
-            (
-                "Force",
-                "f (N)",
-                vec![("f", "f_d"), ("f_env", "environment")],
-            ),
-            ("Energy", "E (J)", vec![("energy", "plant side")]),
+            ("Force", "f (N)", [("f", "f_d"), ("f_env", "environment")]),
         ]
-        .map(|(title, y, cols)| Panel {
+        .map(|(title, y, [(a, na), (b, nb)])| Panel {
             title: title.into(),
             y_label: y.into(),
-            series: cols
-                .into_iter()
-                .map(|(c, name)| Series::new(name, t, col(c)))
-                .collect(),
+            series: vec![
+                Series::new(na, t, col(a)).stroked(Stroke::Wide),
+                Series::new(nb, t, col(b)).stroked(Stroke::Dashed),
+            ],
         });
+        let energy = Panel {
+            title: "Energy".into(),
+            y_label: "E (J)".into(),
+            series: vec![Series::new("plant side", t, col("energy"))],
+        };
+        let panels: Vec<Panel> = panels.into_iter().chain([energy]).collect();
         // The model's first clause fits a chart title; the whole model goes to stderr.
         let model = scene.model();
         let title = model.split(';').next().unwrap_or(scene.name());
