@@ -146,7 +146,7 @@ pub fn run(args: &LinkArgs) -> Result<(), String> {
             set(&mut p.period, period);
             set(&mut p.force_limit, force_limit);
             match link.set_params(active, &p) {
-                Ok(()) => println!("accepted {} {p:?}", active.name()),
+                Ok(()) => println!("accepted {active:?} {p:?}"),
                 Err(firmware_link::host::LinkError::Device(code)) => {
                     return Err(format!(
                         "refused: {}; the device keeps its old parameters and is in its safe \

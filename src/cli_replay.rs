@@ -57,11 +57,9 @@ pub fn run(a: &ReplayArgs) -> Result<bool, String> {
         samples += 1;
     }
     println!(
-        "{name}: {samples} samples of {} ({}) replayed on the host controller ({}): every \
+        "{name}: {samples} samples of {} ({}) replayed on the host controller ({:?}): every \
          command matches bit for bit",
-        header.scene,
-        header.controller,
-        header.method.name()
+        header.scene, header.controller, header.method
     );
     if let Some(why) = reader.stopped() {
         println!("the session stopped after its last sample: {why}");
