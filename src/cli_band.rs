@@ -2,7 +2,7 @@
 //! applied to the implemented WTDR with its velocity estimator, integrator and wall damping) and
 //! Colgate's bound for the conventional wall.
 
-use crate::args::{to_f32, SampledWall, Velocity, WallIntegrator};
+use crate::args::{check_cutoff, to_f32, Given, SampledWall, Velocity, WallIntegrator};
 use clap::Args;
 use serde_json::json;
 use wtdr_core::analysis::{required_damping, wtdr_band, BandSource};
@@ -19,7 +19,7 @@ pub struct BandArgs {
     /// controller's step) instead of the closed form of eq. (29).
     #[arg(long, value_enum)]
     pub velocity: Option<Velocity>,
-    /// Cut-off of the filtered estimator, Hz.
+    /// Cut-off of the filtered estimator, Hz (with --velocity filtered only).
     #[arg(long, default_value_t = 100.0)]
     pub cutoff: f32,
     /// Wall integrator of the implemented WTDR.
@@ -38,8 +38,13 @@ pub struct BandArgs {
     pub json: bool,
 }
 
-/// Runs `wtdr band`.
-pub fn run(a: &BandArgs) -> Result<(), String> {
+/// Runs `wtdr band`; `given` are the options that came from the command line.
+pub fn run(a: &BandArgs, given: &Given) -> Result<(), String> {
+    if matches!(a.velocity, Some(Velocity::Filtered)) {
+        check_cutoff(a.cutoff, "--cutoff", a.wall.period())?;
+    } else {
+        given.refuse(&["cutoff"], "only --velocity filtered uses it")?;
+    }
     let kt = a.wall.stiffness * a.wall.period();
     let params = |estimator| -> Result<Params, String> {
         Ok(Params {

@@ -91,7 +91,7 @@ fn main() -> ExitCode {
         .unwrap_or_else(|| Command::App(cli_app::AppArgs::default()));
     let result = match command {
         Command::App(args) => cli_app::run(&args),
-        Command::Band(args) => cli_band::run(&args),
+        Command::Band(args) => cli_band::run(&args, &given),
         Command::Reproduce(args) => cli_reproduce::run(&args),
         Command::Scene(args) => cli_scene::run(&args, &given),
         Command::Sweep(args) => cli_sweep::run(&args, &given),

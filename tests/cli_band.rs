@@ -44,9 +44,29 @@ fn bad_parameters_exit_non_zero_and_name_the_parameter() {
             vec!["band", "-b", "-2", "--velocity", "tustin"],
             "wave impedance b",
         ),
+        // 700 Hz at 1 ms: f_c·T = 0.7, at or above the Nyquist frequency of 500 Hz; the period
+        // and the cut-off are named (the core's error says "filter cut-off" alone).
         (
             vec!["band", "--velocity", "filtered", "--cutoff", "700"],
-            "filter cut-off",
+            "-T/--period = 0.001 s",
+        ),
+        (
+            vec!["band", "--velocity", "filtered", "--cutoff", "700"],
+            "--cutoff = 700 Hz",
+        ),
+        (
+            vec!["band", "--velocity", "filtered", "--cutoff", "nan"],
+            "--cutoff must be a finite frequency",
+        ),
+        // The cut-off is read by the filtered estimator only: given with another, or with the
+        // closed form (no --velocity), it is refused rather than ignored.
+        (
+            vec!["band", "--cutoff", "nan"],
+            "--cutoff does not apply",
+        ),
+        (
+            vec!["band", "--velocity", "tustin", "--cutoff", "50"],
+            "--cutoff does not apply",
         ),
     ] {
         let out = wtdr(&args);
