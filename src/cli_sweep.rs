@@ -223,6 +223,16 @@ pub fn run(a: &SweepArgs, given: &Given) -> Result<(), String> {
     let per_cell =
         limits::samples(a.duration, period, "--duration / --period").map_err(|e| e.to_string())?;
     limits::sweep_samples(grid.len(), per_cell).map_err(|e| e.to_string())?;
+    // The coarsest period of a period axis sets the samples of its shortest cell: a cell of zero
+    // samples would get a stability verdict from no step of its own.
+    for (range, ax) in [
+        ("--duration / --x-range", &grid.x),
+        ("--duration / --y-range", &grid.y),
+    ] {
+        if ax.param == SweepParam::Period {
+            limits::samples(a.duration, ax.lo.max(ax.hi), range).map_err(|e| e.to_string())?;
+        }
+    }
     let name = a.name.clone().unwrap_or_else(|| {
         format!(
             "map_{}_{}_{}",
