@@ -486,7 +486,8 @@ pub fn samples_source() -> Result<String, String> {
 pub fn run(args: &McuCostArgs) -> Result<(), String> {
     if let Some(path) = &args.write_samples {
         let text = samples_source()?;
-        return std::fs::write(path, text).map_err(|e| format!("{}: {e}", path.display()));
+        return device_sim::atomic::write_bytes(path, text.as_bytes())
+            .map_err(|e| format!("{}: {e}", path.display()));
     }
     let machines: Vec<Machine> = match args.board {
         Some(m) => vec![m],
