@@ -319,8 +319,12 @@ impl WallFollow {
         non_negative(p.hand_speed, Param::HandSpeed)?;
         non_negative(p.approach_speed, Param::ApproachSpeed)?;
         positive(p.duration, Param::Duration)?;
+        // Infinite is "never"; a negative time would let go before the run starts.
         if p.release_time.is_nan() {
             return Err(Error::NonFinite(Param::ReleaseTime));
+        }
+        if p.release_time < 0.0 {
+            return Err(Error::Negative(Param::ReleaseTime));
         }
         if p.substeps == 0 {
             return Err(Error::NonPositive(Param::Substeps));
