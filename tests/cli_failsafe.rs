@@ -129,6 +129,28 @@ fn zero_steps_are_an_error() {
         ],
         &["--duration", "zero samples"],
     );
+    // A period axis from 1 ms to 10 s (log-spaced, 3 points: 0.001, 0.1, 10 s) over 2 s: the
+    // 10 s cells would have 2/10 < 1/2 of a sample, zero steps of their own.
+    refused(
+        &[
+            "sweep",
+            "--quiet",
+            "--out",
+            out.to_str().unwrap(),
+            "--x",
+            "period",
+            "--x-range",
+            "0.001,10",
+            "--nx",
+            "3",
+            "--ny",
+            "2",
+            "--duration",
+            "2",
+        ],
+        &["--x-range", "zero samples"],
+    );
+    assert_eq!(std::fs::read_dir(&out).unwrap().count(), 0);
 }
 
 /// Runs `wtdr args` in `sh` under a file-size limit of `blocks` (the shell's units: 512 or
@@ -408,6 +430,9 @@ fn wall_follow_errors_name_the_option_given() {
         (&["--shaft-cutoff", "nan"], &["--shaft-cutoff", "> 0"]),
         (&["--brake-lag", "-1"], &["--brake-lag"]),
         (&["--grip-damping", "-1"], &["--grip-damping"]),
+        // A hand that lets go before the run starts never presses: refused, not run.
+        (&["--release-time", "-1"], &["--release-time", ">= 0"]),
+        (&["--release-time", "nan"], &["--release-time", "finite"]),
         // A wall1d option is refused by its own name, as every other one is.
         (&["--xdot0", "1"], &["--xdot0", "does not apply"]),
     ] {
