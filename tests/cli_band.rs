@@ -60,10 +60,7 @@ fn bad_parameters_exit_non_zero_and_name_the_parameter() {
         ),
         // The cut-off is read by the filtered estimator only: given with another, or with the
         // closed form (no --velocity), it is refused rather than ignored.
-        (
-            vec!["band", "--cutoff", "nan"],
-            "--cutoff does not apply",
-        ),
+        (vec!["band", "--cutoff", "nan"], "--cutoff does not apply"),
         (
             vec!["band", "--velocity", "tustin", "--cutoff", "50"],
             "--cutoff does not apply",
