@@ -164,8 +164,7 @@ impl App {
                 run.kind().name(),
                 run.method().name()
             ));
-            let r = std::fs::File::create(&path)
-                .and_then(|f| export::write_csv(run, std::io::BufWriter::new(f)));
+            let r = export::write_csv_file(&path, run);
             match r {
                 Ok(()) => written.push(path.display().to_string()),
                 Err(e) => failed = Some(format!("{}: {e}", path.display())),

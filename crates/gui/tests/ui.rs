@@ -327,5 +327,38 @@ fn save_csv_writes_each_run_with_the_scene_columns() {
         assert_eq!(header, want, "{name}");
         assert_eq!(lines.count(), 25, "{name}");
     }
+    // Written through a temporary name and renamed: nothing else is left in the folder.
+    let mut names: Vec<String> = std::fs::read_dir(&dir)
+        .unwrap()
+        .map(|e| e.unwrap().file_name().to_string_lossy().into_owned())
+        .collect();
+    names.sort();
+    assert_eq!(
+        names,
+        ["wtdr-wall1d-A-conventional.csv", "wtdr-wall1d-B-wtdr.csv"]
+    );
+    let _ = std::fs::remove_dir_all(&dir);
+}
+
+/// A screenshot is written as a PNG that decodes to the very pixels given, through a temporary
+/// name: the folder holds the final name alone.
+#[test]
+fn a_screenshot_png_decodes_to_its_pixels() {
+    let dir = std::env::temp_dir().join(format!("wtdr-gui-png-{}", std::process::id()));
+    std::fs::create_dir_all(&dir).unwrap();
+    let path = dir.join("shot.png");
+    let rgba = [255u8, 0, 0, 255, 0, 0, 255, 128];
+    wtdr_gui::export::write_png(&path, [2, 1], &rgba).unwrap();
+    let decoder = png::Decoder::new(std::fs::File::open(&path).unwrap());
+    let mut reader = decoder.read_info().unwrap();
+    let mut buf = vec![0; reader.output_buffer_size()];
+    let info = reader.next_frame(&mut buf).unwrap();
+    assert_eq!((info.width, info.height), (2, 1));
+    assert_eq!(&buf[..info.buffer_size()], &rgba);
+    let names: Vec<_> = std::fs::read_dir(&dir)
+        .unwrap()
+        .map(|e| e.unwrap().file_name())
+        .collect();
+    assert_eq!(names, ["shot.png"]);
     let _ = std::fs::remove_dir_all(&dir);
 }
