@@ -188,7 +188,9 @@ fn a_write_that_fails_partway_leaves_no_partial_file_under_the_final_name() {
     assert_eq!(std::fs::read(&csv).unwrap(), b"old\n");
     assert_eq!(names(&dir), ["run.csv"]);
 
-    // The same through the sweep's CSV, PNG and JSON: no file under a final name is truncated.
+    // The same through the sweep, which writes its CSV first: 12 000 cells of ~100 B each
+    // exceed the limit, so the CSV fails and nothing is left, under a final name or a
+    // temporary one.
     let sweep = dir.join("sweep");
     let out = under_file_limit(
         16,
@@ -198,9 +200,8 @@ fn a_write_that_fails_partway_leaves_no_partial_file_under_the_final_name() {
         ),
     );
     assert!(!out.status.success(), "{:?}", out.status);
-    for n in names(&sweep) {
-        assert!(!n.starts_with(".partial-"), "left behind: {n}");
-    }
+    assert!(String::from_utf8_lossy(&out.stderr).contains(".csv"));
+    assert_eq!(names(&sweep), Vec::<String>::new());
 }
 
 /// Options the run does not read, and values that make it meaningless, are errors naming the
