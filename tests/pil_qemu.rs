@@ -405,3 +405,53 @@ fn a_qemu_session_log_replays_on_the_host_with_every_command_matching() {
     assert!(text.contains("on QEMU"), "{text}");
     let _ = std::fs::remove_file(&log);
 }
+
+/// `wtdr pil --qemu --board B` runs the firmware of either machine and writes, byte for byte,
+/// the CSV that `wtdr pil --local` writes with the host's controller, for both scenes: the CLI
+/// path of the bit-identity above.
+#[test]
+fn qemu_pil_cli_on_either_board_writes_the_host_controllers_csv() {
+    let _guard = qemu_common::lock();
+    let dir = std::env::temp_dir().join(format!("wtdr-qemu-board-{}", std::process::id()));
+    std::fs::create_dir_all(&dir).unwrap();
+    let run = |args: &[&str]| {
+        let out = std::process::Command::new(env!("CARGO_BIN_EXE_wtdr"))
+            .args(args)
+            .output()
+            .unwrap();
+        let text = String::from_utf8_lossy(&out.stdout).into_owned()
+            + &String::from_utf8_lossy(&out.stderr);
+        assert!(out.status.success(), "{args:?}: {text}");
+        text
+    };
+    for scene in [&["wall1d"][..], &["wall_follow", "--method", "wtdr"]] {
+        let local = dir.join(format!("{}-local.csv", scene[0]));
+        let l = local.to_str().unwrap();
+        run(&[
+            &["pil", "--local"][..],
+            scene,
+            &["--duration", "0.2", "--csv", l],
+        ]
+        .concat());
+        for machine in [MPS2, F405] {
+            qemu_common::release_elf(machine);
+            let csv = dir.join(format!("{}-{}.csv", scene[0], machine.name()));
+            let c = csv.to_str().unwrap();
+            let text = run(&[
+                &["pil", "--qemu", "--board", machine.name()][..],
+                scene,
+                &["--duration", "0.2", "--csv", c],
+            ]
+            .concat());
+            assert!(text.contains(machine.board_name()), "{text}");
+            assert_eq!(
+                std::fs::read(&csv).unwrap(),
+                std::fs::read(&local).unwrap(),
+                "{} on {}",
+                scene[0],
+                machine.name()
+            );
+        }
+    }
+    let _ = std::fs::remove_dir_all(&dir);
+}
