@@ -451,6 +451,60 @@ impl SweepResult {
     }
 }
 
+/// Why the cells of a sweep disagree ([`SweepResult::explain_disagreements`]).
+#[derive(Clone, Copy, Debug, PartialEq, Default)]
+pub struct DisagreementSplit {
+    /// Cells whose two verdicts differ.
+    pub disagree: usize,
+    /// Simulation unstable, spectral radius < 1.
+    pub sim_unstable_radius_stable: usize,
+    /// Simulation stable, spectral radius >= 1.
+    pub sim_stable_radius_unstable: usize,
+    /// Of those, cells whose dominant mode grows by less than [`GROWTH`] over the half run the
+    /// judge compares (`ρ^(N/2) < GROWTH`, N samples per run): below the rule's threshold by
+    /// construction.
+    pub below_growth: usize,
+    /// Of the remaining ones, cells the judge calls unstable when the run is
+    /// [`DisagreementSplit::longer`] times as long.
+    pub unstable_when_longer: usize,
+    /// Factor on the run length of the second runs.
+    pub longer: f64,
+}
+
+impl SweepResult {
+    /// Splits the disagreeing cells: growth too slow for the judge's threshold in one run, or
+    /// slow growth that a run `longer` times as long shows (those cells are run again).
+    pub fn explain_disagreements(&self, longer: f64) -> Result<DisagreementSplit, Error> {
+        let g = &self.grid;
+        let mut s = DisagreementSplit {
+            longer,
+            ..DisagreementSplit::default()
+        };
+        for c in self.cells.iter().flatten() {
+            let (Some(rho), Some(radius_stable)) = (c.radius, c.radius_stable()) else {
+                continue;
+            };
+            if radius_stable == c.sim_stable {
+                continue;
+            }
+            s.disagree += 1;
+            if !c.sim_stable {
+                s.sim_unstable_radius_stable += 1;
+                continue;
+            }
+            s.sim_stable_radius_unstable += 1;
+            let p = g.params_at(c.x, c.y);
+            let half = crate::scene::steps_for(g.duration, p.controller.period as f64) / 2;
+            if rho.powf(half as f64) < GROWTH {
+                s.below_growth += 1;
+            } else if !judge(&growth_stats(&p, g.duration * longer)?) {
+                s.unstable_when_longer += 1;
+            }
+        }
+        Ok(s)
+    }
+}
+
 impl Grid {
     /// Parameters of cell `(xv, yv)`: absolute parameters first, then ratios; the initial state
     /// from [`perturbed_equilibrium`].

@@ -62,6 +62,11 @@ pub fn default_maps(cells: (usize, usize)) -> Vec<(&'static str, String, Grid)> 
             grid(Wall1dMethod::Wtdr, ratio, stiffness),
         ),
         (
+            "map_wtdr_damping_mass",
+            "WTDR (b = 35 N·s/m, Tustin velocity) + device damping: b_d/(kT) against mass".into(),
+            grid(Wall1dMethod::Wtdr, damping, mass),
+        ),
+        (
             "map_damped_mass",
             "Conventional wall + device damping: b_d/(kT) against mass".into(),
             grid(Wall1dMethod::Damped, damping, mass),

@@ -14,7 +14,9 @@ use crate::summary::num;
 use accuracy::AccuracyPoint;
 use device_sim::metrics::{metrics, FigureMetrics};
 use device_sim::presets::{self, Preset};
-use device_sim::stability::{self, Grid, GridAxis, ScanPoint, StableRange, SweepParam};
+use device_sim::stability::{
+    self, DisagreementSplit, Grid, GridAxis, ScanPoint, StableRange, SweepParam,
+};
 use device_sim::wall1d::{Wall1d, Wall1dMethod, Wall1dParams};
 use device_sim::Table;
 use maps::{
@@ -28,6 +30,7 @@ use wtdr_core::passivity::{band_closed_form, colgate_min_damping, q, Band};
 use wtdr_core::velocity::Estimator;
 
 pub mod accuracy;
+pub mod damping;
 pub mod maps;
 
 /// The paper's printed band, eq. (29).
@@ -356,6 +359,7 @@ pub fn reproduce(opts: &Options, progress: Progress<'_>) -> Result<(Value, Repor
     let mut tdpa_velocity_mass = f64::NAN;
     let mut tdpa_velocity_any_stable = false;
     let mut light_band_sufficient = None;
+    let mut damping_split = None;
     for (name, title, grid) in &maps {
         let r = grid.run(&|| counter.tick()).map_err(model_error(name))?;
         if grid.base.method == Wall1dMethod::Tdpa && grid.x.param == SweepParam::DampingRatio {
@@ -369,6 +373,12 @@ pub fn reproduce(opts: &Options, progress: Progress<'_>) -> Result<(Value, Repor
                 .cells
                 .first()
                 .is_some_and(|c| c.iter().any(|c| c.sim_stable));
+        }
+        if grid.base.method == Wall1dMethod::Wtdr && grid.x.param == SweepParam::DampingRatio {
+            let s = r
+                .explain_disagreements(damping::LONGER)
+                .map_err(model_error(name))?;
+            damping_split = Some(s);
         }
         csv(&sweep_table(&r), &format!("{name}.csv"))?;
         draw_map(&file(&format!("{name}.png")), title, &r, &ratio_band)?;
@@ -419,6 +429,7 @@ pub fn reproduce(opts: &Options, progress: Progress<'_>) -> Result<(Value, Repor
         }
     }
     let (light_rho, light_flips) = light_device_mode(LIGHT_MASS, LIGHT_RATIO)?;
+    let damping_finding = damping::DampingFinding::compute()?;
 
     // Accuracy against speed.
     let pts = accuracy::reproduce(out, opts.impedance_freqs, opts.timing_samples)?;
@@ -452,6 +463,12 @@ pub fn reproduce(opts: &Options, progress: Progress<'_>) -> Result<(Value, Repor
         }},
         "maps": map_summary,
         "tdpa": {"lightest_stable_mass_undamped": num(tdpa_mass)},
+        "device_damping": damping_finding.summary(),
+        "wtdr_damping_map_disagreements": damping_split.map(|s| json!({
+            "disagree": s.disagree, "sim_stable_radius_unstable": s.sim_stable_radius_unstable,
+            "sim_unstable_radius_stable": s.sim_unstable_radius_stable,
+            "below_growth_threshold": s.below_growth, "longer": s.longer,
+            "unstable_when_longer": s.unstable_when_longer})),
         "light_device": {"mass": LIGHT_MASS, "ratio": LIGHT_RATIO, "spectral_radius": num(light_rho),
                          "force_sign_change_share": num(light_flips)},
         "accuracy": pts.iter().map(|p| json!({"method": p.method.name(), "rate_hz": p.rate_hz,
@@ -484,6 +501,8 @@ pub fn reproduce(opts: &Options, progress: Progress<'_>) -> Result<(Value, Repor
         tdpa_velocity_any_stable,
         colgate: colgate_min_damping(k, period, 0.0),
         pts: &pts,
+        damping: &damping_finding,
+        damping_split,
     });
     Ok((summary, report))
 }
@@ -513,6 +532,8 @@ struct ReportInputs<'a> {
     tdpa_velocity_any_stable: bool,
     colgate: f64,
     pts: &'a [AccuracyPoint],
+    damping: &'a damping::DampingFinding,
+    damping_split: Option<DisagreementSplit>,
 }
 
 /// Peak-to-peak of the two-sample mean of `f` over the last 0.1 s: what is left of the force
@@ -936,11 +957,14 @@ fn build_report(i: &ReportInputs<'_>) -> Report {
              zero for a sample before the controller pulls it back; TDPA without device damping \
              keeps the wall stable {} (`map_tdpa_mass.png`).\n\
              - **Fig. 5's text and caption disagree** (5 kN/m at 10 kHz vs 10 kN/m at 1 ms): the \
-             caption's values are used.",
+             caption's values are used.\n{}\n{}",
             i.base.mass,
             mass_text(i.tdpa_velocity_mass, i.tdpa_velocity_any_stable),
             chart::short(i.kt),
             mass_text(i.tdpa_mass, true),
+            i.damping
+                .wtdr_text(i.damping_split.as_ref(), c.period as f64),
+            i.damping.tdpa_text(),
         ),
     );
     r.section(
@@ -962,7 +986,7 @@ fn build_report(i: &ReportInputs<'_>) -> Report {
              implemented step with a bilateral wall, is compared: radius < 1 + {:.0e} counts as \
              stable (the Tustin pole at z = -1 is marginal). A cell *disagrees* when the two \
              verdicts, by simulation and by spectral radius, differ.\n\n{}\n\
-             ![](map_wtdr_mass.png)\n\n![](map_wtdr_stiffness.png)\n\n![](map_damped_mass.png)\n\n![](map_tdpa_mass.png)\n\n![](map_tdpa_velocity_mass.png)",
+             ![](map_wtdr_mass.png)\n\n![](map_wtdr_stiffness.png)\n\n![](map_wtdr_damping_mass.png)\n\n![](map_damped_mass.png)\n\n![](map_tdpa_mass.png)\n\n![](map_tdpa_velocity_mass.png)",
             stability::RADIUS_TOLERANCE,
             i.map_notes,
             growth = chart::short((stability::GROWTH - 1.0) * 100.0),
