@@ -45,6 +45,7 @@ fn charts_write_png_files() {
         z_label: "z".into(),
         contour: 0.0,
         overlays: vec![],
+        cell_text: None,
     };
     chart::heat_map(&p, &map).unwrap();
     assert!(is_png(&p));

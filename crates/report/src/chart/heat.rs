@@ -5,6 +5,7 @@ use super::{
     cell_chart, check_grid, draw_overlays, err, init_fonts, short, Axis, ChartError, Overlay, FONT,
 };
 use plotters::prelude::*;
+use plotters::style::text_anchor::{HPos, Pos, VPos};
 use std::path::Path;
 
 /// A scalar field on a grid, drawn as a heat map with its contour at `contour` (e.g. Q = 0).
@@ -27,6 +28,9 @@ pub struct HeatMap {
     pub contour: f64,
     /// Lines drawn over the map.
     pub overlays: Vec<Overlay>,
+    /// Text written in each cell (`cell_text[i][j]`), e.g. its value, so that a value of 0
+    /// (white) and a cell without data (grey) read apart; `None` for fine grids.
+    pub cell_text: Option<Vec<Vec<String>>>,
 }
 
 /// Diverging colour: blue for negative, white at 0, red for positive, saturating at |z| = clip.
@@ -85,6 +89,38 @@ pub fn heat_map(path: &Path, map: &HeatMap) -> Result<(), ChartError> {
             .legend(|(x, y)| PathElement::new(vec![(x, y), (x + 18, y)], BLACK.stroke_width(3)));
     }
     draw_overlays(&mut chart, &map.x, &map.y, &map.overlays)?;
+    // Cell text last, over the contour and the overlays.
+    if let Some(text) = &map.cell_text {
+        let centre = Pos::new(HPos::Center, VPos::Center);
+        chart
+            .draw_series((0..map.x.values.len()).flat_map(|i| {
+                let (xe, ye) = (&xe, &ye);
+                (0..map.y.values.len()).filter_map(move |j| {
+                    let t = text.get(i)?.get(j)?;
+                    // Dark text on light cells, white on saturated or grey ones.
+                    let z = map.z[i][j];
+                    let light = z.is_finite() && (z / clip).abs() < 0.6;
+                    let color = if light { BLACK } else { WHITE };
+                    let at = ((xe[i] + xe[i + 1]) / 2.0, (ye[j] + ye[j + 1]) / 2.0);
+                    // On a patch of the cell's own colour, so that a line through the cell
+                    // does not hide the text.
+                    let w = 8 * t.chars().count() as i32 + 6;
+                    Some(
+                        EmptyElement::at(at)
+                            + Rectangle::new(
+                                [(-w / 2, -10), (w / 2, 10)],
+                                diverging(z, clip).filled(),
+                            )
+                            + Text::new(
+                                t.clone(),
+                                (0, 0),
+                                (FONT, 15).into_font().color(&color).pos(centre),
+                            ),
+                    )
+                })
+            }))
+            .map_err(err)?;
+    }
     let labelled = !segs_empty
         || map.overlays.iter().any(|o| match o {
             Overlay::Vertical(_, l) | Overlay::Horizontal(_, l) | Overlay::Path(_, l) => {

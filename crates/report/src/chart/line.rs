@@ -128,6 +128,18 @@ pub fn line_panels(
     panels: &[Panel],
     columns: usize,
 ) -> Result<(), ChartError> {
+    line_panels_labelled(path, title, &[x_label.to_string()], panels, columns)
+}
+
+/// [`line_panels`] with an x-axis label per panel: `x_labels[k]` under panel `k` (the last one
+/// under any panel beyond them).
+pub fn line_panels_labelled(
+    path: &Path,
+    title: &str,
+    x_labels: &[String],
+    panels: &[Panel],
+    columns: usize,
+) -> Result<(), ChartError> {
     init_fonts();
     if panels.is_empty() {
         return Err(ChartError::NoPanels);
@@ -136,7 +148,7 @@ pub fn line_panels(
     // Drawn under a temporary name and renamed once complete, as every output file.
     let tmp = device_sim::atomic::partial_path(path).map_err(err)?;
     let root = BitMapBackend::new(&tmp, size).into_drawing_area();
-    draw_panels(&root, title, x_label, panels, columns)?;
+    draw_panels(&root, title, x_labels, panels, columns)?;
     root.present().map_err(err)?;
     std::fs::rename(&tmp, path).map_err(err)
 }
@@ -167,6 +179,16 @@ pub fn line_layout(
     panels: &[Panel],
     columns: usize,
 ) -> Result<LineLayout, ChartError> {
+    line_layout_labelled(title, &[x_label.to_string()], panels, columns)
+}
+
+/// [`line_layout`] with an x-axis label per panel, as [`line_panels_labelled`] draws it.
+pub fn line_layout_labelled(
+    title: &str,
+    x_labels: &[String],
+    panels: &[Panel],
+    columns: usize,
+) -> Result<LineLayout, ChartError> {
     init_fonts();
     if panels.is_empty() {
         return Err(ChartError::NoPanels);
@@ -174,7 +196,7 @@ pub fn line_layout(
     let (columns, size) = image_size(panels.len(), columns);
     let mut pixels = vec![0u8; size.0 as usize * size.1 as usize * 3];
     let root = BitMapBackend::with_buffer(&mut pixels, size).into_drawing_area();
-    let panels = draw_panels(&root, title, x_label, panels, columns)?;
+    let panels = draw_panels(&root, title, x_labels, panels, columns)?;
     root.present().map_err(err)?;
     drop(root);
     Ok(LineLayout {
@@ -187,7 +209,7 @@ pub fn line_layout(
 fn draw_panels<DB: DrawingBackend>(
     root: &DrawingArea<DB, Shift>,
     title: &str,
-    x_label: &str,
+    x_labels: &[String],
     panels: &[Panel],
     columns: usize,
 ) -> Result<Vec<PanelLayout>, ChartError> {
@@ -196,11 +218,17 @@ fn draw_panels<DB: DrawingBackend>(
     let rows = panels.len().div_ceil(columns);
     let areas = root.split_evenly((rows, columns));
     let mut layouts = Vec::with_capacity(panels.len());
-    for (panel, area) in panels.iter().zip(areas.iter()) {
+    for (k, (panel, area)) in panels.iter().zip(areas.iter()).enumerate() {
+        let x_label = x_labels
+            .get(k)
+            .or(x_labels.last())
+            .map_or("", |s| s.as_str());
         let (xr, yr) = bounds(panel.series.iter().flat_map(|s| s.points.iter().copied()));
         let mut chart = ChartBuilder::on(area)
             .caption(&panel.title, (FONT, 17))
             .margin(8)
+            // Room for half of the last x tick label, centred on the right edge.
+            .margin_right(22)
             .x_label_area_size(38)
             .y_label_area_size(70)
             .build_cartesian_2d(xr.0..xr.1, yr.0..yr.1)

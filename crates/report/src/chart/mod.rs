@@ -19,7 +19,8 @@ pub mod scatter;
 
 pub use heat::{heat_map, HeatMap};
 pub use line::{
-    line_layout, line_panels, LineLayout, Panel, PanelLayout, PixelRect, Series, Stroke,
+    line_layout, line_layout_labelled, line_panels, line_panels_labelled, LineLayout, Panel,
+    PanelLayout, PixelRect, Series, Stroke,
 };
 pub use map::{stability_map, StabilityMap};
 pub use scatter::{scatter_panels, LabeledPoint, PointSeries, ScatterPanel};

@@ -8,7 +8,7 @@
 //! wall), `fig14_anchor.png` and `fig14_anchor.csv` (environment against measured position with
 //! and without the anchor, hand letting go at 2 s; the CSV holds the three runs one after the
 //! other, its text column `run` naming each), `wall_follow_sweep.csv` and
-//! `wall_follow_sweep.png`, and the chatter map over brake lag and press force
+//! `wall_follow_sweep_penetration.png`, `wall_follow_sweep_switches.png`, and the chatter map over brake lag and press force
 //! (`wall_follow_chatter.csv`, `wall_follow_chatter_conv.png`, `wall_follow_chatter_diff.png`).
 
 use std::path::Path;
@@ -312,52 +312,141 @@ fn write_table(path: &Path, table: Result<Table, TableError>) -> Result<(), Erro
     write_atomic(path, &bytes).map_err(write_error(path))
 }
 
-fn sweep_chart(path: &Path, points: &[SweepPoint]) -> Result<(), Error> {
+/// A grid of counts as cell text: the integer, or "no data".
+fn counts(z: &[Vec<f64>]) -> Vec<Vec<String>> {
+    z.iter()
+        .map(|r| {
+            r.iter()
+                .map(|v| {
+                    if v.is_finite() {
+                        format!("{v:.0}")
+                    } else {
+                        "no data".into()
+                    }
+                })
+                .collect()
+        })
+        .collect()
+}
+
+/// The x axis of a robustness-sweep panel: its label with units and the map from the sweep's
+/// value (SI, as in [`WallFollowParams`]) to the axis.
+fn sweep_axis(parameter: &str) -> (String, fn(f64) -> f64) {
+    fn same(v: f64) -> f64 {
+        v
+    }
+    fn milli(v: f64) -> f64 {
+        v * 1e3
+    }
+    fn log10(v: f64) -> f64 {
+        v.log10()
+    }
+    let (label, f): (&str, fn(f64) -> f64) = match parameter {
+        "mass scale" => ("factor on every mass (× default)", same),
+        "hand stiffness" => ("hand stiffness (N/m)", same),
+        "press force" => ("press force (N)", same),
+        "brake torque limit" => ("brake torque limit (N·m)", same),
+        "brake lag" => ("brake lag (ms)", milli),
+        "hand speed" => ("hand speed (m/s)", same),
+        "k1" => ("first tendon stage ratio k1 (1 = direct)", same),
+        "hand sensor (1 = read)" => ("hand sensor (0 = not read, 1 = read)", same),
+        "wave impedance" => ("wave impedance b (N·s/m)", same),
+        "filter cut-off" => ("velocity filter cut-off (Hz)", same),
+        p if p.ends_with("counts per rev") => ("encoder, log10 (counts/rev)", log10),
+        _ => ("value (SI)", same),
+    };
+    (label.to_string(), f)
+}
+
+/// One quantity of the robustness sweep, drawn as its own chart.
+#[derive(Clone, Copy, Debug, PartialEq, Eq)]
+pub enum SweepQuantity {
+    /// Standard deviation of the penetration, mm.
+    PenetrationSpread,
+    /// Contact switches (touch or leave the wall), count.
+    Switches,
+}
+
+impl SweepQuantity {
+    /// Both, in the order drawn.
+    pub const ALL: [SweepQuantity; 2] = [SweepQuantity::PenetrationSpread, SweepQuantity::Switches];
+
+    /// File name of its chart.
+    pub fn file(self) -> &'static str {
+        match self {
+            SweepQuantity::PenetrationSpread => "wall_follow_sweep_penetration.png",
+            SweepQuantity::Switches => "wall_follow_sweep_switches.png",
+        }
+    }
+
+    /// Y-axis label with units.
+    fn y_label(self) -> &'static str {
+        match self {
+            SweepQuantity::PenetrationSpread => "penetration std (mm)",
+            SweepQuantity::Switches => "contact switches (count)",
+        }
+    }
+
+    /// Chart title.
+    pub fn title(self) -> &'static str {
+        match self {
+            SweepQuantity::PenetrationSpread => {
+                "Robustness: penetration spread, one unstated parameter at a time \
+                 (solid blue: conventional, dashed red: WTDR)"
+            }
+            SweepQuantity::Switches => {
+                "Robustness: contact switches, one unstated parameter at a time \
+                 (solid blue: conventional, dashed red: WTDR)"
+            }
+        }
+    }
+
+    fn of(self, m: &ContactMetrics) -> f64 {
+        match self {
+            SweepQuantity::PenetrationSpread => m.penetration_std * 1e3,
+            SweepQuantity::Switches => m.contact_transitions as f64,
+        }
+    }
+}
+
+/// The panels of one quantity of the robustness sweep, one per parameter, with each panel's x
+/// label. The title names the lines, so that no legend covers them.
+pub fn sweep_panels(points: &[SweepPoint], q: SweepQuantity) -> (Vec<Panel>, Vec<String>) {
     let mut names: Vec<&str> = Vec::new();
     for p in points {
         if !names.contains(&p.parameter) {
             names.push(p.parameter);
         }
     }
-    let panels: Vec<Panel> = names
+    names
         .iter()
         .map(|name| {
             let pts: Vec<&SweepPoint> = points.iter().filter(|p| p.parameter == *name).collect();
-            let xs: Vec<f64> = pts.iter().map(|p| p.value).collect();
+            let (x_label, axis) = sweep_axis(name);
+            let xs: Vec<f64> = pts.iter().map(|p| axis(p.value)).collect();
             let ys =
                 |f: &dyn Fn(&SweepPoint) -> f64| -> Vec<f64> { pts.iter().map(|p| f(p)).collect() };
-            Panel {
-                title: format!("{name}: penetration spread (mm), transitions / 10"),
-                y_label: "mm, count/10".into(),
-                series: vec![
-                    Series::new(
-                        "conventional std",
-                        &xs,
-                        &ys(&|p| p.conventional.penetration_std * 1e3),
-                    ),
-                    Series::new("WTDR std", &xs, &ys(&|p| p.wtdr.penetration_std * 1e3)),
-                    Series::new(
-                        "conventional transitions",
-                        &xs,
-                        &ys(&|p| p.conventional.contact_transitions as f64 / 10.0),
-                    ),
-                    Series::new(
-                        "WTDR transitions",
-                        &xs,
-                        &ys(&|p| p.wtdr.contact_transitions as f64 / 10.0),
-                    ),
+            let panel = Panel::new(
+                *name,
+                q.y_label(),
+                vec![
+                    Series::new("", &xs, &ys(&|p| q.of(&p.conventional))),
+                    Series::new("", &xs, &ys(&|p| q.of(&p.wtdr))).stroked(Stroke::Dashed),
                 ],
-            }
+            );
+            (panel, x_label)
         })
-        .collect();
-    chart::line_panels(
-        path,
-        "wall_follow robustness: one unstated parameter at a time",
-        "parameter value",
-        &panels,
-        3,
-    )
-    .map_err(chart_error(path))
+        .unzip()
+}
+
+fn sweep_charts(out: &Path, points: &[SweepPoint]) -> Result<(), Error> {
+    for q in SweepQuantity::ALL {
+        let path = out.join(q.file());
+        let (panels, x_labels) = sweep_panels(points, q);
+        chart::line_panels_labelled(&path, q.title(), &x_labels, &panels, 3)
+            .map_err(chart_error(&path))?;
+    }
+    Ok(())
 }
 
 /// Runs figs. 12 and 14, the anchoring comparison and the sweep into `out`, adds rows and a
@@ -423,7 +512,7 @@ pub fn reproduce(out: &Path, report: &mut Report) -> Result<Map<String, Value>, 
     let points: Vec<SweepPoint> = WallFollowSweep::robustness(&base).run().map_err(e)?;
     let sweep_csv = file("wall_follow_sweep.csv");
     write_table(&sweep_csv, sweep_table(&points))?;
-    sweep_chart(&file("wall_follow_sweep.png"), &points)?;
+    sweep_charts(out, &points)?;
     let count = |f: &dyn Fn(&SweepPoint) -> bool| points.iter().filter(|p| f(p)).count();
     let (n_paper, n_smoother, n_clearly, n_chatter) = (
         count(&|p| p.paper_holds()),
@@ -495,12 +584,18 @@ pub fn reproduce(out: &Path, report: &mut Report) -> Result<Map<String, Value>, 
                 .map(|r| r.iter().map(|v| v - threshold).collect())
                 .collect(),
             clip: 20.0,
-            z_label: "switches - threshold".into(),
+            z_label: "contact switches - threshold (count)".into(),
             contour: 0.0,
             overlays: vec![],
+            cell_text: Some(counts(&conv_tr)),
         },
     )
     .map_err(chart_error(&conv_png))?;
+    let diff: Vec<Vec<f64>> = wtdr_tr
+        .iter()
+        .zip(&conv_tr)
+        .map(|(w, c)| w.iter().zip(c).map(|(w, c)| w - c).collect())
+        .collect();
     let (x, y) = axes();
     let diff_png = file("wall_follow_chatter_diff.png");
     chart::heat_map(
@@ -509,16 +604,13 @@ pub fn reproduce(out: &Path, report: &mut Report) -> Result<Map<String, Value>, 
             title: "WTDR minus conventional contact switches (blue: WTDR fewer)".into(),
             x,
             y,
-            z: wtdr_tr
-                .iter()
-                .zip(&conv_tr)
-                .map(|(w, c)| w.iter().zip(c).map(|(w, c)| w - c).collect())
-                .collect(),
+            z: diff.clone(),
             clip: 20.0,
-            z_label: "switches (WTDR - conventional)".into(),
+            z_label: "WTDR - conventional contact switches (count)".into(),
             // Integer differences: a zero contour would only trace cell edges; none is drawn.
             contour: f64::MAX,
             overlays: vec![],
+            cell_text: Some(counts(&diff)),
         },
     )
     .map_err(chart_error(&diff_png))?;
@@ -804,7 +896,8 @@ pub fn reproduce(out: &Path, report: &mut Report) -> Result<Map<String, Value>, 
              environment stays within {d_anch:.2} mm of the measured position in contact and \
              the out-of-wall force is {f_anchored:.1} N; the default scene {anchor_use} this anchor.\n\n\
              ![path](fig12_14_path.png)\n\n![fig. 12](fig12.png)\n\n![fig. 14](fig14.png)\n\n\
-             ![anchor](fig14_anchor.png)\n\n![sweep](wall_follow_sweep.png)\n\n\
+             ![anchor](fig14_anchor.png)\n\n![sweep, penetration spread](wall_follow_sweep_penetration.png)\n\n\
+             ![sweep, contact switches](wall_follow_sweep_switches.png)\n\n\
              ![chatter, conventional](wall_follow_chatter_conv.png)\n\n\
              ![chatter, WTDR minus conventional](wall_follow_chatter_diff.png)",
             hyst = CONTACT_HYSTERESIS * 1e3,

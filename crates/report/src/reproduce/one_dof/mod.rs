@@ -312,6 +312,7 @@ pub fn reproduce(opts: &Options, progress: Progress<'_>) -> Result<(Value, Repor
                 ),
                 Overlay::Horizontal(35.0, "fig. 9: b = 35".into()),
             ],
+            cell_text: None,
         },
     )
     .map_err(chart_error(&file("fig8.png")))?;
