@@ -1,11 +1,19 @@
-//! The structure of the line charts, checked on the chart code's own layout and on the pixels
-//! it draws: no line leaves its panel, every panel has a title and axis labels with units, and
-//! the thinning of long traces keeps their envelope.
+//! The structure of the charts, checked on the chart code's own layout and on the pixels it
+//! draws: no line or cell leaves its panel, every panel has a title and axis labels with units,
+//! no empty legend box, and the thinning of long traces keeps their envelope.
 
-use device_sim::wall_follow::WallFollowParams;
+use device_sim::wall_follow::{sweep_grid, ContactMetrics, SweepPoint, WallFollowParams};
+use wtdr_core::passivity::band_closed_form;
 use wtdr_report::chart::line::decimate;
-use wtdr_report::chart::{line_layout, LineLayout, Panel, PixelRect, Series, PALETTE};
-use wtdr_report::reproduce::two_link::{anchor_panels, anchor_runs, figure_panels, ANCHOR_TITLE};
+use wtdr_report::chart::{
+    heat_layout, line_layout, line_layout_labelled, stability_layout, GridLayout, LineLayout,
+    Panel, PixelRect, Series, PALETTE,
+};
+use wtdr_report::reproduce::one_dof::{self, maps};
+use wtdr_report::reproduce::two_link::{
+    anchor_panels, anchor_runs, chatter_heat_maps, figure_panels, sweep_panels, SweepQuantity,
+    ANCHOR_TITLE,
+};
 
 /// An axis label names its unit in brackets after the quantity: "t (s)", "x_e - y (mm)".
 fn has_unit(label: &str) -> bool {
@@ -13,6 +21,62 @@ fn has_unit(label: &str) -> bool {
         (Some(a), Some(b)) => a > 0 && b == label.len() - 1 && b > a + 1,
         _ => false,
     }
+}
+
+/// A label names a unit in brackets somewhere: "Q (dimensionless): colours clipped to ...".
+fn names_unit(label: &str) -> bool {
+    label
+        .find('(')
+        .is_some_and(|a| label[a..].find(')').is_some_and(|b| b > 1))
+}
+
+/// Everything a grid chart (heat map, stability map) must satisfy.
+fn check_grid(chart: &GridLayout) {
+    let name = &chart.title;
+    assert!(!name.trim().is_empty(), "a grid chart has no title");
+    assert!(
+        has_unit(&chart.x_label),
+        "{name}: x label {:?}",
+        chart.x_label
+    );
+    assert!(
+        has_unit(&chart.y_label),
+        "{name}: y label {:?}",
+        chart.y_label
+    );
+    if let Some((_, label)) = &chart.bar {
+        assert!(names_unit(label), "{name}: colour bar label {label:?}");
+    }
+    assert!(
+        !chart.legend_drawn || chart.legend_entries > 0,
+        "{name}: an empty legend box"
+    );
+    // Colour (cells, the colour bar, overlays, their tags) only inside the plotting area or
+    // the colour bar; text, axes and frames are grey.
+    let near = |p: &PixelRect, (x, y): (i32, i32)| {
+        (p.x0 - 2..=p.x1 + 2).contains(&x) && (p.y0 - 2..=p.y1 + 2).contains(&y)
+    };
+    let mut outside = Vec::new();
+    for y in 0..chart.size.1 {
+        for x in 0..chart.size.0 {
+            let (r, g, b) = chart.pixel(x, y);
+            if r == g && g == b {
+                continue;
+            }
+            let q = (x as i32, y as i32);
+            let inside =
+                near(&chart.plot, q) || chart.bar.as_ref().is_some_and(|(b, _)| near(b, q));
+            if !inside {
+                outside.push(q);
+            }
+        }
+    }
+    assert!(
+        outside.is_empty(),
+        "{name}: {} coloured pixels outside the plot and the colour bar, first {:?}",
+        outside.len(),
+        &outside[..outside.len().min(8)]
+    );
 }
 
 /// Everything a line chart must satisfy, with the panel the failure is in.
@@ -170,5 +234,96 @@ fn decimation_keeps_the_exact_envelope_of_every_column() {
     for q in &thin {
         let at = points[last..].iter().position(|p| p == q).unwrap();
         last += at;
+    }
+}
+
+/// Figs. 5, 9a and 9b as `wtdr reproduce` draws them.
+#[test]
+fn paper_figures_stay_inside_their_panels() {
+    for (preset, waves) in [
+        (device_sim::presets::fig5(), false),
+        (device_sim::presets::fig9a(), true),
+        (device_sim::presets::fig9b(), true),
+    ] {
+        let t = preset.record().unwrap();
+        let panels = one_dof::figure_panels(&t, waves);
+        let chart = line_layout(preset.name, "t (s)", &panels, 2).unwrap();
+        check(&chart, &panels);
+    }
+}
+
+/// The robustness sweep's charts, one per quantity, on the sweep's own parameters and values
+/// (metrics made up: the structure does not depend on them).
+#[test]
+fn robustness_sweep_charts_have_a_unit_on_every_axis() {
+    let points: Vec<SweepPoint> = sweep_grid(&WallFollowParams::default())
+        .into_iter()
+        .enumerate()
+        .map(|(i, (parameter, value, _))| {
+            let m = |s: f64| ContactMetrics {
+                first_contact: 0.1,
+                contact_transitions: (i % 7) * (s as usize),
+                penetration_std: 1e-4 * s * (1.0 + (i % 5) as f64),
+                ..ContactMetrics::default()
+            };
+            SweepPoint {
+                parameter,
+                value,
+                conventional: m(2.0),
+                wtdr: m(1.0),
+            }
+        })
+        .collect();
+    for q in SweepQuantity::ALL {
+        let (panels, x_labels) = sweep_panels(&points, q);
+        // One quantity per panel: every panel of a chart shares its y label.
+        assert!(panels.iter().all(|p| p.y_label == panels[0].y_label));
+        let chart = line_layout_labelled(q.title(), &x_labels, &panels, 3).unwrap();
+        for (p, x) in chart.panels.iter().zip(&x_labels) {
+            assert_eq!(&p.x_label, x);
+            assert!(p.legend.is_none(), "{}: a legend over the lines", p.title);
+        }
+        check(&chart, &panels);
+    }
+}
+
+/// Fig. 8 and the chatter maps as `wtdr reproduce` draws them; the chatter counts made up, one
+/// cell without data.
+#[test]
+fn heat_maps_keep_their_cells_inside_and_label_the_colour_bar() {
+    let (k, t) = (10_000.0, 1e-3);
+    let band = band_closed_form(k, t).unwrap();
+    check_grid(&heat_layout(&one_dof::fig8_map(k, t, &band)).unwrap());
+    let (nl, np) = (
+        device_sim::wall_follow::MAP_LAGS.len(),
+        device_sim::wall_follow::MAP_PRESS.len(),
+    );
+    let conv: Vec<Vec<f64>> = (0..nl)
+        .map(|i| (0..np).map(|j| (i * j) as f64).collect())
+        .collect();
+    let mut wtdr: Vec<Vec<f64>> = (0..nl)
+        .map(|i| (0..np).map(|j| (i + j) as f64).collect())
+        .collect();
+    wtdr[1][1] = f64::NAN;
+    for map in chatter_heat_maps(&conv, &wtdr) {
+        let chart = heat_layout(&map).unwrap();
+        check_grid(&chart);
+        // No contour at integer differences, no overlays: no legend box at all.
+        if map.contour == f64::MAX {
+            assert!(!chart.legend_drawn);
+        }
+    }
+}
+
+/// A stability map of every default kind, on a coarse grid, as `wtdr reproduce` draws it.
+#[test]
+fn stability_maps_keep_their_cells_inside() {
+    let band = band_closed_form(10_000.0, 1e-3).unwrap();
+    let ratio = (band.lo / 10.0, band.hi.map(|h| h / 10.0));
+    for (name, title, grid) in maps::default_maps((8, 5)) {
+        let r = grid.run(&|| ()).unwrap();
+        let chart = stability_layout(&maps::stability_chart(&title, &r, &ratio)).unwrap();
+        assert!(chart.legend_entries > 0, "{name}");
+        check_grid(&chart);
     }
 }

@@ -2,7 +2,8 @@
 //! chatter maps of the two-link device.
 
 use super::{
-    cell_chart, check_grid, draw_overlays, err, init_fonts, short, Axis, ChartError, Overlay, FONT,
+    cell_chart, check_grid, draw_overlays, err, init_fonts, plot_rect, short, Axis, ChartError,
+    GridLayout, Overlay, FONT,
 };
 use plotters::prelude::*;
 use plotters::style::text_anchor::{HPos, Pos, VPos};
@@ -59,7 +60,37 @@ pub fn heat_map(path: &Path, map: &HeatMap) -> Result<(), ChartError> {
     )?;
     // Drawn under a temporary name and renamed once complete, as every output file.
     let tmp = device_sim::atomic::partial_path(path).map_err(err)?;
-    let root = BitMapBackend::new(&tmp, (1000, 680)).into_drawing_area();
+    let root = BitMapBackend::new(&tmp, HEAT_SIZE).into_drawing_area();
+    draw_heat(&root, map)?;
+    root.present().map_err(err)?;
+    std::fs::rename(&tmp, path).map_err(err)
+}
+
+/// Image size of a heat map, pixels.
+const HEAT_SIZE: (u32, u32) = (1000, 680);
+
+/// Draws the chart [`heat_map`] would write, in memory, and returns it with its layout.
+pub fn heat_layout(map: &HeatMap) -> Result<GridLayout, ChartError> {
+    init_fonts();
+    check_grid(
+        &map.x,
+        &map.y,
+        map.z.len(),
+        map.z.first().map_or(0, |r| r.len()),
+    )?;
+    let mut pixels = vec![0u8; HEAT_SIZE.0 as usize * HEAT_SIZE.1 as usize * 3];
+    let root = BitMapBackend::with_buffer(&mut pixels, HEAT_SIZE).into_drawing_area();
+    let mut layout = draw_heat(&root, map)?;
+    root.present().map_err(err)?;
+    drop(root);
+    layout.pixels = pixels;
+    Ok(layout)
+}
+
+fn draw_heat(
+    root: &DrawingArea<BitMapBackend<'_>, plotters::coord::Shift>,
+    map: &HeatMap,
+) -> Result<GridLayout, ChartError> {
     root.fill(&WHITE).map_err(err)?;
     let (main, bar) = root.split_horizontally(880);
     let (xe, ye) = (map.x.edges(), map.y.edges());
@@ -85,7 +116,12 @@ pub fn heat_map(path: &Path, map: &HeatMap) -> Result<(), ChartError> {
                     .map(|(a, b)| PathElement::new(vec![a, b], BLACK.stroke_width(3))),
             )
             .map_err(err)?
-            .label(format!("{} = {}", map.z_label, short(map.contour)))
+            // The quantity without its unit: "Q = 0".
+            .label(format!(
+                "{} = {}",
+                map.z_label.split(" (").next().unwrap_or(&map.z_label),
+                short(map.contour)
+            ))
             .legend(|(x, y)| PathElement::new(vec![(x, y), (x + 18, y)], BLACK.stroke_width(3)));
     }
     draw_overlays(&mut chart, &map.x, &map.y, &map.overlays)?;
@@ -127,6 +163,7 @@ pub fn heat_map(path: &Path, map: &HeatMap) -> Result<(), ChartError> {
                 !l.is_empty()
             }
         });
+    let plot = plot_rect(&chart);
     if labelled {
         chart
             .configure_series_labels()
@@ -153,7 +190,7 @@ pub fn heat_map(path: &Path, map: &HeatMap) -> Result<(), ChartError> {
     cb.configure_mesh()
         .disable_mesh()
         .disable_x_axis()
-        .y_desc(clipped)
+        .y_desc(&clipped)
         .axis_desc_style((FONT, 14))
         .label_style((FONT, 13))
         .y_label_formatter(&|v| short(*v))
@@ -169,8 +206,27 @@ pub fn heat_map(path: &Path, map: &HeatMap) -> Result<(), ChartError> {
         )
     }))
     .map_err(err)?;
-    root.present().map_err(err)?;
-    std::fs::rename(&tmp, path).map_err(err)
+    let bar_rect = plot_rect(&cb);
+    Ok(GridLayout {
+        size: HEAT_SIZE,
+        pixels: Vec::new(),
+        title: map.title.clone(),
+        x_label: map.x.label.clone(),
+        y_label: map.y.label.clone(),
+        plot,
+        bar: Some((bar_rect, clipped)),
+        legend_entries: usize::from(!segs_empty)
+            + map
+                .overlays
+                .iter()
+                .filter(|o| match o {
+                    Overlay::Vertical(_, l) | Overlay::Horizontal(_, l) | Overlay::Path(_, l) => {
+                        !l.is_empty()
+                    }
+                })
+                .count(),
+        legend_drawn: labelled,
+    })
 }
 
 /// Marching squares over cell centres: line segments (in plot coordinates) where `z = level`.

@@ -2,7 +2,8 @@
 //! drawn over them.
 
 use super::{
-    cell_chart, check_grid, draw_overlays, err, init_fonts, Axis, ChartError, Overlay, FONT,
+    cell_chart, check_grid, draw_overlays, err, init_fonts, plot_rect, Axis, ChartError,
+    GridLayout, Overlay, FONT,
 };
 use device_sim::stability::Category;
 use plotters::prelude::*;
@@ -44,10 +45,40 @@ pub fn stability_map(path: &Path, map: &StabilityMap) -> Result<(), ChartError> 
     )?;
     // Drawn under a temporary name and renamed once complete, as every output file.
     let tmp = device_sim::atomic::partial_path(path).map_err(err)?;
-    let root = BitMapBackend::new(&tmp, (900, 680)).into_drawing_area();
+    let root = BitMapBackend::new(&tmp, MAP_SIZE).into_drawing_area();
+    draw_map(&root, map)?;
+    root.present().map_err(err)?;
+    std::fs::rename(&tmp, path).map_err(err)
+}
+
+/// Image size of a stability map, pixels.
+const MAP_SIZE: (u32, u32) = (900, 680);
+
+/// Draws the chart [`stability_map`] would write, in memory, and returns it with its layout.
+pub fn stability_layout(map: &StabilityMap) -> Result<GridLayout, ChartError> {
+    init_fonts();
+    check_grid(
+        &map.x,
+        &map.y,
+        map.cells.len(),
+        map.cells.first().map_or(0, |r| r.len()),
+    )?;
+    let mut pixels = vec![0u8; MAP_SIZE.0 as usize * MAP_SIZE.1 as usize * 3];
+    let root = BitMapBackend::with_buffer(&mut pixels, MAP_SIZE).into_drawing_area();
+    let mut layout = draw_map(&root, map)?;
+    root.present().map_err(err)?;
+    drop(root);
+    layout.pixels = pixels;
+    Ok(layout)
+}
+
+fn draw_map(
+    root: &DrawingArea<BitMapBackend<'_>, plotters::coord::Shift>,
+    map: &StabilityMap,
+) -> Result<GridLayout, ChartError> {
     root.fill(&WHITE).map_err(err)?;
     let (xe, ye) = (map.x.edges(), map.y.edges());
-    let mut chart = cell_chart(&root, &map.title, 19, &map.x, &map.y)?;
+    let mut chart = cell_chart(root, &map.title, 19, &map.x, &map.y)?;
     for verdict in Category::ALL {
         let present = map.cells.iter().flatten().any(|&c| c == verdict);
         if !present {
@@ -69,6 +100,15 @@ pub fn stability_map(path: &Path, map: &StabilityMap) -> Result<(), ChartError> 
             .legend(move |(x, y)| Rectangle::new([(x, y - 6), (x + 14, y + 6)], color.filled()));
     }
     draw_overlays(&mut chart, &map.x, &map.y, &map.overlays)?;
+    let plot = plot_rect(&chart);
+    let mut legend_entries = Category::ALL
+        .iter()
+        .filter(|v| map.cells.iter().flatten().any(|c| c == *v))
+        .count();
+    for o in &map.overlays {
+        let (Overlay::Vertical(_, l) | Overlay::Horizontal(_, l) | Overlay::Path(_, l)) = o;
+        legend_entries += usize::from(!l.is_empty());
+    }
     chart
         .configure_series_labels()
         .label_font((FONT, 14))
@@ -77,6 +117,15 @@ pub fn stability_map(path: &Path, map: &StabilityMap) -> Result<(), ChartError> 
         .position(SeriesLabelPosition::LowerRight)
         .draw()
         .map_err(err)?;
-    root.present().map_err(err)?;
-    std::fs::rename(&tmp, path).map_err(err)
+    Ok(GridLayout {
+        size: MAP_SIZE,
+        pixels: Vec::new(),
+        title: map.title.clone(),
+        x_label: map.x.label.clone(),
+        y_label: map.y.label.clone(),
+        plot,
+        bar: None,
+        legend_entries,
+        legend_drawn: true,
+    })
 }

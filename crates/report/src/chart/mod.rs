@@ -17,12 +17,12 @@ pub mod line;
 pub mod map;
 pub mod scatter;
 
-pub use heat::{heat_map, HeatMap};
+pub use heat::{heat_layout, heat_map, HeatMap};
 pub use line::{
     line_layout, line_layout_labelled, line_panels, line_panels_labelled, LineLayout, Panel,
     PanelLayout, PixelRect, Series, Stroke,
 };
-pub use map::{stability_map, StabilityMap};
+pub use map::{stability_layout, stability_map, StabilityMap};
 pub use scatter::{scatter_panels, LabeledPoint, PointSeries, ScatterPanel};
 
 /// Why a chart could not be drawn or written. The caller knows the file and names it.
@@ -137,6 +137,50 @@ fn cell_chart<'a, DB: DrawingBackend>(
         .draw()
         .map_err(err)?;
     Ok(chart)
+}
+
+/// A grid chart (heat map, stability map) drawn in memory: its pixels and where its parts went.
+#[derive(Clone, Debug)]
+pub struct GridLayout {
+    /// Width and height in pixels.
+    pub size: (u32, u32),
+    /// RGB bytes, row by row from the top.
+    pub pixels: Vec<u8>,
+    /// Chart title as drawn.
+    pub title: String,
+    /// X-axis description as drawn.
+    pub x_label: String,
+    /// Y-axis description as drawn.
+    pub y_label: String,
+    /// The plotting area (inside the axes).
+    pub plot: PixelRect,
+    /// The colour bar's plotting area and its axis description, when there is one.
+    pub bar: Option<(PixelRect, String)>,
+    /// Entries the legend holds.
+    pub legend_entries: usize,
+    /// A legend box was drawn.
+    pub legend_drawn: bool,
+}
+
+impl GridLayout {
+    /// The colour of pixel `(x, y)`.
+    pub fn pixel(&self, x: u32, y: u32) -> (u8, u8, u8) {
+        let i = 3 * (y as usize * self.size.0 as usize + x as usize);
+        (self.pixels[i], self.pixels[i + 1], self.pixels[i + 2])
+    }
+}
+
+/// The plotting area of a chart in image pixels.
+fn plot_rect<DB: DrawingBackend, CT: plotters::coord::CoordTranslate>(
+    chart: &ChartContext<'_, DB, CT>,
+) -> PixelRect {
+    let (px, py) = chart.plotting_area().get_pixel_range();
+    PixelRect {
+        x0: px.start,
+        y0: py.start,
+        x1: px.end - 1,
+        y1: py.end - 1,
+    }
 }
 
 /// The legend of a line or scatter panel: upper right, on a translucent box.

@@ -312,6 +312,61 @@ fn write_table(path: &Path, table: Result<Table, TableError>) -> Result<(), Erro
     write_atomic(path, &bytes).map_err(write_error(path))
 }
 
+/// The chatter maps over brake lag × press force (`z[i][j]` at `MAP_LAGS[i]`, `MAP_PRESS[j]`,
+/// NaN where a cell has no data): the conventional interface's contact switches against the
+/// chatter threshold, and WTDR's minus the conventional one's, each cell labelled with its count.
+pub fn chatter_heat_maps(conv_tr: &[Vec<f64>], wtdr_tr: &[Vec<f64>]) -> [HeatMap; 2] {
+    let axes = || {
+        (
+            Axis {
+                label: "brake lag (ms)".into(),
+                values: MAP_LAGS.iter().map(|l| l * 1e3).collect(),
+                log: false,
+            },
+            Axis {
+                label: "press force (N)".into(),
+                values: MAP_PRESS.to_vec(),
+                log: false,
+            },
+        )
+    };
+    let (x, y) = axes();
+    let threshold = CHATTER_TRANSITIONS as f64 - 0.5;
+    let conv = HeatMap {
+        title: "Conventional: contact switches (red: chatter, black: the chatter threshold)".into(),
+        x,
+        y,
+        z: conv_tr
+            .iter()
+            .map(|r| r.iter().map(|v| v - threshold).collect())
+            .collect(),
+        clip: 20.0,
+        z_label: "contact switches - threshold (count)".into(),
+        contour: 0.0,
+        overlays: vec![],
+        cell_text: Some(counts(conv_tr)),
+    };
+    let diff: Vec<Vec<f64>> = wtdr_tr
+        .iter()
+        .zip(conv_tr)
+        .map(|(w, c)| w.iter().zip(c).map(|(w, c)| w - c).collect())
+        .collect();
+    let (x, y) = axes();
+    let diff_map = HeatMap {
+        title: "WTDR minus conventional contact switches (blue: WTDR fewer)".into(),
+        x,
+        y,
+        z: diff.clone(),
+        clip: 20.0,
+        z_label: "WTDR - conventional contact switches (count)".into(),
+        // Integer differences: a zero contour would only trace cell edges; none is drawn.
+        contour: f64::MAX,
+        overlays: vec![],
+        cell_text: Some(counts(&diff)),
+    };
+    [conv, diff_map]
+}
+
 /// A grid of counts as cell text: the integer, or "no data".
 fn counts(z: &[Vec<f64>]) -> Vec<Vec<String>> {
     z.iter()
@@ -555,65 +610,14 @@ pub fn reproduce(out: &Path, report: &mut Report) -> Result<Map<String, Value>, 
             ("wtdr_transitions", cell(&|i, j| wtdr_tr[i][j])),
         ]),
     )?;
-    let axes = || {
-        (
-            Axis {
-                label: "brake lag (ms)".into(),
-                values: MAP_LAGS.iter().map(|l| l * 1e3).collect(),
-                log: false,
-            },
-            Axis {
-                label: "press force (N)".into(),
-                values: MAP_PRESS.to_vec(),
-                log: false,
-            },
-        )
-    };
-    let (x, y) = axes();
-    let threshold = CHATTER_TRANSITIONS as f64 - 0.5;
-    let conv_png = file("wall_follow_chatter_conv.png");
-    chart::heat_map(
-        &conv_png,
-        &HeatMap {
-            title: "Conventional: contact switches (red: chatter, black: the chatter threshold)"
-                .into(),
-            x,
-            y,
-            z: conv_tr
-                .iter()
-                .map(|r| r.iter().map(|v| v - threshold).collect())
-                .collect(),
-            clip: 20.0,
-            z_label: "contact switches - threshold (count)".into(),
-            contour: 0.0,
-            overlays: vec![],
-            cell_text: Some(counts(&conv_tr)),
-        },
-    )
-    .map_err(chart_error(&conv_png))?;
-    let diff: Vec<Vec<f64>> = wtdr_tr
-        .iter()
-        .zip(&conv_tr)
-        .map(|(w, c)| w.iter().zip(c).map(|(w, c)| w - c).collect())
-        .collect();
-    let (x, y) = axes();
-    let diff_png = file("wall_follow_chatter_diff.png");
-    chart::heat_map(
-        &diff_png,
-        &HeatMap {
-            title: "WTDR minus conventional contact switches (blue: WTDR fewer)".into(),
-            x,
-            y,
-            z: diff.clone(),
-            clip: 20.0,
-            z_label: "WTDR - conventional contact switches (count)".into(),
-            // Integer differences: a zero contour would only trace cell edges; none is drawn.
-            contour: f64::MAX,
-            overlays: vec![],
-            cell_text: Some(counts(&diff)),
-        },
-    )
-    .map_err(chart_error(&diff_png))?;
+    let [conv_map, diff_map] = chatter_heat_maps(&conv_tr, &wtdr_tr);
+    for (name, map) in [
+        ("wall_follow_chatter_conv.png", &conv_map),
+        ("wall_follow_chatter_diff.png", &diff_map),
+    ] {
+        let png = file(name);
+        chart::heat_map(&png, map).map_err(chart_error(&png))?;
+    }
     let map_count = |f: &dyn Fn(&SweepPoint) -> bool| cells.iter().filter(|(_, _, p)| f(p)).count();
     let map_summary = json!({
         "brake_lags": MAP_LAGS.to_vec(), "press_forces": MAP_PRESS.to_vec(),

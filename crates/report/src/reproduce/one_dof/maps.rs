@@ -153,12 +153,17 @@ pub fn map_overlays(r: &SweepResult, band: &RatioBand) -> Vec<Overlay> {
 
 /// Draws a sweep as a stability map PNG.
 pub fn draw_map(path: &Path, title: &str, r: &SweepResult, band: &RatioBand) -> Result<(), Error> {
+    chart::stability_map(path, &stability_chart(title, r, band)).map_err(chart_error(path))
+}
+
+/// A sweep as the stability map [`draw_map`] draws: each cell's category, the bounds overlaid.
+pub fn stability_chart(title: &str, r: &SweepResult, band: &RatioBand) -> StabilityMap {
     let axis = |a: &GridAxis| Axis {
         label: a.param.label().into(),
         values: a.values(),
         log: a.log,
     };
-    let map = StabilityMap {
+    StabilityMap {
         title: title.into(),
         x: axis(&r.grid.x),
         y: axis(&r.grid.y),
@@ -168,8 +173,7 @@ pub fn draw_map(path: &Path, title: &str, r: &SweepResult, band: &RatioBand) -> 
             .map(|col| col.iter().map(|c| c.category()).collect())
             .collect(),
         overlays: map_overlays(r, band),
-    };
-    chart::stability_map(path, &map).map_err(chart_error(path))
+    }
 }
 
 /// For a ratio-against-mass map: over the columns inside the passive band, the lightest mass

@@ -65,6 +65,12 @@ fn scaled(t: &Table, name: &str, s: f64) -> Vec<f64> {
 }
 
 fn figure_chart(path: &Path, title: &str, t: &Table, waves: bool) -> Result<(), Error> {
+    chart::line_panels(path, title, "t (s)", &figure_panels(t, waves), 2).map_err(chart_error(path))
+}
+
+/// The panels of a 1-DOF figure (figs. 5, 9a, 9b) of the run `t`: position, velocity, force,
+/// stored energy, and with `waves` the environment, the two-sample mean force and the waves.
+pub fn figure_panels(t: &Table, waves: bool) -> Vec<Panel> {
     let time = t.t();
     let f = t.column("f").unwrap_or(&[]);
     // x_e follows x closely, and the two-sample mean f_d: the first wide underneath, the
@@ -112,7 +118,50 @@ fn figure_chart(path: &Path, title: &str, t: &Table, waves: bool) -> Result<(), 
             ],
         ));
     }
-    chart::line_panels(path, title, "t (s)", &panels, 2).map_err(chart_error(path))
+    panels
+}
+
+/// Fig. 8: Q(b, ω) of eq. (26) over frequency and b (log-spaced, 0.05 to 30 kT) as a heat map,
+/// with the band edges of `band` and fig. 9's b = 35 drawn over it.
+pub fn fig8_map(k: f64, period: f64, band: &Band) -> HeatMap {
+    let kt = k * period;
+    let (nw, nb) = (240, 160);
+    let omegas: Vec<f64> = (0..nw)
+        .map(|i| std::f64::consts::PI / period * (i as f64 + 0.5) / nw as f64)
+        .collect();
+    let bs: Vec<f64> = (0..nb)
+        .map(|j| kt * 0.05 * (30.0f64 / 0.05).powf(j as f64 / (nb - 1) as f64))
+        .collect();
+    let z: Vec<Vec<f64>> = omegas
+        .iter()
+        .map(|&w| bs.iter().map(|&b| q(b, k, period, w)).collect())
+        .collect();
+    HeatMap {
+        title: "Fig. 8: Q(b, w) of eq. (26), k = 10 kN/m, T = 1 ms (passive where Q < 0)".into(),
+        x: Axis {
+            label: "frequency w (rad/s)".into(),
+            values: omegas,
+            log: false,
+        },
+        y: Axis {
+            label: "wave impedance b (N·s/m)".into(),
+            values: bs,
+            log: true,
+        },
+        z,
+        clip: 2.0,
+        z_label: "Q (dimensionless)".into(),
+        contour: 0.0,
+        overlays: vec![
+            Overlay::Horizontal(band.lo, format!("band edge b = {:.3} kT", band.lo / kt)),
+            Overlay::Horizontal(
+                band.hi.unwrap_or(f64::NAN),
+                format!("band edge b = {:.3} kT", band.hi.unwrap_or(f64::NAN) / kt),
+            ),
+            Overlay::Horizontal(35.0, "fig. 9: b = 35".into()),
+        ],
+        cell_text: None,
+    }
 }
 
 /// Smallest device damping for which the conventional wall is stable by simulation
@@ -267,55 +316,16 @@ pub fn reproduce(opts: &Options, progress: Progress<'_>) -> Result<(Value, Repor
         .fold(f64::INFINITY, f64::min);
 
     // Fig. 8: Q(b, ω) of eq. (26).
-    let (nw, nb) = (240, 160);
-    let omegas: Vec<f64> = (0..nw)
-        .map(|i| std::f64::consts::PI / period * (i as f64 + 0.5) / nw as f64)
-        .collect();
-    let bs: Vec<f64> = (0..nb)
-        .map(|j| kt * 0.05 * (30.0f64 / 0.05).powf(j as f64 / (nb - 1) as f64))
-        .collect();
-    let z: Vec<Vec<f64>> = omegas
-        .iter()
-        .map(|&w| bs.iter().map(|&b| q(b, k, period, w)).collect())
-        .collect();
+    let map8 = fig8_map(k, period, &band);
+    let nb = map8.y.values.len();
     let mut t8 = Table::new(&["omega", "b", "q"]);
-    for (i, &w) in omegas.iter().enumerate() {
-        for (j, &b) in bs.iter().enumerate() {
-            t8.push((i * nb + j) as f64, &[w, b, z[i][j]]);
+    for (i, &w) in map8.x.values.iter().enumerate() {
+        for (j, &b) in map8.y.values.iter().enumerate() {
+            t8.push((i * nb + j) as f64, &[w, b, map8.z[i][j]]);
         }
     }
     csv(&t8, "fig8.csv")?;
-    chart::heat_map(
-        &file("fig8.png"),
-        &HeatMap {
-            title: "Fig. 8: Q(b, w) of eq. (26), k = 10 kN/m, T = 1 ms (passive where Q < 0)"
-                .into(),
-            x: Axis {
-                label: "frequency w (rad/s)".into(),
-                values: omegas.clone(),
-                log: false,
-            },
-            y: Axis {
-                label: "wave impedance b (N·s/m)".into(),
-                values: bs.clone(),
-                log: true,
-            },
-            z,
-            clip: 2.0,
-            z_label: "Q".into(),
-            contour: 0.0,
-            overlays: vec![
-                Overlay::Horizontal(band.lo, format!("band edge b = {:.3} kT", band.lo / kt)),
-                Overlay::Horizontal(
-                    band.hi.unwrap_or(f64::NAN),
-                    format!("band edge b = {:.3} kT", band.hi.unwrap_or(f64::NAN) / kt),
-                ),
-                Overlay::Horizontal(35.0, "fig. 9: b = 35".into()),
-            ],
-            cell_text: None,
-        },
-    )
-    .map_err(chart_error(&file("fig8.png")))?;
+    chart::heat_map(&file("fig8.png"), &map8).map_err(chart_error(&file("fig8.png")))?;
 
     // Figs. 9a and 9b.
     let (fig9a, fig9b) = (presets::fig9a(), presets::fig9b());
