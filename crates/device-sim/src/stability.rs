@@ -467,6 +467,9 @@ pub struct DisagreementSplit {
     /// Of the remaining ones, cells the judge calls unstable when the run is
     /// [`DisagreementSplit::longer`] times as long.
     pub unstable_when_longer: usize,
+    /// Of the cells still stable in the longer run, those whose position oscillation grew by
+    /// less than the judge's amplitude floor between its second and its last quarter.
+    pub under_floor_when_longer: usize,
     /// Factor on the run length of the second runs.
     pub longer: f64,
 }
@@ -497,8 +500,13 @@ impl SweepResult {
             let half = crate::scene::steps_for(g.duration, p.controller.period as f64) / 2;
             if rho.powf(half as f64) < GROWTH {
                 s.below_growth += 1;
-            } else if !judge(&growth_stats(&p, g.duration * longer)?) {
-                s.unstable_when_longer += 1;
+            } else {
+                let st = growth_stats(&p, g.duration * longer)?;
+                if !judge(&st) {
+                    s.unstable_when_longer += 1;
+                } else if st.amplitude_4 - st.amplitude_2 < st.amplitude_floor {
+                    s.under_floor_when_longer += 1;
+                }
             }
         }
         Ok(s)

@@ -261,3 +261,32 @@ fn tdpa_with_device_damping_fails_by_the_tustin_mode_and_not_with_the_backward_d
         assert!(stable(&tdpa(m, 0.3, Estimator::Backward)), "m = {m}");
     }
 }
+
+#[test]
+fn a_heavy_damped_cell_disagrees_because_its_growth_is_below_the_judges_threshold() {
+    use device_sim::stability::{Grid, GridAxis, SweepParam, GROWTH};
+    // 1 kg, b_d = 0.1 kT = 1 N·s/m: by the first-order growth the radius exceeds 1, but over the
+    // 1500 samples between the quarters the judge compares (3 s runs) it grows by less than 5 %.
+    let (m, bd) = (1.0, 0.1 * K * T);
+    let growth = (1500.0 * bd * slope(m, 2.0 * B)).exp();
+    assert!(growth > 1.0 && growth < GROWTH);
+    let one = |param, v| GridAxis {
+        param,
+        lo: v,
+        hi: v,
+        n: 1,
+        log: false,
+    };
+    let grid = Grid {
+        base: wtdr_scene(m, 0.0),
+        x: one(SweepParam::DampingRatio, 0.1),
+        y: one(SweepParam::Mass, m),
+        duration: 3.0,
+    };
+    let r = grid.run(&|| ()).unwrap();
+    let s = r.explain_disagreements(10.0).unwrap();
+    assert_eq!(
+        (s.disagree, s.sim_stable_radius_unstable, s.below_growth),
+        (1, 1, 1)
+    );
+}

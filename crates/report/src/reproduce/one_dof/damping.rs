@@ -220,15 +220,17 @@ impl DampingFinding {
         );
         if let Some(s) = split {
             t.push_str(&format!(
-                "\n- **Why that map disagrees with the spectral radius.** {} of its cells disagree: \
-                 {} are stable by simulation with a radius >= 1, {} unstable by simulation with a \
-                 radius < 1. Of the former, {} grow by less than the judge's {} % over the half run \
-                 it compares (ρ^(N/2) < {}): a marginal radius that a finite run cannot show. The \
-                 other {} were run {}× as long: {} of them are then judged unstable (slow growth), \
-                 {} still not, since the fs/2 mode reaches the measured position only through the \
-                 plant's near-zero at z = −1 and stays below the judge's 10-count floor. The judge \
-                 is kept: it states what a run of the map's length shows; the radius states the \
-                 limit.",
+                "\n- **Why that map disagrees with the spectral radius** (`wtdr sweep --method \
+                 wtdr --x damping` draws the same map at its own resolution). {} of its cells \
+                 disagree: {} are stable by simulation with a radius >= 1, {} unstable by \
+                 simulation with a radius < 1. Of the former, {} grow by less than the judge's {} % \
+                 over the half run it compares (ρ^(N/2) < {}): a radius barely above 1 that a \
+                 finite run cannot show. The other {} were run {}× as long: {} of them are then \
+                 judged unstable (slow growth); of the {} still judged stable, {} have a position \
+                 oscillation that grew by less than the judge's {}-count floor: the fs/2 mode grows \
+                 in the force and reaches the measured position only through the plant's zero \
+                 near z = −1. The judge is kept: it states what a run of the map's length shows, \
+                 the radius states the limit.",
                 s.disagree,
                 s.sim_stable_radius_unstable,
                 s.sim_unstable_radius_stable,
@@ -239,6 +241,8 @@ impl DampingFinding {
                 chart::short(s.longer),
                 s.unstable_when_longer,
                 s.sim_stable_radius_unstable - s.below_growth - s.unstable_when_longer,
+                s.under_floor_when_longer,
+                chart::short(device_sim::stability::AMPLITUDE_FLOOR_COUNTS),
             ));
         }
         t
