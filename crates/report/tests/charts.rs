@@ -6,8 +6,8 @@ use device_sim::wall_follow::{sweep_grid, ContactMetrics, SweepPoint, WallFollow
 use wtdr_core::passivity::band_closed_form;
 use wtdr_report::chart::line::decimate;
 use wtdr_report::chart::{
-    heat_layout, line_layout, line_layout_labelled, stability_layout, GridLayout, LineLayout,
-    Panel, PixelRect, Series, PALETTE,
+    grid_layout, line_layout, line_layout_labelled, GridLayout, LineLayout, Panel, PixelRect,
+    Series, PALETTE,
 };
 use wtdr_report::reproduce::one_dof::{self, maps};
 use wtdr_report::reproduce::two_link::{
@@ -28,6 +28,20 @@ fn names_unit(label: &str) -> bool {
     label
         .find('(')
         .is_some_and(|a| label[a..].find(')').is_some_and(|b| b > 1))
+}
+
+/// The pixels of an image of `size` whose colour `marks` and that are not `inside`.
+fn pixels_outside(
+    size: (u32, u32),
+    pixel: impl Fn(u32, u32) -> (u8, u8, u8),
+    marks: impl Fn((u8, u8, u8)) -> bool,
+    inside: impl Fn((i32, i32)) -> bool,
+) -> Vec<(i32, i32)> {
+    (0..size.1)
+        .flat_map(|y| (0..size.0).map(move |x| (x, y)))
+        .filter(|&(x, y)| marks(pixel(x, y)) && !inside((x as i32, y as i32)))
+        .map(|(x, y)| (x as i32, y as i32))
+        .collect()
 }
 
 /// Everything a grid chart (heat map, stability map) must satisfy.
@@ -56,21 +70,12 @@ fn check_grid(chart: &GridLayout) {
     let near = |p: &PixelRect, (x, y): (i32, i32)| {
         (p.x0 - 2..=p.x1 + 2).contains(&x) && (p.y0 - 2..=p.y1 + 2).contains(&y)
     };
-    let mut outside = Vec::new();
-    for y in 0..chart.size.1 {
-        for x in 0..chart.size.0 {
-            let (r, g, b) = chart.pixel(x, y);
-            if r == g && g == b {
-                continue;
-            }
-            let q = (x as i32, y as i32);
-            let inside =
-                near(&chart.plot, q) || chart.bar.as_ref().is_some_and(|(b, _)| near(b, q));
-            if !inside {
-                outside.push(q);
-            }
-        }
-    }
+    let outside = pixels_outside(
+        chart.size,
+        |x, y| chart.pixel(x, y),
+        |(r, g, b)| !(r == g && g == b),
+        |q| near(&chart.plot, q) || chart.bar.as_ref().is_some_and(|(b, _)| near(b, q)),
+    );
     assert!(
         outside.is_empty(),
         "{name}: {} coloured pixels outside the plot and the colour bar, first {:?}",
@@ -123,16 +128,12 @@ fn check(chart: &LineLayout, panels: &[Panel]) {
     let near = |p: &PixelRect, (x, y): (i32, i32)| {
         (p.x0 - 2..=p.x1 + 2).contains(&x) && (p.y0 - 2..=p.y1 + 2).contains(&y)
     };
-    let mut outside = Vec::new();
-    for y in 0..chart.size.1 {
-        for x in 0..chart.size.0 {
-            let q = (x as i32, y as i32);
-            let inside = chart.panels.iter().any(|p| near(&p.plot, q));
-            if !inside && palette.contains(&chart.pixel(x, y)) {
-                outside.push(q);
-            }
-        }
-    }
+    let outside = pixels_outside(
+        chart.size,
+        |x, y| chart.pixel(x, y),
+        |c| palette.contains(&c),
+        |q| chart.panels.iter().any(|p| near(&p.plot, q)),
+    );
     assert!(
         outside.is_empty(),
         "{} pixels of line colour outside every plotting area, first {:?}",
@@ -293,7 +294,7 @@ fn robustness_sweep_charts_have_a_unit_on_every_axis() {
 fn heat_maps_keep_their_cells_inside_and_label_the_colour_bar() {
     let (k, t) = (10_000.0, 1e-3);
     let band = band_closed_form(k, t).unwrap();
-    check_grid(&heat_layout(&one_dof::fig8_map(k, t, &band)).unwrap());
+    check_grid(&grid_layout(&one_dof::fig8_map(k, t, &band)).unwrap());
     let (nl, np) = (
         device_sim::wall_follow::MAP_LAGS.len(),
         device_sim::wall_follow::MAP_PRESS.len(),
@@ -306,7 +307,7 @@ fn heat_maps_keep_their_cells_inside_and_label_the_colour_bar() {
         .collect();
     wtdr[1][1] = f64::NAN;
     for map in chatter_heat_maps(&conv, &wtdr) {
-        let chart = heat_layout(&map).unwrap();
+        let chart = grid_layout(&map).unwrap();
         check_grid(&chart);
         // No contour at integer differences, no overlays: no legend box at all.
         if map.contour == f64::MAX {
@@ -322,7 +323,7 @@ fn stability_maps_keep_their_cells_inside() {
     let ratio = (band.lo / 10.0, band.hi.map(|h| h / 10.0));
     for (name, title, grid) in maps::default_maps((8, 5)) {
         let r = grid.run(&|| ()).unwrap();
-        let chart = stability_layout(&maps::stability_chart(&title, &r, &ratio)).unwrap();
+        let chart = grid_layout(&maps::stability_chart(&title, &r, &ratio)).unwrap();
         assert!(chart.legend_entries > 0, "{name}");
         check_grid(&chart);
     }

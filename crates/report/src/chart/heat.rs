@@ -2,8 +2,8 @@
 //! chatter maps of the two-link device.
 
 use super::{
-    cell_chart, check_grid, draw_overlays, err, init_fonts, plot_rect, short, Axis, ChartError,
-    GridLayout, Overlay, FONT,
+    cell_chart, draw_overlays, err, grid_legend, grid_to_file, labelled_overlays, plot_rect, short,
+    Axis, ChartError, Drawn, GridLayout, GridRoot, Overlay, FONT,
 };
 use plotters::prelude::*;
 use plotters::style::text_anchor::{HPos, Pos, VPos};
@@ -51,182 +51,135 @@ fn diverging(z: f64, clip: f64) -> RGBColor {
 
 /// Draws a [`HeatMap`] into a PNG, with a colour bar and the zero (or `contour`) line.
 pub fn heat_map(path: &Path, map: &HeatMap) -> Result<(), ChartError> {
-    init_fonts();
-    check_grid(
-        &map.x,
-        &map.y,
-        map.z.len(),
-        map.z.first().map_or(0, |r| r.len()),
-    )?;
-    // Drawn under a temporary name and renamed once complete, as every output file.
-    let tmp = device_sim::atomic::partial_path(path).map_err(err)?;
-    let root = BitMapBackend::new(&tmp, HEAT_SIZE).into_drawing_area();
-    draw_heat(&root, map)?;
-    root.present().map_err(err)?;
-    std::fs::rename(&tmp, path).map_err(err)
+    grid_to_file(path, map)
 }
 
-/// Image size of a heat map, pixels.
-const HEAT_SIZE: (u32, u32) = (1000, 680);
+impl Drawn for HeatMap {
+    const SIZE: (u32, u32) = (1000, 680);
 
-/// Draws the chart [`heat_map`] would write, in memory, and returns it with its layout.
-pub fn heat_layout(map: &HeatMap) -> Result<GridLayout, ChartError> {
-    init_fonts();
-    check_grid(
-        &map.x,
-        &map.y,
-        map.z.len(),
-        map.z.first().map_or(0, |r| r.len()),
-    )?;
-    let mut pixels = vec![0u8; HEAT_SIZE.0 as usize * HEAT_SIZE.1 as usize * 3];
-    let root = BitMapBackend::with_buffer(&mut pixels, HEAT_SIZE).into_drawing_area();
-    let mut layout = draw_heat(&root, map)?;
-    root.present().map_err(err)?;
-    drop(root);
-    layout.pixels = pixels;
-    Ok(layout)
-}
-
-fn draw_heat(
-    root: &DrawingArea<BitMapBackend<'_>, plotters::coord::Shift>,
-    map: &HeatMap,
-) -> Result<GridLayout, ChartError> {
-    root.fill(&WHITE).map_err(err)?;
-    let (main, bar) = root.split_horizontally(880);
-    let (xe, ye) = (map.x.edges(), map.y.edges());
-    let mut chart = cell_chart(&main, &map.title, 20, &map.x, &map.y)?;
-    let clip = map.clip;
-    chart
-        .draw_series((0..map.x.values.len()).flat_map(|i| {
-            let (xe, ye) = (&xe, &ye);
-            (0..map.y.values.len()).map(move |j| {
-                Rectangle::new(
-                    [(xe[i], ye[j]), (xe[i + 1], ye[j + 1])],
-                    diverging(map.z[i][j], clip).filled(),
-                )
-            })
-        }))
-        .map_err(err)?;
-    let segs = contour_segments(&map.x, &map.y, &map.z, map.contour);
-    let segs_empty = segs.is_empty();
-    if !segs_empty {
-        chart
-            .draw_series(
-                segs.into_iter()
-                    .map(|(a, b)| PathElement::new(vec![a, b], BLACK.stroke_width(3))),
-            )
-            .map_err(err)?
-            // The quantity without its unit: "Q = 0".
-            .label(format!(
-                "{} = {}",
-                map.z_label.split(" (").next().unwrap_or(&map.z_label),
-                short(map.contour)
-            ))
-            .legend(|(x, y)| PathElement::new(vec![(x, y), (x + 18, y)], BLACK.stroke_width(3)));
+    fn shape(&self) -> (&Axis, &Axis, usize, usize) {
+        (
+            &self.x,
+            &self.y,
+            self.z.len(),
+            self.z.first().map_or(0, Vec::len),
+        )
     }
-    draw_overlays(&mut chart, &map.x, &map.y, &map.overlays)?;
-    // Cell text last, over the contour and the overlays.
-    if let Some(text) = &map.cell_text {
-        let centre = Pos::new(HPos::Center, VPos::Center);
+
+    fn draw(&self, root: &GridRoot<'_>) -> Result<GridLayout, ChartError> {
+        let map = self;
+        root.fill(&WHITE).map_err(err)?;
+        let (main, bar) = root.split_horizontally(880);
+        let (xe, ye) = (map.x.edges(), map.y.edges());
+        let mut chart = cell_chart(&main, &map.title, 20, &map.x, &map.y)?;
+        let clip = map.clip;
         chart
             .draw_series((0..map.x.values.len()).flat_map(|i| {
                 let (xe, ye) = (&xe, &ye);
-                (0..map.y.values.len()).filter_map(move |j| {
-                    let t = text.get(i)?.get(j)?;
-                    // Dark text on light cells, white on saturated or grey ones.
-                    let z = map.z[i][j];
-                    let light = z.is_finite() && (z / clip).abs() < 0.6;
-                    let color = if light { BLACK } else { WHITE };
-                    let at = ((xe[i] + xe[i + 1]) / 2.0, (ye[j] + ye[j + 1]) / 2.0);
-                    // On a patch of the cell's own colour, so that a line through the cell
-                    // does not hide the text.
-                    let w = 8 * t.chars().count() as i32 + 6;
-                    Some(
-                        EmptyElement::at(at)
-                            + Rectangle::new(
-                                [(-w / 2, -10), (w / 2, 10)],
-                                diverging(z, clip).filled(),
-                            )
-                            + Text::new(
-                                t.clone(),
-                                (0, 0),
-                                (FONT, 15).into_font().color(&color).pos(centre),
-                            ),
+                (0..map.y.values.len()).map(move |j| {
+                    Rectangle::new(
+                        [(xe[i], ye[j]), (xe[i + 1], ye[j + 1])],
+                        diverging(map.z[i][j], clip).filled(),
                     )
                 })
             }))
             .map_err(err)?;
-    }
-    let labelled = !segs_empty
-        || map.overlays.iter().any(|o| match o {
-            Overlay::Vertical(_, l) | Overlay::Horizontal(_, l) | Overlay::Path(_, l) => {
-                !l.is_empty()
-            }
-        });
-    let plot = plot_rect(&chart);
-    if labelled {
-        chart
-            .configure_series_labels()
-            .label_font((FONT, 14))
-            .background_style(WHITE.mix(0.9))
-            .border_style(BLACK)
-            .position(SeriesLabelPosition::UpperRight)
+        let segs = contour_segments(&map.x, &map.y, &map.z, map.contour);
+        let segs_empty = segs.is_empty();
+        if !segs_empty {
+            chart
+                .draw_series(
+                    segs.into_iter()
+                        .map(|(a, b)| PathElement::new(vec![a, b], BLACK.stroke_width(3))),
+                )
+                .map_err(err)?
+                // The quantity without its unit: "Q = 0".
+                .label(format!(
+                    "{} = {}",
+                    map.z_label.split(" (").next().unwrap_or(&map.z_label),
+                    short(map.contour)
+                ))
+                .legend(|(x, y)| {
+                    PathElement::new(vec![(x, y), (x + 18, y)], BLACK.stroke_width(3))
+                });
+        }
+        draw_overlays(&mut chart, &map.x, &map.y, &map.overlays)?;
+        // Cell text last, over the contour and the overlays.
+        if let Some(text) = &map.cell_text {
+            let centre = Pos::new(HPos::Center, VPos::Center);
+            chart
+                .draw_series((0..map.x.values.len()).flat_map(|i| {
+                    let (xe, ye) = (&xe, &ye);
+                    (0..map.y.values.len()).filter_map(move |j| {
+                        let t = text.get(i)?.get(j)?;
+                        // Dark text on light cells, white on saturated or grey ones.
+                        let z = map.z[i][j];
+                        let light = z.is_finite() && (z / clip).abs() < 0.6;
+                        let color = if light { BLACK } else { WHITE };
+                        let at = ((xe[i] + xe[i + 1]) / 2.0, (ye[j] + ye[j + 1]) / 2.0);
+                        // On a patch of the cell's own colour, so that a line through the cell
+                        // does not hide the text.
+                        let w = 8 * t.chars().count() as i32 + 6;
+                        Some(
+                            EmptyElement::at(at)
+                                + Rectangle::new(
+                                    [(-w / 2, -10), (w / 2, 10)],
+                                    diverging(z, clip).filled(),
+                                )
+                                + Text::new(
+                                    t.clone(),
+                                    (0, 0),
+                                    (FONT, 15).into_font().color(&color).pos(centre),
+                                ),
+                        )
+                    })
+                }))
+                .map_err(err)?;
+        }
+        let legend_entries = usize::from(!segs_empty) + labelled_overlays(&map.overlays);
+        let plot = plot_rect(&chart);
+        if legend_entries > 0 {
+            grid_legend(&mut chart, SeriesLabelPosition::UpperRight)?;
+        }
+        // Colour bar.
+        let mut cb = ChartBuilder::on(&bar)
+            .margin_top(50)
+            .margin_bottom(57)
+            .margin_right(10)
+            .y_label_area_size(65)
+            .build_cartesian_2d(0.0..1.0, -clip..clip)
+            .map_err(err)?;
+        let clipped = format!(
+            "{}: colours clipped to [-{c}, {c}]",
+            map.z_label,
+            c = short(clip)
+        );
+        cb.configure_mesh()
+            .disable_mesh()
+            .disable_x_axis()
+            .y_desc(&clipped)
+            .axis_desc_style((FONT, 14))
+            .label_style((FONT, 13))
+            .y_label_formatter(&|v| short(*v))
             .draw()
             .map_err(err)?;
+        let steps = 100;
+        cb.draw_series((0..steps).map(|k| {
+            let a = -clip + 2.0 * clip * k as f64 / steps as f64;
+            let b = -clip + 2.0 * clip * (k + 1) as f64 / steps as f64;
+            Rectangle::new(
+                [(0.0, a), (1.0, b)],
+                diverging((a + b) / 2.0, clip).filled(),
+            )
+        }))
+        .map_err(err)?;
+        Ok(GridLayout {
+            bar: Some((plot_rect(&cb), clipped)),
+            legend_entries,
+            legend_drawn: legend_entries > 0,
+            ..GridLayout::drawn(Self::SIZE, map.title.clone(), &map.x, &map.y, plot)
+        })
     }
-    // Colour bar.
-    let mut cb = ChartBuilder::on(&bar)
-        .margin_top(50)
-        .margin_bottom(57)
-        .margin_right(10)
-        .y_label_area_size(65)
-        .build_cartesian_2d(0.0..1.0, -clip..clip)
-        .map_err(err)?;
-    let clipped = format!(
-        "{}: colours clipped to [-{c}, {c}]",
-        map.z_label,
-        c = short(clip)
-    );
-    cb.configure_mesh()
-        .disable_mesh()
-        .disable_x_axis()
-        .y_desc(&clipped)
-        .axis_desc_style((FONT, 14))
-        .label_style((FONT, 13))
-        .y_label_formatter(&|v| short(*v))
-        .draw()
-        .map_err(err)?;
-    let steps = 100;
-    cb.draw_series((0..steps).map(|k| {
-        let a = -clip + 2.0 * clip * k as f64 / steps as f64;
-        let b = -clip + 2.0 * clip * (k + 1) as f64 / steps as f64;
-        Rectangle::new(
-            [(0.0, a), (1.0, b)],
-            diverging((a + b) / 2.0, clip).filled(),
-        )
-    }))
-    .map_err(err)?;
-    let bar_rect = plot_rect(&cb);
-    Ok(GridLayout {
-        size: HEAT_SIZE,
-        pixels: Vec::new(),
-        title: map.title.clone(),
-        x_label: map.x.label.clone(),
-        y_label: map.y.label.clone(),
-        plot,
-        bar: Some((bar_rect, clipped)),
-        legend_entries: usize::from(!segs_empty)
-            + map
-                .overlays
-                .iter()
-                .filter(|o| match o {
-                    Overlay::Vertical(_, l) | Overlay::Horizontal(_, l) | Overlay::Path(_, l) => {
-                        !l.is_empty()
-                    }
-                })
-                .count(),
-        legend_drawn: labelled,
-    })
 }
 
 /// Marching squares over cell centres: line segments (in plot coordinates) where `z = level`.

@@ -17,12 +17,12 @@ pub mod line;
 pub mod map;
 pub mod scatter;
 
-pub use heat::{heat_layout, heat_map, HeatMap};
+pub use heat::{heat_map, HeatMap};
 pub use line::{
     line_layout, line_layout_labelled, line_panels, line_panels_labelled, LineLayout, Panel,
     PanelLayout, PixelRect, Series, Stroke,
 };
-pub use map::{stability_layout, stability_map, StabilityMap};
+pub use map::{stability_map, StabilityMap};
 pub use scatter::{scatter_panels, LabeledPoint, PointSeries, ScatterPanel};
 
 /// Why a chart could not be drawn or written. The caller knows the file and names it.
@@ -163,11 +163,79 @@ pub struct GridLayout {
 }
 
 impl GridLayout {
+    /// A chart of `size` titled `title` on axes `x`, `y` with its plotting area at `plot`; no
+    /// pixels yet, no colour bar, no legend.
+    fn drawn(size: (u32, u32), title: String, x: &Axis, y: &Axis, plot: PixelRect) -> Self {
+        Self {
+            size,
+            pixels: Vec::new(),
+            title,
+            x_label: x.label.clone(),
+            y_label: y.label.clone(),
+            plot,
+            bar: None,
+            legend_entries: 0,
+            legend_drawn: false,
+        }
+    }
+
     /// The colour of pixel `(x, y)`.
     pub fn pixel(&self, x: u32, y: u32) -> (u8, u8, u8) {
         let i = 3 * (y as usize * self.size.0 as usize + x as usize);
         (self.pixels[i], self.pixels[i + 1], self.pixels[i + 2])
     }
+}
+
+/// The root area grid charts draw on.
+type GridRoot<'a> = DrawingArea<BitMapBackend<'a>, plotters::coord::Shift>;
+
+mod sealed {
+    /// What a grid chart tells the drawing code: kept private, so that only this module's
+    /// charts are [`super::CellChart`]s.
+    pub trait Drawn {
+        /// Image size, pixels.
+        const SIZE: (u32, u32);
+        /// The axes and the cells along each.
+        fn shape(&self) -> (&super::Axis, &super::Axis, usize, usize);
+        /// Draws the chart on `root` and says where its parts went.
+        fn draw(&self, root: &super::GridRoot<'_>) -> Result<super::GridLayout, super::ChartError>;
+    }
+}
+use sealed::Drawn;
+
+/// A chart of cells on two axes: [`HeatMap`] or [`StabilityMap`].
+pub trait CellChart: Drawn {}
+impl<T: Drawn> CellChart for T {}
+
+fn check_shape(c: &impl Drawn) -> Result<(), ChartError> {
+    init_fonts();
+    let (x, y, nx, ny) = c.shape();
+    check_grid(x, y, nx, ny)
+}
+
+/// Checks a grid chart against its axes, then draws it into a PNG at `path`, under a temporary
+/// name renamed once complete.
+fn grid_to_file<D: Drawn>(path: &std::path::Path, c: &D) -> Result<(), ChartError> {
+    check_shape(c)?;
+    let tmp = device_sim::atomic::partial_path(path).map_err(err)?;
+    let root = BitMapBackend::new(&tmp, D::SIZE).into_drawing_area();
+    c.draw(&root)?;
+    root.present().map_err(err)?;
+    std::fs::rename(&tmp, path).map_err(err)
+}
+
+/// Draws the grid chart [`heat_map`] or [`stability_map`] would write, in memory, and returns
+/// it with its layout.
+pub fn grid_layout<C: CellChart>(c: &C) -> Result<GridLayout, ChartError> {
+    check_shape(c)?;
+    let size = C::SIZE;
+    let mut pixels = vec![0u8; size.0 as usize * size.1 as usize * 3];
+    let root = BitMapBackend::with_buffer(&mut pixels, size).into_drawing_area();
+    let mut layout = c.draw(&root)?;
+    root.present().map_err(err)?;
+    drop(root);
+    layout.pixels = pixels;
+    Ok(layout)
 }
 
 /// The plotting area of a chart in image pixels.
@@ -389,6 +457,29 @@ fn check_grid(x: &Axis, y: &Axis, nx: usize, ny: usize) -> Result<(), ChartError
 }
 
 type GridChart<'a> = ChartContext<'a, BitMapBackend<'a>, CellCoord>;
+
+/// Overlays with a legend label.
+fn labelled_overlays(overlays: &[Overlay]) -> usize {
+    overlays
+        .iter()
+        .filter(|o| {
+            let (Overlay::Vertical(_, l) | Overlay::Horizontal(_, l) | Overlay::Path(_, l)) = o;
+            !l.is_empty()
+        })
+        .count()
+}
+
+/// The legend box of a grid chart at `position`.
+fn grid_legend(chart: &mut GridChart<'_>, position: SeriesLabelPosition) -> Result<(), ChartError> {
+    chart
+        .configure_series_labels()
+        .label_font((FONT, 14))
+        .background_style(WHITE.mix(0.9))
+        .border_style(BLACK)
+        .position(position)
+        .draw()
+        .map_err(err)
+}
 
 fn draw_overlays(
     chart: &mut GridChart<'_>,
