@@ -26,6 +26,7 @@ fn reproduce_quick_writes_every_figure_and_the_papers_facts() {
         "fig9b",
         "map_wtdr_mass",
         "map_wtdr_stiffness",
+        "map_wtdr_damping_mass",
         "map_damped_mass",
         "map_tdpa_mass",
         "accuracy_speed",

@@ -5,10 +5,12 @@
 use crate::chart;
 use crate::error::{model_error, Error};
 use device_sim::stability::{
-    closed_loop_radius, growth_stats, judge, perturbed_equilibrium, DisagreementSplit, GROWTH,
+    closed_loop_radius, growth_stats, judge, perturbed_equilibrium, ClosedLoop, DisagreementSplit,
+    GROWTH,
 };
 use device_sim::wall1d::{Wall1d, Wall1dMethod, Wall1dParams};
 use serde_json::{json, Value};
+use wtdr_core::passivity::probe;
 use wtdr_core::velocity::Estimator;
 
 /// Device masses (kg) and dampings (N·s/m) of the WTDR damping finding.
@@ -30,8 +32,24 @@ fn wtdr_radius(mass: f64, damping: f64, estimator: Estimator) -> Result<f64, Err
         .unwrap_or(f64::NAN))
 }
 
-/// One WTDR case: `(mass, damping, radius with Tustin, radius with backward difference)`.
-type RadiusCase = (f64, f64, f64, f64);
+/// Spectral radius of the WTDR scene in free space (the wall out of reach, so the loop is the
+/// free-space loop of eq. (22)) at `mass`, `damping` with `estimator`.
+fn free_radius(mass: f64, damping: f64, estimator: Estimator) -> Result<f64, Error> {
+    let mut p = Wall1dParams::paper(Wall1dMethod::Wtdr);
+    p.mass = mass;
+    p.device_damping = damping;
+    p.controller.estimator = estimator;
+    p.controller.wall_position = 0.9;
+    let e = model_error("free-space wtdr");
+    Ok(match ClosedLoop::free_space(&p).map_err(e)? {
+        Some(mut cl) => probe::<12>(&mut cl).map_err(e)?.spectral_radius(),
+        None => f64::NAN,
+    })
+}
+
+/// One WTDR case: `(mass, damping, radius with Tustin, radius with backward difference, the
+/// latter in free space)`.
+type RadiusCase = (f64, f64, f64, f64, f64);
 
 /// What the TDPA case measured.
 #[derive(Clone, Copy, Debug)]
@@ -93,6 +111,7 @@ impl DampingFinding {
                 bd,
                 wtdr_radius(m, bd, Estimator::Tustin)?,
                 wtdr_radius(m, bd, Estimator::Backward)?,
+                free_radius(m, bd, Estimator::Backward)?,
             ));
         }
         let (m, ratio) = TDPA_CASE;
@@ -136,10 +155,11 @@ impl DampingFinding {
     /// The numbers, for `summary.json`.
     pub fn summary(&self) -> Value {
         json!({
-            "wtdr": self.wtdr.iter().map(|&(m, bd, t, b)| json!({
+            "wtdr": self.wtdr.iter().map(|&(m, bd, t, b, f)| json!({
                 "mass": m, "device_damping": bd,
                 "spectral_radius_tustin": crate::summary::num(t),
                 "spectral_radius_backward": crate::summary::num(b),
+                "spectral_radius_backward_free_space": crate::summary::num(f),
             })).collect::<Vec<_>>(),
             "tdpa": {
                 "mass": TDPA_CASE.0, "damping_ratio": TDPA_CASE.1,
@@ -158,7 +178,7 @@ impl DampingFinding {
         let cases: Vec<String> = self
             .wtdr
             .iter()
-            .map(|&(m, bd, rho, _)| {
+            .map(|&(m, bd, rho, _, _)| {
                 format!(
                     "{} at m_d = {} kg, b_d = {} N·s/m{}",
                     radius_text(rho),
@@ -179,15 +199,21 @@ impl DampingFinding {
             .wtdr
             .iter()
             .filter(|c| c.1 > 0.0)
-            .map(|&(m, bd, _, r)| {
+            .map(|&(m, bd, _, r, f)| {
                 format!(
-                    "{} at {} kg, {} N·s/m",
+                    "{} in contact and {} in free space at {} kg, {} N·s/m",
                     radius_text(r),
+                    radius_text(f),
                     chart::short(m),
                     chart::short(bd)
                 )
             })
             .collect();
+        let free_grows = self
+            .wtdr
+            .iter()
+            .filter(|c| c.1 > 0.0)
+            .all(|c| c.4 > 1.0 + device_sim::stability::RADIUS_TOLERANCE);
         let grows = self
             .wtdr
             .iter()
@@ -204,19 +230,26 @@ impl DampingFinding {
              f_d = 2b·ẋ_d, and to first order |z| − 1 = b_d·b·T²/(3m(m − bT)), so the growth \
              falls as 1/m² with the device mass (`crates/device-sim/tests/tustin_damping.rs` \
              checks this against the closed-loop characteristic polynomial built by hand). With \
-             the backward difference the radius at the damped cases is {} (the root 1 is the \
+             the backward difference the radius at the damped cases is {} (a root at 1 is the \
              device's position drift, which WTDR does not render: it transmits velocity). For a real device, \
              every one of which has friction and damping, this means: with the Tustin estimate \
              WTDR is not asymptotically stable; an fs/2 force alternation grows from the encoder's \
              count steps until something outside the model (amplifier bandwidth, motor \
              inductance, the force limit) bounds it, slowly on a heavy device and within a second \
              on a light one (`wtdr scene wall1d --method wtdr --mass 0.1 --damping 5` reaches the \
-             100 N limit). Use an estimator without a pole on the unit circle there, and take its \
-             band from eq. (13) (table above), not eq. (29). See `map_wtdr_damping_mass.png`.",
+             100 N limit). The backward difference has no pole there, but eq. (13) finds no passive \
+             b for it (table above) and its free-space loop (eq. (22)'s fs/4 ring) {}: the \
+             estimate that reproduces eq. (29) is the one a physical damper destabilises in \
+             contact. See `map_wtdr_damping_mass.png`.",
             if grows { "" } else { " (not in every case computed)" },
             chart::short(self.b),
             cases.join("; "),
             backward.join(", "),
+            if free_grows {
+                "grows at every damped case above"
+            } else {
+                "does not grow at every damped case above"
+            },
         );
         if let Some(s) = split {
             t.push_str(&format!(
