@@ -326,5 +326,8 @@ fn stability_maps_keep_their_cells_inside() {
         let chart = grid_layout(&maps::stability_chart(&title, &r, &ratio)).unwrap();
         assert!(chart.legend_entries > 0, "{name}");
         check_grid(&chart);
+        if name == "map_wtdr_damping_mass" {
+            check_grid(&grid_layout(&one_dof::damping::growth_map(&r)).unwrap());
+        }
     }
 }

@@ -2,7 +2,7 @@
 //! root at z = −1 pushed out of the unit circle, and the TDPA's damper meeting the same root;
 //! plus why WTDR's damping map disagrees with its spectral radius.
 
-use crate::chart;
+use crate::chart::{self, Axis, HeatMap};
 use crate::error::{model_error, Error};
 use device_sim::stability::{
     closed_loop_radius, growth_stats, judge, perturbed_equilibrium, ClosedLoop, DisagreementSplit,
@@ -240,7 +240,8 @@ impl DampingFinding {
              100 N limit). The backward difference has no pole there, but eq. (13) finds no passive \
              b for it (table above) and its free-space loop (eq. (22)'s fs/4 ring) {}: the \
              estimate that reproduces eq. (29) is the one a physical damper destabilises in \
-             contact. See `map_wtdr_damping_mass.png`.",
+             contact. See `map_wtdr_damping_mass.png`, and `map_wtdr_damping_growth.png` for the \
+             e-folding time of the dominant mode.",
             if grows { "" } else { " (not in every case computed)" },
             chart::short(self.b),
             cases.join("; "),
@@ -309,5 +310,52 @@ impl DampingFinding {
             m = chart::short(TDPA_CASE.0),
             r = chart::short(TDPA_CASE.1),
         )
+    }
+}
+
+/// Decades the growth map's colours span on either side of one e-folding per run.
+pub const GROWTH_DECADES: f64 = 3.0;
+
+/// The growth of the WTDR damping map's dominant mode: `log10(τ/D)` per cell, `τ = T/ln ρ` its
+/// e-folding time and `D` the run length; negative (blue) where the mode grows by more than e
+/// within one run, positive (red) where it needs longer, clipped at ±[`GROWTH_DECADES`] (and
+/// at the red end where ρ <= 1 + the radius tolerance: no growth).
+pub fn growth_map(r: &device_sim::stability::SweepResult) -> HeatMap {
+    let g = &r.grid;
+    let period = g.base.controller.period as f64;
+    let z = r
+        .cells
+        .iter()
+        .map(|col| {
+            col.iter()
+                .map(|c| match c.radius {
+                    Some(rho) if rho > 1.0 + device_sim::stability::RADIUS_TOLERANCE => {
+                        (e_folding(rho, period) / g.duration).log10()
+                    }
+                    Some(_) => GROWTH_DECADES,
+                    None => f64::NAN,
+                })
+                .collect()
+        })
+        .collect();
+    let axis = |a: &device_sim::stability::GridAxis| Axis {
+        label: a.param.label().into(),
+        values: a.values(),
+        log: a.log,
+    };
+    HeatMap {
+        title: format!(
+            "WTDR + device damping: e-folding time of the dominant mode against the {} s run \
+             (blue: grows within a run)",
+            chart::short(g.duration)
+        ),
+        x: axis(&g.x),
+        y: axis(&g.y),
+        z,
+        clip: GROWTH_DECADES,
+        z_label: "log10(e-folding time / run length) (decades)".into(),
+        contour: 0.0,
+        overlays: vec![],
+        cell_text: None,
     }
 }

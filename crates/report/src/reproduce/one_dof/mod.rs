@@ -385,6 +385,12 @@ pub fn reproduce(opts: &Options, progress: Progress<'_>) -> Result<(Value, Repor
                 .explain_disagreements(damping::LONGER)
                 .map_err(model_error(name))?;
             damping_split = Some(s);
+            let png = file("map_wtdr_damping_growth.png");
+            chart::heat_map(&png, &damping::growth_map(&r)).map_err(chart_error(&png))?;
+            map_figures.push_str(&format!(
+                "![](map_wtdr_damping_growth.png)\n\n{}\n\n",
+                super::REPRODUCE_ONLY
+            ));
         }
         csv(&sweep_table(&r), &format!("{name}.csv"))?;
         map_figures.push_str(&format!(
