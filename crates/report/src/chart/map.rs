@@ -2,7 +2,8 @@
 //! drawn over them.
 
 use super::{
-    cell_chart, check_grid, draw_overlays, err, init_fonts, Axis, ChartError, Overlay, FONT,
+    cell_chart, draw_overlays, err, grid_legend, grid_to_file, labelled_overlays, plot_rect, Axis,
+    ChartError, Drawn, GridLayout, GridRoot, Overlay,
 };
 use device_sim::stability::Category;
 use plotters::prelude::*;
@@ -35,48 +36,61 @@ pub struct StabilityMap {
 
 /// Draws a [`StabilityMap`] into a PNG.
 pub fn stability_map(path: &Path, map: &StabilityMap) -> Result<(), ChartError> {
-    init_fonts();
-    check_grid(
-        &map.x,
-        &map.y,
-        map.cells.len(),
-        map.cells.first().map_or(0, |r| r.len()),
-    )?;
-    // Drawn under a temporary name and renamed once complete, as every output file.
-    let tmp = device_sim::atomic::partial_path(path).map_err(err)?;
-    let root = BitMapBackend::new(&tmp, (900, 680)).into_drawing_area();
-    root.fill(&WHITE).map_err(err)?;
-    let (xe, ye) = (map.x.edges(), map.y.edges());
-    let mut chart = cell_chart(&root, &map.title, 19, &map.x, &map.y)?;
-    for verdict in Category::ALL {
-        let present = map.cells.iter().flatten().any(|&c| c == verdict);
-        if !present {
-            continue;
-        }
-        let (xe, ye) = (&xe, &ye);
-        let cells = &map.cells;
-        let color = color(verdict);
-        chart
-            .draw_series((0..map.x.values.len()).flat_map(move |i| {
-                (0..cells[i].len())
-                    .filter(move |&j| cells[i][j] == verdict)
-                    .map(move |j| {
-                        Rectangle::new([(xe[i], ye[j]), (xe[i + 1], ye[j + 1])], color.filled())
-                    })
-            }))
-            .map_err(err)?
-            .label(verdict.label())
-            .legend(move |(x, y)| Rectangle::new([(x, y - 6), (x + 14, y + 6)], color.filled()));
+    grid_to_file(path, map)
+}
+
+impl Drawn for StabilityMap {
+    const SIZE: (u32, u32) = (900, 680);
+
+    fn shape(&self) -> (&Axis, &Axis, usize, usize) {
+        let cells = &self.cells;
+        (
+            &self.x,
+            &self.y,
+            cells.len(),
+            cells.first().map_or(0, Vec::len),
+        )
     }
-    draw_overlays(&mut chart, &map.x, &map.y, &map.overlays)?;
-    chart
-        .configure_series_labels()
-        .label_font((FONT, 14))
-        .background_style(WHITE.mix(0.9))
-        .border_style(BLACK)
-        .position(SeriesLabelPosition::LowerRight)
-        .draw()
-        .map_err(err)?;
-    root.present().map_err(err)?;
-    std::fs::rename(&tmp, path).map_err(err)
+
+    fn draw(&self, root: &GridRoot<'_>) -> Result<GridLayout, ChartError> {
+        let map = self;
+        root.fill(&WHITE).map_err(err)?;
+        let (xe, ye) = (map.x.edges(), map.y.edges());
+        let mut chart = cell_chart(root, &map.title, 19, &map.x, &map.y)?;
+        for verdict in Category::ALL {
+            let present = map.cells.iter().flatten().any(|&c| c == verdict);
+            if !present {
+                continue;
+            }
+            let (xe, ye) = (&xe, &ye);
+            let cells = &map.cells;
+            let color = color(verdict);
+            chart
+                .draw_series((0..map.x.values.len()).flat_map(move |i| {
+                    (0..cells[i].len())
+                        .filter(move |&j| cells[i][j] == verdict)
+                        .map(move |j| {
+                            Rectangle::new([(xe[i], ye[j]), (xe[i + 1], ye[j + 1])], color.filled())
+                        })
+                }))
+                .map_err(err)?
+                .label(verdict.label())
+                .legend(move |(x, y)| {
+                    Rectangle::new([(x, y - 6), (x + 14, y + 6)], color.filled())
+                });
+        }
+        draw_overlays(&mut chart, &map.x, &map.y, &map.overlays)?;
+        let plot = plot_rect(&chart);
+        let mut legend_entries = Category::ALL
+            .iter()
+            .filter(|v| map.cells.iter().flatten().any(|c| c == *v))
+            .count();
+        legend_entries += labelled_overlays(&map.overlays);
+        grid_legend(&mut chart, SeriesLabelPosition::LowerRight)?;
+        Ok(GridLayout {
+            legend_entries,
+            legend_drawn: true,
+            ..GridLayout::drawn(Self::SIZE, map.title.clone(), &map.x, &map.y, plot)
+        })
+    }
 }

@@ -64,6 +64,11 @@ pub fn default_maps(cells: (usize, usize)) -> Vec<(&'static str, String, Grid)> 
             grid(Wall1dMethod::Wtdr, ratio, stiffness),
         ),
         (
+            "map_wtdr_damping_mass",
+            "WTDR + device damping: b_d/(kT) against mass".into(),
+            grid(Wall1dMethod::Wtdr, damping, mass),
+        ),
+        (
             "map_damped_mass",
             "Conventional + device damping: b_d/(kT) against mass".into(),
             grid(Wall1dMethod::Damped, damping, mass),
@@ -209,12 +214,17 @@ fn with_unit(x: f64, unit: &str) -> String {
 
 /// Draws a sweep as a stability map PNG, titled `title` and the grid's fixed parameters.
 pub fn draw_map(path: &Path, title: &str, r: &SweepResult, band: &RatioBand) -> Result<(), Error> {
+    chart::stability_map(path, &stability_chart(title, r, band)).map_err(chart_error(path))
+}
+
+/// A sweep as the stability map [`draw_map`] draws: each cell's category, the bounds overlaid.
+pub fn stability_chart(title: &str, r: &SweepResult, band: &RatioBand) -> StabilityMap {
     let axis = |a: &GridAxis| Axis {
         label: a.param.label().into(),
         values: a.values(),
         log: a.log,
     };
-    let map = StabilityMap {
+    StabilityMap {
         title: format!("{title} ({})", fixed_title(&r.grid)),
         x: axis(&r.grid.x),
         y: axis(&r.grid.y),
@@ -224,8 +234,7 @@ pub fn draw_map(path: &Path, title: &str, r: &SweepResult, band: &RatioBand) -> 
             .map(|col| col.iter().map(|c| c.category()).collect())
             .collect(),
         overlays: map_overlays(r, band),
-    };
-    chart::stability_map(path, &map).map_err(chart_error(path))
+    }
 }
 
 /// For a ratio-against-mass map: over the columns inside the passive band, the lightest mass

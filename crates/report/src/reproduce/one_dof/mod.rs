@@ -14,7 +14,9 @@ use crate::summary::num;
 use accuracy::AccuracyPoint;
 use device_sim::metrics::{metrics, FigureMetrics};
 use device_sim::presets::{self, Preset};
-use device_sim::stability::{self, Grid, GridAxis, ScanPoint, StableRange, SweepParam};
+use device_sim::stability::{
+    self, DisagreementSplit, Grid, GridAxis, ScanPoint, StableRange, SweepParam,
+};
 use device_sim::wall1d::{Wall1d, Wall1dMethod, Wall1dParams};
 use device_sim::Table;
 use maps::{
@@ -28,6 +30,7 @@ use wtdr_core::passivity::{band_closed_form, colgate_min_damping, q, Band};
 use wtdr_core::velocity::Estimator;
 
 pub mod accuracy;
+pub mod damping;
 pub mod maps;
 
 /// The paper's printed band, eq. (29).
@@ -64,6 +67,12 @@ fn scaled(t: &Table, name: &str, s: f64) -> Vec<f64> {
 /// The panels of a `wall1d` figure (figs. 5, 9a, 9b) for the run `t`, as a PNG; `waves` adds
 /// the wave variables and the two-sample mean of the force (WTDR).
 pub fn figure_chart(path: &Path, title: &str, t: &Table, waves: bool) -> Result<(), Error> {
+    chart::line_panels(path, title, "t (s)", &figure_panels(t, waves), 2).map_err(chart_error(path))
+}
+
+/// The panels of a 1-DOF figure (figs. 5, 9a, 9b) of the run `t`: position, velocity, force,
+/// stored energy, and with `waves` the environment, the two-sample mean force and the waves.
+pub fn figure_panels(t: &Table, waves: bool) -> Vec<Panel> {
     let time = t.t();
     let f = t.column("f").unwrap_or(&[]);
     // x_e follows x closely, and the two-sample mean f_d: the first wide underneath, the
@@ -111,7 +120,50 @@ pub fn figure_chart(path: &Path, title: &str, t: &Table, waves: bool) -> Result<
             ],
         ));
     }
-    chart::line_panels(path, title, "t (s)", &panels, 2).map_err(chart_error(path))
+    panels
+}
+
+/// Fig. 8: Q(b, ω) of eq. (26) over frequency and b (log-spaced, 0.05 to 30 kT) as a heat map,
+/// with the band edges of `band` and fig. 9's b = 35 drawn over it.
+pub fn fig8_map(k: f64, period: f64, band: &Band) -> HeatMap {
+    let kt = k * period;
+    let (nw, nb) = (240, 160);
+    let omegas: Vec<f64> = (0..nw)
+        .map(|i| std::f64::consts::PI / period * (i as f64 + 0.5) / nw as f64)
+        .collect();
+    let bs: Vec<f64> = (0..nb)
+        .map(|j| kt * 0.05 * (30.0f64 / 0.05).powf(j as f64 / (nb - 1) as f64))
+        .collect();
+    let z: Vec<Vec<f64>> = omegas
+        .iter()
+        .map(|&w| bs.iter().map(|&b| q(b, k, period, w)).collect())
+        .collect();
+    HeatMap {
+        title: "Fig. 8: Q(b, w) of eq. (26), k = 10 kN/m, T = 1 ms (passive where Q < 0)".into(),
+        x: Axis {
+            label: "frequency w (rad/s)".into(),
+            values: omegas,
+            log: false,
+        },
+        y: Axis {
+            label: "wave impedance b (N·s/m)".into(),
+            values: bs,
+            log: true,
+        },
+        z,
+        clip: 2.0,
+        z_label: "Q (dimensionless)".into(),
+        contour: 0.0,
+        overlays: vec![
+            Overlay::Horizontal(band.lo, format!("band edge b = {:.3} kT", band.lo / kt)),
+            Overlay::Horizontal(
+                band.hi.unwrap_or(f64::NAN),
+                format!("band edge b = {:.3} kT", band.hi.unwrap_or(f64::NAN) / kt),
+            ),
+            Overlay::Horizontal(35.0, "fig. 9: b = 35".into()),
+        ],
+        cell_text: None,
+    }
 }
 
 /// Smallest device damping for which the conventional wall is stable by simulation
@@ -261,17 +313,9 @@ pub fn reproduce(opts: &Options, progress: Progress<'_>) -> Result<(Value, Repor
         .fold(f64::INFINITY, f64::min);
 
     // Fig. 8: Q(b, ω) of eq. (26).
-    let (nw, nb) = (240, 160);
-    let omegas: Vec<f64> = (0..nw)
-        .map(|i| std::f64::consts::PI / period * (i as f64 + 0.5) / nw as f64)
-        .collect();
-    let bs: Vec<f64> = (0..nb)
-        .map(|j| kt * 0.05 * (30.0f64 / 0.05).powf(j as f64 / (nb - 1) as f64))
-        .collect();
-    let z: Vec<Vec<f64>> = omegas
-        .iter()
-        .map(|&w| bs.iter().map(|&b| q(b, k, period, w)).collect())
-        .collect();
+    let map8 = fig8_map(k, period, &band);
+    let (omegas, bs, z) = (&map8.x.values, &map8.y.values, &map8.z);
+    let (nw, nb) = (omegas.len(), bs.len());
     // One row per (omega, b) point, omega outer; its index is the column `point`.
     let points = || (0..nw).flat_map(|i| (0..nb).map(move |j| (i, j)));
     let column = |f: &dyn Fn(usize, usize) -> f64| {
@@ -285,36 +329,7 @@ pub fn reproduce(opts: &Options, progress: Progress<'_>) -> Result<(Value, Repor
     ])
     .unwrap_or_default();
     csv(&t8, "fig8.csv")?;
-    chart::heat_map(
-        &file("fig8.png"),
-        &HeatMap {
-            title: "Fig. 8: Q(b, w) of eq. (26), k = 10 kN/m, T = 1 ms (passive where Q < 0)"
-                .into(),
-            x: Axis {
-                label: "frequency w (rad/s)".into(),
-                values: omegas.clone(),
-                log: false,
-            },
-            y: Axis {
-                label: "wave impedance b (N·s/m)".into(),
-                values: bs.clone(),
-                log: true,
-            },
-            z,
-            clip: 2.0,
-            z_label: "Q".into(),
-            contour: 0.0,
-            overlays: vec![
-                Overlay::Horizontal(band.lo, format!("band edge b = {:.3} kT", band.lo / kt)),
-                Overlay::Horizontal(
-                    band.hi.unwrap_or(f64::NAN),
-                    format!("band edge b = {:.3} kT", band.hi.unwrap_or(f64::NAN) / kt),
-                ),
-                Overlay::Horizontal(35.0, "fig. 9: b = 35".into()),
-            ],
-        },
-    )
-    .map_err(chart_error(&file("fig8.png")))?;
+    chart::heat_map(&file("fig8.png"), &map8).map_err(chart_error(&file("fig8.png")))?;
 
     // Figs. 9a and 9b.
     let (fig9a, fig9b) = (presets::fig9a(), presets::fig9b());
@@ -350,6 +365,7 @@ pub fn reproduce(opts: &Options, progress: Progress<'_>) -> Result<(Value, Repor
     let mut tdpa_velocity_mass = f64::NAN;
     let mut tdpa_velocity_any_stable = false;
     let mut light_band_sufficient = None;
+    let mut damping_split = None;
     for (name, title, grid) in &maps {
         let r = grid.run(&|| counter.tick()).map_err(model_error(name))?;
         if grid.base.method == Wall1dMethod::Tdpa && grid.x.param == SweepParam::DampingRatio {
@@ -363,6 +379,18 @@ pub fn reproduce(opts: &Options, progress: Progress<'_>) -> Result<(Value, Repor
                 .cells
                 .first()
                 .is_some_and(|c| c.iter().any(|c| c.sim_stable));
+        }
+        if grid.base.method == Wall1dMethod::Wtdr && grid.x.param == SweepParam::DampingRatio {
+            let s = r
+                .explain_disagreements(damping::LONGER)
+                .map_err(model_error(name))?;
+            damping_split = Some(s);
+            let png = file("map_wtdr_damping_growth.png");
+            chart::heat_map(&png, &damping::growth_map(&r)).map_err(chart_error(&png))?;
+            map_figures.push_str(&format!(
+                "![](map_wtdr_damping_growth.png)\n\n{}\n\n",
+                super::REPRODUCE_ONLY
+            ));
         }
         csv(&sweep_table(&r), &format!("{name}.csv"))?;
         map_figures.push_str(&format!(
@@ -418,6 +446,7 @@ pub fn reproduce(opts: &Options, progress: Progress<'_>) -> Result<(Value, Repor
         }
     }
     let (light_rho, light_flips) = light_device_mode(LIGHT_MASS, LIGHT_RATIO)?;
+    let damping_finding = damping::DampingFinding::compute()?;
 
     // Accuracy against speed.
     let pts = accuracy::reproduce(out, opts.impedance_freqs, opts.timing_samples)?;
@@ -451,6 +480,13 @@ pub fn reproduce(opts: &Options, progress: Progress<'_>) -> Result<(Value, Repor
         }},
         "maps": map_summary,
         "tdpa": {"lightest_stable_mass_undamped": num(tdpa_mass)},
+        "device_damping": damping_finding.summary(),
+        "wtdr_damping_map_disagreements": damping_split.map(|s| json!({
+            "disagree": s.disagree, "sim_stable_radius_unstable": s.sim_stable_radius_unstable,
+            "sim_unstable_radius_stable": s.sim_unstable_radius_stable,
+            "below_growth_threshold": s.below_growth, "longer": s.longer,
+            "unstable_when_longer": s.unstable_when_longer,
+            "under_floor_when_longer": s.under_floor_when_longer})),
         "light_device": {"mass": LIGHT_MASS, "ratio": LIGHT_RATIO, "spectral_radius": num(light_rho),
                          "force_sign_change_share": num(light_flips)},
         "accuracy": pts.iter().map(|p| json!({"method": p.method.name(), "rate_hz": p.rate_hz,
@@ -484,6 +520,8 @@ pub fn reproduce(opts: &Options, progress: Progress<'_>) -> Result<(Value, Repor
         tdpa_velocity_any_stable,
         colgate: colgate_min_damping(k, period, 0.0),
         pts: &pts,
+        damping: &damping_finding,
+        damping_split,
     });
     Ok((summary, report))
 }
@@ -515,6 +553,8 @@ struct ReportInputs<'a> {
     tdpa_velocity_any_stable: bool,
     colgate: f64,
     pts: &'a [AccuracyPoint],
+    damping: &'a damping::DampingFinding,
+    damping_split: Option<DisagreementSplit>,
 }
 
 /// Peak-to-peak of the two-sample mean of `f` over the last 0.1 s: what is left of the force
@@ -938,11 +978,14 @@ fn build_report(i: &ReportInputs<'_>) -> Report {
              zero for a sample before the controller pulls it back; TDPA without device damping \
              keeps the wall stable {} (`map_tdpa_mass.png`).\n\
              - **Fig. 5's text and caption disagree** (5 kN/m at 10 kHz vs 10 kN/m at 1 ms): the \
-             caption's values are used.",
+             caption's values are used.\n{}\n{}",
             i.base.mass,
             mass_text(i.tdpa_velocity_mass, i.tdpa_velocity_any_stable),
             chart::short(i.kt),
             mass_text(i.tdpa_mass, true),
+            i.damping
+                .wtdr_text(i.damping_split.as_ref(), c.period as f64),
+            i.damping.tdpa_text(),
         ),
     );
     r.section(
