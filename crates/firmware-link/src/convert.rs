@@ -171,10 +171,16 @@ impl From<Error> for ErrorCode {
 /// Eq. (13)'s largest right-hand side (N·s/m) for WTDR with the Tustin estimator, the
 /// trapezoidal integrator, no wall damping and no delay, in closed form: `b · max_ω Q(b, ω)` of
 /// eqs. (26)-(28), since for that pair RHS(13)/b equals Q at every frequency. Negative: `b`
-/// lies inside the eq. (29) band.
+/// lies inside the eq. (29) band. Computed in `f32`, as the device computes it (the MCU has no
+/// `f64`); NaN on overflow.
 pub fn required_damping_closed_form(p: &Params) -> f64 {
-    let b = f64::from(p.wave_impedance);
-    b * q_max_closed_form(b, f64::from(p.stiffness), f64::from(p.period))
+    f64::from(required_damping(p))
+}
+
+/// [`required_damping_closed_form`] in the `f32` the device checks.
+fn required_damping(p: &Params) -> f32 {
+    let b = p.wave_impedance;
+    b * q_max_closed_form(b, p.stiffness, p.period)
 }
 
 /// Whether the device can check `p`'s band: the setting of eqs. (26)-(29), Tustin velocity,
@@ -198,11 +204,11 @@ pub fn validate(method: Method, p: &Params) -> Result<Config, ErrorCode> {
         if !band_checkable(p) {
             return Err(ErrorCode::BandNotChecked);
         }
-        let need = required_damping_closed_form(p);
+        let need = required_damping(p);
         if need.is_nan() || need >= 0.0 {
             return Err(ErrorCode::NotPassive {
                 b: p.wave_impedance,
-                required_damping: need as f32,
+                required_damping: need,
             });
         }
     }

@@ -44,22 +44,38 @@ pub(crate) fn to_slice<T: Serialize + ?Sized>(
     value: &T,
     buf: &mut [u8],
 ) -> Result<usize, SerError> {
-    let mut w = Writer { buf, len: 0 };
+    let mut w = Writer {
+        buf,
+        len: 0,
+        full: false,
+    };
     value.serialize(&mut w)?;
+    if w.full {
+        return Err(SerError::Full);
+    }
     Ok(w.len)
 }
 
-/// The output buffer and how much of it is used.
+/// The output buffer, how much of it is used, and whether a byte did not fit.
 pub(crate) struct Writer<'a> {
     buf: &'a mut [u8],
     len: usize,
+    full: bool,
 }
 
 impl Writer<'_> {
+    /// Writes `b`, or notes that the buffer is full; [`to_slice`] reports it at the end. The
+    /// overflow is sticky rather than an early return, so that writes cannot fail and the
+    /// serialisation of a message compiles to a straight sequence of writes, with no error
+    /// branch after each field (about 0.7 KB of the firmware).
     fn push(&mut self, b: u8) -> Result<(), SerError> {
-        let slot = self.buf.get_mut(self.len).ok_or(SerError::Full)?;
-        *slot = b;
-        self.len += 1;
+        match self.buf.get_mut(self.len) {
+            Some(slot) => {
+                *slot = b;
+                self.len += 1;
+            }
+            None => self.full = true,
+        }
         Ok(())
     }
 

@@ -15,6 +15,7 @@
 use crate::error::{finite, positive, Error, Param};
 use crate::renderer::{Renderer, RendererState};
 use crate::sample::counts_exact_in_f32;
+use crate::sum::CompensatedSum;
 use crate::tdpa::TdpaState;
 use crate::two_link::{TwoLinkConfig, TwoLinkState, TwoLinkTelemetry};
 
@@ -47,6 +48,8 @@ pub struct State {
     impedance: f32,
     /// The telemetry holds the last good sample's position and force (energy account).
     have_last: bool,
+    /// The energy account, `Σ f(n)(x(n+1) − x(n))` (J), compensated in `f32`.
+    energy: CompensatedSum,
     telemetry: Telemetry,
     two_link: TwoLinkState,
 }
@@ -100,6 +103,7 @@ impl Config {
             render: self.renderer.new_state(),
             impedance: self.params.wave_impedance,
             have_last: false,
+            energy: CompensatedSum::default(),
             telemetry: Telemetry::default(),
             two_link: TwoLinkState::default(),
         }
@@ -124,6 +128,7 @@ impl Config {
                     &mut st.render,
                     tls,
                     tel,
+                    &mut st.energy,
                     sample.counts,
                     sample.hand,
                 );
@@ -140,7 +145,7 @@ impl Config {
         }
         if st.have_last {
             let last = &st.telemetry;
-            st.telemetry.energy += last.force as f64 * (x as f64 - last.position as f64);
+            st.energy.add(last.force * (x - last.position));
         }
         let r = self.renderer.render(&mut st.render, x);
         let limit = self.params.force_limit;
@@ -166,7 +171,7 @@ impl Config {
             backward_wave: r.backward_wave,
             env_position: r.env_position,
             env_force: r.env_force,
-            energy: st.telemetry.energy,
+            energy: st.energy.value(),
             status,
         };
         Command {

@@ -5,6 +5,7 @@
 //! control path (bit-identical on host and MCU), `f64` in analysis.
 //!
 //! Modules, bottom up (arrows only point down):
+//! - [`sum`]: compensated summation, for the energy accounts;
 //! - [`wave`]: wave transform (eqs. 1-2), ports with unit-delayed reflection (eqs. 15-18),
 //!   transmission delay line and its energy (eqs. 6-9);
 //! - [`wall`]: the virtual wall (eq. 11) and the environment's integrator (eq. 23, corrected);
@@ -33,6 +34,7 @@ pub mod params;
 pub mod passivity;
 pub mod renderer;
 pub mod sample;
+pub mod sum;
 pub mod tdpa;
 pub mod trig;
 pub mod two_link;

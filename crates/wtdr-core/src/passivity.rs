@@ -17,6 +17,7 @@
 #![allow(clippy::needless_range_loop)]
 
 use crate::error::{positive, Error, Param};
+use crate::Real;
 use core::f64::consts::PI;
 use core::ops::{Add, Div, Mul, Sub};
 
@@ -202,51 +203,63 @@ pub fn q_max_numeric(b: f64, stiffness: f64, period: f64, n: usize) -> f64 {
 
 /// The critical points of eq. (27) and where they lie.
 #[derive(Clone, Copy, Debug, PartialEq)]
-pub struct CriticalPoints {
+pub struct CriticalPoints<R = f64> {
     /// Eq. (27a), `Q` at `ω = 0`: `kT(kT − 3b)/(2b²)`.
-    pub at_zero: f64,
+    pub at_zero: R,
     /// Eq. (27d), `Q` at `ω = π/T`: `(kT − 4b)/(2b)`.
-    pub at_nyquist: f64,
+    pub at_nyquist: R,
     /// Eq. (27b) and `cos ωT` where `∂Q/∂ω = 0` gives it.
-    pub b_point: (f64, f64),
+    pub b_point: (R, R),
     /// Eq. (27c) and `cos ωT` where `∂Q/∂ω = 0` gives it.
-    pub c_point: (f64, f64),
+    pub c_point: (R, R),
 }
 
 /// Eq. (27): the four critical values of `Q`. Setting `∂Q/∂c = 0` with `c = cos ωT` gives
 /// `c = kT/(2b − kT) · (1 ∓ 2√(b/(2b + kT)))`; eq. (27b) is `Q` at the plus sign, (27c) at the minus sign.
-/// A point is admissible only where `|c| ≤ 1`.
-pub fn critical_points(b: f64, stiffness: f64, period: f64) -> CriticalPoints {
+/// A point is admissible only where `|c| ≤ 1`. Generic over the scalar: the device checks its
+/// parameters with it in `f32`.
+pub fn critical_points<R: Real>(b: R, stiffness: R, period: R) -> CriticalPoints<R> {
+    let c = |x: f64| R::from_f64(x);
     let a = stiffness * period;
-    let r = libm::sqrt(b * (2.0 * b + a));
-    let num_common = 4.0 * b * b - 8.0 * b * a - a * a;
-    let den_common = 2.0 * a * (2.0 * b + a);
-    let q27b = (num_common - 4.0 * a * r) / (den_common + 4.0 * a * r);
-    let q27c = (num_common + 4.0 * a * r) / (den_common - 4.0 * a * r);
-    let s = 2.0 * libm::sqrt(b / (2.0 * b + a));
-    let k0 = a / (2.0 * b - a);
+    let r = (b * (R::TWO * b + a)).sqrt();
+    let num_common = c(4.0) * b * b - c(8.0) * b * a - a * a;
+    let den_common = R::TWO * a * (R::TWO * b + a);
+    let q27b = (num_common - c(4.0) * a * r) / (den_common + c(4.0) * a * r);
+    let q27c = (num_common + c(4.0) * a * r) / (den_common - c(4.0) * a * r);
+    let s = R::TWO * (b / (R::TWO * b + a)).sqrt();
+    let k0 = a / (R::TWO * b - a);
     CriticalPoints {
-        at_zero: a * (a - 3.0 * b) / (2.0 * b * b),
-        at_nyquist: (a - 4.0 * b) / (2.0 * b),
-        b_point: (q27b, k0 * (1.0 + s)),
-        c_point: (q27c, k0 * (1.0 - s)),
+        at_zero: a * (a - c(3.0) * b) / (R::TWO * b * b),
+        at_nyquist: (a - c(4.0) * b) / (R::TWO * b),
+        b_point: (q27b, k0 * (R::ONE + s)),
+        c_point: (q27c, k0 * (R::ONE - s)),
     }
 }
 
 /// Eqs. (27)-(28): maximum of `Q(b, ω)` in closed form, from the boundary values and the
 /// interior critical points that are admissible (`|cos ωT| ≤ 1`). The printed case split of
 /// eq. (28) is not used: for `0.5 < b/(kT) < (1+√5)/2` the maximum is still eq. (27a).
-pub fn q_max_closed_form(b: f64, stiffness: f64, period: f64) -> f64 {
+/// Generic over the scalar (the device's band check runs it in `f32`); NaN if a critical value
+/// that is admissible, or eq. (27a) or (27d), is NaN (only on overflow).
+pub fn q_max_closed_form<R: Real>(b: R, stiffness: R, period: R) -> R {
     let a = stiffness * period;
-    if libm::fabs(2.0 * b - a) <= 1e-12 * a {
+    if (R::TWO * b - a).abs() <= R::from_f64(1e-12) * a {
         // Eq. (26) with 2b = kT: the numerator vanishes, Q ≡ −1.
-        return -1.0;
+        return -R::ONE;
     }
     let cp = critical_points(b, stiffness, period);
-    let mut m = cp.at_zero.max(cp.at_nyquist);
+    // NaN propagates (`f64::max` would drop it): the device refuses a NaN maximum.
+    let max = |m: R, v: R| {
+        if v > m || v.partial_cmp(&v).is_none() {
+            v
+        } else {
+            m
+        }
+    };
+    let mut m = max(cp.at_zero, cp.at_nyquist);
     for (value, c) in [cp.b_point, cp.c_point] {
-        if c.is_finite() && libm::fabs(c) <= 1.0 {
-            m = m.max(value);
+        if c.is_finite() && c.abs() <= R::ONE {
+            m = max(m, value);
         }
     }
     m

@@ -168,7 +168,7 @@ impl<R: Real> Renderer<R> {
         )?;
         let impedance = WaveImpedance::new(R::from_f64(p.wave_impedance as f64))?;
         let estimator = VelocityFilter::new(p.estimator, period)?;
-        let n = delay_samples(p.delay as f64, p.period as f64)?;
+        let n = delay_samples(p.delay, p.period)?;
         if n > MAX_DELAY_SAMPLES {
             return Err(Error::DelayTooLong {
                 needed: n,
@@ -185,7 +185,8 @@ impl<R: Real> Renderer<R> {
             tdpa: PassivityController::new(
                 period,
                 R::from_f64(p.force_limit as f64),
-                R::from_f64(p.stiffness as f64 * p.period as f64),
+                // The f32 product is the f64 product of the two f32 values, rounded.
+                R::from_f64(p.stiffness as f64) * period,
             )?
             .with_observer(if method == Method::TdpaVelocity {
                 Observer::Velocity

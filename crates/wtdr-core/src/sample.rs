@@ -90,7 +90,8 @@ pub struct Telemetry {
     pub env_position: f32,
     /// Environment force `f_e`, N.
     pub env_force: f32,
-    /// Work of the commanded force on the measured position, `Σ f(n)(x(n+1) − x(n))`, J.
+    /// Work of the commanded force on the measured position, `Σ f(n)(x(n+1) − x(n))`, J: each
+    /// term in `f32`, summed with compensation ([`crate::sum::CompensatedSum`]).
     pub energy: f64,
     /// Status of the last command.
     pub status: Status,

@@ -31,6 +31,7 @@
 //! and yet the sampled wall stays active: the observer does not see the energy the hold generates.
 
 use crate::error::{positive, Error, Param};
+use crate::sum::kahan_add;
 use crate::Real;
 
 /// What the passivity observer sums.
@@ -71,10 +72,7 @@ pub struct TdpaState<R> {
 
 impl<R: Real> TdpaState<R> {
     fn add(&mut self, x: R) {
-        let y = x - self.compensation;
-        let t = self.energy + y;
-        self.compensation = (t - self.energy) - y;
-        self.energy = t;
+        kahan_add(&mut self.energy, &mut self.compensation, x);
     }
 }
 

@@ -26,6 +26,7 @@ use crate::error::{finite, non_negative, positive, Error, Param};
 use crate::kinematics::{CoupledTendon, TwoLink};
 use crate::renderer::{Method, Renderer, RendererParams, RendererState};
 use crate::sample::{counts_exact_in_f32, Command, Status, Telemetry};
+use crate::sum::CompensatedSum;
 use crate::velocity::{Estimator, EstimatorState, VelocityFilter};
 
 /// How the WTDR environment is tied to the measured position.
@@ -244,6 +245,7 @@ impl TwoLinkConfig {
         render: &mut RendererState<f32>,
         st: &mut TwoLinkState,
         telemetry: &mut Telemetry,
+        energy: &mut CompensatedSum,
         counts: [i32; 2],
         hand: [f32; 2],
     ) -> Command {
@@ -266,7 +268,7 @@ impl TwoLinkConfig {
         let xi = n.dot(handle);
 
         if st.have_last {
-            telemetry.energy += st.last_force as f64 * (xi as f64 - st.last_normal as f64);
+            energy.add(st.last_force * (xi - st.last_normal));
         }
         let r = renderer.render(render, xi);
         let outside = xi <= self.wall_position;
@@ -331,7 +333,7 @@ impl TwoLinkConfig {
             backward_wave: r.backward_wave,
             env_position: r.env_position,
             env_force: r.env_force,
-            energy: telemetry.energy,
+            energy: energy.value(),
             status,
         };
         Command {

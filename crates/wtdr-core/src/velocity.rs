@@ -59,13 +59,13 @@ impl<R: Real> VelocityFilter<R> {
             Estimator::Backward => (Kind::Backward, R::ZERO),
             Estimator::Tustin => (Kind::Tustin, R::ZERO),
             Estimator::Filtered { cutoff_hz } => {
-                let fc = positive(cutoff_hz as f64, Param::FilterCutoff)?;
-                let t = period.to_f64();
-                if fc * t >= 0.5 {
+                let fc = positive(R::from_f64(cutoff_hz as f64), Param::FilterCutoff)?;
+                if fc * period >= R::HALF {
                     return Err(Error::OutOfRange(Param::FilterCutoff));
                 }
-                let alpha = libm::exp(-2.0 * core::f64::consts::PI * fc * t);
-                (Kind::Filtered, R::from_f64(alpha))
+                // In `R`: `f32` on the MCU path, which has no `f64`.
+                let alpha = (R::from_f64(-2.0 * core::f64::consts::PI) * fc * period).exp();
+                (Kind::Filtered, alpha)
             }
         };
         Ok(Self { kind, inv_t, alpha })

@@ -223,22 +223,24 @@ impl<R: Real, const CAP: usize> DelayLine<R, CAP> {
     }
 }
 
-/// Number of whole samples in `delay / period`, or an error if it is not whole.
-pub fn delay_samples(delay: f64, period: f64) -> Result<usize, Error> {
+/// Number of whole samples in `delay / period` (both in s, as the parameters hold them), or an
+/// error if it is not whole. `f32` arithmetic, the MCU's.
+pub fn delay_samples(delay: f32, period: f32) -> Result<usize, Error> {
     if !delay.is_finite() {
         return Err(Error::NonFinite(Param::Delay));
     }
     if delay < 0.0 {
         return Err(Error::Negative(Param::Delay));
     }
-    let n = libm::round(delay / period);
-    // Tolerates the rounding of f32 inputs (2^-24 relative on each of `delay` and `period`, so
-    // about 1.2e-7 of `delay` on `n * period`), not a fraction of a sample: without the term in
-    // `delay`, 10 s at an f32 1 ms period (10 000 samples) reads as "not whole".
-    if libm::fabs(n * period - delay) > 1e-4 * period + 2.5e-7 * delay {
+    let n = libm::roundf(delay / period);
+    // Tolerates the rounding of the f32 inputs (2^-24 relative on each of `delay` and `period`)
+    // and of `n * period` (2^-24 of `delay`): about 1.8e-7 of `delay` in all, not a fraction of
+    // a sample. Without the term in `delay`, 10 s at an f32 1 ms period (10 000 samples) reads
+    // as "not whole".
+    if libm::fabsf(n * period - delay) > 1e-4 * period + 2.5e-7 * delay {
         return Err(Error::DelayNotWholeSamples);
     }
-    if n > (usize::MAX / 2) as f64 {
+    if n > (usize::MAX / 2) as f32 {
         return Err(Error::OutOfRange(Param::Delay));
     }
     Ok(n as usize)
