@@ -480,7 +480,7 @@ pub fn write_csv(path: &std::path::Path, run: &Run) -> std::io::Result<()> {
                     f64::from(t.env_force),
                     f64::from(t.velocity),
                     f64::from(r.hand),
-                    t.energy,
+                    f64::from(t.energy),
                     status,
                 ],
             ),

@@ -693,7 +693,7 @@ impl Scene for Wall1d {
             tel.env_force as f64,
             tel.velocity as f64,
             out.hand,
-            tel.energy,
+            f64::from(tel.energy),
             tdpa.energy as f64,
             tdpa.damping as f64,
             out.status.0 as f64,

@@ -7,8 +7,9 @@ use serde::{Deserialize, Serialize};
 
 /// Protocol version; a device answering `Hello` with another number is refused by the host.
 /// Version 3: each device carries its own encoder and limit (counts per metre and metres, counts
-/// per radian and radians), and every parameter has its own name in errors.
-pub const PROTOCOL_VERSION: u16 = 3;
+/// per radian and radians), and every parameter has its own name in errors. Version 4: the
+/// telemetry's energy is an `f32` (the controller's compensated `f32` account).
+pub const PROTOCOL_VERSION: u16 = 4;
 
 /// Shortest watchdog period a device accepts, ms.
 pub const WATCHDOG_MIN_MS: u16 = 1;
@@ -215,7 +216,7 @@ pub struct WireTelemetry {
     /// Environment force, N.
     pub env_force: f32,
     /// Controller-side energy, J.
-    pub energy: f64,
+    pub energy: f32,
     /// Status flags.
     pub status: u8,
 }

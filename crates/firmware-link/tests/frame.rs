@@ -305,7 +305,7 @@ fn golden_responses() {
     for x in [0.5, -0.25, 2.0, 1.0, -1.0, 0.125, 4.0] {
         p.extend(f(x));
     }
-    p.extend((-0.5f64).to_le_bytes());
+    p.extend(f(-0.5));
     // status 1, fault Some (01) Watchdog (00), counters 1..5, two_link None (00).
     p.extend([1, 0x01, 0x00, 1, 2, 3, 4, 5, 0x00]);
     // output [0.5, -0.25], uart_overruns 6, now_ms 300 (varint AC 02), fed_ms 7, fault_ms 8.

@@ -155,11 +155,17 @@ impl BrakeDrive {
     pub fn saturate(&self, magnitude: Vec2) -> (Vec2, bool) {
         let peak = magnitude.max_element();
         if peak > self.max_torque {
-            // The min guards against the scaled peak rounding one ulp above the limit.
-            (
-                (magnitude * (self.max_torque / peak)).min(Vec2::splat(self.max_torque)),
-                true,
-            )
+            // The cap guards against the scaled peak rounding one ulp above the limit (a
+            // comparison: `min` is a libm call on the MCU).
+            let scaled = magnitude * (self.max_torque / peak);
+            let cap = |x: f32| {
+                if x < self.max_torque {
+                    x
+                } else {
+                    self.max_torque
+                }
+            };
+            (Vec2::new(cap(scaled.x), cap(scaled.y)), true)
         } else {
             (magnitude, false)
         }

@@ -168,7 +168,7 @@ two_link_impl!(
     crate::trig::sinf,
     crate::trig::cosf,
     libm::fabsf,
-    libm::sqrtf,
+    crate::num::sqrtf,
     libm::atan2f,
     "f32"
 );

@@ -92,7 +92,7 @@ pub struct Telemetry {
     pub env_force: f32,
     /// Work of the commanded force on the measured position, `Σ f(n)(x(n+1) − x(n))`, J: each
     /// term in `f32`, summed with compensation ([`crate::sum::CompensatedSum`]).
-    pub energy: f64,
+    pub energy: f32,
     /// Status of the last command.
     pub status: Status,
 }
@@ -100,7 +100,7 @@ pub struct Telemetry {
 impl Telemetry {
     /// The telemetry of a refused sample: everything zero but the energy account, and
     /// [`Status::FAULT`].
-    pub const fn fault(energy: f64) -> Self {
+    pub const fn fault(energy: f32) -> Self {
         Self {
             position: 0.0,
             velocity: 0.0,

@@ -32,10 +32,10 @@ impl CompensatedSum {
         kahan_add(&mut self.sum, &mut self.compensation, x);
     }
 
-    /// The sum (its rounding to `f32`, widened exactly).
+    /// The sum.
     #[inline]
-    pub fn value(&self) -> f64 {
-        f64::from(self.sum)
+    pub fn value(&self) -> f32 {
+        self.sum
     }
 }
 
@@ -55,7 +55,7 @@ mod tests {
             plain += t;
         }
         let exact = 1e6 * f64::from(t);
-        assert!((s.value() - exact).abs() <= 2.0 * f64::from(f32::EPSILON) * exact);
+        assert!((f64::from(s.value()) - exact).abs() <= 2.0 * f64::from(f32::EPSILON) * exact);
         assert!((f64::from(plain) - exact).abs() > 1e-3 * exact);
     }
 }

@@ -185,7 +185,7 @@ impl TwoLinkConfig {
         positive(p.tendon.k2, Param::ReductionRatio2)?;
         vec_finite(p.home, Param::HomePose)?;
         let n = vec_finite(p.wall_normal, Param::WallNormal)?;
-        if libm::fabsf(n.length() - 1.0) > 1e-3 {
+        if libm::fabsf(crate::Real::sqrt(n.length_squared()) - 1.0) > 1e-3 {
             return Err(Error::OutOfRange(Param::WallNormal));
         }
         positive(p.brake.max_torque, Param::BrakeTorqueLimit)?;
@@ -290,7 +290,12 @@ impl TwoLinkConfig {
             return self.fault(render, st, telemetry);
         }
         if libm::fabsf(f_normal) > self.force_limit {
-            f_normal = f_normal.max(-self.force_limit).min(self.force_limit);
+            // A comparison, not `max`/`min` (libm calls on the MCU): |f_normal| > the limit here.
+            f_normal = if f_normal > 0.0 {
+                self.force_limit
+            } else {
+                -self.force_limit
+            };
             status = status.with(Status::SATURATED);
         }
         let desired = -n * f_normal;

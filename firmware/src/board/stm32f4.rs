@@ -15,7 +15,6 @@ use cortex_m::peripheral::{syst::SystClkSource, NVIC};
 use cortex_m_rt::exception;
 use firmware_link::wire::Fault;
 use stm32f4::stm32f405 as pac;
-use stm32f4::stm32f405::interrupt;
 
 /// Board name reported in `Hello`.
 pub const NAME: &str = "stm32f405";
@@ -257,12 +256,29 @@ fn SysTick() {
     shared::tick();
 }
 
-#[interrupt]
-fn USART1() {
-    // Unreachable (`wait` masks it in the NVIC whenever interrupts are on); should it run,
-    // disarm the source, the main loop reads.
+/// USART1's interrupt handler. Unreachable (`wait` masks it in the NVIC whenever interrupts
+/// are on); should it run, it disarms the source, the main loop reads.
+extern "C" fn usart1_interrupt() {
     usart1().cr1.modify(|_, w| w.rxneie().disabled());
 }
+
+/// Entries of the interrupt table: up to USART1 (position 37, RM0090 table 61), the only
+/// interrupt this firmware ever unmasks. An interrupt past the table's end is never enabled,
+/// so it cannot be taken; the PAC's full table (82 entries) would take 176 bytes more of flash.
+const IRQS: usize = pac::Interrupt::USART1 as usize + 1;
+
+extern "C" {
+    fn DefaultHandler();
+}
+
+/// The interrupt part of the vector table: USART1's handler, `DefaultHandler` for the others.
+#[link_section = ".vector_table.interrupts"]
+#[no_mangle]
+static __INTERRUPTS: [unsafe extern "C" fn(); IRQS] = {
+    let mut table = [DefaultHandler as unsafe extern "C" fn(); IRQS];
+    table[IRQS - 1] = usart1_interrupt;
+    table
+};
 
 #[exception]
 unsafe fn HardFault(_frame: &cortex_m_rt::ExceptionFrame) -> ! {
