@@ -13,11 +13,11 @@ cd "$ROOT/firmware"
 # for it in firmware/target. A CARGO_TARGET_DIR set for the workspace must not move it.
 fw_cargo() { env -u CARGO_TARGET_DIR cargo "$@"; }
 
-# Flash budget of each board's release image, bytes (.vector_table + .text + .rodata + .data),
-# less than 1 KiB above what it takes. The goal is 16 KiB, which the image does not meet yet
-# (firmware/README.md, "Size", says where each KiB goes).
-FLASH_LIMIT_MPS2=25600
-FLASH_LIMIT_STM32F4=26112
+# Flash budget of each board's release image, bytes (.vector_table + .text + .rodata + .data).
+# The goal is 16 KiB: mps2-an386 meets it; the STM32F405 image is 316 B above it, its budget
+# less than 200 B above what it takes (firmware/README.md, "Size", says where each KiB goes).
+FLASH_LIMIT_MPS2=16384
+FLASH_LIMIT_STM32F4=16896
 
 rustup target add thumbv7em-none-eabihf
 rustup component add llvm-tools rustfmt clippy
@@ -49,6 +49,9 @@ check_board() {
   local RAM=$(( $(section .data) + $(section .bss) + $(section .uninit) ))
   echo "== board $name: flash $FLASH B (limit $FLASH_LIMIT B), static RAM $RAM B (+ stack)"
   "$BIN/llvm-size" -A "$ELF" | grep -E '^(\.vector_table|\.text|\.rodata|\.data|\.bss|\.uninit) '
+
+  echo "== $name: where the flash goes (bytes per group, firmware/size-groups.awk)"
+  "$BIN/llvm-nm" --size-sort --radix=d -S -C "$ELF" | awk -f size-groups.awk
 
   echo "== $name: largest symbols (bytes)"
   "$BIN/llvm-nm" --size-sort --radix=d -S -C "$ELF" | awk '$3 ~ /^[tTrRdD]$/' | tail -25 |

@@ -1,2 +1,3 @@
-/* Interrupt handlers of the board: every one of the 32 interrupts of mps2-an386 goes to
-   DefaultHandler, whose table `__INTERRUPTS` is in src/board/mps2_an386.rs. */
+/* Interrupt handlers of the board: its table `__INTERRUPTS` (up to UART0 RX, the only
+   interrupt it unmasks, handled by DefaultHandler) is in src/board/mps2_an386.rs, so nothing
+   is provided here. */

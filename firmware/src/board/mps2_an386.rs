@@ -215,15 +215,17 @@ pub fn fatal(why: Fault) -> ! {
     })
 }
 
-/// Number of external interrupts of the machine (QEMU's `mps2-an386`: 32).
-const IRQS: usize = 32;
+/// Entries of the interrupt table: up to UART0 RX (interrupt 0), the only interrupt this
+/// firmware unmasks; the machine has 32. An interrupt past the table's end is never enabled, so
+/// it cannot be taken (the full table would take 124 bytes more of flash).
+const IRQS: usize = UART0_RX_IRQ.0 as usize + 1;
 
 extern "C" {
     fn DefaultHandler();
 }
 
-/// The interrupt part of the vector table: all of them go to `DefaultHandler`. (Without a
-/// device crate cortex-m-rt would reserve all 240 entries, 832 bytes more of flash.)
+/// The interrupt part of the vector table: `DefaultHandler`. (Without a device crate
+/// cortex-m-rt would reserve all 240 entries, 956 bytes more of flash.)
 #[link_section = ".vector_table.interrupts"]
 #[no_mangle]
 static __INTERRUPTS: [unsafe extern "C" fn(); IRQS] = [DefaultHandler; IRQS];
