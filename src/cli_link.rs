@@ -1,9 +1,20 @@
 //! `wtdr link`: talk to a board (or a pty) running the firmware by hand: handshake, device
 //! state, parameters, watchdog, reset.
+//!
+//! `--log FILE` writes a session log ([`crate::session_log`], the format of `wtdr pil --log`):
+//! `wtdr link` sends no samples, so the log holds the device's parameters after the action in
+//! its header (read back from the device; a parameter set the device refused leaves its old
+//! ones), what was sent and received as `# link:` lines, no sample lines, and a `# stopped:`
+//! line when the action failed. `wtdr replay` checks its parameters against the host's
+//! validation.
 
 use crate::args::{LinkMethod, Velocity};
+use crate::session_log::{write_header, Header};
 use clap::{Args, Subcommand};
 use firmware_link::host::{describe, fault_name, Link};
+use firmware_link::wire::DeviceInfo;
+use std::io::Write;
+use std::path::{Path, PathBuf};
 use std::time::{Duration, Instant};
 use wtdr_core::controller::{Method, Params};
 
@@ -16,6 +27,11 @@ pub struct LinkArgs {
     /// Reply timeout, ms.
     #[arg(long, default_value_t = 1000)]
     pub timeout_ms: u64,
+    /// Write a session log of the exchange to FILE (the format of `wtdr pil --log`; no sample
+    /// lines, since `wtdr link` sends no samples): the device's parameters after the action,
+    /// what was sent and received, and why it stopped if it failed.
+    #[arg(long, value_name = "FILE")]
+    pub log: Option<PathBuf>,
     /// What to do.
     #[command(subcommand)]
     pub action: Action,
@@ -75,6 +91,81 @@ pub fn run(args: &LinkArgs) -> Result<(), String> {
     let info = link
         .connect(Duration::from_secs(3))
         .map_err(|e| e.to_string())?;
+    let mut said = vec![format!(
+        "sent Hello; received board {} firmware {:?} protocol {} watchdog {} ms",
+        info.board_name(),
+        info.firmware,
+        info.protocol,
+        info.watchdog_ms
+    )];
+    let result = act(args, &mut link, &info, &mut said);
+    if let Some(path) = &args.log {
+        write_log(path, args, &mut link, &info, &said, result.as_ref().err())?;
+        println!("session log: {}", path.display());
+    }
+    result
+}
+
+/// Prints `line` and keeps it for the log.
+fn say(said: &mut Vec<String>, line: String) {
+    println!("{line}");
+    said.push(line);
+}
+
+/// The log of a `wtdr link` exchange: the header with the device's parameters as it holds them
+/// now, each line said as a `# link:` line, and `# stopped:` when the action failed.
+fn write_log(
+    path: &Path,
+    args: &LinkArgs,
+    link: &mut Link,
+    info: &DeviceInfo,
+    said: &[String],
+    failed: Option<&String>,
+) -> Result<(), String> {
+    let (method, params) = link
+        .params()
+        .map_err(|e| format!("cannot read the device's parameters for the log: {e}"))?;
+    let header = Header {
+        scene: format!("link {}", action_name(&args.action)),
+        controller: format!(
+            "{} on {} (wtdr link: no samples sent)",
+            info.board_name(),
+            args.port
+        ),
+        method,
+        params,
+    };
+    device_sim::atomic::write_with(path, |w| {
+        write_header(w, &header)?;
+        for l in said {
+            writeln!(w, "# link: {}", l.replace('\n', " "))?;
+        }
+        if let Some(e) = failed {
+            writeln!(w, "# stopped: {}", e.replace('\n', " "))?;
+        }
+        Ok(())
+    })
+    .map_err(|e| format!("cannot write {}: {e}", path.display()))
+}
+
+/// The subcommand's name, as typed.
+fn action_name(a: &Action) -> &'static str {
+    match a {
+        Action::Ping { .. } => "ping",
+        Action::Info => "info",
+        Action::Set { .. } => "set",
+        Action::Watchdog { .. } => "watchdog",
+        Action::Reset => "reset",
+    }
+}
+
+/// The action itself; every line it reports goes to `said` too.
+fn act(
+    args: &LinkArgs,
+    link: &mut Link,
+    info: &DeviceInfo,
+    said: &mut Vec<String>,
+) -> Result<(), String> {
     match &args.action {
         Action::Ping { count } => {
             let mut times = Vec::new();
@@ -85,37 +176,43 @@ pub fn run(args: &LinkArgs) -> Result<(), String> {
             }
             times.sort();
             let ms = |d: Duration| d.as_secs_f64() * 1e3;
-            println!(
-                "{}: protocol {}, {} pings, round trip min {:.3} ms, median {:.3} ms, max {:.3} ms",
+            say(said, format!(
+                "sent {count} Hello; {}: protocol {}, {} pings, round trip min {:.3} ms, median {:.3} ms, max {:.3} ms",
                 info.board_name(),
                 info.protocol,
                 times.len(),
                 times.first().map(|&d| ms(d)).unwrap_or(0.0),
                 times.get(times.len() / 2).map(|&d| ms(d)).unwrap_or(0.0),
                 times.last().map(|&d| ms(d)).unwrap_or(0.0)
-            );
+            ));
         }
         Action::Info => {
             let [a, b, c] = info.firmware;
-            println!(
+            say(said, format!(
                 "board {}  firmware {a}.{b}.{c}  protocol {}  watchdog {} ms  delay line {} samples",
                 info.board_name(),
                 info.protocol,
                 info.watchdog_ms,
                 info.delay_capacity
-            );
+            ));
             let p = link.params().map_err(|e| e.to_string())?;
-            println!("params {p:?}");
+            say(said, format!("sent GetParams; received params {p:?}"));
             let st = link.status().map_err(|e| e.to_string())?;
-            println!("telemetry {:?}", st.telemetry);
+            say(
+                said,
+                format!("sent GetStatus; received telemetry {:?}", st.telemetry),
+            );
             match st.fault {
-                Some(f) => println!("SAFE STATE: {}", fault_name(f)),
-                None => println!("running (no fault)"),
+                Some(f) => say(said, format!("SAFE STATE: {}", fault_name(f))),
+                None => say(said, "running (no fault)".into()),
             }
             let c = st.counters;
-            println!(
-                "device link counters: sent {} received {} corrupt {} lost {} out-of-order {}",
-                c.sent, c.received, c.corrupt, c.lost, c.out_of_order
+            say(
+                said,
+                format!(
+                    "device link counters: sent {} received {} corrupt {} lost {} out-of-order {}",
+                    c.sent, c.received, c.corrupt, c.lost, c.out_of_order
+                ),
             );
         }
         Action::Set {
@@ -146,24 +243,25 @@ pub fn run(args: &LinkArgs) -> Result<(), String> {
             set(&mut p.period, period);
             set(&mut p.force_limit, force_limit);
             match link.set_params(active, &p) {
-                Ok(()) => println!("accepted {active:?} {p:?}"),
+                Ok(()) => say(said, format!("sent SetParams {active:?} {p:?}; accepted")),
                 Err(firmware_link::host::LinkError::Device(code)) => {
+                    said.push(format!("sent SetParams {active:?} {p:?}"));
                     return Err(format!(
                         "refused: {}; the device keeps its old parameters and is in its safe \
                          state until `wtdr link reset`",
                         describe(&code)
-                    ))
+                    ));
                 }
                 Err(e) => return Err(e.to_string()),
             }
         }
         Action::Watchdog { ms } => {
             link.set_watchdog(*ms).map_err(|e| e.to_string())?;
-            println!("watchdog {ms} ms");
+            say(said, format!("sent SetWatchdog {ms} ms; accepted"));
         }
         Action::Reset => {
             link.reset().map_err(|e| e.to_string())?;
-            println!("reset: running");
+            say(said, "sent Reset; running".into());
         }
     }
     Ok(())

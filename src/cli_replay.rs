@@ -14,7 +14,7 @@ use wtdr_core::controller::Config;
 /// Arguments of `wtdr replay`.
 #[derive(Args, Debug)]
 pub struct ReplayArgs {
-    /// A session log written by `wtdr pil --log`.
+    /// A session log written by `wtdr pil --log` or `wtdr link --log`.
     pub log: PathBuf,
 }
 
@@ -56,11 +56,19 @@ pub fn run(a: &ReplayArgs) -> Result<bool, String> {
         }
         samples += 1;
     }
-    println!(
-        "{name}: {samples} samples of {} ({}) replayed on the host controller ({:?}): every \
-         command matches bit for bit",
-        header.scene, header.controller, header.method
-    );
+    if samples == 0 {
+        println!(
+            "{name}: no samples in {} ({}); its parameters ({:?}) pass the host controller's \
+             validation, the device's own",
+            header.scene, header.controller, header.method
+        );
+    } else {
+        println!(
+            "{name}: {samples} samples of {} ({}) replayed on the host controller ({:?}): \
+             every command matches bit for bit",
+            header.scene, header.controller, header.method
+        );
+    }
     if let Some(why) = reader.stopped() {
         println!("the session stopped after its last sample: {why}");
     }

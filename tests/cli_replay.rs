@@ -191,3 +191,104 @@ fn a_malformed_log_names_the_line() {
     refused(&bad, &["line 1", "not a wtdr session log"]);
     refused(&d.join("missing.log"), &["missing.log"]);
 }
+
+/// A device (the firmware's request handler, `firmware_link::host::serve`) on one end of a pty
+/// pair, for `wtdr link` to talk to through the other end's path.
+struct PtyDevice {
+    path: String,
+    stop: std::sync::Arc<std::sync::atomic::AtomicBool>,
+    thread: Option<std::thread::JoinHandle<()>>,
+}
+
+impl PtyDevice {
+    fn start() -> Self {
+        use firmware_link::device::{board_name, Device};
+        use firmware_link::wire::{DeviceInfo, PROTOCOL_VERSION, WATCHDOG_MAX_MS};
+        use wtdr_core::controller::{Config, Method, Params, MAX_DELAY_SAMPLES};
+        let (mut dev, host) = serialport::TTYPort::pair().expect("pty pair");
+        let path = serialport::SerialPort::name(&host).expect("pty path");
+        let stop = std::sync::Arc::new(std::sync::atomic::AtomicBool::new(false));
+        let s = stop.clone();
+        let thread = std::thread::spawn(move || {
+            let _keep_open = host;
+            let info = DeviceInfo {
+                protocol: PROTOCOL_VERSION,
+                firmware: [0, 0, 0],
+                board: board_name("pty"),
+                watchdog_ms: WATCHDOG_MAX_MS,
+                delay_capacity: MAX_DELAY_SAMPLES as u32,
+            };
+            let config = Config::new(Method::Wtdr, &Params::default()).unwrap();
+            let mut device = Device::new(config, info);
+            let _ = firmware_link::host::serve(&mut dev, &mut device, &s);
+        });
+        Self {
+            path,
+            stop,
+            thread: Some(thread),
+        }
+    }
+}
+
+impl Drop for PtyDevice {
+    fn drop(&mut self) {
+        self.stop.store(true, std::sync::atomic::Ordering::Relaxed);
+        if let Some(t) = self.thread.take() {
+            let _ = t.join();
+        }
+    }
+}
+
+/// The `b` of a log's `# params:` header line.
+fn logged_b(log: &Path) -> String {
+    let body = std::fs::read_to_string(log).unwrap();
+    let line = body.lines().find(|l| l.starts_with("# params: ")).unwrap();
+    let b = line.split("wave_impedance: ").nth(1).unwrap();
+    b.split(',').next().unwrap().to_string()
+}
+
+#[test]
+fn link_log_records_the_exchange_and_the_parameters_the_device_holds() {
+    // `wtdr link` sends no samples: its log has no sample lines, the device's parameters after
+    // the action in the header, and the requests as comments. b = 30 N·s/m lies inside the
+    // eq. (29) band (0.333 kT, 3.58 kT) = (3.3, 35.8) at k = 10 kN/m, T = 1 ms, so the device
+    // takes it; b = 100 lies outside, so it refuses it and keeps b = 30.
+    let dir = Dir::new("link");
+    let dev = PtyDevice::start();
+    let log = dir.0.join("set.log");
+    let (code, out, err) = wtdr(&[
+        "link",
+        "--port",
+        &dev.path,
+        "--log",
+        log.to_str().unwrap(),
+        "set",
+        "--b",
+        "30",
+    ]);
+    assert_eq!(code, Some(0), "{out} {err}");
+    assert_eq!(logged_b(&log), "30.0");
+    assert!(data_lines(&log).is_empty());
+    let body = std::fs::read_to_string(&log).unwrap();
+    assert!(body.contains("# link: sent Hello;") && body.contains("# link: sent SetParams"));
+    let (code, out, _) = wtdr(&["replay", log.to_str().unwrap()]);
+    assert_eq!(code, Some(0), "{out}");
+    assert!(out.contains("no samples"), "{out}");
+
+    let refused = dir.0.join("refused.log");
+    let (code, _, err) = wtdr(&[
+        "link",
+        "--port",
+        &dev.path,
+        "--log",
+        refused.to_str().unwrap(),
+        "set",
+        "--b",
+        "100",
+    ]);
+    assert_ne!(code, Some(0));
+    assert!(err.contains("refused"), "{err}");
+    assert_eq!(logged_b(&refused), "30.0");
+    let body = std::fs::read_to_string(&refused).unwrap();
+    assert!(body.contains("# stopped: refused"), "{body}");
+}
