@@ -10,10 +10,10 @@ use device_sim::{limits, Table};
 use firmware_link::device::Controller as DeviceController;
 use firmware_link::frame::{self, Frame, MAX_FRAME};
 use firmware_link::host::{describe, Link, LinkError, Qemu, DEFAULT_BAUD};
-use firmware_link::pil::{self, Local, Run, Stepper};
+use firmware_link::pil::{self, Local, Stepper};
 use firmware_link::wire::{
     DeviceStatus, Request, Response, WireCommand, WireParams, WireSample, WireTelemetry,
-    WireTwoLinkTelemetry,
+    WireTwoLinkTelemetry, WATCHDOG_MAX_MS, WATCHDOG_MIN_MS,
 };
 use std::path::PathBuf;
 use std::time::Duration;
@@ -62,7 +62,11 @@ pub struct PilArgs {
     /// Simulated duration, s.
     #[arg(long, default_value_t = 2.0)]
     pub duration: f64,
-    /// Write the trace as CSV.
+    /// Device watchdog period, ms, within the protocol's bound (1..=1000; --qemu and --port:
+    /// the host controller has none). Without it the device keeps its own (100 ms at start).
+    #[arg(long, value_name = "MS")]
+    pub watchdog: Option<u16>,
+    /// Write the trace as CSV (rows are written as they come, none kept in memory).
     #[arg(long)]
     pub csv: Option<PathBuf>,
     /// Log the session: the parameters sent, then every sample sent and command received, for
@@ -147,6 +151,9 @@ impl Controller {
             let (mut link, info) = qemu
                 .link(Duration::from_secs(2), Duration::from_secs(10))
                 .map_err(|e| in_qemu(&mut qemu, e))?;
+            if let Some(ms) = args.watchdog {
+                link.set_watchdog(ms).map_err(|e| in_qemu(&mut qemu, e))?;
+            }
             link.set_params(method, p)
                 .map_err(|e| in_qemu(&mut qemu, e))?;
             let name = format!("{} on QEMU ({})", info.board_name(), elf.display());
@@ -156,6 +163,9 @@ impl Controller {
             let info = link
                 .connect(Duration::from_secs(3))
                 .map_err(|e| e.to_string())?;
+            if let Some(ms) = args.watchdog {
+                link.set_watchdog(ms).map_err(|e| e.to_string())?;
+            }
             link.set_params(method, p).map_err(|e| e.to_string())?;
             let name = format!("{} on {port}", info.board_name());
             Ok((Controller::Port(link, OutputBounds::of(p)), name))
@@ -231,6 +241,21 @@ pub fn run(args: &PilArgs, given: &Given) -> Result<(), String> {
     if !(args.duration.is_finite() && args.duration > 0.0) {
         return Err(format!("--duration must be > 0 s, got {}", args.duration));
     }
+    if let Some(ms) = args.watchdog {
+        if args.local {
+            return Err(
+                "--watchdog applies to a device (--qemu or --port): the host \
+                        controller of --local has no watchdog"
+                    .into(),
+            );
+        }
+        if !(WATCHDOG_MIN_MS..=WATCHDOG_MAX_MS).contains(&ms) {
+            return Err(format!(
+                "--watchdog must be within the protocol's {WATCHDOG_MIN_MS}..={WATCHDOG_MAX_MS} \
+                 ms, got {ms}"
+            ));
+        }
+    }
     match args.scene {
         Scene::Wall1d => run_wall1d(args),
         Scene::WallFollow => run_wall_follow(args),
@@ -243,33 +268,74 @@ fn run_wall1d(args: &PilArgs) -> Result<(), String> {
     let period = device_sim::table::f32_decimal(p.period);
     let steps = limits::samples(args.duration, period, "--duration / --period")
         .map_err(|e| e.to_string())?;
+    // Rows go to the CSV as they come; only the round-trip times are kept.
     limits::rows(
         steps,
-        std::mem::size_of::<pil::Row>() + std::mem::size_of::<Duration>(),
+        std::mem::size_of::<Duration>(),
         "--duration / --period",
     )
     .map_err(|e| e.to_string())?;
     let (mut ctl, source) = Controller::open(args, method, &p)?;
     let header = log_header("wall1d", &source, method, &p);
+    let mut last = None;
     let run = with_log(args.log.as_deref(), &header, &mut ctl, |s| {
-        pil::run(&mut plant, s, period, steps, args.telemetry)
+        let Some(path) = &args.csv else {
+            return pil::run_with(&mut plant, s, period, steps, args.telemetry, |r| {
+                last = Some(*r);
+                Ok(())
+            });
+        };
+        stream_csv(path, args.telemetry, |rows| {
+            pil::run_with(&mut plant, s, period, steps, args.telemetry, |r| {
+                last = Some(*r);
+                rows(r)
+            })
+        })
     })?;
     ctl.report_link();
     report(&run.round_trips, run.elapsed, &source, period);
     if let Some(path) = &args.log {
         println!("session log: {}", path.display());
     }
-    if let Some(last) = run.rows.last() {
+    if let Some(last) = last {
         println!(
             "final: x {:.6} m, force {:.4} N, energy {:.6} J",
             last.x, last.force, last.energy
         );
     }
     if let Some(path) = &args.csv {
-        write_csv(path, &run).map_err(|e| format!("cannot write {}: {e}", path.display()))?;
         println!("wrote {}", path.display());
     }
     Ok(())
+}
+
+/// Runs `body` with a writer of CSV rows into `path` (written under a temporary name and renamed
+/// when complete: a failed run leaves no CSV); the columns are those of [`csv_shape`].
+fn stream_csv<T>(
+    path: &std::path::Path,
+    telemetry: bool,
+    body: impl FnOnce(&mut dyn FnMut(&pil::Row) -> Result<(), String>) -> Result<T, String>,
+) -> Result<T, String> {
+    let mut result = None;
+    let written = device_sim::atomic::write_with(path, |w| {
+        let mut csv = device_sim::table::CsvRows::new(w, &csv_shape(telemetry))?;
+        let r = body(&mut |row| {
+            csv.push(row.t, &csv_values(row, telemetry))
+                .map_err(|e| format!("cannot write {}: {e}", path.display()))
+        });
+        let failed = r.is_err();
+        result = Some(r);
+        if failed {
+            return Err(std::io::Error::other("the run stopped"));
+        }
+        csv.finish().map(|_| ())
+    });
+    match (result, written) {
+        (Some(Err(e)), _) => Err(e),
+        (_, Err(e)) => Err(format!("cannot write {}: {e}", path.display())),
+        (Some(Ok(v)), Ok(())) => Ok(v),
+        (None, Ok(())) => Err(format!("cannot write {}", path.display())),
+    }
 }
 
 fn run_wall_follow(args: &PilArgs) -> Result<(), String> {
@@ -452,42 +518,40 @@ pub fn telemetry_columns() -> Vec<&'static str> {
         .collect()
 }
 
-/// Writes the run as `wtdr scene` writes its table (same writer, a subset of its columns).
-pub fn write_csv(path: &std::path::Path, run: &Run) -> std::io::Result<()> {
-    let with_telemetry = run.rows.iter().all(|r| r.telemetry.is_some());
-    let mut table = if with_telemetry {
+/// The CSV's columns, as `wtdr scene wall1d` writes its table (same writer, a subset of its
+/// columns): all but the observer's with `telemetry`, else [`COLUMNS`].
+fn csv_shape(telemetry: bool) -> Table {
+    if telemetry {
         Table::new(&telemetry_columns())
     } else {
         Table::new(&COLUMNS)
     }
     .with_f32_columns(&device_sim::wall1d::F32_COLUMNS)
     // The hand channel, as the sample sent it.
-    .with_f32_columns(&["f_hand"]);
-    for r in &run.rows {
-        let f = f64::from(r.force);
-        let status = f64::from(r.status);
-        match r.telemetry {
-            Some(t) if with_telemetry => table.push(
-                r.t,
-                &[
-                    r.x,
-                    r.xdot,
-                    f,
-                    f64::from(t.forward_wave),
-                    f64::from(t.backward_wave),
-                    r.energy,
-                    f64::from(t.env_position),
-                    f64::from(t.env_force),
-                    f64::from(t.velocity),
-                    f64::from(r.hand),
-                    f64::from(t.energy),
-                    status,
-                ],
-            ),
-            _ => table.push(r.t, &[r.x, r.xdot, f, r.energy, status]),
-        }
+    .with_f32_columns(&["f_hand"])
+}
+
+/// One row's values in the columns of [`csv_shape`] (after the time).
+fn csv_values(r: &pil::Row, telemetry: bool) -> Vec<f64> {
+    let f = f64::from(r.force);
+    let status = f64::from(r.status);
+    match r.telemetry {
+        Some(t) if telemetry => vec![
+            r.x,
+            r.xdot,
+            f,
+            f64::from(t.forward_wave),
+            f64::from(t.backward_wave),
+            r.energy,
+            f64::from(t.env_position),
+            f64::from(t.env_force),
+            f64::from(t.velocity),
+            f64::from(r.hand),
+            f64::from(t.energy),
+            status,
+        ],
+        _ => vec![r.x, r.xdot, f, r.energy, status],
     }
-    table.write_csv_file(path)
 }
 
 #[cfg(test)]

@@ -2,6 +2,7 @@
 //! `wtdr scene` exactly, and every missing piece ends with a clear message and a non-zero exit.
 
 mod common;
+mod pty_device;
 
 use common::{wtdr, wtdr_ok};
 use std::process::Command;
@@ -195,6 +196,70 @@ fn wall_follow_pil_with_the_host_controller_writes_the_scene_csv() {
             std::fs::read(&b).unwrap(),
             "{method}"
         );
+    }
+    std::fs::remove_dir_all(&dir).unwrap();
+}
+
+#[test]
+fn pil_watchdog_sets_the_device_period_within_the_protocol_bound() {
+    // The protocol bounds the period to 1..=1000 ms (WATCHDOG_MIN_MS, WATCHDOG_MAX_MS); the host
+    // controller has no watchdog. A device that starts at 100 ms reports the period it was set
+    // to in its Hello after the run.
+    for (ms, want) in [
+        ("0", "--watchdog must be within"),
+        ("1001", "--watchdog must be within"),
+    ] {
+        let out = wtdr(&["pil", "--port", "/nonexistent/tty", "--watchdog", ms]);
+        assert!(!out.status.success());
+        let err = String::from_utf8_lossy(&out.stderr);
+        assert!(err.contains(want), "{ms}: {err}");
+    }
+    let out = wtdr(&["pil", "--local", "--watchdog", "500"]);
+    assert!(!out.status.success());
+    assert!(String::from_utf8_lossy(&out.stderr).contains("--watchdog applies to a device"));
+
+    let dev = pty_device::PtyDevice::start(100);
+    let out = wtdr(&["link", "--port", &dev.path, "info"]);
+    assert!(String::from_utf8_lossy(&out.stdout).contains("watchdog 100 ms"));
+    let out = wtdr(&[
+        "pil",
+        "--port",
+        &dev.path,
+        "--watchdog",
+        "700",
+        "--duration",
+        "0.05",
+    ]);
+    assert!(
+        out.status.success(),
+        "{}",
+        String::from_utf8_lossy(&out.stderr)
+    );
+    let out = wtdr(&["link", "--port", &dev.path, "info"]);
+    let text = String::from_utf8_lossy(&out.stdout);
+    assert!(text.contains("watchdog 700 ms"), "{text}");
+}
+
+#[test]
+fn pil_csv_streams_the_rows_the_run_made() {
+    // Rows are written as they come: 0.05 s at T = 1 ms is 50 rows, the time column n T.
+    let dir = std::env::temp_dir().join(format!("wtdr-pil-stream-{}", std::process::id()));
+    std::fs::create_dir_all(&dir).unwrap();
+    let path = dir.join("pil.csv");
+    wtdr_ok(&[
+        "pil",
+        "--local",
+        "--duration",
+        "0.05",
+        "--csv",
+        path.to_str().unwrap(),
+    ]);
+    let (header, rows) = csv(&path);
+    assert_eq!(header[0], "t");
+    assert_eq!(rows.len(), 50);
+    for (n, r) in rows.iter().enumerate() {
+        let t: f64 = r[0].parse().unwrap();
+        assert!((t - n as f64 * 1e-3).abs() < 1e-12, "{t} at row {n}");
     }
     std::fs::remove_dir_all(&dir).unwrap();
 }

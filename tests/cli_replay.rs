@@ -3,6 +3,9 @@
 //! `f32` exactly); a command changed in the log is found at its sample; a damaged log is an
 //! error that names its line.
 
+mod pty_device;
+
+use pty_device::PtyDevice;
 use std::path::{Path, PathBuf};
 use std::process::Command;
 
@@ -192,53 +195,6 @@ fn a_malformed_log_names_the_line() {
     refused(&d.join("missing.log"), &["missing.log"]);
 }
 
-/// A device (the firmware's request handler, `firmware_link::host::serve`) on one end of a pty
-/// pair, for `wtdr link` to talk to through the other end's path.
-struct PtyDevice {
-    path: String,
-    stop: std::sync::Arc<std::sync::atomic::AtomicBool>,
-    thread: Option<std::thread::JoinHandle<()>>,
-}
-
-impl PtyDevice {
-    fn start() -> Self {
-        use firmware_link::device::{board_name, Device};
-        use firmware_link::wire::{DeviceInfo, PROTOCOL_VERSION, WATCHDOG_MAX_MS};
-        use wtdr_core::controller::{Config, Method, Params, MAX_DELAY_SAMPLES};
-        let (mut dev, host) = serialport::TTYPort::pair().expect("pty pair");
-        let path = serialport::SerialPort::name(&host).expect("pty path");
-        let stop = std::sync::Arc::new(std::sync::atomic::AtomicBool::new(false));
-        let s = stop.clone();
-        let thread = std::thread::spawn(move || {
-            let _keep_open = host;
-            let info = DeviceInfo {
-                protocol: PROTOCOL_VERSION,
-                firmware: [0, 0, 0],
-                board: board_name("pty"),
-                watchdog_ms: WATCHDOG_MAX_MS,
-                delay_capacity: MAX_DELAY_SAMPLES as u32,
-            };
-            let config = Config::new(Method::Wtdr, &Params::default()).unwrap();
-            let mut device = Device::new(config, info);
-            let _ = firmware_link::host::serve(&mut dev, &mut device, &s);
-        });
-        Self {
-            path,
-            stop,
-            thread: Some(thread),
-        }
-    }
-}
-
-impl Drop for PtyDevice {
-    fn drop(&mut self) {
-        self.stop.store(true, std::sync::atomic::Ordering::Relaxed);
-        if let Some(t) = self.thread.take() {
-            let _ = t.join();
-        }
-    }
-}
-
 /// The `b` of a log's `# params:` header line.
 fn logged_b(log: &Path) -> String {
     let body = std::fs::read_to_string(log).unwrap();
@@ -254,7 +210,7 @@ fn link_log_records_the_exchange_and_the_parameters_the_device_holds() {
     // eq. (29) band (0.333 kT, 3.58 kT) = (3.3, 35.8) at k = 10 kN/m, T = 1 ms, so the device
     // takes it; b = 100 lies outside, so it refuses it and keeps b = 30.
     let dir = Dir::new("link");
-    let dev = PtyDevice::start();
+    let dev = PtyDevice::start(firmware_link::wire::WATCHDOG_MAX_MS);
     let log = dir.0.join("set.log");
     let (code, out, err) = wtdr(&[
         "link",

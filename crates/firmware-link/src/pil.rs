@@ -119,7 +119,7 @@ pub struct Run {
 impl Run {
     /// Steps per second of wall-clock time.
     pub fn steps_per_second(&self) -> f64 {
-        self.rows.len() as f64 / self.elapsed.as_secs_f64().max(1e-12)
+        self.round_trips.len() as f64 / self.elapsed.as_secs_f64().max(1e-12)
     }
 
     /// Round-trip time at quantile `q` in [0, 1] (nearest rank).
@@ -141,6 +141,7 @@ pub fn quantile(times: &[Duration], q: f64) -> Duration {
 
 /// Runs `steps` samples of period `period` in lock step; with `telemetry`, also reads the
 /// controller's telemetry after every step (through a link: one more round trip, not timed).
+/// Keeps every row: [`run_with`] hands them on instead.
 pub fn run<P: Plant, S: Stepper>(
     plant: &mut P,
     stepper: &mut S,
@@ -148,8 +149,28 @@ pub fn run<P: Plant, S: Stepper>(
     steps: usize,
     telemetry: bool,
 ) -> Result<Run, S::Error> {
+    let mut rows = Vec::with_capacity(steps);
+    let mut run = run_with(plant, stepper, period, steps, telemetry, |r| {
+        rows.push(*r);
+        Ok(())
+    })?;
+    run.rows = rows;
+    Ok(run)
+}
+
+/// [`run`], handing each row to `row` as it is made (to write it out: no row is kept, so memory
+/// does not grow with the run); the [`Run`] returned has no rows. An error of `row` stops the
+/// run.
+pub fn run_with<P: Plant, S: Stepper>(
+    plant: &mut P,
+    stepper: &mut S,
+    period: f64,
+    steps: usize,
+    telemetry: bool,
+    mut row: impl FnMut(&Row) -> Result<(), S::Error>,
+) -> Result<Run, S::Error> {
     let mut run = Run {
-        rows: Vec::with_capacity(steps),
+        rows: Vec::new(),
         round_trips: Vec::with_capacity(steps),
         elapsed: Duration::ZERO,
     };
@@ -165,7 +186,7 @@ pub fn run<P: Plant, S: Stepper>(
         } else {
             None
         };
-        run.rows.push(Row {
+        row(&Row {
             t: k as f64 * period,
             x: x0,
             xdot: plant.velocity(),
@@ -175,7 +196,7 @@ pub fn run<P: Plant, S: Stepper>(
             energy: plant.energy(),
             hand: sample.hand[0],
             telemetry,
-        });
+        })?;
         plant.advance(&cmd.output, period);
     }
     run.elapsed = start.elapsed();
