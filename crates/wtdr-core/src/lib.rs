@@ -34,6 +34,7 @@ pub mod params;
 pub mod passivity;
 pub mod renderer;
 pub mod sample;
+mod soft64;
 pub mod sum;
 pub mod tdpa;
 pub mod trig;
