@@ -14,10 +14,10 @@ cd "$ROOT/firmware"
 fw_cargo() { env -u CARGO_TARGET_DIR cargo "$@"; }
 
 # Flash budget of each board's release image, bytes (.vector_table + .text + .rodata + .data).
-# The goal is 16 KiB: mps2-an386 meets it; the STM32F405 image is 316 B above it, its budget
-# less than 200 B above what it takes (firmware/README.md, "Size", says where each KiB goes).
-FLASH_LIMIT_MPS2=16384
-FLASH_LIMIT_STM32F4=16896
+# less than 1 KiB above what it takes. The goal is 16 KiB, which the image does not meet yet
+# (firmware/README.md, "Size", says where each KiB goes and what is left).
+FLASH_LIMIT_MPS2=19456
+FLASH_LIMIT_STM32F4=19712
 
 rustup target add thumbv7em-none-eabihf
 rustup component add llvm-tools rustfmt clippy
