@@ -14,7 +14,7 @@ cd "$ROOT/firmware"
 fw_cargo() { env -u CARGO_TARGET_DIR cargo "$@"; }
 
 # Flash budget of each board's release image, bytes (.vector_table + .text + .rodata + .data).
-# less than 1 KiB above what it takes. The goal is 16 KiB, which the image does not meet yet
+# Budget: less than 1 KiB above what each takes. The goal is 16 KiB, which the image does not meet yet
 # (firmware/README.md, "Size", says where each KiB goes and what is left).
 FLASH_LIMIT_MPS2=19456
 FLASH_LIMIT_STM32F4=19712

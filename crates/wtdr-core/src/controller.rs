@@ -48,7 +48,8 @@ pub struct State {
     impedance: f32,
     /// The telemetry holds the last good sample's position and force (energy account).
     have_last: bool,
-    /// The energy account, `Σ f(n)(x(n+1) − x(n))` (J), compensated in `f32`.
+    /// The 1-DOF energy account, `Σ f(n)(x(n+1) − x(n))` (J), compensated in `f32` (the
+    /// two-link device keeps its own in its state).
     energy: CompensatedSum,
     telemetry: Telemetry,
     two_link: TwoLinkState,
@@ -128,7 +129,6 @@ impl Config {
                     &mut st.render,
                     tls,
                     tel,
-                    &mut st.energy,
                     sample.counts,
                     sample.hand,
                 );

@@ -146,6 +146,8 @@ pub struct TwoLinkState {
     last_force: f32,
     last_normal: f32,
     have_last: bool,
+    /// The energy account (J), kept across resets.
+    energy: CompensatedSum,
     detail: TwoLinkTelemetry,
 }
 
@@ -245,7 +247,6 @@ impl TwoLinkConfig {
         render: &mut RendererState<f32>,
         st: &mut TwoLinkState,
         telemetry: &mut Telemetry,
-        energy: &mut CompensatedSum,
         counts: [i32; 2],
         hand: [f32; 2],
     ) -> Command {
@@ -268,7 +269,7 @@ impl TwoLinkConfig {
         let xi = n.dot(handle);
 
         if st.have_last {
-            energy.add(st.last_force * (xi - st.last_normal));
+            st.energy.add(st.last_force * (xi - st.last_normal));
         }
         let r = renderer.render(render, xi);
         let outside = xi <= self.wall_position;
@@ -338,7 +339,7 @@ impl TwoLinkConfig {
             backward_wave: r.backward_wave,
             env_position: r.env_position,
             env_force: r.env_force,
-            energy: energy.value(),
+            energy: st.energy.value(),
             status,
         };
         Command {
