@@ -18,7 +18,7 @@ const FRAC_BITS: u32 = 52;
 const IMPLICIT: u64 = 1 << FRAC_BITS;
 
 /// `(a · b) / 2^64` and `(a · b) mod 2^64`, from 32-bit halves (no 128-bit library call).
-fn mul_wide(a: u64, b: u64) -> (u64, u64) {
+pub(crate) fn mul_wide(a: u64, b: u64) -> (u64, u64) {
     let (a1, a0) = (a >> 32, a & 0xFFFF_FFFF);
     let (b1, b0) = (b >> 32, b & 0xFFFF_FFFF);
     let (lo, m1, m2, hi) = (a0 * b0, a0 * b1, a1 * b0, a1 * b1);

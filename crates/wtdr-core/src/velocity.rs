@@ -7,6 +7,7 @@
 //! | filtered   | `(1 − α)(1 − z⁻¹)/(T(1 − α z⁻¹))`, `α = e^{−2π f_c T}` |
 
 use crate::error::{positive, Error, Param};
+use crate::soft64::mul_wide;
 use crate::Real;
 
 /// Which estimator, as configured.
@@ -139,15 +140,6 @@ fn filter_pole_f32(cutoff_hz: f32, period: f32) -> f32 {
         0x0000_0B8E_F1D2_AB64,
         0x0000_0127_E4FB_778A,
     ];
-    /// `(a · b) / 2^64` and `(a · b) mod 2^64`, from 32-bit halves (no 128-bit library call).
-    fn mul_wide(a: u64, b: u64) -> (u64, u64) {
-        let (a1, a0) = (a >> 32, a & 0xFFFF_FFFF);
-        let (b1, b0) = (b >> 32, b & 0xFFFF_FFFF);
-        let (lo, m1, m2, hi) = (a0 * b0, a0 * b1, a1 * b0, a1 * b1);
-        let mid = (lo >> 32) + (m1 & 0xFFFF_FFFF) + (m2 & 0xFFFF_FFFF);
-        let high = hi + (m1 >> 32) + (m2 >> 32) + (mid >> 32);
-        (high, (mid << 32) | (lo & 0xFFFF_FFFF))
-    }
     /// `a · b` in Q62 (both `≤ 2^62`).
     fn mul_q62(a: u64, b: u64) -> u64 {
         let (hi, lo) = mul_wide(a, b);
