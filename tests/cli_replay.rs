@@ -3,6 +3,9 @@
 //! `f32` exactly); a command changed in the log is found at its sample; a damaged log is an
 //! error that names its line.
 
+mod pty_device;
+
+use pty_device::PtyDevice;
 use std::path::{Path, PathBuf};
 use std::process::Command;
 
@@ -187,4 +190,58 @@ fn a_malformed_log_names_the_line() {
     std::fs::write(&bad, "t,x\n0,1\n").unwrap();
     refused(&bad, &["line 1", "not a wtdr session log"]);
     refused(&d.join("missing.log"), &["missing.log"]);
+}
+
+/// The `b` of a log's `# params:` header line.
+fn logged_b(log: &Path) -> String {
+    let body = std::fs::read_to_string(log).unwrap();
+    let line = body.lines().find(|l| l.starts_with("# params: ")).unwrap();
+    let b = line.split("wave_impedance: ").nth(1).unwrap();
+    b.split(',').next().unwrap().to_string()
+}
+
+#[test]
+fn link_log_records_the_exchange_and_the_parameters_the_device_holds() {
+    // `wtdr link` sends no samples: its log has no sample lines, the device's parameters after
+    // the action in the header, and the requests as comments. b = 30 N·s/m lies inside the
+    // eq. (29) band (0.333 kT, 3.58 kT) = (3.3, 35.8) at k = 10 kN/m, T = 1 ms, so the device
+    // takes it; b = 100 lies outside, so it refuses it and keeps b = 30.
+    let dir = Dir::new("link");
+    let dev = PtyDevice::start(firmware_link::wire::WATCHDOG_MAX_MS);
+    let log = dir.0.join("set.log");
+    let (code, out, err) = wtdr(&[
+        "link",
+        "--port",
+        &dev.path,
+        "--log",
+        log.to_str().unwrap(),
+        "set",
+        "--b",
+        "30",
+    ]);
+    assert_eq!(code, Some(0), "{out} {err}");
+    assert_eq!(logged_b(&log), "30.0");
+    assert!(data_lines(&log).is_empty());
+    let body = std::fs::read_to_string(&log).unwrap();
+    assert!(body.contains("# link: sent Hello;") && body.contains("# link: sent SetParams"));
+    let (code, out, _) = wtdr(&["replay", log.to_str().unwrap()]);
+    assert_eq!(code, Some(0), "{out}");
+    assert!(out.contains("no samples"), "{out}");
+
+    let refused = dir.0.join("refused.log");
+    let (code, _, err) = wtdr(&[
+        "link",
+        "--port",
+        &dev.path,
+        "--log",
+        refused.to_str().unwrap(),
+        "set",
+        "--b",
+        "100",
+    ]);
+    assert_ne!(code, Some(0));
+    assert!(err.contains("refused"), "{err}");
+    assert_eq!(logged_b(&refused), "30.0");
+    let body = std::fs::read_to_string(&refused).unwrap();
+    assert!(body.contains("# stopped: refused"), "{body}");
 }

@@ -5,63 +5,68 @@
 //! argument with a 2/π table of 1 584 digits (`rem_pio2_large`, 2.5 KB of flash on the MCU);
 //! no joint angle comes near it (the shaft-angle limit stops a run long before), so these
 //! return NaN there, which the controller answers with its safe state like any non-finite
-//! value. The arithmetic is `f64`, as in libm (software floating point on a Cortex-M4F).
+//! value. The arithmetic is `f64`, as in libm, done by [`crate::soft64`]: IEEE 754 sums and
+//! products in integer arithmetic (the Cortex-M4F's FPU has no `f64`), the same bits as the
+//! hardware's, in a quarter of the flash of the compiler's soft-float routines.
 
 // The coefficients are written as in libm's source (more digits than an f64 holds; each rounds
 // to the same f64 as libm's).
 #![allow(clippy::excessive_precision)]
 
+use crate::soft64::F64;
 use core::f64::consts::FRAC_PI_2;
 
-const S1_PIO2: f64 = FRAC_PI_2;
-const S2_PIO2: f64 = 2. * FRAC_PI_2;
-const S3_PIO2: f64 = 3. * FRAC_PI_2;
-const S4_PIO2: f64 = 4. * FRAC_PI_2;
+const S1_PIO2: F64 = F64::new(FRAC_PI_2);
+const S2_PIO2: F64 = F64::new(2. * FRAC_PI_2);
+const S3_PIO2: F64 = F64::new(3. * FRAC_PI_2);
+const S4_PIO2: F64 = F64::new(4. * FRAC_PI_2);
 
 /// `sin(x)` of `|x| <= π/4` (`|sin(x)/x - s(x)| < 2^-37.5`).
-fn k_sinf(x: f64) -> f32 {
+fn k_sinf(x: F64) -> f32 {
     let [s1, s2, s3, s4] = [
         -0.166666666416265235595,
         0.0083333293858894631756,
         -0.000198393348360966317347,
         0.0000027183114939898219064,
-    ];
+    ]
+    .map(F64::new);
     let (z, s) = (x * x, x * x * x);
-    ((x + s * (s1 + z * s2)) + s * (z * z) * (s3 + z * s4)) as f32
+    ((x + s * (s1 + z * s2)) + s * (z * z) * (s3 + z * s4)).to_f32()
 }
 
 /// `cos(x)` of `|x| <= π/4` (`|cos(x) - c(x)| < 2^-34.1`).
-fn k_cosf(x: f64) -> f32 {
-    let c: [f64; 4] = [
+fn k_cosf(x: F64) -> f32 {
+    let c = [
         -0.499999997251031003120,
         0.0416666233237390631894,
         -0.00138867637746099294692,
         0.0000243904487962774090654,
-    ];
+    ]
+    .map(F64::new);
     let z = x * x;
     let w = z * z;
-    (((1.0 + z * c[0]) + w * c[1]) + (w * z) * (c[2] + z * c[3])) as f32
+    (((F64::new(1.0) + z * c[0]) + w * c[1]) + (w * z) * (c[2] + z * c[3])).to_f32()
 }
 
 /// `x` less the nearest multiple `n π/2`, and `n`, for `|x| < 2^28 π/2` (25 + 53 bits of π);
 /// `None` beyond.
-fn rem_pio2f(x: f32) -> Option<(i32, f64)> {
-    const TOINT: f64 = 1.5 / f64::EPSILON;
+fn rem_pio2f(x: f32) -> Option<(i32, F64)> {
+    const TOINT: F64 = F64::new(1.5 / f64::EPSILON);
     // 53 bits of 2/π (libm's 0x3FE45F30_6DC9C883).
-    const INV_PIO2: f64 = core::f64::consts::FRAC_2_PI;
-    const PIO2_1: f64 = 1.57079631090164184570e+00;
-    const PIO2_1T: f64 = 1.58932547735281966916e-08;
-    let x64 = x as f64;
+    const INV_PIO2: F64 = F64::new(core::f64::consts::FRAC_2_PI);
+    const PIO2_1: F64 = F64::new(1.57079631090164184570e+00);
+    const PIO2_1T: F64 = F64::new(1.58932547735281966916e-08);
+    let x64 = F64::from_f32(x);
     if x.to_bits() & 0x7fff_ffff < 0x4dc9_0fdb {
         let f_n = x64 * INV_PIO2 + TOINT - TOINT;
-        return Some((f_n as i32, x64 - f_n * PIO2_1 - f_n * PIO2_1T));
+        return Some((f_n.to_i32(), x64 - f_n * PIO2_1 - f_n * PIO2_1T));
     }
     None
 }
 
 /// `sin(x)`, as libm's `sinf` for `|x| < 2^28 π/2`, NaN beyond.
 pub fn sinf(x: f32) -> f32 {
-    let x64 = x as f64;
+    let x64 = F64::from_f32(x);
     let mut ix = x.to_bits();
     let sign = (ix >> 31) != 0;
     ix &= 0x7fff_ffff;
@@ -111,7 +116,7 @@ pub fn sinf(x: f32) -> f32 {
 
 /// `cos(x)`, as libm's `cosf` for `|x| < 2^28 π/2`, NaN beyond.
 pub fn cosf(x: f32) -> f32 {
-    let x64 = x as f64;
+    let x64 = F64::from_f32(x);
     let mut ix = x.to_bits();
     let sign = (ix >> 31) != 0;
     ix &= 0x7fff_ffff;

@@ -26,6 +26,7 @@ use crate::error::{finite, non_negative, positive, Error, Param};
 use crate::kinematics::{CoupledTendon, TwoLink};
 use crate::renderer::{Method, Renderer, RendererParams, RendererState};
 use crate::sample::{counts_exact_in_f32, Command, Status, Telemetry};
+use crate::sum::CompensatedSum;
 use crate::velocity::{Estimator, EstimatorState, VelocityFilter};
 
 /// How the WTDR environment is tied to the measured position.
@@ -145,6 +146,8 @@ pub struct TwoLinkState {
     last_force: f32,
     last_normal: f32,
     have_last: bool,
+    /// The energy account (J), kept across resets.
+    energy: CompensatedSum,
     detail: TwoLinkTelemetry,
 }
 
@@ -184,7 +187,7 @@ impl TwoLinkConfig {
         positive(p.tendon.k2, Param::ReductionRatio2)?;
         vec_finite(p.home, Param::HomePose)?;
         let n = vec_finite(p.wall_normal, Param::WallNormal)?;
-        if libm::fabsf(n.length() - 1.0) > 1e-3 {
+        if libm::fabsf(crate::Real::sqrt(n.length_squared()) - 1.0) > 1e-3 {
             return Err(Error::OutOfRange(Param::WallNormal));
         }
         positive(p.brake.max_torque, Param::BrakeTorqueLimit)?;
@@ -266,7 +269,7 @@ impl TwoLinkConfig {
         let xi = n.dot(handle);
 
         if st.have_last {
-            telemetry.energy += st.last_force as f64 * (xi as f64 - st.last_normal as f64);
+            st.energy.add(st.last_force * (xi - st.last_normal));
         }
         let r = renderer.render(render, xi);
         let outside = xi <= self.wall_position;
@@ -288,7 +291,12 @@ impl TwoLinkConfig {
             return self.fault(render, st, telemetry);
         }
         if libm::fabsf(f_normal) > self.force_limit {
-            f_normal = f_normal.max(-self.force_limit).min(self.force_limit);
+            // A comparison, not `max`/`min` (libm calls on the MCU): |f_normal| > the limit here.
+            f_normal = if f_normal > 0.0 {
+                self.force_limit
+            } else {
+                -self.force_limit
+            };
             status = status.with(Status::SATURATED);
         }
         let desired = -n * f_normal;
@@ -331,7 +339,7 @@ impl TwoLinkConfig {
             backward_wave: r.backward_wave,
             env_position: r.env_position,
             env_force: r.env_force,
-            energy: telemetry.energy,
+            energy: st.energy.value(),
             status,
         };
         Command {
