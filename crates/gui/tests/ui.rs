@@ -329,3 +329,192 @@ fn save_csv_writes_each_run_with_the_scene_columns() {
     }
     let _ = std::fs::remove_dir_all(&dir);
 }
+
+/// Every text the last frame painted.
+fn painted_texts(h: &Harness<'static, App>) -> Vec<String> {
+    fn walk(shape: &egui::Shape, out: &mut Vec<String>) {
+        match shape {
+            egui::Shape::Text(t) => out.push(t.galley.text().to_owned()),
+            egui::Shape::Vec(v) => v.iter().for_each(|s| walk(s, out)),
+            _ => {}
+        }
+    }
+    let mut out = Vec::new();
+    for c in &h.output().shapes {
+        walk(&c.shape, &mut out);
+    }
+    out
+}
+
+/// The hover read-out (time in s and the value with its unit) follows the pointer over a plot
+/// and is gone as soon as the pointer leaves the plot, to another panel or out of the window.
+#[test]
+fn the_hover_read_out_shows_over_a_plot_and_goes_when_the_pointer_leaves() {
+    let mut h = started();
+    click(&mut h, "fig5");
+    for _ in 0..3 {
+        click(&mut h, buttons::STEP);
+    }
+    let rect = h
+        .state()
+        .plots
+        .plot_rect("position")
+        .expect("the position plot is drawn");
+    let read_out = |h: &Harness<'static, App>| {
+        painted_texts(h)
+            .iter()
+            .any(|t| t.contains("t = ") && t.ends_with(" m"))
+    };
+    h.event(Event::PointerMoved(rect.center()));
+    h.run();
+    assert!(
+        read_out(&h),
+        "no read-out over the plot: {:?}",
+        painted_texts(&h)
+    );
+    let controls = h.get_by_label(buttons::STEP).rect().center();
+    h.event(Event::PointerMoved(controls));
+    h.run();
+    assert!(
+        !read_out(&h),
+        "the read-out stayed after the pointer moved to the controls"
+    );
+    h.event(Event::PointerMoved(rect.center()));
+    h.run();
+    assert!(read_out(&h));
+    h.event(Event::PointerGone);
+    h.run();
+    assert!(
+        !read_out(&h),
+        "the read-out stayed after the pointer left the window"
+    );
+}
+
+/// In a plot of two quantities of one run (the handle's and the environment's position), the
+/// two lines are told apart by more than a shade: one is solid and the other dashed, and the
+/// legend above the plot names each, drawn in the same style.
+#[test]
+fn the_two_lines_of_a_run_in_one_plot_differ_in_style() {
+    use egui_plot::LineStyle;
+    use wtdr_gui::panels::plots::{line_look, RUN_COLORS};
+    let mut h = started();
+    click(&mut h, "fig12");
+    click(&mut h, buttons::STEP);
+    let drawn = h.state().plots.drawn().to_vec();
+    let pos: Vec<_> = drawn
+        .iter()
+        .filter(|l| l.plot == "normal position" && l.run == 0)
+        .collect();
+    assert_eq!(pos.len(), 2, "handle and environment of run A");
+    let looks: Vec<_> = pos
+        .iter()
+        .map(|l| line_look(RUN_COLORS[l.run], l.index))
+        .collect();
+    assert!(matches!(looks[0].2, LineStyle::Solid));
+    assert!(matches!(looks[1].2, LineStyle::Dashed { .. }));
+    assert_ne!(looks[0].0, looks[1].0);
+    let texts = painted_texts(&h);
+    for l in &pos {
+        assert!(
+            texts.iter().any(|t| t == l.quantity),
+            "legend lacks {}",
+            l.quantity
+        );
+    }
+}
+
+/// A map sweep never holds up a frame: without threads it computes a bounded slice of cells
+/// per frame and shows how far it got; Cancel stops it and keeps the cells done.
+#[test]
+fn a_map_sweep_runs_in_slices_with_progress_and_cancel_stops_it() {
+    use wtdr_gui::panels::map::CANCEL;
+    let mut h = harness();
+    h.state_mut().map.size = [8, 6];
+    h.state_mut().map.duration = 0.05;
+    h.state_mut().tab = Tab::Map;
+    h.run();
+    h.get_by_label(COMPUTE).click();
+    h.step();
+    h.step();
+    let (done, n) = h.state().map.job().expect("a sweep runs").progress();
+    assert_eq!(n, 48);
+    assert!(0 < done && done < n, "{done} of {n} cells after two frames");
+    let shown = format!("{done}/{n} cells");
+    assert!(
+        painted(&h, &shown),
+        "the progress bar shows {shown}: {:?}",
+        painted_texts(&h)
+    );
+    // A user's press and release come in separate frames.
+    let at_cancel = h.get_by_label(CANCEL).rect().center();
+    h.event(Event::PointerMoved(at_cancel));
+    h.step();
+    for pressed in [true, false] {
+        h.event(Event::PointerButton {
+            pos: at_cancel,
+            button: PointerButton::Primary,
+            pressed,
+            modifiers: Modifiers::NONE,
+        });
+        h.step();
+    }
+    let at = h.state().map.job().unwrap().progress().0;
+    for _ in 0..10 {
+        h.step();
+    }
+    let job = h.state().map.job().unwrap();
+    assert!(
+        job.cancelled() && job.finished(),
+        "{:?} {} {}",
+        job.progress(),
+        job.cancelled(),
+        job.finished()
+    );
+    assert_eq!(job.progress().0, at, "no cell after the cancel");
+    assert!(at < n);
+    assert!(painted(&h, &format!("cancelled at {at}/{n}")));
+    assert!(h.query_by_label(COMPUTE).is_some(), "a new sweep can start");
+}
+
+fn painted(h: &Harness<'static, App>, text: &str) -> bool {
+    painted_texts(h).iter().any(|t| t.contains(text))
+}
+
+/// The top view names each brake's state (holding, slipping, released) as the scene reports it,
+/// for both runs, below the base where both brakes sit.
+#[test]
+fn the_top_view_shows_each_brake_state_the_scene_reports() {
+    use wtdr_gui::panels::top_view::brake_name;
+    let mut h = started();
+    click(&mut h, "fig12");
+    for _ in 0..50 {
+        h.key_press(Key::ArrowRight);
+    }
+    h.run();
+    let want: Vec<String> = {
+        let s = h.state().shared.session();
+        s.runs()
+            .iter()
+            .enumerate()
+            .flat_map(|(i, run)| {
+                let Snapshot::WallFollow(snap) = run.snapshot() else {
+                    panic!("fig12 is the two-link scene")
+                };
+                let ab = if i == 0 { "A" } else { "B" };
+                snap.brakes
+                    .iter()
+                    .enumerate()
+                    .map(move |(k, st)| format!("{ab} brake {}\n{}\n", k + 1, brake_name(*st)))
+                    .collect::<Vec<_>>()
+            })
+            .collect()
+    };
+    assert_eq!(want.len(), 4);
+    for w in &want {
+        assert!(
+            painted(&h, w),
+            "top view lacks {w:?}: {:?}",
+            painted_texts(&h)
+        );
+    }
+}

@@ -1,8 +1,12 @@
 //! Live plots (egui_plot) over a rolling window: position, velocity, force, the wave variables
 //! and the stored energy, with linked time axes; run A and run B drawn in the same plots.
+//!
+//! Each plot's legend is a row above it, so it never hides a trace. A run has one colour; in a
+//! plot of two quantities the first is a solid line in the full colour and the second a dashed
+//! line in a lighter shade, and the legend draws each line's sample.
 
-use egui::{Color32, Id, Ui};
-use egui_plot::{Corner, Legend, Line, Plot};
+use egui::{Color32, Id, Stroke, Ui};
+use egui_plot::{Line, LineStyle, Plot};
 
 use crate::session::{Run, SceneKind};
 use crate::shared::Shared;
@@ -12,6 +16,23 @@ pub const RUN_COLORS: [Color32; 2] = [
     Color32::from_rgb(70, 140, 230),
     Color32::from_rgb(235, 120, 40),
 ];
+
+/// Size of the legend's text, points.
+const LEGEND_FONT_SIZE: f32 = 12.5;
+
+/// How line `index` of a plot (0: the first quantity, 1: the second) of a run coloured `run`
+/// is drawn: its colour, width and style.
+pub fn line_look(run: Color32, index: usize) -> (Color32, f32, LineStyle) {
+    if index == 0 {
+        (run, 1.6, LineStyle::Solid)
+    } else {
+        (
+            run.lerp_to_gamma(Color32::WHITE, 0.5),
+            1.3,
+            LineStyle::Dashed { length: 7.0 },
+        )
+    }
+}
 
 /// One plot: a quantity with its unit, and the columns drawn in it.
 pub struct PlotSpec {
@@ -78,6 +99,12 @@ pub struct DrawnLine {
     pub plot: &'static str,
     /// Its legend name (it names the run's method).
     pub name: String,
+    /// The quantity it shows, as in the legend (e.g. `handle y`).
+    pub quantity: &'static str,
+    /// Which run it belongs to (0 = A, 1 = B).
+    pub run: usize,
+    /// Which of the plot's quantities it is (0: the first, drawn solid; 1: the second, dashed).
+    pub index: usize,
     /// Its points `[t (s), value]`.
     pub points: Vec<[f64; 2]>,
 }
@@ -89,6 +116,7 @@ pub struct PlotsPanel {
     /// Most points per line (the history is decimated to it).
     pub max_points: usize,
     drawn: Vec<DrawnLine>,
+    rects: Vec<(&'static str, egui::Rect)>,
 }
 
 impl Default for PlotsPanel {
@@ -97,6 +125,7 @@ impl Default for PlotsPanel {
             window: 2.0,
             max_points: 1500,
             drawn: Vec::new(),
+            rects: Vec::new(),
         }
     }
 }
@@ -113,6 +142,11 @@ impl PlotsPanel {
         &self.drawn
     }
 
+    /// Where plot `title` was drawn in the last frame (its screen rectangle).
+    pub fn plot_rect(&self, title: &str) -> Option<egui::Rect> {
+        self.rects.iter().find(|(t, _)| *t == title).map(|r| r.1)
+    }
+
     /// Draws the plots of every run.
     pub fn ui(&mut self, ui: &mut Ui, shared: &mut Shared) {
         ui.add(
@@ -122,6 +156,7 @@ impl PlotsPanel {
                 .text("time window"),
         );
         self.drawn.clear();
+        self.rects.clear();
         let s = shared.session();
         let Some(first) = s.runs().first() else {
             return;
@@ -133,11 +168,14 @@ impl PlotsPanel {
             let h = run.history();
             let from = h.first_at_or_after(t_start);
             for spec in specs(kind) {
-                for &(name, col) in spec.lines {
+                for (index, &(name, col)) in spec.lines.iter().enumerate() {
                     if let Some(c) = run.column(col) {
                         self.drawn.push(DrawnLine {
                             plot: spec.title,
                             name: line_name(ri, run, name),
+                            quantity: name,
+                            run: ri,
+                            index,
                             points: h.points(c, from, self.max_points),
                         });
                     }
@@ -147,12 +185,15 @@ impl PlotsPanel {
         drop(s);
         let n = specs(kind).len() as f32;
         let spacing = ui.spacing().item_spacing.y;
-        let height = ((ui.available_height() - spacing * n) / n).max(60.0);
+        // A legend row is as tall as a row of buttons (a horizontal layout's least height).
+        let legend_height = ui.spacing().interact_size.y.max(LEGEND_FONT_SIZE + 4.0);
+        let height = ((ui.available_height() - (2.0 * spacing + legend_height) * n) / n).max(60.0);
         let group = Id::unique("time axis");
         for spec in specs(kind) {
             let unit = spec.unit;
             let title = spec.title;
-            Plot::new(title)
+            self.legend_row(ui, title);
+            let shown = Plot::new(title)
                 .height(height)
                 .link_axis(group, [true, false])
                 .link_cursor(group, [true, false])
@@ -160,7 +201,6 @@ impl PlotsPanel {
                 .include_x(t_end.max(self.window.min(t_end + self.window)))
                 .y_axis_label(format!("{title} ({unit})"))
                 .x_axis_label("t (s)")
-                .legend(Legend::default().position(Corner::LeftTop))
                 .label_formatter(move |pos| {
                     let (name, p) = match pos {
                         egui_plot::HoverPosition::NearDataPoint {
@@ -175,19 +215,65 @@ impl PlotsPanel {
                 .allow_scroll(false)
                 .show(ui, |plot| {
                     for line in self.drawn.iter().filter(|l| l.plot == title) {
-                        let run = usize::from(line.name.starts_with('B'));
-                        let dashed = spec.lines.len() > 1
-                            && spec.lines.iter().position(|(n, _)| line.name.ends_with(n))
-                                == Some(1);
-                        let mut l = Line::new(line.name.clone(), line.points.clone())
-                            .color(RUN_COLORS[run])
-                            .width(1.5);
-                        if dashed {
-                            l = l.style(egui_plot::LineStyle::dashed_dense());
-                        }
-                        plot.line(l);
+                        let (color, width, style) = line_look(RUN_COLORS[line.run], line.index);
+                        plot.line(
+                            Line::new(line.name.clone(), line.points.clone())
+                                .color(color)
+                                .width(width)
+                                .style(style),
+                        );
                     }
                 });
+            self.rects.push((title, shown.response.rect));
         }
+    }
+
+    /// The legend of plot `title`, as one row above it: per run, its name in its colour, then a
+    /// sample of each of its lines and the quantity it shows.
+    fn legend_row(&self, ui: &mut Ui, title: &str) {
+        let font = egui::FontId::proportional(LEGEND_FONT_SIZE);
+        let h = LEGEND_FONT_SIZE;
+        let text_color = ui.visuals().text_color();
+        ui.horizontal(|ui| {
+            ui.spacing_mut().item_spacing.x = 4.0;
+            // Clear of the y-axis label, which may reach above a short plot.
+            ui.add_space(40.0);
+            let mut last_run = None;
+            for line in self.drawn.iter().filter(|l| l.plot == title) {
+                let run_color = RUN_COLORS[line.run];
+                if last_run != Some(line.run) {
+                    if last_run.is_some() {
+                        ui.add_space(12.0);
+                    }
+                    last_run = Some(line.run);
+                    let run_name = line
+                        .name
+                        .strip_suffix(line.quantity)
+                        .unwrap_or(&line.name)
+                        .trim_end_matches([' ', ':']);
+                    ui.label(
+                        egui::RichText::new(run_name)
+                            .font(font.clone())
+                            .color(run_color),
+                    );
+                }
+                let (color, width, style) = line_look(run_color, line.index);
+                let (rect, _) = ui.allocate_exact_size(egui::vec2(24.0, h), egui::Sense::hover());
+                let y = rect.center().y;
+                let stroke = Stroke::new(width + 0.4, color);
+                let (a, b) = (egui::pos2(rect.left(), y), egui::pos2(rect.right(), y));
+                if matches!(style, LineStyle::Dashed { .. }) {
+                    ui.painter()
+                        .extend(egui::Shape::dashed_line(&[a, b], stroke, 5.0, 3.0));
+                } else {
+                    ui.painter().line_segment([a, b], stroke);
+                }
+                ui.label(
+                    egui::RichText::new(line.quantity)
+                        .font(font.clone())
+                        .color(text_color),
+                );
+            }
+        });
     }
 }
