@@ -518,3 +518,110 @@ fn the_top_view_shows_each_brake_state_the_scene_reports() {
         );
     }
 }
+
+/// One click loads a preset of `device-sim`, the very parameters `wtdr reproduce` runs: the
+/// scenes of figs. 5, 9a, 9b, 12 and 14, and the stability-map corners, with the preset's
+/// method as run A.
+#[test]
+fn one_click_loads_each_preset_of_device_sim() {
+    use device_sim::presets::{self, PresetScene};
+    let all = presets::all();
+    for fig in ["fig5", "fig9a", "fig9b", "fig12", "fig14"] {
+        assert!(all.iter().any(|p| p.name == fig), "no preset {fig}");
+    }
+    assert!(all.len() > 5, "no stability-map corner among the presets");
+    let mut h = started();
+    for p in &all {
+        click(&mut h, p.name);
+        let s = h.state().shared.session();
+        let params = *s.params();
+        let method_a = s.methods()[0].name();
+        drop(s);
+        match p.scene {
+            PresetScene::Wall1d(w) => {
+                assert_eq!(params.kind.name(), "wall1d", "{}", p.name);
+                assert_eq!(params.wall1d, w, "{}", p.name);
+                assert_eq!(method_a, w.method.name(), "{}", p.name);
+            }
+            PresetScene::WallFollow(w) => {
+                assert_eq!(params.kind.name(), "wall_follow", "{}", p.name);
+                assert_eq!(params.wall_follow, w, "{}", p.name);
+                assert_eq!(
+                    method_a,
+                    format!("{:?}", w.method).to_lowercase(),
+                    "{}",
+                    p.name
+                );
+            }
+        }
+    }
+}
+
+/// Each command's tooltip names its key, and the key does what the button does: Space plays,
+/// the right arrow steps one sample, R resets.
+#[test]
+fn the_tooltips_name_the_keyboard_shortcuts() {
+    let mut h = started();
+    for (button, key) in [
+        (buttons::PLAY, "(Space)"),
+        (buttons::STEP, "(Right arrow)"),
+        (buttons::RESET, "(R)"),
+    ] {
+        h.get_by_label(button).hover();
+        // Past egui's tooltip delay (0.5 s) at the harness's frame step.
+        for _ in 0..60 {
+            h.step();
+        }
+        assert!(
+            painted(&h, key),
+            "hovering {button} shows no tooltip with {key}: {:?}",
+            painted_texts(&h)
+        );
+    }
+    let period = device_sim::table::f32_decimal(controller(&h).period);
+    h.key_press(Key::ArrowRight);
+    h.run();
+    assert_eq!(h.state().shared.session().time(), period);
+    h.key_press(Key::R);
+    h.run();
+    assert_eq!(h.state().shared.session().time(), 0.0);
+    h.key_press(Key::Space);
+    h.run();
+    assert!(h.state().shared.session().playing());
+}
+
+/// The speed control scales simulated time against wall time: over the same frames, "10×
+/// slower" advances a tenth of what "real time" does (to within one sample of each).
+#[test]
+fn the_speed_control_scales_simulated_time() {
+    let dt: f32 = 1.0 / 60.0;
+    let mut h = Harness::builder()
+        .with_size([1280.0, 900.0])
+        .with_step_dt(dt)
+        .build_ui_state(|ui, app: &mut App| app.show(ui), App::headless());
+    h.run();
+    click(&mut h, "fig5");
+    let period = controller(&h).period as f64;
+    let mut advance = |h: &mut Harness<'static, App>, speed: &str| {
+        click(h, "speed");
+        click(h, speed);
+        let t0 = h.state().shared.session().time();
+        h.state().shared.session().play();
+        let frames = 30;
+        for _ in 0..frames {
+            h.step();
+        }
+        h.state().shared.session().pause();
+        (
+            h.state().shared.session().time() - t0,
+            frames as f64 * f64::from(dt),
+        )
+    };
+    let (real, wall) = advance(&mut h, "real time");
+    assert!((real - wall).abs() <= 2.0 * period, "{real} s in {wall} s");
+    let (slow, wall) = advance(&mut h, "10× slower");
+    assert!(
+        (slow - wall / 10.0).abs() <= 2.0 * period,
+        "{slow} s in {wall} s"
+    );
+}
