@@ -602,7 +602,7 @@ fn the_speed_control_scales_simulated_time() {
     h.run();
     click(&mut h, "fig5");
     let period = controller(&h).period as f64;
-    let mut advance = |h: &mut Harness<'static, App>, speed: &str| {
+    let advance = |h: &mut Harness<'static, App>, speed: &str| {
         click(h, "speed");
         click(h, speed);
         let t0 = h.state().shared.session().time();
