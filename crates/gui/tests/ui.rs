@@ -625,3 +625,42 @@ fn the_speed_control_scales_simulated_time() {
         "{slow} s in {wall} s"
     );
 }
+
+/// A/B compare runs both from the same start with the same hand input: with the same method on
+/// both sides the scene is deterministic, so run B repeats run A exactly, also while the mouse
+/// drags the hand and across a reset.
+#[test]
+fn a_and_b_share_the_start_and_the_hand_input() {
+    use device_sim::wall1d::Wall1dMethod;
+    let mut h = started();
+    click(&mut h, "fig14");
+    h.state()
+        .shared
+        .session()
+        .set_methods([Wall1dMethod::Wtdr, Wall1dMethod::Wtdr], true)
+        .expect("wtdr against wtdr");
+    let same = |h: &Harness<'static, App>| {
+        let s = h.state().shared.session();
+        let runs = s.runs();
+        assert_eq!(runs.len(), 2);
+        format!("{:?}", runs[0].snapshot()) == format!("{:?}", runs[1].snapshot())
+    };
+    let view = h.state().top_view.view().expect("the top view is drawn");
+    let from = view.to_screen(handle(&h));
+    let to = view.to_screen(glam::DVec2::new(0.05, 0.13));
+    h.event(Event::PointerMoved(from));
+    h.run();
+    press(&mut h, from, true);
+    for k in 1..=10 {
+        h.event(Event::PointerMoved(from + (to - from) * (k as f32 / 10.0)));
+        h.step();
+        h.state_mut().shared.session().advance(37);
+        assert!(same(&h), "B left A after drag step {k}");
+    }
+    press(&mut h, to, false);
+    h.state_mut().shared.session().advance(300);
+    assert!(same(&h));
+    click(&mut h, buttons::RESET);
+    h.state_mut().shared.session().advance(100);
+    assert!(same(&h), "B left A after a reset");
+}
