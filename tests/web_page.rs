@@ -1,8 +1,8 @@
 //! The app as a web page in a real headless browser: build it (`scripts/build-web`), serve it on
 //! 127.0.0.1, open it in headless Chromium over WebDriver (chromedriver), and check that the
 //! first frame comes, that the screenshot shows the plots with both runs' lines after Space
-//! plays, that the simulated time advances, and that a setup link in the address sets the
-//! parameters it names.
+//! plays, that the simulated time advances, that a setup link in the address sets the
+//! parameters it names, and that a finger's tap works as a click.
 //!
 //! Needs Chromium and its driver (apt: `chromium chromium-driver`, which `scripts/test-all`
 //! installs) and builds the wasm once. `WTDR_WEB_PAGE=DIR` uses a page already built into DIR
@@ -384,6 +384,35 @@ fn the_web_page_draws_plays_and_takes_a_setup_from_its_link() {
         d.attr("message").contains("'stiff' is not a finite number")
     });
     assert_eq!(link::from_fragment(&driver.attr("setup")), Ok(shown));
+
+    // Touch works as the mouse does: a finger's tap on Step (the second button of the first row
+    // of the controls, at the canvas's top left) advances the paused run by one period of the
+    // link's setup, T = 0.5 ms.
+    if driver.attr("playing") == "1" {
+        driver.call("POST", "/actions", Some(json!({"actions": [key(" ")]})));
+        driver.wait_for("paused", Duration::from_secs(10), |d| {
+            d.attr("playing") == "0"
+        });
+    }
+    let t0 = driver.number("time");
+    let top = driver
+        .script("return document.getElementById('wtdr').getBoundingClientRect().top;")
+        .as_f64()
+        .unwrap_or(0.0);
+    let tap = json!({"type": "pointer", "id": "finger", "parameters": {"pointerType": "touch"},
+        "actions": [
+            {"type": "pointerMove", "x": 87, "y": (top + 12.0).round() as i64, "origin": "viewport"},
+            {"type": "pointerDown", "button": 0}, {"type": "pause", "duration": 100},
+            {"type": "pointerUp", "button": 0}]});
+    driver.call("POST", "/actions", Some(json!({"actions": [tap]})));
+    driver.wait_for("the tap's step", Duration::from_secs(10), |d| {
+        d.number("time") > t0
+    });
+    let stepped = driver.number("time") - t0;
+    assert!(
+        (stepped - 0.0005).abs() < 1e-9,
+        "a tap on Step advanced {stepped} s"
+    );
 
     // Samples per second the page sustains while drawing, as fast as it goes.
     driver.go(&format!("{base}?play&speed=fastest#v1&scene=wall1d"));

@@ -1,6 +1,7 @@
 //! Cost of the app: one headless frame of the main view with full plots (layout, plots and
 //! tessellation, no GPU), the session's stepping, and the simulated samples per second the app
-//! sustains while it draws at 60 frames per second (the worker thread at "as fast as it goes").
+//! sustains while it draws at 60 frames per second (the worker thread at "as fast as it goes"),
+//! also while a stability-map sweep runs on its own thread.
 
 use std::hint::black_box;
 use std::sync::atomic::{AtomicU64, Ordering};
@@ -78,7 +79,7 @@ fn bench_session(c: &mut Criterion) {
 /// Runs the worker at full speed while the main thread draws a frame every 1/60 s for `secs`,
 /// and prints the simulated samples per second (each of the two A/B runs) and the multiple of
 /// real time.
-fn sustained(kind: SceneKind, secs: f64) {
+fn sustained(kind: SceneKind, secs: f64, with_sweep: bool) {
     let frames = Arc::new(AtomicU64::new(0));
     let shared = Shared::with_params(params(kind), true, Box::new(|| {}));
     let handle = shared.session_handle();
@@ -87,6 +88,15 @@ fn sustained(kind: SceneKind, secs: f64) {
     // The first frames build the font atlas: not part of the steady state.
     for _ in 0..5 {
         frame(&ctx, &mut app);
+    }
+    if with_sweep {
+        // The stability map's job thread, as its Compute button starts it; the live view stays
+        // shown, and the map panel is not drawn, so its cells pile up unread.
+        app.map.start(&mut app.shared);
+        assert!(
+            app.map.job().is_some_and(|j| !j.finished()),
+            "the sweep runs"
+        );
     }
     {
         let mut s = lock(&handle);
@@ -113,8 +123,12 @@ fn sustained(kind: SceneKind, secs: f64) {
     };
     let rate = samples as f64 / wall;
     let fps = frames.load(Ordering::Relaxed) as f64 / wall;
+    let sweep = match app.map.job() {
+        Some(j) => format!(" while a {}-cell sweep runs", j.progress().1),
+        None => String::new(),
+    };
     println!(
-        "sustained {}: {rate:.0} samples/s per run (A/B) = {:.0}x real time, {fps:.1} frames/s, slowest frame {:.2} ms (lock wait included)",
+        "sustained {}{sweep}: {rate:.0} samples/s per run (A/B) = {:.0}x real time, {fps:.1} frames/s, slowest frame {:.2} ms (lock wait included)",
         kind.name(),
         rate * period,
         slowest.as_secs_f64() * 1e3
@@ -135,7 +149,8 @@ fn main() {
         .any(|a| a.starts_with("gui_frame") || a.starts_with("session_advance"));
     if !quick && !other {
         for kind in SceneKind::ALL {
-            sustained(kind, 3.0);
+            sustained(kind, 3.0, false);
         }
+        sustained(SceneKind::Wall1d, 3.0, true);
     }
 }
