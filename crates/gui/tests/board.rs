@@ -35,8 +35,9 @@ fn device() -> (TTYPort, Arc<AtomicBool>, std::thread::JoinHandle<()>) {
             protocol: PROTOCOL_VERSION,
             firmware: [0, 1, 0],
             board: board_name("pty"),
-            // The firmware's period.
-            watchdog_ms: firmware_link::device::DEFAULT_WATCHDOG_MS,
+            // The longest period: these tests are about the data, and a host starved of CPU
+            // by other work would otherwise trip the watchdog (its own tests are elsewhere).
+            watchdog_ms: firmware_link::wire::WATCHDOG_MAX_MS,
             delay_capacity: wtdr_core::controller::MAX_DELAY_SAMPLES as u32,
         };
         let mut device = Device::new(Config::new(Method::Wtdr, &Params::default()).unwrap(), info);
@@ -201,4 +202,24 @@ fn the_wall1d_scene_runs_in_the_loop_bit_identical() {
         }
     }
     disconnect(h, device);
+}
+
+/// "Start QEMU" runs the built firmware on an emulated Cortex-M4F and the scene in the loop
+/// through it: the same handshake, the same counters, nothing lost. Needs `qemu-system-arm` and
+/// the firmware ELF (`cd firmware && cargo build --release`, or `WTDR_FIRMWARE_ELF`).
+#[test]
+#[ignore = "needs qemu-system-arm and the firmware ELF"]
+fn start_qemu_runs_the_scene_on_the_emulated_board() {
+    let mut h = harness();
+    h.state_mut().tab = Tab::Board;
+    h.run();
+    h.get_by_label(buttons::QEMU).click();
+    wait(&mut h, "QEMU answers the handshake", |a| {
+        let s = state(a);
+        assert!(!matches!(s, LinkState::Closed(_)), "{s:?}");
+        matches!(s, LinkState::Connected(_))
+    });
+    let (rows, _) = run_in_the_loop(&mut h, 20);
+    assert_eq!(rows.len(), 20);
+    drop(h);
 }

@@ -105,7 +105,8 @@ impl TopView {
         let wall_y = s.params().wall_follow.wall_y;
         let fg = ui.visuals().text_color();
         draw_wall(&painter, &view, wall_y, fg);
-        for (i, run) in s.runs().iter().enumerate() {
+        // B first and wider, so that where both arms overlap A shows on top of B.
+        for (i, run) in s.runs().iter().enumerate().rev() {
             draw_run(&painter, &view, run, RUN_COLORS[i], i);
         }
         if let Some(t) = s.hand_target() {
@@ -189,8 +190,9 @@ fn draw_run(painter: &Painter, view: &View, run: &Run, color: Color32, index: us
     let base = view.to_screen(DVec2::ZERO);
     let e = view.to_screen(snap.elbow);
     let p = view.to_screen(snap.handle);
-    painter.line_segment([base, e], Stroke::new(5.0, color));
-    painter.line_segment([e, p], Stroke::new(4.0, color));
+    let width = if index == 0 { 3.0 } else { 7.0 };
+    painter.line_segment([base, e], Stroke::new(width, color));
+    painter.line_segment([e, p], Stroke::new(width - 1.0, color));
     painter.circle_filled(e, 3.0, color);
     painter.circle_filled(p, 5.0, color);
     arrow(
