@@ -198,14 +198,22 @@ fn a_typed_value_out_of_range_is_refused_with_a_message() {
     assert!(h.state().shared.session().time() > 0.0);
 }
 
-#[test]
-fn clicking_a_map_cell_loads_its_parameters() {
+/// The app on the map tab after a click on Compute, for a map of `size` cells with short runs
+/// (the click's frame has run).
+fn map_computing(size: [usize; 2]) -> Harness<'static, App> {
     let mut h = harness();
-    h.state_mut().map.size = [3, 2];
+    h.state_mut().map.size = size;
     h.state_mut().map.duration = 0.05;
     h.state_mut().tab = Tab::Map;
     h.run();
     h.get_by_label(COMPUTE).click();
+    h.step();
+    h
+}
+
+#[test]
+fn clicking_a_map_cell_loads_its_parameters() {
+    let mut h = map_computing([3, 2]);
     for _ in 0..20 {
         h.step();
         if h.state().map.job().is_some_and(|j| j.finished()) {
@@ -240,6 +248,28 @@ fn handle(h: &Harness<'static, App>) -> glam::DVec2 {
     }
 }
 
+/// Presses the primary button in the top view at plane point `from` and drags to `target` in
+/// ten frames, calling `each` after each one; the button stays down. Returns the screen point
+/// reached.
+fn drag_in_top_view(
+    h: &mut Harness<'static, App>,
+    from: glam::DVec2,
+    target: glam::DVec2,
+    each: impl Fn(&mut Harness<'static, App>, usize),
+) -> Pos2 {
+    let view = h.state().top_view.view().expect("the top view is drawn");
+    let (from, to) = (view.to_screen(from), view.to_screen(target));
+    h.event(Event::PointerMoved(from));
+    h.run();
+    press(h, from, true);
+    for k in 1..=10 {
+        h.event(Event::PointerMoved(from + (to - from) * (k as f32 / 10.0)));
+        h.step();
+        each(h, k);
+    }
+    to
+}
+
 /// The mouse is the hand: dragging sets the target of the scene's hand spring-damper, which
 /// pulls the handle there. The brakes are passive (they only resist motion), so away from the
 /// wall nothing holds the handle back: it ends near the pointer, far from where the scripted
@@ -251,15 +281,7 @@ fn a_mouse_drag_in_the_top_view_moves_the_two_link_handle() {
     let period = h.state().shared.session().period();
     let start = handle(&h);
     let target = glam::DVec2::new(0.02, 0.12);
-    let view = h.state().top_view.view().expect("the top view is drawn");
-    let (from, to) = (view.to_screen(start), view.to_screen(target));
-    h.event(Event::PointerMoved(from));
-    h.run();
-    press(&mut h, from, true);
-    for k in 1..=10 {
-        h.event(Event::PointerMoved(from + (to - from) * (k as f32 / 10.0)));
-        h.step();
-    }
+    let to = drag_in_top_view(&mut h, start, target, |_, _| {});
     let set = h
         .state()
         .shared
@@ -428,13 +450,7 @@ fn the_two_lines_of_a_run_in_one_plot_differ_in_style() {
 #[test]
 fn a_map_sweep_runs_in_slices_with_progress_and_cancel_stops_it() {
     use wtdr_gui::panels::map::CANCEL;
-    let mut h = harness();
-    h.state_mut().map.size = [8, 6];
-    h.state_mut().map.duration = 0.05;
-    h.state_mut().tab = Tab::Map;
-    h.run();
-    h.get_by_label(COMPUTE).click();
-    h.step();
+    let mut h = map_computing([8, 6]);
     h.step();
     let (done, n) = h.state().map.job().expect("a sweep runs").progress();
     assert_eq!(n, 48);
@@ -645,18 +661,11 @@ fn a_and_b_share_the_start_and_the_hand_input() {
         assert_eq!(runs.len(), 2);
         format!("{:?}", runs[0].snapshot()) == format!("{:?}", runs[1].snapshot())
     };
-    let view = h.state().top_view.view().expect("the top view is drawn");
-    let from = view.to_screen(handle(&h));
-    let to = view.to_screen(glam::DVec2::new(0.05, 0.13));
-    h.event(Event::PointerMoved(from));
-    h.run();
-    press(&mut h, from, true);
-    for k in 1..=10 {
-        h.event(Event::PointerMoved(from + (to - from) * (k as f32 / 10.0)));
-        h.step();
+    let start = handle(&h);
+    let to = drag_in_top_view(&mut h, start, glam::DVec2::new(0.05, 0.13), |h, k| {
         h.state_mut().shared.session().advance(37);
-        assert!(same(&h), "B left A after drag step {k}");
-    }
+        assert!(same(h), "B left A after drag step {k}");
+    });
     press(&mut h, to, false);
     h.state_mut().shared.session().advance(300);
     assert!(same(&h));
