@@ -430,11 +430,18 @@ fn the_two_lines_of_a_run_in_one_plot_differ_in_style() {
     assert_eq!(pos.len(), 2, "handle and environment of run A");
     let looks: Vec<_> = pos
         .iter()
-        .map(|l| line_look(RUN_COLORS[l.run], l.index))
+        .map(|l| line_look(RUN_COLORS[l.run], l.index, true))
         .collect();
     assert!(matches!(looks[0].2, LineStyle::Solid));
     assert!(matches!(looks[1].2, LineStyle::Dashed { .. }));
     assert_ne!(looks[0].0, looks[1].0);
+    for run in RUN_COLORS {
+        assert_ne!(
+            line_look(run, 0, false).0,
+            line_look(run, 1, false).0,
+            "light theme"
+        );
+    }
     let texts = painted_texts(&h);
     for l in &pos {
         assert!(

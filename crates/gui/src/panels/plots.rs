@@ -21,13 +21,19 @@ pub const RUN_COLORS: [Color32; 2] = [
 const LEGEND_FONT_SIZE: f32 = 12.5;
 
 /// How line `index` of a plot (0: the first quantity, 1: the second) of a run coloured `run`
-/// is drawn: its colour, width and style.
-pub fn line_look(run: Color32, index: usize) -> (Color32, f32, LineStyle) {
+/// is drawn: its colour, width and style. The second quantity's shade moves away from the
+/// background: lighter on a dark one, darker on a light one.
+pub fn line_look(run: Color32, index: usize, dark_background: bool) -> (Color32, f32, LineStyle) {
     if index == 0 {
         (run, 1.6, LineStyle::Solid)
     } else {
+        let (toward, amount) = if dark_background {
+            (Color32::WHITE, 0.5)
+        } else {
+            (Color32::BLACK, 0.4)
+        };
         (
-            run.lerp_to_gamma(Color32::WHITE, 0.5),
+            run.lerp_to_gamma(toward, amount),
             1.3,
             LineStyle::Dashed { length: 7.0 },
         )
@@ -189,6 +195,7 @@ impl PlotsPanel {
         let legend_height = ui.spacing().interact_size.y.max(LEGEND_FONT_SIZE + 4.0);
         let height = ((ui.available_height() - (2.0 * spacing + legend_height) * n) / n).max(60.0);
         let group = Id::unique("time axis");
+        let dark = ui.visuals().dark_mode;
         for spec in specs(kind) {
             let unit = spec.unit;
             let title = spec.title;
@@ -215,7 +222,8 @@ impl PlotsPanel {
                 .allow_scroll(false)
                 .show(ui, |plot| {
                     for line in self.drawn.iter().filter(|l| l.plot == title) {
-                        let (color, width, style) = line_look(RUN_COLORS[line.run], line.index);
+                        let (color, width, style) =
+                            line_look(RUN_COLORS[line.run], line.index, dark);
                         plot.line(
                             Line::new(line.name.clone(), line.points.clone())
                                 .color(color)
@@ -257,7 +265,8 @@ impl PlotsPanel {
                             .color(run_color),
                     );
                 }
-                let (color, width, style) = line_look(run_color, line.index);
+                let (color, width, style) =
+                    line_look(run_color, line.index, ui.visuals().dark_mode);
                 let (rect, _) = ui.allocate_exact_size(egui::vec2(24.0, h), egui::Sense::hover());
                 let y = rect.center().y;
                 let stroke = Stroke::new(width + 0.4, color);
