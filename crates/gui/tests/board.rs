@@ -214,11 +214,17 @@ fn start_qemu_runs_the_scene_on_the_emulated_board() {
     h.state_mut().tab = Tab::Board;
     h.run();
     h.get_by_label(buttons::QEMU).click();
+    h.run();
     wait(&mut h, "QEMU answers the handshake", |a| {
         let s = state(a);
         assert!(!matches!(s, LinkState::Closed(_)), "{s:?}");
         matches!(s, LinkState::Connected(_))
     });
+    // The default firmware build is the mps2-an386 board, the machine QEMU is started as.
+    let LinkState::Connected(name) = state(h.state()) else {
+        unreachable!()
+    };
+    assert!(name.contains("mps2-an386"), "board {name}");
     let (rows, _) = run_in_the_loop(&mut h, 20);
     assert_eq!(rows.len(), 20);
     drop(h);
