@@ -198,14 +198,22 @@ fn a_typed_value_out_of_range_is_refused_with_a_message() {
     assert!(h.state().shared.session().time() > 0.0);
 }
 
-#[test]
-fn clicking_a_map_cell_loads_its_parameters() {
+/// The app on the map tab after a click on Compute, for a map of `size` cells with short runs
+/// (the click's frame has run).
+fn map_computing(size: [usize; 2]) -> Harness<'static, App> {
     let mut h = harness();
-    h.state_mut().map.size = [3, 2];
+    h.state_mut().map.size = size;
     h.state_mut().map.duration = 0.05;
     h.state_mut().tab = Tab::Map;
     h.run();
     h.get_by_label(COMPUTE).click();
+    h.step();
+    h
+}
+
+#[test]
+fn clicking_a_map_cell_loads_its_parameters() {
+    let mut h = map_computing([3, 2]);
     for _ in 0..20 {
         h.step();
         if h.state().map.job().is_some_and(|j| j.finished()) {
@@ -240,6 +248,28 @@ fn handle(h: &Harness<'static, App>) -> glam::DVec2 {
     }
 }
 
+/// Presses the primary button in the top view at plane point `from` and drags to `target` in
+/// ten frames, calling `each` after each one; the button stays down. Returns the screen point
+/// reached.
+fn drag_in_top_view(
+    h: &mut Harness<'static, App>,
+    from: glam::DVec2,
+    target: glam::DVec2,
+    each: impl Fn(&mut Harness<'static, App>, usize),
+) -> Pos2 {
+    let view = h.state().top_view.view().expect("the top view is drawn");
+    let (from, to) = (view.to_screen(from), view.to_screen(target));
+    h.event(Event::PointerMoved(from));
+    h.run();
+    press(h, from, true);
+    for k in 1..=10 {
+        h.event(Event::PointerMoved(from + (to - from) * (k as f32 / 10.0)));
+        h.step();
+        each(h, k);
+    }
+    to
+}
+
 /// The mouse is the hand: dragging sets the target of the scene's hand spring-damper, which
 /// pulls the handle there. The brakes are passive (they only resist motion), so away from the
 /// wall nothing holds the handle back: it ends near the pointer, far from where the scripted
@@ -251,15 +281,7 @@ fn a_mouse_drag_in_the_top_view_moves_the_two_link_handle() {
     let period = h.state().shared.session().period();
     let start = handle(&h);
     let target = glam::DVec2::new(0.02, 0.12);
-    let view = h.state().top_view.view().expect("the top view is drawn");
-    let (from, to) = (view.to_screen(start), view.to_screen(target));
-    h.event(Event::PointerMoved(from));
-    h.run();
-    press(&mut h, from, true);
-    for k in 1..=10 {
-        h.event(Event::PointerMoved(from + (to - from) * (k as f32 / 10.0)));
-        h.step();
-    }
+    let to = drag_in_top_view(&mut h, start, target, |_, _| {});
     let set = h
         .state()
         .shared
@@ -361,4 +383,333 @@ fn a_screenshot_png_decodes_to_its_pixels() {
         .collect();
     assert_eq!(names, ["shot.png"]);
     let _ = std::fs::remove_dir_all(&dir);
+}
+
+/// Every text the last frame painted.
+fn painted_texts(h: &Harness<'static, App>) -> Vec<String> {
+    fn walk(shape: &egui::Shape, out: &mut Vec<String>) {
+        match shape {
+            egui::Shape::Text(t) => out.push(t.galley.text().to_owned()),
+            egui::Shape::Vec(v) => v.iter().for_each(|s| walk(s, out)),
+            _ => {}
+        }
+    }
+    let mut out = Vec::new();
+    for c in &h.output().shapes {
+        walk(&c.shape, &mut out);
+    }
+    out
+}
+
+/// The hover read-out (time in s and the value with its unit) follows the pointer over a plot
+/// and is gone as soon as the pointer leaves the plot, to another panel or out of the window.
+#[test]
+fn the_hover_read_out_shows_over_a_plot_and_goes_when_the_pointer_leaves() {
+    let mut h = started();
+    click(&mut h, "fig5");
+    for _ in 0..3 {
+        click(&mut h, buttons::STEP);
+    }
+    let rect = h
+        .state()
+        .plots
+        .plot_rect("position")
+        .expect("the position plot is drawn");
+    let read_out = |h: &Harness<'static, App>| {
+        painted_texts(h)
+            .iter()
+            .any(|t| t.contains("t = ") && t.ends_with(" m"))
+    };
+    h.event(Event::PointerMoved(rect.center()));
+    h.run();
+    assert!(
+        read_out(&h),
+        "no read-out over the plot: {:?}",
+        painted_texts(&h)
+    );
+    let controls = h.get_by_label(buttons::STEP).rect().center();
+    h.event(Event::PointerMoved(controls));
+    h.run();
+    assert!(
+        !read_out(&h),
+        "the read-out stayed after the pointer moved to the controls"
+    );
+    h.event(Event::PointerMoved(rect.center()));
+    h.run();
+    assert!(read_out(&h));
+    h.event(Event::PointerGone);
+    h.run();
+    assert!(
+        !read_out(&h),
+        "the read-out stayed after the pointer left the window"
+    );
+}
+
+/// In a plot of two quantities of one run (the handle's and the environment's position), the
+/// two lines are told apart by more than a shade: one is solid and the other dashed, and the
+/// legend above the plot names each, drawn in the same style.
+#[test]
+fn the_two_lines_of_a_run_in_one_plot_differ_in_style() {
+    use egui_plot::LineStyle;
+    use wtdr_gui::panels::plots::{line_look, RUN_COLORS};
+    let mut h = started();
+    click(&mut h, "fig12");
+    click(&mut h, buttons::STEP);
+    let drawn = h.state().plots.drawn().to_vec();
+    let pos: Vec<_> = drawn
+        .iter()
+        .filter(|l| l.plot == "normal position" && l.run == 0)
+        .collect();
+    assert_eq!(pos.len(), 2, "handle and environment of run A");
+    let looks: Vec<_> = pos
+        .iter()
+        .map(|l| line_look(RUN_COLORS[l.run], l.index, true))
+        .collect();
+    assert!(matches!(looks[0].2, LineStyle::Solid));
+    assert!(matches!(looks[1].2, LineStyle::Dashed { .. }));
+    assert_ne!(looks[0].0, looks[1].0);
+    for run in RUN_COLORS {
+        assert_ne!(
+            line_look(run, 0, false).0,
+            line_look(run, 1, false).0,
+            "light theme"
+        );
+    }
+    let texts = painted_texts(&h);
+    for l in &pos {
+        assert!(
+            texts.iter().any(|t| t == l.quantity),
+            "legend lacks {}",
+            l.quantity
+        );
+    }
+}
+
+/// A map sweep never holds up a frame: without threads it computes a bounded slice of cells
+/// per frame and shows how far it got; Cancel stops it and keeps the cells done.
+#[test]
+fn a_map_sweep_runs_in_slices_with_progress_and_cancel_stops_it() {
+    use wtdr_gui::panels::map::CANCEL;
+    let mut h = map_computing([8, 6]);
+    h.step();
+    let (done, n) = h.state().map.job().expect("a sweep runs").progress();
+    assert_eq!(n, 48);
+    assert!(0 < done && done < n, "{done} of {n} cells after two frames");
+    let shown = format!("{done}/{n} cells");
+    assert!(
+        painted(&h, &shown),
+        "the progress bar shows {shown}: {:?}",
+        painted_texts(&h)
+    );
+    // A user's press and release come in separate frames.
+    let at_cancel = h.get_by_label(CANCEL).rect().center();
+    h.event(Event::PointerMoved(at_cancel));
+    h.step();
+    for pressed in [true, false] {
+        h.event(Event::PointerButton {
+            pos: at_cancel,
+            button: PointerButton::Primary,
+            pressed,
+            modifiers: Modifiers::NONE,
+        });
+        h.step();
+    }
+    let at = h.state().map.job().unwrap().progress().0;
+    for _ in 0..10 {
+        h.step();
+    }
+    let job = h.state().map.job().unwrap();
+    assert!(
+        job.cancelled() && job.finished(),
+        "{:?} {} {}",
+        job.progress(),
+        job.cancelled(),
+        job.finished()
+    );
+    assert_eq!(job.progress().0, at, "no cell after the cancel");
+    assert!(at < n);
+    assert!(painted(&h, &format!("cancelled at {at}/{n}")));
+    assert!(h.query_by_label(COMPUTE).is_some(), "a new sweep can start");
+}
+
+fn painted(h: &Harness<'static, App>, text: &str) -> bool {
+    painted_texts(h).iter().any(|t| t.contains(text))
+}
+
+/// The top view names each brake's state (holding, slipping, released) as the scene reports it,
+/// for both runs, below the base where both brakes sit.
+#[test]
+fn the_top_view_shows_each_brake_state_the_scene_reports() {
+    use wtdr_gui::panels::top_view::brake_name;
+    let mut h = started();
+    click(&mut h, "fig12");
+    for _ in 0..50 {
+        h.key_press(Key::ArrowRight);
+    }
+    h.run();
+    let want: Vec<String> = {
+        let s = h.state().shared.session();
+        s.runs()
+            .iter()
+            .enumerate()
+            .flat_map(|(i, run)| {
+                let Snapshot::WallFollow(snap) = run.snapshot() else {
+                    panic!("fig12 is the two-link scene")
+                };
+                let ab = if i == 0 { "A" } else { "B" };
+                snap.brakes
+                    .iter()
+                    .enumerate()
+                    .map(move |(k, st)| format!("{ab} brake {}\n{}\n", k + 1, brake_name(*st)))
+                    .collect::<Vec<_>>()
+            })
+            .collect()
+    };
+    assert_eq!(want.len(), 4);
+    for w in &want {
+        assert!(
+            painted(&h, w),
+            "top view lacks {w:?}: {:?}",
+            painted_texts(&h)
+        );
+    }
+}
+
+/// One click loads a preset of `device-sim`, the very parameters `wtdr reproduce` runs: the
+/// scenes of figs. 5, 9a, 9b, 12 and 14, and the stability-map corners, with the preset's
+/// method as run A.
+#[test]
+fn one_click_loads_each_preset_of_device_sim() {
+    use device_sim::presets::{self, PresetScene};
+    let all = presets::all();
+    for fig in ["fig5", "fig9a", "fig9b", "fig12", "fig14"] {
+        assert!(all.iter().any(|p| p.name == fig), "no preset {fig}");
+    }
+    assert!(all.len() > 5, "no stability-map corner among the presets");
+    let mut h = started();
+    for p in &all {
+        click(&mut h, p.name);
+        let s = h.state().shared.session();
+        let params = *s.params();
+        let method_a = s.methods()[0].name();
+        drop(s);
+        match p.scene {
+            PresetScene::Wall1d(w) => {
+                assert_eq!(params.kind.name(), "wall1d", "{}", p.name);
+                assert_eq!(params.wall1d, w, "{}", p.name);
+                assert_eq!(method_a, w.method.name(), "{}", p.name);
+            }
+            PresetScene::WallFollow(w) => {
+                assert_eq!(params.kind.name(), "wall_follow", "{}", p.name);
+                assert_eq!(params.wall_follow, w, "{}", p.name);
+                assert_eq!(
+                    method_a,
+                    format!("{:?}", w.method).to_lowercase(),
+                    "{}",
+                    p.name
+                );
+            }
+        }
+    }
+}
+
+/// Each command's tooltip names its key, and the key does what the button does: Space plays,
+/// the right arrow steps one sample, R resets.
+#[test]
+fn the_tooltips_name_the_keyboard_shortcuts() {
+    let mut h = started();
+    for (button, key) in [
+        (buttons::PLAY, "(Space)"),
+        (buttons::STEP, "(Right arrow)"),
+        (buttons::RESET, "(R)"),
+    ] {
+        h.get_by_label(button).hover();
+        // Past egui's tooltip delay (0.5 s) at the harness's frame step.
+        for _ in 0..60 {
+            h.step();
+        }
+        assert!(
+            painted(&h, key),
+            "hovering {button} shows no tooltip with {key}: {:?}",
+            painted_texts(&h)
+        );
+    }
+    let period = device_sim::table::f32_decimal(controller(&h).period);
+    h.key_press(Key::ArrowRight);
+    h.run();
+    assert_eq!(h.state().shared.session().time(), period);
+    h.key_press(Key::R);
+    h.run();
+    assert_eq!(h.state().shared.session().time(), 0.0);
+    h.key_press(Key::Space);
+    h.run();
+    assert!(h.state().shared.session().playing());
+}
+
+/// The speed control scales simulated time against wall time: over the same frames, "10×
+/// slower" advances a tenth of what "real time" does (to within one sample of each).
+#[test]
+fn the_speed_control_scales_simulated_time() {
+    let dt: f32 = 1.0 / 60.0;
+    let mut h = Harness::builder()
+        .with_size([1280.0, 900.0])
+        .with_step_dt(dt)
+        .build_ui_state(|ui, app: &mut App| app.show(ui), App::headless());
+    h.run();
+    click(&mut h, "fig5");
+    let period = controller(&h).period as f64;
+    let advance = |h: &mut Harness<'static, App>, speed: &str| {
+        click(h, "speed");
+        click(h, speed);
+        let t0 = h.state().shared.session().time();
+        h.state().shared.session().play();
+        let frames = 30;
+        for _ in 0..frames {
+            h.step();
+        }
+        h.state().shared.session().pause();
+        (
+            h.state().shared.session().time() - t0,
+            frames as f64 * f64::from(dt),
+        )
+    };
+    let (real, wall) = advance(&mut h, "real time");
+    assert!((real - wall).abs() <= 2.0 * period, "{real} s in {wall} s");
+    let (slow, wall) = advance(&mut h, "10× slower");
+    assert!(
+        (slow - wall / 10.0).abs() <= 2.0 * period,
+        "{slow} s in {wall} s"
+    );
+}
+
+/// A/B compare runs both from the same start with the same hand input: with the same method on
+/// both sides the scene is deterministic, so run B repeats run A exactly, also while the mouse
+/// drags the hand and across a reset.
+#[test]
+fn a_and_b_share_the_start_and_the_hand_input() {
+    use device_sim::wall1d::Wall1dMethod;
+    let mut h = started();
+    click(&mut h, "fig14");
+    h.state()
+        .shared
+        .session()
+        .set_methods([Wall1dMethod::Wtdr, Wall1dMethod::Wtdr], true)
+        .expect("wtdr against wtdr");
+    let same = |h: &Harness<'static, App>| {
+        let s = h.state().shared.session();
+        let runs = s.runs();
+        assert_eq!(runs.len(), 2);
+        format!("{:?}", runs[0].snapshot()) == format!("{:?}", runs[1].snapshot())
+    };
+    let start = handle(&h);
+    let to = drag_in_top_view(&mut h, start, glam::DVec2::new(0.05, 0.13), |h, k| {
+        h.state_mut().shared.session().advance(37);
+        assert!(same(h), "B left A after drag step {k}");
+    });
+    press(&mut h, to, false);
+    h.state_mut().shared.session().advance(300);
+    assert!(same(&h));
+    click(&mut h, buttons::RESET);
+    h.state_mut().shared.session().advance(100);
+    assert!(same(&h), "B left A after a reset");
 }
