@@ -14,8 +14,9 @@
 //!   point: then `m_h`, `b_h`, `k_h` and `x_h` are all required).
 //! - Every numeric field of the scene ([`crate::fields`], the controls panel's fields) under its
 //!   key, in SI units (s, not ms):
-//!   wall1d `b k T m_d b_d T_d enc f_h` (or the four hand keys), wall_follow
-//!   `b k T B lag press k_h b_h v_h enc`.
+//!   wall1d `b k T B m_d b_d T_d enc f_h` (or the four hand keys), wall_follow
+//!   `b k T B lag brake mass press k_h b_h v_h enc` (`B` the wall damping, `brake` the largest
+//!   brake torque in N·m, `mass` the factor on the arm's masses of `wtdr scene --mass-scale`).
 //!
 //! A key left out keeps the value of [`SceneParams::default`]. Unknown keys, keys of the other
 //! scene, repeated keys, numbers that do not parse or are not finite, and values the scene

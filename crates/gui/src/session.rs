@@ -67,6 +67,9 @@ pub struct SceneParams {
     pub wall1d: Wall1dParams,
     /// Parameters of `wall_follow` (their `method` is replaced by each run's).
     pub wall_follow: WallFollowParams,
+    /// Factor on every mass and inertia of `wall_follow`'s arm and handle, as `wtdr scene
+    /// --mass-scale` (1: the masses of [`SceneParams::wall_follow`]).
+    pub mass_scale: f64,
 }
 
 impl Default for SceneParams {
@@ -75,6 +78,7 @@ impl Default for SceneParams {
             kind: SceneKind::Wall1d,
             wall1d: Wall1dParams::default(),
             wall_follow: WallFollowParams::default(),
+            mass_scale: 1.0,
         }
     }
 }
@@ -117,11 +121,16 @@ impl SceneParams {
         p
     }
 
-    /// `wall_follow`'s parameters as `method` runs them.
+    /// `wall_follow`'s parameters as `method` runs them, with the masses scaled by
+    /// [`SceneParams::mass_scale`].
     pub fn wall_follow_for(&self, method: Wall1dMethod) -> WallFollowParams {
+        let (w, s) = (&self.wall_follow, self.mass_scale);
         WallFollowParams {
             method: method.controller_method(),
-            ..self.wall_follow
+            link_mass: w.link_mass.map(|m| m * s),
+            handle_mass: w.handle_mass * s,
+            rotor_inertia: w.rotor_inertia * s,
+            ..*w
         }
     }
 }

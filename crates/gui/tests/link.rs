@@ -46,15 +46,15 @@ fn the_link_writes_the_documented_keys_in_order() {
     let cases = [
         (
             SceneParams::default(),
-            "scene m est hand b k T m_d b_d T_d enc f_h",
+            "scene m est hand b k T B m_d b_d T_d enc f_h",
         ),
         (
             impedance(),
-            "scene m est hand b k T m_d b_d T_d enc m_h b_h k_h x_h",
+            "scene m est hand b k T B m_d b_d T_d enc m_h b_h k_h x_h",
         ),
         (
             wall_follow(),
-            "scene m est b k T B lag press k_h b_h v_h enc",
+            "scene m est b k T B lag brake mass press k_h b_h v_h enc",
         ),
     ];
     for (p, want) in cases {

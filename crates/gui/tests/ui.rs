@@ -713,3 +713,41 @@ fn a_and_b_share_the_start_and_the_hand_input() {
     h.state_mut().shared.session().advance(100);
     assert!(same(&h), "B left A after a reset");
 }
+
+/// The fields `wtdr scene` has options for and the panel lacked: the 1-DOF wall's damping
+/// (`--wall-damping`), and the two-link arm's mass scale (`--mass-scale`) and brake torque
+/// (`--brake-torque`). A value typed in is what the scene runs; a value the scene refuses
+/// (a mass or a torque that is not > 0, as the CLI refuses it) leaves the setup as it was and
+/// says why.
+#[test]
+fn the_wall_damping_mass_scale_and_brake_torque_fields_set_the_scene_or_are_refused() {
+    let mut h = started();
+    type_into(&mut h, "wall damping B", "2.5");
+    assert_eq!(controller(&h).wall_damping, 2.5);
+    click(&mut h, "wall_follow");
+    let defaults = device_sim::wall_follow::WallFollowParams::default();
+    type_into(&mut h, "arm mass scale", "2");
+    type_into(&mut h, "largest brake torque", "0.5");
+    let run = {
+        let s = h.state().shared.session();
+        s.params().wall_follow_for(s.methods()[0])
+    };
+    assert_eq!(run.handle_mass, 2.0 * defaults.handle_mass);
+    assert_eq!(run.link_mass, defaults.link_mass.map(|m| 2.0 * m));
+    assert_eq!(run.rotor_inertia, 2.0 * defaults.rotor_inertia);
+    assert_eq!(run.brake_max_torque, 0.5);
+    for (label, bad) in [("arm mass scale", "0"), ("largest brake torque", "-1")] {
+        let before = *h.state().shared.session().params();
+        type_into(&mut h, label, bad);
+        let m = h.state().shared.message.clone().expect("a message");
+        assert!(
+            m.error && m.text.contains("refused"),
+            "{label} = {bad}: {m:?}"
+        );
+        assert_eq!(
+            *h.state().shared.session().params(),
+            before,
+            "{label} = {bad}"
+        );
+    }
+}
