@@ -177,6 +177,51 @@ fn a_b_outside_the_band_shows_the_warning() {
     assert!(h.query_by_label_contains(OUTSIDE_BAND).is_none());
 }
 
+/// The band of the implemented renderer as the panel writes it, from `wtdr-core`'s eq. (13)
+/// band of the controller's own parameters.
+fn implemented_band_text(
+    c: &wtdr_core::controller::Params,
+) -> (String, Option<wtdr_core::passivity::Band>) {
+    let band = wtdr_core::analysis::implemented_band(&c.renderer_params()).expect("a valid wall");
+    let text = match band {
+        Some(b) => match b.hi {
+            Some(hi) => format!("implemented, eq. (13): {:.3} < b < {:.3} N·s/m", b.lo, hi),
+            None => format!("implemented, eq. (13): b > {:.3} N·s/m", b.lo),
+        },
+        None => "implemented, eq. (13): no b is passive".to_owned(),
+    };
+    (text, band)
+}
+
+/// A damper in the virtual wall changes what the implemented renderer passes (eq. (13) on the
+/// renderer with `B`): once B is typed, the panel shows the core's band of the damped wall, and
+/// the warning says whether b lies in that band.
+#[test]
+fn typing_the_wall_damping_shows_the_band_of_the_damped_wall() {
+    let mut h = started();
+    let (undamped, _) = implemented_band_text(&controller(&h));
+    assert!(h.query_by_label_contains(&undamped).is_some(), "{undamped}");
+    // B = kT: the size of the band's own scale, large enough to move its edges.
+    let kt = {
+        let c = controller(&h);
+        c.stiffness as f64 * c.period as f64
+    };
+    type_into(&mut h, "wall damping B", &format!("{kt}"));
+    let c = controller(&h);
+    assert_eq!(c.wall_damping, kt as f32);
+    let (damped, band) = implemented_band_text(&c);
+    assert_ne!(damped, undamped, "the core's band does not depend on B");
+    assert!(h.query_by_label_contains(&damped).is_some(), "{damped}");
+    assert!(h.query_by_label_contains(&undamped).is_none(), "{undamped}");
+    let b = c.wave_impedance as f64;
+    let inside = band.is_some_and(|band| band.lo < b && band.hi.is_none_or(|hi| b < hi));
+    assert_eq!(
+        h.query_by_label_contains(OUTSIDE_BAND).is_some(),
+        !inside,
+        "b = {b}, band {band:?}"
+    );
+}
+
 #[test]
 fn a_typed_value_out_of_range_is_refused_with_a_message() {
     let mut h = started();

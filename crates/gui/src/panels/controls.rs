@@ -4,8 +4,9 @@
 use std::collections::HashMap;
 
 use device_sim::wall1d::{Hand, Wall1dMethod};
-use device_sim::wall_follow;
+use device_sim::wall_follow::{self, WallFollowParams};
 use egui::{Color32, RichText, TextEdit, Ui};
+use wtdr_core::controller::Params;
 use wtdr_core::passivity::{self, Band};
 use wtdr_core::velocity::Estimator;
 use wtdr_core::{analysis, Error};
@@ -78,23 +79,26 @@ fn band_text(b: &Band) -> String {
     }
 }
 
-type BandKey = (SceneKind, u64, u64, String, u64);
+/// What the band depends on: every parameter of the scene that runs but `b` itself (the band is
+/// a range of `b`, so typing a `b` does not recompute it).
+#[derive(Clone, Copy, Debug, PartialEq)]
+enum BandKey {
+    Wall1d(Params),
+    WallFollow(WallFollowParams),
+}
 
 fn band_key(p: &SceneParams) -> BandKey {
-    let (est, delay) = match p.kind {
-        SceneKind::Wall1d => (
-            p.wall1d.controller.estimator,
-            p.wall1d.controller.delay as f64,
-        ),
-        SceneKind::WallFollow => (p.wall_follow.estimator, 0.0),
-    };
-    (
-        p.kind,
-        p.stiffness().to_bits(),
-        p.period().to_bits(),
-        format!("{est:?}"),
-        delay.to_bits(),
-    )
+    match p.kind {
+        SceneKind::Wall1d => BandKey::Wall1d(Params {
+            wave_impedance: 1.0,
+            ..p.wall1d.controller
+        }),
+        // The parameters the band is computed from (masses scaled).
+        SceneKind::WallFollow => BandKey::WallFollow(WallFollowParams {
+            wave_impedance: 1.0,
+            ..p.wall_follow_for(Wall1dMethod::Wtdr)
+        }),
+    }
 }
 
 /// Scene, method, run commands and parameters.
@@ -136,7 +140,7 @@ fn show(v: f64) -> String {
 }
 
 impl ControlsPanel {
-    /// The band shown for `p` (computed once per `k`, `T`, estimator and delay).
+    /// The band shown for `p` (computed again only when a parameter other than `b` changes).
     pub fn band(&mut self, p: &SceneParams) -> &BandInfo {
         let key = band_key(p);
         if self.band.as_ref().is_none_or(|(k, _)| *k != key) {
