@@ -6,7 +6,7 @@ use egui::{Event, Key, Modifiers, PointerButton, Pos2};
 use egui_kittest::kittest::Queryable;
 use egui_kittest::Harness;
 use wtdr_gui::app::Tab;
-use wtdr_gui::panels::controls::{buttons, OUTSIDE_BAND};
+use wtdr_gui::panels::controls::{buttons, NO_BAND_NOTE, OUTSIDE_BAND, WALL_FOLLOW_FINDINGS};
 use wtdr_gui::panels::map::COMPUTE;
 use wtdr_gui::App;
 
@@ -795,4 +795,24 @@ fn the_wall_damping_mass_scale_and_brake_torque_fields_set_the_scene_or_are_refu
             "{label} = {bad}"
         );
     }
+}
+
+/// `wall_follow`'s default, filtered estimate leaves no passive b (docs/wall-follow-findings.md,
+/// "Eq. (13) on what the two-link controller renders"): the warning comes with the reason and
+/// names that file, which exists.
+#[test]
+fn the_no_passive_b_warning_of_wall_follow_says_why_and_where() {
+    let mut h = started();
+    click(&mut h, "wall_follow");
+    assert!(h
+        .query_by_label_contains("implemented, eq. (13): no b is passive")
+        .is_some());
+    assert!(h.query_by_label_contains(OUTSIDE_BAND).is_some());
+    assert!(h.query_by_label_contains(NO_BAND_NOTE).is_some());
+    assert!(h.query_by_label_contains(WALL_FOLLOW_FINDINGS).is_some());
+    let doc = std::path::Path::new(env!("CARGO_MANIFEST_DIR"))
+        .join("../..")
+        .join(WALL_FOLLOW_FINDINGS);
+    let text = std::fs::read_to_string(&doc).unwrap_or_else(|e| panic!("{}: {e}", doc.display()));
+    assert!(text.contains("no b is passive"), "{}", doc.display());
 }

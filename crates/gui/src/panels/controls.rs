@@ -19,6 +19,13 @@ use crate::shared::Shared;
 /// Text of the warning shown when `b` is outside the passive band.
 pub const OUTSIDE_BAND: &str = "outside the passive band";
 
+/// Where the findings on the two-link scene's band are written up (from the workspace root).
+pub const WALL_FOLLOW_FINDINGS: &str = "docs/wall-follow-findings.md";
+
+/// Why `wall_follow` with a damped (filtered) estimate has no passive `b`, shown with its warning.
+pub const NO_BAND_NOTE: &str = "why: the filtered estimate's lag makes eq. (13) ask for device \
+    damping at every b; brakes cannot inject energy, so it is no stability risk for them";
+
 /// Tooltip texts, with the keyboard shortcut of each command.
 pub mod tips {
     /// Play / pause.
@@ -397,6 +404,13 @@ impl ControlsPanel {
                     RichText::new(format!("warning: b = {} N·s/m is {OUTSIDE_BAND}", show(b)))
                         .color(Color32::from_rgb(230, 140, 0)),
                 );
+                let filtered = matches!(params.wall_follow.estimator, Estimator::Filtered { .. });
+                if params.kind == SceneKind::WallFollow && filtered && info.implemented == Ok(None)
+                {
+                    ui.label(
+                        RichText::new(format!("{NO_BAND_NOTE} ({WALL_FOLLOW_FINDINGS})")).small(),
+                    );
+                }
             }
         });
     }
