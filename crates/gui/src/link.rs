@@ -315,6 +315,11 @@ pub fn apply(shared: &mut Shared, setup: &Setup) -> Result<(), wtdr_core::Error>
     r
 }
 
+/// Label of the button that copies the current setup's link.
+pub const COPY: &str = "Copy link";
+/// Label of the button that loads the link typed into the box.
+pub const LOAD: &str = "Load link";
+
 /// The link box of the controls panel: the current setup as text, copy, and paste-and-load.
 #[derive(Default)]
 pub struct LinkBox {
@@ -326,12 +331,14 @@ impl LinkBox {
     /// Draws the box.
     pub fn ui(&mut self, ui: &mut egui::Ui, shared: &mut Shared) {
         let current = to_fragment(&Setup::of(&shared.session()));
-        ui.label("setup link");
-        let resp = ui.add(
-            egui::TextEdit::singleline(&mut self.text)
-                .desired_width(f32::INFINITY)
-                .hint_text("v1&scene=..."),
-        );
+        let label = ui.label("setup link");
+        let resp = ui
+            .add(
+                egui::TextEdit::singleline(&mut self.text)
+                    .desired_width(f32::INFINITY)
+                    .hint_text("v1&scene=..."),
+            )
+            .labelled_by(label.id);
         if resp.has_focus() {
             self.editing = true;
         } else if !self.editing {
@@ -339,7 +346,7 @@ impl LinkBox {
         }
         ui.horizontal(|ui| {
             if ui
-                .button("Copy link")
+                .button(COPY)
                 .on_hover_text("the scene, methods and parameters as one string")
                 .clicked()
             {
@@ -349,7 +356,7 @@ impl LinkBox {
                 shared.notify("setup link copied");
             }
             if ui
-                .button("Load link")
+                .button(LOAD)
                 .on_hover_text("paste a link into the field above, then load it")
                 .clicked()
             {

@@ -6,8 +6,10 @@ use egui::{Event, Key, Modifiers, PointerButton, Pos2};
 use egui_kittest::kittest::Queryable;
 use egui_kittest::Harness;
 use wtdr_gui::app::Tab;
+use wtdr_gui::link::{self, Setup};
 use wtdr_gui::panels::controls::{buttons, NO_BAND_NOTE, OUTSIDE_BAND, WALL_FOLLOW_FINDINGS};
 use wtdr_gui::panels::map::COMPUTE;
+use wtdr_gui::session::SceneKind;
 use wtdr_gui::App;
 
 fn harness() -> Harness<'static, App> {
@@ -757,6 +759,54 @@ fn a_and_b_share_the_start_and_the_hand_input() {
     click(&mut h, buttons::RESET);
     h.state_mut().shared.session().advance(100);
     assert!(same(&h), "B left A after a reset");
+}
+
+/// A setup link applied to the app (as the web page applies its address's fragment): the
+/// fields show the values the link names, in the fields' units (T in ms).
+#[test]
+fn a_setup_link_applied_to_the_app_shows_its_values_in_the_fields() {
+    let mut h = started();
+    let setup = link::from_fragment("v1&scene=wall1d&m=tdpa&b=20&k=5000&T=0.0005").unwrap();
+    link::apply(&mut h.state_mut().shared, &setup).unwrap();
+    h.run();
+    let shown = |h: &Harness<'static, App>, label: &str| h.get_by_label(label).value();
+    assert_eq!(shown(&h, "wave impedance b").as_deref(), Some("20"));
+    assert_eq!(shown(&h, "wall stiffness k").as_deref(), Some("5000"));
+    assert_eq!(shown(&h, "sample period T").as_deref(), Some("0.5"));
+}
+
+/// The desktop link box: a link typed in and loaded makes the session run the setup it names
+/// (another scene here), and Copy link puts the link of the running setup on the clipboard.
+#[test]
+fn the_link_box_loads_a_typed_link_and_copies_the_running_setup() {
+    let mut h = started();
+    assert_eq!(h.state().shared.session().params().kind, SceneKind::Wall1d);
+    let typed = "v1&scene=wall_follow&m=wtdr&b=20&k=5000";
+    let want = link::from_fragment(typed).unwrap();
+    type_into(&mut h, "setup link", typed);
+    click(&mut h, link::LOAD);
+    assert_eq!(Setup::of(&h.state().shared.session()), want);
+    assert_eq!(
+        h.state().shared.session().params().kind,
+        SceneKind::WallFollow
+    );
+    h.get_by_label(link::COPY).click();
+    h.step();
+    let copied = h
+        .output()
+        .platform_output
+        .commands
+        .iter()
+        .find_map(|c| match c {
+            egui::OutputCommand::CopyText(t) => Some(t.clone()),
+            _ => None,
+        })
+        .expect("Copy link copies text");
+    assert_eq!(
+        copied,
+        link::to_fragment(&Setup::of(&h.state().shared.session()))
+    );
+    assert_eq!(link::from_fragment(&copied), Ok(want));
 }
 
 /// The fields `wtdr scene` has options for and the panel lacked: the 1-DOF wall's damping
