@@ -23,6 +23,8 @@ use device_sim::History;
 pub const REPLY_TIMEOUT: Duration = Duration::from_secs(2);
 /// Longest wait for the handshake (QEMU reads its pty about once a second).
 pub const CONNECT_TIMEOUT: Duration = Duration::from_secs(5);
+/// One handshake attempt: the link thread sees a disconnect between attempts.
+const CONNECT_ATTEMPT: Duration = Duration::from_millis(200);
 /// Round trips kept for the latency quantiles.
 const LATENCY_WINDOW: usize = 2000;
 
@@ -78,11 +80,16 @@ enum Order {
 /// Rows kept of a run.
 const HISTORY_ROWS: usize = 20_000;
 
-/// The link thread and what it publishes.
+/// The link thread and what it publishes. Dropping it never waits for the thread: it tells the
+/// thread to close, which the thread sees between handshake attempts and between control steps
+/// (so within one reply timeout at most), and lets it end on its own.
 pub struct Board {
     status: Arc<Mutex<Published>>,
     orders: std::sync::mpsc::Sender<Order>,
+    /// Stop the current run (the link stays open).
     stop: Arc<AtomicBool>,
+    /// Close the link.
+    close: Arc<AtomicBool>,
     thread: Option<JoinHandle<()>>,
 }
 
@@ -116,11 +123,16 @@ impl Board {
         }));
         let (orders, rx) = std::sync::mpsc::channel();
         let stop = Arc::new(AtomicBool::new(false));
-        let (st, flag) = (Arc::clone(&status), Arc::clone(&stop));
+        let close = Arc::new(AtomicBool::new(false));
+        let st = Arc::clone(&status);
+        let flags = Flags {
+            stop: Arc::clone(&stop),
+            close: Arc::clone(&close),
+        };
         let thread = std::thread::Builder::new()
             .name("wtdr-board".into())
             .spawn(move || {
-                let why = serve(source, &st, &rx, &flag);
+                let why = serve(source, &st, &rx, &flags);
                 lock(&st).status.state = LinkState::Closed(why);
             })
             .ok();
@@ -128,8 +140,14 @@ impl Board {
             status,
             orders,
             stop,
+            close,
             thread,
         }
+    }
+
+    /// Whether the link thread has ended (after a close, its port and any QEMU are gone).
+    pub fn finished(&self) -> bool {
+        self.thread.as_ref().is_none_or(JoinHandle::is_finished)
     }
 
     /// A copy of what the thread published.
@@ -154,24 +172,49 @@ impl Board {
     pub fn stop(&self) {
         self.stop.store(true, Ordering::Relaxed);
     }
+
+    /// Tells the link thread to close the link, without waiting for it ([`Board::finished`]
+    /// says when it has).
+    pub fn close(&self) {
+        self.close.store(true, Ordering::Relaxed);
+        self.stop.store(true, Ordering::Relaxed);
+        let _ = self.orders.send(Order::Close);
+    }
 }
 
 impl Drop for Board {
     fn drop(&mut self) {
-        self.stop.store(true, Ordering::Relaxed);
-        let _ = self.orders.send(Order::Close);
-        if let Some(t) = self.thread.take() {
+        self.close();
+        // Only a thread that has ended is joined: the UI thread never waits for a reply.
+        if let Some(t) = self.thread.take_if(|t| t.is_finished()) {
             let _ = t.join();
         }
     }
 }
+
+/// What the link thread is told while it works.
+struct Flags {
+    /// Stop the run.
+    stop: Arc<AtomicBool>,
+    /// Close the link.
+    close: Arc<AtomicBool>,
+}
+
+impl Flags {
+    fn closing(&self) -> bool {
+        self.close.load(Ordering::Relaxed)
+    }
+}
+
+/// Why the link thread ended when it was told to.
+const CLOSED: &str = "closed";
 
 /// The link thread: connect, then run what is ordered until closed; returns why it closed.
 fn serve(
     source: Source,
     status: &Mutex<Published>,
     orders: &std::sync::mpsc::Receiver<Order>,
-    stop: &AtomicBool,
+    flags: &Flags,
 ) -> String {
     // QEMU lives as long as this thread: dropping it kills the emulator.
     let mut _qemu = None;
@@ -187,14 +230,33 @@ fn serve(
             Err(e) => Err(e.to_string()),
         },
     };
+    if flags.closing() {
+        return CLOSED.to_owned();
+    }
     let mut link = match link {
         Ok(l) => l,
         Err(e) => return format!("could not open the link: {e}"),
     };
-    match link.connect(CONNECT_TIMEOUT) {
-        Ok(info) => lock(status).status.state = LinkState::Connected(info.board_name().to_owned()),
-        Err(e) => return format!("no answer to the handshake: {e}"),
-    }
+    // The handshake in short attempts, so that a disconnect does not wait for the whole timeout.
+    let deadline = Instant::now() + CONNECT_TIMEOUT;
+    let info = loop {
+        if flags.closing() {
+            return CLOSED.to_owned();
+        }
+        match link.connect(CONNECT_ATTEMPT) {
+            Err(LinkError::Timeout { .. }) if Instant::now() < deadline => {}
+            Err(LinkError::Timeout { request, .. }) => {
+                let e = LinkError::Timeout {
+                    request,
+                    after: CONNECT_TIMEOUT,
+                };
+                return format!("no answer to the handshake: {e}");
+            }
+            Err(e) => return format!("no answer to the handshake: {e}"),
+            Ok(info) => break info,
+        }
+    };
+    lock(status).status.state = LinkState::Connected(info.board_name().to_owned());
     let board = match &lock(status).status.state {
         LinkState::Connected(b) => b.clone(),
         _ => String::new(),
@@ -203,7 +265,7 @@ fn serve(
         match orders.recv() {
             Ok(Order::Run(p, duration)) => {
                 lock(status).status.state = LinkState::Running;
-                match pil(&mut link, &p, duration, status, stop) {
+                match pil(&mut link, &p, duration, status, flags) {
                     Ok(()) => {
                         let mut s = lock(status);
                         s.status.counters = link.counters();
@@ -215,7 +277,7 @@ fn serve(
                     }
                 }
             }
-            Ok(Order::Close) | Err(_) => return "closed".to_owned(),
+            Ok(Order::Close) | Err(_) => return CLOSED.to_owned(),
         }
     }
 }
@@ -324,7 +386,7 @@ fn pil(
     run: &RunOf,
     duration: f64,
     status: &Mutex<Published>,
-    stop: &AtomicBool,
+    flags: &Flags,
 ) -> Result<(), String> {
     let (mut scene, method, params) = in_loop(run)?;
     link.set_params(method, &params)
@@ -343,7 +405,7 @@ fn pil(
     let mut trips: Vec<Duration> = Vec::with_capacity(LATENCY_WINDOW);
     let mut pending: Vec<(f64, Vec<f64>)> = Vec::new();
     for k in 0..steps {
-        if stop.load(Ordering::Relaxed) {
+        if flags.stop.load(Ordering::Relaxed) || flags.closing() {
             return Ok(());
         }
         let t = scene.time();

@@ -229,3 +229,162 @@ fn start_qemu_runs_the_scene_on_the_emulated_board() {
     assert_eq!(rows.len(), 20);
     drop(h);
 }
+
+/// A serial port whose reads hang (a USB adapter stuck in its driver): every read returns
+/// only after [`HANG`]; writes go nowhere.
+struct HungPort;
+
+/// How long each read of [`HungPort`] hangs.
+const HANG: Duration = Duration::from_secs(3);
+
+impl std::io::Read for HungPort {
+    fn read(&mut self, _: &mut [u8]) -> std::io::Result<usize> {
+        std::thread::sleep(HANG);
+        Err(std::io::ErrorKind::TimedOut.into())
+    }
+}
+
+impl std::io::Write for HungPort {
+    fn write(&mut self, b: &[u8]) -> std::io::Result<usize> {
+        Ok(b.len())
+    }
+    fn flush(&mut self) -> std::io::Result<()> {
+        Ok(())
+    }
+}
+
+impl serialport::SerialPort for HungPort {
+    fn name(&self) -> Option<String> {
+        Some("hung".into())
+    }
+    fn baud_rate(&self) -> serialport::Result<u32> {
+        Ok(115_200)
+    }
+    fn data_bits(&self) -> serialport::Result<serialport::DataBits> {
+        Ok(serialport::DataBits::Eight)
+    }
+    fn flow_control(&self) -> serialport::Result<serialport::FlowControl> {
+        Ok(serialport::FlowControl::None)
+    }
+    fn parity(&self) -> serialport::Result<serialport::Parity> {
+        Ok(serialport::Parity::None)
+    }
+    fn stop_bits(&self) -> serialport::Result<serialport::StopBits> {
+        Ok(serialport::StopBits::One)
+    }
+    fn timeout(&self) -> Duration {
+        HANG
+    }
+    fn set_baud_rate(&mut self, _: u32) -> serialport::Result<()> {
+        Ok(())
+    }
+    fn set_data_bits(&mut self, _: serialport::DataBits) -> serialport::Result<()> {
+        Ok(())
+    }
+    fn set_flow_control(&mut self, _: serialport::FlowControl) -> serialport::Result<()> {
+        Ok(())
+    }
+    fn set_parity(&mut self, _: serialport::Parity) -> serialport::Result<()> {
+        Ok(())
+    }
+    fn set_stop_bits(&mut self, _: serialport::StopBits) -> serialport::Result<()> {
+        Ok(())
+    }
+    fn set_timeout(&mut self, _: Duration) -> serialport::Result<()> {
+        Ok(())
+    }
+    fn write_request_to_send(&mut self, _: bool) -> serialport::Result<()> {
+        Ok(())
+    }
+    fn write_data_terminal_ready(&mut self, _: bool) -> serialport::Result<()> {
+        Ok(())
+    }
+    fn read_clear_to_send(&mut self) -> serialport::Result<bool> {
+        Ok(true)
+    }
+    fn read_data_set_ready(&mut self) -> serialport::Result<bool> {
+        Ok(true)
+    }
+    fn read_ring_indicator(&mut self) -> serialport::Result<bool> {
+        Ok(false)
+    }
+    fn read_carrier_detect(&mut self) -> serialport::Result<bool> {
+        Ok(true)
+    }
+    fn bytes_to_read(&self) -> serialport::Result<u32> {
+        Ok(0)
+    }
+    fn bytes_to_write(&self) -> serialport::Result<u32> {
+        Ok(0)
+    }
+    fn clear(&self, _: serialport::ClearBuffer) -> serialport::Result<()> {
+        Ok(())
+    }
+    fn try_clone(&self) -> serialport::Result<Box<dyn serialport::SerialPort>> {
+        Ok(Box::new(HungPort))
+    }
+    fn set_break(&self) -> serialport::Result<()> {
+        Ok(())
+    }
+    fn clear_break(&self) -> serialport::Result<()> {
+        Ok(())
+    }
+}
+
+/// The app on the board tab, connecting to `port`, `settle` after the link thread started.
+fn connecting(port: Box<dyn serialport::SerialPort>, settle: Duration) -> Harness<'static, App> {
+    let mut h = harness();
+    h.state_mut().tab = Tab::Board;
+    h.run();
+    h.state_mut().board.connect(Source::Port(port));
+    std::thread::sleep(settle);
+    h.step();
+    assert_eq!(state(h.state()), LinkState::Connecting);
+    h
+}
+
+/// Clicks Disconnect; how long the frame that handles the click took.
+fn disconnect_frame(h: &mut Harness<'static, App>) -> Duration {
+    h.get_by_label(buttons::DISCONNECT).click();
+    let t0 = Instant::now();
+    h.step();
+    let frame = t0.elapsed();
+    assert!(h.state().board.board().is_none(), "the link is gone");
+    frame
+}
+
+/// Disconnect while the link thread is stuck in a read of a port that hangs for 3 s: the frame
+/// that handles the click does not wait for the thread (a wait would last until the read
+/// returns); the thread ends on its own once the read does.
+#[test]
+fn disconnect_does_not_wait_for_a_link_thread_stuck_in_a_read() {
+    let mut h = connecting(Box::new(HungPort), Duration::from_millis(200));
+    let frame = disconnect_frame(&mut h);
+    assert!(
+        frame < HANG / 3,
+        "the frame took {frame:?}: it waited for the read"
+    );
+    let t0 = Instant::now();
+    while h.state_mut().board.closing() > 0 {
+        assert!(t0.elapsed() < 3 * HANG, "the link thread never ended");
+        std::thread::sleep(Duration::from_millis(20));
+    }
+}
+
+/// Disconnect while the handshake goes unanswered (a pty whose other end nobody reads): the
+/// link thread sees the disconnect between its handshake attempts and ends long before the
+/// handshake's own timeout, `CONNECT_TIMEOUT`, would have ended it.
+#[test]
+fn disconnect_during_an_unanswered_handshake_ends_the_link_thread_before_the_timeout() {
+    let (host, _silent) = TTYPort::pair().expect("pty pair");
+    let mut h = connecting(Box::new(host), Duration::from_millis(300));
+    let t0 = Instant::now();
+    disconnect_frame(&mut h);
+    while h.state_mut().board.closing() > 0 {
+        assert!(
+            t0.elapsed() < wtdr_gui::board::CONNECT_TIMEOUT / 2,
+            "the link thread waited for the handshake's timeout"
+        );
+        std::thread::sleep(Duration::from_millis(10));
+    }
+}

@@ -29,6 +29,8 @@ pub struct BoardPanel {
     /// Length of a run, s.
     pub duration: f64,
     board: Option<Board>,
+    /// Links told to close whose threads have not ended yet (kept until they have).
+    closing: Vec<Board>,
 }
 
 impl Default for BoardPanel {
@@ -37,6 +39,7 @@ impl Default for BoardPanel {
             port: "/dev/ttyACM0".to_owned(),
             duration: 3.0,
             board: None,
+            closing: Vec::new(),
         }
     }
 }
@@ -44,7 +47,23 @@ impl Default for BoardPanel {
 impl BoardPanel {
     /// Starts the link on `source` (tests hand in one end of a pty pair).
     pub fn connect(&mut self, source: Source) {
+        self.disconnect();
         self.board = Some(Board::connect(source));
+    }
+
+    /// Closes the link without waiting for its thread.
+    pub fn disconnect(&mut self) {
+        if let Some(b) = self.board.take() {
+            b.close();
+            self.closing.push(b);
+        }
+    }
+
+    /// How many closed links still have a thread winding down (a reply or QEMU's start it
+    /// waits for); none once each has ended, its port closed and its QEMU gone.
+    pub fn closing(&mut self) -> usize {
+        self.closing.retain(|b| !b.finished());
+        self.closing.len()
     }
 
     /// The link, if one was started.
@@ -54,6 +73,7 @@ impl BoardPanel {
 
     /// Draws the panel.
     pub fn ui(&mut self, ui: &mut Ui, shared: &mut Shared) {
+        self.closing();
         ui.heading("Board: processor-in-the-loop");
         ui.label(
             "The plant runs here; every control step runs on the device: a board with the \
@@ -87,7 +107,7 @@ impl BoardPanel {
                 .add_enabled(open, egui::Button::new(buttons::DISCONNECT))
                 .clicked()
             {
-                self.board = None;
+                self.disconnect();
             }
         });
         let Some(status) = status else {
