@@ -108,8 +108,9 @@ pub enum Source {
 }
 
 impl Board {
-    /// Starts the link thread on `source`.
-    pub fn connect(source: Source) -> Self {
+    /// Starts the link thread on `source`; after the handshake it sets the device's watchdog
+    /// period to `watchdog_ms` (`None`: the device keeps its own).
+    pub fn connect(source: Source, watchdog_ms: Option<u16>) -> Self {
         let status = Arc::new(Mutex::new(Published {
             status: BoardStatus {
                 state: LinkState::Connecting,
@@ -132,7 +133,7 @@ impl Board {
         let thread = std::thread::Builder::new()
             .name("wtdr-board".into())
             .spawn(move || {
-                let why = serve(source, &st, &rx, &flags);
+                let why = serve(source, watchdog_ms, &st, &rx, &flags);
                 lock(&st).status.state = LinkState::Closed(why);
             })
             .ok();
@@ -212,6 +213,7 @@ const CLOSED: &str = "closed";
 /// The link thread: connect, then run what is ordered until closed; returns why it closed.
 fn serve(
     source: Source,
+    watchdog_ms: Option<u16>,
     status: &Mutex<Published>,
     orders: &std::sync::mpsc::Receiver<Order>,
     flags: &Flags,
@@ -256,6 +258,11 @@ fn serve(
             Ok(info) => break info,
         }
     };
+    if let Some(ms) = watchdog_ms {
+        if let Err(e) = link.set_watchdog(ms) {
+            return format!("the device refused the watchdog period of {ms} ms: {e}");
+        }
+    }
     lock(status).status.state = LinkState::Connected(info.board_name().to_owned());
     let board = match &lock(status).status.state {
         LinkState::Connected(b) => b.clone(),

@@ -92,14 +92,24 @@ fn connected(scene: Option<&str>) -> (Harness<'static, App>, DeviceLoop) {
 fn run_in_the_loop(h: &mut Harness<'static, App>, steps: usize) -> (Vec<Vec<f64>>, Vec<String>) {
     let period = h.state().shared.session().period();
     h.state_mut().board.duration = steps as f64 * period;
+    // From here: the handshake's unanswered attempts (a slow emulator) count as lost before.
+    let b = h.state().board.board().unwrap().status().counters;
     h.get_by_label(buttons::RUN).click();
     wait(h, "the run is done", |a| {
         let s = a.board.board().unwrap().status();
         s.steps == steps && matches!(s.state, LinkState::Connected(_))
     });
     let c = h.state().board.board().unwrap().status().counters;
-    assert_eq!((c.corrupt, c.lost, c.out_of_order), (0, 0, 0), "{c:?}");
-    assert_eq!(c.sent, c.received, "every request has its reply: {c:?}");
+    assert_eq!(
+        (c.corrupt, c.lost, c.out_of_order),
+        (b.corrupt, b.lost, b.out_of_order),
+        "{b:?} before the run, {c:?} after"
+    );
+    assert_eq!(
+        c.sent - b.sent,
+        c.received - b.received,
+        "every request of the run has its reply: {b:?} before, {c:?} after"
+    );
     let (rows, cols): (Vec<Vec<f64>>, Vec<String>) =
         h.state().board.board().unwrap().with_history(|hist, cols| {
             (
@@ -206,28 +216,60 @@ fn the_wall1d_scene_runs_in_the_loop_bit_identical() {
 
 /// "Start QEMU" runs the built firmware on an emulated Cortex-M4F and the scene in the loop
 /// through it: the same handshake, the same counters, nothing lost. Needs `qemu-system-arm` and
-/// the firmware ELF (`cd firmware && cargo build --release`, or `WTDR_FIRMWARE_ELF`).
+/// the firmware ELF (`.ci/firmware.sh` builds it before `cargo test` in `scripts/test-all`); a
+/// missing one fails the test with what to install or build, as the QEMU tests of the workspace
+/// do (`cargo test -- --skip qemu` leaves them out).
 #[test]
-#[ignore = "needs qemu-system-arm and the firmware ELF"]
 fn start_qemu_runs_the_scene_on_the_emulated_board() {
+    let skip = "(the QEMU tests need it; `cargo test -- --skip qemu` leaves them out)";
+    // The ELF the app starts: the default build, for the machine QEMU is started as.
+    let machine = firmware_link::host::Machine::Mps2An386;
+    let elf = firmware_link::host::firmware_elf();
+    assert_eq!(elf, machine.firmware_elf());
+    assert!(
+        elf.is_file(),
+        "firmware ELF {} not found: `{}` (or `.ci/firmware.sh`), or set {} {skip}",
+        elf.display(),
+        machine.build_command(),
+        machine.elf_var()
+    );
     let mut h = harness();
     h.state_mut().tab = Tab::Board;
     h.run();
+    // The longest watchdog period keeps a host descheduled by a loaded machine from tripping
+    // it, as in the workspace's QEMU tests (its timing has tests of its own).
+    h.get_by_label(wtdr_gui::panels::board::WATCHDOG).click();
+    h.run();
+    assert_eq!(
+        h.state().board.watchdog_ms,
+        Some(firmware_link::wire::WATCHDOG_MAX_MS)
+    );
     h.get_by_label(buttons::QEMU).click();
     h.run();
     wait(&mut h, "QEMU answers the handshake", |a| {
         let s = state(a);
-        assert!(!matches!(s, LinkState::Closed(_)), "{s:?}");
+        if let LinkState::Closed(why) = &s {
+            panic!("{why} {skip}");
+        }
         matches!(s, LinkState::Connected(_))
     });
-    // The default firmware build is the mps2-an386 board, the machine QEMU is started as.
     let LinkState::Connected(name) = state(h.state()) else {
         unreachable!()
     };
-    assert!(name.contains("mps2-an386"), "board {name}");
+    assert_eq!(name, machine.board_name());
     let (rows, _) = run_in_the_loop(&mut h, 20);
     assert_eq!(rows.len(), 20);
-    drop(h);
+    // Disconnect ends the link thread, and QEMU with it.
+    h.get_by_label(buttons::DISCONNECT).click();
+    h.step();
+    let t0 = Instant::now();
+    while h.state_mut().board.closing() > 0 {
+        assert!(
+            t0.elapsed() < Duration::from_secs(10),
+            "QEMU's link never closed"
+        );
+        std::thread::sleep(Duration::from_millis(10));
+    }
 }
 
 /// A serial port whose reads hang (a USB adapter stuck in its driver): every read returns

@@ -3,6 +3,7 @@
 
 use egui::Ui;
 use egui_plot::{Legend, Line, Plot};
+use firmware_link::wire::WATCHDOG_MAX_MS;
 
 use crate::board::{Board, LinkState, RunOf, Source};
 use crate::session::SceneKind;
@@ -22,12 +23,17 @@ pub mod buttons {
     pub const STOP: &str = "Stop run";
 }
 
+/// Label of the switch to the longest device watchdog period.
+pub const WATCHDOG: &str = "longest device watchdog (1 s), for a loaded host";
+
 /// The board panel.
 pub struct BoardPanel {
     /// Serial port path.
     pub port: String,
     /// Length of a run, s.
     pub duration: f64,
+    /// The device's watchdog period set at connect, ms (`None`: the device keeps its own).
+    pub watchdog_ms: Option<u16>,
     board: Option<Board>,
     /// Links told to close whose threads have not ended yet (kept until they have).
     closing: Vec<Board>,
@@ -38,6 +44,7 @@ impl Default for BoardPanel {
         Self {
             port: "/dev/ttyACM0".to_owned(),
             duration: 3.0,
+            watchdog_ms: None,
             board: None,
             closing: Vec::new(),
         }
@@ -48,7 +55,7 @@ impl BoardPanel {
     /// Starts the link on `source` (tests hand in one end of a pty pair).
     pub fn connect(&mut self, source: Source) {
         self.disconnect();
-        self.board = Some(Board::connect(source));
+        self.board = Some(Board::connect(source, self.watchdog_ms));
     }
 
     /// Closes the link without waiting for its thread.
@@ -110,6 +117,12 @@ impl BoardPanel {
                 self.disconnect();
             }
         });
+        let mut longest = self.watchdog_ms.is_some();
+        ui.add_enabled_ui(!open, |ui| {
+            ui.checkbox(&mut longest, WATCHDOG)
+                .on_hover_text("set at connect; otherwise the device keeps its own period");
+        });
+        self.watchdog_ms = longest.then_some(WATCHDOG_MAX_MS);
         let Some(status) = status else {
             return;
         };
