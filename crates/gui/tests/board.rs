@@ -430,3 +430,29 @@ fn disconnect_during_an_unanswered_handshake_ends_the_link_thread_before_the_tim
         std::thread::sleep(Duration::from_millis(10));
     }
 }
+
+/// The port list: Refresh ports lists what `serialport` finds on this machine; picking an
+/// entry of the list puts it into the port field, which stays free text (a pty's path is typed).
+#[test]
+fn a_listed_port_picked_goes_into_the_port_field() {
+    let mut h = harness();
+    h.state_mut().tab = Tab::Board;
+    h.run();
+    h.get_by_label(buttons::REFRESH).click();
+    h.run();
+    let found: Vec<String> = serialport::available_ports()
+        .map(|p| p.into_iter().map(|p| p.port_name).collect())
+        .unwrap_or_default();
+    assert_eq!(h.state().board.ports, found);
+    // Two ports as a machine with two adapters would list them.
+    h.state_mut().board.ports = vec!["/dev/ttyUSB0".into(), "/dev/ttyUSB1".into()];
+    h.get_by_label(wtdr_gui::panels::board::LISTED).click();
+    h.run();
+    h.get_by_label("/dev/ttyUSB1").click();
+    h.run();
+    assert_eq!(h.state().board.port, "/dev/ttyUSB1");
+    assert_eq!(
+        h.get_by_label("serial port").value().as_deref(),
+        Some("/dev/ttyUSB1")
+    );
+}

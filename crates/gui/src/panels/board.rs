@@ -13,6 +13,8 @@ use crate::shared::Shared;
 pub mod buttons {
     /// Open the serial port typed in the field.
     pub const CONNECT: &str = "Connect port";
+    /// List the serial ports of the machine again.
+    pub const REFRESH: &str = "Refresh ports";
     /// Start QEMU with the firmware.
     pub const QEMU: &str = "Start QEMU";
     /// Close the link.
@@ -26,10 +28,16 @@ pub mod buttons {
 /// Label of the switch to the longest device watchdog period.
 pub const WATCHDOG: &str = "longest device watchdog (1 s), for a loaded host";
 
+/// Label of the list of the machine's serial ports.
+pub const LISTED: &str = "listed ports";
+
 /// The board panel.
 pub struct BoardPanel {
-    /// Serial port path.
+    /// Serial port path (typed, or picked from [`BoardPanel::ports`]).
     pub port: String,
+    /// The machine's serial ports, as `serialport` listed them at the last refresh (a pty is
+    /// not among them: type its path).
+    pub ports: Vec<String>,
     /// Length of a run, s.
     pub duration: f64,
     /// The device's watchdog period set at connect, ms (`None`: the device keeps its own).
@@ -43,6 +51,7 @@ impl Default for BoardPanel {
     fn default() -> Self {
         Self {
             port: "/dev/ttyACM0".to_owned(),
+            ports: Vec::new(),
             duration: 3.0,
             watchdog_ms: None,
             board: None,
@@ -56,6 +65,18 @@ impl BoardPanel {
     pub fn connect(&mut self, source: Source) {
         self.disconnect();
         self.board = Some(Board::connect(source, self.watchdog_ms));
+    }
+
+    /// Lists the machine's serial ports again (on the button, not every frame: it reads sysfs or
+    /// the registry); a failure is said on the message line.
+    pub fn refresh_ports(&mut self, shared: &mut Shared) {
+        match serialport::available_ports() {
+            Ok(ports) => {
+                self.ports = ports.into_iter().map(|p| p.port_name).collect();
+                shared.notify(format!("{} serial ports found", self.ports.len()));
+            }
+            Err(e) => shared.refuse(format!("could not list the serial ports: {e}")),
+        }
     }
 
     /// Closes the link without waiting for its thread.
@@ -98,6 +119,24 @@ impl BoardPanel {
                 egui::TextEdit::singleline(&mut self.port).desired_width(160.0),
             )
             .labelled_by(label.id);
+            ui.add_enabled_ui(!open, |ui| {
+                egui::ComboBox::from_label(LISTED)
+                    .selected_text("pick")
+                    .show_ui(ui, |ui| {
+                        if self.ports.is_empty() {
+                            ui.label("no ports listed: Refresh ports");
+                        }
+                        for p in &self.ports {
+                            ui.selectable_value(&mut self.port, p.clone(), p);
+                        }
+                    });
+            });
+            if ui
+                .add_enabled(!open, egui::Button::new(buttons::REFRESH))
+                .clicked()
+            {
+                self.refresh_ports(shared);
+            }
             if ui
                 .add_enabled(!open, egui::Button::new(buttons::CONNECT))
                 .clicked()
