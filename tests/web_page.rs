@@ -23,6 +23,19 @@ use serde_json::{json, Value};
 use wtdr_gui::link;
 use wtdr_gui::panels::plots::RUN_COLORS;
 
+/// The page's WebAssembly module, as `scripts/build-web` writes it.
+const WASM: &str = "wtdr_web_bg.wasm";
+
+/// Size budget of [`WASM`] (the `web` profile: size over speed), bytes: 6 MB.
+const WASM_LIMIT: u64 = 6_000_000;
+
+/// A line on the test's standard error, written to the process's stream itself: libtest
+/// captures `eprintln!` of a passing test, and these figures are for the CI log.
+fn report(line: std::fmt::Arguments) {
+    let mut err = std::io::stderr().lock();
+    let _ = writeln!(err, "web page: {line}");
+}
+
 fn free_port() -> u16 {
     TcpListener::bind("127.0.0.1:0")
         .and_then(|l| l.local_addr())
@@ -306,6 +319,17 @@ fn the_web_page_draws_plays_and_takes_a_setup_from_its_link() {
             .expect("chromedriver is not installed: apt-get install chromium chromium-driver"),
     );
     let dir = page_dir();
+    let wasm = std::fs::metadata(dir.join(WASM))
+        .unwrap_or_else(|e| panic!("{}: {e}", dir.join(WASM).display()))
+        .len();
+    report(format_args!(
+        "{WASM}: {wasm} bytes ({:.2} MB)",
+        wasm as f64 / 1e6
+    ));
+    assert!(
+        wasm < WASM_LIMIT,
+        "{WASM} is {wasm} bytes, over the page's budget of {WASM_LIMIT} bytes"
+    );
     let port = serve(dir);
     let driver = Driver::start();
     let base = format!("http://127.0.0.1:{port}/");
@@ -316,10 +340,10 @@ fn the_web_page_draws_plays_and_takes_a_setup_from_its_link() {
     driver.wait_for("the first frame", Duration::from_secs(90), |d| {
         d.number("frame") >= 1.0
     });
-    eprintln!(
+    report(format_args!(
         "first frame {:.2} s after navigation",
         opened.elapsed().as_secs_f64()
-    );
+    ));
     assert_eq!(driver.number("time"), 0.0, "the app starts paused");
 
     // Space plays: a real key press on the focused canvas.
@@ -430,10 +454,10 @@ fn the_web_page_draws_plays_and_takes_a_setup_from_its_link() {
         driver.number("frame"),
         at0.elapsed().as_secs_f64(),
     );
-    eprintln!(
+    report(format_args!(
         "as fast as it goes: {:.0} samples/s of wall1d (A/B), {:.1} frames/s",
         (n1 - n0) / dt,
         (f1 - f0) / dt
-    );
+    ));
     assert!(n1 > n0, "the fastest speed advanced no samples");
 }
