@@ -10,13 +10,14 @@
 
 use crate::args::{LinkMethod, Velocity};
 use crate::session_log::{write_header, Header};
-use clap::{Args, Subcommand};
+use clap::{Args, Subcommand, ValueEnum};
 use firmware_link::host::{describe, fault_name, Link};
 use firmware_link::wire::DeviceInfo;
 use std::io::Write;
 use std::path::{Path, PathBuf};
 use std::time::{Duration, Instant};
 use wtdr_core::controller::{Method, Params};
+use wtdr_core::velocity::Estimator;
 
 /// Arguments of `wtdr link`.
 #[derive(Args, Debug)]
@@ -71,9 +72,10 @@ pub enum Action {
         /// Velocity estimator (filtered: with --cutoff).
         #[arg(long, value_enum)]
         estimator: Option<Velocity>,
-        /// Cut-off of the filtered estimator, Hz.
-        #[arg(long, default_value_t = 100.0)]
-        cutoff: f32,
+        /// Cut-off of the filtered estimator, Hz (default 100 with --estimator filtered; alone,
+        /// it retunes a device whose estimator is already the filtered one).
+        #[arg(long)]
+        cutoff: Option<f32>,
     },
     /// Set the watchdog period, ms (1..=1000; the wire cannot disable it).
     Watchdog {
@@ -104,6 +106,36 @@ pub fn run(args: &LinkArgs) -> Result<(), String> {
         println!("session log: {}", path.display());
     }
     result
+}
+
+/// The estimator `link set` sends: the one named (the filtered one with `cutoff`, 100 Hz when
+/// not given), or the device's own with its cut-off retuned. A cut-off that no filtered
+/// estimator would use is refused, not dropped.
+fn with_cutoff(
+    current: Estimator,
+    named: Option<Velocity>,
+    cutoff: Option<f32>,
+) -> Result<Estimator, String> {
+    const DEFAULT_CUTOFF_HZ: f32 = 100.0;
+    match (named, cutoff) {
+        (Some(Velocity::Filtered), c) => {
+            Ok(Velocity::Filtered.estimator(c.unwrap_or(DEFAULT_CUTOFF_HZ)))
+        }
+        (Some(v), None) => Ok(v.estimator(DEFAULT_CUTOFF_HZ)),
+        (Some(v), Some(_)) => Err(format!(
+            "--cutoff is used only by --estimator filtered, not by --estimator {}",
+            v.to_possible_value()
+                .map_or_else(String::new, |p| p.get_name().to_owned())
+        )),
+        (None, Some(c)) => match current {
+            Estimator::Filtered { .. } => Ok(Estimator::Filtered { cutoff_hz: c }),
+            other => Err(format!(
+                "--cutoff is used only by the filtered estimator, and the device's is {other:?}: \
+                 give --estimator filtered with it"
+            )),
+        },
+        (None, None) => Ok(current),
+    }
 }
 
 /// Prints `line` and keeps it for the log.
@@ -234,9 +266,7 @@ fn act(
                     *dst = *v;
                 }
             };
-            if let Some(e) = estimator {
-                p.estimator = e.estimator(*cutoff);
-            }
+            p.estimator = with_cutoff(p.estimator, *estimator, *cutoff)?;
             set(&mut p.wave_impedance, b);
             set(&mut p.stiffness, k);
             set(&mut p.delay, delay);

@@ -11,11 +11,11 @@ use device_sim::atomic::write_with;
 use device_sim::presets::{self, Preset};
 use device_sim::scene::record_with;
 use device_sim::table::CsvRows;
-use device_sim::wall1d::Wall1d;
+use device_sim::wall1d::{Wall1d, Wall1dMethod};
 use device_sim::wall_follow::WallFollow;
 use device_sim::{limits, record, Scene};
 use std::path::PathBuf;
-use wtdr_report::chart::{self, Panel, Series, Stroke};
+use wtdr_report::reproduce::one_dof::figure_chart as wall1d_figure_chart;
 use wtdr_report::reproduce::preset_chart;
 use wtdr_report::reproduce::two_link::figure_chart;
 
@@ -245,37 +245,12 @@ pub fn run(a: &SceneArgs, given: &Given) -> Result<(), String> {
         let title = format!("wall_follow, {}", p.method.name());
         figure_chart(png, &title, &table, &p).map_err(|e| cannot(&e))?;
     } else {
-        let t = table.t();
-        let col = |n: &str| table.column(n).unwrap_or(&[]);
-        // Each panel's second line follows the first closely (the environment, the estimate):
-        // the first wide underneath, the second dashed on top, so both stay visible.
-        let panels = [
-            ("Position", "x (m)", [("x", "x"), ("x_env", "environment")]),
-            (
-                "Velocity",
-                "xdot (m/s)",
-                [("xdot", "exact"), ("xdot_est", "estimated")],
-            ),
-            ("Force", "f (N)", [("f", "f_d"), ("f_env", "environment")]),
-        ]
-        .map(|(title, y, [(a, na), (b, nb)])| Panel {
-            title: title.into(),
-            y_label: y.into(),
-            series: vec![
-                Series::new(na, t, col(a)).stroked(Stroke::Wide),
-                Series::new(nb, t, col(b)).stroked(Stroke::Dashed),
-            ],
-        });
-        let energy = Panel {
-            title: "Energy".into(),
-            y_label: "E (J)".into(),
-            series: vec![Series::new("plant side", t, col("energy"))],
-        };
-        let panels: Vec<Panel> = panels.into_iter().chain([energy]).collect();
+        // The chart of figs. 5, 9a and 9b, as `reproduce` draws them (the waves for WTDR).
         // The model's first clause fits a chart title; the whole model goes to stderr.
         let model = scene.model();
         let title = model.split(';').next().unwrap_or(scene.name());
-        chart::line_panels(png, title, "t (s)", &panels, 2).map_err(|e| cannot(&e))?;
+        let waves = a.wall1d.method.method() == Wall1dMethod::Wtdr;
+        wall1d_figure_chart(png, title, &table, waves).map_err(|e| cannot(&e))?;
     }
     if a.csv.as_deref() != Some("-") {
         summary(scene.as_ref(), table.len(), &|name: &str| table.last(name));

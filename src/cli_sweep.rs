@@ -108,6 +108,9 @@ pub struct SweepArgs {
     /// Base name of the files written (default: map_METHOD_X_Y).
     #[arg(long)]
     pub name: Option<String>,
+    /// Title of the map's PNG (default: "METHOD: X against Y"); the fixed parameters follow it.
+    #[arg(long)]
+    pub title: Option<String>,
     /// No progress bar.
     #[arg(long)]
     pub quiet: bool,
@@ -241,12 +244,14 @@ pub fn run(a: &SweepArgs, given: &Given) -> Result<(), String> {
             grid.y.param.name()
         )
     });
-    let title = format!(
-        "{}: {} against {}",
-        base.method.name(),
-        grid.x.param.label(),
-        grid.y.param.label()
-    );
+    let title = a.title.clone().unwrap_or_else(|| {
+        format!(
+            "{}: {} against {}",
+            base.method.name(),
+            grid.x.param.label(),
+            grid.y.param.label()
+        )
+    });
     let bar = CellBar::new(!a.quiet);
     let r = sweep_to_files(&a.out, &name, &title, &grid, &|done, total| {
         bar.update(done, total)

@@ -47,7 +47,7 @@ fn presets_are_reproduces_figures_byte_for_byte() {
             "{name}.png differs from reproduce's"
         );
     }
-    every_regenerate_line_of_the_report_regenerates_its_csv(&repro, &d);
+    every_regenerate_line_of_the_report_regenerates_its_csv_and_png(&repro, &d);
     for p in device_sim::presets::all() {
         if p.name.starts_with("fig") {
             continue;
@@ -69,9 +69,9 @@ fn presets_are_reproduces_figures_byte_for_byte() {
 }
 
 /// Each `*Regenerate:*` line of REPORT.md under a figure of `wtdr scene` or `wtdr sweep` is a
-/// command that writes that figure's CSV as `wtdr reproduce` wrote it, byte for byte (run as
-/// written, in a folder of its own).
-fn every_regenerate_line_of_the_report_regenerates_its_csv(repro: &Path, d: &Path) {
+/// command that writes that figure's CSV and PNG as `wtdr reproduce` wrote them, byte for byte
+/// (run as written, in a folder of its own).
+fn every_regenerate_line_of_the_report_regenerates_its_csv_and_png(repro: &Path, d: &Path) {
     let report = std::fs::read_to_string(repro.join("REPORT.md")).unwrap();
     let run_dir = d.join("regenerate");
     std::fs::create_dir_all(&run_dir).unwrap();
@@ -101,11 +101,14 @@ fn every_regenerate_line_of_the_report_regenerates_its_csv(repro: &Path, d: &Pat
             .output()
             .unwrap();
         assert!(out.status.success(), "{cmd}: {}", stderr(&out));
-        let name = csv.file_name().unwrap().to_str().unwrap().to_string();
-        assert!(
-            read(&csv) == read(&repro.join(&name)),
-            "{cmd}: {name} differs"
-        );
+        // The CSV and the PNG beside it, as `reproduce` wrote them (the map's title included).
+        for file in [csv.clone(), csv.with_extension("png")] {
+            let name = file.file_name().unwrap().to_str().unwrap().to_string();
+            assert!(
+                read(&file) == read(&repro.join(&name)),
+                "{cmd}: {name} differs"
+            );
+        }
         checked += 1;
     }
     // Figs. 5, 9a, 9b, 12, 14 and every stability map of the run.

@@ -17,7 +17,21 @@ pub fn wtdr(args: &[&str]) -> Output {
 
 /// The words of a command line (for arguments without spaces).
 pub fn words(line: &str) -> Vec<&str> {
-    line.split_whitespace().collect()
+    // As a shell splits them: at white space, except inside single quotes (which go).
+    let mut out = Vec::new();
+    let mut rest = line.trim_start();
+    while !rest.is_empty() {
+        let (word, after) = match rest.strip_prefix('\'') {
+            Some(quoted) => {
+                let end = quoted.find('\'').expect("a closing single quote");
+                (&quoted[..end], &quoted[end + 1..])
+            }
+            None => rest.split_at(rest.find(char::is_whitespace).unwrap_or(rest.len())),
+        };
+        out.push(word);
+        rest = after.trim_start();
+    }
+    out
 }
 
 /// The words of `line`, then `path` (which may hold spaces).

@@ -35,6 +35,7 @@ use wtdr_core::velocity::Estimator;
 use wtdr_core::{non_negative, positive, Error, Param};
 
 use crate::brake_plant::{karnopp, BrakeHardware, BrakeTorque};
+use crate::grid_fixed::{FixedParam, FixedValue};
 use crate::scene::{record, Retune, Scene};
 use crate::snapshot::{BrakeState, Snapshot, WallFollowSnapshot};
 use crate::sweep::{self, CellUpdate, Cells, SweepJob, Swept};
@@ -1120,6 +1121,117 @@ pub fn chatter_grid(base: &WallFollowParams) -> Vec<(usize, usize, WallFollowPar
     out
 }
 
+impl WallFollowParams {
+    /// The parameters every cell of the chatter map ([`chatter_grid`]) shares: all but its two
+    /// axes, brake lag and press force, in the order a title lists them, so that the map's JSON
+    /// and title record how it was made. Both methods run at every cell.
+    pub fn chatter_map_fixed(&self) -> Vec<FixedParam> {
+        let num = |key, symbol, value: f64, unit, in_title| FixedParam {
+            key,
+            symbol,
+            value: FixedValue::Number(value),
+            unit,
+            in_title,
+        };
+        let text = |key, symbol, value: &'static str, in_title| FixedParam {
+            key,
+            symbol,
+            value: FixedValue::Text(value),
+            unit: "",
+            in_title,
+        };
+        let mut out = vec![
+            text("method", "method", "conventional and wtdr", false),
+            num("stiffness", "k", self.stiffness, "N/m", true),
+            num("period", "T", self.period, "s", true),
+            num("wave_impedance", "b", self.wave_impedance, "N·s/m", true),
+            num(
+                "wall_damping",
+                "B",
+                self.wall_damping,
+                "N·s/m",
+                self.wall_damping != 0.0,
+            ),
+            text("estimator", "velocity", self.estimator.name(), true),
+        ];
+        if let Estimator::Filtered { cutoff_hz } = self.estimator {
+            out.push(num(
+                "cutoff",
+                "f_c",
+                crate::table::f32_decimal(cutoff_hz),
+                "Hz",
+                true,
+            ));
+        }
+        out.extend([
+            num("hand_speed", "v_x", self.hand_speed, "m/s", true),
+            num("grip_stiffness", "k_h", self.grip_stiffness, "N/m", false),
+            num("grip_damping", "b_h", self.grip_damping, "N·s/m", false),
+            num("approach_speed", "v_a", self.approach_speed, "m/s", false),
+            num("wall_y", "y_w", self.wall_y, "m", false),
+            num("start_x", "x_0", self.start[0], "m", false),
+            num("start_y", "y_0", self.start[1], "m", false),
+            num("release_time", "t_r", self.release_time, "s", false),
+            num("link_mass_1", "m_1", self.link_mass[0], "kg", false),
+            num("link_mass_2", "m_2", self.link_mass[1], "kg", false),
+            num("handle_mass", "m_h", self.handle_mass, "kg", false),
+            num("rotor_inertia", "J_r", self.rotor_inertia, "kg·m^2", false),
+            num(
+                "joint_damping",
+                "b_j",
+                self.joint_damping,
+                "N·m·s/rad",
+                false,
+            ),
+            num("k1", "k1", self.k1, "", false),
+            num("k2", "k2", self.k2, "", false),
+            num(
+                "brake_max_torque",
+                "τ_max",
+                self.brake_max_torque,
+                "N·m",
+                false,
+            ),
+            num("torque_per_amp", "k_τ", self.torque_per_amp, "N·m/A", false),
+            num("residual_torque", "τ_r", self.residual_torque, "N·m", false),
+            num("stick_band", "ω_s", self.stick_band, "rad/s", false),
+            num(
+                "counts_per_rev",
+                "counts/rev",
+                self.counts_per_rev,
+                "",
+                false,
+            ),
+            text(
+                "hand_sensor",
+                "hand sensor",
+                if self.hand_sensor { "yes" } else { "no" },
+                false,
+            ),
+            text(
+                "shaft_estimator",
+                "shaft velocity",
+                self.shaft_estimator.name(),
+                false,
+            ),
+            num("dead_band", "ω_d", self.dead_band, "rad/s", false),
+            text(
+                "anchor",
+                "anchor",
+                match self.anchor {
+                    Anchor::None => "none",
+                    Anchor::FreeSpace => "free-space",
+                    Anchor::Released => "released",
+                },
+                false,
+            ),
+            num("substeps", "substeps", self.substeps as f64, "", false),
+            num("duration", "run", self.duration, "s", true),
+        ]);
+        out
+    }
+}
+
 /// The wall-following sweeps: points of the scene, each run with both methods into a
 /// [`SweepPoint`]. The robustness sweep ([`sweep_grid`]) and the chatter map ([`chatter_grid`])
 /// are two sets of points of this one loop.
@@ -1213,6 +1325,38 @@ pub fn robustness_sweep(base: &WallFollowParams) -> Result<Vec<SweepPoint>, Erro
 #[cfg(test)]
 mod tests {
     use super::*;
+
+    #[test]
+    fn the_chatter_map_records_every_parameter_but_its_axes() {
+        // The map's axes are brake lag and press force (chatter_grid sets only those two);
+        // everything else a cell runs with is in the record, each key once.
+        let p = WallFollowParams::default();
+        let fixed = p.chatter_map_fixed();
+        let keys: Vec<&str> = fixed.iter().map(|f| f.key).collect();
+        for axis in ["brake_lag", "press_force"] {
+            assert!(!keys.contains(&axis), "{axis} is an axis of the map");
+        }
+        let mut unique = keys.clone();
+        unique.sort_unstable();
+        unique.dedup();
+        assert_eq!(unique.len(), keys.len(), "{keys:?}");
+        let number = |key: &str| fixed.iter().find(|f| f.key == key).map(|f| f.value);
+        assert_eq!(number("stiffness"), Some(FixedValue::Number(p.stiffness)));
+        assert_eq!(number("duration"), Some(FixedValue::Number(p.duration)));
+        assert_eq!(
+            number("handle_mass"),
+            Some(FixedValue::Number(p.handle_mass))
+        );
+        // Every cell of the map differs from the base in the two axes only.
+        for (_, _, cell) in chatter_grid(&p) {
+            let back = WallFollowParams {
+                brake_lag: p.brake_lag,
+                press_force: p.press_force,
+                ..cell
+            };
+            assert_eq!(back, p);
+        }
+    }
 
     fn run_ok(p: &WallFollowParams) -> (Table, ContactMetrics) {
         let c = run(p).unwrap();

@@ -306,7 +306,10 @@ fn heat_maps_keep_their_cells_inside_and_label_the_colour_bar() {
         .map(|i| (0..np).map(|j| (i + j) as f64).collect())
         .collect();
     wtdr[1][1] = f64::NAN;
-    for map in chatter_heat_maps(&conv, &wtdr) {
+    let fixed = maps::fixed_title(
+        &device_sim::wall_follow::WallFollowParams::default().chatter_map_fixed(),
+    );
+    for map in chatter_heat_maps(&conv, &wtdr, &fixed) {
         let chart = grid_layout(&map).unwrap();
         check_grid(&chart);
         // No contour at integer differences, no overlays: no legend box at all.

@@ -24,6 +24,7 @@ use device_sim::{Column, Table, TableError};
 use crate::chart::{self, Axis, HeatMap, Panel, Series, Stroke};
 use crate::error::{chart_error, model_error, write_error, Error};
 use crate::markdown::{Report, Verdict};
+use crate::reproduce::one_dof::maps::{fixed_json, fixed_title};
 use crate::summary::{num, write_atomic};
 use device_sim::wall_follow::{
     chatter_coordinates, contact_damping, metrics, normal_passivity, run, ContactMetrics,
@@ -315,7 +316,8 @@ fn write_table(path: &Path, table: Result<Table, TableError>) -> Result<(), Erro
 /// The chatter maps over brake lag × press force (`z[i][j]` at `MAP_LAGS[i]`, `MAP_PRESS[j]`,
 /// NaN where a cell has no data): the conventional interface's contact switches against the
 /// chatter threshold, and WTDR's minus the conventional one's, each cell labelled with its count.
-pub fn chatter_heat_maps(conv_tr: &[Vec<f64>], wtdr_tr: &[Vec<f64>]) -> [HeatMap; 2] {
+/// `fixed` (e.g. [`fixed_title`] of [`WallFollowParams::chatter_map_fixed`]) ends each title.
+pub fn chatter_heat_maps(conv_tr: &[Vec<f64>], wtdr_tr: &[Vec<f64>], fixed: &str) -> [HeatMap; 2] {
     let axes = || {
         (
             Axis {
@@ -333,7 +335,7 @@ pub fn chatter_heat_maps(conv_tr: &[Vec<f64>], wtdr_tr: &[Vec<f64>]) -> [HeatMap
     let (x, y) = axes();
     let threshold = CHATTER_TRANSITIONS as f64 - 0.5;
     let conv = HeatMap {
-        title: "Conventional: contact switches (red: chatter, black: the chatter threshold)".into(),
+        title: format!("Conventional contact switches (red: chatter; black: threshold), {fixed}"),
         x,
         y,
         z: conv_tr
@@ -353,7 +355,7 @@ pub fn chatter_heat_maps(conv_tr: &[Vec<f64>], wtdr_tr: &[Vec<f64>]) -> [HeatMap
         .collect();
     let (x, y) = axes();
     let diff_map = HeatMap {
-        title: "WTDR minus conventional contact switches (blue: WTDR fewer)".into(),
+        title: format!("WTDR minus conventional contact switches (blue: WTDR fewer), {fixed}"),
         x,
         y,
         z: diff.clone(),
@@ -601,7 +603,8 @@ pub fn reproduce(out: &Path, report: &mut Report) -> Result<Map<String, Value>, 
             ("wtdr_transitions", cell(&|i, j| wtdr_tr[i][j])),
         ]),
     )?;
-    let [conv_map, diff_map] = chatter_heat_maps(&conv_tr, &wtdr_tr);
+    let fixed = base.chatter_map_fixed();
+    let [conv_map, diff_map] = chatter_heat_maps(&conv_tr, &wtdr_tr, &fixed_title(&fixed));
     for (name, map) in [
         ("wall_follow_chatter_conv.png", &conv_map),
         ("wall_follow_chatter_diff.png", &diff_map),
@@ -614,6 +617,7 @@ pub fn reproduce(out: &Path, report: &mut Report) -> Result<Map<String, Value>, 
         "brake_lags": MAP_LAGS.to_vec(), "press_forces": MAP_PRESS.to_vec(),
         "conventional_transitions": conv_tr, "wtdr_transitions": wtdr_tr,
         "cells": cells.len(),
+        "fixed": fixed_json(&fixed),
         "conventional_chatters": map_count(&|p| p.conventional_chatters()),
         "wtdr_chatters": map_count(&|p| !p.wtdr_follows()),
         "paper_holds": map_count(&|p| p.paper_holds()),

@@ -6,7 +6,7 @@ use crate::chart::{self, Axis, Overlay, StabilityMap};
 use crate::error::{chart_error, model_error, write_error, Error};
 use crate::reproduce::{create_out_dir, Counter, Progress};
 use crate::summary::{num, write_summary};
-use device_sim::grid_fixed::FixedValue;
+use device_sim::grid_fixed::{FixedParam, FixedValue};
 use device_sim::stability::{Grid, GridAxis, SweepParam, SweepResult};
 use device_sim::table::Column;
 use device_sim::wall1d::{Wall1dMethod, Wall1dParams};
@@ -142,8 +142,9 @@ pub fn map_overlays(r: &SweepResult, band: &RatioBand) -> Vec<Overlay> {
 }
 
 /// The `wtdr sweep` command line that runs `grid` (a grid of [`default_maps`], whose base is the
-/// CLI's default scene for its method) and writes `NAME.csv` and `NAME.png` into `maps/`.
-pub fn sweep_command(name: &str, grid: &Grid) -> String {
+/// CLI's default scene for its method) and writes `NAME.csv` and `NAME.png`, titled `title`,
+/// into `maps/`. `title` is single-quoted for a shell, so it holds no single quote.
+pub fn sweep_command(name: &str, title: &str, grid: &Grid) -> String {
     let axis = |flag: &str, a: &GridAxis| {
         format!(
             "--{flag} {} --{flag}-range {},{} --{flag}-scale {} --n{flag} {}",
@@ -155,7 +156,7 @@ pub fn sweep_command(name: &str, grid: &Grid) -> String {
         )
     };
     format!(
-        "wtdr sweep --method {} {} {} --duration {} --name {name} --out maps",
+        "wtdr sweep --method {} {} {} --duration {} --name {name} --title '{title}' --out maps",
         grid.base.method.name(),
         axis("x", &grid.x),
         axis("y", &grid.y),
@@ -163,11 +164,11 @@ pub fn sweep_command(name: &str, grid: &Grid) -> String {
     )
 }
 
-/// The fixed parameters of `grid` (all but its axes) as a JSON object, key to value.
-pub fn fixed_json(grid: &Grid) -> serde_json::Value {
-    let map = grid
-        .fixed()
-        .into_iter()
+/// A map's fixed parameters (e.g. [`Grid::fixed`]: all but its axes) as a JSON object, key to
+/// value.
+pub fn fixed_json(fixed: &[FixedParam]) -> serde_json::Value {
+    let map = fixed
+        .iter()
         .map(|f| {
             let v = match f.value {
                 FixedValue::Number(x) => num(x),
@@ -179,12 +180,11 @@ pub fn fixed_json(grid: &Grid) -> serde_json::Value {
     serde_json::Value::Object(map)
 }
 
-/// The fixed parameters of `grid` that a map's title shows, e.g.
+/// The fixed parameters a map's title shows (those marked `in_title`), e.g.
 /// `m_d = 1 kg, k = 10 kN/m, T = 1 ms, b = 35 N·s/m, tustin velocity, f_h = 3 N, 3 s runs`.
-pub fn fixed_title(grid: &Grid) -> String {
-    let parts: Vec<String> = grid
-        .fixed()
-        .into_iter()
+pub fn fixed_title(fixed: &[FixedParam]) -> String {
+    let parts: Vec<String> = fixed
+        .iter()
         .filter(|f| f.in_title)
         .map(|f| match (f.key, f.value) {
             ("duration", FixedValue::Number(x)) => format!("{} s runs", chart::short(x)),
@@ -225,7 +225,7 @@ pub fn stability_chart(title: &str, r: &SweepResult, band: &RatioBand) -> Stabil
         log: a.log,
     };
     StabilityMap {
-        title: format!("{title} ({})", fixed_title(&r.grid)),
+        title: format!("{title} ({})", fixed_title(&r.grid.fixed())),
         x: axis(&r.grid.x),
         y: axis(&r.grid.y),
         cells: r
@@ -295,7 +295,7 @@ pub fn sweep_to_files(
         "x": {"param": grid.x.param.name(), "lo": grid.x.lo, "hi": grid.x.hi, "n": grid.x.n, "log": grid.x.log},
         "y": {"param": grid.y.param.name(), "lo": grid.y.lo, "hi": grid.y.hi, "n": grid.y.n, "log": grid.y.log},
         "duration": grid.duration,
-        "fixed": fixed_json(grid),
+        "fixed": fixed_json(&grid.fixed()),
         "cells": grid.len(),
         "sim_stable": r.sim_stable(),
         "with_spectral_radius": r.with_radius(),

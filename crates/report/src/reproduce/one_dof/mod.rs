@@ -395,7 +395,7 @@ pub fn reproduce(opts: &Options, progress: Progress<'_>) -> Result<(Value, Repor
         csv(&sweep_table(&r), &format!("{name}.csv"))?;
         map_figures.push_str(&format!(
             "![]({name}.png)\n\n{}\n\n",
-            super::regenerate(&maps::sweep_command(name, grid))
+            super::regenerate(&maps::sweep_command(name, title, grid))
         ));
         draw_map(&file(&format!("{name}.png")), title, &r, &ratio_band)?;
         let bvs = r.band_split(ratio_band.0, ratio_band.1);
@@ -408,7 +408,7 @@ pub fn reproduce(opts: &Options, progress: Progress<'_>) -> Result<(Value, Repor
             json!({
                 "method": grid.base.method.name(),
                 "x": grid.x.param.name(), "y": grid.y.param.name(),
-                "fixed": maps::fixed_json(grid),
+                "fixed": maps::fixed_json(&grid.fixed()),
                 "cells": grid.len(),
                 "sim_stable": r.sim_stable(),
                 "with_spectral_radius": r.with_radius(),
