@@ -25,6 +25,7 @@ macro_rules! log_error {
 }
 
 mod board;
+mod mem;
 #[cfg(feature = "mcu-cost")]
 mod cost;
 #[cfg(feature = "mcu-cost")]
