@@ -195,7 +195,6 @@ impl<C: Controller> Device<C> {
             }),
             Request::SetParams(p) => match C::configure(&p) {
                 Ok(ctrl) => {
-                    self.state = ctrl.new_state();
                     self.ctrl = ctrl;
                     self.restart(now_ms);
                     Response::Ack
@@ -232,7 +231,6 @@ impl<C: Controller> Device<C> {
                 }
             }
             Request::Reset => {
-                self.state = self.ctrl.new_state();
                 self.restart(now_ms);
                 Response::Ack
             }
@@ -283,8 +281,10 @@ impl<C: Controller> Device<C> {
     }
 
     /// Leaves the safe state with a fresh controller state; arms the watchdog and starts its
-    /// period now.
+    /// period now. Out of line: `SetParams` and `Reset` share it (the firmware's flash).
+    #[inline(never)]
     fn restart(&mut self, now_ms: u32) {
+        self.state = self.ctrl.new_state();
         self.fault = None;
         self.fault_ms = 0;
         self.report_pending = false;

@@ -12,9 +12,8 @@
 //! The types of the controller's API are re-exported here from the modules that define them
 //! ([`crate::sample`], [`crate::params`], [`crate::renderer`]).
 
-use crate::error::{finite, positive, Error, Param};
+use crate::error::{check_in_order, Bound, Error, Param};
 use crate::renderer::{Renderer, RendererState};
-use crate::sample::counts_exact_in_f32;
 use crate::sum::CompensatedSum;
 use crate::tdpa::TdpaState;
 use crate::two_link::{TwoLinkConfig, TwoLinkState, TwoLinkTelemetry};
@@ -58,17 +57,30 @@ pub struct State {
 impl Config {
     /// Validates every parameter for `method`; the error names the first one at fault.
     pub fn new(method: Method, p: &Params) -> Result<Self, Error> {
-        positive(p.force_limit, Param::ForceLimit)?;
-        finite(p.delay, Param::Delay)?;
+        check_in_order(
+            &[p.force_limit, p.delay],
+            &[
+                (Param::ForceLimit, Bound::Positive),
+                (Param::Delay, Bound::Finite),
+            ],
+        )?;
         let shared = p.renderer_params();
         let renderer = Renderer::new(method, &shared)?;
         let device = match &p.device {
             Device::OneDof(d) => {
-                let cpm = positive(d.counts_per_metre, Param::CountsPerMetre)?;
-                positive(d.position_limit, Param::PositionLimit)?;
-                if !counts_exact_in_f32(d.position_limit, cpm) {
-                    return Err(Error::OutOfRange(Param::PositionLimit));
-                }
+                check_in_order(
+                    &[
+                        d.counts_per_metre,
+                        d.position_limit,
+                        d.position_limit * d.counts_per_metre,
+                    ],
+                    &[
+                        (Param::CountsPerMetre, Bound::Positive),
+                        (Param::PositionLimit, Bound::Positive),
+                        (Param::PositionLimit, Bound::ExactCounts),
+                    ],
+                )?;
+                let cpm = d.counts_per_metre;
                 DeviceConfig::OneDof {
                     metres_per_count: 1.0 / cpm,
                     position_limit: d.position_limit,

@@ -234,6 +234,52 @@ pub fn finite<R: crate::Real>(x: R, p: Param) -> Result<R, Error> {
     }
 }
 
+/// The bound a value must keep, for [`check_in_order`]; the error it gives names the
+/// parameter of its table entry.
+#[derive(Clone, Copy, Debug, PartialEq, Eq)]
+pub(crate) enum Bound {
+    /// Finite and > 0 ([`positive`]).
+    Positive,
+    /// Finite and >= 0 ([`non_negative`]).
+    NonNegative,
+    /// Finite ([`finite`]).
+    Finite,
+    /// Below 1, else [`Error::OutOfRange`].
+    BelowOne,
+    /// At most 10^-3 (a unit vector's `| |n| - 1 |`), else [`Error::OutOfRange`].
+    UnitLength,
+    /// A limit times counts per unit: every reading within the limit is exact in an `f32`
+    /// ([`crate::sample::MAX_EXACT_COUNTS`]), else [`Error::OutOfRange`].
+    ExactCounts,
+}
+
+/// Checks `values[i]` against `bounds[i]`, in order: the first out of its bound names its
+/// parameter, as the same sequence of [`positive`], [`non_negative`], [`finite`] and range
+/// checks would. One loop over a constant table instead of a check written out per parameter
+/// (the firmware's flash).
+#[inline(never)]
+pub(crate) fn check_in_order(values: &[f32], bounds: &[(Param, Bound)]) -> Result<(), Error> {
+    for (&x, &(p, bound)) in values.iter().zip(bounds) {
+        let finite_bound = matches!(bound, Bound::Positive | Bound::NonNegative | Bound::Finite);
+        let error = if finite_bound && !x.is_finite() {
+            Error::NonFinite(p)
+        } else if bound == Bound::Positive && x <= 0.0 {
+            Error::NonPositive(p)
+        } else if bound == Bound::NonNegative && x < 0.0 {
+            Error::Negative(p)
+        } else if (bound == Bound::BelowOne && x >= 1.0)
+            || (bound == Bound::UnitLength && x > 1e-3)
+            || (bound == Bound::ExactCounts && !(x <= crate::sample::MAX_EXACT_COUNTS))
+        {
+            Error::OutOfRange(p)
+        } else {
+            continue;
+        };
+        return Err(error);
+    }
+    Ok(())
+}
+
 #[cfg(test)]
 mod tests {
     use super::*;

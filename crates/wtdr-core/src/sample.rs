@@ -115,9 +115,6 @@ impl Telemetry {
     }
 }
 
-/// Whether every encoder reading within `±limit` (in units of `1/counts_per_unit`) is held
-/// exactly by an `f32`: beyond 2^24 counts it no longer is, and two readings would map to one
-/// position.
-pub(crate) fn counts_exact_in_f32(limit: f32, counts_per_unit: f32) -> bool {
-    limit * counts_per_unit <= 16_777_216.0
-}
+/// Counts up to which every encoder reading is held exactly by an `f32`, 2^24: beyond it two
+/// readings would map to one position. A device's `limit · counts_per_unit` must not exceed it.
+pub(crate) const MAX_EXACT_COUNTS: f32 = 16_777_216.0;

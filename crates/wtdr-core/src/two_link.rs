@@ -22,10 +22,10 @@ use glam::Vec2;
 use crate::brake::{
     approximate, force_per_brake_torque, reference_forces, BrakeDrive, Mode, StickSlip,
 };
-use crate::error::{finite, non_negative, positive, Error, Param};
+use crate::error::{check_in_order, Bound, Error, Param};
 use crate::kinematics::{CoupledTendon, TwoLink};
 use crate::renderer::{Method, Renderer, RendererParams, RendererState};
-use crate::sample::{counts_exact_in_f32, Command, Status, Telemetry};
+use crate::sample::{Command, Status, Telemetry};
 use crate::sum::CompensatedSum;
 use crate::velocity::{Estimator, EstimatorState, VelocityFilter};
 
@@ -165,39 +165,56 @@ impl TwoLinkState {
     }
 }
 
-fn vec_finite(v: Vec2, p: Param) -> Result<Vec2, Error> {
-    finite(v.x, p)?;
-    finite(v.y, p)?;
-    Ok(v)
-}
-
 impl TwoLinkConfig {
     /// Validates the two-link parameters; `shared` are the renderer's (validated by
     /// [`Renderer::new`]), of which the device reads the period, the force limit and the wall
     /// position.
     pub fn new(shared: &RendererParams, p: &TwoLinkParams) -> Result<Self, Error> {
-        let cpr = positive(p.counts_per_radian, Param::CountsPerRadian)?;
-        positive(p.shaft_angle_limit, Param::ShaftAngleLimit)?;
-        if !counts_exact_in_f32(p.shaft_angle_limit, cpr) {
-            return Err(Error::OutOfRange(Param::ShaftAngleLimit));
-        }
-        positive(p.arm.l1, Param::LinkLength1)?;
-        positive(p.arm.l2, Param::LinkLength2)?;
-        positive(p.tendon.k1, Param::ReductionRatio1)?;
-        positive(p.tendon.k2, Param::ReductionRatio2)?;
-        vec_finite(p.home, Param::HomePose)?;
-        let n = vec_finite(p.wall_normal, Param::WallNormal)?;
-        if libm::fabsf(crate::Real::sqrt(n.length_squared()) - 1.0) > 1e-3 {
-            return Err(Error::OutOfRange(Param::WallNormal));
-        }
-        positive(p.brake.max_torque, Param::BrakeTorqueLimit)?;
-        positive(p.brake.torque_per_amp, Param::BrakeTorquePerAmp)?;
-        non_negative(p.stick_slip.dead_band, Param::StickDeadBand)?;
-        non_negative(p.stick_slip.hand_threshold, Param::StickHandThreshold)?;
-        let s = positive(p.min_sin_elbow, Param::MinElbowSine)?;
-        if s >= 1.0 {
-            return Err(Error::OutOfRange(Param::MinElbowSine));
-        }
+        use Bound::{BelowOne, ExactCounts, Finite, NonNegative, Positive, UnitLength};
+        let n = p.wall_normal;
+        check_in_order(
+            &[
+                p.counts_per_radian,
+                p.shaft_angle_limit,
+                p.shaft_angle_limit * p.counts_per_radian,
+                p.arm.l1,
+                p.arm.l2,
+                p.tendon.k1,
+                p.tendon.k2,
+                p.home.x,
+                p.home.y,
+                n.x,
+                n.y,
+                libm::fabsf(crate::Real::sqrt(n.length_squared()) - 1.0),
+                p.brake.max_torque,
+                p.brake.torque_per_amp,
+                p.stick_slip.dead_band,
+                p.stick_slip.hand_threshold,
+                p.min_sin_elbow,
+                p.min_sin_elbow,
+            ],
+            &[
+                (Param::CountsPerRadian, Positive),
+                (Param::ShaftAngleLimit, Positive),
+                (Param::ShaftAngleLimit, ExactCounts),
+                (Param::LinkLength1, Positive),
+                (Param::LinkLength2, Positive),
+                (Param::ReductionRatio1, Positive),
+                (Param::ReductionRatio2, Positive),
+                (Param::HomePose, Finite),
+                (Param::HomePose, Finite),
+                (Param::WallNormal, Finite),
+                (Param::WallNormal, Finite),
+                (Param::WallNormal, UnitLength),
+                (Param::BrakeTorqueLimit, Positive),
+                (Param::BrakeTorquePerAmp, Positive),
+                (Param::StickDeadBand, NonNegative),
+                (Param::StickHandThreshold, NonNegative),
+                (Param::MinElbowSine, Positive),
+                (Param::MinElbowSine, BelowOne),
+            ],
+        )?;
+        let cpr = p.counts_per_radian;
         Ok(Self {
             p: *p,
             estimator: VelocityFilter::new(p.shaft_estimator, shared.period)?,
