@@ -52,10 +52,8 @@ core::arch::global_asm!(
     "    strbhs r12, [r3], #1",
     "    bhs 2b",
     "    bx lr",
+    // Sizes on the outer symbols only: the entry points inside them are aliases.
     ".size memcpy, . - memcpy",
-    ".size __aeabi_memcpy, . - __aeabi_memcpy",
-    ".size __aeabi_memcpy4, . - __aeabi_memcpy4",
-    ".size __aeabi_memcpy8, . - __aeabi_memcpy8",
     ".p2align 1",
     ".global memset",
     ".global __aeabi_memset",
@@ -109,10 +107,4 @@ core::arch::global_asm!(
     "    bhs 5b",
     "    bx lr",
     ".size memset, . - memset",
-    ".size __aeabi_memclr, . - __aeabi_memclr",
-    ".size __aeabi_memclr4, . - __aeabi_memclr4",
-    ".size __aeabi_memclr8, . - __aeabi_memclr8",
-    ".size __aeabi_memset, . - __aeabi_memset",
-    ".size __aeabi_memset4, . - __aeabi_memset4",
-    ".size __aeabi_memset8, . - __aeabi_memset8",
 );

@@ -3,7 +3,7 @@
 //!
 //! On the wire one frame is `COBS(postcard(seq, body) ++ crc32c_le) ++ [0x00]`, the CRC over
 //! the postcard bytes. The decoder buffers bytes up to the 0x00 delimiter, COBS-decodes in
-//! place, deserialises with [`postcard::take_from_bytes`], then requires the CRC of the bytes
+//! place, deserialises (`crate::de`, postcard's format), then requires the CRC of the bytes
 //! it used to follow them and nothing after it, so a frame whose CRC does not match, or which
 //! carries trailing bytes, is rejected rather than accepted by a lenient `from_bytes`.
 //!
@@ -11,7 +11,7 @@
 //! the serialiser ([`crate::ser`]) are written out here with checked slice access only, so that
 //! no panic path reaches the firmware.
 
-use crate::ser;
+use crate::{de, ser};
 use serde::{de::DeserializeOwned, Deserialize, Serialize};
 
 /// The reflected CRC-32C (Castagnoli, the iSCSI polynomial) polynomial: Hamming distance 6 up
@@ -194,10 +194,9 @@ pub fn cobs_decode_in_place(buf: &mut [u8]) -> Option<usize> {
 pub fn decode_in_place<T: DeserializeOwned>(data: &mut [u8]) -> Result<T, DecodeError> {
     let n = cobs_decode_in_place(data).ok_or(DecodeError::Cobs)?;
     let payload = data.get(..n).ok_or(DecodeError::Cobs)?;
-    let (value, rest) =
-        postcard::take_from_bytes::<T>(payload).map_err(|_| DecodeError::Payload)?;
-    let body = payload
-        .get(..payload.len() - rest.len())
+    let (value, used) = de::from_bytes::<T>(payload).map_err(|_| DecodeError::Payload)?;
+    let (body, rest) = payload
+        .split_at_checked(used)
         .ok_or(DecodeError::Payload)?;
     // Fewer than four bytes left: the message ran into where its CRC should be.
     let (crc, trailing) = rest.split_first_chunk::<4>().ok_or(DecodeError::Payload)?;

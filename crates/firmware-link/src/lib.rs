@@ -5,6 +5,7 @@
 #![cfg_attr(not(feature = "host"), no_std)]
 
 pub mod convert;
+mod de;
 pub mod device;
 pub mod frame;
 #[cfg(feature = "host")]
