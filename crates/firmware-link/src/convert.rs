@@ -77,9 +77,10 @@ macro_rules! mirror_struct {
     (@field $e:expr, $via:path) => { $via($e) };
 }
 
-/// An array converted element by element.
-fn each<T: Into<U>, U, const N: usize>(a: [T; N]) -> [U; N] {
-    a.map(Into::into)
+/// A pair converted element by element (written out: `array::map` is a loop through an
+/// out-of-line `try_map`).
+fn each<T: Into<U>, U>([a, b]: [T; 2]) -> [U; 2] {
+    [a.into(), b.into()]
 }
 
 mirror_enum!(Method <=> WireMethod { Conventional, Wtdr, Tdpa, TdpaVelocity });
@@ -215,11 +216,18 @@ pub fn validate(method: Method, p: &Params) -> Result<Config, ErrorCode> {
     Ok(config)
 }
 
+/// The core's method and parameters of a wire parameter set. Out of line: a field-by-field
+/// copy is smaller on its own than inlined into the request handler (the firmware's flash).
+#[inline(never)]
+fn core_params(p: &WireParams) -> (Method, Params) {
+    (*p).into()
+}
+
 impl Controller for Config {
     type State = State;
 
     fn configure(p: &WireParams) -> Result<Self, ErrorCode> {
-        let (method, params) = (*p).into();
+        let (method, params) = core_params(p);
         validate(method, &params)
     }
 

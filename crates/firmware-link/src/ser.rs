@@ -67,7 +67,9 @@ impl Writer<'_> {
     /// Writes `b`, or notes that the buffer is full; [`to_slice`] reports it at the end. The
     /// overflow is sticky rather than an early return, so that writes cannot fail and the
     /// serialisation of a message compiles to a straight sequence of writes, with no error
-    /// branch after each field (about 0.7 KB of the firmware).
+    /// branch after each field (about 0.7 KB of the firmware). Out of line: one call per byte
+    /// written is smaller than the bounds check inlined at each field.
+    #[inline(never)]
     fn push(&mut self, b: u8) -> Result<(), SerError> {
         match self.buf.get_mut(self.len) {
             Some(slot) => {
