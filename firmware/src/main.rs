@@ -59,6 +59,10 @@ fn main() -> ! {
     run()
 }
 
+/// The board's name in [`DeviceInfo`], evaluated at compile time.
+#[cfg(not(feature = "mcu-cost"))]
+const BOARD_NAME: [u8; 16] = board_name(bsp::NAME);
+
 /// The link loop.
 #[cfg(not(feature = "mcu-cost"))]
 fn run() -> ! {
@@ -68,7 +72,7 @@ fn run() -> ! {
     let info = DeviceInfo {
         protocol: PROTOCOL_VERSION,
         firmware: [0, 2, 0],
-        board: board_name(bsp::NAME),
+        board: BOARD_NAME,
         watchdog_ms: DEFAULT_WATCHDOG_MS,
         delay_capacity: MAX_DELAY_SAMPLES as u32,
     };

@@ -203,7 +203,9 @@ impl fmt::Display for Error {
 
 impl core::error::Error for Error {}
 
-/// `x` must be finite and > 0.
+/// `x` must be finite and > 0. Out of line: the parameter checks call it a dozen times (the
+/// firmware's flash).
+#[inline(never)]
 pub fn positive<R: crate::Real>(x: R, p: Param) -> Result<R, Error> {
     if !x.is_finite() {
         Err(Error::NonFinite(p))

@@ -134,9 +134,11 @@ fn clocks(rcc: &pac::RCC, flash: &pac::FLASH) -> u32 {
         return PLL_HZ;
     }
     rcc.pllcfgr.write(|w| unsafe {
-        // SAFETY: M 16, N 336, Q 7 are in their ranges (RM0090 7.3.2): VCO 336 MHz.
+        // SAFETY: M 16, N 336, Q 7 are in their ranges (RM0090 7.3.2): VCO 336 MHz, P 2: 168 MHz.
         w.pllsrc()
             .hsi()
+            .pllp()
+            .div2()
             .pllm()
             .bits(16)
             .plln()
@@ -144,7 +146,6 @@ fn clocks(rcc: &pac::RCC, flash: &pac::FLASH) -> u32 {
             .pllq()
             .bits(7)
     });
-    rcc.pllcfgr.modify(|_, w| w.pllp().div2());
     rcc.cr.modify(|_, w| w.pllon().on());
     if !wait_for(|| rcc.cr.read().pllrdy().bit_is_set()) {
         rcc.cr.modify(|_, w| w.pllon().off());
