@@ -13,11 +13,11 @@ cd "$ROOT/firmware"
 # for it in firmware/target. A CARGO_TARGET_DIR set for the workspace must not move it.
 fw_cargo() { env -u CARGO_TARGET_DIR cargo "$@"; }
 
-# Flash budget of each board's release image, bytes (.vector_table + .text + .rodata + .data).
-# Budget: less than 1 KiB above what each takes. The goal is 16 KiB, which the image does not meet yet
-# (firmware/README.md, "Size", says where each KiB goes and what is left).
-FLASH_LIMIT_MPS2=19456
-FLASH_LIMIT_STM32F4=19712
+# Flash budget of each board's release image, bytes (.vector_table + .text + .rodata + .data):
+# 16 KiB, the goal, for the STM32F405 (which takes 16 380 B), a little above the 16 008 B the
+# mps2-an386 image takes (firmware/README.md, "Size", says where the bytes go).
+FLASH_LIMIT_MPS2=16128
+FLASH_LIMIT_STM32F4=16384
 
 rustup target add thumbv7em-none-eabihf
 rustup component add llvm-tools rustfmt clippy

@@ -8,7 +8,7 @@ function group(n) {
   if (n ~ /frame::(encode|decode|crc32c|cobs)|firmware_link::(ser|de)::|serde|postcard/) return "frames: postcard/COBS/CRC, (de)serialisers"
   if (n ~ /trig::|soft64/) return "sin/cos: libm's kernels, their f64 in soft64"
   if (n ~ /Device\$LT\$C\$GT\$::sample|Renderer\$LT\$R\$GT\$::render|velocity::VelocityFilter\$LT\$R\$GT\$::step|wall::|wave::DelayLine\$LT\$R\$C\$_\$GT\$::(push|set)|two_link::|brake::|kinematics::|tdpa::/) return "control step (both devices)"
-  if (n ~ /Config::new|check_in_order|VelocityFilter\$LT\$R\$GT\$::new|filter_pole|num::sqrtf|new_state|new_saturating|DelayLine.*clear|reset/) return "parameter validation and set-up"
+  if (n ~ /Config::new|check_in_order|error::positive|VelocityFilter\$LT\$R\$GT\$::new|filter_pole|num::sqrtf|new_state|new_saturating|DelayLine.*clear|reset/) return "parameter validation and set-up"
   if (n ~ /Device\$LT\$C\$GT\$::|firmware_link/) return "request handler, watchdog, safe state"
   if (n ~ /wtdr_firmware|Reset|Handler|HardFault|SysTick|USART1|__INTERRUPTS|__EXCEPTIONS|__RESET_VECTOR|main$|NonMaskableInt|DefaultPreInit/) return "board, main loop, vectors, fault path"
   if (n ~ /^(__aeabi_mem|compiler_builtins::mem|memcpy|memset|memclr)/) return "memcpy/memset (struct moves)"

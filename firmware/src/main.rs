@@ -25,9 +25,9 @@ macro_rules! log_error {
 }
 
 mod board;
-mod mem;
 #[cfg(feature = "mcu-cost")]
 mod cost;
+mod mem;
 #[cfg(feature = "mcu-cost")]
 #[rustfmt::skip]
 mod cost_samples;

@@ -1,6 +1,6 @@
 //! A serde deserializer that reads the postcard wire format (postcard specification 1.0), the
 //! counterpart of [`crate::ser`]: it accepts exactly what `postcard::take_from_bytes` accepts
-//! and gives the same values (`tests/frame.rs` and `tests/fuzz.rs` compare the two).
+//! and gives the same values (`tests/fuzz.rs` compares the two, on valid and corrupted input).
 //!
 //! A malformed input (end of data, an over-long varint, a `bool` or `Option` tag other than 0
 //! or 1) is recorded in a flag instead of returned as an error, and reading goes on with zeros:

@@ -195,9 +195,7 @@ pub fn decode_in_place<T: DeserializeOwned>(data: &mut [u8]) -> Result<T, Decode
     let n = cobs_decode_in_place(data).ok_or(DecodeError::Cobs)?;
     let payload = data.get(..n).ok_or(DecodeError::Cobs)?;
     let (value, used) = de::from_bytes::<T>(payload).map_err(|_| DecodeError::Payload)?;
-    let (body, rest) = payload
-        .split_at_checked(used)
-        .ok_or(DecodeError::Payload)?;
+    let (body, rest) = payload.split_at_checked(used).ok_or(DecodeError::Payload)?;
     // Fewer than four bytes left: the message ran into where its CRC should be.
     let (crc, trailing) = rest.split_first_chunk::<4>().ok_or(DecodeError::Payload)?;
     if u32::from_le_bytes(*crc) != crc32c(body) {

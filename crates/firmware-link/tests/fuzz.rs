@@ -321,3 +321,57 @@ fn a_million_random_valid_requests_leave_every_output_finite_within_limits_and_z
     assert!(faulted > 10_000, "{faulted} safe-state replies");
     assert!(refused > 10_000, "{refused} refusals");
 }
+
+/// The crate's deserializer against postcard's own: corrupted request payloads (bits flipped,
+/// bytes changed, truncated, extended), each framed with a valid CRC right after the bytes
+/// postcard takes. Where postcard decodes a frame the decoder accepts it with the very bytes,
+/// and where postcard rejects it the decoder does too, as `Payload`.
+#[test]
+fn the_decoder_accepts_and_rejects_exactly_what_postcard_does() {
+    const CASES: usize = 200_000;
+    let mut rng = Rng(0x5EED_0003);
+    let (mut accepted, mut rejected) = (0usize, 0usize);
+    for case in 0..CASES {
+        let f = Frame {
+            seq: rng.next() as u32,
+            body: request(&mut rng),
+        };
+        let mut raw = [0u8; 2 * MAX_FRAME];
+        let mut p = postcard::to_slice(&f, &mut raw).unwrap().to_vec();
+        match rng.below(4) {
+            0 => {
+                let i = rng.below(p.len() as u64) as usize;
+                p[i] ^= 1 << rng.below(8);
+            }
+            1 => {
+                let i = rng.below(p.len() as u64) as usize;
+                p[i] = rng.next() as u8;
+            }
+            2 => p.truncate(rng.below(p.len() as u64) as usize),
+            _ => p.extend((0..rng.below(8)).map(|_| rng.next() as u8)),
+        }
+        let (body, want) = match postcard::take_from_bytes::<Frame<Request>>(&p) {
+            Ok((v, rest)) => (p[..p.len() - rest.len()].to_vec(), Some(v)),
+            Err(_) => (p.clone(), None),
+        };
+        let mut payload = body.clone();
+        payload.extend(frame::crc32c(&body).to_le_bytes());
+        let mut cobs = [0u8; 3 * MAX_FRAME];
+        let n = frame::cobs_encode(&payload, &mut cobs).unwrap();
+        // Without the delimiter, as the decoder hands a frame to `decode_in_place`.
+        let got = frame::decode_in_place::<Frame<Request>>(&mut cobs[..n - 1]);
+        match (want, got) {
+            // Compared as bytes: NaN fields make `==` on the values false.
+            (Some(want), Ok(got)) => {
+                assert_eq!(encode(&got), encode(&want), "case {case}: {p:02x?}");
+                accepted += 1;
+            }
+            (None, Err(frame::DecodeError::Payload)) => rejected += 1,
+            (want, got) => panic!("case {case}: postcard {want:?}, decoder {got:?} on {p:02x?}"),
+        }
+    }
+    assert!(
+        accepted > CASES / 10 && rejected > CASES / 10,
+        "{accepted} {rejected}"
+    );
+}
