@@ -260,6 +260,8 @@ pub(crate) enum Bound {
 /// checks would. One loop over a constant table instead of a check written out per parameter
 /// (the firmware's flash).
 #[inline(never)]
+// `!(x <= max)`: a NaN product is out of range too.
+#[allow(clippy::neg_cmp_op_on_partial_ord)]
 pub(crate) fn check_in_order(values: &[f32], bounds: &[(Param, Bound)]) -> Result<(), Error> {
     for (&x, &(p, bound)) in values.iter().zip(bounds) {
         let finite_bound = matches!(bound, Bound::Positive | Bound::NonNegative | Bound::Finite);
