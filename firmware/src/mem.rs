@@ -1,0 +1,110 @@
+//! `memcpy`, `memset` and their ARM EABI entry points (`__aeabi_memcpy*`, `__aeabi_memset*`,
+//! `__aeabi_memclr*`), small: a word loop while both pointers are word-aligned, then a byte
+//! loop. The compiler calls them to move and clear the parameter, state and frame structs; none
+//! runs in the control step. `compiler_builtins` links its own only where a strong definition
+//! is missing (its are weak): 1.3 KB of unrolled and misaligned-shift loops, tuned for speed,
+//! against about 80 B here.
+//!
+//! In assembly, not Rust: the compiler may turn a copy loop written in Rust back into a call to
+//! `memcpy` itself.
+
+// Symbols with a memory contract, outside the compiler's checks.
+#![allow(unsafe_code)]
+
+// The symbols the compiler calls; each is the C or the EABI contract (RTABI section 4.3.4):
+// - `memcpy(dst, src, n) -> dst`, `__aeabi_memcpy(dst, src, n)`; `...4`/`...8` promise that
+//   `dst` and `src` are 4- or 8-byte aligned.
+// - `memset(dst, c, n) -> dst`, but `__aeabi_memset(dst, n, c)`; `__aeabi_memclr(dst, n)`.
+core::arch::global_asm!(
+    ".syntax unified",
+    ".section .text.wtdr_mem,\"ax\",%progbits",
+    ".p2align 1",
+    ".global memcpy",
+    ".global __aeabi_memcpy",
+    ".global __aeabi_memcpy4",
+    ".global __aeabi_memcpy8",
+    ".type memcpy,%function",
+    ".type __aeabi_memcpy,%function",
+    ".type __aeabi_memcpy4,%function",
+    ".type __aeabi_memcpy8,%function",
+    ".thumb_func",
+    "memcpy:",
+    ".thumb_func",
+    "__aeabi_memcpy:",
+    ".thumb_func",
+    "__aeabi_memcpy4:",
+    ".thumb_func",
+    "__aeabi_memcpy8:",
+    // r3 walks dst (r0 is the return value); words while both addresses are aligned.
+    "    mov r3, r0",
+    "    orr r12, r0, r1",
+    "    tst r12, #3",
+    "    bne 2f",
+    "1:  subs r2, #4",
+    "    itt hs",
+    "    ldrhs r12, [r1], #4",
+    "    strhs r12, [r3], #4",
+    "    bhs 1b",
+    "    adds r2, #4",
+    "2:  subs r2, #1",
+    "    itt hs",
+    "    ldrbhs r12, [r1], #1",
+    "    strbhs r12, [r3], #1",
+    "    bhs 2b",
+    "    bx lr",
+    // Sizes on the outer symbols only: the entry points inside them are aliases.
+    ".size memcpy, . - memcpy",
+    ".p2align 1",
+    ".global memset",
+    ".global __aeabi_memset",
+    ".global __aeabi_memset4",
+    ".global __aeabi_memset8",
+    ".global __aeabi_memclr",
+    ".global __aeabi_memclr4",
+    ".global __aeabi_memclr8",
+    ".type memset,%function",
+    ".type __aeabi_memset,%function",
+    ".type __aeabi_memset4,%function",
+    ".type __aeabi_memset8,%function",
+    ".type __aeabi_memclr,%function",
+    ".type __aeabi_memclr4,%function",
+    ".type __aeabi_memclr8,%function",
+    // memset: swap the count and the byte into the EABI order, then as __aeabi_memset.
+    ".thumb_func",
+    "memset:",
+    "    mov r3, r1",
+    "    mov r1, r2",
+    "    mov r2, r3",
+    "    b 3f",
+    ".thumb_func",
+    "__aeabi_memclr:",
+    ".thumb_func",
+    "__aeabi_memclr4:",
+    ".thumb_func",
+    "__aeabi_memclr8:",
+    "    movs r2, #0",
+    ".thumb_func",
+    "__aeabi_memset:",
+    ".thumb_func",
+    "__aeabi_memset4:",
+    ".thumb_func",
+    "__aeabi_memset8:",
+    // r2 = the byte repeated in all four lanes; r3 walks dst; words while it is aligned.
+    "3:  uxtb r2, r2",
+    "    orr r2, r2, r2, lsl #8",
+    "    orr r2, r2, r2, lsl #16",
+    "    mov r3, r0",
+    "    tst r0, #3",
+    "    bne 5f",
+    "4:  subs r1, #4",
+    "    it hs",
+    "    strhs r2, [r3], #4",
+    "    bhs 4b",
+    "    adds r1, #4",
+    "5:  subs r1, #1",
+    "    it hs",
+    "    strbhs r2, [r3], #1",
+    "    bhs 5b",
+    "    bx lr",
+    ".size memset, . - memset",
+);
