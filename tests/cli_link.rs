@@ -56,11 +56,19 @@ fn cutoff_applies_to_the_filtered_estimator_or_is_refused() {
     );
 
     // Named with the filtered estimator, the cut-off is what the device holds afterwards; alone,
-    // it retunes the device's filtered estimator.
+    // it retunes the device's filtered estimator. (The device's WTDR takes the Tustin estimate
+    // only, whose band it can check: the filtered one goes with the conventional wall.)
     let (code, err, params) = set(
         &dev.path,
         &log,
-        &["--estimator", "filtered", "--cutoff", "50"],
+        &[
+            "--method",
+            "conventional",
+            "--estimator",
+            "filtered",
+            "--cutoff",
+            "50",
+        ],
     );
     assert_eq!(code, Some(0), "{err}");
     assert!(params.contains("Filtered { cutoff_hz: 50.0 }"), "{params}");
