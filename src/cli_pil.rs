@@ -306,11 +306,23 @@ fn stream_csv<T>(
     telemetry: bool,
     body: impl FnOnce(&mut dyn FnMut(&pil::Row) -> Result<(), String>) -> Result<T, String>,
 ) -> Result<T, String> {
+    stream_rows(path, &csv_shape(telemetry), |push| {
+        body(&mut |row| push(row.t, &csv_values(row, telemetry)))
+    })
+}
+
+/// Runs `body` with a writer of CSV rows (time, then the values under `shape`'s columns) into
+/// `path`, written under a temporary name and renamed when complete: a failed run leaves no CSV.
+fn stream_rows<T>(
+    path: &std::path::Path,
+    shape: &Table,
+    body: impl FnOnce(&mut dyn FnMut(f64, &[f64]) -> Result<(), String>) -> Result<T, String>,
+) -> Result<T, String> {
     let mut result = None;
     let written = device_sim::atomic::write_with(path, |w| {
-        let mut csv = device_sim::table::CsvRows::new(w, &csv_shape(telemetry))?;
-        let r = body(&mut |row| {
-            csv.push(row.t, &csv_values(row, telemetry))
+        let mut csv = device_sim::table::CsvRows::new(w, shape)?;
+        let r = body(&mut |t, values| {
+            csv.push(t, values)
                 .map_err(|e| format!("cannot write {}: {e}", path.display()))
         });
         let failed = r.is_err();
@@ -333,21 +345,28 @@ fn run_wall_follow(args: &PilArgs) -> Result<(), String> {
     let steps = limits::samples(args.duration, wp.period, "--duration / --period")
         .map_err(|e| e.to_string())?;
     limits::substeps(wp.substeps, steps).map_err(|e| e.to_string())?;
+    // Rows go to the CSV as they come; only the round-trip times are kept.
     limits::rows(
         steps,
-        limits::table_row_bytes(device_sim::wall_follow::COLUMNS.len())
-            + std::mem::size_of::<Duration>(),
+        std::mem::size_of::<Duration>(),
         "--duration / --period",
     )
     .map_err(|e| e.to_string())?;
     let (mut scene, method, p) = crate::pil_wall_follow::scene(&wp)?;
     let (mut ctl, source) = Controller::open(args, method, &p)?;
     let header = log_header("wall_follow", &source, method, &p);
-    let run = with_log(args.log.as_deref(), &header, &mut ctl, |s| {
-        crate::pil_wall_follow::run(&mut scene, s, args.duration)
+    let (round_trips, elapsed) = with_log(args.log.as_deref(), &header, &mut ctl, |s| {
+        let Some(path) = &args.csv else {
+            return crate::pil_wall_follow::run_with(&mut scene, s, args.duration, |_, _| Ok(()));
+        };
+        let shape = Table::new(device_sim::wall_follow::COLUMNS)
+            .with_f32_columns(&device_sim::wall_follow::F32_COLUMNS);
+        stream_rows(path, &shape, |push| {
+            crate::pil_wall_follow::run_with(&mut scene, s, args.duration, |t, row| push(t, row))
+        })
     })?;
     ctl.report_link();
-    report(&run.round_trips, run.elapsed, &source, wp.period);
+    report(&round_trips, elapsed, &source, wp.period);
     if let Some(path) = &args.log {
         println!("session log: {}", path.display());
     }
@@ -366,9 +385,6 @@ fn run_wall_follow(args: &PilArgs) -> Result<(), String> {
         (h.y - wp.wall_y) * 1e3
     );
     if let Some(path) = &args.csv {
-        run.table
-            .write_csv_file(path)
-            .map_err(|e| format!("cannot write {}: {e}", path.display()))?;
         println!("wrote {}", path.display());
     }
     Ok(())

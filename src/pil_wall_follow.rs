@@ -11,6 +11,7 @@ use std::time::{Duration, Instant};
 use wtdr_core::controller::{Method, Params};
 
 /// A finished `wall_follow` run.
+#[allow(dead_code, reason = "the binary streams its rows (run_with); the QEMU tests keep them")]
 #[derive(Clone, Debug)]
 pub struct WallFollowRun {
     /// The trace, as `wtdr scene wall_follow` writes it.
@@ -30,13 +31,34 @@ pub fn scene(p: &WallFollowParams) -> Result<(WallFollow, Method, Params), Strin
 
 /// Runs `scene` for `duration` seconds with every step (and its telemetry, which the table's
 /// controller columns need) from `stepper`.
+#[allow(dead_code, reason = "the binary streams its rows (run_with); the QEMU tests keep them")]
 pub fn run<S: Stepper>(
     scene: &mut WallFollow,
     stepper: &mut S,
     duration: f64,
 ) -> Result<WallFollowRun, S::Error> {
-    let steps = steps_for(duration, scene.period());
     let mut table = Table::new(COLUMNS).with_f32_columns(&F32_COLUMNS);
+    let (round_trips, elapsed) = run_with(scene, stepper, duration, |t, row| {
+        table.push(t, row);
+        Ok(())
+    })?;
+    Ok(WallFollowRun {
+        table,
+        round_trips,
+        elapsed,
+    })
+}
+
+/// [`run`], handing each row (its time, then the values under [`COLUMNS`]) to `on_row` as it is
+/// made, so that no row is kept: memory does not grow with the run. An error of `on_row` stops
+/// the run. Returns the round-trip time of every step and the wall-clock time of the loop.
+pub fn run_with<S: Stepper>(
+    scene: &mut WallFollow,
+    stepper: &mut S,
+    duration: f64,
+    mut on_row: impl FnMut(f64, &[f64]) -> Result<(), S::Error>,
+) -> Result<(Vec<Duration>, Duration), S::Error> {
+    let steps = steps_for(duration, scene.period());
     let mut row = vec![0.0; COLUMNS.len()];
     let mut round_trips = Vec::with_capacity(steps);
     let start = Instant::now();
@@ -53,11 +75,7 @@ pub fn run<S: Stepper>(
             two_link,
         };
         scene.apply(&reading, &control, &mut row);
-        table.push(t, &row);
+        on_row(t, &row)?;
     }
-    Ok(WallFollowRun {
-        table,
-        round_trips,
-        elapsed: start.elapsed(),
-    })
+    Ok((round_trips, start.elapsed()))
 }
