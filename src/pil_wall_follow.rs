@@ -11,7 +11,10 @@ use std::time::{Duration, Instant};
 use wtdr_core::controller::{Method, Params};
 
 /// A finished `wall_follow` run.
-#[allow(dead_code, reason = "the binary streams its rows (run_with); the QEMU tests keep them")]
+#[allow(
+    dead_code,
+    reason = "the binary streams its rows (run_with); the QEMU tests keep them"
+)]
 #[derive(Clone, Debug)]
 pub struct WallFollowRun {
     /// The trace, as `wtdr scene wall_follow` writes it.
@@ -31,7 +34,10 @@ pub fn scene(p: &WallFollowParams) -> Result<(WallFollow, Method, Params), Strin
 
 /// Runs `scene` for `duration` seconds with every step (and its telemetry, which the table's
 /// controller columns need) from `stepper`.
-#[allow(dead_code, reason = "the binary streams its rows (run_with); the QEMU tests keep them")]
+#[allow(
+    dead_code,
+    reason = "the binary streams its rows (run_with); the QEMU tests keep them"
+)]
 pub fn run<S: Stepper>(
     scene: &mut WallFollow,
     stepper: &mut S,

@@ -1143,7 +1143,7 @@ impl WallFollowParams {
         let mut out = vec![
             text("method", "method", "conventional and wtdr", false),
             num("stiffness", "k", self.stiffness, "N/m", true),
-            num("period", "T", self.period, "s", true),
+            num("period", "T", self.period, "s", false),
             num("wave_impedance", "b", self.wave_impedance, "N·s/m", true),
             num(
                 "wall_damping",
@@ -1164,7 +1164,7 @@ impl WallFollowParams {
             ));
         }
         out.extend([
-            num("hand_speed", "v_x", self.hand_speed, "m/s", true),
+            num("hand_speed", "v_x", self.hand_speed, "m/s", false),
             num("grip_stiffness", "k_h", self.grip_stiffness, "N/m", false),
             num("grip_damping", "b_h", self.grip_damping, "N·s/m", false),
             num("approach_speed", "v_a", self.approach_speed, "m/s", false),

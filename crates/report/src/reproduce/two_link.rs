@@ -335,7 +335,7 @@ pub fn chatter_heat_maps(conv_tr: &[Vec<f64>], wtdr_tr: &[Vec<f64>], fixed: &str
     let (x, y) = axes();
     let threshold = CHATTER_TRANSITIONS as f64 - 0.5;
     let conv = HeatMap {
-        title: format!("Conventional contact switches (red: chatter; black: threshold), {fixed}"),
+        title: format!("Conventional: contact switches ({fixed})"),
         x,
         y,
         z: conv_tr
@@ -355,7 +355,7 @@ pub fn chatter_heat_maps(conv_tr: &[Vec<f64>], wtdr_tr: &[Vec<f64>], fixed: &str
         .collect();
     let (x, y) = axes();
     let diff_map = HeatMap {
-        title: format!("WTDR minus conventional contact switches (blue: WTDR fewer), {fixed}"),
+        title: format!("WTDR - conventional: contact switches ({fixed})"),
         x,
         y,
         z: diff.clone(),
