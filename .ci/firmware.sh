@@ -14,7 +14,7 @@ cd "$ROOT/firmware"
 fw_cargo() { env -u CARGO_TARGET_DIR cargo "$@"; }
 
 # Flash budget of each board's release image, bytes (.vector_table + .text + .rodata + .data):
-# 16 KiB, the goal, for the STM32F405 (which takes 16 380 B), a little above the 16 008 B the
+# 16 KiB, the goal, for the STM32F405 (which takes 16 384 B), a little above the 16 008 B the
 # mps2-an386 image takes (firmware/README.md, "Size", says where the bytes go).
 FLASH_LIMIT_MPS2=16128
 FLASH_LIMIT_STM32F4=16384
