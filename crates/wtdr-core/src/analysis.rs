@@ -21,7 +21,7 @@ pub const UNDELAYED_DIM: usize = 6;
 
 /// The renderer as a linear system (position in, force out), for [`crate::passivity::probe`].
 /// Use a [`Renderer::bilateral`] renderer: the unilateral wall is not linear.
-pub struct Linearised<R> {
+pub struct Linearised<R: crate::Lane> {
     /// The renderer.
     pub renderer: Renderer<R>,
     /// Its state.

@@ -17,6 +17,7 @@ use crate::renderer::{Renderer, RendererState};
 use crate::sample::counts_exact_in_f32;
 use crate::tdpa::TdpaState;
 use crate::two_link::{TwoLinkConfig, TwoLinkState, TwoLinkTelemetry};
+use crate::Lane;
 
 pub use crate::params::{Device, OneDofParams, Params};
 pub use crate::renderer::{Method, MAX_DELAY_SAMPLES};
@@ -94,6 +95,18 @@ impl Config {
         &self.renderer
     }
 
+    /// The 1-DOF axis: metres per encoder count and the position limit (m); `None` for the
+    /// two-link device.
+    pub fn one_dof_axis(&self) -> Option<(f32, f32)> {
+        match self.device {
+            DeviceConfig::OneDof {
+                metres_per_count,
+                position_limit,
+            } => Some((metres_per_count, position_limit)),
+            DeviceConfig::TwoLink(_) => None,
+        }
+    }
+
     /// A clean state.
     pub fn new_state(&self) -> State {
         State {
@@ -129,9 +142,9 @@ impl Config {
                 );
             }
         };
-        let x = sample.counts[0] as f32 * metres_per_count;
+        let (x, in_range) =
+            axis_position(sample.counts[0] as f32, metres_per_count, position_limit);
         let hand_ok = sample.hand.iter().all(|h| h.is_finite());
-        let in_range = libm::fabsf(x) <= position_limit;
         if !hand_ok || !in_range {
             st.render.reset();
             st.have_last = false;
@@ -143,15 +156,13 @@ impl Config {
             st.telemetry.energy += last.force as f64 * (x as f64 - last.position as f64);
         }
         let r = self.renderer.render(&mut st.render, x);
-        let limit = self.params.force_limit;
+        let out = output_stage(r.force, self.params.force_limit);
+        let force = out.force;
         let mut status = Status::default();
-        let mut force = r.force;
-        if !force.is_finite() {
+        if out.fault {
             st.render.reset();
-            force = 0.0;
             status = status.with(Status::FAULT);
-        } else if libm::fabsf(force) > limit {
-            force = if force > 0.0 { limit } else { -limit };
+        } else if out.saturated {
             status = status.with(Status::SATURATED);
         }
         if r.env_force > 0.0 {
@@ -174,6 +185,40 @@ impl Config {
             status,
         }
     }
+}
+
+/// The 1-DOF axis's reading of an encoder count `counts` (a whole number): the position
+/// `counts · metres_per_count` (m), and whether it lies within `±position_limit` (a sample
+/// beyond it is a fault).
+#[inline]
+pub fn axis_position<R: Lane>(counts: R, metres_per_count: R, position_limit: R) -> (R, R::Mask) {
+    let x = counts * metres_per_count;
+    (x, x.abs().less_eq(position_limit))
+}
+
+/// The output stage of a rendered force `force` (N): a non-finite force is refused (0 N out and
+/// `fault`), a force beyond `±limit` is clipped to the limit (`saturated`).
+#[inline]
+pub fn output_stage<R: Lane>(force: R, limit: R) -> Output<R> {
+    let fault = !force.finite();
+    let over = force.abs().greater(limit);
+    let clipped = R::select(force.greater(R::ZERO), limit, -limit);
+    Output {
+        force: R::select(fault, R::ZERO, R::select(over, clipped, force)),
+        fault,
+        saturated: over & !fault,
+    }
+}
+
+/// What [`output_stage`] commands.
+#[derive(Clone, Copy, Debug)]
+pub struct Output<R: Lane> {
+    /// The force to hold, N.
+    pub force: R,
+    /// The rendered force was not finite.
+    pub fault: R::Mask,
+    /// The rendered force was clipped to the limit.
+    pub saturated: R::Mask,
 }
 
 impl State {

@@ -41,7 +41,7 @@ pub mod wall;
 pub mod wave;
 
 pub use error::{finite, non_negative, positive, Error, Param};
-pub use num::Real;
+pub use num::{Lane, Mask, Real};
 
 /// The vector crate of the core's types, re-exported so that crates built on the core use the
 /// very version and features (`libm`, `scalar-math`, `f64`) the core is pinned to.

@@ -11,7 +11,7 @@ use crate::tdpa::{Observer, PassivityController, TdpaState};
 use crate::velocity::{Estimator, EstimatorState, VelocityFilter};
 use crate::wall::{AdmittanceWall, Integrator, Wall, WallState};
 use crate::wave::{delay_samples, AdmittancePort, ImpedancePort, TransmissionLine, WaveImpedance};
-use crate::Real;
+use crate::{Lane, Real};
 
 /// Capacity of the controller's transmission delay line, samples.
 pub const MAX_DELAY_SAMPLES: usize = 64;
@@ -116,7 +116,7 @@ pub struct Renderer<R> {
 
 /// State of a [`Renderer`].
 #[derive(Clone, Copy, Debug, PartialEq)]
-pub struct RendererState<R> {
+pub struct RendererState<R: Lane> {
     pub(crate) estimator: EstimatorState<R>,
     pub(crate) device_port: ImpedancePort<R>,
     pub(crate) env_port: AdmittancePort<R>,
@@ -142,7 +142,7 @@ pub struct Rendered<R> {
     pub env_force: R,
 }
 
-impl<R: Real> Rendered<R> {
+impl<R: Lane> Rendered<R> {
     /// A method that renders the wall at the measured position `x` itself, with no waves.
     #[inline]
     fn without_waves(x: R, velocity: R, force: R, env_force: R) -> Self {
@@ -201,6 +201,31 @@ impl<R: Real> Renderer<R> {
         self.env_wall = self.env_wall.bilateral();
         self
     }
+}
+
+impl<R: Lane> Renderer<R> {
+    /// The renderers of `LANES` scalar runs as the lanes of one (`lane(i)` is run `i`'s, its
+    /// constants computed and validated by [`Renderer::new`]); `None` unless every lane has the
+    /// same method, delay, estimator kind, integrator and kind of wall.
+    pub fn from_lanes(lane: impl Fn(usize) -> Renderer<R::Scalar>) -> Option<Self> {
+        let first = lane(0);
+        let same = (0..R::LANES).all(|i| {
+            let l = lane(i);
+            l.method == first.method && l.delay_samples == first.delay_samples
+        });
+        if !same {
+            return None;
+        }
+        Some(Self {
+            method: first.method,
+            wall: Wall::from_lanes(|i| lane(i).wall)?,
+            env_wall: AdmittanceWall::from_lanes(|i| lane(i).env_wall)?,
+            impedance: WaveImpedance::from_lanes(|i| lane(i).impedance),
+            estimator: VelocityFilter::from_lanes(|i| lane(i).estimator)?,
+            delay_samples: first.delay_samples,
+            tdpa: PassivityController::from_lanes(|i| lane(i).tdpa)?,
+        })
+    }
 
     /// The rendering method.
     #[inline]
@@ -258,13 +283,11 @@ impl<R: Real> Renderer<R> {
                 Rendered::without_waves(x, velocity, force, env_force)
             }
             Method::Wtdr => {
-                if fresh {
-                    // A clean start anchors the environment at the measured position.
-                    st.env = WallState {
-                        position: x,
-                        velocity: R::ZERO,
-                    };
-                }
+                // A clean start anchors the environment at the measured position.
+                st.env = WallState {
+                    position: R::select(fresh, x, st.env.position),
+                    velocity: R::select(fresh, R::ZERO, st.env.velocity),
+                };
                 let z = &self.impedance;
                 let u_l = st.device_port.wave_out(z, velocity);
                 let u_r = st.line.forward(u_l);
@@ -286,12 +309,30 @@ impl<R: Real> Renderer<R> {
     }
 }
 
-impl<R: Real> RendererState<R> {
+impl<R: Lane> RendererState<R> {
     /// Forget everything: the next sample starts clean.
     pub fn reset(&mut self) {
         self.estimator = EstimatorState::default();
         self.tdpa = TdpaState::default();
         self.reset_waves();
+    }
+
+    /// [`RendererState::reset`] in the lanes where `mask` holds; the other lanes go on.
+    pub fn reset_where(&mut self, mask: R::Mask) {
+        let zero = |x: R| R::select(mask, R::ZERO, x);
+        self.estimator = EstimatorState {
+            position: zero(self.estimator.position),
+            velocity: zero(self.estimator.velocity),
+            primed: self.estimator.primed & !mask,
+        };
+        self.tdpa.reset_where(mask);
+        self.device_port.v_prev = zero(self.device_port.v_prev);
+        self.env_port.u_prev = zero(self.env_port.u_prev);
+        self.env = WallState {
+            position: zero(self.env.position),
+            velocity: zero(self.env.velocity),
+        };
+        self.line.clear_where(mask);
     }
 
     /// Zero the wave variables (ports and the line in flight).

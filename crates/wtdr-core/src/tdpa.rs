@@ -31,7 +31,7 @@
 //! and yet the sampled wall stays active: the observer does not see the energy the hold generates.
 
 use crate::error::{positive, Error, Param};
-use crate::Real;
+use crate::{Lane, Mask, Real};
 
 /// What the passivity observer sums.
 #[derive(Clone, Copy, Debug, PartialEq, Eq, Default)]
@@ -54,7 +54,7 @@ pub struct PassivityController<R> {
 
 /// Observer state: the observed energy (a compensated sum), the last force and position.
 #[derive(Clone, Copy, Debug, Default, PartialEq)]
-pub struct TdpaState<R> {
+pub struct TdpaState<R: Lane> {
     /// Observed energy `W(n)` before the controller acted, J.
     pub energy: R,
     /// Kahan compensation of `energy`.
@@ -66,10 +66,23 @@ pub struct TdpaState<R> {
     /// Position of the last sample, m.
     last_position: R,
     /// False until the first sample after a reset.
-    primed: bool,
+    primed: R::Mask,
 }
 
-impl<R: Real> TdpaState<R> {
+impl<R: Lane> TdpaState<R> {
+    /// Back to the default state in the lanes where `mask` holds.
+    pub(crate) fn reset_where(&mut self, mask: R::Mask) {
+        let zero = |x: R| R::select(mask, R::ZERO, x);
+        *self = Self {
+            energy: zero(self.energy),
+            compensation: zero(self.compensation),
+            damping: zero(self.damping),
+            last_force: zero(self.last_force),
+            last_position: zero(self.last_position),
+            primed: self.primed & !mask,
+        };
+    }
+
     fn add(&mut self, x: R) {
         let y = x - self.compensation;
         let t = self.energy + y;
@@ -95,7 +108,9 @@ impl<R: Real> PassivityController<R> {
         self.observer = observer;
         self
     }
+}
 
+impl<R: Lane> PassivityController<R> {
     /// One sample: environment force `f_e` (N), estimated velocity `ẋ` (m/s) and measured
     /// position `x` (m) in; the force to command (N) out. Never fails; a non-finite input yields
     /// a non-finite force, which the controller's output stage turns into a fault.
@@ -104,60 +119,63 @@ impl<R: Real> PassivityController<R> {
         if self.observer == Observer::Velocity {
             return self.step_velocity_observer(state, env_force, velocity);
         }
-        if state.primed {
-            state.add(state.last_force * (position - state.last_position));
-        }
+        let mut observed = *state;
+        observed.add(state.last_force * (position - state.last_position));
+        state.energy = R::select(state.primed, observed.energy, state.energy);
+        state.compensation = R::select(state.primed, observed.compensation, state.compensation);
         let velocity_sq = velocity * velocity;
-        let mut alpha = R::ZERO;
-        if state.energy < R::ZERO && velocity_sq > R::ZERO {
-            let a = (R::ZERO - state.energy) / (self.period * velocity_sq);
-            if a.is_finite() {
-                alpha = if a > self.max_damping {
-                    self.max_damping
-                } else {
-                    a
-                };
-            }
-        }
-        let mut force = env_force + alpha * velocity;
-        if force > self.force_limit {
-            force = self.force_limit;
-        } else if force < R::ZERO - self.force_limit {
-            force = R::ZERO - self.force_limit;
-        }
+        let a = (R::ZERO - state.energy) / (self.period * velocity_sq);
+        let act = state.energy.less(R::ZERO) & velocity_sq.greater(R::ZERO) & a.finite();
+        let capped = R::select(a.greater(self.max_damping), self.max_damping, a);
+        let alpha = R::select(act, capped, R::ZERO);
+        let force = self.clip(env_force + alpha * velocity);
         state.damping = alpha;
         state.last_force = force;
         state.last_position = position;
-        state.primed = true;
+        state.primed = R::Mask::splat(true);
         force
     }
-}
 
-impl<R: Real> PassivityController<R> {
     /// [`Observer::Velocity`]: observe and dissipate within the same sample.
     #[inline]
     fn step_velocity_observer(&self, state: &mut TdpaState<R>, env_force: R, velocity: R) -> R {
         let velocity_sq = velocity * velocity;
         let w = state.energy + self.period * env_force * velocity;
-        let mut alpha = R::ZERO;
-        if w < R::ZERO && velocity_sq > R::ZERO {
-            let a = (R::ZERO - w) / (self.period * velocity_sq);
-            if a.is_finite() {
-                alpha = a;
-            }
-        }
-        let mut force = env_force + alpha * velocity;
-        if force > self.force_limit {
-            force = self.force_limit;
-        } else if force < R::ZERO - self.force_limit {
-            force = R::ZERO - self.force_limit;
-        }
+        let a = (R::ZERO - w) / (self.period * velocity_sq);
+        let act = w.less(R::ZERO) & velocity_sq.greater(R::ZERO) & a.finite();
+        let alpha = R::select(act, a, R::ZERO);
+        let force = self.clip(env_force + alpha * velocity);
         // The observer counts the force actually commanded.
         state.energy = state.energy + self.period * force * velocity;
         state.damping = alpha;
         state.last_force = force;
-        state.primed = true;
+        state.primed = R::Mask::splat(true);
         force
+    }
+
+    /// `force` clipped to `±force_limit`.
+    #[inline]
+    fn clip(&self, force: R) -> R {
+        let low = R::ZERO - self.force_limit;
+        R::select(
+            force.greater(self.force_limit),
+            self.force_limit,
+            R::select(force.less(low), low, force),
+        )
+    }
+
+    /// The controllers of `LANES` scalar runs as the lanes of one; `None` unless every lane
+    /// has the same observer.
+    pub fn from_lanes(lane: impl Fn(usize) -> PassivityController<R::Scalar>) -> Option<Self> {
+        let observer = lane(0).observer;
+        (0..R::LANES)
+            .all(|i| lane(i).observer == observer)
+            .then(|| Self {
+                period: R::from_fn(|i| lane(i).period),
+                force_limit: R::from_fn(|i| lane(i).force_limit),
+                max_damping: R::from_fn(|i| lane(i).max_damping),
+                observer,
+            })
     }
 }
 

@@ -7,7 +7,7 @@
 //! | filtered   | `(1 − α)(1 − z⁻¹)/(T(1 − α z⁻¹))`, `α = e^{−2π f_c T}` |
 
 use crate::error::{positive, Error, Param};
-use crate::Real;
+use crate::{Lane, Mask, Real};
 
 /// Which estimator, as configured.
 #[derive(Clone, Copy, Debug, PartialEq, Default)]
@@ -75,36 +75,45 @@ impl<R: Real> VelocityFilter<R> {
     pub fn alpha(&self) -> R {
         self.alpha
     }
+}
 
+impl<R: Lane> VelocityFilter<R> {
     /// One sample: position `x(n)` in, velocity estimate out. The first sample after a reset
     /// only records the position and returns 0.
     #[inline]
     pub fn step(&self, state: &mut EstimatorState<R>, x: R) -> R {
-        if !state.primed {
-            state.primed = true;
-            state.position = x;
-            state.velocity = R::ZERO;
-            return R::ZERO;
-        }
         let diff = (x - state.position) * self.inv_t;
         let velocity = match self.kind {
             Kind::Backward => diff,
             Kind::Tustin => R::TWO * diff - state.velocity,
             Kind::Filtered => self.alpha * state.velocity + (R::ONE - self.alpha) * diff,
         };
+        let velocity = R::select(state.primed, velocity, R::ZERO);
+        state.primed = R::Mask::splat(true);
         state.position = x;
         state.velocity = velocity;
         velocity
+    }
+
+    /// The estimators of `LANES` scalar runs as the lanes of one (`lane(i)` is run `i`'s);
+    /// `None` unless every lane has the same kind of estimator.
+    pub fn from_lanes(lane: impl Fn(usize) -> VelocityFilter<R::Scalar>) -> Option<Self> {
+        let kind = lane(0).kind;
+        (0..R::LANES).all(|i| lane(i).kind == kind).then(|| Self {
+            kind,
+            inv_t: R::from_fn(|i| lane(i).inv_t),
+            alpha: R::from_fn(|i| lane(i).alpha),
+        })
     }
 }
 
 /// State of an estimator: the previous position and estimate.
 #[derive(Clone, Copy, Debug, Default, PartialEq)]
-pub struct EstimatorState<R> {
+pub struct EstimatorState<R: Lane> {
     /// `x(n−1)`, m.
     pub position: R,
     /// `ẋ(n−1)`, m/s.
     pub velocity: R,
     /// False until the first sample after a reset.
-    pub primed: bool,
+    pub primed: R::Mask,
 }

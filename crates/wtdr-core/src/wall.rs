@@ -4,7 +4,7 @@
 //! Positions are along the wall normal; penetration `p = x − x_wall > 0` means contact.
 
 use crate::error::{finite, non_negative, positive, Error, Param};
-use crate::Real;
+use crate::{Lane, Real};
 
 /// How the environment integrates its velocity into its position (the admittance side, fig. 7).
 #[derive(Clone, Copy, Debug, PartialEq, Eq, Default)]
@@ -68,19 +68,6 @@ impl<R: Real> Wall<R> {
         self.position
     }
 
-    /// Impedance-side wall (the conventional interface of fig. 4): force from the sampled
-    /// position and velocity, `f = k·p + B·ẋ` in contact, never pulling (`f ≥ 0`).
-    #[inline]
-    pub fn force(&self, position: R, velocity: R) -> R {
-        let p = position - self.position;
-        let f = self.stiffness * p + self.damping * velocity;
-        if self.unilateral && (p <= R::ZERO || f < R::ZERO) {
-            R::ZERO
-        } else {
-            f
-        }
-    }
-
     /// Admittance-side wall (the environment of fig. 7) for a port that commands the velocity
     /// `ẋ = a − c·f` (for WTDR `a = √(2b)u_r/b`, `c = 1/b`): the constants of the one linear
     /// equation that solves velocity and force of a sample together, computed once.
@@ -98,6 +85,35 @@ impl<R: Real> Wall<R> {
             inv_den: R::ONE / (R::ONE + g * c),
             trapezoidal,
         }
+    }
+}
+
+impl<R: Lane> Wall<R> {
+    /// Impedance-side wall (the conventional interface of fig. 4): force from the sampled
+    /// position and velocity, `f = k·p + B·ẋ` in contact, never pulling (`f ≥ 0`).
+    #[inline]
+    pub fn force(&self, position: R, velocity: R) -> R {
+        let p = position - self.position;
+        let f = self.stiffness * p + self.damping * velocity;
+        if self.unilateral {
+            R::select(p.less_eq(R::ZERO) | f.less(R::ZERO), R::ZERO, f)
+        } else {
+            f
+        }
+    }
+
+    /// The walls of `LANES` scalar runs as the lanes of one; `None` unless every lane is
+    /// unilateral or every lane bilateral.
+    pub fn from_lanes(lane: impl Fn(usize) -> Wall<R::Scalar>) -> Option<Self> {
+        let unilateral = lane(0).unilateral;
+        (0..R::LANES)
+            .all(|i| lane(i).unilateral == unilateral)
+            .then(|| Self {
+                stiffness: R::from_fn(|i| lane(i).stiffness),
+                damping: R::from_fn(|i| lane(i).damping),
+                position: R::from_fn(|i| lane(i).position),
+                unilateral,
+            })
     }
 }
 
@@ -123,7 +139,9 @@ impl<R: Real> AdmittanceWall<R> {
         self.wall = self.wall.bilateral();
         self
     }
+}
 
+impl<R: Lane> AdmittanceWall<R> {
     /// One sample: `a` of the commanded velocity `ẋ = a − c·f` in; `state` advances.
     /// Returns `(ẋ_e, f_e)`.
     #[inline]
@@ -138,15 +156,35 @@ impl<R: Real> AdmittanceWall<R> {
         let p_base = base - w.position;
         // f = k·(p_base + h·ẋ) + B·ẋ with ẋ = a − c·f  =>  f·(1 + g·c) = k·p_base + g·a
         let f_contact = (w.stiffness * p_base + self.g * a) * self.inv_den;
-        let free = p_base + self.h * a <= R::ZERO || f_contact < R::ZERO;
-        let (velocity, force) = if w.unilateral && free {
-            (a, R::ZERO)
+        let (velocity, force) = if w.unilateral {
+            let free = (p_base + self.h * a).less_eq(R::ZERO) | f_contact.less(R::ZERO);
+            (
+                R::select(free, a, a - self.c * f_contact),
+                R::select(free, R::ZERO, f_contact),
+            )
         } else {
             (a - self.c * f_contact, f_contact)
         };
         state.position = base + self.h * velocity;
         state.velocity = velocity;
         (velocity, force)
+    }
+
+    /// The environments of `LANES` scalar runs as the lanes of one; `None` unless every lane
+    /// integrates the same way and has the same kind of wall.
+    pub fn from_lanes(lane: impl Fn(usize) -> AdmittanceWall<R::Scalar>) -> Option<Self> {
+        let trapezoidal = lane(0).trapezoidal;
+        if !(0..R::LANES).all(|i| lane(i).trapezoidal == trapezoidal) {
+            return None;
+        }
+        Some(Self {
+            wall: Wall::from_lanes(|i| lane(i).wall)?,
+            h: R::from_fn(|i| lane(i).h),
+            g: R::from_fn(|i| lane(i).g),
+            c: R::from_fn(|i| lane(i).c),
+            inv_den: R::from_fn(|i| lane(i).inv_den),
+            trapezoidal,
+        })
     }
 }
 

@@ -6,7 +6,7 @@
 //! `u²/2 − v²/2` is the power `f·ẋ` entering the port (eq. 7).
 
 use crate::error::{positive, Error, Param};
-use crate::Real;
+use crate::{Lane, Real};
 
 /// A validated wave impedance `b` (N·s/m) with the constants every port needs.
 #[derive(Clone, Copy, Debug, PartialEq)]
@@ -28,6 +28,18 @@ impl<R: Real> WaveImpedance<R> {
             inv_b: R::ONE / b,
             sqrt_2_over_b: R::TWO / s2b,
         })
+    }
+}
+
+impl<R: Lane> WaveImpedance<R> {
+    /// The impedances of `LANES` scalar runs as the lanes of one.
+    pub fn from_lanes(lane: impl Fn(usize) -> WaveImpedance<R::Scalar>) -> Self {
+        Self {
+            b: R::from_fn(|i| lane(i).b),
+            s2b: R::from_fn(|i| lane(i).s2b),
+            inv_b: R::from_fn(|i| lane(i).inv_b),
+            sqrt_2_over_b: R::from_fn(|i| lane(i).sqrt_2_over_b),
+        }
     }
 
     /// `b`, N·s/m.
@@ -59,13 +71,13 @@ impl<R: Real> WaveImpedance<R> {
 
 /// Eq. (6): power `f·ẋ` entering a port.
 #[inline]
-pub fn port_power<R: Real>(force: R, velocity: R) -> R {
+pub fn port_power<R: Lane>(force: R, velocity: R) -> R {
     force * velocity
 }
 
 /// Eq. (7): power entering a port in wave form, `(u² − v²)/2`.
 #[inline]
-pub fn wave_power<R: Real>(u: R, v: R) -> R {
+pub fn wave_power<R: Lane>(u: R, v: R) -> R {
     R::HALF * (u * u - v * v)
 }
 
@@ -79,7 +91,7 @@ pub struct ImpedancePort<R> {
     pub v_prev: R,
 }
 
-impl<R: Real> ImpedancePort<R> {
+impl<R: Lane> ImpedancePort<R> {
     /// First half of a sample: the outgoing wave `u_l(n)` from the velocity and `v_l(n−1)`.
     #[inline]
     pub fn wave_out(&self, z: &WaveImpedance<R>, velocity: R) -> R {
@@ -104,7 +116,7 @@ pub struct AdmittancePort<R> {
     pub u_prev: R,
 }
 
-impl<R: Real> AdmittancePort<R> {
+impl<R: Lane> AdmittancePort<R> {
     /// The velocity commanded to the environment is `a − f_e / b` with `a` returned here:
     /// `a = √(2b)·u_r / b`. The environment solves `f_e` and `ẋ_e` together from it.
     #[inline]
@@ -135,7 +147,7 @@ pub struct DelayLine<R, const CAP: usize> {
     head: usize,
 }
 
-impl<R: Real, const CAP: usize> DelayLine<R, CAP> {
+impl<R: Lane, const CAP: usize> DelayLine<R, CAP> {
     /// A line of `n` samples, filled with zeros.
     pub fn new(n: usize) -> Result<Self, Error> {
         if n > CAP {
@@ -221,6 +233,15 @@ impl<R: Real, const CAP: usize> DelayLine<R, CAP> {
         self.buf = [R::ZERO; CAP];
         self.head = 0;
     }
+
+    /// Zeroes the samples in flight in the lanes where `mask` holds. A line of zeros is the same
+    /// line wherever its head is, so those lanes continue as a cleared line would.
+    pub fn clear_where(&mut self, mask: R::Mask) {
+        let n = self.len.min(CAP);
+        for x in &mut self.buf[..n] {
+            *x = R::select(mask, R::ZERO, *x);
+        }
+    }
 }
 
 /// Number of whole samples in `delay / period`, or an error if it is not whole.
@@ -251,7 +272,7 @@ pub struct TransmissionLine<R, const CAP: usize> {
     backward: DelayLine<R, CAP>,
 }
 
-impl<R: Real, const CAP: usize> TransmissionLine<R, CAP> {
+impl<R: Lane, const CAP: usize> TransmissionLine<R, CAP> {
     /// A line of `n` samples each way.
     pub fn new(n: usize) -> Result<Self, Error> {
         Ok(Self {
@@ -309,6 +330,12 @@ impl<R: Real, const CAP: usize> TransmissionLine<R, CAP> {
     pub fn clear(&mut self) {
         self.forward.clear();
         self.backward.clear();
+    }
+
+    /// [`TransmissionLine::clear`] in the lanes where `mask` holds.
+    pub fn clear_where(&mut self, mask: R::Mask) {
+        self.forward.clear_where(mask);
+        self.backward.clear_where(mask);
     }
 
     /// The forward (`u`) and backward (`v`) lines.
