@@ -9,8 +9,10 @@
 
 pub mod accuracy;
 pub mod atomic;
+pub mod batch;
 pub mod brake_plant;
 pub mod history;
+pub mod lanes;
 pub mod limits;
 pub mod metrics;
 pub mod plant;

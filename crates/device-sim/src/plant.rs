@@ -9,13 +9,15 @@
 //! `[[1, T], [0, 1]]` and `[T^2/(2m), T/m]` as `c -> 0`. With a hand spring (`s > 0`) the same
 //! matrices come from the exponential of the augmented matrix `[[A, B], [0, 0]]`.
 
+use wtdr_core::Lane;
+
 /// One-period transition of a mass-damper-spring under a held force.
 #[derive(Clone, Copy, Debug, PartialEq)]
-pub struct Zoh {
+pub struct Zoh<R = f64> {
     /// State transition `Phi` over one period, acting on `[x, v]`.
-    pub phi: [[f64; 2]; 2],
+    pub phi: [[R; 2]; 2],
     /// Input matrix `Gamma` for the held force.
-    pub gamma: [f64; 2],
+    pub gamma: [R; 2],
 }
 
 impl Zoh {
@@ -61,14 +63,24 @@ impl Zoh {
             gamma: [e[0][2], e[1][2]],
         }
     }
+}
 
+impl<R: Lane<Scalar = f64>> Zoh<R> {
     /// Advances `[x, v]` by one period under the held force `force` (N).
     #[inline]
-    pub fn advance(&self, x: f64, v: f64, force: f64) -> (f64, f64) {
+    pub fn advance(&self, x: R, v: R, force: R) -> (R, R) {
         (
             self.phi[0][0] * x + self.phi[0][1] * v + self.gamma[0] * force,
             self.phi[1][0] * x + self.phi[1][1] * v + self.gamma[1] * force,
         )
+    }
+
+    /// The maps of `LANES` runs as the lanes of one.
+    pub fn from_lanes(lane: impl Fn(usize) -> Zoh) -> Self {
+        Self {
+            phi: [0, 1].map(|r| [0, 1].map(|c| R::from_fn(|i| lane(i).phi[r][c]))),
+            gamma: [0, 1].map(|r| R::from_fn(|i| lane(i).gamma[r])),
+        }
     }
 }
 
@@ -132,24 +144,31 @@ fn mul3(a: &[[f64; 3]; 3], b: &[[f64; 3]; 3]) -> [[f64; 3]; 3] {
 ///
 /// Kept as a Kahan-compensated `f64` sum so long runs do not drift.
 #[derive(Clone, Copy, Debug, Default, PartialEq)]
-pub struct PlantEnergy {
-    sum: f64,
-    compensation: f64,
+pub struct PlantEnergy<R = f64> {
+    sum: R,
+    compensation: R,
 }
 
-impl PlantEnergy {
+impl<R: Lane> PlantEnergy<R> {
     /// Adds the work of force `f_d` (N) held while the exact position moved by `dx` (m).
     #[inline]
-    pub fn add(&mut self, f_d: f64, dx: f64) {
+    pub fn add(&mut self, f_d: R, dx: R) {
         let y = f_d * dx - self.compensation;
         let t = self.sum + y;
         self.compensation = (t - self.sum) - y;
         self.sum = t;
     }
 
+    /// Back to zero in the lanes where `mask` holds.
+    #[inline]
+    pub fn reset_where(&mut self, mask: R::Mask) {
+        self.sum = R::select(mask, R::ZERO, self.sum);
+        self.compensation = R::select(mask, R::ZERO, self.compensation);
+    }
+
     /// The accumulated energy in joules.
     #[inline]
-    pub fn value(&self) -> f64 {
+    pub fn value(&self) -> R {
         self.sum
     }
 }

@@ -24,13 +24,14 @@
 
 use crate::plant::Zoh;
 use crate::sweep::{self, CellUpdate, Cells, SweepJob};
-use crate::wall1d::{Wall1d, Wall1dMethod, Wall1dParams};
+use crate::wall1d::{Hand, Wall1d, Wall1dMethod, Wall1dParams};
 use std::sync::atomic::AtomicBool;
 use wtdr_core::analysis::Linearised;
 use wtdr_core::analysis::PROBE_CAPACITY;
 use wtdr_core::passivity::{probe, LinearSampled};
 use wtdr_core::renderer::Renderer;
 use wtdr_core::Error;
+use wtdr_core::{Lane, Mask};
 
 /// Growth factor between the second and the last quarter that counts as growth.
 pub const GROWTH: f64 = 1.05;
@@ -76,50 +77,248 @@ pub fn perturbed_equilibrium(p: &mut Wall1dParams) {
 /// Runs `wall1d` for `duration` seconds and gathers [`GrowthStats`] without storing a table.
 pub fn growth_stats(params: &Wall1dParams, duration: f64) -> Result<GrowthStats, Error> {
     let mut scene = Wall1d::new(params)?;
-    let steps = crate::scene::steps_for(duration, params.controller.period as f64).max(4);
-    let q = steps / 4;
-    let (mut lo2, mut hi2, mut lo4, mut hi4) = (f64::MAX, f64::MIN, f64::MAX, f64::MIN);
-    let (mut g2, mut eabs_min, mut emin, mut maxp) = (0.0f64, 0.0f64, 0.0f64, f64::MIN);
-    let mut finite = true;
-    let mut left = false;
-    let wall = params.controller.wall_position as f64;
-    let (x0, xdot0) = (params.x0, params.xdot0);
-    let m = params.mass + params.hand.mass();
-    for i in 0..steps {
+    let run = GrowthRun::of(params, duration);
+    let mut growth = Growth::<f64>::new();
+    for i in 0..run.steps {
         let o = scene.step_sample();
-        if !(o.x.is_finite() && o.xdot.is_finite() && o.f.is_finite()) || o.status.is_fault() {
-            finite = false;
+        let bad = growth.add(
+            &params.hand,
+            &run.at(i as f64),
+            &Observed {
+                x: o.x,
+                xdot: o.xdot,
+                f: o.f,
+                energy: o.energy,
+                fault: o.status.is_fault(),
+            },
+        );
+        if bad {
             break;
         }
-        emin = emin.min(o.energy);
-        maxp = maxp.max(o.x - wall);
-        let w_hand = params.hand.work(x0, o.x);
-        eabs_min = eabs_min.min(w_hand - 0.5 * m * (o.xdot * o.xdot - xdot0 * xdot0));
-        if (q..2 * q).contains(&i) {
-            lo2 = lo2.min(o.x);
-            hi2 = hi2.max(o.x);
-            g2 = -eabs_min;
-        } else if i >= steps - q {
-            lo4 = lo4.min(o.x);
-            hi4 = hi4.max(o.x);
-            left |= o.x <= wall;
-        }
     }
-    let hand = params.hand.held_force();
-    Ok(GrowthStats {
-        amplitude_2: hi2 - lo2,
-        amplitude_4: hi4 - lo4,
-        generated_2: g2,
-        generated_4: -eabs_min,
-        min_energy: emin,
-        max_penetration: maxp,
-        finite,
-        energy_scale: hand * hand / (2.0 * params.controller.stiffness as f64),
-        amplitude_floor: AMPLITUDE_FLOOR_COUNTS / params.counts_per_metre() as f64,
-        left_wall_late: left,
-    })
+    Ok(growth.stats(params))
 }
 
+/// The constants of one stability run of [`growth_stats`].
+#[derive(Clone, Copy, Debug, PartialEq)]
+pub(crate) struct GrowthRun {
+    /// Samples in the run (at least 4).
+    pub steps: usize,
+    /// Samples in a quarter.
+    pub quarter: usize,
+    /// Wall surface, m.
+    pub wall: f64,
+    /// Initial position and velocity.
+    pub x0: f64,
+    /// Initial velocity, m/s.
+    pub xdot0: f64,
+    /// Mass moving with the device (device and hand), kg.
+    pub mass: f64,
+}
+
+impl GrowthRun {
+    /// The run of validated `params` over `duration` seconds.
+    pub fn of(params: &Wall1dParams, duration: f64) -> Self {
+        let steps = crate::scene::steps_for(duration, params.controller.period as f64).max(4);
+        Self {
+            steps,
+            quarter: steps / 4,
+            wall: params.controller.wall_position as f64,
+            x0: params.x0,
+            xdot0: params.xdot0,
+            mass: params.mass + params.hand.mass(),
+        }
+    }
+
+    /// The lane view of the run at sample `i` (whole numbers are exact in `f64`).
+    pub fn at<R: Lane<Scalar = f64>>(&self, i: R) -> RunAt<R> {
+        RunAt::from_lanes(i, |_| *self)
+    }
+}
+
+/// Where a sample of a run lies, and the run's constants, in lanes.
+#[derive(Clone, Copy, Debug)]
+pub(crate) struct RunAt<R> {
+    /// Index of the sample.
+    pub i: R,
+    /// First sample of the second quarter.
+    pub q: R,
+    /// First sample of the third quarter.
+    pub q2: R,
+    /// First sample of the last quarter.
+    pub q4: R,
+    /// Wall surface, m.
+    pub wall: R,
+    /// Initial position, m.
+    pub x0: R,
+    /// Initial velocity, m/s.
+    pub xdot0: R,
+    /// Moving mass, kg.
+    pub mass: R,
+}
+
+impl<R: Lane<Scalar = f64>> RunAt<R> {
+    /// Sample `i` of the runs `run(lane)`.
+    pub fn from_lanes(i: R, run: impl Fn(usize) -> GrowthRun) -> Self {
+        Self {
+            i,
+            q: R::from_fn(|l| run(l).quarter as f64),
+            q2: R::from_fn(|l| (2 * run(l).quarter) as f64),
+            q4: R::from_fn(|l| (run(l).steps - run(l).quarter) as f64),
+            wall: R::from_fn(|l| run(l).wall),
+            x0: R::from_fn(|l| run(l).x0),
+            xdot0: R::from_fn(|l| run(l).xdot0),
+            mass: R::from_fn(|l| run(l).mass),
+        }
+    }
+}
+
+/// What [`Growth::add`] reads of a sample (the scene's [`crate::wall1d::StepOut`]).
+#[derive(Clone, Copy, Debug)]
+pub(crate) struct Observed<R: Lane> {
+    /// Exact position, m.
+    pub x: R,
+    /// Exact velocity, m/s.
+    pub xdot: R,
+    /// Force held after the sample, N.
+    pub f: R,
+    /// Plant-side energy up to the sample, J.
+    pub energy: R,
+    /// The controller faulted.
+    pub fault: R::Mask,
+}
+
+/// The running extremes of [`growth_stats`], in lanes. The one implementation of the rule's
+/// bookkeeping, for the scalar run and the lanes of a batched sweep.
+#[derive(Clone, Copy, Debug)]
+pub(crate) struct Growth<R: Lane> {
+    lo2: R,
+    hi2: R,
+    lo4: R,
+    hi4: R,
+    g2: R,
+    eabs_min: R,
+    emin: R,
+    maxp: R,
+    finite: R::Mask,
+    left: R::Mask,
+}
+
+impl<R: Lane<Scalar = f64>> Growth<R> {
+    /// Before the first sample.
+    pub fn new() -> Self {
+        Self {
+            lo2: R::splat(f64::MAX),
+            hi2: R::splat(f64::MIN),
+            lo4: R::splat(f64::MAX),
+            hi4: R::splat(f64::MIN),
+            g2: R::ZERO,
+            eabs_min: R::ZERO,
+            emin: R::ZERO,
+            maxp: R::splat(f64::MIN),
+            finite: R::Mask::splat(true),
+            left: R::Mask::splat(false),
+        }
+    }
+
+    /// Counts sample `o` of hand `hand` at `at`; returns where the sample ends the run (a
+    /// non-finite value or a fault), which it does not count.
+    #[inline]
+    pub fn add(&mut self, hand: &Hand, at: &RunAt<R>, o: &Observed<R>) -> R::Mask {
+        let bad = !(o.x.finite() & o.xdot.finite() & o.f.finite()) | o.fault;
+        let ok = !bad;
+        let keep = |new: R, old: R| R::select(ok, new, old);
+        self.finite = self.finite & ok;
+        self.emin = keep(self.emin.min(o.energy), self.emin);
+        self.maxp = keep(self.maxp.max(o.x - at.wall), self.maxp);
+        let w_hand = hand.work_lanes(at.x0, o.x);
+        let eabs = w_hand - R::HALF * at.mass * (o.xdot * o.xdot - at.xdot0 * at.xdot0);
+        self.eabs_min = keep(self.eabs_min.min(eabs), self.eabs_min);
+        let second = ok & !at.i.less(at.q) & at.i.less(at.q2);
+        let last = ok & !second & !at.i.less(at.q4);
+        self.lo2 = R::select(second, self.lo2.min(o.x), self.lo2);
+        self.hi2 = R::select(second, self.hi2.max(o.x), self.hi2);
+        self.g2 = R::select(second, -self.eabs_min, self.g2);
+        self.lo4 = R::select(last, self.lo4.min(o.x), self.lo4);
+        self.hi4 = R::select(last, self.hi4.max(o.x), self.hi4);
+        self.left = self.left | (last & o.x.less_eq(at.wall));
+        bad
+    }
+
+    /// Lane `l` alone.
+    pub fn lane(&self, l: usize) -> Growth<f64>
+    where
+        R::Mask: LaneBits,
+    {
+        Growth {
+            lo2: self.lo2.lane(l),
+            hi2: self.hi2.lane(l),
+            lo4: self.lo4.lane(l),
+            hi4: self.hi4.lane(l),
+            g2: self.g2.lane(l),
+            eabs_min: self.eabs_min.lane(l),
+            emin: self.emin.lane(l),
+            maxp: self.maxp.lane(l),
+            finite: self.finite.test(l),
+            left: self.left.test(l),
+        }
+    }
+
+    /// Back to [`Growth::new`] in the lanes where `mask` holds.
+    pub fn restart_where(&mut self, mask: R::Mask) {
+        let fresh = Self::new();
+        let pick = |new: R, old: R| R::select(mask, new, old);
+        *self = Self {
+            lo2: pick(fresh.lo2, self.lo2),
+            hi2: pick(fresh.hi2, self.hi2),
+            lo4: pick(fresh.lo4, self.lo4),
+            hi4: pick(fresh.hi4, self.hi4),
+            g2: pick(fresh.g2, self.g2),
+            eabs_min: pick(fresh.eabs_min, self.eabs_min),
+            emin: pick(fresh.emin, self.emin),
+            maxp: pick(fresh.maxp, self.maxp),
+            finite: self.finite | mask,
+            left: self.left & !mask,
+        };
+    }
+}
+
+impl Growth<f64> {
+    /// The statistics of a run of `params` that ended here.
+    pub fn stats(&self, params: &Wall1dParams) -> GrowthStats {
+        let hand = params.hand.held_force();
+        GrowthStats {
+            amplitude_2: self.hi2 - self.lo2,
+            amplitude_4: self.hi4 - self.lo4,
+            generated_2: self.g2,
+            generated_4: -self.eabs_min,
+            min_energy: self.emin,
+            max_penetration: self.maxp,
+            finite: self.finite,
+            energy_scale: hand * hand / (2.0 * params.controller.stiffness as f64),
+            amplitude_floor: AMPLITUDE_FLOOR_COUNTS / params.counts_per_metre() as f64,
+            left_wall_late: self.left,
+        }
+    }
+}
+
+/// A mask whose lanes can be read one by one.
+pub(crate) trait LaneBits {
+    /// Lane `l` holds.
+    fn test(self, l: usize) -> bool;
+}
+
+impl LaneBits for bool {
+    fn test(self, _: usize) -> bool {
+        self
+    }
+}
+
+impl LaneBits for crate::lanes::M64x4 {
+    fn test(self, l: usize) -> bool {
+        crate::lanes::M64x4::test(self, l)
+    }
+}
 /// The simulation rule of this module: `true` when stable.
 pub fn judge(s: &GrowthStats) -> bool {
     s.finite
@@ -546,6 +745,15 @@ impl Cells for Grid {
             radius,
             stats,
         })
+    }
+
+    fn run_batch(
+        &self,
+        range: std::ops::Range<usize>,
+        cancel: &AtomicBool,
+        done: &mut dyn FnMut(usize, Cell),
+    ) -> Option<Result<bool, Error>> {
+        crate::batch::run(self, range, cancel, done)
     }
 }
 

@@ -11,6 +11,7 @@
 //! The stability maps ([`crate::stability::Grid`]) and the wall-following sweeps
 //! ([`crate::wall_follow::WallFollowSweep`]) implement [`Cells`].
 
+use std::ops::Range;
 use std::sync::atomic::{AtomicBool, AtomicUsize, Ordering};
 use wtdr_core::Error;
 
@@ -24,7 +25,25 @@ pub trait Cells: Sync {
 
     /// Runs cell `index` (`< cell_count()`). Deterministic: the same index gives the same cell.
     fn run_cell(&self, index: usize) -> Result<Self::Cell, Error>;
+
+    /// Runs the cells `range` together (e.g. as SIMD lanes), each giving the cell that
+    /// [`Cells::run_cell`] gives, and calls `done` with each as it finishes; stops early once
+    /// `cancel` is set. Returns whether every cell of `range` ran, or `None` where this sweep has
+    /// no batched engine for these cells (the default), so the caller runs them one by one.
+    fn run_batch(
+        &self,
+        range: Range<usize>,
+        cancel: &AtomicBool,
+        done: &mut dyn FnMut(usize, Self::Cell),
+    ) -> Option<Result<bool, Error>> {
+        let _ = (range, cancel, done);
+        None
+    }
 }
+
+/// Cells per batch handed to [`Cells::run_batch`]: enough to keep the lanes full while cells
+/// finish at different times, few enough that the cores share the tail of a sweep.
+pub const BATCH_CELLS: usize = 64;
 
 /// How far a sweep has got.
 #[derive(Clone, Copy, Debug, PartialEq, Eq, Default)]
@@ -75,8 +94,69 @@ impl<C> Swept<C> {
 /// finished cell (from the worker that ran it), and stops starting new cells once `cancel` is
 /// set: the cells already finished are kept and the result says `complete: false`.
 ///
+/// Cells go in batches of [`BATCH_CELLS`] to [`Cells::run_batch`], and one by one
+/// ([`Cells::run_cell`]) where the sweep has no batched engine for them; [`run_scalar`] runs
+/// every cell one by one, the reference of the batched engines.
+///
 /// The first cell that fails ends the sweep with its error.
 pub fn run<S: Cells>(
+    sweep: &S,
+    on_cell: &(dyn Fn(CellUpdate<'_, S::Cell>) + Sync),
+    cancel: &AtomicBool,
+) -> Result<Swept<S::Cell>, Error> {
+    let total = sweep.cell_count();
+    let done = AtomicUsize::new(0);
+    let report = |index: usize, cell: &S::Cell| {
+        let done = done.fetch_add(1, Ordering::Relaxed) + 1;
+        on_cell(CellUpdate {
+            index,
+            cell,
+            progress: Progress { done, total },
+        });
+    };
+    let batch = |b: usize| -> Result<Vec<Option<S::Cell>>, Error> {
+        let range = b * BATCH_CELLS..((b + 1) * BATCH_CELLS).min(total);
+        let start = range.start;
+        let mut cells: Vec<Option<S::Cell>> = Vec::with_capacity(range.len());
+        cells.resize_with(range.len(), || None);
+        let batched = sweep.run_batch(range.clone(), cancel, &mut |index, cell| {
+            report(index, &cell);
+            if let Some(slot) = cells.get_mut(index - start) {
+                *slot = Some(cell);
+            }
+        });
+        match batched {
+            Some(r) => {
+                r?;
+            }
+            None => {
+                for (slot, index) in cells.iter_mut().zip(range) {
+                    if cancel.load(Ordering::Relaxed) {
+                        break;
+                    }
+                    let cell = sweep.run_cell(index)?;
+                    report(index, &cell);
+                    *slot = Some(cell);
+                }
+            }
+        }
+        Ok(cells)
+    };
+    let batches = total.div_ceil(BATCH_CELLS);
+    #[cfg(feature = "parallel")]
+    let cells: Result<Vec<_>, Error> = {
+        use rayon::prelude::*;
+        (0..batches).into_par_iter().map(batch).collect()
+    };
+    #[cfg(not(feature = "parallel"))]
+    let cells: Result<Vec<_>, Error> = (0..batches).map(batch).collect();
+    let cells: Vec<Option<S::Cell>> = cells?.into_iter().flatten().collect();
+    let complete = cells.iter().all(Option::is_some);
+    Ok(Swept { cells, complete })
+}
+
+/// [`run`] with every cell run one by one by [`Cells::run_cell`].
+pub fn run_scalar<S: Cells>(
     sweep: &S,
     on_cell: &(dyn Fn(CellUpdate<'_, S::Cell>) + Sync),
     cancel: &AtomicBool,

@@ -14,7 +14,7 @@ use crate::plant::{PlantEnergy, Zoh};
 use crate::scene::{Retune, Scene};
 use crate::snapshot::{Snapshot, Wall1dSnapshot};
 use wtdr_core::controller::{Config, Device, Method, OneDofParams, Params, Sample, State, Status};
-use wtdr_core::{finite, non_negative, positive, Error, Param};
+use wtdr_core::{finite, non_negative, positive, Error, Lane, Param};
 
 /// The four ways `wall1d` renders the wall.
 #[derive(Clone, Copy, Debug, PartialEq, Eq)]
@@ -142,13 +142,22 @@ impl Hand {
 
     /// Work the hand does on the device from `x0` to `x` (m), J.
     pub fn work(&self, x0: f64, x: f64) -> f64 {
+        self.work_lanes(x0, x)
+    }
+
+    /// [`Hand::work`] in lanes.
+    #[inline]
+    pub fn work_lanes<R: Lane<Scalar = f64>>(&self, x0: R, x: R) -> R {
         match *self {
-            Hand::Force(f) => f * (x - x0),
+            Hand::Force(f) => R::splat(f) * (x - x0),
             Hand::Impedance {
                 stiffness,
                 setpoint,
                 ..
-            } => 0.5 * stiffness * ((x0 - setpoint).powi(2) - (x - setpoint).powi(2)),
+            } => {
+                let (a, b) = (x0 - R::splat(setpoint), x - R::splat(setpoint));
+                R::HALF * R::splat(stiffness) * (a * a - b * b)
+            }
         }
     }
 
@@ -337,14 +346,7 @@ impl Wall1dPlant {
     /// reads as the largest count, which the controller refuses as out of range.
     #[inline]
     pub fn counts(&self, x: f64) -> i32 {
-        let c = x * self.counts_per_unit;
-        if c.is_nan() {
-            i32::MAX
-        } else {
-            // Half away from zero, as `f64::round`, without its library call on baseline x86-64
-            // (the cast saturates out-of-range values).
-            (c + 0.5f64.copysign(c)) as i32
-        }
+        encoder_counts(x, self.counts_per_unit)
     }
 
     /// What the controller is sent now.
@@ -392,6 +394,21 @@ impl Wall1dPlant {
     /// The hand acting now.
     pub fn hand(&self) -> &Hand {
         &self.hand
+    }
+}
+
+/// Encoder reading of position `x` (m) with `counts_per_unit` counts per metre: rounded to the
+/// nearest count; a non-finite position reads as the largest count, which the controller
+/// refuses as out of range.
+#[inline]
+pub fn encoder_counts(x: f64, counts_per_unit: f64) -> i32 {
+    let c = x * counts_per_unit;
+    if c.is_nan() {
+        i32::MAX
+    } else {
+        // Half away from zero, as `f64::round`, without its library call on baseline x86-64
+        // (the cast saturates out-of-range values).
+        (c + 0.5f64.copysign(c)) as i32
     }
 }
 

@@ -1,0 +1,229 @@
+//! The batched engine of the `wall1d` stability maps: [`LANES`] cells of a [`Grid`] stepped
+//! together as the lanes of one SIMD vector ([`crate::lanes`]), through the very renderer,
+//! output stage, plant map and growth bookkeeping that a scalar run calls, instantiated for
+//! lanes instead of `f32`/`f64`.
+//!
+//! A cell that faults, goes non-finite or reaches its last sample finishes, and its lane is
+//! refilled with the next cell of the batch. Every constant of a cell is computed once, by the
+//! scalar constructors that validate it ([`Wall1d::new`], [`Config::new`], [`Zoh::new`]), and
+//! put in its lane; a lane then does the scalar run's arithmetic in the same order with IEEE
+//! operations, so each cell is bit for bit its scalar run ([`Grid::run_cell`]). Memory is that
+//! of one scalar run per lane: no traces.
+//!
+//! Applies to a grid whose hand is a constant force and whose cells share the controller's
+//! method, estimator, integrator and delay in samples (any grid without a delay, or without a
+//! period axis); [`applies`] says so, and the sweep runs other grids cell by cell.
+
+use crate::lanes::{widen, F32x4, F64x4, LANES};
+use crate::plant::{PlantEnergy, Zoh};
+use crate::stability::{
+    closed_loop_radius, judge, Cell, Grid, Growth, GrowthRun, Observed, RunAt, SweepParam,
+};
+use crate::wall1d::{encoder_counts, Hand, Wall1d, Wall1dParams};
+use core::ops::Range;
+use std::sync::atomic::{AtomicBool, Ordering};
+use wtdr_core::controller::{axis_position, output_stage, Config};
+use wtdr_core::renderer::{Renderer, RendererState};
+use wtdr_core::{Error, Lane, Mask};
+
+/// Whether the batched engine runs `grid` (see the module doc).
+pub fn applies(grid: &Grid) -> bool {
+    let period_axis = grid.x.param == SweepParam::Period || grid.y.param == SweepParam::Period;
+    matches!(grid.base.hand, Hand::Force(_)) && !(period_axis && grid.base.controller.delay != 0.0)
+}
+
+/// One cell's validated scalar pieces.
+#[derive(Clone, Copy, Debug)]
+struct Setup {
+    index: usize,
+    x: f64,
+    y: f64,
+    params: Wall1dParams,
+    config: Config,
+    zoh: Zoh,
+    run: GrowthRun,
+}
+
+impl Setup {
+    fn new(grid: &Grid, index: usize) -> Result<Self, Error> {
+        let (i, j) = grid.coordinates(index);
+        let (x, y) = (grid.x.value(i), grid.y.value(j));
+        let params = grid.params_at(x, y);
+        Wall1d::new(&params)?;
+        let config = Config::new(params.method.controller_method(), &params.controller)?;
+        let zoh = params.hand.plant(
+            params.mass,
+            params.device_damping,
+            params.controller.period as f64,
+        );
+        Ok(Self {
+            index,
+            x,
+            y,
+            params,
+            config,
+            zoh,
+            run: GrowthRun::of(&params, grid.duration),
+        })
+    }
+
+    fn axis(&self) -> (f32, f32) {
+        // `Wall1d::new` refused any device but the 1-DOF axis.
+        self.config.one_dof_axis().unwrap_or((f32::NAN, f32::NAN))
+    }
+}
+
+/// The constants of the lanes, gathered from their cells' [`Setup`]s.
+struct Constants {
+    renderer: Renderer<F32x4>,
+    metres_per_count: F32x4,
+    position_limit: F32x4,
+    force_limit: F32x4,
+    counts_per_metre: [f64; LANES],
+    zoh: Zoh<F64x4>,
+    held: F64x4,
+    steps: F64x4,
+    run: RunAt<F64x4>,
+}
+
+impl Constants {
+    fn of(lanes: &[Setup; LANES]) -> Option<Self> {
+        Some(Self {
+            renderer: Renderer::from_lanes(|l| *lanes[l].config.renderer())?,
+            metres_per_count: F32x4::from_fn(|l| lanes[l].axis().0),
+            position_limit: F32x4::from_fn(|l| lanes[l].axis().1),
+            force_limit: F32x4::from_fn(|l| lanes[l].params.controller.force_limit),
+            counts_per_metre: core::array::from_fn(|l| lanes[l].params.counts_per_metre() as f64),
+            zoh: Zoh::from_lanes(|l| lanes[l].zoh),
+            held: F64x4::from_fn(|l| lanes[l].params.hand.held_force()),
+            steps: F64x4::from_fn(|l| lanes[l].run.steps as f64),
+            run: RunAt::from_lanes(F64x4::ZERO, |l| lanes[l].run),
+        })
+    }
+}
+
+/// Runs the cells `range` of `grid` in lanes, calling `done` with each cell as it finishes.
+/// `None` when the cells cannot share lanes (the caller runs them one by one); `Some(Ok(false))`
+/// when `cancel` stopped it (cells in flight are dropped).
+pub(crate) fn run(
+    grid: &Grid,
+    range: Range<usize>,
+    cancel: &AtomicBool,
+    done: &mut dyn FnMut(usize, Cell),
+) -> Option<Result<bool, Error>> {
+    if !applies(grid) || range.is_empty() {
+        return None;
+    }
+    let hand = grid.base.hand;
+    let mut next = range.start;
+    let first = match Setup::new(grid, next) {
+        Ok(s) => s,
+        Err(e) => return Some(Err(e)),
+    };
+    let mut lanes = [first; LANES];
+    let mut active = [false; LANES];
+    let mut k = Constants::of(&lanes)?;
+    let mut render: RendererState<F32x4> = k.renderer.new_state();
+    let (mut x, mut v) = (F64x4::ZERO, F64x4::ZERO);
+    let mut energy = PlantEnergy::<F64x4>::default();
+    let mut growth = Growth::<F64x4>::new();
+    let mut at = k.run;
+    // Every lane starts empty and is filled below.
+    let mut finished = u32::MAX;
+    let mut active_bits = 0u32;
+    let mut steps_since_check = 0u32;
+    loop {
+        if finished != 0 {
+            let mut refill = 0u32;
+            for l in 0..LANES {
+                if finished >> l & 1 == 0 {
+                    continue;
+                }
+                if active[l] {
+                    let s = &lanes[l];
+                    let stats = growth.lane(l).stats(&s.params);
+                    let radius = match closed_loop_radius(&s.params) {
+                        Ok(r) => r,
+                        Err(e) => return Some(Err(e)),
+                    };
+                    let cell = Cell {
+                        x: s.x,
+                        y: s.y,
+                        sim_stable: judge(&stats),
+                        radius,
+                        stats,
+                    };
+                    done(s.index, cell);
+                    active[l] = false;
+                }
+                if next < range.end && !cancel.load(Ordering::Relaxed) {
+                    lanes[l] = match Setup::new(grid, next) {
+                        Ok(s) => s,
+                        Err(e) => return Some(Err(e)),
+                    };
+                    next += 1;
+                    active[l] = true;
+                    refill |= 1 << l;
+                }
+            }
+            active_bits = (0..LANES).filter(|&l| active[l]).map(|l| 1 << l).sum();
+            if active_bits == 0 {
+                return Some(Ok(next == range.end && !cancel.load(Ordering::Relaxed)));
+            }
+            if refill != 0 {
+                // An idle lane runs a copy of an active one, so its constants stay valid.
+                if let Some(a) = (0..LANES).find(|&l| active[l]) {
+                    for l in 0..LANES {
+                        if !active[l] {
+                            lanes[l] = lanes[a];
+                        }
+                    }
+                }
+                k = Constants::of(&lanes)?;
+                let m = crate::lanes::M64x4::from_bits(refill);
+                render.reset_where(crate::lanes::M32x4::from_bits(refill));
+                x = F64x4::select(m, F64x4::from_fn(|l| lanes[l].params.x0), x);
+                v = F64x4::select(m, F64x4::from_fn(|l| lanes[l].params.xdot0), v);
+                energy.reset_where(m);
+                growth.restart_where(m);
+                at = RunAt {
+                    i: F64x4::select(m, F64x4::ZERO, at.i),
+                    ..k.run
+                };
+            }
+        }
+        steps_since_check += 1;
+        if steps_since_check >= 1024 {
+            steps_since_check = 0;
+            if cancel.load(Ordering::Relaxed) {
+                return Some(Ok(false));
+            }
+        }
+        // One sample of every lane: encoder, controller, held force, exact plant, judge.
+        let counts = F32x4::from_fn(|l| encoder_counts(x.lane(l), k.counts_per_metre[l]) as f32);
+        let (position, in_range) = axis_position(counts, k.metres_per_count, k.position_limit);
+        let r = k.renderer.render(&mut render, position);
+        let out = output_stage(r.force, k.force_limit);
+        let fault = !in_range | out.fault;
+        let f = widen(F32x4::select(fault, F32x4::ZERO, out.force));
+        let observed = Observed {
+            x,
+            xdot: v,
+            f,
+            energy: energy.value(),
+            fault: fault.widen(),
+        };
+        let (x1, v1) = k.zoh.advance(x, v, k.held - f);
+        energy.add(f, x1 - x);
+        x = x1;
+        v = v1;
+        let bad = growth.add(&hand, &at, &observed);
+        at.i = at.i + F64x4::ONE;
+        let end = bad | !at.i.less(k.steps);
+        finished = if end.any() {
+            end.bits() & active_bits
+        } else {
+            0
+        };
+    }
+}

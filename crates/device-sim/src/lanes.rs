@@ -1,0 +1,262 @@
+//! Four independent runs as the lanes of one SIMD vector: [`F32x4`] for the controller's `f32`
+//! maths and [`F64x4`] for the plant's `f64` maths, both [`wtdr_core::Lane`]s, so the core's
+//! per-sample steps compile for them as they do for `f32` and `f64`.
+//!
+//! Every lane operation is the IEEE operation of its scalar: `+ − × ÷` and the square root are
+//! correctly rounded in both (SSE's `addps`/`sqrtps`, or the scalar operation on targets without
+//! SIMD), negation flips the sign bit as the scalar `-x` does (not `0 − x`, which differs at
+//! zero), and no multiply-add is fused. A lane therefore computes bit for bit what the scalar
+//! run computes. The vectors come from the `wide` crate, which holds all of the `unsafe` code.
+
+use core::ops::{Add, BitAnd, BitOr, Div, Mul, Neg, Not, Sub};
+use wide::{f32x4, f64x4, CmpGt, CmpLe, CmpLt};
+use wtdr_core::{Lane, Mask};
+
+/// Lanes per vector.
+pub const LANES: usize = 4;
+
+macro_rules! lanes {
+    ($name:ident, $mask:ident, $simd:ident, $t:ty, $doc:literal, $mask_doc:literal) => {
+        #[doc = $doc]
+        #[derive(Clone, Copy, Default)]
+        pub struct $name(pub $simd);
+
+        #[doc = $mask_doc]
+        #[derive(Clone, Copy, Default)]
+        pub struct $mask($simd);
+
+        impl core::fmt::Debug for $name {
+            fn fmt(&self, f: &mut core::fmt::Formatter<'_>) -> core::fmt::Result {
+                self.0.to_array().fmt(f)
+            }
+        }
+
+        impl core::fmt::Debug for $mask {
+            fn fmt(&self, f: &mut core::fmt::Formatter<'_>) -> core::fmt::Result {
+                (0..LANES).map(|i| self.test(i)).collect::<Vec<_>>().fmt(f)
+            }
+        }
+
+        impl PartialEq for $mask {
+            fn eq(&self, other: &Self) -> bool {
+                self.bits() == other.bits()
+            }
+        }
+
+        impl $mask {
+            /// Bit `i` is lane `i`.
+            #[inline]
+            pub fn bits(self) -> u32 {
+                self.0.move_mask() as u32
+            }
+
+            /// Lane `i` holds.
+            #[inline]
+            pub fn test(self, i: usize) -> bool {
+                self.bits() >> i & 1 == 1
+            }
+
+            /// Lane `i` holds where bit `i` of `bits` is set.
+            #[inline]
+            pub fn from_bits(bits: u32) -> Self {
+                let on = <$t>::from_bits(!0);
+                $mask($simd::new(core::array::from_fn(|i| {
+                    if bits >> i & 1 == 1 {
+                        on
+                    } else {
+                        0.0
+                    }
+                })))
+            }
+        }
+
+        impl BitAnd for $mask {
+            type Output = Self;
+            #[inline]
+            fn bitand(self, rhs: Self) -> Self {
+                $mask(self.0 & rhs.0)
+            }
+        }
+
+        impl BitOr for $mask {
+            type Output = Self;
+            #[inline]
+            fn bitor(self, rhs: Self) -> Self {
+                $mask(self.0 | rhs.0)
+            }
+        }
+
+        impl Not for $mask {
+            type Output = Self;
+            #[inline]
+            fn not(self) -> Self {
+                $mask(self.0 ^ $simd::splat(<$t>::from_bits(!0)))
+            }
+        }
+
+        impl Mask for $mask {
+            #[inline]
+            fn splat(b: bool) -> Self {
+                $mask($simd::splat(<$t>::from_bits(if b { !0 } else { 0 })))
+            }
+            #[inline]
+            fn any(self) -> bool {
+                self.0.any()
+            }
+            #[inline]
+            fn all(self) -> bool {
+                self.0.all()
+            }
+        }
+
+        impl Add for $name {
+            type Output = Self;
+            #[inline]
+            fn add(self, rhs: Self) -> Self {
+                $name(self.0 + rhs.0)
+            }
+        }
+
+        impl Sub for $name {
+            type Output = Self;
+            #[inline]
+            fn sub(self, rhs: Self) -> Self {
+                $name(self.0 - rhs.0)
+            }
+        }
+
+        impl Mul for $name {
+            type Output = Self;
+            #[inline]
+            fn mul(self, rhs: Self) -> Self {
+                $name(self.0 * rhs.0)
+            }
+        }
+
+        impl Div for $name {
+            type Output = Self;
+            #[inline]
+            fn div(self, rhs: Self) -> Self {
+                $name(self.0 / rhs.0)
+            }
+        }
+
+        impl Neg for $name {
+            type Output = Self;
+            /// The sign bit flipped, as the scalar `-x`.
+            #[inline]
+            fn neg(self) -> Self {
+                $name(self.0 ^ $simd::splat(-0.0))
+            }
+        }
+
+        impl Lane for $name {
+            type Scalar = $t;
+            type Mask = $mask;
+            const LANES: usize = LANES;
+            const ZERO: Self = $name($simd::new([0.0; LANES]));
+            const ONE: Self = $name($simd::new([1.0; LANES]));
+            const TWO: Self = $name($simd::new([2.0; LANES]));
+            const HALF: Self = $name($simd::new([0.5; LANES]));
+            #[inline]
+            fn splat(x: $t) -> Self {
+                $name($simd::splat(x))
+            }
+            #[inline]
+            fn from_fn(f: impl FnMut(usize) -> $t) -> Self {
+                $name($simd::new(core::array::from_fn(f)))
+            }
+            #[inline]
+            fn lane(self, i: usize) -> $t {
+                self.0
+                    .to_array()
+                    .get(i)
+                    .copied()
+                    .unwrap_or(self.0.to_array()[0])
+            }
+            #[inline]
+            fn sqrt(self) -> Self {
+                $name(self.0.sqrt())
+            }
+            #[inline]
+            fn abs(self) -> Self {
+                $name(self.0.abs())
+            }
+            #[inline]
+            fn less(self, rhs: Self) -> $mask {
+                $mask(self.0.cmp_lt(rhs.0))
+            }
+            #[inline]
+            fn less_eq(self, rhs: Self) -> $mask {
+                $mask(self.0.cmp_le(rhs.0))
+            }
+            #[inline]
+            fn greater(self, rhs: Self) -> $mask {
+                $mask(self.0.cmp_gt(rhs.0))
+            }
+            #[inline]
+            fn finite(self) -> $mask {
+                $mask(self.0.is_finite())
+            }
+            #[inline]
+            fn select(mask: $mask, t: Self, f: Self) -> Self {
+                $name(mask.0.blend(t.0, f.0))
+            }
+        }
+    };
+}
+
+lanes!(
+    F32x4,
+    M32x4,
+    f32x4,
+    f32,
+    "Four `f32` lanes.",
+    "A comparison of [`F32x4`]s: every bit of a lane set, or none."
+);
+lanes!(
+    F64x4,
+    M64x4,
+    f64x4,
+    f64,
+    "Four `f64` lanes.",
+    "A comparison of [`F64x4`]s: every bit of a lane set, or none."
+);
+
+impl M32x4 {
+    /// The same lanes as a mask of [`F64x4`].
+    #[inline]
+    pub fn widen(self) -> M64x4 {
+        M64x4::from_bits(self.bits())
+    }
+}
+
+/// The `f32` lanes of `x`, exactly, as `f64` lanes.
+#[inline]
+pub fn widen(x: F32x4) -> F64x4 {
+    F64x4::from_fn(|i| x.lane(i) as f64)
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+
+    #[test]
+    fn negation_flips_the_sign_of_zero_as_the_scalar_does() {
+        // IEEE 754 §5.5.1: negate flips the sign bit, so −(+0) = −0, while 0 − (+0) = +0.
+        let z = -F32x4::ZERO;
+        assert!((0..LANES).all(|i| z.lane(i).to_bits() == (-0.0f32).to_bits()));
+    }
+
+    #[test]
+    fn masks_select_lane_by_lane() {
+        let a = F64x4::from_fn(|i| i as f64);
+        let m = a.less(F64x4::splat(1.5));
+        assert_eq!(m.bits(), 0b0011);
+        let s = F64x4::select(m, F64x4::splat(-1.0), a);
+        assert_eq!(s.0.to_array(), [-1.0, -1.0, 2.0, 3.0]);
+        assert_eq!((!m).bits(), 0b1100);
+        assert_eq!(M64x4::from_bits(0b0101).bits(), 0b0101);
+        assert!(F32x4::splat(f32::NAN).finite().bits() == 0);
+    }
+}

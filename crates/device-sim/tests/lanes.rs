@@ -1,0 +1,160 @@
+//! The batched sweep (cells as SIMD lanes, `device_sim::batch`) against the scalar run of each
+//! cell (`Grid::run_cell`, the reference): IEEE 754 makes `+ − × ÷` and `√` correctly rounded
+//! (IEEE 754-2019 §5.4.1), so the same operations on the same operands in the same order give
+//! the same bits in a lane as in a scalar register. Every judged statistic, the verdict and the
+//! spectral radius of random cells of every method must therefore agree bit for bit.
+
+use device_sim::batch::applies;
+use device_sim::stability::{Cell, Grid, GridAxis, SweepParam};
+use device_sim::sweep::{self, Cells};
+use device_sim::wall1d::{Wall1dMethod, Wall1dParams};
+use std::sync::atomic::AtomicBool;
+
+/// xorshift64* (Vigna 2016): a fixed seed gives the same cells on every run.
+struct Rng(u64);
+
+impl Rng {
+    fn next(&mut self) -> f64 {
+        self.0 ^= self.0 >> 12;
+        self.0 ^= self.0 << 25;
+        self.0 ^= self.0 >> 27;
+        (self.0.wrapping_mul(0x2545_f491_4f6c_dd1d) >> 11) as f64 / (1u64 << 53) as f64
+    }
+
+    fn between(&mut self, lo: f64, hi: f64) -> f64 {
+        lo * (hi / lo).powf(self.next())
+    }
+}
+
+fn bits(c: &Cell) -> Vec<u64> {
+    let s = &c.stats;
+    vec![
+        c.x.to_bits(),
+        c.y.to_bits(),
+        c.sim_stable as u64,
+        c.radius.map_or(u64::MAX, f64::to_bits),
+        s.amplitude_2.to_bits(),
+        s.amplitude_4.to_bits(),
+        s.generated_2.to_bits(),
+        s.generated_4.to_bits(),
+        s.min_energy.to_bits(),
+        s.max_penetration.to_bits(),
+        s.finite as u64,
+        s.energy_scale.to_bits(),
+        s.amplitude_floor.to_bits(),
+        s.left_wall_late as u64,
+    ]
+}
+
+/// A random grid of `method`: two random axes over random ranges, random base `b`, `B` and
+/// delay, 6 × 5 cells (more cells than lanes, so lanes are refilled as cells finish).
+fn random_grid(rng: &mut Rng, method: Wall1dMethod) -> Grid {
+    let mut base = Wall1dParams::paper(method);
+    base.controller.wave_impedance = rng.between(2.0, 200.0) as f32;
+    if rng.next() < 0.3 {
+        base.controller.wall_damping = rng.between(0.1, 10.0) as f32;
+    }
+    if method == Wall1dMethod::Wtdr && rng.next() < 0.3 {
+        base.controller.delay = 3e-3;
+    }
+    let params = [
+        (SweepParam::ImpedanceRatio, 0.05, 30.0),
+        (SweepParam::DampingRatio, 0.01, 3.0),
+        (SweepParam::Mass, 1e-3, 10.0),
+        (SweepParam::Stiffness, 500.0, 50_000.0),
+    ];
+    let a = (rng.next() * 4.0) as usize % 4;
+    let b = (a + 1 + (rng.next() * 3.0) as usize % 3) % 4;
+    let axis = |rng: &mut Rng, (param, lo, hi): (SweepParam, f64, f64), n| {
+        let l = rng.between(lo, hi);
+        GridAxis {
+            param,
+            lo: l,
+            hi: rng.between(l, hi * 1.01),
+            n,
+            log: true,
+        }
+    };
+    Grid {
+        base,
+        x: axis(rng, params[a], 6),
+        y: axis(rng, params[b], 5),
+        duration: rng.between(0.05, 0.4),
+    }
+}
+
+#[test]
+fn batched_cells_are_their_scalar_runs_bit_for_bit() {
+    let mut rng = Rng(0x0005_eed1_a4e5_u64);
+    for method in Wall1dMethod::ALL {
+        for _ in 0..6 {
+            let grid = random_grid(&mut rng, method);
+            assert!(applies(&grid), "{grid:?}");
+            let batched = sweep::run(&grid, &|_| (), &AtomicBool::new(false)).unwrap();
+            assert!(batched.complete);
+            for (index, cell) in batched.cells.iter().enumerate() {
+                let scalar = grid.run_cell(index).unwrap();
+                let cell = cell.as_ref().unwrap();
+                assert_eq!(bits(cell), bits(&scalar), "{} cell {index}", method.name());
+            }
+        }
+    }
+}
+
+#[test]
+fn a_period_axis_with_a_delay_runs_cell_by_cell_and_gives_the_same_cells() {
+    // The delay in samples differs from cell to cell, so the cells cannot share lanes.
+    let mut base = Wall1dParams::paper(Wall1dMethod::Wtdr);
+    base.controller.delay = 4e-3;
+    let grid = Grid {
+        base,
+        x: GridAxis {
+            param: SweepParam::Period,
+            lo: 1e-3,
+            hi: 2e-3,
+            n: 2,
+            log: false,
+        },
+        y: GridAxis {
+            param: SweepParam::ImpedanceRatio,
+            lo: 1.0,
+            hi: 4.0,
+            n: 2,
+            log: false,
+        },
+        duration: 0.1,
+    };
+    assert!(!applies(&grid));
+    let swept = sweep::run(&grid, &|_| (), &AtomicBool::new(false)).unwrap();
+    let reference = sweep::run_scalar(&grid, &|_| (), &AtomicBool::new(false)).unwrap();
+    assert_eq!(swept.cells.len(), grid.cell_count());
+    for (a, b) in swept.cells.iter().zip(&reference.cells) {
+        assert_eq!(bits(a.as_ref().unwrap()), bits(b.as_ref().unwrap()));
+    }
+}
+
+#[test]
+fn a_cancelled_batched_sweep_keeps_what_finished() {
+    let grid = Grid {
+        base: Wall1dParams::paper(Wall1dMethod::Wtdr),
+        x: GridAxis {
+            param: SweepParam::ImpedanceRatio,
+            lo: 0.1,
+            hi: 10.0,
+            n: 20,
+            log: true,
+        },
+        y: GridAxis {
+            param: SweepParam::Mass,
+            lo: 0.1,
+            hi: 10.0,
+            n: 20,
+            log: true,
+        },
+        duration: 1.0,
+    };
+    let cancel = AtomicBool::new(true);
+    let swept = sweep::run(&grid, &|_| (), &cancel).unwrap();
+    assert!(!swept.complete);
+    assert_eq!(swept.done(), 0);
+}
