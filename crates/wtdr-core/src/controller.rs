@@ -202,9 +202,18 @@ pub fn axis_position<R: Lane>(counts: R, metres_per_count: R, position_limit: R)
 pub fn output_stage<R: Lane>(force: R, limit: R) -> Output<R> {
     let fault = !force.finite();
     let over = force.abs().greater(limit);
-    let clipped = R::select(force.greater(R::ZERO), limit, -limit);
     Output {
-        force: R::select(fault, R::ZERO, R::select(over, clipped, force)),
+        force: R::choose(
+            fault,
+            || R::ZERO,
+            || {
+                R::choose(
+                    over,
+                    || R::choose(force.greater(R::ZERO), || limit, || -limit),
+                    || force,
+                )
+            },
+        ),
         fault,
         saturated: over & !fault,
     }

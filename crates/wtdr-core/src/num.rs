@@ -25,6 +25,14 @@ pub trait Mask:
     fn any(self) -> bool;
     /// True in every lane.
     fn all(self) -> bool;
+    /// Runs `f(self)` if any lane holds: a scalar's `if`, for lanes an update that `f` limits to
+    /// the lanes of the mask it is given (with [`Lane::select`]).
+    #[inline]
+    fn any_then(self, f: impl FnOnce(Self)) {
+        if self.any() {
+            f(self)
+        }
+    }
 }
 
 impl Mask for bool {
@@ -88,6 +96,12 @@ pub trait Lane:
     fn finite(self) -> Self::Mask;
     /// `t` where `mask` holds, else `f`.
     fn select(mask: Self::Mask, t: Self, f: Self) -> Self;
+    /// `t()` where `mask` holds, else `f()`: a scalar computes only the side it takes (the
+    /// branch written out), lanes compute both and [`Lane::select`].
+    #[inline]
+    fn choose(mask: Self::Mask, t: impl FnOnce() -> Self, f: impl FnOnce() -> Self) -> Self {
+        Self::select(mask, t(), f())
+    }
     /// `rhs` where `rhs < self`, else `self` (so `self` where either is NaN).
     #[inline]
     fn min(self, rhs: Self) -> Self {
@@ -164,6 +178,14 @@ macro_rules! impl_real {
                     t
                 } else {
                     f
+                }
+            }
+            #[inline]
+            fn choose(mask: bool, t: impl FnOnce() -> Self, f: impl FnOnce() -> Self) -> Self {
+                if mask {
+                    t()
+                } else {
+                    f()
                 }
             }
         }

@@ -11,7 +11,7 @@ use crate::tdpa::{Observer, PassivityController, TdpaState};
 use crate::velocity::{Estimator, EstimatorState, VelocityFilter};
 use crate::wall::{AdmittanceWall, Integrator, Wall, WallState};
 use crate::wave::{delay_samples, AdmittancePort, ImpedancePort, TransmissionLine, WaveImpedance};
-use crate::{Lane, Real};
+use crate::{Lane, Mask, Real};
 
 /// Capacity of the controller's transmission delay line, samples.
 pub const MAX_DELAY_SAMPLES: usize = 64;
@@ -284,10 +284,12 @@ impl<R: Lane> Renderer<R> {
             }
             Method::Wtdr => {
                 // A clean start anchors the environment at the measured position.
-                st.env = WallState {
-                    position: R::select(fresh, x, st.env.position),
-                    velocity: R::select(fresh, R::ZERO, st.env.velocity),
-                };
+                fresh.any_then(|fresh| {
+                    st.env = WallState {
+                        position: R::select(fresh, x, st.env.position),
+                        velocity: R::select(fresh, R::ZERO, st.env.velocity),
+                    }
+                });
                 let z = &self.impedance;
                 let u_l = st.device_port.wave_out(z, velocity);
                 let u_r = st.line.forward(u_l);

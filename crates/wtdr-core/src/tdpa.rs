@@ -119,15 +119,25 @@ impl<R: Lane> PassivityController<R> {
         if self.observer == Observer::Velocity {
             return self.step_velocity_observer(state, env_force, velocity);
         }
-        let mut observed = *state;
-        observed.add(state.last_force * (position - state.last_position));
-        state.energy = R::select(state.primed, observed.energy, state.energy);
-        state.compensation = R::select(state.primed, observed.compensation, state.compensation);
+        state.primed.any_then(|primed| {
+            let mut observed = *state;
+            observed.add(state.last_force * (position - state.last_position));
+            state.energy = R::select(primed, observed.energy, state.energy);
+            state.compensation = R::select(primed, observed.compensation, state.compensation);
+        });
         let velocity_sq = velocity * velocity;
-        let a = (R::ZERO - state.energy) / (self.period * velocity_sq);
-        let act = state.energy.less(R::ZERO) & velocity_sq.greater(R::ZERO) & a.finite();
-        let capped = R::select(a.greater(self.max_damping), self.max_damping, a);
-        let alpha = R::select(act, capped, R::ZERO);
+        let alpha = R::choose(
+            state.energy.less(R::ZERO) & velocity_sq.greater(R::ZERO),
+            || {
+                let a = (R::ZERO - state.energy) / (self.period * velocity_sq);
+                R::choose(
+                    a.finite(),
+                    || R::choose(a.greater(self.max_damping), || self.max_damping, || a),
+                    || R::ZERO,
+                )
+            },
+            || R::ZERO,
+        );
         let force = self.clip(env_force + alpha * velocity);
         state.damping = alpha;
         state.last_force = force;
@@ -141,9 +151,14 @@ impl<R: Lane> PassivityController<R> {
     fn step_velocity_observer(&self, state: &mut TdpaState<R>, env_force: R, velocity: R) -> R {
         let velocity_sq = velocity * velocity;
         let w = state.energy + self.period * env_force * velocity;
-        let a = (R::ZERO - w) / (self.period * velocity_sq);
-        let act = w.less(R::ZERO) & velocity_sq.greater(R::ZERO) & a.finite();
-        let alpha = R::select(act, a, R::ZERO);
+        let alpha = R::choose(
+            w.less(R::ZERO) & velocity_sq.greater(R::ZERO),
+            || {
+                let a = (R::ZERO - w) / (self.period * velocity_sq);
+                R::choose(a.finite(), || a, || R::ZERO)
+            },
+            || R::ZERO,
+        );
         let force = self.clip(env_force + alpha * velocity);
         // The observer counts the force actually commanded.
         state.energy = state.energy + self.period * force * velocity;
@@ -156,11 +171,13 @@ impl<R: Lane> PassivityController<R> {
     /// `force` clipped to `±force_limit`.
     #[inline]
     fn clip(&self, force: R) -> R {
-        let low = R::ZERO - self.force_limit;
-        R::select(
+        R::choose(
             force.greater(self.force_limit),
-            self.force_limit,
-            R::select(force.less(low), low, force),
+            || self.force_limit,
+            || {
+                let low = R::ZERO - self.force_limit;
+                R::choose(force.less(low), || low, || force)
+            },
         )
     }
 

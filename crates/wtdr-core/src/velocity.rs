@@ -82,14 +82,20 @@ impl<R: Lane> VelocityFilter<R> {
     /// only records the position and returns 0.
     #[inline]
     pub fn step(&self, state: &mut EstimatorState<R>, x: R) -> R {
-        let diff = (x - state.position) * self.inv_t;
-        let velocity = match self.kind {
-            Kind::Backward => diff,
-            Kind::Tustin => R::TWO * diff - state.velocity,
-            Kind::Filtered => self.alpha * state.velocity + (R::ONE - self.alpha) * diff,
-        };
-        let velocity = R::select(state.primed, velocity, R::ZERO);
-        state.primed = R::Mask::splat(true);
+        let fresh = !state.primed;
+        let velocity = R::choose(
+            fresh,
+            || R::ZERO,
+            || {
+                let diff = (x - state.position) * self.inv_t;
+                match self.kind {
+                    Kind::Backward => diff,
+                    Kind::Tustin => R::TWO * diff - state.velocity,
+                    Kind::Filtered => self.alpha * state.velocity + (R::ONE - self.alpha) * diff,
+                }
+            },
+        );
+        fresh.any_then(|fresh| state.primed = state.primed | fresh);
         state.position = x;
         state.velocity = velocity;
         velocity

@@ -96,7 +96,7 @@ impl<R: Lane> Wall<R> {
         let p = position - self.position;
         let f = self.stiffness * p + self.damping * velocity;
         if self.unilateral {
-            R::select(p.less_eq(R::ZERO) | f.less(R::ZERO), R::ZERO, f)
+            R::choose(p.less_eq(R::ZERO) | f.less(R::ZERO), || R::ZERO, || f)
         } else {
             f
         }
@@ -159,8 +159,8 @@ impl<R: Lane> AdmittanceWall<R> {
         let (velocity, force) = if w.unilateral {
             let free = (p_base + self.h * a).less_eq(R::ZERO) | f_contact.less(R::ZERO);
             (
-                R::select(free, a, a - self.c * f_contact),
-                R::select(free, R::ZERO, f_contact),
+                R::choose(free, || a, || a - self.c * f_contact),
+                R::choose(free, || R::ZERO, || f_contact),
             )
         } else {
             (a - self.c * f_contact, f_contact)
