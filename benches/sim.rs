@@ -1,11 +1,17 @@
 //! Simulation throughput: one `wall1d` sample per method (encoder, controller, exact plant),
-//! and whole stability sweeps (the default `wtdr sweep` grid and a 200 x 200 map of 3 s runs).
+//! and whole stability sweeps (the default `wtdr sweep` grid and a 200 x 200 map of 3 s runs):
+//! `sweep/*` through `sweep::run` (cells as SIMD lanes where the batched engine applies),
+//! `sweep_scalar/*` the same grid cell by cell (`sweep::run_scalar`), and the ratio of the two
+//! printed, with the spectral radius of the cells timed on its own.
 
 use criterion::{criterion_group, criterion_main, Criterion, Throughput};
-use device_sim::stability::{Grid, GridAxis, SweepParam};
+use device_sim::stability::{closed_loop_radius, Grid, GridAxis, SweepParam};
+use device_sim::sweep;
 use device_sim::wall1d::{Wall1d, Wall1dMethod, Wall1dParams};
 use std::hint::black_box;
+use std::sync::atomic::AtomicBool;
 use std::time::Duration;
+use std::time::Instant;
 
 fn bench_steps(c: &mut Criterion) {
     let mut g = c.benchmark_group("wall1d_step");
@@ -66,5 +72,66 @@ fn bench_sweeps(c: &mut Criterion) {
     g.finish();
 }
 
-criterion_group!(benches, bench_steps, bench_sweeps);
+fn bench_scalar_sweep(c: &mut Criterion) {
+    let mut g = c.benchmark_group("sweep_scalar");
+    g.sample_size(10);
+    g.warm_up_time(Duration::from_millis(500));
+    g.measurement_time(Duration::from_secs(20));
+    let gr = grid(100, 60);
+    g.throughput(Throughput::Elements(gr.len() as u64));
+    g.bench_function("default_100x60", |b| {
+        b.iter(|| {
+            black_box(sweep::run_scalar(&gr, &|_| (), &AtomicBool::new(false)).expect("sweep"))
+        })
+    });
+    g.finish();
+}
+
+/// Median of `n` wall-clock runs of `f`, s.
+fn median_secs(n: usize, mut f: impl FnMut()) -> f64 {
+    let mut t: Vec<f64> = (0..n)
+        .map(|_| {
+            let start = Instant::now();
+            f();
+            start.elapsed().as_secs_f64()
+        })
+        .collect();
+    t.sort_by(f64::total_cmp);
+    t[n / 2]
+}
+
+/// The same grids scalar and batched, and the spectral radius alone, printed side by side.
+fn print_ratio(_: &mut Criterion) {
+    for (name, nx, ny, runs) in [("default_100x60", 100, 60, 5), ("map_200x200", 200, 200, 1)] {
+        let gr = grid(nx, ny);
+        let cancel = AtomicBool::new(false);
+        let scalar = median_secs(runs, || {
+            black_box(sweep::run_scalar(&gr, &|_| (), &cancel).expect("sweep"));
+        });
+        let batched = median_secs(runs, || {
+            black_box(sweep::run(&gr, &|_| (), &cancel).expect("sweep"));
+        });
+        let radius = median_secs(runs, || {
+            for i in 0..gr.x.n {
+                for j in 0..gr.y.n {
+                    let p = gr.params_at(gr.x.value(i), gr.y.value(j));
+                    black_box(closed_loop_radius(&p).expect("radius"));
+                }
+            }
+        });
+        println!(
+            "sweep {name}: scalar {scalar:.3} s, batched {batched:.3} s, scalar/batched {:.2}; \
+             spectral radius alone (one core) {radius:.3} s",
+            scalar / batched
+        );
+    }
+}
+
+criterion_group!(
+    benches,
+    bench_steps,
+    bench_sweeps,
+    bench_scalar_sweep,
+    print_ratio
+);
 criterion_main!(benches);
