@@ -4,7 +4,8 @@
 //! lanes instead of `f32`/`f64`.
 //!
 //! A cell that faults, goes non-finite or reaches its last sample finishes, and its lane is
-//! refilled with the next cell of the batch. Every constant of a cell is computed once, by the
+//! refilled with the next cell of the batch. Two lane groups are stepped in turn, so that the
+//! core overlaps their independent chains of dependent operations. Every constant of a cell is computed once, by the
 //! scalar constructors that validate it ([`Wall1d::new`], [`Config::new`], [`Zoh::new`]), and
 //! put in its lane; a lane then does the scalar run's arithmetic in the same order with IEEE
 //! operations, so each cell is bit for bit its scalar run ([`Grid::run_cell`]). Memory is that
@@ -14,7 +15,7 @@
 //! method, estimator, integrator and delay in samples (any grid without a delay, or without a
 //! period axis); [`applies`] says so, and the sweep runs other grids cell by cell.
 
-use crate::lanes::{widen, F32x4, F64x4, LANES};
+use crate::lanes::{widen, F32x4, F64x4, M32x4, M64x4, LANES};
 use crate::plant::{PlantEnergy, Zoh};
 use crate::stability::{
     closed_loop_radius, judge, Cell, Grid, Growth, GrowthRun, Observed, RunAt, SweepParam,
@@ -102,6 +103,149 @@ impl Constants {
     }
 }
 
+/// Lane groups stepped in turn: independent chains of operations that the core overlaps.
+const GROUPS: usize = 2;
+
+/// One vector of lanes in flight: their cells, constants and state.
+struct Group {
+    lanes: [Setup; LANES],
+    active: [bool; LANES],
+    active_bits: u32,
+    /// Lanes whose cell ended in the last sample (all at the start: every lane is empty).
+    finished: u32,
+    k: Constants,
+    render: RendererState<F32x4>,
+    x: F64x4,
+    v: F64x4,
+    energy: PlantEnergy<F64x4>,
+    growth: Growth<F64x4>,
+    at: RunAt<F64x4>,
+}
+
+/// What the groups of one batch share: the grid, the cells still to start, the cancel flag.
+struct Feed<'a> {
+    grid: &'a Grid,
+    next: usize,
+    end: usize,
+    cancel: &'a AtomicBool,
+}
+
+impl Group {
+    fn new(first: Setup) -> Option<Self> {
+        let lanes = [first; LANES];
+        let k = Constants::of(&lanes)?;
+        Some(Self {
+            lanes,
+            active: [false; LANES],
+            active_bits: 0,
+            finished: u32::MAX,
+            render: k.renderer.new_state(),
+            x: F64x4::ZERO,
+            v: F64x4::ZERO,
+            energy: PlantEnergy::default(),
+            growth: Growth::new(),
+            at: k.run,
+            k,
+        })
+    }
+
+    /// Reports the cells that finished and refills their lanes from `feed`. `None` when the
+    /// new cells cannot share the lanes.
+    fn refill(
+        &mut self,
+        feed: &mut Feed<'_>,
+        done: &mut dyn FnMut(usize, Cell),
+    ) -> Option<Result<(), Error>> {
+        let mut refill = 0u32;
+        for l in 0..LANES {
+            if self.finished >> l & 1 == 0 {
+                continue;
+            }
+            if self.active[l] {
+                let s = &self.lanes[l];
+                let stats = self.growth.lane(l).stats(&s.params);
+                let radius = match closed_loop_radius(&s.params) {
+                    Ok(r) => r,
+                    Err(e) => return Some(Err(e)),
+                };
+                let cell = Cell {
+                    x: s.x,
+                    y: s.y,
+                    sim_stable: judge(&stats),
+                    radius,
+                    stats,
+                };
+                done(s.index, cell);
+                self.active[l] = false;
+            }
+            if feed.next < feed.end && !feed.cancel.load(Ordering::Relaxed) {
+                self.lanes[l] = match Setup::new(feed.grid, feed.next) {
+                    Ok(s) => s,
+                    Err(e) => return Some(Err(e)),
+                };
+                feed.next += 1;
+                self.active[l] = true;
+                refill |= 1 << l;
+            }
+        }
+        self.finished = 0;
+        self.active_bits = (0..LANES).filter(|&l| self.active[l]).map(|l| 1 << l).sum();
+        if refill != 0 {
+            // An idle lane runs a copy of an active one, so its constants stay valid.
+            if let Some(a) = (0..LANES).find(|&l| self.active[l]) {
+                for l in 0..LANES {
+                    if !self.active[l] {
+                        self.lanes[l] = self.lanes[a];
+                    }
+                }
+            }
+            self.k = Constants::of(&self.lanes)?;
+            let m = M64x4::from_bits(refill);
+            self.render.reset_where(M32x4::from_bits(refill));
+            let lanes = &self.lanes;
+            self.x = F64x4::select(m, F64x4::from_fn(|l| lanes[l].params.x0), self.x);
+            self.v = F64x4::select(m, F64x4::from_fn(|l| lanes[l].params.xdot0), self.v);
+            self.energy.reset_where(m);
+            self.growth.restart_where(m);
+            self.at = RunAt {
+                i: F64x4::select(m, F64x4::ZERO, self.at.i),
+                ..self.k.run
+            };
+        }
+        Some(Ok(()))
+    }
+
+    /// One sample of every lane: encoder, controller, held force, exact plant, judge.
+    #[inline]
+    fn step(&mut self, hand: &Hand) {
+        let k = &self.k;
+        let x = self.x;
+        let counts = F32x4::from_fn(|l| encoder_counts(x.lane(l), k.counts_per_metre[l]) as f32);
+        let (position, in_range) = axis_position(counts, k.metres_per_count, k.position_limit);
+        let r = k.renderer.render(&mut self.render, position);
+        let out = output_stage(r.force, k.force_limit);
+        let fault = !in_range | out.fault;
+        let f = widen(F32x4::select(fault, F32x4::ZERO, out.force));
+        let observed = Observed {
+            x,
+            xdot: self.v,
+            f,
+            energy: self.energy.value(),
+            fault: fault.widen(),
+        };
+        let (x1, v1) = k.zoh.advance(x, self.v, k.held - f);
+        self.energy.add(f, x1 - x);
+        self.x = x1;
+        self.v = v1;
+        let bad = self.growth.add(hand, &self.at, &observed);
+        self.at.i = self.at.i + F64x4::ONE;
+        let end = bad | !self.at.i.less(k.steps);
+        if end.any() {
+            self.finished = end.bits() & self.active_bits;
+        }
+    }
+}
+
 /// Runs the cells `range` of `grid` in lanes, calling `done` with each cell as it finishes.
 /// `None` when the cells cannot share lanes (the caller runs them one by one); `Some(Ok(false))`
 /// when `cancel` stopped it (cells in flight are dropped).
@@ -115,82 +259,28 @@ pub(crate) fn run(
         return None;
     }
     let hand = grid.base.hand;
-    let mut next = range.start;
-    let first = match Setup::new(grid, next) {
+    let first = match Setup::new(grid, range.start) {
         Ok(s) => s,
         Err(e) => return Some(Err(e)),
     };
-    let mut lanes = [first; LANES];
-    let mut active = [false; LANES];
-    let mut k = Constants::of(&lanes)?;
-    let mut render: RendererState<F32x4> = k.renderer.new_state();
-    let (mut x, mut v) = (F64x4::ZERO, F64x4::ZERO);
-    let mut energy = PlantEnergy::<F64x4>::default();
-    let mut growth = Growth::<F64x4>::new();
-    let mut at = k.run;
-    // Every lane starts empty and is filled below.
-    let mut finished = u32::MAX;
-    let mut active_bits = 0u32;
+    let mut feed = Feed {
+        grid,
+        next: range.start,
+        end: range.end,
+        cancel,
+    };
+    let mut groups: [Group; GROUPS] = [Group::new(first)?, Group::new(first)?];
     let mut steps_since_check = 0u32;
     loop {
-        if finished != 0 {
-            let mut refill = 0u32;
-            for l in 0..LANES {
-                if finished >> l & 1 == 0 {
-                    continue;
-                }
-                if active[l] {
-                    let s = &lanes[l];
-                    let stats = growth.lane(l).stats(&s.params);
-                    let radius = match closed_loop_radius(&s.params) {
-                        Ok(r) => r,
-                        Err(e) => return Some(Err(e)),
-                    };
-                    let cell = Cell {
-                        x: s.x,
-                        y: s.y,
-                        sim_stable: judge(&stats),
-                        radius,
-                        stats,
-                    };
-                    done(s.index, cell);
-                    active[l] = false;
-                }
-                if next < range.end && !cancel.load(Ordering::Relaxed) {
-                    lanes[l] = match Setup::new(grid, next) {
-                        Ok(s) => s,
-                        Err(e) => return Some(Err(e)),
-                    };
-                    next += 1;
-                    active[l] = true;
-                    refill |= 1 << l;
+        for g in &mut groups {
+            if g.finished != 0 {
+                if let Err(e) = g.refill(&mut feed, done)? {
+                    return Some(Err(e));
                 }
             }
-            active_bits = (0..LANES).filter(|&l| active[l]).map(|l| 1 << l).sum();
-            if active_bits == 0 {
-                return Some(Ok(next == range.end && !cancel.load(Ordering::Relaxed)));
-            }
-            if refill != 0 {
-                // An idle lane runs a copy of an active one, so its constants stay valid.
-                if let Some(a) = (0..LANES).find(|&l| active[l]) {
-                    for l in 0..LANES {
-                        if !active[l] {
-                            lanes[l] = lanes[a];
-                        }
-                    }
-                }
-                k = Constants::of(&lanes)?;
-                let m = crate::lanes::M64x4::from_bits(refill);
-                render.reset_where(crate::lanes::M32x4::from_bits(refill));
-                x = F64x4::select(m, F64x4::from_fn(|l| lanes[l].params.x0), x);
-                v = F64x4::select(m, F64x4::from_fn(|l| lanes[l].params.xdot0), v);
-                energy.reset_where(m);
-                growth.restart_where(m);
-                at = RunAt {
-                    i: F64x4::select(m, F64x4::ZERO, at.i),
-                    ..k.run
-                };
-            }
+        }
+        if groups.iter().all(|g| g.active_bits == 0) {
+            return Some(Ok(feed.next == feed.end && !cancel.load(Ordering::Relaxed)));
         }
         steps_since_check += 1;
         if steps_since_check >= 1024 {
@@ -199,31 +289,10 @@ pub(crate) fn run(
                 return Some(Ok(false));
             }
         }
-        // One sample of every lane: encoder, controller, held force, exact plant, judge.
-        let counts = F32x4::from_fn(|l| encoder_counts(x.lane(l), k.counts_per_metre[l]) as f32);
-        let (position, in_range) = axis_position(counts, k.metres_per_count, k.position_limit);
-        let r = k.renderer.render(&mut render, position);
-        let out = output_stage(r.force, k.force_limit);
-        let fault = !in_range | out.fault;
-        let f = widen(F32x4::select(fault, F32x4::ZERO, out.force));
-        let observed = Observed {
-            x,
-            xdot: v,
-            f,
-            energy: energy.value(),
-            fault: fault.widen(),
-        };
-        let (x1, v1) = k.zoh.advance(x, v, k.held - f);
-        energy.add(f, x1 - x);
-        x = x1;
-        v = v1;
-        let bad = growth.add(&hand, &at, &observed);
-        at.i = at.i + F64x4::ONE;
-        let end = bad | !at.i.less(k.steps);
-        finished = if end.any() {
-            end.bits() & active_bits
-        } else {
-            0
-        };
+        for g in &mut groups {
+            if g.active_bits != 0 {
+                g.step(&hand);
+            }
+        }
     }
 }
