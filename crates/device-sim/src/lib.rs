@@ -11,6 +11,7 @@ pub mod accuracy;
 pub mod atomic;
 pub mod batch;
 pub mod brake_plant;
+pub mod grid_cells;
 pub mod history;
 pub mod lanes;
 pub mod limits;

@@ -23,7 +23,7 @@
 //! `< 1` (within 1e-9; the closed loop has no integrator). TDPA is nonlinear: no radius.
 
 use crate::plant::Zoh;
-use crate::sweep::{self, CellUpdate, Cells, SweepJob};
+use crate::sweep::{self, CellUpdate, SweepJob};
 use crate::wall1d::{Hand, Wall1d, Wall1dMethod, Wall1dParams};
 use std::sync::atomic::AtomicBool;
 use wtdr_core::analysis::Linearised;
@@ -722,38 +722,6 @@ impl Grid {
     pub fn job(&self) -> Result<SweepJob<Grid>, Error> {
         self.validate()?;
         Ok(SweepJob::new(*self))
-    }
-}
-
-impl Cells for Grid {
-    type Cell = Cell;
-
-    fn cell_count(&self) -> usize {
-        self.len()
-    }
-
-    fn run_cell(&self, index: usize) -> Result<Cell, Error> {
-        let (i, j) = self.coordinates(index);
-        let (x, y) = (self.x.value(i), self.y.value(j));
-        let p = self.params_at(x, y);
-        let stats = growth_stats(&p, self.duration)?;
-        let radius = closed_loop_radius(&p)?;
-        Ok(Cell {
-            x,
-            y,
-            sim_stable: judge(&stats),
-            radius,
-            stats,
-        })
-    }
-
-    fn run_batch(
-        &self,
-        range: std::ops::Range<usize>,
-        cancel: &AtomicBool,
-        done: &mut dyn FnMut(usize, Cell),
-    ) -> Option<Result<bool, Error>> {
-        crate::batch::run(self, range, cancel, done)
     }
 }
 

@@ -96,6 +96,12 @@ pub trait Lane:
     fn finite(self) -> Self::Mask;
     /// `t` where `mask` holds, else `f`.
     fn select(mask: Self::Mask, t: Self, f: Self) -> Self;
+    /// `f(i)` if it is the same for every lane `i`, else `None`: what lanes must share (a
+    /// method, a kind of estimator) to be stepped together.
+    fn uniform<T: PartialEq>(f: impl Fn(usize) -> T) -> Option<T> {
+        let first = f(0);
+        (1..Self::LANES).all(|i| f(i) == first).then_some(first)
+    }
     /// `t()` where `mask` holds, else `f()`: a scalar computes only the side it takes (the
     /// branch written out), lanes compute both and [`Lane::select`].
     #[inline]
@@ -113,6 +119,19 @@ pub trait Lane:
         Self::select(rhs.greater(self), rhs, self)
     }
 }
+
+/// `Self` of the lanes `$lane(i)`: each field listed before `;` gathered lane by lane
+/// ([`Lane::from_fn`]), each field after it the same in every lane ([`Lane::uniform`], `None`
+/// from the enclosing function otherwise).
+macro_rules! gather_lanes {
+    ($lane:ident: $($f:ident),*; $($u:ident),*) => {
+        Self {
+            $($f: R::from_fn(|i| $lane(i).$f),)*
+            $($u: R::uniform(|i| $lane(i).$u)?,)*
+        }
+    };
+}
+pub(crate) use gather_lanes;
 
 /// A floating-point scalar with the few functions the core needs (from `libm`).
 pub trait Real: Lane<Scalar = Self, Mask = bool> + PartialOrd {

@@ -208,21 +208,13 @@ impl<R: Lane> Renderer<R> {
     /// constants computed and validated by [`Renderer::new`]); `None` unless every lane has the
     /// same method, delay, estimator kind, integrator and kind of wall.
     pub fn from_lanes(lane: impl Fn(usize) -> Renderer<R::Scalar>) -> Option<Self> {
-        let first = lane(0);
-        let same = (0..R::LANES).all(|i| {
-            let l = lane(i);
-            l.method == first.method && l.delay_samples == first.delay_samples
-        });
-        if !same {
-            return None;
-        }
         Some(Self {
-            method: first.method,
+            method: R::uniform(|i| lane(i).method)?,
             wall: Wall::from_lanes(|i| lane(i).wall)?,
             env_wall: AdmittanceWall::from_lanes(|i| lane(i).env_wall)?,
             impedance: WaveImpedance::from_lanes(|i| lane(i).impedance),
             estimator: VelocityFilter::from_lanes(|i| lane(i).estimator)?,
-            delay_samples: first.delay_samples,
+            delay_samples: R::uniform(|i| lane(i).delay_samples)?,
             tdpa: PassivityController::from_lanes(|i| lane(i).tdpa)?,
         })
     }

@@ -31,6 +31,7 @@
 //! and yet the sampled wall stays active: the observer does not see the energy the hold generates.
 
 use crate::error::{positive, Error, Param};
+use crate::num::gather_lanes;
 use crate::{Lane, Mask, Real};
 
 /// What the passivity observer sums.
@@ -184,15 +185,7 @@ impl<R: Lane> PassivityController<R> {
     /// The controllers of `LANES` scalar runs as the lanes of one; `None` unless every lane
     /// has the same observer.
     pub fn from_lanes(lane: impl Fn(usize) -> PassivityController<R::Scalar>) -> Option<Self> {
-        let observer = lane(0).observer;
-        (0..R::LANES)
-            .all(|i| lane(i).observer == observer)
-            .then(|| Self {
-                period: R::from_fn(|i| lane(i).period),
-                force_limit: R::from_fn(|i| lane(i).force_limit),
-                max_damping: R::from_fn(|i| lane(i).max_damping),
-                observer,
-            })
+        Some(gather_lanes!(lane: period, force_limit, max_damping; observer))
     }
 }
 

@@ -7,6 +7,7 @@
 //! | filtered   | `(1 − α)(1 − z⁻¹)/(T(1 − α z⁻¹))`, `α = e^{−2π f_c T}` |
 
 use crate::error::{positive, Error, Param};
+use crate::num::gather_lanes;
 use crate::{Lane, Mask, Real};
 
 /// Which estimator, as configured.
@@ -104,12 +105,7 @@ impl<R: Lane> VelocityFilter<R> {
     /// The estimators of `LANES` scalar runs as the lanes of one (`lane(i)` is run `i`'s);
     /// `None` unless every lane has the same kind of estimator.
     pub fn from_lanes(lane: impl Fn(usize) -> VelocityFilter<R::Scalar>) -> Option<Self> {
-        let kind = lane(0).kind;
-        (0..R::LANES).all(|i| lane(i).kind == kind).then(|| Self {
-            kind,
-            inv_t: R::from_fn(|i| lane(i).inv_t),
-            alpha: R::from_fn(|i| lane(i).alpha),
-        })
+        Some(gather_lanes!(lane: inv_t, alpha; kind))
     }
 }
 

@@ -4,6 +4,7 @@
 //! Positions are along the wall normal; penetration `p = x − x_wall > 0` means contact.
 
 use crate::error::{finite, non_negative, positive, Error, Param};
+use crate::num::gather_lanes;
 use crate::{Lane, Real};
 
 /// How the environment integrates its velocity into its position (the admittance side, fig. 7).
@@ -105,15 +106,7 @@ impl<R: Lane> Wall<R> {
     /// The walls of `LANES` scalar runs as the lanes of one; `None` unless every lane is
     /// unilateral or every lane bilateral.
     pub fn from_lanes(lane: impl Fn(usize) -> Wall<R::Scalar>) -> Option<Self> {
-        let unilateral = lane(0).unilateral;
-        (0..R::LANES)
-            .all(|i| lane(i).unilateral == unilateral)
-            .then(|| Self {
-                stiffness: R::from_fn(|i| lane(i).stiffness),
-                damping: R::from_fn(|i| lane(i).damping),
-                position: R::from_fn(|i| lane(i).position),
-                unilateral,
-            })
+        Some(gather_lanes!(lane: stiffness, damping, position; unilateral))
     }
 }
 
@@ -173,17 +166,13 @@ impl<R: Lane> AdmittanceWall<R> {
     /// The environments of `LANES` scalar runs as the lanes of one; `None` unless every lane
     /// integrates the same way and has the same kind of wall.
     pub fn from_lanes(lane: impl Fn(usize) -> AdmittanceWall<R::Scalar>) -> Option<Self> {
-        let trapezoidal = lane(0).trapezoidal;
-        if !(0..R::LANES).all(|i| lane(i).trapezoidal == trapezoidal) {
-            return None;
-        }
         Some(Self {
             wall: Wall::from_lanes(|i| lane(i).wall)?,
             h: R::from_fn(|i| lane(i).h),
             g: R::from_fn(|i| lane(i).g),
             c: R::from_fn(|i| lane(i).c),
             inv_den: R::from_fn(|i| lane(i).inv_den),
-            trapezoidal,
+            trapezoidal: R::uniform(|i| lane(i).trapezoidal)?,
         })
     }
 }
