@@ -17,7 +17,7 @@ use crate::renderer::{Renderer, RendererState};
 use crate::sample::counts_exact_in_f32;
 use crate::tdpa::TdpaState;
 use crate::two_link::{TwoLinkConfig, TwoLinkState, TwoLinkTelemetry};
-use crate::Lane;
+use crate::{Lane, Mask};
 
 pub use crate::params::{Device, OneDofParams, Params};
 pub use crate::renderer::{Method, MAX_DELAY_SAMPLES};
@@ -201,21 +201,17 @@ pub fn axis_position<R: Lane>(counts: R, metres_per_count: R, position_limit: R)
 #[inline]
 pub fn output_stage<R: Lane>(force: R, limit: R) -> Output<R> {
     let fault = !force.finite();
-    let over = force.abs().greater(limit);
+    let saturated = (!fault).and_also(|| force.abs().greater(limit));
+    let mut out = force;
+    fault.any_then(|fault| out = R::select(fault, R::ZERO, out));
+    saturated.any_then(|saturated| {
+        let clipped = R::choose(force.greater(R::ZERO), || limit, || -limit);
+        out = R::select(saturated, clipped, out);
+    });
     Output {
-        force: R::choose(
-            fault,
-            || R::ZERO,
-            || {
-                R::choose(
-                    over,
-                    || R::choose(force.greater(R::ZERO), || limit, || -limit),
-                    || force,
-                )
-            },
-        ),
+        force: out,
         fault,
-        saturated: over & !fault,
+        saturated,
     }
 }
 

@@ -25,6 +25,16 @@ pub trait Mask:
     fn any(self) -> bool;
     /// True in every lane.
     fn all(self) -> bool;
+    /// `self | f()`; a scalar evaluates `f` only when `self` is false (`||`).
+    #[inline]
+    fn or_else(self, f: impl FnOnce() -> Self) -> Self {
+        self | f()
+    }
+    /// `self & f()`; a scalar evaluates `f` only when `self` is true (`&&`).
+    #[inline]
+    fn and_also(self, f: impl FnOnce() -> Self) -> Self {
+        self & f()
+    }
     /// Runs `f(self)` if any lane holds: a scalar's `if`, for lanes an update that `f` limits to
     /// the lanes of the mask it is given (with [`Lane::select`]).
     #[inline]
@@ -39,6 +49,14 @@ impl Mask for bool {
     #[inline]
     fn splat(b: bool) -> Self {
         b
+    }
+    #[inline]
+    fn or_else(self, f: impl FnOnce() -> Self) -> Self {
+        self || f()
+    }
+    #[inline]
+    fn and_also(self, f: impl FnOnce() -> Self) -> Self {
+        self && f()
     }
     #[inline]
     fn any(self) -> bool {

@@ -128,7 +128,10 @@ impl<R: Lane> PassivityController<R> {
         });
         let velocity_sq = velocity * velocity;
         let alpha = R::choose(
-            state.energy.less(R::ZERO) & velocity_sq.greater(R::ZERO),
+            state
+                .energy
+                .less(R::ZERO)
+                .and_also(|| velocity_sq.greater(R::ZERO)),
             || {
                 let a = (R::ZERO - state.energy) / (self.period * velocity_sq);
                 R::choose(
@@ -153,7 +156,7 @@ impl<R: Lane> PassivityController<R> {
         let velocity_sq = velocity * velocity;
         let w = state.energy + self.period * env_force * velocity;
         let alpha = R::choose(
-            w.less(R::ZERO) & velocity_sq.greater(R::ZERO),
+            w.less(R::ZERO).and_also(|| velocity_sq.greater(R::ZERO)),
             || {
                 let a = (R::ZERO - w) / (self.period * velocity_sq);
                 R::choose(a.finite(), || a, || R::ZERO)
@@ -172,14 +175,13 @@ impl<R: Lane> PassivityController<R> {
     /// `force` clipped to `±force_limit`.
     #[inline]
     fn clip(&self, force: R) -> R {
-        R::choose(
-            force.greater(self.force_limit),
-            || self.force_limit,
-            || {
-                let low = R::ZERO - self.force_limit;
-                R::choose(force.less(low), || low, || force)
-            },
-        )
+        let mut force = force;
+        let over = force.greater(self.force_limit);
+        over.any_then(|over| force = R::select(over, self.force_limit, force));
+        let low = R::ZERO - self.force_limit;
+        let under = (!over).and_also(|| force.less(low));
+        under.any_then(|under| force = R::select(under, low, force));
+        force
     }
 
     /// The controllers of `LANES` scalar runs as the lanes of one; `None` unless every lane

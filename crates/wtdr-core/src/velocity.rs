@@ -84,18 +84,20 @@ impl<R: Lane> VelocityFilter<R> {
     #[inline]
     pub fn step(&self, state: &mut EstimatorState<R>, x: R) -> R {
         let fresh = !state.primed;
-        let velocity = R::choose(
-            fresh,
-            || R::ZERO,
-            || {
-                let diff = (x - state.position) * self.inv_t;
-                match self.kind {
-                    Kind::Backward => diff,
-                    Kind::Tustin => R::TWO * diff - state.velocity,
-                    Kind::Filtered => self.alpha * state.velocity + (R::ONE - self.alpha) * diff,
-                }
-            },
-        );
+        if fresh.all() {
+            state.primed = R::Mask::splat(true);
+            state.position = x;
+            state.velocity = R::ZERO;
+            return R::ZERO;
+        }
+        let diff = (x - state.position) * self.inv_t;
+        let velocity = match self.kind {
+            Kind::Backward => diff,
+            Kind::Tustin => R::TWO * diff - state.velocity,
+            Kind::Filtered => self.alpha * state.velocity + (R::ONE - self.alpha) * diff,
+        };
+        // Lanes that start now (a scalar never gets here fresh).
+        let velocity = R::select(fresh, R::ZERO, velocity);
         fresh.any_then(|fresh| state.primed = state.primed | fresh);
         state.position = x;
         state.velocity = velocity;

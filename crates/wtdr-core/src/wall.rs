@@ -5,7 +5,7 @@
 
 use crate::error::{finite, non_negative, positive, Error, Param};
 use crate::num::gather_lanes;
-use crate::{Lane, Real};
+use crate::{Lane, Mask, Real};
 
 /// How the environment integrates its velocity into its position (the admittance side, fig. 7).
 #[derive(Clone, Copy, Debug, PartialEq, Eq, Default)]
@@ -97,7 +97,11 @@ impl<R: Lane> Wall<R> {
         let p = position - self.position;
         let f = self.stiffness * p + self.damping * velocity;
         if self.unilateral {
-            R::choose(p.less_eq(R::ZERO) | f.less(R::ZERO), || R::ZERO, || f)
+            R::choose(
+                p.less_eq(R::ZERO).or_else(|| f.less(R::ZERO)),
+                || R::ZERO,
+                || f,
+            )
         } else {
             f
         }
@@ -149,15 +153,12 @@ impl<R: Lane> AdmittanceWall<R> {
         let p_base = base - w.position;
         // f = k·(p_base + h·ẋ) + B·ẋ with ẋ = a − c·f  =>  f·(1 + g·c) = k·p_base + g·a
         let f_contact = (w.stiffness * p_base + self.g * a) * self.inv_den;
-        let (velocity, force) = if w.unilateral {
-            let free = (p_base + self.h * a).less_eq(R::ZERO) | f_contact.less(R::ZERO);
-            (
-                R::choose(free, || a, || a - self.c * f_contact),
-                R::choose(free, || R::ZERO, || f_contact),
-            )
-        } else {
-            (a - self.c * f_contact, f_contact)
-        };
+        let free = (p_base + self.h * a)
+            .less_eq(R::ZERO)
+            .or_else(|| f_contact.less(R::ZERO));
+        let free = R::Mask::splat(w.unilateral).and_also(|| free);
+        let velocity = R::choose(free, || a, || a - self.c * f_contact);
+        let force = R::choose(free, || R::ZERO, || f_contact);
         state.position = base + self.h * velocity;
         state.velocity = velocity;
         (velocity, force)
