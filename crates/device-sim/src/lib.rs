@@ -9,10 +9,13 @@
 
 pub mod accuracy;
 pub mod atomic;
+pub mod batch;
 pub mod brake_plant;
 pub mod columns;
+pub mod grid_cells;
 pub mod grid_fixed;
 pub mod history;
+pub mod lanes;
 pub mod limits;
 pub mod metrics;
 pub mod plant;

@@ -6,12 +6,12 @@
 //! and Stability of Numerical Algorithms*, 2nd ed., §4.3). Energy accounts use it so that they
 //! need no `f64`, which the Cortex-M4F's FPU does not have.
 
-use crate::Real;
+use crate::Lane;
 
 /// One Kahan step: adds `x` to `sum`, with `compensation` the running rounding error
 /// (`sum − compensation` is the better estimate of the exact sum).
 #[inline]
-pub(crate) fn kahan_add<R: Real>(sum: &mut R, compensation: &mut R, x: R) {
+pub(crate) fn kahan_add<R: Lane>(sum: &mut R, compensation: &mut R, x: R) {
     let y = x - *compensation;
     let t = *sum + y;
     *compensation = (t - *sum) - y;

@@ -187,7 +187,7 @@ impl TwoLinkConfig {
         positive(p.tendon.k2, Param::ReductionRatio2)?;
         vec_finite(p.home, Param::HomePose)?;
         let n = vec_finite(p.wall_normal, Param::WallNormal)?;
-        if libm::fabsf(crate::Real::sqrt(n.length_squared()) - 1.0) > 1e-3 {
+        if libm::fabsf(crate::Lane::sqrt(n.length_squared()) - 1.0) > 1e-3 {
             return Err(Error::OutOfRange(Param::WallNormal));
         }
         positive(p.brake.max_torque, Param::BrakeTorqueLimit)?;

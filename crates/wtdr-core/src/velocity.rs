@@ -7,8 +7,9 @@
 //! | filtered   | `(1 − α)(1 − z⁻¹)/(T(1 − α z⁻¹))`, `α = e^{−2π f_c T}` |
 
 use crate::error::{positive, Error, Param};
+use crate::num::gather_lanes;
 use crate::soft64::mul_wide;
-use crate::Real;
+use crate::{Lane, Mask, Real};
 
 /// Which estimator, as configured.
 #[derive(Clone, Copy, Debug, PartialEq, Default)]
@@ -88,13 +89,16 @@ impl<R: Real> VelocityFilter<R> {
     pub fn alpha(&self) -> R {
         self.alpha
     }
+}
 
+impl<R: Lane> VelocityFilter<R> {
     /// One sample: position `x(n)` in, velocity estimate out. The first sample after a reset
     /// only records the position and returns 0.
     #[inline]
     pub fn step(&self, state: &mut EstimatorState<R>, x: R) -> R {
-        if !state.primed {
-            state.primed = true;
+        let fresh = !state.primed;
+        if fresh.all() {
+            state.primed = R::Mask::splat(true);
             state.position = x;
             state.velocity = R::ZERO;
             return R::ZERO;
@@ -105,9 +109,18 @@ impl<R: Real> VelocityFilter<R> {
             Kind::Tustin => R::TWO * diff - state.velocity,
             Kind::Filtered => self.alpha * state.velocity + (R::ONE - self.alpha) * diff,
         };
+        // Lanes that start now (a scalar never gets here fresh).
+        let velocity = R::select(fresh, R::ZERO, velocity);
+        fresh.any_then(|fresh| state.primed = state.primed | fresh);
         state.position = x;
         state.velocity = velocity;
         velocity
+    }
+
+    /// The estimators of `LANES` scalar runs as the lanes of one (`lane(i)` is run `i`'s);
+    /// `None` unless every lane has the same kind of estimator.
+    pub fn from_lanes(lane: impl Fn(usize) -> VelocityFilter<R::Scalar>) -> Option<Self> {
+        Some(gather_lanes!(lane: inv_t, alpha; kind))
     }
 }
 
@@ -214,13 +227,13 @@ fn filter_pole_f32(cutoff_hz: f32, period: f32) -> f32 {
 
 /// State of an estimator: the previous position and estimate.
 #[derive(Clone, Copy, Debug, Default, PartialEq)]
-pub struct EstimatorState<R> {
+pub struct EstimatorState<R: Lane> {
     /// `x(n−1)`, m.
     pub position: R,
     /// `ẋ(n−1)`, m/s.
     pub velocity: R,
     /// False until the first sample after a reset.
-    pub primed: bool,
+    pub primed: R::Mask,
 }
 
 #[cfg(test)]
