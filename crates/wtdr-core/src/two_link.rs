@@ -185,7 +185,7 @@ impl TwoLinkConfig {
                 p.home.y,
                 n.x,
                 n.y,
-                libm::fabsf(crate::Real::sqrt(n.length_squared()) - 1.0),
+                libm::fabsf(crate::Lane::sqrt(n.length_squared()) - 1.0),
                 p.brake.max_torque,
                 p.brake.torque_per_amp,
                 p.stick_slip.dead_band,
