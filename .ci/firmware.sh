@@ -80,9 +80,10 @@ check_board() {
 check_board qemu-mps2-an386 target/thumbv7em-none-eabihf/release/wtdr-firmware "$FLASH_LIMIT_MPS2"
 check_board stm32f405 target/stm32f4/thumbv7em-none-eabihf/release/wtdr-firmware "$FLASH_LIMIT_STM32F4"
 
-echo "== cycles per control step (QEMU -icount shift=0 and an execution trace, both boards)"
-(cd "$ROOT" && cargo run --quiet -- mcu-cost)
-echo "== where the instructions of the WTDR step go (execution trace)"
+# One execution trace per board gives both the table and the profile (a trace of the two-link
+# step takes minutes under -singlestep).
+echo "== cycles per control step (QEMU -icount shift=0 and an execution trace, both boards),"
+echo "== and where the instructions of the WTDR step go"
 (cd "$ROOT" && cargo run --quiet -- mcu-cost --profile --top 6)
 
 echo "== stack high-water mark (paint and scan on QEMU)"

@@ -35,8 +35,8 @@ pub struct McuCostArgs {
     /// Only this QEMU board (default: both).
     #[arg(long, value_parser = parse_machine)]
     pub board: Option<Machine>,
-    /// Instead of the table: where the instructions of one method's step go, per function
-    /// (its own instructions and with its callees), from an execution trace.
+    /// After the table: where the instructions of one method's step go, per function (its own
+    /// instructions and with its callees), from the same execution trace.
     #[arg(long)]
     pub profile: bool,
     /// The method `--profile` looks at (`conventional`, `wtdr`, `tdpa`, `tdpa-velocity`).
@@ -196,8 +196,13 @@ fn run_stretches(stretches: &[Stretch], i: usize) -> Option<(&Stretch, &Stretch)
 pub fn add_trace(machine: Machine, report: &mut Report) -> Result<(), String> {
     let elf = existing_cost_elf(machine)?;
     let (stretches, _, _) = mcu_profile::trace(machine, &elf)?;
+    add_stretches(report, &stretches)
+}
+
+/// Adds to each of `report`'s runs what the trace `stretches` counted.
+fn add_stretches(report: &mut Report, stretches: &[Stretch]) -> Result<(), String> {
     for (i, run) in report.runs.iter_mut().enumerate() {
-        let (s, b) = run_stretches(&stretches, i)
+        let (s, b) = run_stretches(stretches, i)
             .ok_or_else(|| format!("the trace has no stretch for run {i} ({})", run.method))?;
         let per = |a: u64, z: u64| a.saturating_sub(z) as f64 / run.steps as f64;
         run.traced = Some(Traced {
@@ -268,11 +273,13 @@ pub fn table(reports: &[Report]) -> String {
 }
 
 /// The profile of `method` on `machine`'s cost build: per device, the functions with the most
-/// instructions per step (own, and with their callees), from the execution trace.
-pub fn profile(machine: Machine, method: &str, top: usize) -> Result<String, String> {
+/// instructions per step (own, and with their callees), from the execution trace; and the
+/// board's report with the trace's counts added ([`measure_traced`], from the same one trace).
+pub fn profile(machine: Machine, method: &str, top: usize) -> Result<(Report, String), String> {
     let elf = existing_cost_elf(machine)?;
-    let report = measure(machine)?;
+    let mut report = measure(machine)?;
     let (stretches, d, _) = mcu_profile::trace(machine, &elf)?;
+    add_stretches(&mut report, &stretches)?;
     let mut s = String::new();
     let mut found = false;
     for (i, run) in report.runs.iter().enumerate() {
@@ -342,7 +349,7 @@ pub fn profile(machine: Machine, method: &str, top: usize) -> Result<String, Str
     if !found {
         return Err(format!("no run of method `{method}` in the cost build"));
     }
-    Ok(s)
+    Ok((report, s))
 }
 
 /// Samples per device the cost build replays.
@@ -494,8 +501,16 @@ pub fn run(args: &McuCostArgs) -> Result<(), String> {
         None => Machine::ALL.to_vec(),
     };
     if args.profile {
-        for m in machines {
-            print!("{}", profile(m, &args.method, args.top)?);
+        // One trace per board gives both the table and the profile.
+        let (reports, profiles): (Vec<_>, Vec<_>) = machines
+            .into_iter()
+            .map(|m| profile(m, &args.method, args.top))
+            .collect::<Result<Vec<_>, _>>()?
+            .into_iter()
+            .unzip();
+        print!("{}", table(&reports));
+        for p in profiles {
+            print!("{p}");
         }
         return Ok(());
     }

@@ -72,14 +72,16 @@ fn qemu_cost_trace_counts_what_the_instruction_counter_counts() {
     }
 }
 
-/// Instruction counts do not depend on the host's load: two runs print the same table.
+/// Instruction counts do not depend on the host's load: two runs print the same table. (The
+/// instruction counter's table: the trace of the same build counts the same instructions,
+/// which the test above checks.)
 #[test]
 fn qemu_cost_table_is_identical_on_two_runs() {
     let _guard = qemu_common::lock();
     let once = || {
         let reports: Vec<_> = Machine::ALL
             .into_iter()
-            .map(|m| cli_mcu_cost::measure_traced(m).unwrap_or_else(|e| qemu_common::missing(e)))
+            .map(|m| cli_mcu_cost::measure(m).unwrap_or_else(|e| qemu_common::missing(e)))
             .collect();
         cli_mcu_cost::table(&reports)
     };

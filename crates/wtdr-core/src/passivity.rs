@@ -466,14 +466,38 @@ impl<const M: usize> StateSpace<M> {
 }
 
 /// Spectral radius of the leading `n × n` block of `a` (see [`StateSpace::spectral_radius`]).
+///
+/// The squarings run on the block padded with zeros to a fixed size, so that their loops have
+/// constant bounds. The zeros add nothing (`q + 0·p = q` in the products, `s + 0 = s` in the
+/// norm), so every padding gives the same bits.
 pub fn spectral_radius<const M: usize>(a: &[[f64; M]; M], n: usize) -> f64 {
-    if n == 0 {
-        return 0.0;
+    match n {
+        0 => 0.0,
+        1..=4 => gelfand::<4>(&leading_block(a, n)),
+        5..=8 => gelfand::<8>(&leading_block(a, n)),
+        9..=12 => gelfand::<12>(&leading_block(a, n)),
+        13..=16 => gelfand::<16>(&leading_block(a, n)),
+        17..=24 => gelfand::<24>(&leading_block(a, n)),
+        _ => gelfand::<M>(&leading_block(a, n)),
     }
-    let norm = |m: &[[f64; M]; M]| {
+}
+
+/// The leading `n × n` block of `a` in an `N × N` matrix of zeros.
+fn leading_block<const M: usize, const N: usize>(a: &[[f64; M]; M], n: usize) -> [[f64; N]; N] {
+    let n = n.min(M).min(N);
+    let mut p = [[0.0; N]; N];
+    for (row, src) in p.iter_mut().zip(a).take(n) {
+        row[..n].copy_from_slice(&src[..n]);
+    }
+    p
+}
+
+/// Gelfand's formula on all of `a` (see [`spectral_radius`]).
+fn gelfand<const N: usize>(a: &[[f64; N]; N]) -> f64 {
+    let norm = |m: &[[f64; N]; N]| {
         let mut s = 0.0;
-        for row in m.iter().take(n) {
-            for x in row.iter().take(n) {
+        for row in m {
+            for x in row {
                 s += x * x;
             }
         }
@@ -487,22 +511,20 @@ pub fn spectral_radius<const M: usize>(a: &[[f64; M]; M], n: usize) -> f64 {
     if nrm == 0.0 || !nrm.is_finite() {
         return if nrm == 0.0 { 0.0 } else { f64::NAN };
     }
-    for row in p.iter_mut().take(n) {
-        for x in row.iter_mut().take(n) {
+    for row in p.iter_mut() {
+        for x in row.iter_mut() {
             *x /= nrm;
         }
     }
     log_scale += libm::log(nrm);
     for _ in 0..40 {
-        let mut q = [[0.0; M]; M];
-        for i in 0..n {
-            for m in 0..n {
-                let pim = p[i][m];
-                if pim == 0.0 {
-                    continue;
-                }
-                for j in 0..n {
-                    q[i][j] += pim * p[m][j];
+        let mut q = [[0.0; N]; N];
+        // Every entry is finite (normalised to |x| <= 1), so a zero `pim` adds ±0 to a sum that
+        // starts at +0 and is never −0: no entry changes, and no test is needed to skip it.
+        for (qi, pi) in q.iter_mut().zip(&p) {
+            for (&pim, pm) in pi.iter().zip(&p) {
+                for (qij, &pmj) in qi.iter_mut().zip(pm) {
+                    *qij += pim * pmj;
                 }
             }
         }
@@ -511,8 +533,8 @@ pub fn spectral_radius<const M: usize>(a: &[[f64; M]; M], n: usize) -> f64 {
         if nq == 0.0 {
             return 0.0;
         }
-        for row in q.iter_mut().take(n) {
-            for x in row.iter_mut().take(n) {
+        for row in q.iter_mut() {
+            for x in row.iter_mut() {
                 *x /= nq;
             }
         }
@@ -522,4 +544,35 @@ pub fn spectral_radius<const M: usize>(a: &[[f64; M]; M], n: usize) -> f64 {
         p = q;
     }
     libm::exp(log_norm)
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+
+    /// Zeros padding a matrix add nothing to Gelfand's squarings: the radius of a block is the
+    /// same, bit for bit, at every padded size. The block is block-diagonal, so its eigenvalues
+    /// are those of its blocks: 0.9·e^{±0.3j} (a scaled rotation), 0.5, −0.7 and 0 (a −0.0 entry
+    /// among them), and ρ = 0.9.
+    #[test]
+    fn padding_changes_no_bit_of_the_radius() {
+        let (c, s) = (0.9 * libm::cos(0.3), 0.9 * libm::sin(0.3));
+        let a = [
+            [c, -s, 0.0, 0.0, 0.0],
+            [s, c, 0.0, 0.0, 0.0],
+            [0.0, 0.0, 0.5, 0.0, 0.0],
+            [0.0, 0.0, 0.0, -0.7, 0.0],
+            [0.0, 0.0, 0.0, 0.0, -0.0],
+        ];
+        let r5 = gelfand::<5>(&a);
+        assert!((r5 - 0.9).abs() < 1e-9, "{r5}");
+        for r in [
+            gelfand::<8>(&leading_block(&a, 5)),
+            gelfand::<12>(&leading_block(&a, 5)),
+            gelfand::<24>(&leading_block(&a, 5)),
+            spectral_radius(&a, 5),
+        ] {
+            assert_eq!(r.to_bits(), r5.to_bits());
+        }
+    }
 }
