@@ -227,14 +227,17 @@ impl M32x4 {
     /// The same lanes as a mask of [`F64x4`].
     #[inline]
     pub fn widen(self) -> M64x4 {
-        M64x4::from_bits(self.bits())
+        // A lane of all ones or none, as a 32-bit integer, sign-extended to 64 bits.
+        M64x4(f64x4::new(self.0.to_array().map(|m| {
+            f64::from_bits(i64::from(m.to_bits() as i32) as u64)
+        })))
     }
 }
 
 /// The `f32` lanes of `x`, exactly, as `f64` lanes.
 #[inline]
 pub fn widen(x: F32x4) -> F64x4 {
-    F64x4::from_fn(|i| x.lane(i) as f64)
+    F64x4(f64x4::new(x.0.to_array().map(f64::from)))
 }
 
 #[cfg(test)]
@@ -258,5 +261,21 @@ mod tests {
         assert_eq!((!m).bits(), 0b1100);
         assert_eq!(M64x4::from_bits(0b0101).bits(), 0b0101);
         assert!(F32x4::splat(f32::NAN).finite().bits() == 0);
+    }
+
+    #[test]
+    fn widening_keeps_every_lane_as_the_scalar_cast_does() {
+        // f32 -> f64 is exact (IEEE 754 §5.4.2): subnormals, −0 and infinities included.
+        let x = [f32::from_bits(1), -0.0, f32::INFINITY, -3.25e38];
+        let w = widen(F32x4::from_fn(|i| x[i]));
+        for (i, &xi) in x.iter().enumerate() {
+            assert_eq!(w.lane(i).to_bits(), (xi as f64).to_bits());
+        }
+        for bits in 0..16 {
+            let m = M32x4::from_bits(bits).widen();
+            assert_eq!(m.bits(), bits);
+            let s = F64x4::select(m, F64x4::ONE, F64x4::ZERO);
+            assert!((0..LANES).all(|i| s.lane(i) == f64::from(bits >> i & 1)));
+        }
     }
 }

@@ -227,20 +227,23 @@ impl<R: Lane<Scalar = f64>> Growth<R> {
     pub fn add(&mut self, hand: &Hand, at: &RunAt<R>, o: &Observed<R>) -> R::Mask {
         let bad = !(o.x.finite() & o.xdot.finite() & o.f.finite()) | o.fault;
         let ok = !bad;
-        let keep = |new: R, old: R| R::select(ok, new, old);
+        // `select(m, min(a, b), a)` written as one select: `b` where `m` holds and `b < a`
+        // (which is what `Lane::min` takes), else `a`; the same values, one select fewer.
+        let lower = |m: R::Mask, a: R, b: R| R::select(m & b.less(a), b, a);
+        let higher = |m: R::Mask, a: R, b: R| R::select(m & b.greater(a), b, a);
         self.finite = self.finite & ok;
-        self.emin = keep(self.emin.min(o.energy), self.emin);
-        self.maxp = keep(self.maxp.max(o.x - at.wall), self.maxp);
+        self.emin = lower(ok, self.emin, o.energy);
+        self.maxp = higher(ok, self.maxp, o.x - at.wall);
         let w_hand = hand.work_lanes(at.x0, o.x);
         let eabs = w_hand - R::HALF * at.mass * (o.xdot * o.xdot - at.xdot0 * at.xdot0);
-        self.eabs_min = keep(self.eabs_min.min(eabs), self.eabs_min);
+        self.eabs_min = lower(ok, self.eabs_min, eabs);
         let second = ok & !at.i.less(at.q) & at.i.less(at.q2);
         let last = ok & !second & !at.i.less(at.q4);
-        self.lo2 = R::select(second, self.lo2.min(o.x), self.lo2);
-        self.hi2 = R::select(second, self.hi2.max(o.x), self.hi2);
+        self.lo2 = lower(second, self.lo2, o.x);
+        self.hi2 = higher(second, self.hi2, o.x);
         self.g2 = R::select(second, -self.eabs_min, self.g2);
-        self.lo4 = R::select(last, self.lo4.min(o.x), self.lo4);
-        self.hi4 = R::select(last, self.hi4.max(o.x), self.hi4);
+        self.lo4 = lower(last, self.lo4, o.x);
+        self.hi4 = higher(last, self.hi4, o.x);
         self.left = self.left | (last & o.x.less_eq(at.wall));
         bad
     }
