@@ -194,9 +194,11 @@ macro_rules! lanes {
             fn greater(self, rhs: Self) -> $mask {
                 $mask(self.0.cmp_gt(rhs.0))
             }
+            /// `|x| < ∞`, false for NaN (one compare: `wide`'s `is_finite` takes integer
+            /// compares that SSE2 lacks for 64-bit lanes).
             #[inline]
             fn finite(self) -> $mask {
-                $mask(self.0.is_finite())
+                $mask(self.0.abs().cmp_lt($simd::splat(<$t>::INFINITY)))
             }
             #[inline]
             fn select(mask: $mask, t: Self, f: Self) -> Self {
@@ -261,6 +263,11 @@ mod tests {
         assert_eq!((!m).bits(), 0b1100);
         assert_eq!(M64x4::from_bits(0b0101).bits(), 0b0101);
         assert!(F32x4::splat(f32::NAN).finite().bits() == 0);
+        // IEEE 754 §5.7.2 isFinite: zero, subnormal or normal; not infinite, not NaN.
+        let v = [f64::MAX, f64::INFINITY, f64::NAN, -f64::from_bits(1)];
+        let m = F64x4::from_fn(|i| v[i]).finite();
+        assert!((0..LANES).all(|i| m.test(i) == v[i].is_finite()));
+        assert_eq!(m.bits(), 0b1001);
     }
 
     #[test]

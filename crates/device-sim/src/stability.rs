@@ -239,12 +239,17 @@ impl<R: Lane<Scalar = f64>> Growth<R> {
         self.eabs_min = lower(ok, self.eabs_min, eabs);
         let second = ok & !at.i.less(at.q) & at.i.less(at.q2);
         let last = ok & !second & !at.i.less(at.q4);
-        self.lo2 = lower(second, self.lo2, o.x);
-        self.hi2 = higher(second, self.hi2, o.x);
-        self.g2 = R::select(second, -self.eabs_min, self.g2);
-        self.lo4 = lower(last, self.lo4, o.x);
-        self.hi4 = higher(last, self.hi4, o.x);
-        self.left = self.left | (last & o.x.less_eq(at.wall));
+        // Half the samples lie in neither window: no lane needs these updates there.
+        second.any_then(|second| {
+            self.lo2 = lower(second, self.lo2, o.x);
+            self.hi2 = higher(second, self.hi2, o.x);
+            self.g2 = R::select(second, -self.eabs_min, self.g2);
+        });
+        last.any_then(|last| {
+            self.lo4 = lower(last, self.lo4, o.x);
+            self.hi4 = higher(last, self.hi4, o.x);
+            self.left = self.left | (last & o.x.less_eq(at.wall));
+        });
         bad
     }
 
