@@ -117,7 +117,7 @@ pub struct SweepArgs {
 }
 
 /// `--name` is the base of file names inside `--out`: one plain path component, no folder.
-fn check_file_name(name: &str) -> Result<(), String> {
+pub(crate) fn check_file_name(name: &str) -> Result<(), String> {
     let p = std::path::Path::new(name);
     let plain = matches!(
         p.components().collect::<Vec<_>>().as_slice(),

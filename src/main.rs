@@ -13,6 +13,7 @@ mod cli_replay;
 mod cli_reproduce;
 mod cli_scene;
 mod cli_sweep;
+mod cli_zwidth;
 mod mcu_profile;
 mod pil_plant;
 mod pil_wall_follow;
@@ -42,6 +43,8 @@ enum Command {
     Scene(cli_scene::SceneArgs),
     /// Stability map of wall1d over two parameters.
     Sweep(cli_sweep::SweepArgs),
+    /// Z-width chart: the (k, B) walls every method renders stably and passively for one device.
+    Zwidth(cli_zwidth::ZwidthArgs),
     /// Processor-in-the-loop: the plant on the host, each control step on the firmware.
     Pil(cli_pil::PilArgs),
     /// Talk to a board running the firmware.
@@ -95,6 +98,7 @@ fn main() -> ExitCode {
         Command::Reproduce(args) => cli_reproduce::run(&args),
         Command::Scene(args) => cli_scene::run(&args, &given),
         Command::Sweep(args) => cli_sweep::run(&args, &given),
+        Command::Zwidth(args) => cli_zwidth::run(&args),
         Command::Pil(args) => cli_pil::run(&args, &given),
         Command::Link(args) => cli_link::run(&args),
         Command::McuCost(args) => cli_mcu_cost::run(&args),

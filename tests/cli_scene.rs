@@ -93,6 +93,10 @@ fn every_regenerate_line_of_the_report_regenerates_its_csv_and_png(repro: &Path,
                 let name = args[args.iter().position(|a| *a == "--name").unwrap() + 1];
                 run_dir.join("maps").join(format!("{name}.csv"))
             }
+            "zwidth" => {
+                let dir = args[args.iter().position(|a| *a == "--out").unwrap() + 1];
+                run_dir.join(dir).join("zwidth.csv")
+            }
             _ => continue,
         };
         let out = std::process::Command::new(env!("CARGO_BIN_EXE_wtdr"))
@@ -111,7 +115,7 @@ fn every_regenerate_line_of_the_report_regenerates_its_csv_and_png(repro: &Path,
         }
         checked += 1;
     }
-    // Figs. 5, 9a, 9b, 12, 14 and every stability map of the run.
+    // Figs. 5, 9a, 9b, 12, 14, every stability map of the run and the Z-width chart.
     let maps = std::fs::read_dir(repro)
         .unwrap()
         .filter(|e| {
@@ -121,7 +125,7 @@ fn every_regenerate_line_of_the_report_regenerates_its_csv_and_png(repro: &Path,
         })
         .count();
     assert!(maps >= 5, "{maps} maps");
-    assert_eq!(checked, 5 + maps);
+    assert_eq!(checked, 5 + maps + 1);
 }
 
 /// Fig. 9b's preset runs the paper's fig. 9b: WTDR with T_d = 10 ms for the 10 s its slow

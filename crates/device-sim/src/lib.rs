@@ -28,6 +28,7 @@ pub mod sweep_value;
 pub mod table;
 pub mod wall1d;
 pub mod wall_follow;
+pub mod zwidth;
 
 pub use history::History;
 pub use scene::{record, Retune, Scene};

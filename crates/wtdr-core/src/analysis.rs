@@ -194,3 +194,22 @@ pub fn wtdr_band(p: &RendererParams, eq13: bool) -> Result<(BandSource, Option<B
     let band = band_closed_form(p.stiffness as f64, p.period as f64)?;
     Ok((BandSource::ClosedForm, Some(band)))
 }
+
+/// The impedance the implemented renderer presents at angular frequencies `omegas` (rad/s,
+/// each in `(0, π/T)`), into `out` (N·s/m): `|Z(ω)| = |H(e^{jωT})| / ω`, with `H` the discrete
+/// transfer function from sampled position to force of [`state_space`] (a position `x` is a
+/// velocity `ẋ/(jω)`). The axis of Weir, Colgate and Peshkin's passive-impedance envelope.
+/// Only `min(omegas.len(), out.len())` values are written.
+pub fn impedance_magnitudes(
+    method: Method,
+    p: &RendererParams,
+    omegas: &[f64],
+    out: &mut [f64],
+) -> Result<(), Error> {
+    let ss = state_space(method, p)?;
+    let t = p.period as f64;
+    for (o, &w) in out.iter_mut().zip(omegas) {
+        *o = libm::sqrt(ss.response(w * t).norm_sqr()) / w;
+    }
+    Ok(())
+}

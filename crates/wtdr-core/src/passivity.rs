@@ -170,6 +170,13 @@ pub fn colgate_min_damping(stiffness: f64, period: f64, wall_damping: f64) -> f6
     0.5 * stiffness * period + libm::fabs(wall_damping)
 }
 
+/// The largest stiffness Colgate's bound admits (N/m): `k < 2(b_d − |B|)/T` from
+/// `b_d > kT/2 + |B|`; `None` when no `k > 0` passes (`b_d ≤ |B|`).
+pub fn colgate_max_stiffness(device_damping: f64, period: f64, wall_damping: f64) -> Option<f64> {
+    let k = 2.0 * (device_damping - libm::fabs(wall_damping)) / period;
+    (k > 0.0).then_some(k)
+}
+
 /// Eq. (26): `Q(b, ω)`; WTDR with the wall of eq. (23) is passive at `ω` iff `Q < 0`.
 pub fn q(b: f64, stiffness: f64, period: f64, omega: f64) -> f64 {
     q_of_cos(b, stiffness * period, libm::cos(omega * period))

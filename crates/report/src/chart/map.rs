@@ -10,7 +10,7 @@ use plotters::prelude::*;
 use std::path::Path;
 
 /// Fill colour of a cell category.
-fn color(v: Category) -> RGBColor {
+pub(super) fn color(v: Category) -> RGBColor {
     match v {
         Category::Stable => RGBColor(171, 221, 164),
         Category::Unstable => RGBColor(244, 165, 130),

@@ -16,6 +16,7 @@ pub mod heat;
 pub mod line;
 pub mod map;
 pub mod scatter;
+pub mod zwidth;
 
 pub use heat::{heat_map, HeatMap};
 pub use line::{
@@ -24,6 +25,9 @@ pub use line::{
 };
 pub use map::{stability_map, StabilityMap};
 pub use scatter::{scatter_panels, LabeledPoint, PointSeries, ScatterPanel};
+pub use zwidth::{
+    envelope_chart, zwidth_chart, EnvelopeChart, EnvelopeSeries, ZwidthChart, ZwidthPanel,
+};
 
 /// Why a chart could not be drawn or written. The caller knows the file and names it.
 #[non_exhaustive]

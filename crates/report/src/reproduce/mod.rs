@@ -16,6 +16,7 @@ use std::sync::atomic::{AtomicUsize, Ordering};
 
 pub mod one_dof;
 pub mod two_link;
+pub mod zwidth;
 
 /// What to reproduce and how finely.
 #[derive(Clone, Debug)]
@@ -30,6 +31,8 @@ pub struct Options {
     pub impedance_freqs: usize,
     /// Controller steps timed per method.
     pub timing_samples: usize,
+    /// Z-width chart resolution `(n_k, n_B)`.
+    pub zwidth_cells: (usize, usize),
 }
 
 impl Options {
@@ -41,6 +44,7 @@ impl Options {
             ratio_points: 160,
             impedance_freqs: 16,
             timing_samples: 400_000,
+            zwidth_cells: (25, 21),
         }
     }
 
@@ -52,6 +56,7 @@ impl Options {
             ratio_points: 24,
             impedance_freqs: 4,
             timing_samples: 20_000,
+            zwidth_cells: (6, 5),
         }
     }
 }
@@ -86,8 +91,10 @@ pub fn run(opts: &Options, progress: Progress<'_>) -> Result<Value, Error> {
     let out = &opts.out;
     create_out_dir(out)?;
     let (mut summary, mut report): (Value, Report) = one_dof::reproduce(opts, progress)?;
+    let zwidth = zwidth::reproduce(out, opts.zwidth_cells, &mut report, progress)?;
     let two_link = two_link::reproduce(out, &mut report)?;
     if let Some(map) = summary.as_object_mut() {
+        map.insert("zwidth".into(), zwidth);
         map.extend(two_link);
         let (version, commit) = crate::markdown::provenance();
         map.insert(
