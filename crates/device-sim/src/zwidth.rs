@@ -54,7 +54,7 @@ impl WtdrRule {
 
     /// `b/(kT)` the rule gives (the same for every `k` and `T`: eq. (29) is a ratio band).
     pub fn ratio(self) -> Result<f64, Error> {
-        Ok(self.impedance(1.0, 1.0)?)
+        self.impedance(1.0, 1.0)
     }
 }
 
