@@ -119,9 +119,9 @@ pub fn run(a: &ZwidthArgs) -> Result<(), String> {
         ));
     }
     let (b0, b1) = a.b_range;
-    if !(b0.is_finite() && b1.is_finite() && b0 <= b1) {
+    if !(b0.is_finite() && b1.is_finite() && b0 >= 0.0 && b0 <= b1) {
         return Err(format!(
-            "--b-range {b0},{b1}: both ends finite and LO <= HI"
+            "--b-range {b0},{b1}: both ends finite, 0 <= LO <= HI (the controller refuses B < 0)"
         ));
     }
     let nyquist = 0.5 / a.period;

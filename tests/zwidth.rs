@@ -92,7 +92,7 @@ fn the_conventional_passive_set_is_colgates_region_with_the_backward_difference(
 /// Its 2×2 matrix is stable (Jury) iff `|det| < 1` and `|tr| < 1 + det`. With no damping
 /// (`e → 1`) `det = 1 + kT²/(2m) > 1`: the undamped sampled spring is unstable for every k.
 /// The chart's conventional row at B = 0 is checked against this at every grid k whose
-/// spectral radius by hand is clear of 1 by 0.2 %.
+/// spectral radius by hand is clear of 1 by 1e-6.
 #[test]
 fn the_conventional_stable_set_at_zero_damping_is_the_jury_region_of_the_sampled_spring() {
     for bd in [0.0, 6.0] {
@@ -128,7 +128,7 @@ fn the_conventional_stable_set_at_zero_damping_is_the_jury_region_of_the_sampled
             };
             let jury = det.abs() < 1.0 && tr.abs() < 1.0 + det;
             assert_eq!(jury, rho < 1.0, "k {k}: the Jury test and the radius agree");
-            if (rho - 1.0).abs() < 2e-3 {
+            if (rho - 1.0).abs() < 1e-6 {
                 continue;
             }
             checked += 1;

@@ -10,7 +10,7 @@ use crate::markdown::Report;
 use crate::reproduce::{create_out_dir, Progress};
 use crate::summary::{num, write_summary};
 use device_sim::grid_fixed::FixedParam;
-use device_sim::stability::{GridAxis, SweepParam};
+use device_sim::stability::{Category, GridAxis, SweepParam};
 use device_sim::table::Column;
 use device_sim::wall1d::{Wall1dMethod, Wall1dParams};
 use device_sim::zwidth::{MethodZwidth, WtdrRule, Zwidth, ZwidthResult};
@@ -434,6 +434,15 @@ pub fn reproduce(
         _ => String::new(),
     };
     let k_top = z.stiffness.lo.max(z.stiffness.hi);
+    // How far the disagreeing cells of the damped wall lie outside the unit circle.
+    let excess = r
+        .method(Wall1dMethod::Damped)
+        .into_iter()
+        .flat_map(|m| m.cells.iter().flatten())
+        .filter(|c| c.category() == Category::SimStableRadiusUnstable)
+        .filter_map(|c| c.radius)
+        .map(|rho| rho - 1.0)
+        .fold(0.0, f64::max);
     report.section(
         "Z-width: the walls each method renders",
         format!(
@@ -450,7 +459,11 @@ pub fn reproduce(
              b_d > kT/2 − B where Colgate's bound says b_d > kT/2 + B, so the conventional and damped passive edges \
              lie on Colgate's line only at B = 0 and above it for B > 0; with the backward \
              difference they lie on it for every B (`tests/zwidth.rs`). The controller refuses B < 0 \
-             (an active damper), so the chart starts at B = 0.\n\n\
+             (an active damper), so the chart starts at B = 0. Cells where the two judges disagree are drawn \
+             in the stability maps' colours: with device damping and B > 0 the Tustin estimate's pole at \
+             z = −1 moves just outside the unit circle (the damped method's spectral radius exceeds 1 by at \
+             most {:.1e} on this grid), a growth far too slow for a {} s run to show, so its \
+             simulations are stable where its spectral radius is not.\n\n\
              ![](zwidth.png)\n\n![](zwidth_envelope.png)\n\n{}",
             chart::short(z.stiffness.lo),
             chart::short(z.stiffness.hi),
@@ -463,6 +476,8 @@ pub fn reproduce(
             z.rule.ratio().unwrap_or(f64::NAN),
             z.duration,
             chart::short(k_top),
+            excess,
+            z.duration,
             super::regenerate(&zwidth_command(&z)),
         ),
     );
