@@ -202,12 +202,12 @@ mod tests {
         assert!(!fig8.matches(&["point", "omega", "b", "q", "extra"]));
     }
 
-    /// The page parses into its eight layouts; no column is listed twice in one, and each has a
+    /// The page parses into its ten layouts; no column is listed twice in one, and each has a
     /// unit and a meaning.
     #[test]
     fn every_section_parses_with_unique_described_columns() {
         let docs = all();
-        assert_eq!(docs.len(), 8);
+        assert_eq!(docs.len(), 10);
         for doc in &docs {
             assert!(!doc.columns.is_empty(), "{}", doc.heading);
             for (i, c) in doc.columns.iter().enumerate() {
