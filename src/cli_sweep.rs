@@ -131,7 +131,8 @@ pub(crate) fn check_file_name(name: &str) -> Result<(), String> {
     Ok(())
 }
 
-fn parse_range(s: &str) -> Result<(f64, f64), String> {
+/// Parses `LO,HI`.
+pub(crate) fn parse_range(s: &str) -> Result<(f64, f64), String> {
     let (a, b) = s
         .split_once(',')
         .ok_or_else(|| format!("expected LO,HI, got '{s}'"))?;

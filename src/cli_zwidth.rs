@@ -38,21 +38,21 @@ pub struct ZwidthArgs {
     #[arg(long, default_value_t = 3.0, allow_negative_numbers = true)]
     pub hand_force: f64,
     /// Wall stiffness range `LO,HI`, N/m (log-spaced, both > 0).
-    #[arg(long, value_parser = parse_range, allow_hyphen_values = true, default_value = "100,1000000")]
+    #[arg(long, value_parser = crate::cli_sweep::parse_range, allow_hyphen_values = true, default_value = "100,1000000")]
     pub k_range: (f64, f64),
     /// Stiffness values.
     #[arg(long, default_value_t = 41)]
     pub nk: usize,
     /// Virtual wall damping range `LO,HI`, N·s/m (linear, both >= 0: the controller refuses an
     /// active damper).
-    #[arg(long, value_parser = parse_range, allow_hyphen_values = true, default_value = "0,20")]
+    #[arg(long, value_parser = crate::cli_sweep::parse_range, allow_hyphen_values = true, default_value = "0,20")]
     pub b_range: (f64, f64),
     /// Virtual damping values.
     #[arg(long, default_value_t = 41)]
     pub nb: usize,
     /// Frequency range of the impedance envelope `LO,HI`, Hz (log-spaced, inside (0, 1/(2T));
     /// default 1 Hz to 0.95 of the Nyquist frequency).
-    #[arg(long, value_parser = parse_range, allow_hyphen_values = true)]
+    #[arg(long, value_parser = crate::cli_sweep::parse_range, allow_hyphen_values = true)]
     pub f_range: Option<(f64, f64)>,
     /// Frequencies of the envelope.
     #[arg(long, default_value_t = zwidth::FREQUENCIES)]
@@ -73,14 +73,6 @@ pub struct ZwidthArgs {
     /// No progress bar.
     #[arg(long)]
     pub quiet: bool,
-}
-
-fn parse_range(s: &str) -> Result<(f64, f64), String> {
-    let (a, b) = s
-        .split_once(',')
-        .ok_or_else(|| format!("expected LO,HI, got '{s}'"))?;
-    let p = |x: &str| x.trim().parse::<f64>().map_err(|e| format!("'{x}': {e}"));
-    Ok((p(a)?, p(b)?))
 }
 
 /// `Ok` when `v` is finite and, with `positive`, > 0 (else ≥ 0): the message names `flag`.
