@@ -117,7 +117,7 @@ pub struct SweepArgs {
 }
 
 /// `--name` is the base of file names inside `--out`: one plain path component, no folder.
-fn check_file_name(name: &str) -> Result<(), String> {
+pub(crate) fn check_file_name(name: &str) -> Result<(), String> {
     let p = std::path::Path::new(name);
     let plain = matches!(
         p.components().collect::<Vec<_>>().as_slice(),
@@ -131,7 +131,8 @@ fn check_file_name(name: &str) -> Result<(), String> {
     Ok(())
 }
 
-fn parse_range(s: &str) -> Result<(f64, f64), String> {
+/// Parses `LO,HI`.
+pub(crate) fn parse_range(s: &str) -> Result<(f64, f64), String> {
     let (a, b) = s
         .split_once(',')
         .ok_or_else(|| format!("expected LO,HI, got '{s}'"))?;
