@@ -159,9 +159,9 @@ impl Config {
                 );
             }
         };
-        let (x, in_range) =
-            axis_position(sample.counts[0] as f32, metres_per_count, position_limit);
+        let x = sample.counts[0] as f32 * metres_per_count;
         let hand_ok = sample.hand.iter().all(|h| h.is_finite());
+        let in_range = libm::fabsf(x) <= position_limit;
         if !hand_ok || !in_range {
             st.render.reset();
             st.have_last = false;
@@ -173,13 +173,15 @@ impl Config {
             st.energy.add(last.force * (x - last.position));
         }
         let r = self.renderer.render(&mut st.render, x);
-        let out = output_stage(r.force, self.params.force_limit);
-        let force = out.force;
+        let limit = self.params.force_limit;
         let mut status = Status::default();
-        if out.fault {
+        let mut force = r.force;
+        if !force.is_finite() {
             st.render.reset();
+            force = 0.0;
             status = status.with(Status::FAULT);
-        } else if out.saturated {
+        } else if libm::fabsf(force) > limit {
+            force = if force > 0.0 { limit } else { -limit };
             status = status.with(Status::SATURATED);
         }
         if r.env_force > 0.0 {
@@ -206,7 +208,9 @@ impl Config {
 
 /// The 1-DOF axis's reading of an encoder count `counts` (a whole number): the position
 /// `counts · metres_per_count` (m), and whether it lies within `±position_limit` (a sample
-/// beyond it is a fault).
+/// beyond it is a fault). [`Config::step`] writes the scalar's branches out (the MCU's code,
+/// as it was before the lanes); a batched run's lanes step through this form, and
+/// device-sim's `tests/lanes.rs` holds the two bit for bit.
 #[inline]
 pub fn axis_position<R: Lane>(counts: R, metres_per_count: R, position_limit: R) -> (R, R::Mask) {
     let x = counts * metres_per_count;
@@ -214,7 +218,8 @@ pub fn axis_position<R: Lane>(counts: R, metres_per_count: R, position_limit: R)
 }
 
 /// The output stage of a rendered force `force` (N): a non-finite force is refused (0 N out and
-/// `fault`), a force beyond `±limit` is clipped to the limit (`saturated`).
+/// `fault`), a force beyond `±limit` is clipped to the limit (`saturated`). The lanes' form of
+/// [`Config::step`]'s output stage (see [`axis_position`]).
 #[inline]
 pub fn output_stage<R: Lane>(force: R, limit: R) -> Output<R> {
     let fault = !force.finite();

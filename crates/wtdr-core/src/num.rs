@@ -6,6 +6,13 @@
 //! implement as well: a branch on a value is a comparison that yields a [`Mask`] and a
 //! [`Lane::select`]. For `f32` and `f64` the mask is `bool` and `select` is an `if`, so the
 //! scalar code does the same arithmetic in the same order as a written-out branch.
+//!
+//! The same arithmetic is not yet the same machine code: at the firmware's `opt-level = "z"`
+//! LLVM simplifies each closure-taking helper on its own before inlining it, and the branches
+//! come out as selects or in another order. Where that changed the MCU's code, a step writes
+//! the scalar's branches out under `if R::LANES == 1` (a constant, folded before any other
+//! pass) with the lanes' form beside it; device-sim's `tests/lanes.rs` holds the two bit for
+//! bit, and the firmware's disassembly is compared with the build before the lanes.
 
 use core::ops::{Add, BitAnd, BitOr, Div, Mul, Neg, Not, Sub};
 

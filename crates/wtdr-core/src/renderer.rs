@@ -277,12 +277,12 @@ impl<R: Lane> Renderer<R> {
             }
             Method::Wtdr => {
                 // A clean start anchors the environment at the measured position.
-                fresh.any_then(|fresh| {
+                if fresh.any() {
                     st.env = WallState {
                         position: R::select(fresh, x, st.env.position),
                         velocity: R::select(fresh, R::ZERO, st.env.velocity),
-                    }
-                });
+                    };
+                }
                 let z = &self.impedance;
                 let u_l = st.device_port.wave_out(z, velocity);
                 let u_r = st.line.forward(u_l);

@@ -115,6 +115,40 @@ impl<R: Lane> PassivityController<R> {
     /// a non-finite force, which the controller's output stage turns into a fault.
     #[inline]
     pub fn step(&self, state: &mut TdpaState<R>, env_force: R, velocity: R, position: R) -> R {
+        if R::LANES > 1 {
+            return self.step_lanes(state, env_force, velocity, position);
+        }
+        if self.observer == Observer::Velocity {
+            return self.step_velocity_observer(state, env_force, velocity);
+        }
+        // A scalar: the lanes' selects as the branches they stand for (the MCU's code).
+        if state.primed.any() {
+            state.add(state.last_force * (position - state.last_position));
+        }
+        let velocity_sq = velocity * velocity;
+        let mut alpha = R::ZERO;
+        if state.energy.lane(0) < R::Scalar::ZERO && velocity_sq.lane(0) > R::Scalar::ZERO {
+            let a = (R::ZERO - state.energy) / (self.period * velocity_sq);
+            if a.lane(0).is_finite() {
+                alpha = R::select(a.greater(self.max_damping), self.max_damping, a);
+            }
+        }
+        let mut force = env_force + alpha * velocity;
+        if force.lane(0) > self.force_limit.lane(0) {
+            force = self.force_limit;
+        } else if force.lane(0) < (R::ZERO - self.force_limit).lane(0) {
+            force = R::ZERO - self.force_limit;
+        }
+        state.damping = alpha;
+        state.last_force = force;
+        state.last_position = position;
+        state.primed = R::Mask::splat(true);
+        force
+    }
+
+    /// [`PassivityController::step`] in lanes: both sides of every branch computed, then selected.
+    #[inline]
+    fn step_lanes(&self, state: &mut TdpaState<R>, env_force: R, velocity: R, position: R) -> R {
         if self.observer == Observer::Velocity {
             return self.step_velocity_observer(state, env_force, velocity);
         }

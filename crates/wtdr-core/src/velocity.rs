@@ -96,8 +96,8 @@ impl<R: Lane> VelocityFilter<R> {
     /// only records the position and returns 0.
     #[inline]
     pub fn step(&self, state: &mut EstimatorState<R>, x: R) -> R {
-        let fresh = !state.primed;
-        if fresh.all() {
+        // Every lane fresh (a scalar: `!primed`, the very branch of the MCU's code).
+        if !state.primed.any() {
             state.primed = R::Mask::splat(true);
             state.position = x;
             state.velocity = R::ZERO;
@@ -110,8 +110,13 @@ impl<R: Lane> VelocityFilter<R> {
             Kind::Filtered => self.alpha * state.velocity + (R::ONE - self.alpha) * diff,
         };
         // Lanes that start now (a scalar never gets here fresh).
-        let velocity = R::select(fresh, R::ZERO, velocity);
-        fresh.any_then(|fresh| state.primed = state.primed | fresh);
+        let velocity = if R::LANES == 1 {
+            velocity
+        } else {
+            let fresh = !state.primed;
+            fresh.any_then(|fresh| state.primed = state.primed | fresh);
+            R::select(fresh, R::ZERO, velocity)
+        };
         state.position = x;
         state.velocity = velocity;
         velocity

@@ -96,12 +96,13 @@ impl<R: Lane> Wall<R> {
     pub fn force(&self, position: R, velocity: R) -> R {
         let p = position - self.position;
         let f = self.stiffness * p + self.damping * velocity;
-        if self.unilateral {
-            R::choose(
-                p.less_eq(R::ZERO).or_else(|| f.less(R::ZERO)),
-                || R::ZERO,
-                || f,
-            )
+        if R::LANES > 1 {
+            let free = p.less_eq(R::ZERO).or_else(|| f.less(R::ZERO));
+            return R::select(R::Mask::splat(self.unilateral) & free, R::ZERO, f);
+        }
+        // A scalar: the branch written out (the MCU's code).
+        if self.unilateral && (p.lane(0) <= R::Scalar::ZERO || f.lane(0) < R::Scalar::ZERO) {
+            R::ZERO
         } else {
             f
         }
@@ -153,12 +154,25 @@ impl<R: Lane> AdmittanceWall<R> {
         let p_base = base - w.position;
         // f = k·(p_base + h·ẋ) + B·ẋ with ẋ = a − c·f  =>  f·(1 + g·c) = k·p_base + g·a
         let f_contact = (w.stiffness * p_base + self.g * a) * self.inv_den;
-        let free = (p_base + self.h * a)
-            .less_eq(R::ZERO)
-            .or_else(|| f_contact.less(R::ZERO));
-        let free = R::Mask::splat(w.unilateral).and_also(|| free);
-        let velocity = R::choose(free, || a, || a - self.c * f_contact);
-        let force = R::choose(free, || R::ZERO, || f_contact);
+        let (velocity, force) = if R::LANES == 1 {
+            // The scalar's branch, written out (the MCU's code).
+            let free =
+                (p_base + self.h * a).less_eq(R::ZERO).any() || f_contact.less(R::ZERO).any();
+            if w.unilateral && free {
+                (a, R::ZERO)
+            } else {
+                (a - self.c * f_contact, f_contact)
+            }
+        } else {
+            let free = (p_base + self.h * a)
+                .less_eq(R::ZERO)
+                .or_else(|| f_contact.less(R::ZERO));
+            let free = R::Mask::splat(w.unilateral).and_also(|| free);
+            (
+                R::select(free, a, a - self.c * f_contact),
+                R::select(free, R::ZERO, f_contact),
+            )
+        };
         state.position = base + self.h * velocity;
         state.velocity = velocity;
         (velocity, force)
