@@ -261,7 +261,13 @@ impl<R: Lane> Renderer<R> {
     }
 
     /// One sample: measured position `x` (m) in.
-    #[inline]
+    ///
+    /// Always inlined on a host, so that a run's step keeps the rendered force in registers
+    /// instead of a returned struct on the stack (the loop is latency-bound: every sample
+    /// waits for the last force); the MCU build keeps its own choice, one call from the
+    /// firmware's sample handler, and its code as it was.
+    #[cfg_attr(not(target_os = "none"), inline(always))]
+    #[cfg_attr(target_os = "none", inline)]
     pub fn render(&self, st: &mut RendererState<R>, x: R) -> Rendered<R> {
         let fresh = !st.estimator.primed;
         let velocity = self.estimator.step(&mut st.estimator, x);
