@@ -261,7 +261,13 @@ impl<R: Lane> Renderer<R> {
     }
 
     /// One sample: measured position `x` (m) in.
-    #[inline]
+    ///
+    /// Always inlined on a host, so that a run's step keeps the rendered force in registers
+    /// instead of a returned struct on the stack (the loop is latency-bound: every sample
+    /// waits for the last force); the MCU build keeps its own choice, one call from the
+    /// firmware's sample handler, and its code as it was.
+    #[cfg_attr(not(target_os = "none"), inline(always))]
+    #[cfg_attr(target_os = "none", inline)]
     pub fn render(&self, st: &mut RendererState<R>, x: R) -> Rendered<R> {
         let fresh = !st.estimator.primed;
         let velocity = self.estimator.step(&mut st.estimator, x);
@@ -277,12 +283,12 @@ impl<R: Lane> Renderer<R> {
             }
             Method::Wtdr => {
                 // A clean start anchors the environment at the measured position.
-                fresh.any_then(|fresh| {
+                if fresh.any() {
                     st.env = WallState {
                         position: R::select(fresh, x, st.env.position),
                         velocity: R::select(fresh, R::ZERO, st.env.velocity),
-                    }
-                });
+                    };
+                }
                 let z = &self.impedance;
                 let u_l = st.device_port.wave_out(z, velocity);
                 let u_r = st.line.forward(u_l);
