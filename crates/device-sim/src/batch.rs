@@ -18,7 +18,7 @@
 use crate::lanes::{widen, F32x4, F64x4, M32x4, M64x4, LANES};
 use crate::plant::{PlantEnergy, Zoh};
 use crate::stability::{
-    closed_loop_radius, judge, Cell, Grid, Growth, GrowthRun, Observed, RunAt, SweepParam,
+    closed_loop_radius, judge, Cell, Grid, Growth, GrowthRun, Observed, RunAt, SweepParam, Windows,
 };
 use crate::wall1d::{encoder_counts, Hand, Wall1d, Wall1dParams};
 use core::ops::Range;
@@ -120,6 +120,10 @@ struct Group {
     energy: PlantEnergy<F64x4>,
     growth: Growth<F64x4>,
     at: RunAt<F64x4>,
+    /// The windows of the samples `at`, until the next quarter starts in some lane.
+    windows: Windows<M64x4>,
+    /// Samples until then.
+    until: u32,
 }
 
 /// What the groups of one batch share: the grid, the cells still to start, the cancel flag.
@@ -145,6 +149,8 @@ impl Group {
             energy: PlantEnergy::default(),
             growth: Growth::new(),
             at: k.run,
+            windows: k.run.windows(),
+            until: 0,
             k,
         })
     }
@@ -211,8 +217,33 @@ impl Group {
                 i: F64x4::select(m, F64x4::ZERO, self.at.i),
                 ..self.k.run
             };
+            self.retime();
         }
         Some(Ok(()))
+    }
+
+    /// The windows of the next samples, the lanes whose run ended, and how many samples
+    /// until either changes: the next quarter's first sample, or the last sample, in any lane.
+    fn retime(&mut self) {
+        self.windows = self.at.windows();
+        let ended = !self.at.i.less(self.k.steps);
+        self.finished |= ended.bits() & self.active_bits;
+        let at = &self.at;
+        let ahead = (0..LANES)
+            .flat_map(|l| {
+                let i = at.i.lane(l);
+                [at.q, at.q2, at.q4, self.k.steps]
+                    .map(|b| b.lane(l) - i)
+                    .into_iter()
+                    .filter(|&d| d > 0.0)
+            })
+            .fold(f64::INFINITY, f64::min);
+        // Whole numbers below 2^32 (a run's samples are counted in `usize`, exact in f64).
+        self.until = if ahead < u32::MAX as f64 {
+            ahead as u32
+        } else {
+            u32::MAX
+        };
     }
 
     /// One sample of every lane: encoder, controller, held force, exact plant, judge.
@@ -237,11 +268,14 @@ impl Group {
         self.energy.add(f, x1 - x);
         self.x = x1;
         self.v = v1;
-        let bad = self.growth.add(hand, &self.at, &observed);
+        let bad = self.growth.add(hand, &self.at, self.windows, &observed);
         self.at.i = self.at.i + F64x4::ONE;
-        let end = bad | !self.at.i.less(k.steps);
-        if end.any() {
-            self.finished = end.bits() & self.active_bits;
+        self.until = self.until.saturating_sub(1);
+        if self.until == 0 {
+            self.retime();
+        }
+        if bad.any() {
+            self.finished |= bad.bits() & self.active_bits;
         }
     }
 }

@@ -204,6 +204,20 @@ macro_rules! lanes {
             fn select(mask: $mask, t: Self, f: Self) -> Self {
                 $name(mask.0.blend(t.0, f.0))
             }
+            /// [`Lane::min`] as one instruction: SSE's `min(a, b)` is `a < b ? a : b` (Intel
+            /// SDM, MINPS/MINPD: the second operand where either is NaN or both are zeros), so
+            /// `min(rhs, self)` is the trait's `select(rhs < self, rhs, self)`, lane by lane.
+            #[cfg(any(target_arch = "x86", target_arch = "x86_64"))]
+            #[inline]
+            fn min(self, rhs: Self) -> Self {
+                $name(rhs.0.fast_min(self.0))
+            }
+            /// [`Lane::max`] as one instruction, as [`Lane::min`] (MAXPS/MAXPD: `a > b ? a : b`).
+            #[cfg(any(target_arch = "x86", target_arch = "x86_64"))]
+            #[inline]
+            fn max(self, rhs: Self) -> Self {
+                $name(rhs.0.fast_max(self.0))
+            }
         }
     };
 }
@@ -268,6 +282,47 @@ mod tests {
         let m = F64x4::from_fn(|i| v[i]).finite();
         assert!((0..LANES).all(|i| m.test(i) == v[i].is_finite()));
         assert_eq!(m.bits(), 0b1001);
+    }
+
+    #[test]
+    fn min_and_max_are_the_selects_the_trait_defines() {
+        // `Lane::min(a, b)` is `b < a ? b : a` and `max` is `b > a ? b : a`: where IEEE 754's
+        // minimum would pick by sign (±0) or propagate NaN, these keep `a`. Every ordered pair
+        // of the values below, the scalar definition computed here beside the lanes.
+        let v = [
+            0.0,
+            -0.0,
+            1.5,
+            -2.0,
+            f64::NAN,
+            f64::INFINITY,
+            f64::NEG_INFINITY,
+            f64::from_bits(1),
+        ];
+        for &a in &v {
+            for chunk in v.chunks(LANES) {
+                let b = F64x4::from_fn(|i| chunk[i]);
+                let (lo, hi) = (F64x4::splat(a).min(b), F64x4::splat(a).max(b));
+                let (lo32, hi32) = {
+                    let b32 = F32x4::from_fn(|i| chunk[i] as f32);
+                    (
+                        F32x4::splat(a as f32).min(b32),
+                        F32x4::splat(a as f32).max(b32),
+                    )
+                };
+                for (i, &bi) in chunk.iter().enumerate() {
+                    let want_lo = if bi < a { bi } else { a };
+                    let want_hi = if bi > a { bi } else { a };
+                    assert_eq!(lo.lane(i).to_bits(), want_lo.to_bits(), "min({a}, {bi})");
+                    assert_eq!(hi.lane(i).to_bits(), want_hi.to_bits(), "max({a}, {bi})");
+                    let (a32, b32) = (a as f32, bi as f32);
+                    let want_lo32 = if b32 < a32 { b32 } else { a32 };
+                    let want_hi32 = if b32 > a32 { b32 } else { a32 };
+                    assert_eq!(lo32.lane(i).to_bits(), want_lo32.to_bits());
+                    assert_eq!(hi32.lane(i).to_bits(), want_hi32.to_bits());
+                }
+            }
+        }
     }
 
     #[test]

@@ -81,9 +81,11 @@ pub fn growth_stats(params: &Wall1dParams, duration: f64) -> Result<GrowthStats,
     let mut growth = Growth::<f64>::new();
     for i in 0..run.steps {
         let o = scene.step_sample();
+        let at = run.at(i as f64);
         let bad = growth.add(
             &params.hand,
-            &run.at(i as f64),
+            &at,
+            at.windows(),
             &Observed {
                 x: o.x,
                 xdot: o.xdot,
@@ -151,10 +153,10 @@ pub(crate) struct RunAt<R> {
     pub wall: R,
     /// Initial position, m.
     pub x0: R,
-    /// Initial velocity, m/s.
-    pub xdot0: R,
-    /// Moving mass, kg.
-    pub mass: R,
+    /// The initial velocity squared, (m/s)².
+    pub xdot0_sq: R,
+    /// Half the moving mass, kg.
+    pub half_mass: R,
 }
 
 impl<R: Lane<Scalar = f64>> RunAt<R> {
@@ -167,10 +169,32 @@ impl<R: Lane<Scalar = f64>> RunAt<R> {
             q4: R::from_fn(|l| (run(l).steps - run(l).quarter) as f64),
             wall: R::from_fn(|l| run(l).wall),
             x0: R::from_fn(|l| run(l).x0),
-            xdot0: R::from_fn(|l| run(l).xdot0),
-            mass: R::from_fn(|l| run(l).mass),
+            xdot0_sq: R::from_fn(|l| run(l).xdot0 * run(l).xdot0),
+            half_mass: R::from_fn(|l| 0.5 * run(l).mass),
         }
     }
+}
+
+impl<R: Lane<Scalar = f64>> RunAt<R> {
+    /// The windows of the growth rule that sample `i` lies in: the second quarter, and the
+    /// last. They change at the quarters' first samples only, so a batch computes them there.
+    #[inline]
+    pub fn windows(&self) -> Windows<R::Mask> {
+        let second = !self.i.less(self.q) & self.i.less(self.q2);
+        Windows {
+            second,
+            last: !second & !self.i.less(self.q4),
+        }
+    }
+}
+
+/// Where a sample lies in the windows of [`growth_stats`], lane by lane ([`RunAt::windows`]).
+#[derive(Clone, Copy, Debug)]
+pub(crate) struct Windows<M> {
+    /// In the second quarter.
+    pub second: M,
+    /// In the last quarter.
+    pub last: M,
 }
 
 /// What [`Growth::add`] reads of a sample (the scene's [`crate::wall1d::StepOut`]).
@@ -221,36 +245,78 @@ impl<R: Lane<Scalar = f64>> Growth<R> {
         }
     }
 
-    /// Counts sample `o` of hand `hand` at `at`; returns where the sample ends the run (a
-    /// non-finite value or a fault), which it does not count.
+    /// Counts sample `o` of hand `hand` at `at`, in the windows `w` ([`RunAt::windows`] of
+    /// `at`); returns where the sample ends the run (a non-finite value or a fault), which it
+    /// does not count.
     #[inline]
-    pub fn add(&mut self, hand: &Hand, at: &RunAt<R>, o: &Observed<R>) -> R::Mask {
+    pub fn add(
+        &mut self,
+        hand: &Hand,
+        at: &RunAt<R>,
+        w: Windows<R::Mask>,
+        o: &Observed<R>,
+    ) -> R::Mask {
         let bad = !(o.x.finite() & o.xdot.finite() & o.f.finite()) | o.fault;
-        let ok = !bad;
+        // A bad sample ends its run, so almost every sample is good in every lane: there the
+        // extremes need no mask ([`Lane::min`] is `select(b < a, b, a)` itself).
+        if bad.any() {
+            self.count::<true>(hand, at, w, o, !bad);
+        } else {
+            self.count::<false>(hand, at, w, o, R::Mask::splat(true));
+        }
+        bad
+    }
+
+    /// [`Growth::add`] of a sample counted where `ok` holds (in every lane unless `MASKED`).
+    #[inline(always)]
+    fn count<const MASKED: bool>(
+        &mut self,
+        hand: &Hand,
+        at: &RunAt<R>,
+        w: Windows<R::Mask>,
+        o: &Observed<R>,
+        ok: R::Mask,
+    ) {
         // `select(m, min(a, b), a)` written as one select: `b` where `m` holds and `b < a`
         // (which is what `Lane::min` takes), else `a`; the same values, one select fewer.
-        let lower = |m: R::Mask, a: R, b: R| R::select(m & b.less(a), b, a);
-        let higher = |m: R::Mask, a: R, b: R| R::select(m & b.greater(a), b, a);
-        self.finite = self.finite & ok;
+        let lower = |m: R::Mask, a: R, b: R| {
+            if MASKED {
+                R::select(m & b.less(a), b, a)
+            } else {
+                a.min(b)
+            }
+        };
+        let higher = |m: R::Mask, a: R, b: R| {
+            if MASKED {
+                R::select(m & b.greater(a), b, a)
+            } else {
+                a.max(b)
+            }
+        };
+        if MASKED {
+            self.finite = self.finite & ok;
+        }
         self.emin = lower(ok, self.emin, o.energy);
         self.maxp = higher(ok, self.maxp, o.x - at.wall);
         let w_hand = hand.work_lanes(at.x0, o.x);
-        let eabs = w_hand - R::HALF * at.mass * (o.xdot * o.xdot - at.xdot0 * at.xdot0);
+        let eabs = w_hand - at.half_mass * (o.xdot * o.xdot - at.xdot0_sq);
         self.eabs_min = lower(ok, self.eabs_min, eabs);
-        let second = ok & !at.i.less(at.q) & at.i.less(at.q2);
-        let last = ok & !second & !at.i.less(at.q4);
+        let (second, last) = if MASKED {
+            (ok & w.second, ok & w.last)
+        } else {
+            (w.second, w.last)
+        };
         // Half the samples lie in neither window: no lane needs these updates there.
         second.any_then(|second| {
-            self.lo2 = lower(second, self.lo2, o.x);
-            self.hi2 = higher(second, self.hi2, o.x);
+            self.lo2 = R::select(second & o.x.less(self.lo2), o.x, self.lo2);
+            self.hi2 = R::select(second & o.x.greater(self.hi2), o.x, self.hi2);
             self.g2 = R::select(second, -self.eabs_min, self.g2);
         });
         last.any_then(|last| {
-            self.lo4 = lower(last, self.lo4, o.x);
-            self.hi4 = higher(last, self.hi4, o.x);
+            self.lo4 = R::select(last & o.x.less(self.lo4), o.x, self.lo4);
+            self.hi4 = R::select(last & o.x.greater(self.hi4), o.x, self.hi4);
             self.left = self.left | (last & o.x.less_eq(at.wall));
         });
-        bad
     }
 
     /// Lane `l` alone.
