@@ -499,35 +499,47 @@ fn leading_block<const M: usize, const N: usize>(a: &[[f64; M]; M], n: usize) ->
     p
 }
 
-/// Gelfand's formula on all of `a` (see [`spectral_radius`]).
+/// Gelfand's formula on all of `a` (see [`spectral_radius`]): `ρ = lim ‖A^m‖^(1/m)`, at
+/// `m = 2^40` by 40 squarings.
+///
+/// Each power is kept as `2^E · P` with the Frobenius norm of `P` in [1/√2, √2): after each
+/// squaring, `P` is multiplied by the power of two that brings `‖P‖²` into [1/2, 2). A power of
+/// two scales exactly (IEEE 754 multiplication by `2^k` rounds only in the subnormal range), so
+/// the only roundings are those of the products, and no entry can overflow or lose its
+/// precision to a shrinking norm. Then `‖A^m‖ = 2^E · ‖P‖`, and `ρ ≈ 2^(E/m) · ‖P‖^(1/m)`.
 fn gelfand<const N: usize>(a: &[[f64; N]; N]) -> f64 {
-    let norm = |m: &[[f64; N]; N]| {
+    const SQUARINGS: i32 = 40;
+    let norm2 = |m: &[[f64; N]; N]| {
         let mut s = 0.0;
         for row in m {
             for x in row {
                 s += x * x;
             }
         }
-        libm::sqrt(s)
+        s
+    };
+    // `m · 2^-k` with `‖m‖² = s`, `s = f · 2^e`, `f` in [1/2, 1) and `k = ⌊e/2⌋`; returns `k`.
+    let rescale = |m: &mut [[f64; N]; N], s: f64| {
+        let k = libm::frexp(s).1.div_euclid(2);
+        // |k| <= 537 for any positive finite s, so 2^-k is a normal number.
+        let f = libm::scalbn(1.0, -k);
+        for row in m.iter_mut() {
+            for x in row.iter_mut() {
+                *x *= f;
+            }
+        }
+        f64::from(k)
     };
     let mut p = *a;
-    let mut log_norm = 0.0; // log ‖A^(2^i)‖ = 2^i · log_scale
-    let mut log_scale = 0.0;
-    let mut power = 1.0;
-    let nrm = norm(&p);
-    if nrm == 0.0 || !nrm.is_finite() {
-        return if nrm == 0.0 { 0.0 } else { f64::NAN };
+    let s = norm2(&p);
+    if s == 0.0 || !s.is_finite() {
+        return if s == 0.0 { 0.0 } else { f64::NAN };
     }
-    for row in p.iter_mut() {
-        for x in row.iter_mut() {
-            *x /= nrm;
-        }
-    }
-    log_scale += libm::log(nrm);
-    for _ in 0..40 {
+    let mut e = rescale(&mut p, s); // ‖A^(2^i)‖ = 2^e · ‖p‖, e a whole number below 2^50
+    for _ in 0..SQUARINGS {
         let mut q = [[0.0; N]; N];
-        // Every entry is finite (normalised to |x| <= 1), so a zero `pim` adds ±0 to a sum that
-        // starts at +0 and is never −0: no entry changes, and no test is needed to skip it.
+        // Every entry is finite (|x| < 2 after rescaling), so a zero `pim` adds ±0 to a sum
+        // that starts at +0 and is never −0: no entry changes, and no test is needed to skip it.
         for (qi, pi) in q.iter_mut().zip(&p) {
             for (&pim, pm) in pi.iter().zip(&p) {
                 for (qij, &pmj) in qi.iter_mut().zip(pm) {
@@ -535,22 +547,17 @@ fn gelfand<const N: usize>(a: &[[f64; N]; N]) -> f64 {
                 }
             }
         }
-        power *= 2.0;
-        let nq = norm(&q);
-        if nq == 0.0 {
+        let sq = norm2(&q);
+        if sq == 0.0 {
             return 0.0;
         }
-        for row in q.iter_mut() {
-            for x in row.iter_mut() {
-                *x /= nq;
-            }
-        }
-        // ‖A^(2m)‖ = ‖A^m‖² · ‖N²‖ with N the normalised A^m.
-        log_scale = 2.0 * log_scale + libm::log(nq);
-        log_norm = log_scale / power;
+        e = 2.0 * e + rescale(&mut q, sq);
         p = q;
     }
-    libm::exp(log_norm)
+    // ρ ≈ (2^e · √s)^(1/2^40), s = ‖p‖²; e / 2^40 is exact.
+    let s = norm2(&p);
+    let m = libm::scalbn(1.0, SQUARINGS);
+    libm::exp((e / m) * core::f64::consts::LN_2 + libm::log(s) / (2.0 * m))
 }
 
 #[cfg(test)]
