@@ -37,8 +37,13 @@ fn bench_steps(c: &mut Criterion) {
         let mut st = cfg.new_state();
         let mut i = 0usize;
         g.bench_function(name, |b| {
+            // The next sample by a compare, not `%` (an integer division, whose latency
+            // would be timed with the step).
             b.iter(|| {
-                i = (i + 1) % samples.len();
+                i += 1;
+                if i == samples.len() {
+                    i = 0;
+                }
                 black_box(cfg.step(&mut st, black_box(&samples[i])))
             })
         });
