@@ -163,6 +163,12 @@ fn qemu_watchdog_is_not_fed_by_requests_other_than_samples() {
         requests += 2;
     }
     assert!(requests >= 2);
+    // The device checks its watchdog before it answers a request, and sends the report after
+    // the reply (`Device::handle`, then `Device::poll`): a trip found while answering the last
+    // status request is reported right behind that reply, so it may still be on the wire.
+    if !link.faults().contains(&Fault::Watchdog) {
+        assert_watchdog_trips(&mut link);
+    }
     assert!(link.faults().contains(&Fault::Watchdog), "fault reported");
     assert_tripped_on_time(&mut link, PERIOD_MS);
     // The wire cannot disable the watchdog or stretch it past the protocol's bound.
