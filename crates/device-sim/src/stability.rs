@@ -173,9 +173,7 @@ impl<R: Lane<Scalar = f64>> RunAt<R> {
             half_mass: R::from_fn(|l| 0.5 * run(l).mass),
         }
     }
-}
 
-impl<R: Lane<Scalar = f64>> RunAt<R> {
     /// The windows of the growth rule that sample `i` lies in: the second quarter, and the
     /// last. They change at the quarters' first samples only, so a batch computes them there.
     #[inline]
@@ -279,16 +277,19 @@ impl<R: Lane<Scalar = f64>> Growth<R> {
     ) {
         // `select(m, min(a, b), a)` written as one select: `b` where `m` holds and `b < a`
         // (which is what `Lane::min` takes), else `a`; the same values, one select fewer.
+        let lower_where = |m: R::Mask, a: R, b: R| R::select(m & b.less(a), b, a);
+        let higher_where = |m: R::Mask, a: R, b: R| R::select(m & b.greater(a), b, a);
+        // Under `ok` in every lane, the mask drops out: `Lane::min`/`max` themselves.
         let lower = |m: R::Mask, a: R, b: R| {
             if MASKED {
-                R::select(m & b.less(a), b, a)
+                lower_where(m, a, b)
             } else {
                 a.min(b)
             }
         };
         let higher = |m: R::Mask, a: R, b: R| {
             if MASKED {
-                R::select(m & b.greater(a), b, a)
+                higher_where(m, a, b)
             } else {
                 a.max(b)
             }
@@ -308,13 +309,13 @@ impl<R: Lane<Scalar = f64>> Growth<R> {
         };
         // Half the samples lie in neither window: no lane needs these updates there.
         second.any_then(|second| {
-            self.lo2 = R::select(second & o.x.less(self.lo2), o.x, self.lo2);
-            self.hi2 = R::select(second & o.x.greater(self.hi2), o.x, self.hi2);
+            self.lo2 = lower_where(second, self.lo2, o.x);
+            self.hi2 = higher_where(second, self.hi2, o.x);
             self.g2 = R::select(second, -self.eabs_min, self.g2);
         });
         last.any_then(|last| {
-            self.lo4 = R::select(last & o.x.less(self.lo4), o.x, self.lo4);
-            self.hi4 = R::select(last & o.x.greater(self.hi4), o.x, self.hi4);
+            self.lo4 = lower_where(last, self.lo4, o.x);
+            self.hi4 = higher_where(last, self.hi4, o.x);
             self.left = self.left | (last & o.x.less_eq(at.wall));
         });
     }
