@@ -15,12 +15,12 @@
 //! method, estimator, integrator and delay in samples (any grid without a delay, or without a
 //! period axis); [`applies`] says so, and the sweep runs other grids cell by cell.
 
-use crate::lanes::{widen, F32x4, F64x4, M32x4, M64x4, LANES};
+use crate::lanes::{counts, widen, F32x4, F64x4, M32x4, M64x4, LANES};
 use crate::plant::{PlantEnergy, Zoh};
 use crate::stability::{
     closed_loop_radius, judge, Cell, Grid, Growth, GrowthRun, Observed, RunAt, SweepParam, Windows,
 };
-use crate::wall1d::{encoder_counts, Hand, Wall1d, Wall1dParams};
+use crate::wall1d::{encoder_scaled, Hand, Wall1d, Wall1dParams};
 use core::ops::Range;
 use std::sync::atomic::{AtomicBool, Ordering};
 use wtdr_core::controller::{axis_position, output_stage, Config};
@@ -80,7 +80,7 @@ struct Constants {
     metres_per_count: F32x4,
     position_limit: F32x4,
     force_limit: F32x4,
-    counts_per_metre: [f64; LANES],
+    counts_per_metre: F64x4,
     zoh: Zoh<F64x4>,
     held: F64x4,
     steps: F64x4,
@@ -94,7 +94,7 @@ impl Constants {
             metres_per_count: F32x4::from_fn(|l| lanes[l].axis().0),
             position_limit: F32x4::from_fn(|l| lanes[l].axis().1),
             force_limit: F32x4::from_fn(|l| lanes[l].params.controller.force_limit),
-            counts_per_metre: core::array::from_fn(|l| lanes[l].params.counts_per_metre() as f64),
+            counts_per_metre: F64x4::from_fn(|l| lanes[l].params.counts_per_metre() as f64),
             zoh: Zoh::from_lanes(|l| lanes[l].zoh),
             held: F64x4::from_fn(|l| lanes[l].params.hand.held_force()),
             steps: F64x4::from_fn(|l| lanes[l].run.steps as f64),
@@ -251,7 +251,7 @@ impl Group {
     fn step(&mut self, hand: &Hand) {
         let k = &self.k;
         let x = self.x;
-        let counts = F32x4::from_fn(|l| encoder_counts(x.lane(l), k.counts_per_metre[l]) as f32);
+        let counts = counts(encoder_scaled(x, k.counts_per_metre));
         let (position, in_range) = axis_position(counts, k.metres_per_count, k.position_limit);
         let r = k.renderer.render(&mut self.render, position);
         let out = output_stage(r.force, k.force_limit);

@@ -243,17 +243,102 @@ impl M32x4 {
     /// The same lanes as a mask of [`F64x4`].
     #[inline]
     pub fn widen(self) -> M64x4 {
-        // A lane of all ones or none, as a 32-bit integer, sign-extended to 64 bits.
-        M64x4(f64x4::new(self.0.to_array().map(|m| {
-            f64::from_bits(i64::from(m.to_bits() as i32) as u64)
-        })))
+        #[cfg(target_arch = "x86_64")]
+        {
+            M64x4(sse2::widen_mask(self.0))
+        }
+        #[cfg(not(target_arch = "x86_64"))]
+        {
+            // A lane of all ones or none, as a 32-bit integer, sign-extended to 64 bits.
+            M64x4(f64x4::new(self.0.to_array().map(|m| {
+                f64::from_bits(i64::from(m.to_bits() as i32) as u64)
+            })))
+        }
     }
 }
 
 /// The `f32` lanes of `x`, exactly, as `f64` lanes.
 #[inline]
 pub fn widen(x: F32x4) -> F64x4 {
-    F64x4(f64x4::new(x.0.to_array().map(f64::from)))
+    #[cfg(target_arch = "x86_64")]
+    {
+        F64x4(sse2::widen(x.0))
+    }
+    #[cfg(not(target_arch = "x86_64"))]
+    {
+        F64x4(f64x4::new(x.0.to_array().map(f64::from)))
+    }
+}
+
+/// The scalar conversion that [`counts`] does in every lane: `r as i32` (Rust's cast: toward
+/// zero, saturating at the `i32` range), except that NaN reads as `i32::MAX`.
+#[inline]
+pub fn count_of(r: f64) -> i32 {
+    if r.is_nan() {
+        i32::MAX
+    } else {
+        r as i32
+    }
+}
+
+/// [`count_of`] in every lane, then that whole number as `f32` (`as f32`: to nearest, ties to
+/// even).
+#[inline]
+pub fn counts(r: F64x4) -> F32x4 {
+    #[cfg(target_arch = "x86_64")]
+    {
+        F32x4(sse2::counts(r.0))
+    }
+    #[cfg(not(target_arch = "x86_64"))]
+    {
+        F32x4::from_fn(|l| count_of(r.lane(l)) as f32)
+    }
+}
+
+/// The conversions between the `f32` and the `f64` lanes as SSE2's own instructions (through
+/// `safe_arch`, which holds their `unsafe`): `wide` converts lane by lane there. Each is the
+/// scalar conversion in every lane, as `tests` check on the edge cases of each.
+#[cfg(target_arch = "x86_64")]
+mod sse2 {
+    use safe_arch::{
+        convert_to_m128_from_i32_m128i, convert_to_m128d_from_lower2_m128, m128, m128d, m128i,
+        max_m128d, min_m128d, move_high_low_m128, truncate_m128d_to_m128i, unpack_high_i32_m128i,
+        unpack_low_i32_m128i, unpack_low_i64_m128i,
+    };
+    use wide::{f32x4, f64x4};
+
+    /// CVTPS2PD of the low and (moved down by MOVHLPS) the high two lanes: exact, as
+    /// `f64::from(f32)`, which is CVTSS2SD.
+    #[inline]
+    pub(super) fn widen(x: f32x4) -> f64x4 {
+        let x: m128 = bytemuck::cast(x);
+        let halves = [
+            convert_to_m128d_from_lower2_m128(x),
+            convert_to_m128d_from_lower2_m128(move_high_low_m128(x, x)),
+        ];
+        bytemuck::cast(halves)
+    }
+
+    /// Each 32-bit lane of all ones or none, twice: the 64-bit lane of all ones or none.
+    #[inline]
+    pub(super) fn widen_mask(m: f32x4) -> f64x4 {
+        let m: m128i = bytemuck::cast(m);
+        let halves = [unpack_low_i32_m128i(m, m), unpack_high_i32_m128i(m, m)];
+        bytemuck::cast(halves)
+    }
+
+    /// [`super::count_of`] as f32 in every lane. MINPD returns its second operand when either
+    /// is NaN (Intel SDM), so NaN becomes `i32::MAX` first; the clamp to the `i32` range is
+    /// Rust's saturation; CVTTPD2DQ truncates toward zero, exact inside that range; CVTDQ2PS
+    /// rounds to nearest, ties to even (MXCSR's default, which Rust's `as f32` assumes too).
+    #[inline]
+    pub(super) fn counts(r: f64x4) -> f32x4 {
+        let halves: [m128d; 2] = bytemuck::cast(r);
+        let hi = m128d::from_array([i32::MAX as f64; 2]);
+        let lo = m128d::from_array([i32::MIN as f64; 2]);
+        let [a, b] = halves.map(|h| truncate_m128d_to_m128i(max_m128d(min_m128d(h, hi), lo)));
+        bytemuck::cast(convert_to_m128_from_i32_m128i(unpack_low_i64_m128i(a, b)))
+    }
 }
 
 #[cfg(test)]
@@ -326,12 +411,85 @@ mod tests {
     }
 
     #[test]
+    fn counts_are_the_scalar_cast_in_every_lane() {
+        // `count_of` is Rust's `as i32` (the Reference, "numeric cast": toward zero, saturating,
+        // NaN as 0) but for NaN, read as i32::MAX; then `as f32`. Computed here from those rules
+        // for the range's edges, halves, signed zeros, the infinities and NaN.
+        let edges = [
+            0.0,
+            -0.0,
+            0.5,
+            -0.5,
+            0.999_999_999_999,
+            -1.5,
+            2.5,
+            16_777_217.0,
+            -16_777_219.0,
+            2_147_483_647.0,
+            2_147_483_647.9,
+            2_147_483_648.0,
+            -2_147_483_648.0,
+            -2_147_483_648.9,
+            -2_147_483_649.0,
+            1e300,
+            -1e300,
+            f64::INFINITY,
+            f64::NEG_INFINITY,
+            f64::NAN,
+            -f64::NAN,
+            f64::from_bits(1),
+            f64::MIN_POSITIVE,
+        ];
+        let rule = |r: f64| -> i32 {
+            if r.is_nan() || r >= 2_147_483_648.0 {
+                i32::MAX
+            } else if r <= -2_147_483_649.0 {
+                i32::MIN
+            } else {
+                r.trunc() as i32
+            }
+        };
+        let mut seed = 0x9e37_79b9_7f4a_7c15u64;
+        let random = (0..400).map(|_| {
+            seed ^= seed << 13;
+            seed ^= seed >> 7;
+            seed ^= seed << 17;
+            // Magnitudes from 1e-3 to 1e12 counts, both signs.
+            let u = (seed >> 11) as f64 / (1u64 << 53) as f64;
+            let m = 10f64.powf(-3.0 + 15.0 * u);
+            if seed & 1 == 0 {
+                m
+            } else {
+                -m
+            }
+        });
+        let all: Vec<f64> = edges.into_iter().chain(random).collect();
+        for chunk in all.chunks(LANES) {
+            let r = F64x4::from_fn(|i| chunk.get(i).copied().unwrap_or(0.0));
+            let c = counts(r);
+            for i in 0..LANES {
+                let want = rule(r.lane(i));
+                assert_eq!(count_of(r.lane(i)), want, "count_of({})", r.lane(i));
+                assert_eq!(
+                    c.lane(i).to_bits(),
+                    (want as f32).to_bits(),
+                    "counts({})",
+                    r.lane(i)
+                );
+            }
+        }
+    }
+
+    #[test]
     fn widening_keeps_every_lane_as_the_scalar_cast_does() {
         // f32 -> f64 is exact (IEEE 754 §5.4.2): subnormals, −0 and infinities included.
         let x = [f32::from_bits(1), -0.0, f32::INFINITY, -3.25e38];
-        let w = widen(F32x4::from_fn(|i| x[i]));
-        for (i, &xi) in x.iter().enumerate() {
-            assert_eq!(w.lane(i).to_bits(), (xi as f64).to_bits());
+        let y = [1.5, f32::NEG_INFINITY, f32::MAX, -f32::MIN_POSITIVE];
+        for x in [x, y] {
+            let w = widen(F32x4::from_fn(|i| x[i]));
+            for (i, &xi) in x.iter().enumerate() {
+                assert_eq!(w.lane(i).to_bits(), (xi as f64).to_bits());
+            }
         }
         for bits in 0..16 {
             let m = M32x4::from_bits(bits).widen();

@@ -10,6 +10,7 @@
 //! mass `m_h` riding on the device, and a spring `k_h` with damper `b_h` to a set point, which
 //! the exact integration includes. Stored energy is the plant-side work of DESIGN.md.
 
+use crate::lanes::count_of;
 use crate::plant::{PlantEnergy, Zoh};
 use crate::scene::{Retune, Scene};
 use crate::snapshot::{Snapshot, Wall1dSnapshot};
@@ -398,18 +399,21 @@ impl Wall1dPlant {
 }
 
 /// Encoder reading of position `x` (m) with `counts_per_unit` counts per metre: rounded to the
-/// nearest count; a non-finite position reads as the largest count, which the controller
-/// refuses as out of range.
+/// nearest count; a non-finite position reads as a count beyond every position limit (NaN as
+/// the largest), which the controller refuses as out of range.
 #[inline]
 pub fn encoder_counts(x: f64, counts_per_unit: f64) -> i32 {
+    count_of(encoder_scaled(x, counts_per_unit))
+}
+
+/// `x·counts_per_unit` moved half a count away from zero: truncated toward zero
+/// ([`count_of`]; [`crate::lanes::counts`] in lanes), it is the nearest count, ties away from
+/// zero, as `f64::round` gives it without its library call on baseline x86-64. The one form of
+/// the encoder's rounding, for a scalar run and for the lanes of a batched one.
+#[inline]
+pub fn encoder_scaled<R: Lane<Scalar = f64>>(x: R, counts_per_unit: R) -> R {
     let c = x * counts_per_unit;
-    if c.is_nan() {
-        i32::MAX
-    } else {
-        // Half away from zero, as `f64::round`, without its library call on baseline x86-64
-        // (the cast saturates out-of-range values).
-        (c + 0.5f64.copysign(c)) as i32
-    }
+    c + R::select(c.less(R::ZERO), -R::HALF, R::HALF)
 }
 
 /// The running scene: [`Wall1dPlant`] driven by the `wtdr-core` controller.

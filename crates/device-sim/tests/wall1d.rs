@@ -329,3 +329,25 @@ fn a_passive_hand_settles_where_the_two_springs_balance() {
     assert!((t.last("f_hand") - 10_000.0 * want).abs() < 1e-2);
     assert!(col(&t, "energy").iter().all(|&e| e >= -1e-12));
 }
+
+#[test]
+fn the_encoder_reads_the_nearest_count_ties_away_from_zero() {
+    use device_sim::wall1d::encoder_counts;
+    // `f64::round` is the nearest integer, ties away from zero (std docs); a position of n·res
+    // and of (n ± ½)·res, with res a power of two so that every product is exact.
+    let cpu = 1024.0;
+    for n in -3000i32..3000 {
+        let at = n as f64 / cpu;
+        assert_eq!(encoder_counts(at, cpu), n);
+        let half = (n as f64 + 0.5) / cpu;
+        let want = (n as f64 + 0.5).round() as i32;
+        assert_eq!(encoder_counts(half, cpu), want, "{n} + 1/2 counts");
+        assert_eq!(want, if n >= 0 { n + 1 } else { n });
+    }
+    assert_eq!(encoder_counts(-0.0, cpu), 0);
+    assert_eq!(encoder_counts(-0.49 / cpu, cpu), 0);
+    // Beyond the i32 range the reading saturates; NaN reads as the largest count.
+    assert_eq!(encoder_counts(1e300, cpu), i32::MAX);
+    assert_eq!(encoder_counts(f64::NEG_INFINITY, cpu), i32::MIN);
+    assert_eq!(encoder_counts(f64::NAN, cpu), i32::MAX);
+}
