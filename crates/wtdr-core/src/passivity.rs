@@ -509,17 +509,21 @@ fn leading_block<const M: usize, const N: usize>(a: &[[f64; M]; M], n: usize) ->
 /// precision to a shrinking norm. Then `‖A^m‖ = 2^E · ‖P‖`, and `ρ ≈ 2^(E/m) · ‖P‖^(1/m)`.
 fn gelfand<const N: usize>(a: &[[f64; N]; N]) -> f64 {
     const SQUARINGS: i32 = 40;
-    let norm2 = |m: &[[f64; N]; N]| {
-        let mut s = 0.0;
+    /// `‖m‖²`, summed by columns and then across them: `N` chains of additions side by side
+    /// (one SIMD register holds two), instead of one chain through all `N²` entries.
+    #[inline(always)]
+    fn norm2<const N: usize>(m: &[[f64; N]; N]) -> f64 {
+        let mut columns = [0.0; N];
         for row in m {
-            for x in row {
-                s += x * x;
+            for (c, x) in columns.iter_mut().zip(row) {
+                *c += x * x;
             }
         }
-        s
-    };
-    // `m · 2^-k` with `‖m‖² = s`, `s = f · 2^e`, `f` in [1/2, 1) and `k = ⌊e/2⌋`; returns `k`.
-    let rescale = |m: &mut [[f64; N]; N], s: f64| {
+        columns.iter().fold(0.0, |s, c| s + c)
+    }
+    /// `m · 2^-k` with `‖m‖² = s`, `s = f · 2^e`, `f` in [1/2, 1) and `k = ⌊e/2⌋`; returns `k`.
+    #[inline(always)]
+    fn rescale<const N: usize>(m: &mut [[f64; N]; N], s: f64) -> f64 {
         let k = libm::frexp(s).1.div_euclid(2);
         // |k| <= 537 for any positive finite s, so 2^-k is a normal number.
         let f = libm::scalbn(1.0, -k);
@@ -529,30 +533,43 @@ fn gelfand<const N: usize>(a: &[[f64; N]; N]) -> f64 {
             }
         }
         f64::from(k)
-    };
+    }
+    /// `to = from²`, rescaled; `e` becomes `2e + k`. `None` when the square is zero.
+    #[inline(always)]
+    fn square<const N: usize>(from: &[[f64; N]; N], to: &mut [[f64; N]; N], e: f64) -> Option<f64> {
+        // Every entry is finite (|x| < 2 after rescaling), so a zero `pim` adds ±0 to a sum
+        // that starts at +0 and is never −0: no entry changes, and no test is needed to skip it.
+        for (qi, pi) in to.iter_mut().zip(from) {
+            let mut row = [0.0; N];
+            for (&pim, pm) in pi.iter().zip(from) {
+                for (qij, &pmj) in row.iter_mut().zip(pm) {
+                    *qij += pim * pmj;
+                }
+            }
+            *qi = row;
+        }
+        let s = norm2(to);
+        if s == 0.0 {
+            return None;
+        }
+        Some(2.0 * e + rescale(to, s))
+    }
     let mut p = *a;
     let s = norm2(&p);
     if s == 0.0 || !s.is_finite() {
         return if s == 0.0 { 0.0 } else { f64::NAN };
     }
     let mut e = rescale(&mut p, s); // ‖A^(2^i)‖ = 2^e · ‖p‖, e a whole number below 2^50
-    for _ in 0..SQUARINGS {
-        let mut q = [[0.0; N]; N];
-        // Every entry is finite (|x| < 2 after rescaling), so a zero `pim` adds ±0 to a sum
-        // that starts at +0 and is never −0: no entry changes, and no test is needed to skip it.
-        for (qi, pi) in q.iter_mut().zip(&p) {
-            for (&pim, pm) in pi.iter().zip(&p) {
-                for (qij, &pmj) in qi.iter_mut().zip(pm) {
-                    *qij += pim * pmj;
-                }
-            }
-        }
-        let sq = norm2(&q);
-        if sq == 0.0 {
+                                    // Two squarings a turn, from `p` into `q` and back, so that no power is copied.
+    let mut q = [[0.0; N]; N];
+    for _ in 0..SQUARINGS / 2 {
+        let Some(e1) = square(&p, &mut q, e) else {
             return 0.0;
-        }
-        e = 2.0 * e + rescale(&mut q, sq);
-        p = q;
+        };
+        let Some(e2) = square(&q, &mut p, e1) else {
+            return 0.0;
+        };
+        e = e2;
     }
     // ρ ≈ (2^e · √s)^(1/2^40), s = ‖p‖²; e / 2^40 is exact.
     let s = norm2(&p);
