@@ -50,13 +50,9 @@ impl Setup {
         let (i, j) = grid.coordinates(index);
         let (x, y) = (grid.x.value(i), grid.y.value(j));
         let params = grid.params_at(x, y);
-        Wall1d::new(&params)?;
-        let config = Config::new(params.method.controller_method(), &params.controller)?;
-        let zoh = params.hand.plant(
-            params.mass,
-            params.device_damping,
-            params.controller.period as f64,
-        );
+        // The scene validates the cell and builds its controller and its plant's map.
+        let scene = Wall1d::new(&params)?;
+        let (config, zoh) = (*scene.config(), *scene.plant().zoh());
         Ok(Self {
             index,
             x,

@@ -396,6 +396,11 @@ impl Wall1dPlant {
     pub fn hand(&self) -> &Hand {
         &self.hand
     }
+
+    /// The exact map of the device (and hand) over one period.
+    pub fn zoh(&self) -> &Zoh {
+        &self.zoh
+    }
 }
 
 /// Encoder reading of position `x` (m) with `counts_per_unit` counts per metre: rounded to the
@@ -533,6 +538,11 @@ impl Wall1d {
         self.hand_input = input;
         self.plant.hand = with_input(self.params.hand, input);
         Ok(())
+    }
+
+    /// The validated controller configuration.
+    pub fn config(&self) -> &Config {
+        &self.config
     }
 
     /// The plant (device, hand, encoder, energy) in its present state.
