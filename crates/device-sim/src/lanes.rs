@@ -183,6 +183,10 @@ macro_rules! lanes {
                 $name(self.0.abs())
             }
             #[inline]
+            fn copysign(self, sign: Self) -> Self {
+                $name(self.0.copysign(sign.0))
+            }
+            #[inline]
             fn less(self, rhs: Self) -> $mask {
                 $mask(self.0.cmp_lt(rhs.0))
             }
@@ -350,6 +354,36 @@ mod tests {
         // IEEE 754 §5.5.1: negate flips the sign bit, so −(+0) = −0, while 0 − (+0) = +0.
         let z = -F32x4::ZERO;
         assert!((0..LANES).all(|i| z.lane(i).to_bits() == (-0.0f32).to_bits()));
+    }
+
+    #[test]
+    fn copysign_takes_the_sign_bit_as_the_scalar_does() {
+        // IEEE 754 §5.5.1 copySign: the magnitude of the first operand, the sign bit of the
+        // second, zeros and NaNs included; the scalar is std's `f64::copysign`.
+        let v = [
+            0.5,
+            -0.0,
+            0.0,
+            -3.0,
+            f64::NAN,
+            -f64::NAN,
+            f64::NEG_INFINITY,
+            1e-310,
+        ];
+        for &m in &v {
+            for chunk in v.chunks(LANES) {
+                let got = F64x4::splat(m).copysign(F64x4::from_fn(|i| chunk[i]));
+                let got32 = F32x4::splat(m as f32).copysign(F32x4::from_fn(|i| chunk[i] as f32));
+                for (i, &s) in chunk.iter().enumerate() {
+                    assert_eq!(got.lane(i).to_bits(), m.copysign(s).to_bits());
+                    assert_eq!(
+                        got32.lane(i).to_bits(),
+                        (m as f32).copysign(s as f32).to_bits()
+                    );
+                    assert_eq!(m.copysign(s).to_bits(), Lane::copysign(m, s).to_bits());
+                }
+            }
+        }
     }
 
     #[test]

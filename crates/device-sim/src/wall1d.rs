@@ -418,7 +418,7 @@ pub fn encoder_counts(x: f64, counts_per_unit: f64) -> i32 {
 #[inline]
 pub fn encoder_scaled<R: Lane<Scalar = f64>>(x: R, counts_per_unit: R) -> R {
     let c = x * counts_per_unit;
-    c + R::select(c.less(R::ZERO), -R::HALF, R::HALF)
+    c + R::HALF.copysign(c)
 }
 
 /// The running scene: [`Wall1dPlant`] driven by the `wtdr-core` controller.

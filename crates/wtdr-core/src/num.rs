@@ -111,6 +111,8 @@ pub trait Lane:
     fn sqrt(self) -> Self;
     /// Absolute value (the sign bit cleared).
     fn abs(self) -> Self;
+    /// The magnitude of `self` with the sign bit of `sign` (IEEE 754 copySign).
+    fn copysign(self, sign: Self) -> Self;
     /// `self < rhs` (false where either is NaN).
     fn less(self, rhs: Self) -> Self::Mask;
     /// `self <= rhs` (false where either is NaN).
@@ -171,7 +173,7 @@ pub trait Real: Lane<Scalar = Self, Mask = bool> + PartialOrd {
 }
 
 macro_rules! impl_real {
-    ($t:ty, $sqrt:path, $abs:path, $exp:path) => {
+    ($t:ty, $sqrt:path, $abs:path, $copysign:path, $exp:path) => {
         impl Lane for $t {
             type Scalar = $t;
             type Mask = bool;
@@ -199,6 +201,10 @@ macro_rules! impl_real {
             #[inline]
             fn abs(self) -> Self {
                 $abs(self)
+            }
+            #[inline]
+            fn copysign(self, sign: Self) -> Self {
+                $copysign(self, sign)
             }
             #[inline]
             fn less(self, rhs: Self) -> bool {
@@ -255,8 +261,20 @@ macro_rules! impl_real {
     };
 }
 
-impl_real!(f32, sqrtf, libm::fabsf, libm::expf);
-impl_real!(f64, libm::sqrt, libm::fabs, libm::exp);
+impl_real!(f32, sqrtf, libm::fabsf, copysignf, libm::expf);
+impl_real!(f64, libm::sqrt, libm::fabs, copysign, libm::exp);
+
+/// IEEE 754 copySign on the bits, always inlined (`libm`'s is a call where it is not inlined).
+#[inline(always)]
+fn copysignf(x: f32, sign: f32) -> f32 {
+    f32::from_bits((x.to_bits() & !(1 << 31)) | (sign.to_bits() & (1 << 31)))
+}
+
+/// IEEE 754 copySign on the bits (see [`copysignf`]).
+#[inline(always)]
+fn copysign(x: f64, sign: f64) -> f64 {
+    f64::from_bits((x.to_bits() & !(1 << 63)) | (sign.to_bits() & (1 << 63)))
+}
 
 /// `√x` in `f32`, correctly rounded (round to nearest, ties to even), so equal bit for bit to
 /// libm's `sqrtf` and to the FPU's `VSQRT.F32`: the digit-by-digit square root of the
