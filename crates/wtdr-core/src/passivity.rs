@@ -559,8 +559,9 @@ fn gelfand<const N: usize>(a: &[[f64; N]; N]) -> f64 {
     if s == 0.0 || !s.is_finite() {
         return if s == 0.0 { 0.0 } else { f64::NAN };
     }
-    let mut e = rescale(&mut p, s); // ‖A^(2^i)‖ = 2^e · ‖p‖, e a whole number below 2^50
-                                    // Two squarings a turn, from `p` into `q` and back, so that no power is copied.
+    // ‖A^(2^i)‖ = 2^e · ‖p‖, e a whole number below 2^50.
+    let mut e = rescale(&mut p, s);
+    // Two squarings a turn, from `p` into `q` and back, so that no power is copied.
     let mut q = [[0.0; N]; N];
     for _ in 0..SQUARINGS / 2 {
         let Some(e1) = square(&p, &mut q, e) else {
