@@ -74,6 +74,17 @@ pub fn fixed(z: &Zwidth) -> Vec<FixedParam> {
         .collect()
 }
 
+/// The fixed parameters of the envelope: those of [`fixed`] that the passive set depends on.
+/// Eq. (13) is a property of the controller alone (the passive set holds for any device mass,
+/// and for a run of any length), and a constant hand force does no work on a closed cycle, so
+/// the device's mass, the run length and the hand's parameters are left out.
+pub fn envelope_fixed(z: &Zwidth) -> Vec<FixedParam> {
+    fixed(z)
+        .into_iter()
+        .filter(|f| f.key != "mass" && f.key != "duration" && !f.key.starts_with("hand_"))
+        .collect()
+}
+
 /// The edges of every method's sets, one row per method and `B`.
 pub fn edges_table(r: &ZwidthResult) -> Table {
     let z = &r.spec;
@@ -245,7 +256,7 @@ pub fn envelope_of(r: &ZwidthResult) -> EnvelopeChart {
     EnvelopeChart {
         title: format!(
             "Passive impedance |Z| = |H(e^jωT)|/ω over each method's passive (k, B) set ({})",
-            fixed_title(&fixed(z))
+            fixed_title(&envelope_fixed(z))
         ),
         x: Axis {
             label: "frequency (Hz)".into(),
@@ -482,4 +493,39 @@ pub fn reproduce(
         ),
     );
     Ok(summary(&r))
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+    use device_sim::wall1d::Hand;
+
+    #[test]
+    fn the_envelope_title_names_only_what_the_passive_set_depends_on() {
+        // The stable set depends on the device's mass and the run length, the passive set of
+        // eq. (13) on neither: two charts that differ only in those share the envelope's title.
+        let a = paper_zwidth((4, 3), 3.0);
+        let mut b = paper_zwidth((4, 3), 8.0);
+        b.base.mass = 7.5;
+        b.base.hand = Hand::Force(11.0);
+        let (ta, tb) = (fixed_title(&fixed(&a)), fixed_title(&fixed(&b)));
+        assert_ne!(
+            ta, tb,
+            "the stable chart's title names the mass and the run length"
+        );
+        let (ea, eb) = (
+            fixed_title(&envelope_fixed(&a)),
+            fixed_title(&envelope_fixed(&b)),
+        );
+        assert_eq!(ea, eb);
+        // What it does depend on stays: the period and the velocity estimate.
+        assert!(
+            ea.contains("T = 1 ms") && ea.contains("tustin velocity"),
+            "{ea}"
+        );
+        assert!(
+            !ea.contains("m_d") && !ea.contains("runs") && !ea.contains("f_h"),
+            "{ea}"
+        );
+    }
 }
