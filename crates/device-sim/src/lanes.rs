@@ -6,7 +6,8 @@
 //! correctly rounded in both (SSE's `addps`/`sqrtps`, or the scalar operation on targets without
 //! SIMD), negation flips the sign bit as the scalar `-x` does (not `0 − x`, which differs at
 //! zero), and no multiply-add is fused. A lane therefore computes bit for bit what the scalar
-//! run computes. The vectors come from the `wide` crate, which holds all of the `unsafe` code.
+//! run computes. The vectors come from the `wide` crate, and the conversions between them from
+//! `safe_arch`, on which `wide` is built: those two crates hold all of the `unsafe` code.
 
 use core::ops::{Add, BitAnd, BitOr, Div, Mul, Neg, Not, Sub};
 use wide::{f32x4, f64x4, CmpGt, CmpLe, CmpLt};
