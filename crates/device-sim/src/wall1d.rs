@@ -343,8 +343,9 @@ impl Wall1dPlant {
         Ok((scene.plant, scene.config.method(), scene.params.controller))
     }
 
-    /// Encoder reading of position `x`: rounded to the nearest count; a non-finite position
-    /// reads as the largest count, which the controller refuses as out of range.
+    /// Encoder reading of position `x`: rounded to the nearest count ([`encoder_counts`]); a
+    /// non-finite position reads as a count beyond every position limit, which the controller
+    /// refuses as out of range.
     #[inline]
     pub fn counts(&self, x: f64) -> i32 {
         encoder_counts(x, self.counts_per_unit)
@@ -411,14 +412,20 @@ pub fn encoder_counts(x: f64, counts_per_unit: f64) -> i32 {
     count_of(encoder_scaled(x, counts_per_unit))
 }
 
-/// `x·counts_per_unit` moved half a count away from zero: truncated toward zero
+/// `x·counts_per_unit` moved just under half a count away from zero: truncated toward zero
 /// ([`count_of`]; [`crate::lanes::counts`] in lanes), it is the nearest count, ties away from
 /// zero, as `f64::round` gives it without its library call on baseline x86-64. The one form of
 /// the encoder's rounding, for a scalar run and for the lanes of a batched one.
+///
+/// The offset is the largest `f64` below ½, not ½: at `c = ±(½ − 2⁻⁵⁴)`, `c + ½ = 1 − 2⁻⁵⁴`
+/// lies halfway between two `f64`s and rounds to even, 1, where the nearest count is 0. With
+/// the offset below ½ that sum rounds below 1, and an exact tie `k + ½` still reaches `k + 1`
+/// (`k + 1 − 2⁻⁵⁴` rounds to `k + 1` for every whole `k ≥ 0`).
 #[inline]
 pub fn encoder_scaled<R: Lane<Scalar = f64>>(x: R, counts_per_unit: R) -> R {
+    const JUST_UNDER_HALF: f64 = 0.499_999_999_999_999_94;
     let c = x * counts_per_unit;
-    c + R::HALF.copysign(c)
+    c + R::splat(JUST_UNDER_HALF).copysign(c)
 }
 
 /// The running scene: [`Wall1dPlant`] driven by the `wtdr-core` controller.

@@ -346,6 +346,20 @@ fn the_encoder_reads_the_nearest_count_ties_away_from_zero() {
     }
     assert_eq!(encoder_counts(-0.0, cpu), 0);
     assert_eq!(encoder_counts(-0.49 / cpu, cpu), 0);
+    // The f64s either side of ½ and of 1½ (½ − 2⁻⁵⁴ is the one where `c + ½` rounds up to 1).
+    let next =
+        |x: f64, up: bool| f64::from_bits(if up { x.to_bits() + 1 } else { x.to_bits() - 1 });
+    let cases = [
+        (next(0.5, false), 0),
+        (next(0.5, true), 1),
+        (next(1.5, false), 1),
+        (next(1.5, true), 2),
+    ];
+    for (c, want) in cases {
+        assert_eq!(c.round() as i32, want);
+        assert_eq!(encoder_counts(c / cpu, cpu), want, "{c} counts");
+        assert_eq!(encoder_counts(-c / cpu, cpu), -want, "-{c} counts");
+    }
     // Beyond the i32 range the reading saturates; NaN reads as the largest count.
     assert_eq!(encoder_counts(1e300, cpu), i32::MAX);
     assert_eq!(encoder_counts(f64::NEG_INFINITY, cpu), i32::MIN);
