@@ -248,11 +248,11 @@ impl M32x4 {
     /// The same lanes as a mask of [`F64x4`].
     #[inline]
     pub fn widen(self) -> M64x4 {
-        #[cfg(target_arch = "x86_64")]
+        #[cfg(all(target_arch = "x86_64", target_feature = "sse2"))]
         {
             M64x4(sse2::widen_mask(self.0))
         }
-        #[cfg(not(target_arch = "x86_64"))]
+        #[cfg(not(all(target_arch = "x86_64", target_feature = "sse2")))]
         {
             // A lane of all ones or none, as a 32-bit integer, sign-extended to 64 bits.
             M64x4(f64x4::new(self.0.to_array().map(|m| {
@@ -265,11 +265,11 @@ impl M32x4 {
 /// The `f32` lanes of `x`, exactly, as `f64` lanes.
 #[inline]
 pub fn widen(x: F32x4) -> F64x4 {
-    #[cfg(target_arch = "x86_64")]
+    #[cfg(all(target_arch = "x86_64", target_feature = "sse2"))]
     {
         F64x4(sse2::widen(x.0))
     }
-    #[cfg(not(target_arch = "x86_64"))]
+    #[cfg(not(all(target_arch = "x86_64", target_feature = "sse2")))]
     {
         F64x4(f64x4::new(x.0.to_array().map(f64::from)))
     }
@@ -290,11 +290,11 @@ pub fn count_of(r: f64) -> i32 {
 /// even).
 #[inline]
 pub fn counts(r: F64x4) -> F32x4 {
-    #[cfg(target_arch = "x86_64")]
+    #[cfg(all(target_arch = "x86_64", target_feature = "sse2"))]
     {
         F32x4(sse2::counts(r.0))
     }
-    #[cfg(not(target_arch = "x86_64"))]
+    #[cfg(not(all(target_arch = "x86_64", target_feature = "sse2")))]
     {
         F32x4::from_fn(|l| count_of(r.lane(l)) as f32)
     }
@@ -303,7 +303,7 @@ pub fn counts(r: F64x4) -> F32x4 {
 /// The conversions between the `f32` and the `f64` lanes as SSE2's own instructions (through
 /// `safe_arch`, which holds their `unsafe`): `wide` converts lane by lane there. Each is the
 /// scalar conversion in every lane, as `tests` check on the edge cases of each.
-#[cfg(target_arch = "x86_64")]
+#[cfg(all(target_arch = "x86_64", target_feature = "sse2"))]
 mod sse2 {
     use safe_arch::{
         convert_to_m128_from_i32_m128i, convert_to_m128d_from_lower2_m128, m128, m128d, m128i,
@@ -382,6 +382,11 @@ mod tests {
                         (m as f32).copysign(s as f32).to_bits()
                     );
                     assert_eq!(m.copysign(s).to_bits(), Lane::copysign(m, s).to_bits());
+                    let (m32, s32) = (m as f32, s as f32);
+                    assert_eq!(
+                        m32.copysign(s32).to_bits(),
+                        Lane::copysign(m32, s32).to_bits()
+                    );
                 }
             }
         }

@@ -509,6 +509,8 @@ fn leading_block<const M: usize, const N: usize>(a: &[[f64; M]; M], n: usize) ->
 /// precision to a shrinking norm. Then `‖A^m‖ = 2^E · ‖P‖`, and `ρ ≈ 2^(E/m) · ‖P‖^(1/m)`.
 fn gelfand<const N: usize>(a: &[[f64; N]; N]) -> f64 {
     const SQUARINGS: i32 = 40;
+    // The loop below squares twice a turn.
+    const _: () = assert!(SQUARINGS % 2 == 0);
     /// `‖m‖²`, summed by columns and then across them: `N` chains of additions side by side
     /// (one SIMD register holds two), instead of one chain through all `N²` entries.
     #[inline(always)]

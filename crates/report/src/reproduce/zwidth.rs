@@ -75,9 +75,9 @@ pub fn fixed(z: &Zwidth) -> Vec<FixedParam> {
 }
 
 /// The fixed parameters of the envelope: those of [`fixed`] that the passive set depends on.
-/// Eq. (13) is a property of the controller alone (the passive set holds for any device mass,
-/// and for a run of any length), and a constant hand force does no work on a closed cycle, so
-/// the device's mass, the run length and the hand's parameters are left out.
+/// Eq. (13) (`wtdr_core::analysis::required_damping`) reads the implemented controller and the
+/// device damping only, not the device's mass, the run length or the hand, so those are left
+/// out.
 pub fn envelope_fixed(z: &Zwidth) -> Vec<FixedParam> {
     fixed(z)
         .into_iter()
@@ -502,12 +502,18 @@ mod tests {
 
     #[test]
     fn the_envelope_title_names_only_what_the_passive_set_depends_on() {
-        // The stable set depends on the device's mass and the run length, the passive set of
-        // eq. (13) on neither: two charts that differ only in those share the envelope's title.
-        let a = paper_zwidth((4, 3), 3.0);
-        let mut b = paper_zwidth((4, 3), 8.0);
+        // Two charts that differ in the device's mass, the run length and the hand force: their
+        // stable sets may differ, their passive sets (eq. (13)'s required damping of every
+        // cell) must not, and neither may the envelope's title.
+        let a = paper_zwidth((3, 2), 0.05);
+        let mut b = paper_zwidth((3, 2), 0.08);
         b.base.mass = 7.5;
         b.base.hand = Hand::Force(11.0);
+        let (ra, rb) = (a.run(&|_, _| ()).unwrap(), b.run(&|_, _| ()).unwrap());
+        for (ma, mb) in ra.methods.iter().zip(&rb.methods) {
+            assert_eq!(ma.required, mb.required, "{}", ma.method.name());
+        }
+        assert!(ra.methods.iter().any(|m| m.required.is_some()));
         let (ta, tb) = (fixed_title(&fixed(&a)), fixed_title(&fixed(&b)));
         assert_ne!(
             ta, tb,
