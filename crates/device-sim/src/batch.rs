@@ -115,11 +115,15 @@ struct Group {
     v: F64x4,
     energy: PlantEnergy<F64x4>,
     growth: Growth<F64x4>,
+    /// Where the lanes' runs stood at the last [`Group::retime`] (`at.i` is brought up to
+    /// date there and at a refill, not each sample: [`Growth::add`] does not read it).
     at: RunAt<F64x4>,
-    /// The windows of the samples `at`, until the next quarter starts in some lane.
+    /// The windows of the samples from `at`, until the next quarter starts in some lane.
     windows: Windows<M64x4>,
     /// Samples until then.
     until: u32,
+    /// `until` when `at` was last brought up to date.
+    until_at: u32,
 }
 
 /// What the groups of one batch share: the grid, the cells still to start, the cancel flag.
@@ -147,6 +151,7 @@ impl Group {
             at: k.run,
             windows: k.run.windows(),
             until: 0,
+            until_at: 0,
             k,
         })
     }
@@ -158,6 +163,7 @@ impl Group {
         feed: &mut Feed<'_>,
         done: &mut dyn FnMut(usize, Cell),
     ) -> Option<Result<(), Error>> {
+        self.catch_up();
         let mut refill = 0u32;
         for l in 0..LANES {
             if self.finished >> l & 1 == 0 {
@@ -221,6 +227,7 @@ impl Group {
     /// The windows of the next samples, the lanes whose run ended, and how many samples
     /// until either changes: the next quarter's first sample, or the last sample, in any lane.
     fn retime(&mut self) {
+        self.catch_up();
         self.windows = self.at.windows();
         let ended = !self.at.i.less(self.k.steps);
         self.finished |= ended.bits() & self.active_bits;
@@ -240,6 +247,15 @@ impl Group {
         } else {
             u32::MAX
         };
+        self.until_at = self.until;
+    }
+
+    /// Advances `at.i` by the samples run since it was last brought up to date. The counts are
+    /// whole numbers below 2^53, so one addition gives the bits of as many additions of one.
+    fn catch_up(&mut self) {
+        let ran = self.until_at - self.until;
+        self.at.i = self.at.i + F64x4::splat(f64::from(ran));
+        self.until_at = self.until;
     }
 
     /// One sample of every lane: encoder, controller, held force, exact plant, judge.
@@ -265,7 +281,6 @@ impl Group {
         self.x = x1;
         self.v = v1;
         let bad = self.growth.add(hand, &self.at, self.windows, &observed);
-        self.at.i = self.at.i + F64x4::ONE;
         self.until = self.until.saturating_sub(1);
         if self.until == 0 {
             self.retime();
