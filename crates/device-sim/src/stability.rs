@@ -179,9 +179,12 @@ impl<R: Lane<Scalar = f64>> RunAt<R> {
     #[inline]
     pub fn windows(&self) -> Windows<R::Mask> {
         let second = !self.i.less(self.q) & self.i.less(self.q2);
+        let last = !second & !self.i.less(self.q4);
         Windows {
             second,
-            last: !second & !self.i.less(self.q4),
+            last,
+            any_second: second.any(),
+            any_last: last.any(),
         }
     }
 }
@@ -193,6 +196,11 @@ pub(crate) struct Windows<M> {
     pub second: M,
     /// In the last quarter.
     pub last: M,
+    /// `second` holds in some lane (computed with the windows, which a batch keeps for many
+    /// samples, so that a sample does not test the mask again).
+    pub any_second: bool,
+    /// `last` holds in some lane.
+    pub any_last: bool,
 }
 
 /// What [`Growth::add`] reads of a sample (the scene's [`crate::wall1d::StepOut`]).
@@ -302,22 +310,23 @@ impl<R: Lane<Scalar = f64>> Growth<R> {
         let w_hand = hand.work_lanes(at.x0, o.x);
         let eabs = w_hand - at.half_mass * (o.xdot * o.xdot - at.xdot0_sq);
         self.eabs_min = lower(ok, self.eabs_min, eabs);
-        let (second, last) = if MASKED {
-            (ok & w.second, ok & w.last)
+        let (second, last, any_second, any_last) = if MASKED {
+            let (second, last) = (ok & w.second, ok & w.last);
+            (second, last, second.any(), last.any())
         } else {
-            (w.second, w.last)
+            (w.second, w.last, w.any_second, w.any_last)
         };
         // Half the samples lie in neither window: no lane needs these updates there.
-        second.any_then(|second| {
+        if any_second {
             self.lo2 = lower_where(second, self.lo2, o.x);
             self.hi2 = higher_where(second, self.hi2, o.x);
             self.g2 = R::select(second, -self.eabs_min, self.g2);
-        });
-        last.any_then(|last| {
+        }
+        if any_last {
             self.lo4 = lower_where(last, self.lo4, o.x);
             self.hi4 = higher_where(last, self.hi4, o.x);
             self.left = self.left | (last & o.x.less_eq(at.wall));
-        });
+        }
     }
 
     /// Lane `l` alone.
