@@ -15,7 +15,7 @@
 //! method, estimator, integrator and delay in samples (any grid without a delay, or without a
 //! period axis); [`applies`] says so, and the sweep runs other grids cell by cell.
 
-use crate::lanes::{counts, widen, F32x4, F64x4, M32x4, M64x4, LANES};
+use crate::lanes::{counts, widen, widest, F32x4, F64x4, M32x4, M64x4, Widest, LANES};
 use crate::plant::{PlantEnergy, Zoh};
 use crate::stability::{
     closed_loop_radius, judge, Cell, Grid, Growth, GrowthRun, Observed, RunAt, SweepParam, Windows,
@@ -259,7 +259,7 @@ impl Group {
     }
 
     /// One sample of every lane: encoder, controller, held force, exact plant, judge.
-    #[inline]
+    #[inline(always)]
     fn step(&mut self, hand: &Hand) {
         let k = &self.k;
         let x = self.x;
@@ -315,7 +315,6 @@ pub(crate) fn run(
         cancel,
     };
     let mut groups: [Group; GROUPS] = [Group::new(first)?, Group::new(first)?];
-    let mut steps_since_check = 0u32;
     loop {
         for g in &mut groups {
             if g.finished != 0 {
@@ -327,16 +326,39 @@ pub(crate) fn run(
         if groups.iter().all(|g| g.active_bits == 0) {
             return Some(Ok(feed.next == feed.end && !cancel.load(Ordering::Relaxed)));
         }
-        steps_since_check += 1;
-        if steps_since_check >= 1024 {
-            steps_since_check = 0;
-            if cancel.load(Ordering::Relaxed) {
-                return Some(Ok(false));
-            }
+        if cancel.load(Ordering::Relaxed) {
+            return Some(Ok(false));
         }
-        for g in &mut groups {
-            if g.active_bits != 0 {
-                g.step(&hand);
+        widest(Samples {
+            groups: &mut groups,
+            hand: &hand,
+        });
+    }
+}
+
+/// Samples of the groups in turn, until a lane's cell finishes (its lane is then refilled) or
+/// [`Samples::MAX`] samples have run (the cancel flag is then read): [`widest`]'s work.
+struct Samples<'a> {
+    groups: &'a mut [Group; GROUPS],
+    hand: &'a Hand,
+}
+
+impl Samples<'_> {
+    const MAX: u32 = 1024;
+}
+
+impl Widest for Samples<'_> {
+    type Output = ();
+    #[inline(always)]
+    fn run(self) {
+        for _ in 0..Self::MAX {
+            for g in self.groups.iter_mut() {
+                if g.active_bits != 0 {
+                    g.step(self.hand);
+                }
+            }
+            if self.groups.iter().any(|g| g.finished != 0) {
+                return;
             }
         }
     }

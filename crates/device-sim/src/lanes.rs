@@ -16,6 +16,43 @@ use wtdr_core::{Lane, Mask};
 /// Lanes per vector.
 pub const LANES: usize = 4;
 
+/// Work that [`widest`] runs. Its [`Widest::run`] must be `#[inline(always)]`, as must all it
+/// calls that should reach the wider instructions: only code inlined into the dispatched
+/// function is compiled for them (a closure would be a function of its own).
+pub trait Widest {
+    /// What the work returns.
+    type Output;
+    /// Does the work.
+    fn run(self) -> Self::Output;
+}
+
+/// `work.run()`, compiled a second time with AVX2 enabled and run so where the processor has
+/// it (a runtime check, through `pulp`, which holds the one `unsafe` call); elsewhere as the
+/// portable build compiles it.
+///
+/// The two compilations compute the same bits: LLVM fuses no multiply-add that the source does
+/// not ask for (Rust sets no contraction flag), so the AVX2 code does the same correctly
+/// rounded IEEE operations in the same order, only more of them per instruction.
+#[inline(always)]
+pub fn widest<W: Widest>(work: W) -> W::Output {
+    #[cfg(target_arch = "x86_64")]
+    {
+        struct Op<W>(W);
+        impl<W: Widest> pulp::WithSimd for Op<W> {
+            type Output = W::Output;
+            #[inline(always)]
+            fn with_simd<S: pulp::Simd>(self, _: S) -> W::Output {
+                self.0.run()
+            }
+        }
+        pulp::Arch::new().dispatch(Op(work))
+    }
+    #[cfg(not(target_arch = "x86_64"))]
+    {
+        work.run()
+    }
+}
+
 macro_rules! lanes {
     ($name:ident, $mask:ident, $simd:ident, $t:ty, $doc:literal, $mask_doc:literal) => {
         #[doc = $doc]

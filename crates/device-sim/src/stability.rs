@@ -22,13 +22,14 @@
 //! input; `wtdr_core::passivity::probe` yields its state matrix, whose spectral radius `ρ` must be
 //! `< 1` (within 1e-9; the closed loop has no integrator). TDPA is nonlinear: no radius.
 
+use crate::lanes::{widest, Widest};
 use crate::plant::Zoh;
 use crate::sweep::{self, CellUpdate, SweepJob};
 use crate::wall1d::{Hand, Wall1d, Wall1dMethod, Wall1dParams};
 use std::sync::atomic::AtomicBool;
 use wtdr_core::analysis::Linearised;
 use wtdr_core::analysis::PROBE_CAPACITY;
-use wtdr_core::passivity::{probe, LinearSampled};
+use wtdr_core::passivity::{probe, LinearSampled, StateSpace};
 use wtdr_core::renderer::Renderer;
 use wtdr_core::Error;
 use wtdr_core::{Lane, Mask};
@@ -487,15 +488,32 @@ impl LinearSampled for ClosedLoop {
     }
 }
 
+/// The spectral radius of a state matrix, as [`widest`]'s work.
+struct Radius<'a, const M: usize>(&'a StateSpace<M>);
+
+impl<const M: usize> Widest for Radius<'_, M> {
+    type Output = f64;
+    #[inline(always)]
+    fn run(self) -> f64 {
+        self.0.spectral_radius()
+    }
+}
+
 /// Spectral radius of the closed loop's state matrix; `Ok(None)` for TDPA.
 pub fn closed_loop_radius(params: &Wall1dParams) -> Result<Option<f64>, Error> {
     match ClosedLoop::new(params)? {
         None => Ok(None),
         // Small systems get small buffers: the radius costs O(M^2) memory traffic per squaring.
-        Some(mut cl) if cl.dim() <= 12 => Ok(Some(probe::<12>(&mut cl)?.spectral_radius())),
-        Some(mut cl) => Ok(Some(
-            probe::<{ PROBE_CAPACITY + 2 }>(&mut cl)?.spectral_radius(),
-        )),
+        // The squarings are compiled once more for AVX2, which runs where the processor has it:
+        // the same IEEE products and sums in the same order, so the same bits.
+        Some(mut cl) if cl.dim() <= 12 => {
+            let ss = probe::<12>(&mut cl)?;
+            Ok(Some(widest(Radius(&ss))))
+        }
+        Some(mut cl) => {
+            let ss = probe::<{ PROBE_CAPACITY + 2 }>(&mut cl)?;
+            Ok(Some(widest(Radius(&ss))))
+        }
     }
 }
 

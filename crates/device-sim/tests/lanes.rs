@@ -158,3 +158,36 @@ fn a_cancelled_batched_sweep_keeps_what_finished() {
     assert!(!swept.complete);
     assert_eq!(swept.done(), 0);
 }
+
+/// The spectral radius a sweep reports (`closed_loop_radius`, whose squarings run as code
+/// compiled for AVX2 where the processor has it) is, bit for bit, the radius of the same state
+/// matrix by the portable build's code, called here directly: both do the same correctly
+/// rounded IEEE products and sums in the same order (IEEE 754-2019 §5.4.1), and no
+/// multiply-add is fused in either. The cells are random WTDR and conventional cells, with and
+/// without a delay (state dimensions 4 to 14).
+#[test]
+fn the_radius_is_the_same_bits_on_every_instruction_set() {
+    use device_sim::stability::{closed_loop_radius, ClosedLoop};
+    use wtdr_core::analysis::PROBE_CAPACITY;
+    use wtdr_core::passivity::probe;
+    let mut rng = Rng(0x7ad1_05e5_u64);
+    let mut compared = 0;
+    for method in [Wall1dMethod::Wtdr, Wall1dMethod::Conventional] {
+        for _ in 0..40 {
+            let grid = random_grid(&mut rng, method);
+            let p = grid.params_at(grid.x.value(0), grid.y.value(0));
+            let Some(mut cl) = ClosedLoop::new(&p).unwrap() else {
+                continue;
+            };
+            // Any capacity gives the same bits (the squarings run on the matrix padded to the
+            // size its dimension picks: `padding_changes_no_bit_of_the_radius`).
+            let portable = probe::<{ PROBE_CAPACITY + 2 }>(&mut cl)
+                .unwrap()
+                .spectral_radius();
+            let reported = closed_loop_radius(&p).unwrap().unwrap();
+            assert_eq!(reported.to_bits(), portable.to_bits(), "{p:?}");
+            compared += 1;
+        }
+    }
+    assert_eq!(compared, 80);
+}

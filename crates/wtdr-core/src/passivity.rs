@@ -467,6 +467,10 @@ impl<const M: usize> StateSpace<M> {
 
     /// Spectral radius of `A` by Gelfand's formula `ρ = lim ‖Aⁿ‖^{1/n}`, with `n = 2⁴⁰` reached
     /// by normalised repeated squaring (robust to complex pairs and repeated eigenvalues).
+    ///
+    /// Always inlined (as is all of its code), so that a caller that compiles it for wider
+    /// instructions, at a runtime dispatch, gets its squarings compiled for them too.
+    #[inline(always)]
     pub fn spectral_radius(&self) -> f64 {
         spectral_radius(&self.a, self.n)
     }
@@ -477,6 +481,7 @@ impl<const M: usize> StateSpace<M> {
 /// The squarings run on the block padded with zeros to a fixed size, so that their loops have
 /// constant bounds. The zeros add nothing (`q + 0·p = q` in the products, `s + 0 = s` in the
 /// norm), so every padding gives the same bits.
+#[inline(always)]
 pub fn spectral_radius<const M: usize>(a: &[[f64; M]; M], n: usize) -> f64 {
     match n {
         0 => 0.0,
@@ -490,6 +495,7 @@ pub fn spectral_radius<const M: usize>(a: &[[f64; M]; M], n: usize) -> f64 {
 }
 
 /// The leading `n × n` block of `a` in an `N × N` matrix of zeros.
+#[inline(always)]
 fn leading_block<const M: usize, const N: usize>(a: &[[f64; M]; M], n: usize) -> [[f64; N]; N] {
     let n = n.min(M).min(N);
     let mut p = [[0.0; N]; N];
@@ -507,6 +513,7 @@ fn leading_block<const M: usize, const N: usize>(a: &[[f64; M]; M], n: usize) ->
 /// two scales exactly (IEEE 754 multiplication by `2^k` rounds only in the subnormal range), so
 /// the only roundings are those of the products, and no entry can overflow or lose its
 /// precision to a shrinking norm. Then `‖A^m‖ = 2^E · ‖P‖`, and `ρ ≈ 2^(E/m) · ‖P‖^(1/m)`.
+#[inline(always)]
 fn gelfand<const N: usize>(a: &[[f64; N]; N]) -> f64 {
     const SQUARINGS: i32 = 40;
     // The loop below squares twice a turn.
