@@ -2,9 +2,11 @@
 //! and whole stability sweeps (the default `wtdr sweep` grid and a 200 x 200 map of 3 s runs):
 //! `sweep/*` through `sweep::run` (cells as SIMD lanes where the batched engine applies),
 //! `sweep_scalar/*` the same grid cell by cell (`sweep::run_scalar`), and the ratio of the two
-//! printed, with the spectral radius of the cells timed on its own.
+//! printed, with the batched sweep in the portable build's code (no AVX2 dispatch) and the
+//! spectral radius of the cells timed on their own.
 
 use criterion::{criterion_group, criterion_main, Criterion, Throughput};
+use device_sim::lanes;
 use device_sim::stability::{closed_loop_radius, Grid, GridAxis, SweepParam};
 use device_sim::sweep;
 use device_sim::wall1d::{Wall1d, Wall1dMethod, Wall1dParams};
@@ -111,6 +113,11 @@ fn print_ratio(_: &mut Criterion) {
         let batched = median_secs(runs, || {
             black_box(sweep::run(&gr, &|_| (), &cancel).expect("sweep"));
         });
+        lanes::set_portable(true);
+        let portable = median_secs(runs, || {
+            black_box(sweep::run(&gr, &|_| (), &cancel).expect("sweep"));
+        });
+        lanes::set_portable(false);
         let radius = median_secs(runs, || {
             for i in 0..gr.x.n {
                 for j in 0..gr.y.n {
@@ -121,8 +128,10 @@ fn print_ratio(_: &mut Criterion) {
         });
         println!(
             "sweep {name}: scalar {scalar:.3} s, batched {batched:.3} s, scalar/batched {:.2}; \
+             batched in the portable build's code {portable:.3} s ({:.2}x the time); \
              spectral radius alone (one core) {radius:.3} s",
-            scalar / batched
+            scalar / batched,
+            portable / batched
         );
     }
 }

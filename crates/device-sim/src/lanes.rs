@@ -6,15 +6,29 @@
 //! correctly rounded in both (SSE's `addps`/`sqrtps`, or the scalar operation on targets without
 //! SIMD), negation flips the sign bit as the scalar `-x` does (not `0 − x`, which differs at
 //! zero), and no multiply-add is fused. A lane therefore computes bit for bit what the scalar
-//! run computes. The vectors come from the `wide` crate, and the conversions between them from
-//! `safe_arch`, on which `wide` is built: those two crates hold all of the `unsafe` code.
+//! run computes. The `f32` vectors come from the `wide` crate, the `f64` lanes are an array
+//! that LLVM vectorises at the width of the code it is compiled into ([`array`], which follows
+//! [`widest`]'s dispatch to AVX2), and the conversions between them come from `safe_arch`, on
+//! which `wide` is built. Those crates, and `pulp` for the dispatch, hold all of the `unsafe`
+//! code.
 
 use core::ops::{Add, BitAnd, BitOr, Div, Mul, Neg, Not, Sub};
-use wide::{f32x4, f64x4, CmpGt, CmpLe, CmpLt};
+use std::sync::atomic::{AtomicBool, Ordering};
+use wide::{f32x4, CmpGt, CmpLe, CmpLt};
 use wtdr_core::{Lane, Mask};
 
 /// Lanes per vector.
 pub const LANES: usize = 4;
+
+/// Set by [`set_portable`].
+static PORTABLE: AtomicBool = AtomicBool::new(false);
+
+/// Makes [`widest`] run the portable build's code even where the processor has AVX2 (`true`),
+/// or choose again (`false`): for tests and benches that compare the two, which give the same
+/// bits.
+pub fn set_portable(on: bool) {
+    PORTABLE.store(on, Ordering::Relaxed);
+}
 
 /// Work that [`widest`] runs. Its [`Widest::run`] must be `#[inline(always)]`, as must all it
 /// calls that should reach the wider instructions: only code inlined into the dispatched
@@ -35,6 +49,9 @@ pub trait Widest {
 /// rounded IEEE operations in the same order, only more of them per instruction.
 #[inline(always)]
 pub fn widest<W: Widest>(work: W) -> W::Output {
+    if PORTABLE.load(Ordering::Relaxed) {
+        return work.run();
+    }
     #[cfg(target_arch = "x86_64")]
     {
         struct Op<W>(W);
@@ -52,6 +69,142 @@ pub fn widest<W: Widest>(work: W) -> W::Output {
         work.run()
     }
 }
+
+/// The storage of [`F64x4`]: four `f64` in an array, each operation a loop of the scalar
+/// operation. LLVM compiles each loop to SIMD instructions of the width of the function it is
+/// inlined into: two SSE2 halves in the portable build, one AVX register under [`widest`].
+/// (`wide`'s `f64x4`, like the `f32x4` of [`F32x4`], fixes its instructions when the crate
+/// is compiled, so it cannot follow a runtime dispatch.) Each lane's result is the scalar
+/// operation's: IEEE `+ − × ÷ √` correctly rounded, sign and mask operations on the bits.
+pub mod array {
+    use core::ops::{Add, BitAnd, BitOr, BitXor, Div, Mul, Sub};
+
+    /// Four `f64`, aligned as one 256-bit vector.
+    #[derive(Clone, Copy, Default, Debug, PartialEq)]
+    #[repr(C, align(32))]
+    pub struct Array4(pub [f64; 4]);
+
+    /// The sign bit of an `f64`.
+    const SIGN: u64 = 1 << 63;
+
+    #[inline(always)]
+    fn map2(a: Array4, b: Array4, f: impl Fn(f64, f64) -> f64) -> Array4 {
+        Array4(core::array::from_fn(|i| f(a.0[i], b.0[i])))
+    }
+
+    #[inline(always)]
+    fn bits2(a: Array4, b: Array4, f: impl Fn(u64, u64) -> u64) -> Array4 {
+        map2(a, b, |x, y| f64::from_bits(f(x.to_bits(), y.to_bits())))
+    }
+
+    /// A mask lane: every bit set, or none.
+    #[inline(always)]
+    fn lane_mask(b: bool) -> f64 {
+        f64::from_bits(if b { !0 } else { 0 })
+    }
+
+    impl Array4 {
+        /// The lanes `a`.
+        #[inline(always)]
+        pub const fn new(a: [f64; 4]) -> Self {
+            Array4(a)
+        }
+        /// `x` in every lane.
+        #[inline(always)]
+        pub fn splat(x: f64) -> Self {
+            Array4([x; 4])
+        }
+        /// The lanes.
+        #[inline(always)]
+        pub fn to_array(self) -> [f64; 4] {
+            self.0
+        }
+        /// Bit `i` is the sign bit of lane `i`.
+        #[inline(always)]
+        pub fn move_mask(self) -> i32 {
+            (0..4).fold(0, |m, i| m | ((self.0[i].to_bits() >> 63) as i32) << i)
+        }
+        /// Some lane of this mask is set (a mask's lanes are all ones or zero, so any set bit
+        /// is a set lane).
+        #[inline(always)]
+        pub fn any(self) -> bool {
+            self.0.iter().fold(0, |a, x| a | x.to_bits()) != 0
+        }
+        /// Every lane of this mask is set.
+        #[inline(always)]
+        pub fn all(self) -> bool {
+            self.0.iter().fold(!0, |a, x| a & x.to_bits()) == !0
+        }
+        /// `√x` in every lane, correctly rounded.
+        #[inline(always)]
+        pub fn sqrt(self) -> Self {
+            Array4(self.0.map(f64::sqrt))
+        }
+        /// `|x|`: the sign bit cleared.
+        #[inline(always)]
+        pub fn abs(self) -> Self {
+            Array4(self.0.map(|x| f64::from_bits(x.to_bits() & !SIGN)))
+        }
+        /// The magnitude of `self` with the sign bit of `sign`.
+        #[inline(always)]
+        pub fn copysign(self, sign: Self) -> Self {
+            bits2(self, sign, |m, s| (m & !SIGN) | (s & SIGN))
+        }
+        /// `self < rhs` as a mask.
+        #[inline(always)]
+        pub fn cmp_lt(self, rhs: Self) -> Self {
+            map2(self, rhs, |a, b| lane_mask(a < b))
+        }
+        /// `self <= rhs` as a mask.
+        #[inline(always)]
+        pub fn cmp_le(self, rhs: Self) -> Self {
+            map2(self, rhs, |a, b| lane_mask(a <= b))
+        }
+        /// `self > rhs` as a mask.
+        #[inline(always)]
+        pub fn cmp_gt(self, rhs: Self) -> Self {
+            map2(self, rhs, |a, b| lane_mask(a > b))
+        }
+        /// `t` where this mask's lane is set, `f` where it is not, bit by bit.
+        #[inline(always)]
+        pub fn blend(self, t: Self, f: Self) -> Self {
+            Array4(core::array::from_fn(|i| {
+                let m = self.0[i].to_bits();
+                f64::from_bits((t.0[i].to_bits() & m) | (f.0[i].to_bits() & !m))
+            }))
+        }
+        /// `self < rhs ? self : rhs` in every lane (MINPD's rule).
+        #[inline(always)]
+        pub fn fast_min(self, rhs: Self) -> Self {
+            map2(self, rhs, |a, b| if a < b { a } else { b })
+        }
+        /// `self > rhs ? self : rhs` in every lane (MAXPD's rule).
+        #[inline(always)]
+        pub fn fast_max(self, rhs: Self) -> Self {
+            map2(self, rhs, |a, b| if a > b { a } else { b })
+        }
+    }
+
+    macro_rules! binary {
+        ($tr:ident, $f:ident, $op:tt, $via:ident) => {
+            impl $tr for Array4 {
+                type Output = Self;
+                #[inline(always)]
+                fn $f(self, rhs: Self) -> Self {
+                    $via(self, rhs, |a, b| a $op b)
+                }
+            }
+        };
+    }
+    binary!(Add, add, +, map2);
+    binary!(Sub, sub, -, map2);
+    binary!(Mul, mul, *, map2);
+    binary!(Div, div, /, map2);
+    binary!(BitAnd, bitand, &, bits2);
+    binary!(BitOr, bitor, |, bits2);
+    binary!(BitXor, bitxor, ^, bits2);
+}
+use array::Array4;
 
 macro_rules! lanes {
     ($name:ident, $mask:ident, $simd:ident, $t:ty, $doc:literal, $mask_doc:literal) => {
@@ -275,7 +428,7 @@ lanes!(
 lanes!(
     F64x4,
     M64x4,
-    f64x4,
+    Array4,
     f64,
     "Four `f64` lanes.",
     "A comparison of [`F64x4`]s: every bit of a lane set, or none."
@@ -292,7 +445,7 @@ impl M32x4 {
         #[cfg(not(all(target_arch = "x86_64", target_feature = "sse2")))]
         {
             // A lane of all ones or none, as a 32-bit integer, sign-extended to 64 bits.
-            M64x4(f64x4::new(self.0.to_array().map(|m| {
+            M64x4(Array4::new(self.0.to_array().map(|m| {
                 f64::from_bits(i64::from(m.to_bits() as i32) as u64)
             })))
         }
@@ -308,7 +461,7 @@ pub fn widen(x: F32x4) -> F64x4 {
     }
     #[cfg(not(all(target_arch = "x86_64", target_feature = "sse2")))]
     {
-        F64x4(f64x4::new(x.0.to_array().map(f64::from)))
+        F64x4(Array4::new(x.0.to_array().map(f64::from)))
     }
 }
 
@@ -342,31 +495,49 @@ pub fn counts(r: F64x4) -> F32x4 {
 /// scalar conversion in every lane, as `tests` check on the edge cases of each.
 #[cfg(all(target_arch = "x86_64", target_feature = "sse2"))]
 mod sse2 {
+    use super::Array4;
     use safe_arch::{
         convert_to_m128_from_i32_m128i, convert_to_m128d_from_lower2_m128, m128, m128d, m128i,
         max_m128d, min_m128d, move_high_low_m128, truncate_m128d_to_m128i, unpack_high_i32_m128i,
         unpack_low_i32_m128i, unpack_low_i64_m128i,
     };
-    use wide::{f32x4, f64x4};
+    use wide::f32x4;
 
     /// CVTPS2PD of the low and (moved down by MOVHLPS) the high two lanes: exact, as
     /// `f64::from(f32)`, which is CVTSS2SD.
     #[inline]
-    pub(super) fn widen(x: f32x4) -> f64x4 {
+    pub(super) fn widen(x: f32x4) -> Array4 {
         let x: m128 = bytemuck::cast(x);
-        let halves = [
+        join([
             convert_to_m128d_from_lower2_m128(x),
             convert_to_m128d_from_lower2_m128(move_high_low_m128(x, x)),
-        ];
-        bytemuck::cast(halves)
+        ])
+    }
+
+    /// The two SSE2 halves as one value of four lanes.
+    #[inline(always)]
+    fn join(h: [m128d; 2]) -> Array4 {
+        let [a, b] = h.map(|h| h.to_array());
+        Array4::new([a[0], a[1], b[0], b[1]])
+    }
+
+    /// Four lanes as two SSE2 halves.
+    #[inline(always)]
+    fn split(x: Array4) -> [m128d; 2] {
+        let a = x.to_array();
+        [
+            m128d::from_array([a[0], a[1]]),
+            m128d::from_array([a[2], a[3]]),
+        ]
     }
 
     /// Each 32-bit lane of all ones or none, twice: the 64-bit lane of all ones or none.
     #[inline]
-    pub(super) fn widen_mask(m: f32x4) -> f64x4 {
+    pub(super) fn widen_mask(m: f32x4) -> Array4 {
         let m: m128i = bytemuck::cast(m);
-        let halves = [unpack_low_i32_m128i(m, m), unpack_high_i32_m128i(m, m)];
-        bytemuck::cast(halves)
+        let halves: [m128d; 2] =
+            [unpack_low_i32_m128i(m, m), unpack_high_i32_m128i(m, m)].map(bytemuck::cast);
+        join(halves)
     }
 
     /// [`super::count_of`] as f32 in every lane. MINPD returns its second operand when either
@@ -374,8 +545,8 @@ mod sse2 {
     /// Rust's saturation; CVTTPD2DQ truncates toward zero, exact inside that range; CVTDQ2PS
     /// rounds to nearest, ties to even (MXCSR's default, which Rust's `as f32` assumes too).
     #[inline]
-    pub(super) fn counts(r: f64x4) -> f32x4 {
-        let halves: [m128d; 2] = bytemuck::cast(r);
+    pub(super) fn counts(r: Array4) -> f32x4 {
+        let halves = split(r);
         let hi = m128d::from_array([i32::MAX as f64; 2]);
         let lo = m128d::from_array([i32::MIN as f64; 2]);
         let [a, b] = halves.map(|h| truncate_m128d_to_m128i(max_m128d(min_m128d(h, hi), lo)));

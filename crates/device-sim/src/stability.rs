@@ -255,7 +255,7 @@ impl<R: Lane<Scalar = f64>> Growth<R> {
     /// Counts sample `o` of hand `hand` at `at`, in the windows `w` ([`RunAt::windows`] of
     /// `at`); returns where the sample ends the run (a non-finite value or a fault), which it
     /// does not count.
-    #[inline]
+    #[inline(always)]
     pub fn add(
         &mut self,
         hand: &Hand,

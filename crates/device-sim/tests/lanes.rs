@@ -5,10 +5,12 @@
 //! spectral radius of random cells of every method must therefore agree bit for bit.
 
 use device_sim::batch::applies;
+use device_sim::lanes;
 use device_sim::stability::{Cell, Grid, GridAxis, SweepParam};
 use device_sim::sweep::{self, Cells};
 use device_sim::wall1d::{Wall1dMethod, Wall1dParams};
 use std::sync::atomic::AtomicBool;
+use std::sync::Mutex;
 
 /// xorshift64* (Vigna 2016): a fixed seed gives the same cells on every run.
 struct Rng(u64);
@@ -83,20 +85,32 @@ fn random_grid(rng: &mut Rng, method: Wall1dMethod) -> Grid {
     }
 }
 
+/// Held by the tests that choose between the AVX2 and the portable code
+/// ([`lanes::set_portable`], a switch of the whole process).
+static CODE_PATH: Mutex<()> = Mutex::new(());
+
+/// Every cell both ways, batched: in the code compiled for AVX2 (where this processor has it)
+/// and in the portable build's code.
 #[test]
 fn batched_cells_are_their_scalar_runs_bit_for_bit() {
+    let _serial = CODE_PATH.lock().unwrap_or_else(|e| e.into_inner());
     let mut rng = Rng(0x0005_eed1_a4e5_u64);
     for method in Wall1dMethod::ALL {
         for _ in 0..6 {
             let grid = random_grid(&mut rng, method);
             assert!(applies(&grid), "{grid:?}");
-            let batched = sweep::run(&grid, &|_| (), &AtomicBool::new(false)).unwrap();
-            assert!(batched.complete);
-            for (index, cell) in batched.cells.iter().enumerate() {
-                let scalar = grid.run_cell(index).unwrap();
-                let cell = cell.as_ref().unwrap();
-                assert_eq!(bits(cell), bits(&scalar), "{} cell {index}", method.name());
+            for portable in [false, true] {
+                lanes::set_portable(portable);
+                let batched = sweep::run(&grid, &|_| (), &AtomicBool::new(false)).unwrap();
+                assert!(batched.complete);
+                for (index, cell) in batched.cells.iter().enumerate() {
+                    let scalar = grid.run_cell(index).unwrap();
+                    let cell = cell.as_ref().unwrap();
+                    let name = method.name();
+                    assert_eq!(bits(cell), bits(&scalar), "{name} cell {index} {portable}");
+                }
             }
+            lanes::set_portable(false);
         }
     }
 }
@@ -168,6 +182,8 @@ fn a_cancelled_batched_sweep_keeps_what_finished() {
 #[test]
 fn the_radius_is_the_same_bits_on_every_instruction_set() {
     use device_sim::stability::{closed_loop_radius, ClosedLoop};
+    let _serial = CODE_PATH.lock().unwrap_or_else(|e| e.into_inner());
+    lanes::set_portable(false);
     use wtdr_core::analysis::PROBE_CAPACITY;
     use wtdr_core::passivity::probe;
     let mut rng = Rng(0x7ad1_05e5_u64);
