@@ -2,7 +2,7 @@
 //! and whole stability sweeps (the default `wtdr sweep` grid and a 200 x 200 map of 3 s runs):
 //! `sweep/*` through `sweep::run` (cells as SIMD lanes where the batched engine applies),
 //! `sweep_scalar/*` the same grid cell by cell (`sweep::run_scalar`), and the ratio of the two
-//! printed, with the batched sweep in the portable build's code (no AVX2 dispatch) and the
+//! printed, with the batched sweep in the portable build's code (no x86-64-v3 dispatch) and the
 //! spectral radius of the cells timed on their own.
 
 use criterion::{criterion_group, criterion_main, Criterion, Throughput};
@@ -128,10 +128,12 @@ fn print_ratio(_: &mut Criterion) {
         });
         println!(
             "sweep {name}: scalar {scalar:.3} s, batched {batched:.3} s, scalar/batched {:.2}; \
-             batched in the portable build's code {portable:.3} s ({:.2}x the time); \
+             batched in the portable build's code {portable:.3} s ({:.2}x the time, \
+             second compilation ran: {}); \
              spectral radius alone (one core) {radius:.3} s",
             scalar / batched,
-            portable / batched
+            portable / batched,
+            lanes::runs_wide()
         );
     }
 }

@@ -8,9 +8,9 @@
 //! zero), and no multiply-add is fused. A lane therefore computes bit for bit what the scalar
 //! run computes. The `f32` vectors come from the `wide` crate, the `f64` lanes are an array
 //! that LLVM vectorises at the width of the code it is compiled into ([`array`], which follows
-//! [`widest`]'s dispatch to AVX2), and the conversions between them come from `safe_arch`, on
-//! which `wide` is built. Those crates, and `pulp` for the dispatch, hold all of the `unsafe`
-//! code.
+//! [`widest`]'s dispatch to x86-64-v3 and its AVX2), and the conversions between them come from
+//! `safe_arch`, on which `wide` is built. Those crates, and `pulp` for the dispatch, hold all
+//! of the `unsafe` code.
 
 use core::ops::{Add, BitAnd, BitOr, Div, Mul, Neg, Not, Sub};
 use std::sync::atomic::{AtomicBool, Ordering};
@@ -23,16 +23,30 @@ pub const LANES: usize = 4;
 /// Set by [`set_portable`].
 static PORTABLE: AtomicBool = AtomicBool::new(false);
 
-/// Makes [`widest`] run the portable build's code even where the processor has AVX2 (`true`),
-/// or choose again (`false`): for tests and benches that compare the two, which give the same
-/// bits.
+/// Whether [`widest`] runs its second compilation on this processor (and [`set_portable`] does
+/// not hold it back).
+pub fn runs_wide() -> bool {
+    #[cfg(target_arch = "x86_64")]
+    {
+        !PORTABLE.load(Ordering::Relaxed) && pulp::x86::V3::is_available()
+    }
+    #[cfg(not(target_arch = "x86_64"))]
+    {
+        false
+    }
+}
+
+/// Makes [`widest`] run the portable build's code even where the processor has x86-64-v3
+/// (`true`), or choose again (`false`): for tests and benches that compare the two, which give
+/// the same bits.
 pub fn set_portable(on: bool) {
     PORTABLE.store(on, Ordering::Relaxed);
 }
 
-/// Work that [`widest`] runs. Its [`Widest::run`] must be `#[inline(always)]`, as must all it
-/// calls that should reach the wider instructions: only code inlined into the dispatched
-/// function is compiled for them (a closure would be a function of its own).
+/// Work that [`widest`] runs. Only code inlined into the dispatched function is compiled for
+/// the wider instructions, so [`Widest::run`] is `#[inline(always)]` (a closure would be a
+/// function of its own), and so should be what it calls: `#[inline]` leaves that to LLVM (the
+/// bits are the same either way, only the instructions differ).
 pub trait Widest {
     /// What the work returns.
     type Output;
@@ -40,12 +54,13 @@ pub trait Widest {
     fn run(self) -> Self::Output;
 }
 
-/// `work.run()`, compiled a second time with AVX2 enabled and run so where the processor has
-/// it (a runtime check, through `pulp`, which holds the one `unsafe` call); elsewhere as the
-/// portable build compiles it.
+/// `work.run()`, compiled a second time for x86-64-v3 (AVX, AVX2, FMA, BMI1/2, LZCNT and the
+/// SSE levels below them: `pulp`'s `V3`) and run so where the processor has all of them (a
+/// runtime check, through `pulp`, which holds the one `unsafe` call); elsewhere as the portable
+/// build compiles it. `pulp`'s `x86-v4` feature stays off, so AVX-512 is never chosen.
 ///
 /// The two compilations compute the same bits: LLVM fuses no multiply-add that the source does
-/// not ask for (Rust sets no contraction flag), so the AVX2 code does the same correctly
+/// not ask for (Rust sets no contraction flag), so the x86-64-v3 code does the same correctly
 /// rounded IEEE operations in the same order, only more of them per instruction.
 #[inline(always)]
 pub fn widest<W: Widest>(work: W) -> W::Output {
@@ -563,6 +578,47 @@ mod tests {
         // IEEE 754 §5.5.1: negate flips the sign bit, so −(+0) = −0, while 0 − (+0) = +0.
         let z = -F32x4::ZERO;
         assert!((0..LANES).all(|i| z.lane(i).to_bits() == (-0.0f32).to_bits()));
+        // And in the f64 lanes (an array of their own): negation and the absolute value are
+        // the scalar's operations on the sign bit, NaNs and zeros included (§5.5.1).
+        let v = [
+            0.0,
+            -0.0,
+            f64::NAN,
+            -f64::NAN,
+            -1.5,
+            f64::INFINITY,
+            1e-310,
+            -f64::MAX,
+        ];
+        for chunk in v.chunks(LANES) {
+            let x = F64x4::from_fn(|i| chunk[i]);
+            let (n, a) = (-x, x.abs());
+            for (i, &c) in chunk.iter().enumerate() {
+                assert_eq!(n.lane(i).to_bits(), (-c).to_bits(), "-{c}");
+                assert_eq!(a.lane(i).to_bits(), c.abs().to_bits(), "|{c}|");
+            }
+        }
+    }
+
+    #[test]
+    fn a_mask_holds_in_the_lanes_whose_comparison_holds() {
+        // Every set of lanes (the 16 subsets of 4), built by a comparison: `bits`, `any` and
+        // `all` read back that set, in both widths.
+        for set in 0u32..16 {
+            let x = F64x4::from_fn(|i| if set >> i & 1 == 1 { -1.0 } else { 1.0 });
+            let m = x.less(F64x4::ZERO);
+            let y = F32x4::from_fn(|i| if set >> i & 1 == 1 { -1.0 } else { 1.0 });
+            let m32 = y.less(F32x4::ZERO);
+            for (bits, any, all) in [
+                (m.bits(), m.any(), m.all()),
+                (m32.bits(), m32.any(), m32.all()),
+            ] {
+                assert_eq!(bits, set);
+                assert_eq!(any, set != 0);
+                assert_eq!(all, set == 15);
+            }
+            assert_eq!(m32.widen().bits(), set);
+        }
     }
 
     #[test]

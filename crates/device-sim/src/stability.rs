@@ -504,7 +504,7 @@ pub fn closed_loop_radius(params: &Wall1dParams) -> Result<Option<f64>, Error> {
     match ClosedLoop::new(params)? {
         None => Ok(None),
         // Small systems get small buffers: the radius costs O(M^2) memory traffic per squaring.
-        // The squarings are compiled once more for AVX2, which runs where the processor has it:
+        // The squarings are compiled once more for x86-64-v3 (AVX2), which runs where the processor has it:
         // the same IEEE products and sums in the same order, so the same bits.
         Some(mut cl) if cl.dim() <= 12 => {
             let ss = probe::<12>(&mut cl)?;

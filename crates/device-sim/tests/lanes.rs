@@ -85,15 +85,17 @@ fn random_grid(rng: &mut Rng, method: Wall1dMethod) -> Grid {
     }
 }
 
-/// Held by the tests that choose between the AVX2 and the portable code
+/// Held by the tests that choose between the x86-64-v3 and the portable code
 /// ([`lanes::set_portable`], a switch of the whole process).
 static CODE_PATH: Mutex<()> = Mutex::new(());
 
-/// Every cell both ways, batched: in the code compiled for AVX2 (where this processor has it)
-/// and in the portable build's code.
+/// Every cell both ways, batched: in the code compiled for x86-64-v3 (where this processor
+/// has it; the test says which it ran) and in the portable build's code.
 #[test]
 fn batched_cells_are_their_scalar_runs_bit_for_bit() {
     let _serial = CODE_PATH.lock().unwrap_or_else(|e| e.into_inner());
+    lanes::set_portable(false);
+    eprintln!("second compilation runs here: {}", lanes::runs_wide());
     let mut rng = Rng(0x0005_eed1_a4e5_u64);
     for method in Wall1dMethod::ALL {
         for _ in 0..6 {
@@ -174,7 +176,7 @@ fn a_cancelled_batched_sweep_keeps_what_finished() {
 }
 
 /// The spectral radius a sweep reports (`closed_loop_radius`, whose squarings run as code
-/// compiled for AVX2 where the processor has it) is, bit for bit, the radius of the same state
+/// compiled for x86-64-v3 where the processor has it) is, bit for bit, the radius of the same state
 /// matrix by the portable build's code, called here directly: both do the same correctly
 /// rounded IEEE products and sums in the same order (IEEE 754-2019 §5.4.1), and no
 /// multiply-add is fused in either. The cells are random WTDR and conventional cells, with and
