@@ -504,17 +504,16 @@ pub fn closed_loop_radius(params: &Wall1dParams) -> Result<Option<f64>, Error> {
     match ClosedLoop::new(params)? {
         None => Ok(None),
         // Small systems get small buffers: the radius costs O(M^2) memory traffic per squaring.
-        // The squarings are compiled once more for x86-64-v3 (AVX2), which runs where the processor has it:
-        // the same IEEE products and sums in the same order, so the same bits.
-        Some(mut cl) if cl.dim() <= 12 => {
-            let ss = probe::<12>(&mut cl)?;
-            Ok(Some(widest(Radius(&ss))))
-        }
-        Some(mut cl) => {
-            let ss = probe::<{ PROBE_CAPACITY + 2 }>(&mut cl)?;
-            Ok(Some(widest(Radius(&ss))))
-        }
+        Some(mut cl) if cl.dim() <= 12 => radius_of::<12>(&mut cl).map(Some),
+        Some(mut cl) => radius_of::<{ PROBE_CAPACITY + 2 }>(&mut cl).map(Some),
     }
+}
+
+/// The spectral radius of `cl`'s state matrix, probed into an `M × M` buffer. The squarings
+/// run compiled for x86-64-v3 where the processor has it ([`widest`]): the same IEEE products
+/// and sums in the same order, so the same bits.
+fn radius_of<const M: usize>(cl: &mut ClosedLoop) -> Result<f64, Error> {
+    Ok(widest(Radius(&probe::<M>(cl)?)))
 }
 
 /// Tolerance on `ρ < 1`.
