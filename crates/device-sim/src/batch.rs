@@ -4,7 +4,8 @@
 //! lanes instead of `f32`/`f64`.
 //!
 //! A cell that faults, goes non-finite or reaches its last sample finishes, and its lane is
-//! refilled with the next cell of the batch. Two lane groups are stepped in turn, so that the
+//! refilled with the next cell of the sweep's [`Feed`], which the workers share: the lanes stay
+//! full until the whole sweep runs out. Two lane groups are stepped in turn, so that the
 //! core overlaps their independent chains of dependent operations. Every constant of a cell is computed once, by the
 //! scalar constructors that validate it ([`Wall1d::new`], [`Config::new`], [`Zoh::new`]), and
 //! put in its lane; a lane then does the scalar run's arithmetic in the same order with IEEE
@@ -20,9 +21,8 @@ use crate::plant::{PlantEnergy, Zoh};
 use crate::stability::{
     closed_loop_radius, judge, Cell, Grid, Growth, GrowthRun, Observed, RunAt, SweepParam, Windows,
 };
+use crate::sweep::Feed;
 use crate::wall1d::{encoder_scaled, Hand, Wall1d, Wall1dParams};
-use core::ops::Range;
-use std::sync::atomic::{AtomicBool, Ordering};
 use wtdr_core::controller::{axis_position, output_stage, Config};
 use wtdr_core::renderer::{Renderer, RendererState};
 use wtdr_core::{Error, Lane, Mask};
@@ -127,11 +127,21 @@ struct Group {
 }
 
 /// What the groups of one batch share: the grid, the cells still to start, the cancel flag.
-struct Feed<'a> {
+struct Source<'a> {
     grid: &'a Grid,
-    next: usize,
-    end: usize,
-    cancel: &'a AtomicBool,
+    feed: &'a Feed<'a>,
+    /// The cell taken to build the groups, the first to run.
+    first: Option<Setup>,
+}
+
+impl Source<'_> {
+    /// The next cell to run, or `None` once the feed is done.
+    fn next(&mut self) -> Option<Result<Setup, Error>> {
+        if let Some(s) = self.first.take() {
+            return Some(Ok(s));
+        }
+        self.feed.next().map(|index| Setup::new(self.grid, index))
+    }
 }
 
 impl Group {
@@ -160,7 +170,7 @@ impl Group {
     /// new cells cannot share the lanes.
     fn refill(
         &mut self,
-        feed: &mut Feed<'_>,
+        source: &mut Source<'_>,
         done: &mut dyn FnMut(usize, Cell),
     ) -> Option<Result<(), Error>> {
         self.catch_up();
@@ -186,14 +196,14 @@ impl Group {
                 done(s.index, cell);
                 self.active[l] = false;
             }
-            if feed.next < feed.end && !feed.cancel.load(Ordering::Relaxed) {
-                self.lanes[l] = match Setup::new(feed.grid, feed.next) {
-                    Ok(s) => s,
-                    Err(e) => return Some(Err(e)),
-                };
-                feed.next += 1;
-                self.active[l] = true;
-                refill |= 1 << l;
+            match source.next() {
+                Some(Ok(s)) => {
+                    self.lanes[l] = s;
+                    self.active[l] = true;
+                    refill |= 1 << l;
+                }
+                Some(Err(e)) => return Some(Err(e)),
+                None => {}
             }
         }
         self.finished = 0;
@@ -291,43 +301,45 @@ impl Group {
     }
 }
 
-/// Runs the cells `range` of `grid` in lanes, calling `done` with each cell as it finishes.
-/// `None` when the cells cannot share lanes (the caller runs them one by one); `Some(Ok(false))`
-/// when `cancel` stopped it (cells in flight are dropped).
+/// Runs cells of `grid` taken from `feed` in lanes, calling `done` with each cell as it
+/// finishes, until the feed runs dry and the lanes empty. `None`, having taken no cell, when the
+/// grid's cells cannot share lanes ([`applies`]; the caller runs them one by one). Once the feed
+/// stops (cancel, or another worker failed) the cells in flight are dropped.
 pub(crate) fn run(
     grid: &Grid,
-    range: Range<usize>,
-    cancel: &AtomicBool,
+    feed: &Feed<'_>,
     done: &mut dyn FnMut(usize, Cell),
-) -> Option<Result<bool, Error>> {
-    if !applies(grid) || range.is_empty() {
+) -> Option<Result<(), Error>> {
+    if !applies(grid) {
         return None;
     }
     let hand = grid.base.hand;
-    let first = match Setup::new(grid, range.start) {
+    let Some(first) = feed.next() else {
+        return Some(Ok(()));
+    };
+    let first = match Setup::new(grid, first) {
         Ok(s) => s,
         Err(e) => return Some(Err(e)),
     };
-    let mut feed = Feed {
+    let mut source = Source {
         grid,
-        next: range.start,
-        end: range.end,
-        cancel,
+        feed,
+        first: Some(first),
     };
+    // `Constants::of` refuses lanes that differ in method, estimator, integrator or delay in
+    // samples; `applies` rules that out for the cells of one grid, so neither this `?` nor
+    // the refill's returns `None` once cells are taken.
     let mut groups: [Group; GROUPS] = [Group::new(first)?, Group::new(first)?];
     loop {
         for g in &mut groups {
             if g.finished != 0 {
-                if let Err(e) = g.refill(&mut feed, done)? {
+                if let Err(e) = g.refill(&mut source, done)? {
                     return Some(Err(e));
                 }
             }
         }
-        if groups.iter().all(|g| g.active_bits == 0) {
-            return Some(Ok(feed.next == feed.end && !cancel.load(Ordering::Relaxed)));
-        }
-        if cancel.load(Ordering::Relaxed) {
-            return Some(Ok(false));
+        if groups.iter().all(|g| g.active_bits == 0) || feed.stopped() {
+            return Some(Ok(()));
         }
         widest(Samples {
             groups: &mut groups,
@@ -336,8 +348,6 @@ pub(crate) fn run(
     }
 }
 
-/// Samples of the groups in turn, until a lane's cell finishes (its lane is then refilled) or
-/// [`Samples::MAX`] samples have run (the cancel flag is then read): [`widest`]'s work.
 struct Samples<'a> {
     groups: &'a mut [Group; GROUPS],
     hand: &'a Hand,

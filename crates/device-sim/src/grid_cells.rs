@@ -1,11 +1,10 @@
 //! The cells of a [`Grid`] for the sweep engine ([`crate::sweep`]): one cell is one `wall1d`
 //! stability run judged by simulation ([`growth_stats`], [`judge`]) and by the spectral radius
-//! ([`closed_loop_radius`]); a batch of cells runs as SIMD lanes ([`crate::batch`]) where the
+//! ([`closed_loop_radius`]); cells run as SIMD lanes ([`crate::batch`]) where the
 //! batched engine applies, each cell bit for bit its scalar run.
 
 use crate::stability::{closed_loop_radius, growth_stats, judge, Cell, Grid};
-use crate::sweep::Cells;
-use std::sync::atomic::AtomicBool;
+use crate::sweep::{Cells, Feed};
 use wtdr_core::Error;
 
 impl Cells for Grid {
@@ -32,10 +31,9 @@ impl Cells for Grid {
 
     fn run_batch(
         &self,
-        range: std::ops::Range<usize>,
-        cancel: &AtomicBool,
+        feed: &Feed<'_>,
         done: &mut dyn FnMut(usize, Cell),
-    ) -> Option<Result<bool, Error>> {
-        crate::batch::run(self, range, cancel, done)
+    ) -> Option<Result<(), Error>> {
+        crate::batch::run(self, feed, done)
     }
 }

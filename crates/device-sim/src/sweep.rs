@@ -26,23 +26,84 @@ pub trait Cells: Sync {
     /// Runs cell `index` (`< cell_count()`). Deterministic: the same index gives the same cell.
     fn run_cell(&self, index: usize) -> Result<Self::Cell, Error>;
 
-    /// Runs the cells `range` together (e.g. as SIMD lanes), each giving the cell that
-    /// [`Cells::run_cell`] gives, and calls `done` with each as it finishes; stops early once
-    /// `cancel` is set. Returns whether every cell of `range` ran, or `None` where this sweep has
-    /// no batched engine for these cells (the default), so the caller runs them one by one.
+    /// Runs cells taken from `feed` together (e.g. as SIMD lanes), each giving the cell that
+    /// [`Cells::run_cell`] gives, and calls `done` with each as it finishes, until the feed
+    /// hands out no more (every cell taken, or `cancel` set). Several workers may share one
+    /// feed. Returns `None`, having taken no cell, where this sweep has no batched engine (the
+    /// default), so the caller runs the cells one by one.
     fn run_batch(
         &self,
-        range: Range<usize>,
-        cancel: &AtomicBool,
+        feed: &Feed<'_>,
         done: &mut dyn FnMut(usize, Self::Cell),
-    ) -> Option<Result<bool, Error>> {
-        let _ = (range, cancel, done);
+    ) -> Option<Result<(), Error>> {
+        let _ = (feed, done);
         None
     }
 }
 
-/// Cells per batch handed to [`Cells::run_batch`]: enough to keep the lanes full while cells
-/// finish at different times, few enough that the cores share the tail of a sweep.
+/// The cell indices of a sweep, handed out once each to the workers that share it, in index
+/// order, until all are taken or the sweep's cancel flag is set. A batched engine takes a cell
+/// whenever one of its lanes comes free, so the lanes stay full until the whole sweep runs
+/// out, not each worker's share of it.
+#[derive(Debug)]
+pub struct Feed<'a> {
+    next: AtomicUsize,
+    end: usize,
+    cancel: &'a AtomicBool,
+    halted: AtomicBool,
+}
+
+impl<'a> Feed<'a> {
+    /// The cells `range`, until `cancel` is set.
+    pub fn new(range: Range<usize>, cancel: &'a AtomicBool) -> Self {
+        Self {
+            next: AtomicUsize::new(range.start),
+            end: range.end,
+            cancel,
+            halted: AtomicBool::new(false),
+        }
+    }
+
+    /// The next cell, or `None` once every cell is taken, the sweep is cancelled or
+    /// [`Feed::halt`] was called.
+    pub fn next(&self) -> Option<usize> {
+        self.take(1).map(|r| r.start)
+    }
+
+    /// Up to `n` (at least 1) consecutive cells, or `None` as for [`Feed::next`].
+    pub fn take(&self, n: usize) -> Option<Range<usize>> {
+        if self.stopped() {
+            return None;
+        }
+        let end = self.end;
+        let n = n.max(1);
+        self.next
+            .fetch_update(Ordering::Relaxed, Ordering::Relaxed, |s| {
+                (s < end).then(|| s.saturating_add(n).min(end))
+            })
+            .ok()
+            .map(|s| s..s.saturating_add(n).min(end))
+    }
+
+    /// The sweep's cancel flag.
+    pub fn cancel(&self) -> &'a AtomicBool {
+        self.cancel
+    }
+
+    /// The sweep is cancelled, or a worker halted it.
+    pub fn stopped(&self) -> bool {
+        self.cancel.load(Ordering::Relaxed) || self.halted.load(Ordering::Relaxed)
+    }
+
+    /// Hands out no more cells (a worker failed: the sweep ends with its error).
+    pub fn halt(&self) {
+        self.halted.store(true, Ordering::Relaxed);
+    }
+}
+
+/// The most cells an engine takes from a [`Feed`] at once where it runs them as one fixed set
+/// (the Z-width chart's row segments): enough to keep the lanes full while cells finish at
+/// different times, few enough that the workers share the tail of a sweep.
 pub const BATCH_CELLS: usize = 64;
 
 /// How far a sweep has got.
@@ -94,9 +155,10 @@ impl<C> Swept<C> {
 /// finished cell (from the worker that ran it), and stops starting new cells once `cancel` is
 /// set: the cells already finished are kept and the result says `complete: false`.
 ///
-/// Cells go in batches of [`BATCH_CELLS`] to [`Cells::run_batch`], and one by one
-/// ([`Cells::run_cell`]) where the sweep has no batched engine for them; [`run_scalar`] runs
-/// every cell one by one, the reference of the batched engines.
+/// One worker per rayon thread takes cells from a shared [`Feed`]: through
+/// [`Cells::run_batch`], and one by one ([`Cells::run_cell`]) where the sweep has no batched
+/// engine for them; [`run_scalar`] runs every cell one by one, the reference of the batched
+/// engines.
 ///
 /// The first cell that fails ends the sweep with its error.
 pub fn run<S: Cells>(
@@ -106,51 +168,49 @@ pub fn run<S: Cells>(
 ) -> Result<Swept<S::Cell>, Error> {
     let total = sweep.cell_count();
     let done = AtomicUsize::new(0);
-    let report = |index: usize, cell: &S::Cell| {
-        let done = done.fetch_add(1, Ordering::Relaxed) + 1;
-        on_cell(CellUpdate {
-            index,
-            cell,
-            progress: Progress { done, total },
-        });
-    };
-    let batch = |b: usize| -> Result<Vec<Option<S::Cell>>, Error> {
-        let range = b * BATCH_CELLS..((b + 1) * BATCH_CELLS).min(total);
-        let start = range.start;
-        let mut cells: Vec<Option<S::Cell>> = Vec::with_capacity(range.len());
-        cells.resize_with(range.len(), || None);
-        let batched = sweep.run_batch(range.clone(), cancel, &mut |index, cell| {
-            report(index, &cell);
-            if let Some(slot) = cells.get_mut(index - start) {
-                *slot = Some(cell);
-            }
-        });
-        match batched {
-            Some(r) => {
-                r?;
-            }
-            None => {
-                for (slot, index) in cells.iter_mut().zip(range) {
-                    if cancel.load(Ordering::Relaxed) {
-                        break;
-                    }
-                    let cell = sweep.run_cell(index)?;
-                    report(index, &cell);
-                    *slot = Some(cell);
+    let feed = Feed::new(0..total, cancel);
+    let worker = |_: usize| -> Result<Vec<(usize, S::Cell)>, Error> {
+        let mut cells = Vec::new();
+        let mut finished = |index: usize, cell: S::Cell| {
+            let done = done.fetch_add(1, Ordering::Relaxed) + 1;
+            on_cell(CellUpdate {
+                index,
+                cell: &cell,
+                progress: Progress { done, total },
+            });
+            cells.push((index, cell));
+        };
+        let ran = match sweep.run_batch(&feed, &mut finished) {
+            Some(r) => r,
+            None => (|| {
+                while let Some(index) = feed.next() {
+                    finished(index, sweep.run_cell(index)?);
                 }
-            }
+                Ok(())
+            })(),
+        };
+        if ran.is_err() {
+            feed.halt();
         }
-        Ok(cells)
+        ran.map(|()| cells)
     };
-    let batches = total.div_ceil(BATCH_CELLS);
     #[cfg(feature = "parallel")]
-    let cells: Result<Vec<_>, Error> = {
+    let parts: Result<Vec<_>, Error> = {
         use rayon::prelude::*;
-        (0..batches).into_par_iter().map(batch).collect()
+        (0..rayon::current_num_threads().max(1))
+            .into_par_iter()
+            .map(worker)
+            .collect()
     };
     #[cfg(not(feature = "parallel"))]
-    let cells: Result<Vec<_>, Error> = (0..batches).map(batch).collect();
-    let cells: Vec<Option<S::Cell>> = cells?.into_iter().flatten().collect();
+    let parts: Result<Vec<_>, Error> = (0..1).map(worker).collect();
+    let mut cells: Vec<Option<S::Cell>> = Vec::with_capacity(total);
+    cells.resize_with(total, || None);
+    for (index, cell) in parts?.into_iter().flatten() {
+        if let Some(slot) = cells.get_mut(index) {
+            *slot = Some(cell);
+        }
+    }
     let complete = cells.iter().all(Option::is_some);
     Ok(Swept { cells, complete })
 }
@@ -260,5 +320,53 @@ impl<S: Cells> SweepJob<S> {
             cells: self.cells,
             complete,
         }
+    }
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+
+    #[test]
+    fn a_shared_feed_hands_out_every_index_once() {
+        // Four threads take chunks of 1 to 4 cells at once until the feed runs dry: together
+        // they hold each of 10..1000 exactly once.
+        let cancel = AtomicBool::new(false);
+        let feed = Feed::new(10..1000, &cancel);
+        let taken: Vec<Vec<usize>> = std::thread::scope(|s| {
+            let workers: Vec<_> = (1..=4)
+                .map(|n| {
+                    let feed = &feed;
+                    s.spawn(move || {
+                        let mut mine = Vec::new();
+                        while let Some(r) = feed.take(n) {
+                            assert!(!r.is_empty() && r.len() <= n, "{r:?}");
+                            mine.extend(r);
+                        }
+                        mine
+                    })
+                })
+                .collect();
+            workers.into_iter().map(|w| w.join().unwrap()).collect()
+        });
+        let mut all: Vec<usize> = taken.concat();
+        all.sort_unstable();
+        assert_eq!(all, (10..1000).collect::<Vec<_>>());
+        assert_eq!(feed.next(), None);
+    }
+
+    #[test]
+    fn a_feed_stops_at_cancel_and_at_halt() {
+        let cancel = AtomicBool::new(false);
+        let feed = Feed::new(0..5, &cancel);
+        assert_eq!(feed.take(2), Some(0..2));
+        assert_eq!(feed.take(0), Some(2..3), "a chunk is at least one cell");
+        cancel.store(true, Ordering::Relaxed);
+        assert_eq!(feed.next(), None);
+        cancel.store(false, Ordering::Relaxed);
+        assert_eq!(feed.next(), Some(3));
+        feed.halt();
+        assert_eq!(feed.next(), None);
+        assert!(feed.stopped());
     }
 }

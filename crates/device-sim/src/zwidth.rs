@@ -18,9 +18,8 @@
 //! passive envelope of Weir, Colgate and Peshkin ([`impedance_magnitudes`]).
 
 use crate::stability::{Cell, Grid, GridAxis, SweepParam};
-use crate::sweep::{self, CellUpdate, Cells};
+use crate::sweep::{self, CellUpdate, Cells, Feed, BATCH_CELLS};
 use crate::wall1d::{Wall1dMethod, Wall1dParams};
-use std::ops::Range;
 use std::sync::atomic::AtomicBool;
 use wtdr_core::analysis::{impedance_magnitudes, required_damping};
 use wtdr_core::passivity::band_closed_form;
@@ -326,37 +325,39 @@ impl Cells for StableCells {
 
     fn run_batch(
         &self,
-        range: Range<usize>,
-        cancel: &AtomicBool,
+        feed: &Feed<'_>,
         done: &mut dyn FnMut(usize, Cell),
-    ) -> Option<Result<bool, Error>> {
-        // One batch per row segment; a segment the row's engine does not take runs cell by cell.
-        let mut start = range.start;
-        let mut all = true;
-        while start < range.end {
-            let j = start / self.nk;
-            let end = range.end.min((j + 1) * self.nk);
-            let offset = j * self.nk;
-            let local = start - offset..end - offset;
-            let row = &self.rows[j];
-            match row.run_batch(local.clone(), cancel, &mut |i, c| done(offset + i, c)) {
-                Some(Ok(complete)) => all &= complete,
-                Some(Err(e)) => return Some(Err(e)),
-                None => {
-                    for i in local {
-                        if cancel.load(std::sync::atomic::Ordering::Relaxed) {
-                            return Some(Ok(false));
-                        }
-                        match row.run_cell(i) {
-                            Ok(c) => done(offset + i, c),
-                            Err(e) => return Some(Err(e)),
+    ) -> Option<Result<(), Error>> {
+        // A row's engine runs a fixed set of its cells: each chunk taken from the feed runs as
+        // its row segments, a segment the row's engine does not take cell by cell.
+        while let Some(range) = feed.take(BATCH_CELLS) {
+            let mut start = range.start;
+            while start < range.end {
+                let j = start / self.nk;
+                let end = range.end.min((j + 1) * self.nk);
+                let offset = j * self.nk;
+                let local = start - offset..end - offset;
+                let row = &self.rows[j];
+                let segment = Feed::new(local.clone(), feed.cancel());
+                match row.run_batch(&segment, &mut |i, c| done(offset + i, c)) {
+                    Some(Ok(())) => {}
+                    Some(Err(e)) => return Some(Err(e)),
+                    None => {
+                        for i in local {
+                            if feed.stopped() {
+                                return Some(Ok(()));
+                            }
+                            match row.run_cell(i) {
+                                Ok(c) => done(offset + i, c),
+                                Err(e) => return Some(Err(e)),
+                            }
                         }
                     }
                 }
+                start = end;
             }
-            start = end;
         }
-        Some(Ok(all))
+        Some(Ok(()))
     }
 }
 

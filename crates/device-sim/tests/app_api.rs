@@ -382,10 +382,13 @@ fn serial_and_parallel_sweeps_give_identical_cells() {
 }
 
 /// Setting the cancel flag from the first finished cell stops the sweep: it returns the cells
-/// that finished, each equal to the same cell of a full run, and says it is incomplete.
+/// that finished, each equal to the same cell of a full run, and says it is incomplete. The grid
+/// has far more cells than the lanes of every worker hold at once, so most have not started
+/// when the flag is set.
 #[test]
 fn cancel_stops_a_sweep_and_keeps_the_cells_done() {
-    let grid = small_grid();
+    let mut grid = small_grid();
+    (grid.x.n, grid.y.n) = (20, 20);
     let cancel = AtomicBool::new(false);
     let r = grid
         .run_with(&|_| cancel.store(true, Ordering::Relaxed), &cancel)

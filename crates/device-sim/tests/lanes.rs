@@ -117,6 +117,31 @@ fn batched_cells_are_their_scalar_runs_bit_for_bit() {
     }
 }
 
+/// The workers of a batched sweep share one feed of cells: each cell is reported exactly once,
+/// and the progress it carries counts every report, 1 to the number of cells.
+#[test]
+fn a_batched_sweep_reports_each_cell_once() {
+    let mut rng = Rng(0x00fe_ed0c_e115_u64);
+    let grid = random_grid(&mut rng, Wall1dMethod::Wtdr);
+    let seen = Mutex::new(Vec::new());
+    let swept = sweep::run(
+        &grid,
+        &|u| seen.lock().unwrap().push((u.index, u.progress)),
+        &AtomicBool::new(false),
+    )
+    .unwrap();
+    assert!(swept.complete);
+    let mut seen = seen.into_inner().unwrap();
+    let total = grid.cell_count();
+    assert!(seen.iter().all(|(_, p)| p.total == total));
+    let mut counts: Vec<usize> = seen.iter().map(|(_, p)| p.done).collect();
+    counts.sort_unstable();
+    assert_eq!(counts, (1..=total).collect::<Vec<_>>());
+    seen.sort_unstable_by_key(|(i, _)| *i);
+    let indices: Vec<usize> = seen.iter().map(|(i, _)| *i).collect();
+    assert_eq!(indices, (0..total).collect::<Vec<_>>());
+}
+
 #[test]
 fn a_period_axis_with_a_delay_runs_cell_by_cell_and_gives_the_same_cells() {
     // The delay in samples differs from cell to cell, so the cells cannot share lanes.
