@@ -1,13 +1,13 @@
 //! The batched engine of the `wall1d` stability maps: [`LANES`] cells of a [`Grid`] stepped
-//! together as the lanes of one SIMD vector ([`crate::lanes`]), through the very renderer,
+//! together as the lanes of SIMD vectors ([`crate::lanes`]), through the very renderer,
 //! output stage, plant map and growth bookkeeping that a scalar run calls, instantiated for
 //! lanes instead of `f32`/`f64`.
 //!
 //! A cell that faults, goes non-finite or reaches its last sample finishes, and its lane is
 //! refilled with the next cell of the sweep's [`Feed`], which the workers share: the lanes stay
-//! full until the whole sweep runs out. Two lane groups are stepped in turn, so that the
-//! core overlaps their independent chains of dependent operations. Every constant of a cell is computed once, by the
-//! scalar constructors that validate it ([`Wall1d::new`], [`Config::new`], [`Zoh::new`]), and
+//! full until the whole sweep runs out. Two lane groups are stepped in turn, so that the core
+//! overlaps their independent chains of dependent operations. Every constant of a cell is
+//! computed once, by the scalar constructors that validate it ([`Wall1d::new`], [`Config::new`], [`Zoh::new`]), and
 //! put in its lane; a lane then does the scalar run's arithmetic in the same order with IEEE
 //! operations, so each cell is bit for bit its scalar run ([`Grid::run_cell`]). Memory is that
 //! of one scalar run per lane: no traces.
@@ -16,7 +16,7 @@
 //! method, estimator, integrator and delay in samples (any grid without a delay, or without a
 //! period axis); [`applies`] says so, and the sweep runs other grids cell by cell.
 
-use crate::lanes::{counts, widen, widest, F32x4, F64x4, M32x4, M64x4, Widest, LANES};
+use crate::lanes::{counts, widen, widest, F32x8, F64x8, M32x8, M64x8, Widest, LANES};
 use crate::plant::{PlantEnergy, Zoh};
 use crate::stability::{
     closed_loop_radius, judge, Cell, Grid, Growth, GrowthRun, Observed, RunAt, SweepParam, Windows,
@@ -72,29 +72,29 @@ impl Setup {
 
 /// The constants of the lanes, gathered from their cells' [`Setup`]s.
 struct Constants {
-    renderer: Renderer<F32x4>,
-    metres_per_count: F32x4,
-    position_limit: F32x4,
-    force_limit: F32x4,
-    counts_per_metre: F64x4,
-    zoh: Zoh<F64x4>,
-    held: F64x4,
-    steps: F64x4,
-    run: RunAt<F64x4>,
+    renderer: Renderer<F32x8>,
+    metres_per_count: F32x8,
+    position_limit: F32x8,
+    force_limit: F32x8,
+    counts_per_metre: F64x8,
+    zoh: Zoh<F64x8>,
+    held: F64x8,
+    steps: F64x8,
+    run: RunAt<F64x8>,
 }
 
 impl Constants {
     fn of(lanes: &[Setup; LANES]) -> Option<Self> {
         Some(Self {
             renderer: Renderer::from_lanes(|l| *lanes[l].config.renderer())?,
-            metres_per_count: F32x4::from_fn(|l| lanes[l].axis().0),
-            position_limit: F32x4::from_fn(|l| lanes[l].axis().1),
-            force_limit: F32x4::from_fn(|l| lanes[l].params.controller.force_limit),
-            counts_per_metre: F64x4::from_fn(|l| lanes[l].params.counts_per_metre() as f64),
+            metres_per_count: F32x8::from_fn(|l| lanes[l].axis().0),
+            position_limit: F32x8::from_fn(|l| lanes[l].axis().1),
+            force_limit: F32x8::from_fn(|l| lanes[l].params.controller.force_limit),
+            counts_per_metre: F64x8::from_fn(|l| lanes[l].params.counts_per_metre() as f64),
             zoh: Zoh::from_lanes(|l| lanes[l].zoh),
-            held: F64x4::from_fn(|l| lanes[l].params.hand.held_force()),
-            steps: F64x4::from_fn(|l| lanes[l].run.steps as f64),
-            run: RunAt::from_lanes(F64x4::ZERO, |l| lanes[l].run),
+            held: F64x8::from_fn(|l| lanes[l].params.hand.held_force()),
+            steps: F64x8::from_fn(|l| lanes[l].run.steps as f64),
+            run: RunAt::from_lanes(F64x8::ZERO, |l| lanes[l].run),
         })
     }
 }
@@ -110,16 +110,16 @@ struct Group {
     /// Lanes whose cell ended in the last sample (all at the start: every lane is empty).
     finished: u32,
     k: Constants,
-    render: RendererState<F32x4>,
-    x: F64x4,
-    v: F64x4,
-    energy: PlantEnergy<F64x4>,
-    growth: Growth<F64x4>,
+    render: RendererState<F32x8>,
+    x: F64x8,
+    v: F64x8,
+    energy: PlantEnergy<F64x8>,
+    growth: Growth<F64x8>,
     /// Where the lanes' runs stood at the last [`Group::retime`] (`at.i` is brought up to
     /// date there and at a refill, not each sample: [`Growth::add`] does not read it).
-    at: RunAt<F64x4>,
+    at: RunAt<F64x8>,
     /// The windows of the samples from `at`, until the next quarter starts in some lane.
-    windows: Windows<M64x4>,
+    windows: Windows<M64x8>,
     /// Samples until then.
     until: u32,
     /// `until` when `at` was last brought up to date.
@@ -154,8 +154,8 @@ impl Group {
             active_bits: 0,
             finished: u32::MAX,
             render: k.renderer.new_state(),
-            x: F64x4::ZERO,
-            v: F64x4::ZERO,
+            x: F64x8::ZERO,
+            v: F64x8::ZERO,
             energy: PlantEnergy::default(),
             growth: Growth::new(),
             at: k.run,
@@ -218,15 +218,15 @@ impl Group {
                 }
             }
             self.k = Constants::of(&self.lanes)?;
-            let m = M64x4::from_bits(refill);
-            self.render.reset_where(M32x4::from_bits(refill));
+            let m = M64x8::from_bits(refill);
+            self.render.reset_where(M32x8::from_bits(refill));
             let lanes = &self.lanes;
-            self.x = F64x4::select(m, F64x4::from_fn(|l| lanes[l].params.x0), self.x);
-            self.v = F64x4::select(m, F64x4::from_fn(|l| lanes[l].params.xdot0), self.v);
+            self.x = F64x8::select(m, F64x8::from_fn(|l| lanes[l].params.x0), self.x);
+            self.v = F64x8::select(m, F64x8::from_fn(|l| lanes[l].params.xdot0), self.v);
             self.energy.reset_where(m);
             self.growth.restart_where(m);
             self.at = RunAt {
-                i: F64x4::select(m, F64x4::ZERO, self.at.i),
+                i: F64x8::select(m, F64x8::ZERO, self.at.i),
                 ..self.k.run
             };
             self.retime();
@@ -264,7 +264,7 @@ impl Group {
     /// whole numbers below 2^53, so one addition gives the bits of as many additions of one.
     fn catch_up(&mut self) {
         let ran = self.until_at - self.until;
-        self.at.i = self.at.i + F64x4::splat(f64::from(ran));
+        self.at.i = self.at.i + F64x8::splat(f64::from(ran));
         self.until_at = self.until;
     }
 
@@ -278,7 +278,7 @@ impl Group {
         let r = k.renderer.render(&mut self.render, position);
         let out = output_stage(r.force, k.force_limit);
         let fault = !in_range | out.fault;
-        let f = widen(F32x4::select(fault, F32x4::ZERO, out.force));
+        let f = widen(F32x8::select(fault, F32x8::ZERO, out.force));
         let observed = Observed {
             x,
             xdot: self.v,

@@ -67,7 +67,7 @@ impl Zoh {
 
 impl<R: Lane<Scalar = f64>> Zoh<R> {
     /// Advances `[x, v]` by one period under the held force `force` (N).
-    #[inline]
+    #[inline(always)]
     pub fn advance(&self, x: R, v: R, force: R) -> (R, R) {
         (
             self.phi[0][0] * x + self.phi[0][1] * v + self.gamma[0] * force,
@@ -151,7 +151,7 @@ pub struct PlantEnergy<R = f64> {
 
 impl<R: Lane> PlantEnergy<R> {
     /// Adds the work of force `f_d` (N) held while the exact position moved by `dx` (m).
-    #[inline]
+    #[inline(always)]
     pub fn add(&mut self, f_d: R, dx: R) {
         let y = f_d * dx - self.compensation;
         let t = self.sum + y;
@@ -160,14 +160,14 @@ impl<R: Lane> PlantEnergy<R> {
     }
 
     /// Back to zero in the lanes where `mask` holds.
-    #[inline]
+    #[inline(always)]
     pub fn reset_where(&mut self, mask: R::Mask) {
         self.sum = R::select(mask, R::ZERO, self.sum);
         self.compensation = R::select(mask, R::ZERO, self.compensation);
     }
 
     /// The accumulated energy in joules.
-    #[inline]
+    #[inline(always)]
     pub fn value(&self) -> R {
         self.sum
     }

@@ -399,9 +399,9 @@ impl LaneBits for bool {
     }
 }
 
-impl LaneBits for crate::lanes::M64x4 {
+impl LaneBits for crate::lanes::M64x8 {
     fn test(self, l: usize) -> bool {
-        crate::lanes::M64x4::test(self, l)
+        crate::lanes::M64x8::test(self, l)
     }
 }
 /// The simulation rule of this module: `true` when stable.

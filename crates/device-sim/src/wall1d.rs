@@ -147,7 +147,7 @@ impl Hand {
     }
 
     /// [`Hand::work`] in lanes.
-    #[inline]
+    #[inline(always)]
     pub fn work_lanes<R: Lane<Scalar = f64>>(&self, x0: R, x: R) -> R {
         match *self {
             Hand::Force(f) => R::splat(f) * (x - x0),
@@ -421,7 +421,7 @@ pub fn encoder_counts(x: f64, counts_per_unit: f64) -> i32 {
 /// lies halfway between two `f64`s and rounds to even, 1, where the nearest count is 0. With
 /// the offset below ½ that sum rounds below 1, and an exact tie `k + ½` still reaches `k + 1`
 /// (`k + 1 − 2⁻⁵⁴` rounds to `k + 1` for every whole `k ≥ 0`).
-#[inline]
+#[inline(always)]
 pub fn encoder_scaled<R: Lane<Scalar = f64>>(x: R, counts_per_unit: R) -> R {
     const JUST_UNDER_HALF: f64 = 0.499_999_999_999_999_94;
     let c = x * counts_per_unit;

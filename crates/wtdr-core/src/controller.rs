@@ -211,7 +211,8 @@ impl Config {
 /// beyond it is a fault). [`Config::step`] writes the scalar's branches out (the MCU's code,
 /// as it was before the lanes); a batched run's lanes step through this form, and
 /// device-sim's `tests/lanes.rs` holds the two bit for bit.
-#[inline]
+#[cfg_attr(not(target_os = "none"), inline(always))]
+#[cfg_attr(target_os = "none", inline)]
 pub fn axis_position<R: Lane>(counts: R, metres_per_count: R, position_limit: R) -> (R, R::Mask) {
     let x = counts * metres_per_count;
     (x, x.abs().less_eq(position_limit))
@@ -220,7 +221,8 @@ pub fn axis_position<R: Lane>(counts: R, metres_per_count: R, position_limit: R)
 /// The output stage of a rendered force `force` (N): a non-finite force is refused (0 N out and
 /// `fault`), a force beyond `±limit` is clipped to the limit (`saturated`). The lanes' form of
 /// [`Config::step`]'s output stage (see [`axis_position`]).
-#[inline]
+#[cfg_attr(not(target_os = "none"), inline(always))]
+#[cfg_attr(target_os = "none", inline)]
 pub fn output_stage<R: Lane>(force: R, limit: R) -> Output<R> {
     let fault = !force.finite();
     let saturated = (!fault).and_also(|| force.abs().greater(limit));

@@ -33,18 +33,21 @@ pub trait Mask:
     /// True in every lane.
     fn all(self) -> bool;
     /// `self | f()`; a scalar evaluates `f` only when `self` is false (`||`).
-    #[inline]
+    #[cfg_attr(not(target_os = "none"), inline(always))]
+    #[cfg_attr(target_os = "none", inline)]
     fn or_else(self, f: impl FnOnce() -> Self) -> Self {
         self | f()
     }
     /// `self & f()`; a scalar evaluates `f` only when `self` is true (`&&`).
-    #[inline]
+    #[cfg_attr(not(target_os = "none"), inline(always))]
+    #[cfg_attr(target_os = "none", inline)]
     fn and_also(self, f: impl FnOnce() -> Self) -> Self {
         self & f()
     }
     /// Runs `f(self)` if any lane holds: a scalar's `if`, for lanes an update that `f` limits to
     /// the lanes of the mask it is given (with [`Lane::select`]).
-    #[inline]
+    #[cfg_attr(not(target_os = "none"), inline(always))]
+    #[cfg_attr(target_os = "none", inline)]
     fn any_then(self, f: impl FnOnce(Self)) {
         if self.any() {
             f(self)
@@ -131,17 +134,20 @@ pub trait Lane:
     }
     /// `t()` where `mask` holds, else `f()`: a scalar computes only the side it takes (the
     /// branch written out), lanes compute both and [`Lane::select`].
-    #[inline]
+    #[cfg_attr(not(target_os = "none"), inline(always))]
+    #[cfg_attr(target_os = "none", inline)]
     fn choose(mask: Self::Mask, t: impl FnOnce() -> Self, f: impl FnOnce() -> Self) -> Self {
         Self::select(mask, t(), f())
     }
     /// `rhs` where `rhs < self`, else `self` (so `self` where either is NaN).
-    #[inline]
+    #[cfg_attr(not(target_os = "none"), inline(always))]
+    #[cfg_attr(target_os = "none", inline)]
     fn min(self, rhs: Self) -> Self {
         Self::select(rhs.less(self), rhs, self)
     }
     /// `rhs` where `rhs > self`, else `self` (so `self` where either is NaN).
-    #[inline]
+    #[cfg_attr(not(target_os = "none"), inline(always))]
+    #[cfg_attr(target_os = "none", inline)]
     fn max(self, rhs: Self) -> Self {
         Self::select(rhs.greater(self), rhs, self)
     }

@@ -113,7 +113,8 @@ impl<R: Lane> PassivityController<R> {
     /// One sample: environment force `f_e` (N), estimated velocity `ẋ` (m/s) and measured
     /// position `x` (m) in; the force to command (N) out. Never fails; a non-finite input yields
     /// a non-finite force, which the controller's output stage turns into a fault.
-    #[inline]
+    #[cfg_attr(not(target_os = "none"), inline(always))]
+    #[cfg_attr(target_os = "none", inline)]
     pub fn step(&self, state: &mut TdpaState<R>, env_force: R, velocity: R, position: R) -> R {
         if R::LANES > 1 {
             return self.step_lanes(state, env_force, velocity, position);
@@ -147,7 +148,8 @@ impl<R: Lane> PassivityController<R> {
     }
 
     /// [`PassivityController::step`] in lanes: both sides of every branch computed, then selected.
-    #[inline]
+    #[cfg_attr(not(target_os = "none"), inline(always))]
+    #[cfg_attr(target_os = "none", inline)]
     fn step_lanes(&self, state: &mut TdpaState<R>, env_force: R, velocity: R, position: R) -> R {
         if self.observer == Observer::Velocity {
             return self.step_velocity_observer(state, env_force, velocity);
@@ -183,7 +185,8 @@ impl<R: Lane> PassivityController<R> {
     }
 
     /// [`Observer::Velocity`]: observe and dissipate within the same sample.
-    #[inline]
+    #[cfg_attr(not(target_os = "none"), inline(always))]
+    #[cfg_attr(target_os = "none", inline)]
     fn step_velocity_observer(&self, state: &mut TdpaState<R>, env_force: R, velocity: R) -> R {
         let velocity_sq = velocity * velocity;
         let w = state.energy + self.period * env_force * velocity;
@@ -205,7 +208,8 @@ impl<R: Lane> PassivityController<R> {
     }
 
     /// `force` clipped to `±force_limit`.
-    #[inline]
+    #[cfg_attr(not(target_os = "none"), inline(always))]
+    #[cfg_attr(target_os = "none", inline)]
     fn clip(&self, force: R) -> R {
         let mut force = force;
         let over = force.greater(self.force_limit);

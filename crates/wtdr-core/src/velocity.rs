@@ -94,7 +94,8 @@ impl<R: Real> VelocityFilter<R> {
 impl<R: Lane> VelocityFilter<R> {
     /// One sample: position `x(n)` in, velocity estimate out. The first sample after a reset
     /// only records the position and returns 0.
-    #[inline]
+    #[cfg_attr(not(target_os = "none"), inline(always))]
+    #[cfg_attr(target_os = "none", inline)]
     pub fn step(&self, state: &mut EstimatorState<R>, x: R) -> R {
         // Every lane fresh (a scalar: `!primed`, the very branch of the MCU's code).
         if !state.primed.any() {

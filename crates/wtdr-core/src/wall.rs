@@ -92,7 +92,8 @@ impl<R: Real> Wall<R> {
 impl<R: Lane> Wall<R> {
     /// Impedance-side wall (the conventional interface of fig. 4): force from the sampled
     /// position and velocity, `f = k·p + B·ẋ` in contact, never pulling (`f ≥ 0`).
-    #[inline]
+    #[cfg_attr(not(target_os = "none"), inline(always))]
+    #[cfg_attr(target_os = "none", inline)]
     pub fn force(&self, position: R, velocity: R) -> R {
         let p = position - self.position;
         let f = self.stiffness * p + self.damping * velocity;
@@ -142,7 +143,8 @@ impl<R: Real> AdmittanceWall<R> {
 impl<R: Lane> AdmittanceWall<R> {
     /// One sample: `a` of the commanded velocity `ẋ = a − c·f` in; `state` advances.
     /// Returns `(ẋ_e, f_e)`.
-    #[inline]
+    #[cfg_attr(not(target_os = "none"), inline(always))]
+    #[cfg_attr(target_os = "none", inline)]
     pub fn solve(&self, state: &mut WallState<R>, a: R) -> (R, R) {
         // x(n) = base + h·ẋ(n)
         let base = if self.trapezoidal {

@@ -93,13 +93,15 @@ pub struct ImpedancePort<R> {
 
 impl<R: Lane> ImpedancePort<R> {
     /// First half of a sample: the outgoing wave `u_l(n)` from the velocity and `v_l(n−1)`.
-    #[inline]
+    #[cfg_attr(not(target_os = "none"), inline(always))]
+    #[cfg_attr(target_os = "none", inline)]
     pub fn wave_out(&self, z: &WaveImpedance<R>, velocity: R) -> R {
         z.s2b * velocity - self.v_prev
     }
 
     /// Second half of a sample: the force `f_d(n)` from the velocity and `v_l(n)`; stores `v_l(n)`.
-    #[inline]
+    #[cfg_attr(not(target_os = "none"), inline(always))]
+    #[cfg_attr(target_os = "none", inline)]
     pub fn force(&mut self, z: &WaveImpedance<R>, velocity: R, v_in: R) -> R {
         self.v_prev = v_in;
         z.b * velocity - z.s2b * v_in
@@ -119,7 +121,8 @@ pub struct AdmittancePort<R> {
 impl<R: Lane> AdmittancePort<R> {
     /// The velocity commanded to the environment is `a − f_e / b` with `a` returned here:
     /// `a = √(2b)·u_r / b`. The environment solves `f_e` and `ẋ_e` together from it.
-    #[inline]
+    #[cfg_attr(not(target_os = "none"), inline(always))]
+    #[cfg_attr(target_os = "none", inline)]
     pub fn free_velocity(&self, z: &WaveImpedance<R>, u_in: R) -> R {
         z.s2b * u_in * z.inv_b
     }
@@ -131,7 +134,8 @@ impl<R: Lane> AdmittancePort<R> {
     }
 
     /// The outgoing wave `v_r(n)` once `f_e(n)` is known; stores `u_r(n)`.
-    #[inline]
+    #[cfg_attr(not(target_os = "none"), inline(always))]
+    #[cfg_attr(target_os = "none", inline)]
     pub fn wave_out(&mut self, z: &WaveImpedance<R>, u_in: R, env_force: R) -> R {
         let v_r = self.u_prev - z.sqrt_2_over_b * env_force;
         self.u_prev = u_in;
@@ -185,7 +189,8 @@ impl<R: Lane, const CAP: usize> DelayLine<R, CAP> {
     }
 
     /// Push `x(n)`, return `x(n − N)`.
-    #[inline]
+    #[cfg_attr(not(target_os = "none"), inline(always))]
+    #[cfg_attr(target_os = "none", inline)]
     pub fn push(&mut self, x: R) -> R {
         if self.len == 0 {
             return x;
@@ -304,13 +309,15 @@ impl<R: Lane, const CAP: usize> TransmissionLine<R, CAP> {
     }
 
     /// `u_r(n) = u_l(n − N)`.
-    #[inline]
+    #[cfg_attr(not(target_os = "none"), inline(always))]
+    #[cfg_attr(target_os = "none", inline)]
     pub fn forward(&mut self, u_l: R) -> R {
         self.forward.push(u_l)
     }
 
     /// `v_l(n) = v_r(n − N)`.
-    #[inline]
+    #[cfg_attr(not(target_os = "none"), inline(always))]
+    #[cfg_attr(target_os = "none", inline)]
     pub fn backward(&mut self, v_r: R) -> R {
         self.backward.push(v_r)
     }
