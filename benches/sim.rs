@@ -1,4 +1,5 @@
-//! Simulation throughput: one `wall1d` sample per method (encoder, controller, exact plant),
+//! Simulation throughput: one `wall1d` sample per method (encoder, controller, exact plant), and
+//! the same for two runs stepped in turn (`wall1d_step_pair`, time per pair of samples),
 //! and whole stability sweeps (the default `wtdr sweep` grid and a 200 x 200 map of 3 s runs):
 //! `sweep/*` through `sweep::run` (cells as SIMD lanes where the batched engine applies),
 //! `sweep_scalar/*` the same grid cell by cell (`sweep::run_scalar`), and the ratio of the two
@@ -32,6 +33,29 @@ fn bench_steps(c: &mut Criterion) {
                     scene = Wall1d::new(&p).expect("valid bench parameters");
                 }
                 black_box(scene.step_sample())
+            })
+        });
+    }
+    g.finish();
+    // Two runs of the same method stepped in turn, as an A/B comparison steps its scenes: the
+    // time per sample against `wall1d_step`'s shows how much of one run's sample is the wait on
+    // its own chain of dependent operations (encoder, controller, plant, then the next sample),
+    // which a second, independent run fills.
+    let mut g = c.benchmark_group("wall1d_step_pair");
+    g.throughput(Throughput::Elements(2));
+    for m in Wall1dMethod::ALL {
+        let p = Wall1dParams::paper(m);
+        let new = || Wall1d::new(&p).expect("valid bench parameters");
+        let (mut a, mut b) = (new(), new());
+        let mut k = 0u32;
+        g.bench_function(m.name(), |bench| {
+            bench.iter(|| {
+                k += 1;
+                if k == 3000 {
+                    k = 0;
+                    (a, b) = (new(), new());
+                }
+                black_box((a.step_sample(), b.step_sample()))
             })
         });
     }
