@@ -7,10 +7,10 @@
 //! refilled with the next cell of the sweep's [`Feed`], which the workers share: the lanes stay
 //! full until the whole sweep runs out. Two lane groups are stepped in turn, so that the core
 //! overlaps their independent chains of dependent operations. Every constant of a cell is
-//! computed once, by the scalar constructors that validate it ([`Wall1d::new`], [`Config::new`], [`Zoh::new`]), and
-//! put in its lane; a lane then does the scalar run's arithmetic in the same order with IEEE
-//! operations, so each cell is bit for bit its scalar run ([`Grid::run_cell`]). Memory is that
-//! of one scalar run per lane: no traces.
+//! computed once, by the scalar constructors that validate it ([`Wall1d::new`],
+//! [`Config::new`], [`Zoh::new`]), and put in its lane; a lane then does the scalar run's
+//! arithmetic in the same order with IEEE operations, so each cell is bit for bit its scalar
+//! run ([`Grid::run_cell`]). Memory is that of one scalar run per lane: no traces.
 //!
 //! Applies to a grid whose hand is a constant force and whose cells share the controller's
 //! method, estimator, integrator and delay in samples (any grid without a delay, or without a
@@ -126,7 +126,8 @@ struct Group {
     until_at: u32,
 }
 
-/// What the groups of one batch share: the grid, the cells still to start, the cancel flag.
+/// Where the groups of one worker take their cells from: the grid's cells in the sweep's feed,
+/// after the cell that built the groups.
 struct Source<'a> {
     grid: &'a Grid,
     feed: &'a Feed<'a>,
