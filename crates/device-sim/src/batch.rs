@@ -7,7 +7,7 @@
 //! refilled with the next cell of the sweep's [`Feed`], which the workers share: the lanes stay
 //! full until the whole sweep runs out. Two lane groups are stepped in turn, so that the core
 //! overlaps their independent chains of dependent operations. Every constant of a cell is
-//! computed once, by the scalar constructors that validate it ([`Wall1d::new`],
+//! computed once, by the scalar constructors that validate it ([`Wall1d::parts`],
 //! [`Config::new`], [`Zoh::new`]), and put in its lane; a lane then does the scalar run's
 //! arithmetic in the same order with IEEE operations, so each cell is bit for bit its scalar
 //! run ([`Grid::run_cell`]). Memory is that of one scalar run per lane: no traces.
@@ -51,8 +51,8 @@ impl Setup {
         let (x, y) = (grid.x.value(i), grid.y.value(j));
         let params = grid.params_at(x, y);
         // The scene validates the cell and builds its controller and its plant's map.
-        let scene = Wall1d::new(&params)?;
-        let (config, zoh) = (*scene.config(), *scene.plant().zoh());
+        let (config, plant) = Wall1d::parts(&params)?;
+        let zoh = *plant.zoh();
         Ok(Self {
             index,
             x,
@@ -65,7 +65,7 @@ impl Setup {
     }
 
     fn axis(&self) -> (f32, f32) {
-        // `Wall1d::new` refused any device but the 1-DOF axis.
+        // `Wall1d::parts` refused any device but the 1-DOF axis.
         self.config.one_dof_axis().unwrap_or((f32::NAN, f32::NAN))
     }
 }
@@ -242,15 +242,18 @@ impl Group {
         self.windows = self.at.windows();
         let ended = !self.at.i.less(self.k.steps);
         self.finished |= ended.bits() & self.active_bits;
+        // The nearest boundary ahead of any lane (whole numbers, so every difference is exact).
         let at = &self.at;
-        let ahead = (0..LANES)
-            .flat_map(|l| {
-                let i = at.i.lane(l);
-                [at.q, at.q2, at.q4, self.k.steps]
-                    .map(|b| b.lane(l) - i)
-                    .into_iter()
-                    .filter(|&d| d > 0.0)
+        let never = F64x8::splat(f64::INFINITY);
+        let ahead = [at.q, at.q2, at.q4, self.k.steps]
+            .into_iter()
+            .fold(never, |ahead, b| {
+                let d = b - at.i;
+                ahead.min(F64x8::select(d.greater(F64x8::ZERO), d, never))
             })
+            .0
+            .to_array()
+            .into_iter()
             .fold(f64::INFINITY, f64::min);
         // Whole numbers below 2^32 (a run's samples are counted in `usize`, exact in f64).
         self.until = if ahead < u32::MAX as f64 {

@@ -443,7 +443,7 @@ impl ClosedLoop {
             return Ok(None);
         }
         // Validate the scene as a whole first, for the same error messages.
-        Wall1d::new(params)?;
+        Wall1d::parts(params)?;
         let c = params.controller;
         let mut renderer =
             Renderer::<f64>::new(params.method.controller_method(), &c.renderer_params())?;
@@ -834,7 +834,7 @@ impl Grid {
         wtdr_core::positive(self.duration, wtdr_core::Param::Duration)?;
         for xv in [self.x.lo, self.x.hi] {
             for yv in [self.y.lo, self.y.hi] {
-                Wall1d::new(&self.params_at(xv, yv))?;
+                Wall1d::parts(&self.params_at(xv, yv))?;
             }
         }
         Ok(())

@@ -448,6 +448,24 @@ impl Wall1d {
     /// Validates `params` and builds the scene at its initial state.
     pub fn new(params: &Wall1dParams) -> Result<Self, Error> {
         let p = *params;
+        let (config, plant) = Self::parts(&p)?;
+        let state = config.new_state();
+        Ok(Self {
+            params: p,
+            config,
+            state,
+            plant,
+            hand_input: None,
+            sample: 0,
+            time_step: crate::table::f32_decimal(p.controller.period),
+            last: None,
+        })
+    }
+
+    /// Validates `params` as [`Wall1d::new`] does and builds the scene's controller and plant
+    /// only: what a batched sweep puts in a lane, without a run's state and bookkeeping.
+    pub fn parts(params: &Wall1dParams) -> Result<(Config, Wall1dPlant), Error> {
+        let p = *params;
         positive(p.mass, Param::Mass)?;
         non_negative(p.device_damping, Param::Damping)?;
         finite(p.x0, Param::InitialPosition)?;
@@ -473,17 +491,7 @@ impl Wall1d {
                 finite(setpoint, Param::HandSetPoint)?;
             }
         }
-        let state = config.new_state();
-        Ok(Self {
-            params: p,
-            config,
-            state,
-            plant: Wall1dPlant::of(&p),
-            hand_input: None,
-            sample: 0,
-            time_step: crate::table::f32_decimal(p.controller.period),
-            last: None,
-        })
+        Ok((config, Wall1dPlant::of(&p)))
     }
 
     /// Retunes the running scene to `params`. Where the controller's state survives the new
