@@ -167,7 +167,7 @@ impl Group {
         })
     }
 
-    /// Reports the cells that finished and refills their lanes from `feed`. `None` when the
+    /// Reports the cells that finished and refills their lanes from `source`. `None` when the
     /// new cells cannot share the lanes.
     fn refill(
         &mut self,
@@ -352,6 +352,9 @@ pub(crate) fn run(
     }
 }
 
+/// Samples of the groups in turn, until a lane's cell finishes (its lane is then refilled) or
+/// [`Samples::MAX`] samples have run (whether the feed has stopped is then read): [`widest`]'s
+/// work.
 struct Samples<'a> {
     groups: &'a mut [Group; GROUPS],
     hand: &'a Hand,

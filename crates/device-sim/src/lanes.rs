@@ -497,8 +497,8 @@ pub fn count_of(r: f64) -> i32 {
 
 /// [`count_of`] in every lane, then that whole number as `f32` (`as f32`: to nearest, ties to
 /// even), in operations that vectorise (a float-to-integer cast does not, for its saturation):
-/// - the clamp to the `i32` range, by MINPD's and MAXPD's rule (`a < b ? a : b`), which also
-///   takes NaN to `i32::MAX`;
+/// - the clamp to the `i32` range, by MINPD's rule `a < b ? a : b` and MAXPD's `a > b ? a : b`
+///   (the range's end where the value is NaN), which takes NaN to `i32::MAX`;
 /// - the truncation toward zero, exact: for `|c| ≤ 2^31`, `(|c| + 2^52) − 2^52` is `|c|`
 ///   rounded to a whole number (the ulp in `[2^52, 2^53)` is 1), and one less where that
 ///   rounded up; the sign put back, and `+ 0` turns the `−0` of `c` in `(−1, 0]` into the `+0`
@@ -529,8 +529,8 @@ mod tests {
         // IEEE 754 §5.5.1: negate flips the sign bit, so −(+0) = −0, while 0 − (+0) = +0.
         let z = -F32x8::ZERO;
         assert!((0..LANES).all(|i| z.lane(i).to_bits() == (-0.0f32).to_bits()));
-        // And in the f64 lanes (an array of their own): negation and the absolute value are
-        // the scalar's operations on the sign bit, NaNs and zeros included (§5.5.1).
+        // And in the f64 lanes: negation and the absolute value are the scalar's operations on
+        // the sign bit, NaNs and zeros included (§5.5.1).
         let v = [
             0.0,
             -0.0,

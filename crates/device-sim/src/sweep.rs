@@ -27,9 +27,10 @@ pub trait Cells: Sync {
     fn run_cell(&self, index: usize) -> Result<Self::Cell, Error>;
 
     /// Runs cells taken from `feed` together (e.g. as SIMD lanes), each giving the cell that
-    /// [`Cells::run_cell`] gives, and calls `done` with each as it finishes, until the feed
-    /// hands out no more (every cell taken, or `cancel` set). Several workers may share one
-    /// feed. Returns `None`, having taken no cell, where this sweep has no batched engine (the
+    /// [`Cells::run_cell`] gives, and calls `done` with each as it finishes: until every cell
+    /// is taken and the cells taken have run, or the feed stops ([`Feed::stopped`]: cancel, or
+    /// a worker's error), which drops the cells in flight. Several workers may share one feed.
+    /// Returns `None`, having taken no cell, where this sweep has no batched engine (the
     /// default), so the caller runs the cells one by one.
     fn run_batch(
         &self,
@@ -42,7 +43,7 @@ pub trait Cells: Sync {
 }
 
 /// The cell indices of a sweep, handed out once each to the workers that share it, in index
-/// order, until all are taken or the sweep's cancel flag is set. A batched engine takes a cell
+/// order, until all are taken, the sweep's cancel flag is set or a worker halts it. A batched engine takes a cell
 /// whenever one of its lanes comes free, so the lanes stay full until the whole sweep runs
 /// out, not each worker's share of it.
 #[derive(Debug)]

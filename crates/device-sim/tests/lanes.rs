@@ -7,7 +7,7 @@
 use device_sim::batch::applies;
 use device_sim::lanes;
 use device_sim::stability::{Cell, Grid, GridAxis, SweepParam};
-use device_sim::sweep::{self, Cells};
+use device_sim::sweep::{self, Cells, Feed};
 use device_sim::wall1d::{Wall1dMethod, Wall1dParams};
 use std::sync::atomic::AtomicBool;
 use std::sync::Mutex;
@@ -49,7 +49,8 @@ fn bits(c: &Cell) -> Vec<u64> {
 }
 
 /// A random grid of `method`: two random axes over random ranges, random base `b`, `B` and
-/// delay, 6 × 5 cells (more cells than lanes, so lanes are refilled as cells finish).
+/// delay, 6 × 5 cells (more cells than one worker's 16 lanes, so its lanes are refilled as cells
+/// finish).
 fn random_grid(rng: &mut Rng, method: Wall1dMethod) -> Grid {
     let mut base = Wall1dParams::paper(method);
     base.controller.wave_impedance = rng.between(2.0, 200.0) as f32;
@@ -105,11 +106,21 @@ fn batched_cells_are_their_scalar_runs_bit_for_bit() {
                 lanes::set_portable(portable);
                 let batched = sweep::run(&grid, &|_| (), &AtomicBool::new(false)).unwrap();
                 assert!(batched.complete);
-                for (index, cell) in batched.cells.iter().enumerate() {
+                // One worker alone as well: every core's worker of the sweep may hold only a
+                // few of the cells, but this one takes all of them into its lanes in turn,
+                // refilling a lane while the others run.
+                let mut alone: Vec<Option<Cell>> = (0..grid.cell_count()).map(|_| None).collect();
+                let cancel = AtomicBool::new(false);
+                let feed = Feed::new(0..grid.cell_count(), &cancel);
+                let ran = grid.run_batch(&feed, &mut |i, c| alone[i] = Some(c));
+                assert!(matches!(ran, Some(Ok(()))));
+                for (index, (cell, one)) in batched.cells.iter().zip(&alone).enumerate() {
                     let scalar = grid.run_cell(index).unwrap();
-                    let cell = cell.as_ref().unwrap();
                     let name = method.name();
-                    assert_eq!(bits(cell), bits(&scalar), "{name} cell {index} {portable}");
+                    for cell in [cell, one] {
+                        let cell = cell.as_ref().unwrap();
+                        assert_eq!(bits(cell), bits(&scalar), "{name} cell {index} {portable}");
+                    }
                 }
             }
             lanes::set_portable(false);
