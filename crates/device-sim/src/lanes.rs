@@ -432,16 +432,15 @@ macro_rules! lanes {
             fn select(mask: $mask, t: Self, f: Self) -> Self {
                 $name(mask.0.blend(t.0, f.0))
             }
-            /// [`Lane::min`] as one instruction: SSE's `min(a, b)` is `a < b ? a : b` (Intel
-            /// SDM, MINPS/MINPD: the second operand where either is NaN or both are zeros), so
-            /// `min(rhs, self)` is the trait's `select(rhs < self, rhs, self)`, lane by lane.
-            #[cfg(any(target_arch = "x86", target_arch = "x86_64"))]
+            /// [`Lane::min`] as the array's `rhs < self ? rhs : self`, the trait's
+            /// `select(rhs < self, rhs, self)` lane by lane, which x86 compiles to one
+            /// instruction: SSE's `min(a, b)` is `a < b ? a : b` (Intel SDM, MINPS/MINPD: the
+            /// second operand where either is NaN or both are zeros).
             #[inline(always)]
             fn min(self, rhs: Self) -> Self {
                 $name(rhs.0.fast_min(self.0))
             }
-            /// [`Lane::max`] as one instruction, as [`Lane::min`] (MAXPS/MAXPD: `a > b ? a : b`).
-            #[cfg(any(target_arch = "x86", target_arch = "x86_64"))]
+            /// [`Lane::max`] as [`Lane::min`] (MAXPS/MAXPD: `a > b ? a : b`).
             #[inline(always)]
             fn max(self, rhs: Self) -> Self {
                 $name(rhs.0.fast_max(self.0))
