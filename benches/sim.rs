@@ -16,50 +16,42 @@ use std::sync::atomic::AtomicBool;
 use std::time::Duration;
 use std::time::Instant;
 
-fn bench_steps(c: &mut Criterion) {
-    let mut g = c.benchmark_group("wall1d_step");
-    g.throughput(Throughput::Elements(1));
+/// Benches `step` on `runs` fresh scenes of each method, restarted every 3 s of simulated
+/// time, as a stability run does, so a diverging method (the conventional wall) is timed on its
+/// real trajectory, not on saturated faults.
+fn bench_runs<const N: usize>(c: &mut Criterion, group: &str, step: fn(&mut [Wall1d; N])) {
+    let mut g = c.benchmark_group(group);
+    g.throughput(Throughput::Elements(N as u64));
     for m in Wall1dMethod::ALL {
         let p = Wall1dParams::paper(m);
-        let mut scene = Wall1d::new(&p).expect("valid bench parameters");
+        let fresh = || std::array::from_fn(|_| Wall1d::new(&p).expect("valid bench parameters"));
+        let mut scenes: [Wall1d; N] = fresh();
         let mut k = 0u32;
-        // Restart every 3 s of simulated time, as a stability run does, so a diverging method
-        // (the conventional wall) is timed on its real trajectory, not on saturated faults.
         g.bench_function(m.name(), |b| {
             b.iter(|| {
                 k += 1;
                 if k == 3000 {
                     k = 0;
-                    scene = Wall1d::new(&p).expect("valid bench parameters");
+                    scenes = fresh();
                 }
-                black_box(scene.step_sample())
+                step(&mut scenes)
             })
         });
     }
     g.finish();
+}
+
+fn bench_steps(c: &mut Criterion) {
+    bench_runs::<1>(c, "wall1d_step", |[a]| {
+        black_box(a.step_sample());
+    });
     // Two runs of the same method stepped in turn, as an A/B comparison steps its scenes: the
     // time per sample against `wall1d_step`'s shows how much of one run's sample is the wait on
     // its own chain of dependent operations (encoder, controller, plant, then the next sample),
     // which a second, independent run fills.
-    let mut g = c.benchmark_group("wall1d_step_pair");
-    g.throughput(Throughput::Elements(2));
-    for m in Wall1dMethod::ALL {
-        let p = Wall1dParams::paper(m);
-        let new = || Wall1d::new(&p).expect("valid bench parameters");
-        let (mut a, mut b) = (new(), new());
-        let mut k = 0u32;
-        g.bench_function(m.name(), |bench| {
-            bench.iter(|| {
-                k += 1;
-                if k == 3000 {
-                    k = 0;
-                    (a, b) = (new(), new());
-                }
-                black_box((a.step_sample(), b.step_sample()))
-            })
-        });
-    }
-    g.finish();
+    bench_runs::<2>(c, "wall1d_step_pair", |[a, b]| {
+        black_box((a.step_sample(), b.step_sample()));
+    });
 }
 
 fn grid(nx: usize, ny: usize) -> Grid {
