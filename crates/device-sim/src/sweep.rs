@@ -43,15 +43,17 @@ pub trait Cells: Sync {
 }
 
 /// The cell indices of a sweep, handed out once each to the workers that share it, in index
-/// order, until all are taken, the sweep's cancel flag is set or a worker halts it. A batched engine takes a cell
-/// whenever one of its lanes comes free, so the lanes stay full until the whole sweep runs
-/// out, not each worker's share of it.
+/// order, until all are taken, the sweep's cancel flag is set or a worker halts it. A batched
+/// engine takes a cell whenever one of its lanes comes free, so the lanes stay full until the
+/// whole sweep runs out, not each worker's share of it.
 #[derive(Debug)]
 pub struct Feed<'a> {
     next: AtomicUsize,
     end: usize,
     cancel: &'a AtomicBool,
     halted: AtomicBool,
+    /// The feed this one hands out a part of ([`Feed::part`]), whose stop is this one's too.
+    whole: Option<&'a Feed<'a>>,
 }
 
 impl<'a> Feed<'a> {
@@ -62,6 +64,17 @@ impl<'a> Feed<'a> {
             end: range.end,
             cancel,
             halted: AtomicBool::new(false),
+            whole: None,
+        }
+    }
+
+    /// A feed of the cells `range`, taken from this feed already, that stops when this one
+    /// does (cancel, or a worker halted the sweep) as well as when halted itself: an engine
+    /// that runs a fixed set of cells together feeds them to itself through it.
+    pub fn part(&self, range: Range<usize>) -> Feed<'_> {
+        Feed {
+            whole: Some(self),
+            ..Feed::new(range, self.cancel)
         }
     }
 
@@ -91,9 +104,11 @@ impl<'a> Feed<'a> {
         self.cancel
     }
 
-    /// The sweep is cancelled, or a worker halted it.
+    /// The sweep is cancelled, or a worker halted it (this feed, or the feed it is a part of).
     pub fn stopped(&self) -> bool {
-        self.cancel.load(Ordering::Relaxed) || self.halted.load(Ordering::Relaxed)
+        self.cancel.load(Ordering::Relaxed)
+            || self.halted.load(Ordering::Relaxed)
+            || self.whole.is_some_and(Feed::stopped)
     }
 
     /// Hands out no more cells (a worker failed: the sweep ends with its error).
@@ -369,5 +384,28 @@ mod tests {
         feed.halt();
         assert_eq!(feed.next(), None);
         assert!(feed.stopped());
+    }
+
+    #[test]
+    fn a_part_of_a_feed_stops_with_the_feed_but_not_the_feed_with_it() {
+        let cancel = AtomicBool::new(false);
+        let whole = Feed::new(0..100, &cancel);
+        let range = whole.take(10).expect("cells to take");
+        // Halting a part leaves the whole feed running.
+        let first = whole.part(range.clone());
+        assert_eq!(first.take(3), Some(0..3));
+        first.halt();
+        assert_eq!(first.next(), None);
+        assert_eq!(whole.next(), Some(10));
+        // A halt of the whole feed (another worker failed) and a cancel stop every part.
+        let second = whole.part(range.clone());
+        assert_eq!(second.next(), Some(0));
+        cancel.store(true, Ordering::Relaxed);
+        assert_eq!(second.next(), None);
+        cancel.store(false, Ordering::Relaxed);
+        assert_eq!(second.next(), Some(1));
+        whole.halt();
+        assert_eq!(second.next(), None);
+        assert!(second.stopped());
     }
 }

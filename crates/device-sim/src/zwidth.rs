@@ -338,7 +338,7 @@ impl Cells for StableCells {
                 let offset = j * self.nk;
                 let local = start - offset..end - offset;
                 let row = &self.rows[j];
-                let segment = Feed::new(local.clone(), feed.cancel());
+                let segment = feed.part(local.clone());
                 match row.run_batch(&segment, &mut |i, c| done(offset + i, c)) {
                     Some(Ok(())) => {}
                     Some(Err(e)) => return Some(Err(e)),
