@@ -1,4 +1,6 @@
-//! Loop timing of one controller step per method (counts in, command out).
+//! Loop timing of one controller step per method (counts in, command out), the command's fields
+//! read one by one as a sample handler reads them; and the WTDR step with its command copied
+//! whole, which adds a store-forwarding stall (`controller_step_command_copied`).
 
 use criterion::{criterion_group, criterion_main, Criterion};
 use std::hint::black_box;
@@ -44,10 +46,35 @@ fn bench_steps(c: &mut Criterion) {
                 if i == samples.len() {
                     i = 0;
                 }
-                black_box(cfg.step(&mut st, black_box(&samples[i])))
+                let cmd = cfg.step(&mut st, black_box(&samples[i]));
+                // The command's fields one by one, as a sample handler reads them (see below).
+                black_box(cmd.output[0]);
+                black_box(cmd.output[1]);
+                black_box(cmd.status);
             })
         });
     }
+    g.finish();
+
+    // The same WTDR step with its command copied whole, as `black_box(cfg.step(..))` does. The
+    // step returns the command through memory, written field by field (4 + 4 + 1 bytes); the
+    // copy reads it right away as 8 + 4 bytes. A load that spans two stores cannot take its
+    // bytes from the store queue (x86 forwards a store only to a load it contains), so it
+    // waits for the stores to reach the cache: a stall of several cycles per step, which this
+    // case shows beside `controller_step/wtdr`.
+    let mut g = c.benchmark_group("controller_step_command_copied");
+    let cfg = Config::new(Method::Wtdr, &Params::default()).expect("valid bench parameters");
+    let mut st = cfg.new_state();
+    let mut i = 0usize;
+    g.bench_function("wtdr", |b| {
+        b.iter(|| {
+            i += 1;
+            if i == samples.len() {
+                i = 0;
+            }
+            black_box(cfg.step(&mut st, black_box(&samples[i])))
+        })
+    });
     g.finish();
 }
 
