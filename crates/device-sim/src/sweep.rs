@@ -68,9 +68,10 @@ impl<'a> Feed<'a> {
         }
     }
 
-    /// A feed of the cells `range`, taken from this feed already, that stops when this one
-    /// does (cancel, or a worker halted the sweep) as well as when halted itself: an engine
-    /// that runs a fixed set of cells together feeds them to itself through it.
+    /// A feed of the indices `range`, for cells already taken from this feed (numbered as the
+    /// engine that runs them numbers them, e.g. within one row), that stops when this feed does
+    /// (cancel, or a worker halted the sweep) as well as when halted itself: an engine that runs
+    /// a fixed set of cells together feeds them to itself through it.
     pub fn part(&self, range: Range<usize>) -> Feed<'_> {
         Feed {
             whole: Some(self),

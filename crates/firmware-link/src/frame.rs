@@ -8,7 +8,7 @@
 //! carries trailing bytes, is rejected rather than accepted by a lenient `from_bytes`.
 //!
 //! COBS (Cheshire & Baker, "Consistent Overhead Byte Stuffing", IEEE/ACM ToN 1999), the CRC and
-//! the serialiser ([`crate::ser`]) are written out here with checked slice access only, so that
+//! the serialiser (module `ser`) are written out here with checked slice access only, so that
 //! no panic path reaches the firmware.
 
 use crate::{de, ser};

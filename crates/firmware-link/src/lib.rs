@@ -1,7 +1,7 @@
 //! Wire protocol between the host and a microcontroller running the `wtdr-core` controller:
 //! message types ([`wire`]), framing with COBS + CRC-32C ([`frame`]), the device-side request
 //! handler shared by firmware and host tests ([`device`]), and, with feature `host`, the serial
-//! [`host::Link`] and a QEMU launcher.
+//! `host::Link` and a QEMU launcher.
 #![cfg_attr(not(feature = "host"), no_std)]
 
 pub mod convert;
