@@ -10,7 +10,8 @@
 //! computed once, by the scalar constructors that validate it ([`Wall1d::parts`],
 //! [`Config::new`], [`Zoh::new`]), and put in its lane; a lane then does the scalar run's
 //! arithmetic in the same order with IEEE operations, so each cell is bit for bit its scalar
-//! run ([`Cells::run_cell`](crate::sweep::Cells::run_cell) of the [`Grid`]). Memory is that of one scalar run per lane: no traces.
+//! run ([`Cells::run_cell`](crate::sweep::Cells::run_cell) of the [`Grid`]). Memory is that of
+//! one scalar run per lane: no traces.
 //!
 //! Applies to a grid whose hand is a constant force and whose cells share the controller's
 //! method, estimator, integrator and delay in samples (any grid without a delay, or without a

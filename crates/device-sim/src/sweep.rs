@@ -378,11 +378,22 @@ mod tests {
         let feed = Feed::new(0..5, &cancel);
         assert_eq!(feed.take(2), Some(0..2));
         assert_eq!(feed.take(0), Some(2..3), "a chunk is at least one cell");
+        stops_at_cancel_and_at_halt(&feed, &cancel, 3, || feed.halt());
+    }
+
+    /// `feed`, whose next cell is `next`, hands out nothing while `cancel` is set, `next` once it
+    /// is cleared, and nothing after `halt`.
+    fn stops_at_cancel_and_at_halt(
+        feed: &Feed<'_>,
+        cancel: &AtomicBool,
+        next: usize,
+        halt: impl FnOnce(),
+    ) {
         cancel.store(true, Ordering::Relaxed);
         assert_eq!(feed.next(), None);
         cancel.store(false, Ordering::Relaxed);
-        assert_eq!(feed.next(), Some(3));
-        feed.halt();
+        assert_eq!(feed.next(), Some(next));
+        halt();
         assert_eq!(feed.next(), None);
         assert!(feed.stopped());
     }
@@ -401,12 +412,6 @@ mod tests {
         // A halt of the whole feed (another worker failed) and a cancel stop every part.
         let second = whole.part(range.clone());
         assert_eq!(second.next(), Some(0));
-        cancel.store(true, Ordering::Relaxed);
-        assert_eq!(second.next(), None);
-        cancel.store(false, Ordering::Relaxed);
-        assert_eq!(second.next(), Some(1));
-        whole.halt();
-        assert_eq!(second.next(), None);
-        assert!(second.stopped());
+        stops_at_cancel_and_at_halt(&second, &cancel, 1, || whole.halt());
     }
 }

@@ -339,8 +339,8 @@ impl Wall1dPlant {
     /// Validates `p` exactly as [`Wall1d::new`] does and returns the plant at its initial state
     /// with the controller method and parameters it is rendered with.
     pub fn new(p: &Wall1dParams) -> Result<(Self, Method, Params), Error> {
-        let scene = Wall1d::new(p)?;
-        Ok((scene.plant, scene.config.method(), scene.params.controller))
+        let (config, plant) = Wall1d::parts(p)?;
+        Ok((plant, config.method(), p.controller))
     }
 
     /// Encoder reading of position `x`: rounded to the nearest count ([`encoder_counts`]); a
