@@ -17,6 +17,19 @@ fn trajectory() -> Vec<Sample> {
         .collect()
 }
 
+/// The samples of `samples` in turn, without end. The next one is found by a compare, not `%`
+/// (an integer division, whose latency would be timed with the step).
+fn cycle<'a>(samples: &'a [Sample]) -> impl FnMut() -> &'a Sample {
+    let mut i = 0usize;
+    move || {
+        i += 1;
+        if i == samples.len() {
+            i = 0;
+        }
+        &samples[i]
+    }
+}
+
 fn bench_steps(c: &mut Criterion) {
     let samples = trajectory();
     let cases = [
@@ -37,16 +50,10 @@ fn bench_steps(c: &mut Criterion) {
     for (name, method, p) in cases {
         let cfg = Config::new(method, &p).expect("valid bench parameters");
         let mut st = cfg.new_state();
-        let mut i = 0usize;
+        let mut next = cycle(&samples);
         g.bench_function(name, |b| {
-            // The next sample by a compare, not `%` (an integer division, whose latency
-            // would be timed with the step).
             b.iter(|| {
-                i += 1;
-                if i == samples.len() {
-                    i = 0;
-                }
-                let cmd = cfg.step(&mut st, black_box(&samples[i]));
+                let cmd = cfg.step(&mut st, black_box(next()));
                 // The command's fields one by one, as a sample handler reads them (see below).
                 black_box(cmd.output[0]);
                 black_box(cmd.output[1]);
@@ -65,15 +72,9 @@ fn bench_steps(c: &mut Criterion) {
     let mut g = c.benchmark_group("controller_step_command_copied");
     let cfg = Config::new(Method::Wtdr, &Params::default()).expect("valid bench parameters");
     let mut st = cfg.new_state();
-    let mut i = 0usize;
+    let mut next = cycle(&samples);
     g.bench_function("wtdr", |b| {
-        b.iter(|| {
-            i += 1;
-            if i == samples.len() {
-                i = 0;
-            }
-            black_box(cfg.step(&mut st, black_box(&samples[i])))
-        })
+        b.iter(|| black_box(cfg.step(&mut st, black_box(next()))))
     });
     g.finish();
 }
