@@ -8,8 +8,8 @@
 //! which differs at zero), and no multiply-add is fused. A lane therefore computes bit for bit
 //! what the scalar run computes. Both are arrays that LLVM vectorises at the width of the code
 //! they are compiled into ([`array`](mod@array), which follows [`widest`]'s dispatch to
-//! x86-64-v3): one AVX register holds the eight `f32` lanes, two hold the `f64` lanes. The crate has no
-//! `unsafe` code; `pulp`, for the dispatch, holds its one call.
+//! x86-64-v3): one AVX register holds the eight `f32` lanes, two hold the `f64` lanes. The
+//! crate has no `unsafe` code; `pulp`, for the dispatch, holds its one call.
 
 use core::ops::{Add, BitAnd, BitOr, Div, Mul, Neg, Not, Sub};
 use std::sync::atomic::{AtomicBool, Ordering};

@@ -100,11 +100,6 @@ impl<'a> Feed<'a> {
             .map(|s| s..s.saturating_add(n).min(end))
     }
 
-    /// The sweep's cancel flag.
-    pub fn cancel(&self) -> &'a AtomicBool {
-        self.cancel
-    }
-
     /// The sweep is cancelled, or a worker halted it (this feed, or the feed it is a part of).
     pub fn stopped(&self) -> bool {
         self.cancel.load(Ordering::Relaxed)

@@ -5,9 +5,9 @@
 //! argument with a 2/π table of 1 584 digits (`rem_pio2_large`, 2.5 KB of flash on the MCU);
 //! no joint angle comes near it (the shaft-angle limit stops a run long before), so these
 //! return NaN there, which the controller answers with its safe state like any non-finite
-//! value. The arithmetic is `f64`, as in libm, done by the crate's `soft64` module: IEEE 754 sums and
-//! products in integer arithmetic (the Cortex-M4F's FPU has no `f64`), the same bits as the
-//! hardware's, in a quarter of the flash of the compiler's soft-float routines.
+//! value. The arithmetic is `f64`, as in libm, done by the crate's `soft64` module: IEEE 754
+//! sums and products in integer arithmetic (the Cortex-M4F's FPU has no `f64`), the same bits
+//! as the hardware's, in a quarter of the flash of the compiler's soft-float routines.
 
 // The coefficients are written as in libm's source (more digits than an f64 holds; each rounds
 // to the same f64 as libm's).

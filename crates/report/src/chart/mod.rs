@@ -1,8 +1,8 @@
 //! PNG charts for every scene and analysis, one module per kind: multi-panel line charts
-//! ([`line`](mod@line): figs 5, 9, 12, 14 and x-y paths), a heat map with its zero contour ([`heat`]: fig 8,
-//! chatter maps), a stability map with analytic bounds overlaid ([`map`]), and labelled scatter
-//! panels ([`scatter`]: accuracy against speed). This module holds what they share: the font,
-//! the palette, grid axes and overlays, tick labels.
+//! ([`line`](mod@line): figs 5, 9, 12, 14 and x-y paths), a heat map with its zero contour
+//! ([`heat`]: fig 8, chatter maps), a stability map with analytic bounds overlaid ([`map`]),
+//! and labelled scatter panels ([`scatter`]: accuracy against speed). This module holds what
+//! they share: the font, the palette, grid axes and overlays, tick labels.
 //!
 //! Drawn with plotters' bitmap backend; the only font is egui's Ubuntu Light, embedded and
 //! registered at first use, so no system font library is needed. Log axes are drawn in
